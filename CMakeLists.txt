@@ -1,0 +1,41 @@
+cmake_minimum_required(VERSION 3.25)
+project(telewalk VERSION 0.1.0 LANGUAGES CXX)
+
+# Release by default: the controller's timing figures only mean something optimised.
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+# C++20 everywhere except the translation units that include Simbody (C++17, see telewalk_use_simbody).
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+
+option(TELEWALK_SANITIZE "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(TELEWALK_BUILD_TESTS "Build the test suite" ON)
+option(TELEWALK_BUILD_BENCH "Build the benchmarks" ON)
+
+add_compile_options(-Wall -Wextra -Wpedantic)
+if(TELEWALK_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+  add_compile_definitions(TELEWALK_SANITIZE=1)
+endif()
+
+list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
+include(TelewalkDependencies)
+include(TelewalkHelpers)
+
+add_subdirectory(solvers)
+add_subdirectory(src)
+add_subdirectory(src/apps)
+
+if(TELEWALK_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(TELEWALK_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,32 @@
+# telewalk_use_simbody(<target>): Debian's Simbody 3.7 was built without NDEBUG and some of its
+# headers change layout under NDEBUG, so every translation unit that includes them is compiled with
+# -UNDEBUG; its headers do not compile as C++20 either, so such targets are C++17. Keep Simbody out
+# of headers that the controller includes.
+function(telewalk_use_simbody target)
+  set_target_properties(${target} PROPERTIES CXX_STANDARD 17)
+  target_compile_options(${target} PRIVATE -UNDEBUG)
+  target_include_directories(${target} SYSTEM PRIVATE ${Simbody_INCLUDE_DIR})
+  target_link_libraries(${target} PRIVATE ${Simbody_LIBRARIES})
+endfunction()
+
+# telewalk_add_test(NAME n SOURCES ... LIBS ... [LABELS ...] [SIMBODY])
+# Builds a GoogleTest executable and registers its tests with ctest under the given labels
+# (unit: fast, also run under the sanitizers; slow; alloc: counts heap allocations, not under ASan).
+function(telewalk_add_test)
+  cmake_parse_arguments(T "SIMBODY" "NAME" "SOURCES;LIBS;LABELS" ${ARGN})
+  add_executable(${T_NAME} ${T_SOURCES})
+  target_link_libraries(${T_NAME} PRIVATE ${T_LIBS} GTest::gtest_main GTest::gmock)
+  target_compile_definitions(${T_NAME} PRIVATE TELEWALK_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                               TELEWALK_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  if(T_SIMBODY)
+    telewalk_use_simbody(${T_NAME})
+  endif()
+  if(NOT T_LABELS)
+    set(T_LABELS unit)
+  endif()
+  if(TELEWALK_SANITIZE AND "alloc" IN_LIST T_LABELS)
+    return()  # ASan owns malloc; the counting allocator is checked in the normal build.
+  endif()
+  gtest_discover_tests(${T_NAME} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+                       PROPERTIES LABELS "${T_LABELS}" DISCOVERY_TIMEOUT 60)
+endfunction()

@@ -1,0 +1,35 @@
+#!/usr/bin/env bash
+# telewalk set-up: installs every Debian package the project uses (idempotent), then configures
+# and builds a Release tree into build/ with two jobs. Usage: ./setup.sh [--no-build] [extra cmake args]
+set -euo pipefail
+cd "$(dirname "$0")"
+
+PACKAGES=(
+  build-essential cmake pkg-config
+  libeigen3-dev liburdfdom-dev libsimbody-dev
+  coinor-libipopt-dev libnlopt-cxx-dev libceres-dev
+  libtomlplusplus-dev libcli11-dev libfmt-dev libspdlog-dev
+  libgtest-dev libgmock-dev libbenchmark-dev libmatio-dev
+  libzmq3-dev cppzmq-dev
+  python3-numpy python3-scipy
+)
+
+missing=()
+for p in "${PACKAGES[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+SUDO=""
+[ "$(id -u)" -ne 0 ] && SUDO="sudo"
+# apt-get update always runs first so that a fresh machine finds the packages.
+$SUDO apt-get update -qq
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "setup: installing ${missing[*]}"
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+else
+  echo "setup: all ${#PACKAGES[@]} Debian packages already installed"
+fi
+
+if [ "${1:-}" = "--no-build" ]; then exit 0; fi
+cmake -S . -B build -DCMAKE_BUILD_TYPE=Release "$@"
+cmake --build build -j2
+echo "setup: built build/bin/telewalk"

@@ -1,0 +1,295 @@
+#include "model/robot_model.hpp"
+
+#include <console_bridge/console.h>
+#include <fmt/format.h>
+#include <tinyxml.h>
+#include <urdf_parser/urdf_parser.h>
+
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <mutex>
+#include <set>
+#include <sstream>
+
+namespace telewalk::model {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+Eigen::Isometry3d toIsometry(const urdf::Pose& p) {
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  // urdfdom stores quaternions as (x, y, z, w); Eigen's constructor takes (w, x, y, z).
+  Eigen::Quaterniond q(p.rotation.w, p.rotation.x, p.rotation.y, p.rotation.z);
+  if (q.norm() < 1e-12) q = Eigen::Quaterniond::Identity();
+  X.linear() = q.normalized().toRotationMatrix();
+  X.translation() << p.position.x, p.position.y, p.position.z;
+  return X;
+}
+
+// Collects console_bridge messages (urdfdom reports its errors there) while a parse runs.
+class CaptureHandler : public console_bridge::OutputHandler {
+ public:
+  void log(const std::string& text, console_bridge::LogLevel level, const char*, int) override {
+    if (level >= console_bridge::CONSOLE_BRIDGE_LOG_WARN) messages += (messages.empty() ? "" : "; ") + text;
+  }
+  std::string messages;
+};
+
+std::mutex g_parse_mutex;  // console_bridge's handler is process-global
+
+// Mass, first and second moments of merged links, all about and in one body frame.
+struct MassAccumulator {
+  double m = 0;
+  Eigen::Vector3d h = Eigen::Vector3d::Zero();       // sum m_i c_i
+  Eigen::Matrix3d I_O = Eigen::Matrix3d::Zero();     // inertia about the body origin
+
+  void add(double mass, const Eigen::Vector3d& c, const Eigen::Matrix3d& I_c) {
+    m += mass;
+    h += mass * c;
+    I_O += I_c + mass * (c.squaredNorm() * Eigen::Matrix3d::Identity() - c * c.transpose());
+  }
+};
+
+}  // namespace
+
+class RobotModelBuilder {
+ public:
+  RobotModelBuilder(const urdf::ModelInterface& urdf, const ModelOptions& options, std::string source)
+      : urdf_(urdf), options_(options), source_(std::move(source)) {}
+
+  RobotModel build() {
+    RobotModel m;
+    m.name_ = urdf_.getName();
+    m.source_ = source_;
+    m.n_urdf_links_ = static_cast<int>(urdf_.links_.size());
+    m.n_urdf_joints_ = static_cast<int>(urdf_.joints_.size());
+
+    // Which joints are controlled, and where each sits in s.
+    std::vector<std::string> controlled = options_.controlled_joints;
+    if (controlled.empty()) collectMovable(urdf_.getRoot(), controlled);
+    std::set<std::string> seen;
+    for (std::size_t i = 0; i < controlled.size(); ++i) {
+      const std::string& name = controlled[i];
+      auto it = urdf_.joints_.find(name);
+      if (it == urdf_.joints_.end())
+        fail(fmt::format("controlled joint '{}' is not a joint of the URDF{}", name, suggest(name)));
+      if (!seen.insert(name).second) fail(fmt::format("controlled joint '{}' is listed twice", name));
+      const auto type = it->second->type;
+      if (type == urdf::Joint::FIXED) fail(fmt::format("controlled joint '{}' is a fixed joint", name));
+      if (type == urdf::Joint::FLOATING || type == urdf::Joint::PLANAR)
+        fail(fmt::format("joint '{}': floating and planar joints inside the tree are not supported", name));
+      index_of_[name] = static_cast<int>(i);
+    }
+    for (const auto& [name, value] : options_.locked_joint_positions) {
+      auto it = urdf_.joints_.find(name);
+      if (it == urdf_.joints_.end())
+        fail(fmt::format("locked joint '{}' is not a joint of the URDF{}", name, suggest(name)));
+      if (index_of_.count(name)) fail(fmt::format("joint '{}' is both controlled and locked", name));
+      if (!std::isfinite(value)) fail(fmt::format("locked joint '{}': value is not finite", name));
+    }
+    m.joints_.resize(controlled.size());
+
+    // Depth-first from the root: a new body at every controlled joint, everything else merged.
+    const urdf::LinkConstSharedPtr root = urdf_.getRoot();
+    if (!root) fail("the URDF has no root link");
+    Body base;
+    base.name = root->name;
+    m.bodies_.push_back(base);
+    acc_.emplace_back();
+    visit(m, root, 0, Eigen::Isometry3d::Identity());
+    m.locked_ = locked_;
+
+    for (std::size_t b = 0; b < m.bodies_.size(); ++b) {
+      Body& body = m.bodies_[b];
+      const MassAccumulator& a = acc_[b];
+      body.mass = a.m;
+      if (a.m > 0) {
+        body.com_B = a.h / a.m;
+        const Eigen::Vector3d& c = body.com_B;
+        body.inertia_com_B = a.I_O - a.m * (c.squaredNorm() * Eigen::Matrix3d::Identity() - c * c.transpose());
+        body.inertia_com_B = 0.5 * (body.inertia_com_B + body.inertia_com_B.transpose()).eval();
+      }
+      m.total_mass_ += body.mass;
+    }
+    for (std::size_t j = 0; j < m.joints_.size(); ++j)
+      if (m.joints_[j].body < 0) fail(fmt::format("controlled joint '{}' is not reachable from the root", controlled[j]));
+    return m;
+  }
+
+ private:
+  [[noreturn]] void fail(const std::string& what) const { throw ModelError(fmt::format("{}: {}", source_, what)); }
+
+  std::string suggest(const std::string& name) const {
+    // Offer joints that share a prefix or suffix, which catches l_/r_ swaps and typos at the end.
+    std::vector<std::string> close;
+    for (const auto& [n, j] : urdf_.joints_) {
+      std::size_t common = 0;
+      while (common < n.size() && common < name.size() && n[common] == name[common]) ++common;
+      if (common >= 4 || (n.size() > 4 && name.find(n.substr(n.size() - 4)) != std::string::npos))
+        if (close.size() < 4) close.push_back(n);
+    }
+    if (close.empty()) return "";
+    std::string s = " (did you mean";
+    for (std::size_t i = 0; i < close.size(); ++i) s += fmt::format("{} '{}'", i ? "," : "", close[i]);
+    return s + "?)";
+  }
+
+  void collectMovable(const urdf::LinkConstSharedPtr& link, std::vector<std::string>& out) const {
+    for (const auto& j : link->child_joints) {
+      if (j->type != urdf::Joint::FIXED && !options_.locked_joint_positions.count(j->name)) out.push_back(j->name);
+      collectMovable(urdf_.getLink(j->child_link_name), out);
+    }
+  }
+
+  void addInertial(const urdf::Link& link, int body, const Eigen::Isometry3d& X_body_link) {
+    if (!link.inertial) return;
+    const urdf::Inertial& in = *link.inertial;
+    if (!std::isfinite(in.mass) || in.mass < 0) fail(fmt::format("link '{}': mass {} is not a finite non-negative number", link.name, in.mass));
+    Eigen::Matrix3d I;
+    I << in.ixx, in.ixy, in.ixz, in.ixy, in.iyy, in.iyz, in.ixz, in.iyz, in.izz;
+    if (!I.allFinite()) fail(fmt::format("link '{}': inertia is not finite", link.name));
+    const Eigen::Isometry3d X_body_inertial = X_body_link * toIsometry(in.origin);
+    const Eigen::Matrix3d& R = X_body_inertial.linear();
+    acc_[body].add(in.mass, X_body_inertial.translation(), R * I * R.transpose());
+  }
+
+  void visit(RobotModel& m, const urdf::LinkConstSharedPtr& link, int body, const Eigen::Isometry3d& X_body_link) {
+    m.frames_.push_back(Frame{link->name, body, X_body_link});
+    addInertial(*link, body, X_body_link);
+    for (const auto& j : link->child_joints) {
+      const urdf::LinkConstSharedPtr child = urdf_.getLink(j->child_link_name);
+      if (!child) fail(fmt::format("joint '{}' names a missing child link '{}'", j->name, j->child_link_name));
+      const Eigen::Isometry3d X_link_joint = toIsometry(j->parent_to_joint_origin_transform);
+      Eigen::Vector3d axis(j->axis.x, j->axis.y, j->axis.z);
+      auto ctl = index_of_.find(j->name);
+      if (ctl != index_of_.end()) {
+        if (axis.norm() < 1e-12) fail(fmt::format("joint '{}' has a zero axis", j->name));
+        axis.normalize();
+        Body b;
+        b.name = child->name;
+        b.parent = body;
+        b.joint = ctl->second;
+        b.X_parent_joint = X_body_link * X_link_joint;
+        const int child_body = static_cast<int>(m.bodies_.size());
+        m.bodies_.push_back(b);
+        acc_.emplace_back();
+        Joint& jt = m.joints_[ctl->second];
+        jt.name = j->name;
+        jt.type = j->type == urdf::Joint::PRISMATIC ? JointType::Prismatic : JointType::Revolute;
+        jt.body = child_body;
+        jt.axis = axis;
+        jt.lower = -kInf;
+        jt.upper = kInf;
+        jt.velocity_limit = kInf;
+        jt.effort_limit = kInf;
+        if (j->limits && j->type != urdf::Joint::CONTINUOUS) {
+          jt.lower = j->limits->lower;
+          jt.upper = j->limits->upper;
+          if (!(jt.lower <= jt.upper)) fail(fmt::format("joint '{}': lower limit {} > upper limit {}", j->name, jt.lower, jt.upper));
+        }
+        if (j->limits && j->limits->velocity > 0) jt.velocity_limit = j->limits->velocity;
+        if (j->limits && j->limits->effort > 0) jt.effort_limit = j->limits->effort;
+        visit(m, child, child_body, Eigen::Isometry3d::Identity());
+        continue;
+      }
+      // Merged: fixed, or a movable joint welded at its locked value.
+      Eigen::Isometry3d motion = Eigen::Isometry3d::Identity();
+      if (j->type != urdf::Joint::FIXED) {
+        if (j->type == urdf::Joint::FLOATING || j->type == urdf::Joint::PLANAR)
+          fail(fmt::format("joint '{}': floating and planar joints inside the tree are not supported", j->name));
+        auto lk = options_.locked_joint_positions.find(j->name);
+        const double value = lk == options_.locked_joint_positions.end() ? 0.0 : lk->second;
+        locked_[j->name] = value;
+        if (axis.norm() < 1e-12) fail(fmt::format("joint '{}' has a zero axis", j->name));
+        axis.normalize();
+        if (j->type == urdf::Joint::PRISMATIC)
+          motion.translation() = value * axis;
+        else
+          motion.linear() = Eigen::AngleAxisd(value, axis).toRotationMatrix();
+      }
+      visit(m, child, body, X_body_link * X_link_joint * motion);
+    }
+  }
+
+  const urdf::ModelInterface& urdf_;
+  const ModelOptions& options_;
+  std::string source_;
+  std::map<std::string, int> index_of_;
+  std::map<std::string, double> locked_;
+  std::vector<MassAccumulator> acc_;
+};
+
+RobotModel RobotModel::fromUrdfString(const std::string& xml, const ModelOptions& options,
+                                      const std::string& source_name) {
+  // urdfdom reports neither lines nor much detail for XML syntax errors: check the XML first.
+  TiXmlDocument doc;
+  doc.Parse(xml.c_str());
+  if (doc.Error())
+    throw ModelError(fmt::format("{}:{}:{}: malformed XML: {}", source_name, doc.ErrorRow(), doc.ErrorCol(),
+                                 doc.ErrorDesc()));
+  urdf::ModelInterfaceSharedPtr urdf;
+  std::string messages;
+  {
+    std::lock_guard<std::mutex> lock(g_parse_mutex);
+    CaptureHandler capture;
+    console_bridge::useOutputHandler(&capture);
+    urdf = urdf::parseURDF(xml);
+    console_bridge::restorePreviousOutputHandler();
+    messages = capture.messages;
+  }
+  if (!urdf)
+    throw ModelError(fmt::format("{}: not a valid URDF: {}", source_name, messages.empty() ? "parse failed" : messages));
+  return RobotModelBuilder(*urdf, options, source_name).build();
+}
+
+RobotModel RobotModel::fromUrdfFile(const std::filesystem::path& urdf, const ModelOptions& options) {
+  std::ifstream in(urdf, std::ios::binary);
+  if (!in) throw ModelError(fmt::format("{}: cannot open URDF file", urdf.string()));
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return fromUrdfString(ss.str(), options, urdf.string());
+}
+
+int RobotModel::findFrame(std::string_view name) const {
+  for (int i = 0; i < nFrames(); ++i)
+    if (frames_[i].name == name) return i;
+  return -1;
+}
+
+int RobotModel::findJoint(std::string_view name) const {
+  for (int i = 0; i < nJoints(); ++i)
+    if (joints_[i].name == name) return i;
+  return -1;
+}
+
+int RobotModel::frameIndex(std::string_view name) const {
+  const int i = findFrame(name);
+  if (i < 0) throw ModelError(fmt::format("{}: no frame (link) named '{}'", source_, name));
+  return i;
+}
+
+int RobotModel::jointIndex(std::string_view name) const {
+  const int i = findJoint(name);
+  if (i < 0) throw ModelError(fmt::format("{}: no controlled joint named '{}'", source_, name));
+  return i;
+}
+
+Eigen::VectorXd RobotModel::lowerLimits() const {
+  Eigen::VectorXd v(nJoints());
+  for (int i = 0; i < nJoints(); ++i) v[i] = joints_[i].lower;
+  return v;
+}
+Eigen::VectorXd RobotModel::upperLimits() const {
+  Eigen::VectorXd v(nJoints());
+  for (int i = 0; i < nJoints(); ++i) v[i] = joints_[i].upper;
+  return v;
+}
+Eigen::VectorXd RobotModel::velocityLimits() const {
+  Eigen::VectorXd v(nJoints());
+  for (int i = 0; i < nJoints(); ++i) v[i] = joints_[i].velocity_limit;
+  return v;
+}
+
+}  // namespace telewalk::model

@@ -1,0 +1,12 @@
+# tests/ mirrors src/ and solvers/.
+add_library(telewalk_test_support STATIC support/alloc_counter.cpp)
+target_include_directories(telewalk_test_support PUBLIC ${PROJECT_SOURCE_DIR}/tests ${PROJECT_SOURCE_DIR})
+if(TELEWALK_SANITIZE)
+  target_compile_definitions(telewalk_test_support PUBLIC TELEWALK_ALLOC_COUNTER_DISABLED=1)
+endif()
+
+foreach(dir support solvers io model sim trajectory control teleop apps)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
+    add_subdirectory(${dir})
+  endif()
+endforeach()
