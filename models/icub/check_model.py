@@ -361,6 +361,26 @@ def main():
                     "head_height"):
             checks.append(("%s same as base (|diff| %.2e)" % (key, abs(o[key] - base[key])),
                            abs(o[key] - base[key]) < tol))
+        # random postures: CoM, whole-body inertia and named frames, all seen from the left sole
+        import random
+        rng = random.Random(7)
+        ub, uo = Urdf(base_path), Urdf(path)
+        worst_r = 0.0
+        for _ in range(20):
+            q = {j["name"]: rng.uniform(j["lower"], j["upper"]) for j in ub.revolute()}
+            vals = []
+            for uu in (ub, uo):
+                h = uu.fk(q)
+                w = h[cfg["frames"]["left_sole"]].inv()
+                P = {n: w * T for n, T in h.items()}
+                mt_, c_ = uu.com(P)
+                I_ = uu.inertia_about_com(P, c_)
+                fl = [x for k, n in cfg["frames"].items() if k != "base"
+                      for x in P[n].t + [P[n].R[i][j] for i in range(3) for j in range(3)]]
+                vals.append([mt_] + c_ + [x for row in I_ for x in row] + fl)
+            worst_r = max(worst_r, max(abs(a - b) for a, b in zip(*vals)))
+        checks.append(("20 random postures: mass, CoM, inertia, frames same as base (max diff %.2e)"
+                       % worst_r, worst_r < 1e-9))
         di = max(abs(o["inertia_com"][i][j] - base["inertia_com"][i][j]) for i in range(3) for j in range(3))
         checks.append(("whole-body inertia about CoM same as base (max diff %.2e)" % di, di < 1e-9))
         worst = 0.0

@@ -509,7 +509,7 @@ def build_realistic():
     ])
     split_mass(m, "upper_torso", [
         ("chest_board_mount", "upper_torso", Tf.xyz_rpy((-0.05, 0.0, 0.10), (0.0, -0.4, 0.1)),
-         0.40, (0.0, 0.0, 0.01), bi(0.40, 0.02, 0.15, 0.12)),
+         0.0, None, None),  # massless link inside a fixed chain that carries mass
         ("chest_pc104", "chest_board_mount", Tf.xyz_rpy((0.02, 0.0, 0.0), (0.0, 0.0, math.pi / 2)),
          0.80, (0.0, 0.0, 0.0), bi(0.80, 0.10, 0.10, 0.04)),
         ("chest_skin_mount", "upper_torso", Tf.xyz_rpy((0.05, 0.0, 0.08), (0.0, 0.2, 0.0)),
@@ -571,7 +571,7 @@ def build_realistic():
     sensor("head_imu_0", "head_link", (0.03, 0.0, 0.09), (math.pi / 2, 0.0, -math.pi / 2))
     sensor("l_eye_camera", "head_l_eye_link", (0.02, 0.0, 0.0), (-math.pi / 2, 0.0, -math.pi / 2))
     sensor("r_eye_camera", "head_r_eye_link", (0.02, 0.0, 0.0), (-math.pi / 2, 0.0, -math.pi / 2))
-    for k in range(10):
+    for k in range(6):
         sensor("chest_skin_patch_%d" % k, "chest_skin_mount",
                (0.005, -0.06 + 0.013 * k, -0.04 + 0.01 * (k % 4)), (0.0, -math.pi / 2, 0.1 * k))
     for k in range(4):
@@ -585,21 +585,21 @@ def build_realistic():
         sensor(p + "foot_imu_0", p + "foot_plate", (0.05, 0.0, 0.01), (0.0, 0.0, math.pi))
         sensor(p + "foot_front", p + "foot_plate", (0.13, 0.0, -0.0025))
         sensor(p + "foot_rear", p + "foot_plate", (-0.068, 0.0, -0.0025))
-        for k in range(6):
+        for k in range(4):
             sensor(p + "foot_sole_taxel_%d" % k, p + "foot_sole_skin",
                    (-0.06 + 0.03 * k, s * 0.01 * (k % 3), -0.001), (math.pi, 0.0, 0.0))
-        for k in range(8):
+        for k in range(6):
             sensor(p + "upper_leg_skin_%d" % k, p + "upper_leg",
                    (0.045 * math.cos(k * math.pi / 4), 0.045 * math.sin(k * math.pi / 4), -0.05 - 0.015 * k),
                    (0.0, math.pi / 2, k * math.pi / 4))
-        for k in range(8):
+        for k in range(6):
             sensor(p + "lower_leg_skin_%d" % k, p + "lower_leg",
                    (0.04 * math.cos(k * math.pi / 4), 0.04 * math.sin(k * math.pi / 4), -0.04 - 0.015 * k),
                    (0.0, math.pi / 2, k * math.pi / 4))
-        for k in range(7):
+        for k in range(5):
             sensor(p + "upper_arm_skin_%d" % k, p + "upper_arm",
                    (0.03 * math.cos(k), 0.03 * math.sin(k), -0.04 - 0.012 * k), (0.0, math.pi / 2, k))
-        for k in range(8):
+        for k in range(6):
             sensor(p + "forearm_skin_%d" % k, p + "forearm",
                    (0.025 * math.cos(k), 0.025 * math.sin(k), -0.02 - 0.012 * k), (0.0, math.pi / 2, k))
         for k in range(4):
@@ -647,8 +647,10 @@ def build_realistic():
 def fmt(x):
     if abs(x) < 5e-16:
         x = 0.0
-    s = "%.12g" % x
-    return "0" if s == "-0" else s
+    s = repr(float(x))  # shortest text that reads back as the same double
+    if s.endswith(".0"):
+        s = s[:-2]
+    return "0" if s in ("-0", "0") else s
 
 
 def origin_xml(tf, indent):

@@ -10,7 +10,7 @@
     <inertial>
       <origin xyz="0 0 -0.06" rpy="0 0 0"/>
       <mass value="5.09"/>
-      <inertia ixx="0.0241350833333" ixy="0" ixz="0" iyy="0.0123008333333" iyz="0" izz="0.0220990833333"/>
+      <inertia ixx="0.024135083333333335" ixy="0" ixz="0" iyy="0.012300833333333332" iyz="0" izz="0.022099083333333335"/>
     </inertial>
     <visual>
       <origin xyz="0 0 -0.06" rpy="0 0 0"/>
@@ -22,10 +22,10 @@
     <inertial>
       <origin xyz="0 0 0.01" rpy="0 0 0"/>
       <mass value="0.67"/>
-      <inertia ixx="0.0006574375" ixy="0" ixz="0" iyy="0.000410375" iyz="0" izz="0.0006574375"/>
+      <inertia ixx="0.0006574375" ixy="0" ixz="0" iyy="0.0004103750000000001" iyz="0" izz="0.0006574375"/>
     </inertial>
     <visual>
-      <origin xyz="0 0 0" rpy="1.57079632679 0 0"/>
+      <origin xyz="0 0 0" rpy="1.5707963267948966 0 0"/>
       <geometry><cylinder radius="0.035" length="0.09"/></geometry>
       <material name="grey"/>
     </visual>
@@ -34,10 +34,10 @@
     <inertial>
       <origin xyz="0 0 0.02" rpy="0 0 0"/>
       <mass value="0.43"/>
-      <inertia ixx="0.0001935" ixy="0" ixz="0" iyy="0.000272333333333" iyz="0" izz="0.000272333333333"/>
+      <inertia ixx="0.0001935" ixy="0" ixz="0" iyy="0.00027233333333333336" iyz="0" izz="0.00027233333333333336"/>
     </inertial>
     <visual>
-      <origin xyz="0 0 0.016" rpy="0 1.57079632679 0"/>
+      <origin xyz="0 0 0.016" rpy="0 1.5707963267948966 0"/>
       <geometry><cylinder radius="0.03" length="0.07"/></geometry>
       <material name="grey"/>
     </visual>
@@ -46,7 +46,7 @@
     <inertial>
       <origin xyz="-0.01 0 0.085" rpy="0 0 0"/>
       <mass value="7.64"/>
-      <inertia ixx="0.0484503333333" ixy="0" ixz="0" iyy="0.0321516666667" iyz="0" izz="0.0346346666667"/>
+      <inertia ixx="0.04845033333333334" ixy="0" ixz="0" iyy="0.03215166666666667" iyz="0" izz="0.03463466666666667"/>
     </inertial>
     <visual>
       <origin xyz="-0.01 0 0.085" rpy="0 0 0"/>
@@ -60,10 +60,10 @@
     <inertial>
       <origin xyz="0 0 0.005" rpy="0 0 0"/>
       <mass value="0.17"/>
-      <inertia ixx="5.24166666667e-05" ixy="0" ixz="0" iyy="3.4e-05" iyz="0" izz="5.24166666667e-05"/>
+      <inertia ixx="5.2416666666666676e-05" ixy="0" ixz="0" iyy="3.4000000000000007e-05" iyz="0" izz="5.2416666666666676e-05"/>
     </inertial>
     <visual>
-      <origin xyz="0 0 0" rpy="1.57079632679 0 0"/>
+      <origin xyz="0 0 0" rpy="1.5707963267948966 0 0"/>
       <geometry><cylinder radius="0.02" length="0.05"/></geometry>
       <material name="grey"/>
     </visual>
@@ -72,7 +72,7 @@
     <inertial>
       <origin xyz="0 0 0.015" rpy="0 0 0"/>
       <mass value="0.15"/>
-      <inertia ixx="2.625e-05" ixy="0" ixz="0" iyy="2.625e-05" iyz="0" izz="3e-05"/>
+      <inertia ixx="2.6249999999999998e-05" ixy="0" ixz="0" iyy="2.6249999999999998e-05" iyz="0" izz="3e-05"/>
     </inertial>
     <visual>
       <origin xyz="0 0 0.015" rpy="0 0 0"/>
@@ -84,7 +84,7 @@
     <inertial>
       <origin xyz="0.015 0 0.075" rpy="0 0 0"/>
       <mass value="1.51"/>
-      <inertia ixx="0.0043639" ixy="0" ixz="0" iyy="0.0043639" iyz="0" izz="0.0043639"/>
+      <inertia ixx="0.004363900000000001" ixy="0" ixz="0" iyy="0.004363900000000001" iyz="0" izz="0.004363900000000001"/>
     </inertial>
     <visual>
       <origin xyz="0.01 0 0.1" rpy="0 0 0"/>
@@ -98,10 +98,10 @@
     <inertial>
       <origin xyz="0 0.01 0" rpy="0 0 0"/>
       <mass value="0.45"/>
-      <inertia ixx="0.00023625" ixy="0" ixz="0" iyy="0.0002025" iyz="0" izz="0.00023625"/>
+      <inertia ixx="0.00023625000000000002" ixy="0" ixz="0" iyy="0.0002025" iyz="0" izz="0.00023625000000000002"/>
     </inertial>
     <visual>
-      <origin xyz="0 0.01 0" rpy="1.57079632679 0 0"/>
+      <origin xyz="0 0.01 0" rpy="1.5707963267948966 0 0"/>
       <geometry><cylinder radius="0.03" length="0.06"/></geometry>
       <material name="grey"/>
     </visual>
@@ -110,10 +110,10 @@
     <inertial>
       <origin xyz="0 0 -0.02" rpy="0 0 0"/>
       <mass value="0.45"/>
-      <inertia ixx="0.0002025" ixy="0" ixz="0" iyy="0.00023625" iyz="0" izz="0.00023625"/>
+      <inertia ixx="0.0002025" ixy="0" ixz="0" iyy="0.00023625000000000002" iyz="0" izz="0.00023625000000000002"/>
     </inertial>
     <visual>
-      <origin xyz="0 0 -0.02" rpy="0 1.57079632679 0"/>
+      <origin xyz="0 0 -0.02" rpy="0 1.5707963267948966 0"/>
       <geometry><cylinder radius="0.03" length="0.06"/></geometry>
       <material name="grey"/>
     </visual>
@@ -122,7 +122,7 @@
     <inertial>
       <origin xyz="0 0 -0.075" rpy="0 0 0"/>
       <mass value="0.75"/>
-      <inertia ixx="0.0016703125" ixy="0" ixz="0" iyy="0.0016703125" iyz="0" izz="0.0003375"/>
+      <inertia ixx="0.0016703125000000001" ixy="0" ixz="0" iyy="0.0016703125000000001" iyz="0" izz="0.00033749999999999996"/>
     </inertial>
     <visual>
       <origin xyz="0 0 -0.0775" rpy="0 0 0"/>
@@ -134,7 +134,7 @@
     <inertial>
       <origin xyz="0 0 0" rpy="0 0 0"/>
       <mass value="0.07"/>
-      <inertia ixx="1.75e-05" ixy="0" ixz="0" iyy="1.75e-05" iyz="0" izz="1.75e-05"/>
+      <inertia ixx="1.7500000000000002e-05" ixy="0" ixz="0" iyy="1.7500000000000002e-05" iyz="0" izz="1.7500000000000002e-05"/>
     </inertial>
     <visual>
       <origin xyz="0 0 0" rpy="0 0 0"/>
@@ -146,7 +146,7 @@
     <inertial>
       <origin xyz="0 0 -0.06" rpy="0 0 0"/>
       <mass value="0.64"/>
-      <inertia ixx="0.00114533333333" ixy="0" ixz="0" iyy="0.00114533333333" iyz="0" izz="0.0002"/>
+      <inertia ixx="0.0011453333333333335" ixy="0" ixz="0" iyy="0.0011453333333333335" iyz="0" izz="0.0002"/>
     </inertial>
     <visual>
       <origin xyz="0 0 -0.07" rpy="0 0 0"/>
@@ -158,7 +158,7 @@
     <inertial>
       <origin xyz="0 0 0" rpy="0 0 0"/>
       <mass value="0.03"/>
-      <inertia ixx="2.7e-06" ixy="0" ixz="0" iyy="2.7e-06" iyz="0" izz="2.7e-06"/>
+      <inertia ixx="2.6999999999999996e-06" ixy="0" ixz="0" iyy="2.6999999999999996e-06" iyz="0" izz="2.6999999999999996e-06"/>
     </inertial>
     <visual>
       <origin xyz="0 0 0" rpy="0 0 0"/>
@@ -170,7 +170,7 @@
     <inertial>
       <origin xyz="0 0 -0.045" rpy="0 0 0"/>
       <mass value="0.25"/>
-      <inertia ixx="0.000181770833333" ixy="0" ixz="0" iyy="0.000256770833333" iyz="0" izz="0.000101041666667"/>
+      <inertia ixx="0.00018177083333333334" ixy="0" ixz="0" iyy="0.0002567708333333333" iyz="0" izz="0.00010104166666666667"/>
     </inertial>
     <visual>
       <origin xyz="0 0 -0.045" rpy="0 0 0"/>
@@ -184,10 +184,10 @@
     <inertial>
       <origin xyz="0 -0.01 0" rpy="0 0 0"/>
       <mass value="0.45"/>
-      <inertia ixx="0.00023625" ixy="0" ixz="0" iyy="0.0002025" iyz="0" izz="0.00023625"/>
+      <inertia ixx="0.00023625000000000002" ixy="0" ixz="0" iyy="0.0002025" iyz="0" izz="0.00023625000000000002"/>
     </inertial>
     <visual>
-      <origin xyz="0 -0.01 0" rpy="1.57079632679 0 0"/>
+      <origin xyz="0 -0.01 0" rpy="1.5707963267948966 0 0"/>
       <geometry><cylinder radius="0.03" length="0.06"/></geometry>
       <material name="grey"/>
     </visual>
@@ -196,10 +196,10 @@
     <inertial>
       <origin xyz="0 0 -0.02" rpy="0 0 0"/>
       <mass value="0.45"/>
-      <inertia ixx="0.0002025" ixy="0" ixz="0" iyy="0.00023625" iyz="0" izz="0.00023625"/>
+      <inertia ixx="0.0002025" ixy="0" ixz="0" iyy="0.00023625000000000002" iyz="0" izz="0.00023625000000000002"/>
     </inertial>
     <visual>
-      <origin xyz="0 0 -0.02" rpy="0 1.57079632679 0"/>
+      <origin xyz="0 0 -0.02" rpy="0 1.5707963267948966 0"/>
       <geometry><cylinder radius="0.03" length="0.06"/></geometry>
       <material name="grey"/>
     </visual>
@@ -208,7 +208,7 @@
     <inertial>
       <origin xyz="0 0 -0.075" rpy="0 0 0"/>
       <mass value="0.75"/>
-      <inertia ixx="0.0016703125" ixy="0" ixz="0" iyy="0.0016703125" iyz="0" izz="0.0003375"/>
+      <inertia ixx="0.0016703125000000001" ixy="0" ixz="0" iyy="0.0016703125000000001" iyz="0" izz="0.00033749999999999996"/>
     </inertial>
     <visual>
       <origin xyz="0 0 -0.0775" rpy="0 0 0"/>
@@ -220,7 +220,7 @@
     <inertial>
       <origin xyz="0 0 0" rpy="0 0 0"/>
       <mass value="0.07"/>
-      <inertia ixx="1.75e-05" ixy="0" ixz="0" iyy="1.75e-05" iyz="0" izz="1.75e-05"/>
+      <inertia ixx="1.7500000000000002e-05" ixy="0" ixz="0" iyy="1.7500000000000002e-05" iyz="0" izz="1.7500000000000002e-05"/>
     </inertial>
     <visual>
       <origin xyz="0 0 0" rpy="0 0 0"/>
@@ -232,7 +232,7 @@
     <inertial>
       <origin xyz="0 0 -0.06" rpy="0 0 0"/>
       <mass value="0.64"/>
-      <inertia ixx="0.00114533333333" ixy="0" ixz="0" iyy="0.00114533333333" iyz="0" izz="0.0002"/>
+      <inertia ixx="0.0011453333333333335" ixy="0" ixz="0" iyy="0.0011453333333333335" iyz="0" izz="0.0002"/>
     </inertial>
     <visual>
       <origin xyz="0 0 -0.07" rpy="0 0 0"/>
@@ -244,7 +244,7 @@
     <inertial>
       <origin xyz="0 0 0" rpy="0 0 0"/>
       <mass value="0.03"/>
-      <inertia ixx="2.7e-06" ixy="0" ixz="0" iyy="2.7e-06" iyz="0" izz="2.7e-06"/>
+      <inertia ixx="2.6999999999999996e-06" ixy="0" ixz="0" iyy="2.6999999999999996e-06" iyz="0" izz="2.6999999999999996e-06"/>
     </inertial>
     <visual>
       <origin xyz="0 0 0" rpy="0 0 0"/>
@@ -256,7 +256,7 @@
     <inertial>
       <origin xyz="0 0 -0.045" rpy="0 0 0"/>
       <mass value="0.25"/>
-      <inertia ixx="0.000181770833333" ixy="0" ixz="0" iyy="0.000256770833333" iyz="0" izz="0.000101041666667"/>
+      <inertia ixx="0.00018177083333333334" ixy="0" ixz="0" iyy="0.0002567708333333333" iyz="0" izz="0.00010104166666666667"/>
     </inertial>
     <visual>
       <origin xyz="0 0 -0.045" rpy="0 0 0"/>
@@ -273,7 +273,7 @@
       <inertia ixx="0.00060625" ixy="0" ixz="0" iyy="0.0006" iyz="0" izz="0.00060625"/>
     </inertial>
     <visual>
-      <origin xyz="0 0.005 0" rpy="1.57079632679 0 0"/>
+      <origin xyz="0 0.005 0" rpy="1.5707963267948966 0 0"/>
       <geometry><cylinder radius="0.04" length="0.07"/></geometry>
       <material name="grey"/>
     </visual>
@@ -282,10 +282,10 @@
     <inertial>
       <origin xyz="0 0 -0.03" rpy="0 0 0"/>
       <mass value="0.71"/>
-      <inertia ixx="0.000568" ixy="0" ixz="0" iyy="0.000662666666667" iyz="0" izz="0.000662666666667"/>
+      <inertia ixx="0.0005679999999999999" ixy="0" ixz="0" iyy="0.0006626666666666665" iyz="0" izz="0.0006626666666666665"/>
     </inertial>
     <visual>
-      <origin xyz="0 0 -0.03" rpy="0 1.57079632679 0"/>
+      <origin xyz="0 0 -0.03" rpy="0 1.5707963267948966 0"/>
       <geometry><cylinder radius="0.04" length="0.08"/></geometry>
       <material name="grey"/>
     </visual>
@@ -294,7 +294,7 @@
     <inertial>
       <origin xyz="0 0 -0.11" rpy="0 0 0"/>
       <mass value="1.8"/>
-      <inertia ixx="0.0091597875" ixy="0" ixz="0" iyy="0.0091597875" iyz="0" izz="0.0018225"/>
+      <inertia ixx="0.009159787499999999" ixy="0" ixz="0" iyy="0.009159787499999999" iyz="0" izz="0.0018225"/>
     </inertial>
     <visual>
       <origin xyz="0 0 -0.11725" rpy="0 0 0"/>
@@ -318,10 +318,10 @@
     <inertial>
       <origin xyz="0 0 0" rpy="0 0 0"/>
       <mass value="0.4"/>
-      <inertia ixx="0.000253333333333" ixy="0" ixz="0" iyy="0.00018" iyz="0" izz="0.000253333333333"/>
+      <inertia ixx="0.0002533333333333334" ixy="0" ixz="0" iyy="0.00017999999999999998" iyz="0" izz="0.0002533333333333334"/>
     </inertial>
     <visual>
-      <origin xyz="0 0 0" rpy="1.57079632679 0 0"/>
+      <origin xyz="0 0 0" rpy="1.5707963267948966 0 0"/>
       <geometry><cylinder radius="0.03" length="0.07"/></geometry>
       <material name="grey"/>
     </visual>
@@ -330,10 +330,10 @@
     <inertial>
       <origin xyz="0 0 -0.015" rpy="0 0 0"/>
       <mass value="0.2"/>
-      <inertia ixx="6.25e-05" ixy="0" ixz="0" iyy="9.125e-05" iyz="0" izz="9.125e-05"/>
+      <inertia ixx="6.250000000000001e-05" ixy="0" ixz="0" iyy="9.125000000000002e-05" iyz="0" izz="9.125000000000002e-05"/>
     </inertial>
     <visual>
-      <origin xyz="0 0 -0.015" rpy="0 1.57079632679 0"/>
+      <origin xyz="0 0 -0.015" rpy="0 1.5707963267948966 0"/>
       <geometry><cylinder radius="0.025" length="0.06"/></geometry>
       <material name="grey"/>
     </visual>
@@ -342,7 +342,7 @@
     <inertial>
       <origin xyz="0.0315 0.004 -0.047" rpy="0 0 0"/>
       <mass value="0.73"/>
-      <inertia ixx="0.000658764166667" ixy="0" ixz="0" iyy="0.00248358166667" iyz="0" izz="0.00299330416667"/>
+      <inertia ixx="0.0006587641666666667" ixy="0" ixz="0" iyy="0.0024835816666666666" iyz="0" izz="0.002993304166666667"/>
     </inertial>
     <visual>
       <origin xyz="0.0315 0.004 -0.0545" rpy="0 0 0"/>
@@ -363,7 +363,7 @@
       <inertia ixx="0.00060625" ixy="0" ixz="0" iyy="0.0006" iyz="0" izz="0.00060625"/>
     </inertial>
     <visual>
-      <origin xyz="0 -0.005 0" rpy="1.57079632679 0 0"/>
+      <origin xyz="0 -0.005 0" rpy="1.5707963267948966 0 0"/>
       <geometry><cylinder radius="0.04" length="0.07"/></geometry>
       <material name="grey"/>
     </visual>
@@ -372,10 +372,10 @@
     <inertial>
       <origin xyz="0 0 -0.03" rpy="0 0 0"/>
       <mass value="0.71"/>
-      <inertia ixx="0.000568" ixy="0" ixz="0" iyy="0.000662666666667" iyz="0" izz="0.000662666666667"/>
+      <inertia ixx="0.0005679999999999999" ixy="0" ixz="0" iyy="0.0006626666666666665" iyz="0" izz="0.0006626666666666665"/>
     </inertial>
     <visual>
-      <origin xyz="0 0 -0.03" rpy="0 1.57079632679 0"/>
+      <origin xyz="0 0 -0.03" rpy="0 1.5707963267948966 0"/>
       <geometry><cylinder radius="0.04" length="0.08"/></geometry>
       <material name="grey"/>
     </visual>
@@ -384,7 +384,7 @@
     <inertial>
       <origin xyz="0 0 -0.11" rpy="0 0 0"/>
       <mass value="1.8"/>
-      <inertia ixx="0.0091597875" ixy="0" ixz="0" iyy="0.0091597875" iyz="0" izz="0.0018225"/>
+      <inertia ixx="0.009159787499999999" ixy="0" ixz="0" iyy="0.009159787499999999" iyz="0" izz="0.0018225"/>
     </inertial>
     <visual>
       <origin xyz="0 0 -0.11725" rpy="0 0 0"/>
@@ -408,10 +408,10 @@
     <inertial>
       <origin xyz="0 0 0" rpy="0 0 0"/>
       <mass value="0.4"/>
-      <inertia ixx="0.000253333333333" ixy="0" ixz="0" iyy="0.00018" iyz="0" izz="0.000253333333333"/>
+      <inertia ixx="0.0002533333333333334" ixy="0" ixz="0" iyy="0.00017999999999999998" iyz="0" izz="0.0002533333333333334"/>
     </inertial>
     <visual>
-      <origin xyz="0 0 0" rpy="1.57079632679 0 0"/>
+      <origin xyz="0 0 0" rpy="1.5707963267948966 0 0"/>
       <geometry><cylinder radius="0.03" length="0.07"/></geometry>
       <material name="grey"/>
     </visual>
@@ -420,10 +420,10 @@
     <inertial>
       <origin xyz="0 0 -0.015" rpy="0 0 0"/>
       <mass value="0.2"/>
-      <inertia ixx="6.25e-05" ixy="0" ixz="0" iyy="9.125e-05" iyz="0" izz="9.125e-05"/>
+      <inertia ixx="6.250000000000001e-05" ixy="0" ixz="0" iyy="9.125000000000002e-05" iyz="0" izz="9.125000000000002e-05"/>
     </inertial>
     <visual>
-      <origin xyz="0 0 -0.015" rpy="0 1.57079632679 0"/>
+      <origin xyz="0 0 -0.015" rpy="0 1.5707963267948966 0"/>
       <geometry><cylinder radius="0.025" length="0.06"/></geometry>
       <material name="grey"/>
     </visual>
@@ -432,7 +432,7 @@
     <inertial>
       <origin xyz="0.0315 -0.004 -0.047" rpy="0 0 0"/>
       <mass value="0.73"/>
-      <inertia ixx="0.000658764166667" ixy="0" ixz="0" iyy="0.00248358166667" iyz="0" izz="0.00299330416667"/>
+      <inertia ixx="0.0006587641666666667" ixy="0" ixz="0" iyy="0.0024835816666666666" iyz="0" izz="0.002993304166666667"/>
     </inertial>
     <visual>
       <origin xyz="0.0315 -0.004 -0.0545" rpy="0 0 0"/>
@@ -451,21 +451,21 @@
     <parent link="root_link"/>
     <child link="torso_1"/>
     <axis xyz="0 1 0"/>
-    <limit lower="-0.349065850399" upper="1.2217304764" effort="40" velocity="2.5"/>
+    <limit lower="-0.3490658503988659" upper="1.2217304763960306" effort="40" velocity="2.5"/>
   </joint>
   <joint name="torso_roll" type="revolute">
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <parent link="torso_1"/>
     <child link="torso_2"/>
     <axis xyz="1 0 0"/>
-    <limit lower="-0.523598775598" upper="0.523598775598" effort="40" velocity="2.5"/>
+    <limit lower="-0.5235987755982988" upper="0.5235987755982988" effort="40" velocity="2.5"/>
   </joint>
   <joint name="torso_yaw" type="revolute">
     <origin xyz="0 0 0.032" rpy="0 0 0"/>
     <parent link="torso_2"/>
     <child link="upper_torso"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-0.872664625997" upper="0.872664625997" effort="30" velocity="2.5"/>
+    <limit lower="-0.8726646259971648" upper="0.8726646259971648" effort="30" velocity="2.5"/>
   </joint>
   <joint name="chest_fixed_joint" type="fixed">
     <origin xyz="0 0 0.09" rpy="0 0 0"/>
@@ -477,21 +477,21 @@
     <parent link="upper_torso"/>
     <child link="neck_1"/>
     <axis xyz="0 -1 0"/>
-    <limit lower="-0.698131700798" upper="0.523598775598" effort="10" velocity="3"/>
+    <limit lower="-0.6981317007977318" upper="0.5235987755982988" effort="10" velocity="3"/>
   </joint>
   <joint name="neck_roll" type="revolute">
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <parent link="neck_1"/>
     <child link="neck_2"/>
     <axis xyz="1 0 0"/>
-    <limit lower="-0.349065850399" upper="0.349065850399" effort="10" velocity="3"/>
+    <limit lower="-0.3490658503988659" upper="0.3490658503988659" effort="10" velocity="3"/>
   </joint>
   <joint name="neck_yaw" type="revolute">
     <origin xyz="0 0 0.03" rpy="0 0 0"/>
     <parent link="neck_2"/>
     <child link="head_link"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-0.785398163397" upper="0.785398163397" effort="10" velocity="3"/>
+    <limit lower="-0.7853981633974483" upper="0.7853981633974483" effort="10" velocity="3"/>
   </joint>
   <joint name="head_fixed_joint" type="fixed">
     <origin xyz="0.08 0 0.09" rpy="0 0 0"/>
@@ -503,49 +503,49 @@
     <parent link="upper_torso"/>
     <child link="l_shoulder_1"/>
     <axis xyz="0 1 0"/>
-    <limit lower="-1.66678943565" upper="0.174532925199" effort="30" velocity="3.5"/>
+    <limit lower="-1.6667894356545847" upper="0.17453292519943295" effort="30" velocity="3.5"/>
   </joint>
   <joint name="l_shoulder_roll" type="revolute">
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <parent link="l_shoulder_1"/>
     <child link="l_shoulder_2"/>
     <axis xyz="1 0 0"/>
-    <limit lower="0" upper="2.80648943721" effort="30" velocity="3.5"/>
+    <limit lower="0" upper="2.8064894372068823" effort="30" velocity="3.5"/>
   </joint>
   <joint name="l_shoulder_yaw" type="revolute">
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <parent link="l_shoulder_2"/>
     <child link="l_upper_arm"/>
     <axis xyz="0 0 -1"/>
-    <limit lower="-0.645771823238" upper="1.3962634016" effort="20" velocity="3.5"/>
+    <limit lower="-0.6457718232379019" upper="1.3962634015954636" effort="20" velocity="3.5"/>
   </joint>
   <joint name="l_elbow" type="revolute">
     <origin xyz="0 0 -0.155" rpy="0 0 0"/>
     <parent link="l_upper_arm"/>
     <child link="l_elbow_1"/>
     <axis xyz="0 -1 0"/>
-    <limit lower="0.261799387799" upper="1.85004900711" effort="20" velocity="3.5"/>
+    <limit lower="0.2617993877991494" upper="1.8500490071139892" effort="20" velocity="3.5"/>
   </joint>
   <joint name="l_wrist_prosup" type="revolute">
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <parent link="l_elbow_1"/>
     <child link="l_forearm"/>
     <axis xyz="0 0 -1"/>
-    <limit lower="-1.0471975512" upper="1.0471975512" effort="5" velocity="3"/>
+    <limit lower="-1.0471975511965976" upper="1.0471975511965976" effort="5" velocity="3"/>
   </joint>
   <joint name="l_wrist_pitch" type="revolute">
     <origin xyz="0 0 -0.14" rpy="0 0 0"/>
     <parent link="l_forearm"/>
     <child link="l_wrist_1"/>
     <axis xyz="0 1 0"/>
-    <limit lower="-1.3962634016" upper="0.436332312999" effort="5" velocity="3"/>
+    <limit lower="-1.3962634015954636" upper="0.4363323129985824" effort="5" velocity="3"/>
   </joint>
   <joint name="l_wrist_yaw" type="revolute">
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <parent link="l_wrist_1"/>
     <child link="l_hand_link"/>
     <axis xyz="1 0 0"/>
-    <limit lower="-0.349065850399" upper="0.436332312999" effort="5" velocity="3"/>
+    <limit lower="-0.3490658503988659" upper="0.4363323129985824" effort="5" velocity="3"/>
   </joint>
   <joint name="l_hand_fixed_joint" type="fixed">
     <origin xyz="0 -0.0125 -0.05" rpy="0 0 0"/>
@@ -557,49 +557,49 @@
     <parent link="upper_torso"/>
     <child link="r_shoulder_1"/>
     <axis xyz="0 1 0"/>
-    <limit lower="-1.66678943565" upper="0.174532925199" effort="30" velocity="3.5"/>
+    <limit lower="-1.6667894356545847" upper="0.17453292519943295" effort="30" velocity="3.5"/>
   </joint>
   <joint name="r_shoulder_roll" type="revolute">
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <parent link="r_shoulder_1"/>
     <child link="r_shoulder_2"/>
     <axis xyz="-1 0 0"/>
-    <limit lower="0" upper="2.80648943721" effort="30" velocity="3.5"/>
+    <limit lower="0" upper="2.8064894372068823" effort="30" velocity="3.5"/>
   </joint>
   <joint name="r_shoulder_yaw" type="revolute">
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <parent link="r_shoulder_2"/>
     <child link="r_upper_arm"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-0.645771823238" upper="1.3962634016" effort="20" velocity="3.5"/>
+    <limit lower="-0.6457718232379019" upper="1.3962634015954636" effort="20" velocity="3.5"/>
   </joint>
   <joint name="r_elbow" type="revolute">
     <origin xyz="0 0 -0.155" rpy="0 0 0"/>
     <parent link="r_upper_arm"/>
     <child link="r_elbow_1"/>
     <axis xyz="0 -1 0"/>
-    <limit lower="0.261799387799" upper="1.85004900711" effort="20" velocity="3.5"/>
+    <limit lower="0.2617993877991494" upper="1.8500490071139892" effort="20" velocity="3.5"/>
   </joint>
   <joint name="r_wrist_prosup" type="revolute">
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <parent link="r_elbow_1"/>
     <child link="r_forearm"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-1.0471975512" upper="1.0471975512" effort="5" velocity="3"/>
+    <limit lower="-1.0471975511965976" upper="1.0471975511965976" effort="5" velocity="3"/>
   </joint>
   <joint name="r_wrist_pitch" type="revolute">
     <origin xyz="0 0 -0.14" rpy="0 0 0"/>
     <parent link="r_forearm"/>
     <child link="r_wrist_1"/>
     <axis xyz="0 1 0"/>
-    <limit lower="-1.3962634016" upper="0.436332312999" effort="5" velocity="3"/>
+    <limit lower="-1.3962634015954636" upper="0.4363323129985824" effort="5" velocity="3"/>
   </joint>
   <joint name="r_wrist_yaw" type="revolute">
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <parent link="r_wrist_1"/>
     <child link="r_hand_link"/>
     <axis xyz="-1 0 0"/>
-    <limit lower="-0.349065850399" upper="0.436332312999" effort="5" velocity="3"/>
+    <limit lower="-0.3490658503988659" upper="0.4363323129985824" effort="5" velocity="3"/>
   </joint>
   <joint name="r_hand_fixed_joint" type="fixed">
     <origin xyz="0 0.0125 -0.05" rpy="0 0 0"/>
@@ -611,42 +611,42 @@
     <parent link="root_link"/>
     <child link="l_hip_1"/>
     <axis xyz="0 -1 0"/>
-    <limit lower="-0.785398163397" upper="2.33874119767" effort="55" velocity="5.1"/>
+    <limit lower="-0.7853981633974483" upper="2.3387411976724017" effort="55" velocity="5.1"/>
   </joint>
   <joint name="l_hip_roll" type="revolute">
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <parent link="l_hip_1"/>
     <child link="l_hip_2"/>
     <axis xyz="1 0 0"/>
-    <limit lower="-0.349065850399" upper="2.09439510239" effort="55" velocity="5.1"/>
+    <limit lower="-0.3490658503988659" upper="2.0943951023931953" effort="55" velocity="5.1"/>
   </joint>
   <joint name="l_hip_yaw" type="revolute">
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <parent link="l_hip_2"/>
     <child link="l_upper_leg"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-1.3962634016" upper="1.3962634016" effort="37" velocity="7.6"/>
+    <limit lower="-1.3962634015954636" upper="1.3962634015954636" effort="37" velocity="7.6"/>
   </joint>
   <joint name="l_knee" type="revolute">
     <origin xyz="0 0 -0.2345" rpy="0 0 0"/>
     <parent link="l_upper_leg"/>
     <child link="l_lower_leg"/>
     <axis xyz="0 -1 0"/>
-    <limit lower="-2.16420827247" upper="0.0698131700798" effort="55" velocity="5.1"/>
+    <limit lower="-2.1642082724729685" upper="0.06981317007977318" effort="55" velocity="5.1"/>
   </joint>
   <joint name="l_ankle_pitch" type="revolute">
     <origin xyz="0 0 -0.2005" rpy="0 0 0"/>
     <parent link="l_lower_leg"/>
     <child link="l_ankle_1"/>
     <axis xyz="0 1 0"/>
-    <limit lower="-0.610865238198" upper="0.610865238198" effort="45" velocity="7.6"/>
+    <limit lower="-0.6108652381980153" upper="0.6108652381980153" effort="45" velocity="7.6"/>
   </joint>
   <joint name="l_ankle_roll" type="revolute">
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <parent link="l_ankle_1"/>
     <child link="l_ankle_2"/>
     <axis xyz="1 0 0"/>
-    <limit lower="-0.436332312999" upper="0.436332312999" effort="37" velocity="7.6"/>
+    <limit lower="-0.4363323129985824" upper="0.4363323129985824" effort="37" velocity="7.6"/>
   </joint>
   <joint name="l_foot_fixed_joint" type="fixed">
     <origin xyz="0 0 0" rpy="0 0 0"/>
@@ -663,42 +663,42 @@
     <parent link="root_link"/>
     <child link="r_hip_1"/>
     <axis xyz="0 -1 0"/>
-    <limit lower="-0.785398163397" upper="2.33874119767" effort="55" velocity="5.1"/>
+    <limit lower="-0.7853981633974483" upper="2.3387411976724017" effort="55" velocity="5.1"/>
   </joint>
   <joint name="r_hip_roll" type="revolute">
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <parent link="r_hip_1"/>
     <child link="r_hip_2"/>
     <axis xyz="-1 0 0"/>
-    <limit lower="-0.349065850399" upper="2.09439510239" effort="55" velocity="5.1"/>
+    <limit lower="-0.3490658503988659" upper="2.0943951023931953" effort="55" velocity="5.1"/>
   </joint>
   <joint name="r_hip_yaw" type="revolute">
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <parent link="r_hip_2"/>
     <child link="r_upper_leg"/>
     <axis xyz="0 0 -1"/>
-    <limit lower="-1.3962634016" upper="1.3962634016" effort="37" velocity="7.6"/>
+    <limit lower="-1.3962634015954636" upper="1.3962634015954636" effort="37" velocity="7.6"/>
   </joint>
   <joint name="r_knee" type="revolute">
     <origin xyz="0 0 -0.2345" rpy="0 0 0"/>
     <parent link="r_upper_leg"/>
     <child link="r_lower_leg"/>
     <axis xyz="0 -1 0"/>
-    <limit lower="-2.16420827247" upper="0.0698131700798" effort="55" velocity="5.1"/>
+    <limit lower="-2.1642082724729685" upper="0.06981317007977318" effort="55" velocity="5.1"/>
   </joint>
   <joint name="r_ankle_pitch" type="revolute">
     <origin xyz="0 0 -0.2005" rpy="0 0 0"/>
     <parent link="r_lower_leg"/>
     <child link="r_ankle_1"/>
     <axis xyz="0 1 0"/>
-    <limit lower="-0.610865238198" upper="0.610865238198" effort="45" velocity="7.6"/>
+    <limit lower="-0.6108652381980153" upper="0.6108652381980153" effort="45" velocity="7.6"/>
   </joint>
   <joint name="r_ankle_roll" type="revolute">
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <parent link="r_ankle_1"/>
     <child link="r_ankle_2"/>
     <axis xyz="-1 0 0"/>
-    <limit lower="-0.436332312999" upper="0.436332312999" effort="37" velocity="7.6"/>
+    <limit lower="-0.4363323129985824" upper="0.4363323129985824" effort="37" velocity="7.6"/>
   </joint>
   <joint name="r_foot_fixed_joint" type="fixed">
     <origin xyz="0 0 0" rpy="0 0 0"/>
