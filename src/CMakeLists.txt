@@ -14,7 +14,7 @@ function(telewalk_layer name)
 endfunction()
 
 telewalk_layer(io DEPS tomlplusplus::tomlplusplus fmt::fmt PkgConfig::MATIO)
-telewalk_layer(model DEPS telewalk_io urdfdom::urdfdom_model)
+telewalk_layer(model DEPS telewalk_io urdfdom::urdfdom_model tinyxml)
 telewalk_layer(trajectory DEPS telewalk_model telewalk_io)
 telewalk_layer(control DEPS telewalk_trajectory telewalk_model telewalk_solvers telewalk_io)
 telewalk_layer(sim DEPS telewalk_model telewalk_io)

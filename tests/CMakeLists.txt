@@ -1,5 +1,5 @@
 # tests/ mirrors src/ and solvers/.
-add_library(telewalk_test_support STATIC support/alloc_counter.cpp)
+add_library(telewalk_test_support STATIC support/alloc_counter.cpp support/random_urdf.cpp)
 target_include_directories(telewalk_test_support PUBLIC ${PROJECT_SOURCE_DIR}/tests ${PROJECT_SOURCE_DIR})
 if(TELEWALK_SANITIZE)
   target_compile_definitions(telewalk_test_support PUBLIC TELEWALK_ALLOC_COUNTER_DISABLED=1)

@@ -50,7 +50,7 @@ struct SimbodyReference::Impl {
     return SimTK::SymMat33(m(0, 0), m(1, 0), m(1, 1), m(2, 0), m(2, 1), m(2, 2));
   }
 
-  void addChildren(const urdf::ModelInterface& urdf, const urdf::Link& link, const SimTK::MobilizedBody& parent,
+  void addChildren(const urdf::ModelInterface& urdf, const urdf::Link& link, SimTK::MobilizedBody& parent,
                    const model::ModelOptions& options, const model::RobotModel& model) {
     for (const auto& j : link.child_joints) {
       const urdf::LinkConstSharedPtr child = urdf.getLink(j->child_link_name);
@@ -85,7 +85,7 @@ struct SimbodyReference::Impl {
       }
       if (idx >= 0) joint_body[idx] = mbx;
       link_body[child->name] = mbx;
-      addChildren(urdf, *child, matter.getMobilizedBody(mbx), options, model);
+      addChildren(urdf, *child, matter.updMobilizedBody(mbx), options, model);
     }
   }
 };
@@ -157,7 +157,7 @@ Eigen::Isometry3d SimbodyReference::framePose(const std::string& link) const {
   const SimTK::Transform& X = I.matter.getMobilizedBody(I.link_body.at(link)).getBodyTransform(I.state);
   Eigen::Isometry3d out = Eigen::Isometry3d::Identity();
   for (int r = 0; r < 3; ++r) {
-    for (int c = 0; c < 3; ++c) out.linear()(r, c) = X.R()(r, c);
+    for (int c = 0; c < 3; ++c) out.linear()(r, c) = X.R().asMat33()(r, c);
     out.translation()[r] = X.p()[r];
   }
   return out;

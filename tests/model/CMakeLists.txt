@@ -1,0 +1,6 @@
+telewalk_add_test(NAME model_kinematics_test SOURCES kinematics_test.cpp
+                  LIBS telewalk_model telewalk_test_support LABELS unit)
+telewalk_add_test(NAME model_robot_description_test SOURCES robot_description_test.cpp
+                  LIBS telewalk_model telewalk_test_support LABELS unit)
+telewalk_add_test(NAME model_kinematics_alloc_test SOURCES kinematics_alloc_test.cpp
+                  LIBS telewalk_model telewalk_test_support LABELS alloc)

@@ -1,0 +1,13 @@
+# The realistic variant of the iCub URDF (root x backward / y right, ~170 extra fixed links, mesh-only
+# geometry, mass on fixed chains) is generated at build time by the model's own generator.
+set(_variant ${CMAKE_CURRENT_BINARY_DIR}/icub_realistic.urdf)
+add_custom_command(OUTPUT ${_variant}
+  COMMAND ${TELEWALK_PYTHON} ${PROJECT_SOURCE_DIR}/models/icub/generate_icub_urdf.py --variant realistic --out ${_variant}
+  DEPENDS ${PROJECT_SOURCE_DIR}/models/icub/generate_icub_urdf.py
+  COMMENT "Generating the realistic iCub URDF variant")
+add_custom_target(icub_realistic_urdf DEPENDS ${_variant})
+
+telewalk_add_test(NAME sim_simbody_crosscheck_test SOURCES simbody_crosscheck_test.cpp
+                  LIBS telewalk_sim telewalk_model telewalk_test_support LABELS unit)
+add_dependencies(sim_simbody_crosscheck_test icub_realistic_urdf)
+target_compile_definitions(sim_simbody_crosscheck_test PRIVATE TELEWALK_REALISTIC_URDF="${_variant}")
