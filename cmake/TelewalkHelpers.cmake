@@ -27,6 +27,9 @@ function(telewalk_add_test)
   if(TELEWALK_SANITIZE AND "alloc" IN_LIST T_LABELS)
     return()  # ASan owns malloc; the counting allocator is checked in the normal build.
   endif()
+  if("unit" IN_LIST T_LABELS)
+    set_property(GLOBAL APPEND PROPERTY TELEWALK_UNIT_TESTS ${T_NAME})
+  endif()
   gtest_discover_tests(${T_NAME} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
                        PROPERTIES LABELS "${T_LABELS}" DISCOVERY_TIMEOUT 60)
 endfunction()

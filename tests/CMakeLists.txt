@@ -10,3 +10,10 @@ foreach(dir support solvers io model sim trajectory control teleop apps)
     add_subdirectory(${dir})
   endif()
 endforeach()
+
+# `cmake --build build --target unit_tests` builds only the fast unit tests (the sanitizer job).
+get_property(_unit GLOBAL PROPERTY TELEWALK_UNIT_TESTS)
+add_custom_target(unit_tests)
+if(_unit)
+  add_dependencies(unit_tests ${_unit})
+endif()

@@ -5,7 +5,6 @@
 #include <filesystem>
 #include <fstream>
 #include <numbers>
-#include <regex>
 
 #include "io/config.hpp"
 #include "model/robot_description.hpp"
@@ -29,8 +28,7 @@ class RobotTomlTest : public ::testing::Test {
     std::filesystem::create_directories(dir_);
     text_ = readFile(kShipped);
     // Point at the shipped URDF by absolute path so the copy can live anywhere.
-    text_ = std::regex_replace(text_, std::regex("urdf = \"icub.urdf\""),
-                               "urdf = \"" + (kShipped.parent_path() / "icub.urdf").string() + "\"");
+    text_ = replace("urdf = \"icub.urdf\"", "urdf = \"" + (kShipped.parent_path() / "icub.urdf").string() + "\"");
   }
   void TearDown() override { std::filesystem::remove_all(dir_); }
 
@@ -56,6 +54,12 @@ class RobotTomlTest : public ::testing::Test {
     EXPECT_NE(pos, std::string::npos) << from;
     std::string t = text_;
     return t.replace(pos, from.size(), to);
+  }
+
+  // The robot TOML with its urdf key replaced.
+  std::string withUrdf(const std::string& urdf) const {
+    const auto a = text_.find("urdf = \""), b = text_.find('"', a + 8);
+    return std::string(text_).replace(a, b - a + 1, "urdf = \"" + urdf + "\"");
   }
 
   std::filesystem::path dir_;
@@ -121,14 +125,14 @@ TEST_F(RobotTomlTest, HomeUnknownJoint) {
 }
 
 TEST_F(RobotTomlTest, MissingUrdf) {
-  expectError(std::regex_replace(text_, std::regex("urdf = \"[^\"]*\""), "urdf = \"missing.urdf\""), "robot.urdf",
+  expectError(withUrdf("missing.urdf"), "robot.urdf",
               "does not exist");
 }
 
 TEST_F(RobotTomlTest, MalformedUrdf) {
   const auto bad = dir_ / "bad.urdf";
   std::ofstream(bad) << "<robot name='x'>\n<link name='a'>\n</robot>\n";
-  expectError(std::regex_replace(text_, std::regex("urdf = \"[^\"]*\""), "urdf = \"bad.urdf\""), "robot.urdf",
+  expectError(withUrdf("bad.urdf"), "robot.urdf",
               "malformed XML");
 }
 
