@@ -114,7 +114,7 @@ void DcmTrajectory::compute(const FootstepPlan& plan, const InitialState& initia
   const Boundary start{initial.dcm, initial.dcm_velocity, initial.dcm_acceleration};
 
   if (n == 0) {
-    addPolynomial(plan.t_start_s, plan.t_end_s, start, rest);
+    if (plan.t_end_s > plan.t_start_s) addPolynomial(plan.t_start_s, plan.t_end_s, start, rest);
   } else {
     Eigen::Vector2d Xi = X(1);
     addPolynomial(plan.t_start_s, plan.steps[0].t_lift_s, start, expBoundary(1, Xi, plan.steps[0].t_lift_s));

@@ -31,9 +31,16 @@ void SupportPolygon::setFromFeet(const SoleBox& box, const PlanarPose* left, con
   if (right)
     for (int i = 0; i < 4; ++i) pts[n++] = right->transform(box.corner(Foot::Right, i));
   // Andrew's monotone chain on at most 8 points.
-  std::sort(pts.begin(), pts.begin() + n, [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
-    return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
-  });
+  // Insertion sort by (x, y): n <= 8.
+  for (int i = 1; i < n; ++i) {
+    const Eigen::Vector2d key = pts[i];
+    int j = i - 1;
+    while (j >= 0 && (pts[j].x() > key.x() || (pts[j].x() == key.x() && pts[j].y() > key.y()))) {
+      pts[j + 1] = pts[j];
+      --j;
+    }
+    pts[j + 1] = key;
+  }
   std::array<Eigen::Vector2d, 2 * kMaxVertices> hull;
   int k = 0;
   for (int i = 0; i < n; ++i) {

@@ -2,6 +2,8 @@
 
 #include "io/config.hpp"
 
+#include <Eigen/LU>
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -202,7 +204,8 @@ void UnicyclePlanner::plan(const PlannerStart& start, const PlannerCommand& comm
   double t_last_touchdown = t0;  // for the first step the lift is fixed at t0 + ds0 instead
   double wait = 0.0;             // extra double support while the path is too slow for a step
   const int capacity = max_steps_ - 1;  // keep one slot for the squaring step
-  while (static_cast<int>(out.steps.size()) < capacity) {
+  // A stop only squares the feet; other commands follow the unicycle path first.
+  while (command.type != PlannerCommand::Type::Stop && static_cast<int>(out.steps.size()) < capacity) {
     const bool first = out.steps.empty();
     const PlanarPose& stance = feet[index(otherFoot(swing))];
     const PlanarPose& from = feet[index(swing)];

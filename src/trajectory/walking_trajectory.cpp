@@ -1,0 +1,113 @@
+#include "trajectory/walking_trajectory.hpp"
+
+#include "io/config.hpp"
+
+#include <limits>
+
+namespace telewalk::trajectory {
+
+WalkingTrajectory::Options WalkingTrajectory::Options::fromConfig(const io::ConfigTable& root) {
+  Options o;
+  if (auto t = root.optionalTable("walking")) {
+    t->rejectUnknownKeys({"control_period_s"});
+    o.control_period_s = t->getDouble("control_period_s", o.control_period_s, io::Range{0.0, 0.1, true, false});
+  }
+  if (auto t = root.optionalTable("planner")) o.planner = UnicyclePlanner::Options::fromConfig(*t);
+  if (auto t = root.optionalTable("feet")) o.feet = FeetTrajectory::Options::fromConfig(*t);
+  if (auto t = root.optionalTable("dcm")) o.dcm = DcmTrajectory::Options::fromConfig(*t);
+  return o;
+}
+
+WalkingTrajectory::WalkingTrajectory(const Options& options)
+    : options_(options), planner_(options.planner), plans_{Plan(options), Plan(options)} {
+  for (Plan& p : plans_) {
+    p.feet.setPlan(&p.footsteps);  // the array copy-constructed them: point at our own storage
+    p.footsteps.steps.reserve(planner_.maxSteps());
+    p.dcm.reserve(planner_.maxSteps());
+  }
+  reset({0.0, 0.5 * options.planner.nominal_width, 0.0}, {0.0, -0.5 * options.planner.nominal_width, 0.0}, 0.0);
+}
+
+void WalkingTrajectory::reset(const PlanarPose& left, const PlanarPose& right, double t_s) {
+  Plan& p = plans_[active_];
+  p.footsteps.t_start_s = t_s;
+  p.footsteps.t_end_s = t_s;
+  p.footsteps.left_start = left;
+  p.footsteps.right_start = right;
+  p.footsteps.steps.clear();
+  const Eigen::Vector2d z = 0.5 * (p.dcm.zmpPoint(Foot::Left, left) + p.dcm.zmpPoint(Foot::Right, right));
+  p.dcm.compute(p.footsteps, DcmTrajectory::InitialState::atRest(z));
+  pending_ = false;
+  active_revision_ = ++revision_;
+}
+
+double WalkingTrajectory::setCommand(const PlannerCommand& command, double t_now_s) {
+  const Plan& cur = plans_[active_];
+  const FootstepPlan& fp = cur.footsteps;
+  const double earliest = t_now_s + options_.control_period_s;
+  const double ratio = options_.planner.merge_point_ratio;
+  const int n = static_cast<int>(fp.steps.size());
+
+  PlannerStart start;
+  bool found = false;
+  // Double support k spans [touchdown_k (t_start for k = 0), lift_{k+1} (t_end for k = n)].
+  for (int k = 0; k <= n && !found; ++k) {
+    const double a = k == 0 ? fp.t_start_s : fp.steps[k - 1].t_touchdown_s;
+    const double b = k < n ? fp.steps[k].t_lift_s : fp.t_end_s;
+    const double t_merge = a + ratio * (b - a);
+    if (t_merge < earliest) continue;
+    start.t_start_s = t_merge;
+    if (k < n) {
+      start.first_swing = fp.steps[k].foot;
+      start.initial_double_support_s = b - t_merge;
+    } else if (n > 0) {
+      start.first_swing = otherFoot(fp.steps[n - 1].foot);
+    } else {
+      start.choose_first_swing = true;
+    }
+    found = true;
+  }
+  if (!found) {  // in the last double support past its merge point, or standing: start now
+    start.t_start_s = earliest;
+    if (n > 0)
+      start.first_swing = otherFoot(fp.steps[n - 1].foot);
+    else
+      start.choose_first_swing = true;
+  }
+  const ContactState contacts = fp.contactAt(start.t_start_s);
+  start.left = contacts.left;
+  start.right = contacts.right;
+
+  Plan& next = plans_[1 - active_];
+  planner_.plan(start, command, next.footsteps);
+  next.dcm.compute(next.footsteps, DcmTrajectory::InitialState::from(cur.dcm.evaluate(start.t_start_s)));
+  pending_ = true;
+  switch_time_s_ = start.t_start_s;
+  pending_revision_ = ++revision_;
+  return switch_time_s_;
+}
+
+void WalkingTrajectory::advance(double t_s) {
+  if (pending_ && t_s >= switch_time_s_) {
+    active_ = 1 - active_;
+    pending_ = false;
+    active_revision_ = pending_revision_;
+  }
+}
+
+void WalkingTrajectory::evaluate(double t_s, WalkingReference& out) const {
+  const Plan& p = planAt(t_s);
+  out.t_s = t_s;
+  out.dcm = p.dcm.evaluate(t_s);
+  out.com_height = p.dcm.options().com_height;
+  out.left = p.feet.evaluate(Foot::Left, t_s);
+  out.right = p.feet.evaluate(Foot::Right, t_s);
+  out.phase = p.footsteps.contactAt(t_s).phase;
+}
+
+void WalkingTrajectory::supportPolygonAt(double t_s, const SoleBox& box, SupportPolygon& out) const {
+  const ContactState c = contactAt(t_s);
+  out.setFromFeet(box, c.left_in_contact ? &c.left : nullptr, c.right_in_contact ? &c.right : nullptr);
+}
+
+}  // namespace telewalk::trajectory
