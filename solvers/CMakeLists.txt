@@ -1,0 +1,20 @@
+# telewalk_solvers: the QP interface, the in-house active-set solver and the Ipopt, NLopt and Ceres
+# backends, plus Maros-Meszaros .mat IO. Depends on Eigen, Ipopt, NLopt, Ceres and matio only.
+# The backends are registered in one table in registry.cpp (no static registration objects), so
+# linking the static library keeps every backend.
+add_library(telewalk_solvers STATIC
+  qp_problem.cpp
+  solver_settings.cpp
+  qp_solver.cpp
+  active_set_solver.cpp
+  ipopt_solver.cpp
+  nlopt_solver.cpp
+  ceres_solver.cpp
+  multiplier_estimate.cpp
+  registry.cpp
+  maros_meszaros.cpp
+)
+target_include_directories(telewalk_solvers PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(telewalk_solvers
+  PUBLIC Eigen3::Eigen
+  PRIVATE Ceres::ceres NLopt::nlopt PkgConfig::IPOPT PkgConfig::MATIO)

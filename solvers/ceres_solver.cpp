@@ -1,0 +1,187 @@
+#include "solvers/ceres_solver.hpp"
+
+#include "solvers/multiplier_estimate.hpp"
+
+#include <ceres/ceres.h>
+
+#include <cmath>
+#include <vector>
+
+namespace telewalk::qp {
+
+namespace {
+
+struct ConstraintSide {
+  Eigen::Index row;
+  int kind;  // 0 equality (a'x - b), -1 lower hinge max(0, b - a'x), +1 upper hinge max(0, a'x - b)
+  double bound;
+};
+
+// Residuals: [L'x + c (n); sqrt(w) * constraint terms (k)].
+class QpCost final : public ceres::CostFunction {
+ public:
+  QpCost(const Eigen::MatrixXd& Lt, const Eigen::VectorXd& c, const QpProblem& p,
+         std::vector<ConstraintSide> sides, double sqrt_w)
+      : Lt_(Lt), c_(c), p_(p), sides_(std::move(sides)), sqrt_w_(sqrt_w) {
+    set_num_residuals(static_cast<int>(Lt.rows() + static_cast<Eigen::Index>(sides_.size())));
+    mutable_parameter_block_sizes()->push_back(static_cast<int>(Lt.cols()));
+  }
+
+  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
+    const Eigen::Index n = Lt_.cols();
+    const auto x = Eigen::Map<const Eigen::VectorXd>(parameters[0], n);
+    const auto k = static_cast<Eigen::Index>(sides_.size());
+    Eigen::Map<Eigen::VectorXd> r(residuals, n + k);
+    r.head(n).noalias() = Lt_ * x + c_;
+    using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+    const bool jac = jacobians != nullptr && jacobians[0] != nullptr;
+    if (jac) {
+      Eigen::Map<RowMajor> Jm(jacobians[0], n + k, n);
+      Jm.topRows(n) = Lt_;
+    }
+    for (Eigen::Index s = 0; s < k; ++s) {
+      const ConstraintSide& cs = sides_[static_cast<std::size_t>(s)];
+      const double v = p_.A.row(cs.row).dot(x) - cs.bound;
+      double value = 0.0;
+      double slope = 0.0;
+      if (cs.kind == 0) {
+        value = v;
+        slope = 1.0;
+      } else if (cs.kind < 0 && v < 0.0) {
+        value = -v;
+        slope = -1.0;
+      } else if (cs.kind > 0 && v > 0.0) {
+        value = v;
+        slope = 1.0;
+      }
+      r(n + s) = sqrt_w_ * value;
+      if (jac) {
+        Eigen::Map<RowMajor> Jm(jacobians[0], n + k, n);
+        Jm.row(n + s) = (sqrt_w_ * slope) * p_.A.row(cs.row);
+      }
+    }
+    return true;
+  }
+
+ private:
+  const Eigen::MatrixXd& Lt_;
+  const Eigen::VectorXd& c_;
+  const QpProblem& p_;
+  std::vector<ConstraintSide> sides_;
+  double sqrt_w_;
+};
+
+}  // namespace
+
+std::optional<CeresQpSolver::Options> CeresQpSolver::Options::fromSettings(const SolverSettings& settings,
+                                                                          std::string* error) {
+  Options o;
+  SettingsReader reader(settings, "ceres");
+  CommonOptions c{o.max_iterations, o.time_limit_s, o.primal_tolerance, o.dual_tolerance, o.gap_tolerance};
+  c.read(reader);
+  o.max_iterations = c.max_iterations;
+  o.time_limit_s = c.time_limit_s;
+  o.primal_tolerance = c.primal_tolerance;
+  o.dual_tolerance = c.dual_tolerance;
+  o.gap_tolerance = c.gap_tolerance;
+  reader.read("constraint_weight", o.constraint_weight, 1.0, 1e16);
+  reader.read("hessian_regularization", o.hessian_regularization, 0.0, 1.0);
+  reader.read("function_tolerance", o.function_tolerance, 0.0, 1.0);
+  reader.read("gradient_tolerance", o.gradient_tolerance, 0.0, 1.0);
+  reader.read("parameter_tolerance", o.parameter_tolerance, 0.0, 1.0);
+  reader.read("active_tolerance", o.active_tolerance, 0.0, 1.0);
+  reader.read("warm_start", o.warm_start);
+  if (!reader.finish(error)) return std::nullopt;
+  return o;
+}
+
+CeresQpSolver::CeresQpSolver(const Options& options) : options_(options) {
+  common_ = CommonOptions{options_.max_iterations, options_.time_limit_s, options_.primal_tolerance,
+                          options_.dual_tolerance, options_.gap_tolerance};
+}
+
+CeresQpSolver::CeresQpSolver() : CeresQpSolver(Options{}) {}
+
+CeresQpSolver::~CeresQpSolver() = default;
+
+void CeresQpSolver::reserve(Eigen::Index n, Eigen::Index) {
+  x_prev_.setZero(n);
+  have_x_ = false;
+}
+
+void CeresQpSolver::solveImpl(const QpProblem& p, QpResult& result) {
+  const Eigen::Index n = p.numVariables();
+  const Eigen::Index m = p.numConstraints();
+  double max_diag = 1.0;
+  for (Eigen::Index i = 0; i < n; ++i) max_diag = std::max(max_diag, std::abs(p.H(i, i)));
+  Eigen::MatrixXd Hr = p.H;
+  Hr.diagonal().array() += options_.hessian_regularization * max_diag;
+  Eigen::LLT<Eigen::MatrixXd> llt(Hr);
+  if (llt.info() != Eigen::Success) {
+    result.status = QpStatus::InvalidInput;
+    result.message = "invalid input: ceres: H + eps I is not positive definite (H indefinite?)";
+    return;
+  }
+  const Eigen::MatrixXd Lt = llt.matrixU();              // L'
+  const Eigen::VectorXd c = llt.matrixL().solve(p.g);    // L^-1 g
+  std::vector<ConstraintSide> sides;
+  for (Eigen::Index i = 0; i < m; ++i) {
+    if (p.lbA(i) == p.ubA(i)) {
+      sides.push_back({i, 0, p.lbA(i)});
+      continue;
+    }
+    if (!isInfiniteBound(p.lbA(i))) sides.push_back({i, -1, p.lbA(i)});
+    if (!isInfiniteBound(p.ubA(i))) sides.push_back({i, 1, p.ubA(i)});
+  }
+  std::vector<double> x(static_cast<std::size_t>(n));
+  for (Eigen::Index j = 0; j < n; ++j) {
+    double v = (options_.warm_start && have_x_ && x_prev_.size() == n) ? x_prev_(j) : 0.0;
+    if (!isInfiniteBound(p.lb(j))) v = std::max(v, p.lb(j));
+    if (!isInfiniteBound(p.ub(j))) v = std::min(v, p.ub(j));
+    x[static_cast<std::size_t>(j)] = v;
+  }
+  ceres::Problem::Options problem_options;
+  problem_options.cost_function_ownership = ceres::TAKE_OWNERSHIP;
+  ceres::Problem problem(problem_options);
+  problem.AddResidualBlock(new QpCost(Lt, c, p, std::move(sides), std::sqrt(options_.constraint_weight)),
+                           nullptr, x.data());
+  for (Eigen::Index j = 0; j < n; ++j) {
+    if (!isInfiniteBound(p.lb(j))) problem.SetParameterLowerBound(x.data(), static_cast<int>(j), p.lb(j));
+    if (!isInfiniteBound(p.ub(j))) problem.SetParameterUpperBound(x.data(), static_cast<int>(j), p.ub(j));
+  }
+  ceres::Solver::Options so;
+  so.linear_solver_type = ceres::DENSE_QR;
+  so.minimizer_progress_to_stdout = false;
+  so.logging_type = ceres::SILENT;
+  so.max_num_iterations = options_.max_iterations;
+  if (std::isfinite(options_.time_limit_s)) so.max_solver_time_in_seconds = options_.time_limit_s;
+  so.function_tolerance = options_.function_tolerance;
+  so.gradient_tolerance = options_.gradient_tolerance;
+  so.parameter_tolerance = options_.parameter_tolerance;
+  so.num_threads = 1;
+  ceres::Solver::Summary summary;
+  ceres::Solve(so, &problem, &summary);
+  result.x = Eigen::Map<const Eigen::VectorXd>(x.data(), n);
+  result.iterations = static_cast<int>(summary.iterations.size());
+  estimateMultipliers(p, result.x, options_.active_tolerance, result.y_A, result.y_bounds);
+  switch (summary.termination_type) {
+    case ceres::CONVERGENCE:
+      result.status = QpStatus::Solved;
+      result.message = "ceres: converged (approximate penalty solution)";
+      break;
+    case ceres::NO_CONVERGENCE:
+      result.status = summary.total_time_in_seconds >= so.max_solver_time_in_seconds
+                          ? QpStatus::TimeLimit
+                          : QpStatus::IterationLimit;
+      result.message = "ceres: " + summary.message;
+      break;
+    default:
+      result.status = QpStatus::NumericalFailure;
+      result.message = "ceres: " + summary.message;
+      break;
+  }
+  x_prev_ = result.x;
+  have_x_ = true;
+}
+
+}  // namespace telewalk::qp

@@ -1,0 +1,259 @@
+#include "solvers/maros_meszaros.hpp"
+
+#include <matio.h>
+
+#include <cmath>
+#include <memory>
+#include <stdexcept>
+#include <vector>
+
+namespace telewalk::qp {
+
+namespace {
+
+struct MatCloser {
+  void operator()(mat_t* m) const { Mat_Close(m); }
+};
+struct VarFreer {
+  void operator()(matvar_t* v) const { Mat_VarFree(v); }
+};
+using MatPtr = std::unique_ptr<mat_t, MatCloser>;
+using VarPtr = std::unique_ptr<matvar_t, VarFreer>;
+
+[[noreturn]] void fail(const std::string& path, const std::string& reason) {
+  throw std::runtime_error(path + ": " + reason);
+}
+
+Eigen::Index dim(const matvar_t* v, int k) { return k < v->rank ? static_cast<Eigen::Index>(v->dims[k]) : 1; }
+
+// A real double matrix, dense or sparse, as a dense Eigen matrix.
+Eigen::MatrixXd readMatrix(const std::string& path, mat_t* mat, const char* name, bool required,
+                           bool* present = nullptr) {
+  VarPtr var(Mat_VarRead(mat, name));
+  if (present != nullptr) *present = var != nullptr;
+  if (!var) {
+    if (required) fail(path, std::string("field ") + name + " is missing");
+    return {};
+  }
+  if (var->rank != 2) fail(path, std::string("field ") + name + " has rank " + std::to_string(var->rank) + ", expected 2");
+  if (var->isComplex) fail(path, std::string("field ") + name + " is complex, expected real double");
+  const Eigen::Index rows = dim(var.get(), 0);
+  const Eigen::Index cols = dim(var.get(), 1);
+  Eigen::MatrixXd out = Eigen::MatrixXd::Zero(rows, cols);
+  if (var->class_type == MAT_C_SPARSE) {
+    if (var->data_type != MAT_T_DOUBLE) fail(path, std::string("field ") + name + " is sparse but not double");
+    const auto* sp = static_cast<const mat_sparse_t*>(var->data);
+    if (sp == nullptr) return out;
+    const auto* values = static_cast<const double*>(sp->data);
+    if (static_cast<Eigen::Index>(sp->njc) < cols + 1 && cols > 0) {
+      fail(path, std::string("field ") + name + " has a malformed sparse column index");
+    }
+    for (Eigen::Index c = 0; c < cols; ++c) {
+      for (auto k = sp->jc[c]; k < sp->jc[c + 1]; ++k) {
+        if (k >= sp->nir || k >= sp->ndata || static_cast<Eigen::Index>(sp->ir[k]) >= rows) {
+          fail(path, std::string("field ") + name + " has a malformed sparse row index");
+        }
+        out(static_cast<Eigen::Index>(sp->ir[k]), c) += values[k];
+      }
+    }
+    return out;
+  }
+  if (var->class_type != MAT_C_DOUBLE || var->data_type != MAT_T_DOUBLE) {
+    fail(path, std::string("field ") + name + " is not a real double matrix (matio class " +
+                   std::to_string(static_cast<int>(var->class_type)) + ")");
+  }
+  if (rows * cols > 0) {
+    if (var->data == nullptr) fail(path, std::string("field ") + name + " has no data");
+    out = Eigen::Map<const Eigen::MatrixXd>(static_cast<const double*>(var->data), rows, cols);
+  }
+  return out;
+}
+
+Eigen::VectorXd asVector(const std::string& path, const Eigen::MatrixXd& m, const char* name,
+                         Eigen::Index expected) {
+  if (m.size() == 0 && expected == 0) return Eigen::VectorXd(0);
+  if (!(m.rows() == 1 || m.cols() == 1) || m.size() != expected) {
+    fail(path, std::string("field ") + name + ": expected a vector of " + std::to_string(expected) +
+                   " entries, got " + std::to_string(m.rows()) + " x " + std::to_string(m.cols()));
+  }
+  return Eigen::Map<const Eigen::VectorXd>(m.data(), expected);
+}
+
+double fromFile(double v) {
+  if (v >= kInfinity) return std::numeric_limits<double>::infinity();
+  if (v <= -kInfinity) return -std::numeric_limits<double>::infinity();
+  return v;
+}
+
+double toFile(double v) {
+  if (v >= kInfinity) return kInfinity;
+  if (v <= -kInfinity) return -kInfinity;
+  return v;
+}
+
+// Writes a dense matrix as a sparse double variable (column compressed).
+void writeSparse(const std::string& path, mat_t* mat, const char* name, const Eigen::MatrixXd& m) {
+  std::vector<mat_uint32_t> ir;
+  std::vector<mat_uint32_t> jc(static_cast<std::size_t>(m.cols() + 1), 0);
+  std::vector<double> data;
+  for (Eigen::Index c = 0; c < m.cols(); ++c) {
+    jc[static_cast<std::size_t>(c)] = static_cast<mat_uint32_t>(data.size());
+    for (Eigen::Index r = 0; r < m.rows(); ++r) {
+      if (m(r, c) != 0.0) {
+        ir.push_back(static_cast<mat_uint32_t>(r));
+        data.push_back(m(r, c));
+      }
+    }
+  }
+  jc[static_cast<std::size_t>(m.cols())] = static_cast<mat_uint32_t>(data.size());
+  // matio wants nzmax >= 1 buffers.
+  if (ir.empty()) {
+    ir.push_back(0);
+    data.push_back(0.0);
+  }
+  mat_sparse_t sp{};
+  sp.nzmax = static_cast<mat_uint32_t>(data.size());
+  sp.ir = ir.data();
+  sp.nir = static_cast<mat_uint32_t>(jc.back());
+  sp.jc = jc.data();
+  sp.njc = static_cast<mat_uint32_t>(jc.size());
+  sp.ndata = static_cast<mat_uint32_t>(jc.back());
+  sp.data = data.data();
+  size_t dims[2] = {static_cast<size_t>(m.rows()), static_cast<size_t>(m.cols())};
+  VarPtr var(Mat_VarCreate(name, MAT_C_SPARSE, MAT_T_DOUBLE, 2, dims, &sp, MAT_F_DONT_COPY_DATA));
+  if (!var || Mat_VarWrite(mat, var.get(), MAT_COMPRESSION_NONE) != 0) fail(path, std::string("cannot write ") + name);
+}
+
+void writeDense(const std::string& path, mat_t* mat, const char* name, const Eigen::VectorXd& v) {
+  Eigen::VectorXd copy = v;
+  size_t dims[2] = {static_cast<size_t>(v.size()), 1};
+  VarPtr var(Mat_VarCreate(name, MAT_C_DOUBLE, MAT_T_DOUBLE, 2, dims, copy.data(), MAT_F_DONT_COPY_DATA));
+  if (!var || Mat_VarWrite(mat, var.get(), MAT_COMPRESSION_NONE) != 0) fail(path, std::string("cannot write ") + name);
+}
+
+}  // namespace
+
+MarosMeszarosProblem readMarosMeszaros(const std::string& path) {
+  Mat_LogInit("telewalk");
+  MatPtr mat(Mat_Open(path.c_str(), MAT_ACC_RDONLY));
+  if (!mat) fail(path, "cannot open as a MATLAB .mat file");
+  const Eigen::MatrixXd P = readMatrix(path, mat.get(), "P", true);
+  if (P.rows() != P.cols()) {
+    fail(path, "field P: expected a square matrix, got " + std::to_string(P.rows()) + " x " + std::to_string(P.cols()));
+  }
+  const Eigen::Index n = P.rows();
+  const Eigen::VectorXd q = asVector(path, readMatrix(path, mat.get(), "q", true), "q", n);
+  bool has_r = false;
+  const Eigen::MatrixXd rm = readMatrix(path, mat.get(), "r", false, &has_r);
+  double r = 0.0;
+  if (has_r) {
+    if (rm.size() != 1) fail(path, "field r: expected a scalar, got " + std::to_string(rm.rows()) + " x " + std::to_string(rm.cols()));
+    r = rm(0, 0);
+  }
+  Eigen::MatrixXd A = readMatrix(path, mat.get(), "A", true);
+  if (A.size() == 0) A.resize(0, n);
+  if (A.cols() != n) fail(path, "field A: expected " + std::to_string(n) + " columns, got " + std::to_string(A.cols()));
+  const Eigen::Index m_all = A.rows();
+  const Eigen::VectorXd l = asVector(path, readMatrix(path, mat.get(), "l", true), "l", m_all);
+  const Eigen::VectorXd u = asVector(path, readMatrix(path, mat.get(), "u", true), "u", m_all);
+  for (Eigen::Index k = 0; k < P.size(); ++k) {
+    if (!std::isfinite(P.data()[k])) fail(path, "field P has a non-finite entry");
+  }
+  for (Eigen::Index k = 0; k < A.size(); ++k) {
+    if (!std::isfinite(A.data()[k])) fail(path, "field A has a non-finite entry");
+  }
+
+  MarosMeszarosProblem out;
+  out.r = r;
+  // Symmetrize P (see header).
+  Eigen::MatrixXd H;
+  const bool symmetric = P.isApprox(P.transpose(), 0.0) || (P - P.transpose()).cwiseAbs().maxCoeff() == 0.0;
+  if (symmetric) {
+    H = P;
+  } else {
+    const bool upper_only = P.triangularView<Eigen::StrictlyLower>().toDenseMatrix().cwiseAbs().maxCoeff() == 0.0;
+    const bool lower_only = P.triangularView<Eigen::StrictlyUpper>().toDenseMatrix().cwiseAbs().maxCoeff() == 0.0;
+    if (upper_only || lower_only) {
+      H = P + P.transpose();
+      H.diagonal() = P.diagonal();
+    } else {
+      H = 0.5 * (P + P.transpose());
+    }
+  }
+  // Split A into general rows and single-nonzero rows (bounds).
+  std::vector<Eigen::Index> general;
+  Eigen::VectorXd lb = Eigen::VectorXd::Constant(n, -std::numeric_limits<double>::infinity());
+  Eigen::VectorXd ub = Eigen::VectorXd::Constant(n, std::numeric_limits<double>::infinity());
+  for (Eigen::Index i = 0; i < m_all; ++i) {
+    Eigen::Index nnz = 0;
+    Eigen::Index col = -1;
+    for (Eigen::Index j = 0; j < n; ++j) {
+      if (A(i, j) != 0.0) {
+        ++nnz;
+        col = j;
+      }
+    }
+    if (nnz != 1) {
+      general.push_back(i);
+      continue;
+    }
+    const double c = A(i, col);
+    double lo = fromFile(l(i));
+    double hi = fromFile(u(i));
+    if (c != 1.0) {
+      lo /= c;
+      hi /= c;
+      if (c < 0.0) std::swap(lo, hi);
+    }
+    lb(col) = std::max(lb(col), lo);
+    ub(col) = std::min(ub(col), hi);
+    ++out.bound_rows;
+  }
+  QpProblem& p = out.problem;
+  p.resize(n, static_cast<Eigen::Index>(general.size()));
+  p.H = H;
+  p.g = q;
+  p.lb = lb;
+  p.ub = ub;
+  for (std::size_t k = 0; k < general.size(); ++k) {
+    const auto row = static_cast<Eigen::Index>(k);
+    p.A.row(row) = A.row(general[k]);
+    p.lbA(row) = fromFile(l(general[k]));
+    p.ubA(row) = fromFile(u(general[k]));
+  }
+  return out;
+}
+
+void writeMarosMeszaros(const std::string& path, const QpProblem& p, double r) {
+  const Eigen::Index n = p.numVariables();
+  const Eigen::Index m = p.numConstraints();
+  std::vector<Eigen::Index> bounded;
+  for (Eigen::Index j = 0; j < n; ++j) {
+    if (!isInfiniteBound(p.lb(j)) || !isInfiniteBound(p.ub(j))) bounded.push_back(j);
+  }
+  const auto mb = static_cast<Eigen::Index>(bounded.size());
+  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(m + mb, n);
+  Eigen::VectorXd l(m + mb), u(m + mb);
+  A.topRows(m) = p.A;
+  for (Eigen::Index i = 0; i < m; ++i) {
+    l(i) = toFile(p.lbA(i));
+    u(i) = toFile(p.ubA(i));
+  }
+  for (Eigen::Index k = 0; k < mb; ++k) {
+    const Eigen::Index j = bounded[static_cast<std::size_t>(k)];
+    A(m + k, j) = 1.0;
+    l(m + k) = toFile(p.lb(j));
+    u(m + k) = toFile(p.ub(j));
+  }
+  Mat_LogInit("telewalk");
+  MatPtr mat(Mat_CreateVer(path.c_str(), nullptr, MAT_FT_MAT5));
+  if (!mat) fail(path, "cannot create the .mat file");
+  writeSparse(path, mat.get(), "P", p.H);
+  writeDense(path, mat.get(), "q", p.g);
+  writeDense(path, mat.get(), "r", Eigen::VectorXd::Constant(1, r));
+  writeSparse(path, mat.get(), "A", A);
+  writeDense(path, mat.get(), "l", l);
+  writeDense(path, mat.get(), "u", u);
+}
+
+}  // namespace telewalk::qp

@@ -1,0 +1,40 @@
+#pragma once
+/// @file maros_meszaros.hpp
+/// Reading and writing QPs in the Maros-Meszaros MATLAB v5 .mat layout of the public QP benchmark
+/// suites (osqp_benchmarks / qpbenchmark): P (n x n, sparse or dense), q (n), r (scalar, optional),
+/// A (m x n, sparse or dense), l (m), u (m); minimise 1/2 x'Px + q'x + r s.t. l <= Ax <= u;
+/// |value| >= 1e20 means infinite.
+///
+/// Reading:
+///  - vectors may be stored as rows or columns (scipy.io.savemat writes 1-D arrays as 1 x n);
+///  - P is symmetrized: a symmetric P is taken as is; a P with only its upper (or only its lower)
+///    triangle stored is read as that triangle of a symmetric matrix (H = P + P' - diag(P), the
+///    OSQP convention); any other non-symmetric P becomes (P + P')/2, which keeps 1/2 x'Px;
+///  - every row of A with exactly one nonzero c in column j (e.g. an identity row) becomes the
+///    variable bound l/c <= x_j <= u/c (swapped for c < 0), intersected with earlier ones; the other
+///    rows stay general rows in their order. So a general row with a single nonzero does not
+///    survive a write/read round trip as a row (it comes back as a bound).
+/// Writing: P full symmetric sparse, q, r, A = [general rows; identity rows of the variables with a
+/// finite bound] sparse, l, u column vectors, infinities written as +-1e20.
+
+#include "solvers/qp_problem.hpp"
+
+#include <string>
+
+namespace telewalk::qp {
+
+struct MarosMeszarosProblem {
+  QpProblem problem;
+  double r = 0.0;              ///< constant term of the objective
+  Eigen::Index bound_rows = 0; ///< rows of A that were turned into variable bounds
+};
+
+/// @throws std::runtime_error("<path>: <reason>") if the file cannot be opened, a field is missing,
+///         of the wrong class (only real double, dense or sparse) or of inconsistent size.
+MarosMeszarosProblem readMarosMeszaros(const std::string& path);
+
+/// @throws std::runtime_error("<path>: <reason>") if the file cannot be written.
+/// @pre problem.validate() is empty.
+void writeMarosMeszaros(const std::string& path, const QpProblem& problem, double r = 0.0);
+
+}  // namespace telewalk::qp

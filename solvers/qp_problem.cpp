@@ -1,0 +1,195 @@
+#include "solvers/qp_problem.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <string>
+
+namespace telewalk::qp {
+
+void QpProblem::resize(Eigen::Index n, Eigen::Index m) {
+  const double inf = std::numeric_limits<double>::infinity();
+  H.setZero(n, n);
+  g.setZero(n);
+  A.setZero(m, n);
+  lbA.setConstant(m, -inf);
+  ubA.setConstant(m, inf);
+  lb.setConstant(n, -inf);
+  ub.setConstant(n, inf);
+}
+
+namespace {
+
+std::string sizeError(const char* field, Eigen::Index expected_rows, Eigen::Index expected_cols,
+                      Eigen::Index rows, Eigen::Index cols) {
+  return std::string(field) + ": expected " + std::to_string(expected_rows) + " x " +
+         std::to_string(expected_cols) + ", got " + std::to_string(rows) + " x " +
+         std::to_string(cols);
+}
+
+std::string at(const char* field, Eigen::Index i) {
+  return std::string(field) + "(" + std::to_string(i) + ")";
+}
+
+std::string at(const char* field, Eigen::Index i, Eigen::Index j) {
+  return std::string(field) + "(" + std::to_string(i) + "," + std::to_string(j) + ")";
+}
+
+std::string num(double v) {
+  char buffer[64];
+  std::snprintf(buffer, sizeof(buffer), "%.17g", v);
+  return buffer;
+}
+
+}  // namespace
+
+std::string QpProblem::validate() const {
+  const Eigen::Index n = g.size();
+  const Eigen::Index m = A.rows();
+  if (H.rows() != n || H.cols() != n) return sizeError("H", n, n, H.rows(), H.cols());
+  if (A.cols() != n && m > 0) return sizeError("A", m, n, A.rows(), A.cols());
+  if (lbA.size() != m) return sizeError("lbA", m, 1, lbA.size(), 1);
+  if (ubA.size() != m) return sizeError("ubA", m, 1, ubA.size(), 1);
+  if (lb.size() != n) return sizeError("lb", n, 1, lb.size(), 1);
+  if (ub.size() != n) return sizeError("ub", n, 1, ub.size(), 1);
+  for (Eigen::Index j = 0; j < n; ++j) {
+    if (!std::isfinite(g(j))) return at("g", j) + " is not finite (" + num(g(j)) + ")";
+    for (Eigen::Index i = 0; i < n; ++i) {
+      if (!std::isfinite(H(i, j))) return at("H", i, j) + " is not finite (" + num(H(i, j)) + ")";
+    }
+  }
+  for (Eigen::Index j = 0; j < n; ++j) {
+    for (Eigen::Index i = 0; i < m; ++i) {
+      if (!std::isfinite(A(i, j))) return at("A", i, j) + " is not finite (" + num(A(i, j)) + ")";
+    }
+  }
+  for (Eigen::Index i = 0; i < m; ++i) {
+    if (std::isnan(lbA(i)) || std::isnan(ubA(i))) return at("lbA/ubA", i) + " is NaN";
+    if (lbA(i) > ubA(i)) {
+      return at("lbA", i) + " = " + num(lbA(i)) + " > " + at("ubA", i) + " = " + num(ubA(i));
+    }
+    if (lbA(i) >= kInfinity) return at("lbA", i) + " = +inf: the row can never hold";
+    if (ubA(i) <= -kInfinity) return at("ubA", i) + " = -inf: the row can never hold";
+  }
+  for (Eigen::Index j = 0; j < n; ++j) {
+    if (std::isnan(lb(j)) || std::isnan(ub(j))) return at("lb/ub", j) + " is NaN";
+    if (lb(j) > ub(j)) return at("lb", j) + " = " + num(lb(j)) + " > " + at("ub", j) + " = " + num(ub(j));
+    if (lb(j) >= kInfinity) return at("lb", j) + " = +inf: the bound can never hold";
+    if (ub(j) <= -kInfinity) return at("ub", j) + " = -inf: the bound can never hold";
+  }
+  for (Eigen::Index j = 0; j < n; ++j) {
+    for (Eigen::Index i = j + 1; i < n; ++i) {
+      const double scale = 1.0 + std::max(std::abs(H(i, j)), std::abs(H(j, i)));
+      if (std::abs(H(i, j) - H(j, i)) > 1e-9 * scale) {
+        return "H is not symmetric: " + at("H", i, j) + " = " + num(H(i, j)) + " but " +
+               at("H", j, i) + " = " + num(H(j, i));
+      }
+    }
+  }
+  return {};
+}
+
+double QpProblem::objective(const Eigen::Ref<const Eigen::VectorXd>& x) const {
+  // 1/2 x'Hx without a temporary: sum_j x_j (H.col(j) . x).
+  double quad = 0.0;
+  for (Eigen::Index j = 0; j < x.size(); ++j) quad += x(j) * H.col(j).dot(x);
+  return 0.5 * quad + g.dot(x);
+}
+
+std::string_view toString(QpStatus status) {
+  switch (status) {
+    case QpStatus::Solved: return "solved";
+    case QpStatus::Infeasible: return "infeasible";
+    case QpStatus::DualInfeasible: return "dual-infeasible";
+    case QpStatus::IterationLimit: return "iteration-limit";
+    case QpStatus::TimeLimit: return "time-limit";
+    case QpStatus::NumericalFailure: return "numerical-failure";
+    case QpStatus::InvalidInput: return "invalid-input";
+    case QpStatus::NotSolved: return "not-solved";
+  }
+  return "unknown";
+}
+
+namespace {
+
+double violation(double v, double lo, double hi) {
+  double viol = 0.0;
+  if (!isInfiniteBound(lo)) viol = std::max(viol, lo - v);
+  if (!isInfiniteBound(hi)) viol = std::max(viol, v - hi);
+  return viol;
+}
+
+// ub*max(y,0) + lb*min(y,0) with inf*0 = 0; returns +inf if a nonzero multiplier sits on an
+// infinite bound.
+double supportTerm(double y, double lo, double hi) {
+  if (y > 0.0) return isInfiniteBound(hi) ? std::numeric_limits<double>::infinity() : hi * y;
+  if (y < 0.0) return isInfiniteBound(lo) ? std::numeric_limits<double>::infinity() : lo * y;
+  return 0.0;
+}
+
+}  // namespace
+
+QpResiduals computeResiduals(const QpProblem& p, const Eigen::Ref<const Eigen::VectorXd>& x,
+                             const Eigen::Ref<const Eigen::VectorXd>& y_A,
+                             const Eigen::Ref<const Eigen::VectorXd>& y_bounds) {
+  QpResiduals r;
+  const Eigen::Index n = x.size();
+  const Eigen::Index m = p.A.rows();
+  double primal = 0.0;
+  double dual = 0.0;
+  double quad = 0.0;
+  double support = 0.0;
+  for (Eigen::Index i = 0; i < m; ++i) {
+    primal = std::max(primal, violation(p.A.row(i).dot(x), p.lbA(i), p.ubA(i)));
+    support += supportTerm(y_A(i), p.lbA(i), p.ubA(i));
+  }
+  for (Eigen::Index j = 0; j < n; ++j) {
+    primal = std::max(primal, violation(x(j), p.lb(j), p.ub(j)));
+    support += supportTerm(y_bounds(j), p.lb(j), p.ub(j));
+    // Row j of H x + g + A'y + y_b (H symmetric: row j == column j).
+    const double hx = p.H.col(j).dot(x);
+    quad += x(j) * hx;
+    double s = hx + p.g(j) + y_bounds(j);
+    if (m > 0) s += p.A.col(j).dot(y_A);
+    dual = std::max(dual, std::abs(s));
+  }
+  r.primal = primal;
+  r.dual = dual;
+  r.gap = std::abs(quad + p.g.dot(x) + support);
+  if (std::isnan(r.gap)) r.gap = std::numeric_limits<double>::infinity();
+  return r;
+}
+
+QpResiduals computeResidualScales(const QpProblem& p, const Eigen::Ref<const Eigen::VectorXd>& x,
+                                  const Eigen::Ref<const Eigen::VectorXd>& y_A,
+                                  const Eigen::Ref<const Eigen::VectorXd>& y_bounds) {
+  QpResiduals s;
+  const Eigen::Index n = x.size();
+  const Eigen::Index m = p.A.rows();
+  double primal = x.size() > 0 ? x.cwiseAbs().maxCoeff() : 0.0;
+  double dual = std::max(p.g.size() > 0 ? p.g.cwiseAbs().maxCoeff() : 0.0,
+                         y_bounds.size() > 0 ? y_bounds.cwiseAbs().maxCoeff() : 0.0);
+  double quad = 0.0;
+  double support = 0.0;
+  for (Eigen::Index i = 0; i < m; ++i) {
+    primal = std::max(primal, std::abs(p.A.row(i).dot(x)));
+    if (!isInfiniteBound(p.lbA(i))) primal = std::max(primal, std::abs(p.lbA(i)));
+    if (!isInfiniteBound(p.ubA(i))) primal = std::max(primal, std::abs(p.ubA(i)));
+    support += std::abs(supportTerm(y_A(i), p.lbA(i), p.ubA(i)));
+  }
+  for (Eigen::Index j = 0; j < n; ++j) {
+    if (!isInfiniteBound(p.lb(j))) primal = std::max(primal, std::abs(p.lb(j)));
+    if (!isInfiniteBound(p.ub(j))) primal = std::max(primal, std::abs(p.ub(j)));
+    support += std::abs(supportTerm(y_bounds(j), p.lb(j), p.ub(j)));
+    const double hx = p.H.col(j).dot(x);
+    quad += x(j) * hx;
+    dual = std::max(dual, std::abs(hx));
+    if (m > 0) dual = std::max(dual, std::abs(p.A.col(j).dot(y_A)));
+  }
+  s.primal = primal;
+  s.dual = dual;
+  s.gap = std::max({std::abs(quad), std::abs(p.g.dot(x)), support});
+  return s;
+}
+
+}  // namespace telewalk::qp

@@ -1,0 +1,71 @@
+#pragma once
+/// @file qp_solver.hpp
+/// The swappable QP solver interface. "The solver is the workspace": every buffer a backend needs
+/// lives in the solver object, sized by reserve() or by the first solve at a size.
+
+#include "solvers/qp_problem.hpp"
+#include "solvers/solver_settings.hpp"
+
+#include <limits>
+#include <string>
+#include <string_view>
+
+namespace telewalk::qp {
+
+/// Keys every backend accepts (each backend's Options has these fields with its own defaults):
+///   max_iterations (int >= 1), time_limit_s (double > 0, inf = none),
+///   primal_tolerance, dual_tolerance, gap_tolerance (double > 0): a backend's "solved" is accepted
+///   only if computeResiduals() gives residual <= tolerance * max(1, scale) for each of the three,
+///   where scale comes from computeResidualScales() (so tolerances are absolute on unit-scaled
+///   problems and relative on badly scaled ones).
+struct CommonOptions {
+  int max_iterations = 1000;
+  double time_limit_s = std::numeric_limits<double>::infinity();
+  double primal_tolerance = 1e-9;
+  double dual_tolerance = 1e-9;
+  double gap_tolerance = 1e-9;
+
+  /// Reads the five common keys from `reader` (range-checked).
+  void read(SettingsReader& reader);
+};
+
+/// Abstract QP solver. Not thread-safe; use one solver object per thread.
+class QpSolver {
+ public:
+  virtual ~QpSolver() = default;
+  QpSolver() = default;
+  QpSolver(const QpSolver&) = delete;
+  QpSolver& operator=(const QpSolver&) = delete;
+
+  /// Registry name, e.g. "active-set".
+  virtual std::string_view name() const = 0;
+
+  /// Preallocates every buffer for n variables and m general rows. Optional: the first solve at a
+  /// new size does it too. Invalidates the warm start.
+  virtual void reserve(Eigen::Index n, Eigen::Index m) = 0;
+
+  /// Solves `problem` ([in], validated first: an invalid problem gives InvalidInput with the reason
+  /// and leaves x untouched). Warm-starts from the previous solve when the sizes are unchanged and
+  /// supportsWarmStart(), unless resetWarmStart() was called since. The returned reference stays
+  /// valid until the next solve()/reserve() on this object. Residuals are always computed by
+  /// computeResiduals(); a backend's "solved" that fails the tolerances becomes NumericalFailure.
+  const QpResult& solve(const QpProblem& problem);
+
+  /// The result of the last solve().
+  const QpResult& result() const { return result_; }
+
+  /// Forget the previous active set / iterate: the next solve starts cold.
+  virtual void resetWarmStart() = 0;
+  virtual bool supportsWarmStart() const = 0;
+
+ protected:
+  /// Runs the backend. Sizes of result.x/y_A/y_bounds are already n/n/m... (n, m, n). Must set
+  /// status (Solved when the backend believes it converged), x, y_A, y_bounds, iterations, message.
+  virtual void solveImpl(const QpProblem& problem, QpResult& result) = 0;
+  /// Acceptance tolerances of this backend.
+  virtual const CommonOptions& common() const = 0;
+
+  QpResult result_;
+};
+
+}  // namespace telewalk::qp
