@@ -155,9 +155,42 @@ class RobotModelBuilder {
     acc_[body].add(in.mass, X_body_inertial.translation(), R * I * R.transpose());
   }
 
+  static void addCollisions(RobotModel& m, const urdf::Link& link, int body, const Eigen::Isometry3d& X_body_link) {
+    for (const auto& c : link.collision_array) {
+      if (!c || !c->geometry) continue;
+      CollisionShape shape;
+      shape.link = link.name;
+      shape.body = body;
+      shape.X_body_shape = X_body_link * toIsometry(c->origin);
+      switch (c->geometry->type) {
+        case urdf::Geometry::BOX: {
+          const auto& b = static_cast<const urdf::Box&>(*c->geometry);
+          shape.type = CollisionShape::Type::Box;
+          shape.size << b.dim.x, b.dim.y, b.dim.z;
+          break;
+        }
+        case urdf::Geometry::SPHERE:
+          shape.type = CollisionShape::Type::Sphere;
+          shape.size << static_cast<const urdf::Sphere&>(*c->geometry).radius, 0, 0;
+          break;
+        case urdf::Geometry::CYLINDER: {
+          const auto& cy = static_cast<const urdf::Cylinder&>(*c->geometry);
+          shape.type = CollisionShape::Type::Cylinder;
+          shape.size << cy.radius, cy.length, 0;
+          break;
+        }
+        default:
+          ++m.n_mesh_collisions_;
+          continue;
+      }
+      m.collisions_.push_back(shape);
+    }
+  }
+
   void visit(RobotModel& m, const urdf::LinkConstSharedPtr& link, int body, const Eigen::Isometry3d& X_body_link) {
     m.frames_.push_back(Frame{link->name, body, X_body_link});
     addInertial(*link, body, X_body_link);
+    addCollisions(m, *link, body, X_body_link);
     for (const auto& j : link->child_joints) {
       const urdf::LinkConstSharedPtr child = urdf_.getLink(j->child_link_name);
       if (!child) fail(fmt::format("joint '{}' names a missing child link '{}'", j->name, j->child_link_name));

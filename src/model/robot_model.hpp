@@ -59,6 +59,16 @@ struct Frame {
   Eigen::Isometry3d X_body_frame = Eigen::Isometry3d::Identity();
 };
 
+/// A primitive collision shape of the URDF, attached to a body (mesh collisions are counted, not kept).
+struct CollisionShape {
+  enum class Type { Box, Sphere, Cylinder };
+  Type type = Type::Box;
+  std::string link;  ///< URDF link it came from
+  int body = 0;
+  Eigen::Isometry3d X_body_shape = Eigen::Isometry3d::Identity();
+  Eigen::Vector3d size = Eigen::Vector3d::Zero();  ///< box: full extents; sphere: (r, 0, 0); cylinder: (r, length, 0)
+};
+
 /// How to turn a URDF into the controller's model.
 struct ModelOptions {
   /// Joints the controller drives, in the order of s. Empty: every movable URDF joint, in URDF
@@ -87,6 +97,8 @@ class RobotModel {
   const std::vector<Joint>& joints() const { return joints_; }
   const std::vector<Body>& bodies() const { return bodies_; }
   const std::vector<Frame>& frames() const { return frames_; }
+  const std::vector<CollisionShape>& collisionShapes() const { return collisions_; }
+  int nMeshCollisions() const { return n_mesh_collisions_; }
   const Joint& joint(int i) const { return joints_.at(i); }
   const Body& body(int i) const { return bodies_.at(i); }
   const Frame& frame(int i) const { return frames_.at(i); }
@@ -116,6 +128,8 @@ class RobotModel {
   std::vector<Joint> joints_;
   std::vector<Body> bodies_;   // topological order: parent index < child index
   std::vector<Frame> frames_;
+  std::vector<CollisionShape> collisions_;
+  int n_mesh_collisions_ = 0;
   std::map<std::string, double> locked_;
   double total_mass_ = 0;
   int n_urdf_links_ = 0, n_urdf_joints_ = 0;

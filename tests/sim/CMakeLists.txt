@@ -11,3 +11,6 @@ telewalk_add_test(NAME sim_simbody_crosscheck_test SOURCES simbody_crosscheck_te
                   LIBS telewalk_sim telewalk_model telewalk_test_support LABELS unit)
 add_dependencies(sim_simbody_crosscheck_test icub_realistic_urdf)
 target_compile_definitions(sim_simbody_crosscheck_test PRIVATE TELEWALK_REALISTIC_URDF="${_variant}")
+
+telewalk_add_test(NAME sim_simbody_plant_test SOURCES simbody_plant_test.cpp
+                  LIBS telewalk_sim telewalk_model LABELS unit)

@@ -1,0 +1,88 @@
+#pragma once
+/// @file dcm_mpc.hpp
+/// DCM model-predictive controller: a receding-horizon QP on the discrete DCM dynamics
+///   xi_{k+1} = a xi_k + (1 - a) u_k,  a = e^(omega dT),  k = 0..N-1, xi_0 the measured DCM,
+/// over the ZMPs u_0..u_{N-1} (n = 2N variables, x/y interleaved: u_k = (x_{2k}, x_{2k+1})):
+///   min  sum_k Q_k |xi_k - xi_ref(t + k dT)|^2 + R sum_k |u_k - u_{k-1}|^2   (u_{-1}: the last output)
+///   s.t. u_k inside the support polygon of the contacts planned at t + k dT, for EVERY k
+///        (each polygon as <= 8 half planes: m = 8N rows, unused rows have infinite bounds),
+/// Q_k = dcm_weight (+ terminal_dcm_weight at k = N). The DCM states are condensed out, so H is
+/// dense, constant (omega, dT, N and the weights only) and built once in the constructor. Each
+/// cycle writes g in place from the measured DCM and the planned DCM preview; the constraint rows
+/// of sample k are rewritten in place only when the contact phase (or plan) at t + k dT changes.
+/// Solved by the backend named in [dcm_mpc] solver through qp::makeSolver; if it fails, the
+/// saturated instantaneous law is used for that cycle (solver_ok = false).
+#include "control/dcm_controller.hpp"
+#include "control/dcm_tracking_controller.hpp"
+#include "solvers/qp_problem.hpp"
+#include "solvers/qp_solver.hpp"
+#include "solvers/solver_settings.hpp"
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace telewalk::io {
+class ConfigTable;
+}
+
+namespace telewalk::control {
+
+class DcmMpc final : public DcmTrackingController {
+ public:
+  /// Table [dcm_mpc]; sub-table [dcm_mpc.solver_settings] goes to the backend as SolverSettings.
+  struct Options {
+    double sampling_s = 0.04;           ///< s, dT of the MPC (coarser than the control period)
+    int horizon_samples = 25;           ///< N: horizon N dT = 1 s
+    double dcm_weight = 1.0;            ///< Q, 1/m^2
+    double terminal_dcm_weight = 10.0;  ///< added to Q on the last sample, 1/m^2
+    double zmp_increment_weight = 0.001; ///< R, 1/m^2
+    std::string solver = "active-set";  ///< a qp::makeSolver name
+    qp::SolverSettings solver_settings; ///< backend options
+
+    /// @throws io::ConfigError naming the key (also for an unknown solver or bad solver settings).
+    static Options fromConfig(const io::ConfigTable& table);
+  };
+
+  /// Builds H, reserves the problem and the solver. @throws std::invalid_argument (unknown solver).
+  /// @param fallback gains of the instantaneous law used when the QP fails.
+  DcmMpc(const Options& options, double omega, const DcmController::Options& fallback, double control_period_s);
+
+  std::string_view name() const override { return "mpc"; }
+  void reset(const Eigen::Vector2d& zmp_W) override;
+  const DcmControlOutput& update(const DcmControlInput& input) override;
+
+  const Options& options() const { return options_; }
+  const qp::QpProblem& problem() const { return problem_; }
+  const qp::QpResult& lastResult() const { return solver_->result(); }
+  const qp::QpSolver& solver() const { return *solver_; }
+  /// Predicted DCM at sample k = 1..N of the last solve.
+  Eigen::Vector2d predictedDcm(int k) const;
+  /// Number of constraint-row rebuilds since construction (they happen on contact changes only).
+  std::int64_t rowRebuilds() const { return row_rebuilds_; }
+
+ private:
+  void writeRows(int k, const trajectory::SupportPolygon& polygon);
+
+  Options options_;
+  double omega_;
+  int N_;
+  double a_, b_;
+  Eigen::MatrixXd Phi_;     // N x N: xi_k = a^k xi_0 + sum_j Phi(k-1, j) u_j
+  Eigen::VectorXd a_pow_;   // a^k, k = 1..N
+  Eigen::VectorXd q_;       // Q_k
+  Eigen::MatrixXd PhiTQ_;   // Phi' diag(Q)
+  Eigen::VectorXd r_x_, r_y_;  // DCM references, samples 1..N
+  Eigen::VectorXd tmp_x_, tmp_y_;
+  qp::QpProblem problem_;
+  std::unique_ptr<qp::QpSolver> solver_;
+  std::vector<std::uint64_t> row_key_;  // (plan revision, phase) per sample
+  Eigen::Vector2d u_prev_ = Eigen::Vector2d::Zero();
+  Eigen::Vector2d last_dcm_ = Eigen::Vector2d::Zero();
+  DcmController fallback_;
+  trajectory::SupportPolygon polygon_;
+  std::int64_t row_rebuilds_ = 0;
+};
+
+}  // namespace telewalk::control

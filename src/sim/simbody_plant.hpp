@@ -1,0 +1,84 @@
+#pragma once
+// The simulated robot: a Simbody multibody system built from the merged RobotModel, with joint
+// position servos (PD, torque-limited by the URDF efforts), compliant point contact between the
+// collision boxes and a flat ground (z = 0 in W), and measurements like a real robot's. It implements
+// io::RobotInterface, so the controller cannot tell it from hardware. Simbody stays behind a pimpl.
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <map>
+#include <memory>
+#include <string>
+
+#include "io/robot_interface.hpp"
+#include "model/robot_model.hpp"
+
+namespace telewalk::io {
+class ConfigTable;
+}
+
+namespace telewalk::sim {
+
+/// TOML table [sim]. Defaults hold the iCub on its feet at 100 Hz control with a real-time factor
+/// well below 1 on one core (see README).
+struct SimbodyPlantOptions {
+  double period_s = 0.01;                 ///< controller period; the plant integrates this long per cycle
+  std::string integrator = "semi-explicit-euler2";  ///< or "runge-kutta-merson"
+  double accuracy = 1e-3;                 ///< integrator relative accuracy
+  double max_step_s = 2e-3;               ///< largest integrator step
+  double gravity_mps2 = 9.81;
+  double contact_stiffness_npm = 1.5e5;   ///< per contact point [N/m]
+  double contact_damping_nspm = 1.5e3;    ///< per contact point [N s/m]
+  double friction_coefficient = 1.0;
+  double friction_transition_mps = 0.05;  ///< regularised Coulomb friction: full friction above this slip
+                                          ///< (the main cost driver: 0.01 doubles the integration time)
+  double servo_kp = 300;                  ///< default joint servo stiffness [N m/rad]
+  double servo_kd = 3;                    ///< default joint servo damping [N m s/rad]
+  /// Per-joint overrides: a joint whose name contains the key uses (kp, kd); longest key wins.
+  std::map<std::string, std::pair<double, double>> servo_gains = {
+      {"hip", {1500, 15}}, {"knee", {1500, 15}}, {"ankle", {1500, 15}}, {"torso", {1500, 15}}};
+  double fall_height_ratio = 0.7;         ///< fallen if the base drops below this share of its start height
+  double body_ground_clearance_m = 0.03;  ///< fallen if a non-foot body origin/CoM gets this close to the ground
+
+  /// Reads and validates [sim]; unknown keys and out-of-range values are ConfigErrors.
+  static SimbodyPlantOptions fromConfig(const io::ConfigTable& table);
+};
+
+class SimbodyPlant final : public io::RobotInterface {
+ public:
+  /// @param foot_bodies the bodies that may touch the ground (those of the sole frames).
+  SimbodyPlant(const model::RobotModel& model, int left_sole_frame, int right_sole_frame,
+               const SimbodyPlantOptions& options);
+  ~SimbodyPlant() override;
+
+  /// Places the robot at base pose X_WB with joints s, at rest; servo references = s.
+  void reset(const Eigen::Isometry3d& X_WB, const Eigen::VectorXd& s);
+
+  int nJoints() const override;
+  bool read(io::RobotMeasurement& m) override;
+  bool writePositionReferences(const Eigen::Ref<const Eigen::VectorXd>& q_ref) override;
+  void waitForNextCycle() override;
+  double periodSeconds() const override;
+  std::string describe() const override;
+
+  /// External force [N] on the base origin, expressed in W, for the next `duration_s` (a push).
+  void push(const Eigen::Vector3d& force_W, double duration_s);
+
+  struct FallState {
+    bool fallen = false;
+    double time_s = 0;
+    std::string reason;
+  };
+  /// Checked at every cycle; latched once fallen.
+  const FallState& fallState() const;
+  double time() const;
+  /// Wall-clock seconds spent integrating so far (for the real-time factor).
+  double integrationWallSeconds() const;
+  Eigen::Isometry3d trueBasePose() const;
+  int nContactPoints() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace telewalk::sim
