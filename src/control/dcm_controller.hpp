@@ -18,7 +18,7 @@ class DcmController final : public DcmTrackingController {
  public:
   /// Table [dcm_controller] (its `type` key is read by SimplifiedModelController).
   struct Options {
-    Eigen::Vector2d kp{1.6, 1.6};     ///< > 1 each (Kp > I)
+    Eigen::Vector2d kp{1.8, 1.8};     ///< > 1 each (Kp > I); the public runs used 1.1-1.2 (too slow for 5 mm in 1 s)
     Eigen::Vector2d ki{0.0, 0.0};     ///< >= 0 each, 1/s
     double integral_limit = 0.02;     ///< m s, clamp of each integral component
     bool saturate_zmp = true;         ///< project onto the support polygon ([feet] zmp_box)

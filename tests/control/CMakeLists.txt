@@ -1,0 +1,10 @@
+telewalk_add_test(NAME control_dcm_controller_test SOURCES dcm_controller_test.cpp
+                  LIBS telewalk_control LABELS unit)
+telewalk_add_test(NAME control_closed_loop_test SOURCES closed_loop_test.cpp
+                  LIBS telewalk_control LABELS unit)
+telewalk_add_test(NAME control_dcm_mpc_backends_test SOURCES dcm_mpc_backends_test.cpp
+                  LIBS telewalk_control LABELS slow)
+telewalk_add_test(NAME control_walking_layers_config_test SOURCES walking_layers_config_test.cpp
+                  LIBS telewalk_control LABELS unit)
+telewalk_add_test(NAME control_simplified_model_alloc_test SOURCES simplified_model_alloc_test.cpp
+                  LIBS telewalk_control telewalk_test_support LABELS alloc)
