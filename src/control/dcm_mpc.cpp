@@ -87,6 +87,10 @@ DcmMpc::DcmMpc(const Options& options, double omega, const DcmController::Option
   tmp_y_.setZero(N);
   row_key_.assign(N, std::numeric_limits<std::uint64_t>::max());
   solver_->reserve(2 * N, kRowsPerSample * N);
+  // One solve at construction (g = 0, rows unbounded): QpSolver::solve() sizes its result vectors
+  // on the first solve at a size, which reserve() does not do; afterwards update() allocates nothing.
+  (void)solver_->solve(problem_);
+  solver_->resetWarmStart();
 }
 
 void DcmMpc::reset(const Eigen::Vector2d& zmp_W) {

@@ -19,6 +19,13 @@ SimplifiedModelController::Options SimplifiedModelController::Options::fromConfi
   return o;
 }
 
+WalkingLayersOptions loadWalkingLayers(const io::ConfigTable& root) {
+  WalkingLayersOptions o;
+  o.trajectory = trajectory::WalkingTrajectory::Options::fromConfig(root);
+  o.control = SimplifiedModelController::Options::fromConfig(root, o.trajectory.dcm.omega());
+  return o;
+}
+
 namespace {
 SoleReference sole(const trajectory::FootState& f) {
   SoleReference s;

@@ -56,6 +56,12 @@ struct SimplifiedModelMeasurement {
 /// Fills the feet and timing fields of `out` from the trajectory references (no control involved).
 void fillFeet(const trajectory::WalkingReference& ref, WholeBodyReference& out);
 
+/// The options of both layers from one file (config/walking_layers.toml): the trajectory tables
+/// ([walking], [planner], [feet], [dcm]) and the control tables ([dcm_controller],
+/// [zmp_com_controller], [dcm_mpc]). @throws io::ConfigError naming the key.
+struct WalkingLayersOptions;
+WalkingLayersOptions loadWalkingLayers(const io::ConfigTable& root);
+
 class SimplifiedModelController {
  public:
   enum class Type { Instantaneous, Mpc };
@@ -96,6 +102,11 @@ class SimplifiedModelController {
   Eigen::Vector2d com_star_ = Eigen::Vector2d::Zero();
   trajectory::WalkingReference reference_;
   WholeBodyReference output_;
+};
+
+struct WalkingLayersOptions {
+  trajectory::WalkingTrajectory::Options trajectory;
+  SimplifiedModelController::Options control;
 };
 
 }  // namespace telewalk::control

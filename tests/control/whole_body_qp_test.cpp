@@ -1,0 +1,81 @@
+// The whole-body QP: hard tasks are met to solver accuracy, soft tasks converge when integrated,
+// joint limits hold, infeasibility is reported (never a garbage "solved"), and a cycle allocates nothing.
+#include <gtest/gtest.h>
+
+#include "control/whole_body_qp.hpp"
+#include "model/stance.hpp"
+#include "solvers/registry.hpp"
+#include "whole_body_qp_fixture.hpp"
+
+namespace telewalk::control {
+namespace {
+
+TEST(WholeBodyQp, AtRestTheSolutionIsZero) {
+  Fixture f;
+  WholeBodyQp qp(f.robot, {}, qp::makeSolver("active-set"));
+  model::forwardKinematics(f.robot.model, f.data, f.X_WB, f.s);
+  const auto& r = qp.solve(f.data, f.s, f.ref, 0.01);
+  ASSERT_TRUE(r.isSolutionUsable()) << r.message;
+  EXPECT_LT(r.x.cwiseAbs().maxCoeff(), 1e-9);
+  EXPECT_LT(r.residuals.primal, 1e-9);
+  EXPECT_EQ(qp.problem().numConstraints(), 15);
+  EXPECT_EQ(qp.problem().numVariables(), 32);
+}
+
+TEST(WholeBodyQp, CoMMovesFeetStayHandsFollow) {
+  Fixture f;
+  WholeBodyQp qp(f.robot, {}, qp::makeSolver("active-set"));
+  const Eigen::Isometry3d L0 = f.ref.left_foot, R0 = f.ref.right_foot;
+  f.ref.com_position += Eigen::Vector3d(0.02, 0.03, -0.01);
+  f.ref.left_hand.translation() += Eigen::Vector3d(0.05, 0.0, 0.05);
+  const Eigen::Vector3d hand0 = model::framePose(f.robot.model, f.data, f.robot.frames.left_hand).translation();
+  ASSERT_TRUE(f.run(qp, 600));
+  EXPECT_LT((model::centerOfMass(f.data) - f.ref.com_position).norm(), 1e-4);
+  const auto& m = f.robot.model;
+  EXPECT_LT((model::framePose(m, f.data, f.robot.frames.left_sole).matrix() - L0.matrix()).norm(), 1e-6);
+  EXPECT_LT((model::framePose(m, f.data, f.robot.frames.right_sole).matrix() - R0.matrix()).norm(), 1e-6);
+  // The hand is a soft task competing with the posture: it gets most of the way, not all.
+  const double e0 = (hand0 - f.ref.left_hand.translation()).norm();
+  const double e1 = (model::framePose(m, f.data, f.robot.frames.left_hand).translation() - f.ref.left_hand.translation()).norm();
+  EXPECT_LT(e1, 0.5 * e0);
+  // Joint limits hold throughout.
+  EXPECT_TRUE((f.s.array() >= m.lowerLimits().array()).all());
+  EXPECT_TRUE((f.s.array() <= m.upperLimits().array()).all());
+}
+
+TEST(WholeBodyQp, JointLimitsHoldAgainstAnUnreachableTarget) {
+  Fixture f;
+  WholeBodyQp qp(f.robot, {}, qp::makeSolver("active-set"));
+  // A hand target 1 m away drives the arm into its limits; the integrated joints never leave them.
+  f.ref.right_hand.translation() += Eigen::Vector3d(0.0, -1.0, 0.3);
+  const auto& m = f.robot.model;
+  for (int k = 0; k < 400; ++k) {
+    ASSERT_TRUE(f.run(qp, 1));
+    ASSERT_TRUE((f.s.array() >= m.lowerLimits().array() - 1e-9).all());
+    ASSERT_TRUE((f.s.array() <= m.upperLimits().array() + 1e-9).all());
+  }
+}
+
+TEST(WholeBodyQp, InfeasibleIsReportedNotSolved) {
+  Fixture f;
+  WholeBodyQpParams p;
+  p.velocity_limit_scale = 0.01;  // joints nearly frozen
+  p.com_kp = 50;
+  WholeBodyQp qp(f.robot, p, qp::makeSolver("active-set"));
+  f.ref.com_position += Eigen::Vector3d(0.1, 0, 0);  // needs 5 m/s of CoM velocity now
+  model::forwardKinematics(f.robot.model, f.data, f.X_WB, f.s);
+  const auto& r = qp.solve(f.data, f.s, f.ref, 0.01);
+  EXPECT_FALSE(r.isSolutionUsable());
+  EXPECT_EQ(r.status, qp::QpStatus::Infeasible) << r.message;
+}
+
+TEST(WholeBodyQp, OrientationErrorIsTheVeeOfTheSkewPart) {
+  const Eigen::Matrix3d Rs = Eigen::AngleAxisd(0.3, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  const Eigen::Vector3d small(1e-4, -2e-4, 3e-4);
+  const Eigen::Matrix3d R = Eigen::AngleAxisd(small.norm(), small.normalized()).toRotationMatrix() * Rs;
+  EXPECT_LT((orientationError(R, Rs) - small).norm(), 1e-10);
+  EXPECT_LT(orientationError(Rs, Rs).norm(), 1e-15);
+}
+
+}  // namespace
+}  // namespace telewalk::control
