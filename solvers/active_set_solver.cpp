@@ -117,6 +117,8 @@ void ActiveSetSolver::reserve(Eigen::Index n, Eigen::Index m) {
   dep_eq_ids_.reserve(cap);
   prev_ids_.clear();
   prev_ids_.reserve(cap);
+  skipped_.clear();
+  skipped_.reserve(static_cast<std::size_t>(2 * (n + m)));
   eq_snapshot_ids_.clear();
   eq_snapshot_ids_.reserve(cap);
   row_changed_.assign(static_cast<std::size_t>(m), 1);
@@ -154,17 +156,11 @@ bool ActiveSetSolver::factorHessian(const QpProblem& p) {
   auto cholesky = [&](double shift) {
     L_ = p.H;
     if (shift != 0.0) L_.diagonal().array() += shift;
+    Eigen::LLT<Eigen::Ref<Eigen::MatrixXd>> llt(L_);  // in place: L_ holds L in its lower triangle
+    if (llt.info() != Eigen::Success) return false;
     for (Eigen::Index j = 0; j < n; ++j) {
-      // L(j:n, j) = (A(j:n, j) - L(j:n, 0:j) L(j, 0:j)') / L(j, j)
-      if (j > 0) {
-        L_.col(j).tail(n - j).noalias() -=
-            L_.block(j, 0, n - j, j) * L_.row(j).head(j).transpose();
-      }
-      const double pivot = L_(j, j);
+      const double pivot = L_(j, j) * L_(j, j);
       if (!(pivot > options_.pd_tolerance * max_diag) || !std::isfinite(pivot)) return false;
-      const double ljj = std::sqrt(pivot);
-      L_(j, j) = ljj;
-      if (j + 1 < n) L_.col(j).tail(n - j - 1) /= ljj;
     }
     return true;
   };
@@ -176,15 +172,9 @@ bool ActiveSetSolver::factorHessian(const QpProblem& p) {
     rho_ = options_.proximal_rho * max_diag;
     if (!cholesky(rho_)) return false;
   }
-  // Jinv_ = L^-T: column k solves L' x = e_k, x upper triangular.
-  Jinv_.setZero();
-  for (Eigen::Index k = 0; k < n; ++k) {
-    Jinv_(k, k) = 1.0 / L_(k, k);
-    for (Eigen::Index i = k - 1; i >= 0; --i) {
-      const Eigen::Index len = k - i;
-      Jinv_(i, k) = -L_.col(i).segment(i + 1, len).dot(Jinv_.col(k).segment(i + 1, len)) / L_(i, i);
-    }
-  }
+  // Jinv_ = L^-T: solve L' X = I (upper triangular result).
+  Jinv_.setIdentity();
+  L_.triangularView<Eigen::Lower>().transpose().solveInPlace(Jinv_);
   factor_valid_ = true;
   snapshot_valid_ = false;
   state_valid_ = false;
@@ -390,7 +380,12 @@ QpStatus ActiveSetSolver::runDual(const QpProblem& p, int& iterations, double de
   const auto m2 = static_cast<int>(2 * m);
   const double ftol = options_.feasibility_tolerance;
 
+  for (int id : skipped_) {
+    if (in_active_[static_cast<std::size_t>(id)] == 2) in_active_[static_cast<std::size_t>(id)] = 0;
+  }
+  skipped_.clear();
   computeSubspacePoint(p);
+restart:
   // Inequalities with a wrong-sign multiplier leave the working set (most negative first).
   for (;;) {
     int worst = -1;
@@ -424,6 +419,7 @@ QpStatus ActiveSetSolver::runDual(const QpProblem& p, int& iterations, double de
       const double ax = Ax_(i);
       const double lo = p.lbA(i);
       const double hi = p.ubA(i);
+      // in_active_: 1 = in the working set, 2 = skipped for this run (see the certificate below).
       const bool act_lo = in_active_[static_cast<std::size_t>(2 * i)] != 0;
       const bool act_hi = in_active_[static_cast<std::size_t>(2 * i + 1)] != 0;
       if (lo > -kInfinity && !act_lo) {
@@ -458,6 +454,10 @@ QpStatus ActiveSetSolver::runDual(const QpProblem& p, int& iterations, double de
     }
     if (p_id < 0) {
       computeSubspacePoint(p);  // refinement from the final factorization
+      for (int k = 0; k < q_; ++k) {
+        // After a skipped (roundoff) constraint a multiplier may have turned negative: go on.
+        if (!is_eq_[static_cast<std::size_t>(k)] && u_(k) < 0.0) goto restart;
+      }
       return QpStatus::Solved;
     }
 
@@ -488,7 +488,16 @@ QpStatus ActiveSetSolver::runDual(const QpProblem& p, int& iterations, double de
         zn = d_.tail(n - q_).squaredNorm();
         t2 = -s_p / zn;
       }
-      if (k_block < 0 && !(t2 < std::numeric_limits<double>::infinity())) return QpStatus::Infeasible;
+      if (k_block < 0 && !(t2 < std::numeric_limits<double>::infinity())) {
+        // GI certificate of infeasibility. A violation within the primal tolerance is roundoff on
+        // a degenerate vertex: leave p out of this run instead (the residual check still applies).
+        if (-s_p <= options_.primal_tolerance * std::max(1.0, std::abs(b_p))) {
+          in_active_[static_cast<std::size_t>(p_id)] = 2;
+          skipped_.push_back(p_id);
+          break;
+        }
+        return QpStatus::Infeasible;
+      }
       if (!(t2 < std::numeric_limits<double>::infinity())) {
         // Pure dual step: the blocking constraint leaves, p's multiplier grows.
         if (q_ > 0) u_.head(q_).noalias() -= t1 * r_.head(q_);

@@ -112,7 +112,7 @@ class ActiveSetSolver final : public QpSolver {
 
   Eigen::MatrixXd H_cache_, L_, Jinv_, J_, R_, Jeq_, Req_, AT_;
   Eigen::VectorXd x_, u_, d_, z_, r_, w_, v_, b_act_, g_eff_, Ax_, rownorm_, x_prox_, dx_;
-  std::vector<int> active_, eq_ids_, new_eq_ids_, dep_eq_ids_, prev_ids_, eq_snapshot_ids_;
+  std::vector<int> active_, skipped_, eq_ids_, new_eq_ids_, dep_eq_ids_, prev_ids_, eq_snapshot_ids_;
   std::vector<unsigned char> is_eq_, row_changed_, zero_row_, in_active_;
   int q_ = 0, q_eq_ = 0;
   bool factor_valid_ = false, prox_mode_ = false, snapshot_valid_ = false, state_valid_ = false;

@@ -15,14 +15,15 @@ struct ConstraintSide {
   Eigen::Index row;
   int kind;  // 0 equality (a'x - b), -1 lower hinge max(0, b - a'x), +1 upper hinge max(0, a'x - b)
   double bound;
+  bool held = false;  // hinge held as an equality residual in this round (active-set outer loop)
 };
 
 // Residuals: [L'x + c (n); sqrt(w) * constraint terms (k)].
 class QpCost final : public ceres::CostFunction {
  public:
   QpCost(const Eigen::MatrixXd& Lt, const Eigen::VectorXd& c, const QpProblem& p,
-         std::vector<ConstraintSide> sides, double sqrt_w)
-      : Lt_(Lt), c_(c), p_(p), sides_(std::move(sides)), sqrt_w_(sqrt_w) {
+         const std::vector<ConstraintSide>& sides, double sqrt_w)
+      : Lt_(Lt), c_(c), p_(p), sides_(sides), sqrt_w_(sqrt_w) {
     set_num_residuals(static_cast<int>(Lt.rows() + static_cast<Eigen::Index>(sides_.size())));
     mutable_parameter_block_sizes()->push_back(static_cast<int>(Lt.cols()));
   }
@@ -44,7 +45,7 @@ class QpCost final : public ceres::CostFunction {
       const double v = p_.A.row(cs.row).dot(x) - cs.bound;
       double value = 0.0;
       double slope = 0.0;
-      if (cs.kind == 0) {
+      if (cs.kind == 0 || cs.held) {
         value = v;
         slope = 1.0;
       } else if (cs.kind < 0 && v < 0.0) {
@@ -67,7 +68,7 @@ class QpCost final : public ceres::CostFunction {
   const Eigen::MatrixXd& Lt_;
   const Eigen::VectorXd& c_;
   const QpProblem& p_;
-  std::vector<ConstraintSide> sides_;
+  const std::vector<ConstraintSide>& sides_;
   double sqrt_w_;
 };
 
@@ -140,15 +141,6 @@ void CeresQpSolver::solveImpl(const QpProblem& p, QpResult& result) {
     if (!isInfiniteBound(p.ub(j))) v = std::min(v, p.ub(j));
     x[static_cast<std::size_t>(j)] = v;
   }
-  ceres::Problem::Options problem_options;
-  problem_options.cost_function_ownership = ceres::TAKE_OWNERSHIP;
-  ceres::Problem problem(problem_options);
-  problem.AddResidualBlock(new QpCost(Lt, c, p, std::move(sides), std::sqrt(options_.constraint_weight)),
-                           nullptr, x.data());
-  for (Eigen::Index j = 0; j < n; ++j) {
-    if (!isInfiniteBound(p.lb(j))) problem.SetParameterLowerBound(x.data(), static_cast<int>(j), p.lb(j));
-    if (!isInfiniteBound(p.ub(j))) problem.SetParameterUpperBound(x.data(), static_cast<int>(j), p.ub(j));
-  }
   ceres::Solver::Options so;
   so.linear_solver_type = ceres::DENSE_QR;
   so.minimizer_progress_to_stdout = false;
@@ -160,9 +152,65 @@ void CeresQpSolver::solveImpl(const QpProblem& p, QpResult& result) {
   so.parameter_tolerance = options_.parameter_tolerance;
   so.num_threads = 1;
   ceres::Solver::Summary summary;
-  ceres::Solve(so, &problem, &summary);
+  // Ceres' projected trust-region step can stall on an active bound. So: solve, then hold the
+  // variables that sit on a bound with the gradient pushing outwards constant (SubsetManifold) and
+  // solve again, until that set repeats (at most bound_rounds rounds).
+  // Penalty continuation: the weight grows x100 per round from 1e2 to constraint_weight (a large
+  // weight from the start makes the hinge problem stiff and the trust region crawl).
+  std::vector<int> fixed, previous;
+  int total_iterations = 0;
+  double weight = std::min(1e2, options_.constraint_weight);
+  for (int round = 0; round < 30; ++round) {
+    const double sqrt_w = std::sqrt(weight);
+    ceres::Problem::Options problem_options;
+    problem_options.cost_function_ownership = ceres::TAKE_OWNERSHIP;
+    ceres::Problem problem(problem_options);
+    problem.AddResidualBlock(new QpCost(Lt, c, p, sides, sqrt_w), nullptr, x.data());
+    for (Eigen::Index j = 0; j < n; ++j) {
+      if (!isInfiniteBound(p.lb(j))) problem.SetParameterLowerBound(x.data(), static_cast<int>(j), p.lb(j));
+      if (!isInfiniteBound(p.ub(j))) problem.SetParameterUpperBound(x.data(), static_cast<int>(j), p.ub(j));
+    }
+    if (static_cast<Eigen::Index>(fixed.size()) == n) break;
+    if (!fixed.empty()) problem.SetManifold(x.data(), new ceres::SubsetManifold(static_cast<int>(n), fixed));
+    ceres::Solve(so, &problem, &summary);
+    total_iterations += static_cast<int>(summary.iterations.size());
+    if (summary.termination_type == ceres::FAILURE) break;
+    // Gradient of the penalized objective at x.
+    const auto xv = Eigen::Map<const Eigen::VectorXd>(x.data(), n);
+    Eigen::VectorXd grad = p.H * xv + p.g;
+    for (const ConstraintSide& cs : sides) {
+      const double v = p.A.row(cs.row).dot(xv) - cs.bound;
+      double y = 0.0;
+      if (cs.kind == 0 || cs.held || (cs.kind < 0 && v < 0.0) || (cs.kind > 0 && v > 0.0)) {
+        y = weight * v;
+      }
+      grad += y * p.A.row(cs.row).transpose();
+    }
+    // Hinges: a violated one is held as an equality next round; a held one whose multiplier has the
+    // wrong sign (the row wants to leave its bound) is released.
+    bool rows_changed = false;
+    for (ConstraintSide& cs : sides) {
+      if (cs.kind == 0) continue;
+      const double v = p.A.row(cs.row).dot(xv) - cs.bound;
+      const bool violated = (cs.kind < 0 && v < 0.0) || (cs.kind > 0 && v > 0.0);
+      const bool hold = cs.held ? violated : violated;
+      if (hold != cs.held) {
+        cs.held = hold;
+        rows_changed = true;
+      }
+    }
+    previous = fixed;
+    fixed.clear();
+    for (Eigen::Index j = 0; j < n; ++j) {
+      const bool at_lb = !isInfiniteBound(p.lb(j)) && xv(j) <= p.lb(j) && grad(j) > 0.0;
+      const bool at_ub = !isInfiniteBound(p.ub(j)) && xv(j) >= p.ub(j) && grad(j) < 0.0;
+      if (at_lb || at_ub) fixed.push_back(static_cast<int>(j));
+    }
+    if (fixed == previous && !rows_changed && weight >= options_.constraint_weight) break;
+    weight = std::min(weight * 100.0, options_.constraint_weight);
+  }
   result.x = Eigen::Map<const Eigen::VectorXd>(x.data(), n);
-  result.iterations = static_cast<int>(summary.iterations.size());
+  result.iterations = total_iterations;
   estimateMultipliers(p, result.x, options_.active_tolerance, result.y_A, result.y_bounds);
   switch (summary.termination_type) {
     case ceres::CONVERGENCE:

@@ -1,0 +1,14 @@
+telewalk_add_test(NAME solvers_unit_test
+  SOURCES qp_problem_test.cpp settings_registry_test.cpp active_set_solver_test.cpp
+          backends_test.cpp warm_start_test.cpp maros_meszaros_test.cpp
+  LIBS telewalk_solvers
+  LABELS unit)
+telewalk_add_test(NAME solvers_alloc_test
+  SOURCES active_set_alloc_test.cpp
+  LIBS telewalk_solvers telewalk_test_support
+  LABELS alloc)
+telewalk_add_test(NAME solvers_qp_commands_test
+  SOURCES qp_commands_test.cpp ${PROJECT_SOURCE_DIR}/src/apps/qp_commands.cpp
+  LIBS telewalk_solvers CLI11::CLI11 fmt::fmt
+  LABELS unit)
+target_include_directories(solvers_qp_commands_test PRIVATE ${PROJECT_SOURCE_DIR}/src)
