@@ -18,3 +18,20 @@ Eigen::Matrix3d yawOnly(const Eigen::Matrix3d& R) {
 }
 
 }  // namespace telewalk::model
+
+namespace telewalk::model {
+
+void integrateConfiguration(Eigen::Isometry3d& X_WB, Eigen::Ref<Eigen::VectorXd> s,
+                            const Eigen::Ref<const Eigen::VectorXd>& nu, double dt) {
+  X_WB.translation() += dt * nu.head<3>();
+  const Eigen::Vector3d w = dt * nu.segment<3>(3);
+  const double a = w.norm();
+  if (a > 1e-15) {
+    const Eigen::Matrix3d R = Eigen::AngleAxisd(a, w / a).toRotationMatrix() * X_WB.linear();
+    // Re-orthonormalise so that rounding never accumulates over a long run.
+    X_WB.linear() = Eigen::Quaterniond(R).normalized().toRotationMatrix();
+  }
+  s += dt * nu.tail(s.size());
+}
+
+}  // namespace telewalk::model

@@ -15,3 +15,11 @@ Eigen::Isometry3d basePoseFromFrame(const RobotModel& model, RobotData& data, co
 Eigen::Matrix3d yawOnly(const Eigen::Matrix3d& R);
 
 }  // namespace telewalk::model
+
+namespace telewalk::model {
+
+/// Moves (X_WB, s) along nu (mixed representation) for dt: p += v dt, R = exp(omega dt) R, s += s_dot dt.
+void integrateConfiguration(Eigen::Isometry3d& X_WB, Eigen::Ref<Eigen::VectorXd> s,
+                            const Eigen::Ref<const Eigen::VectorXd>& nu, double dt);
+
+}  // namespace telewalk::model

@@ -24,7 +24,14 @@ TEST(WholeBodyQp, AtRestTheSolutionIsZero) {
 
 TEST(WholeBodyQp, CoMMovesFeetStayHandsFollow) {
   Fixture f;
-  WholeBodyQp qp(f.robot, {}, qp::makeSolver("active-set"));
+  // The wrists are locked, so a hand translation with a fixed orientation is not reachable: weigh the
+  // hand orientation lightly here to test position tracking.
+  WholeBodyQpParams p;
+  p.hand_weight_standing.tail<3>().setConstant(0.01);
+  // The arms' postural task pulls back towards the home posture (the paper's "large hand error");
+  // soften it so the hand can show that it tracks.
+  p.posture_by_joint = {{"shoulder", {0.02, 1.0}}, {"elbow", {0.02, 1.0}}};
+  WholeBodyQp qp(f.robot, p, qp::makeSolver("active-set"));
   const Eigen::Isometry3d L0 = f.ref.left_foot, R0 = f.ref.right_foot;
   f.ref.com_position += Eigen::Vector3d(0.02, 0.03, -0.01);
   f.ref.left_hand.translation() += Eigen::Vector3d(0.05, 0.0, 0.05);
@@ -37,7 +44,7 @@ TEST(WholeBodyQp, CoMMovesFeetStayHandsFollow) {
   // The hand is a soft task competing with the posture: it gets most of the way, not all.
   const double e0 = (hand0 - f.ref.left_hand.translation()).norm();
   const double e1 = (model::framePose(m, f.data, f.robot.frames.left_hand).translation() - f.ref.left_hand.translation()).norm();
-  EXPECT_LT(e1, 0.5 * e0);
+  EXPECT_LT(e1, 0.3 * e0);
   // Joint limits hold throughout.
   EXPECT_TRUE((f.s.array() >= m.lowerLimits().array()).all());
   EXPECT_TRUE((f.s.array() <= m.upperLimits().array()).all());

@@ -1,0 +1,202 @@
+#include "control/whole_body_qp.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <limits>
+
+#include "io/config.hpp"
+
+namespace telewalk::control {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+Vector6d readWeight6(const io::ConfigTable& t, std::string_view key, const Vector6d& fallback) {
+  if (!t.has(key)) return fallback;
+  const auto v = t.getDoubleArray(key, 6, io::Range::nonNegative());
+  return Eigen::Map<const Vector6d>(v.data());
+}
+
+}  // namespace
+
+WholeBodyQpParams WholeBodyQpParams::fromConfig(const io::ConfigTable& t) {
+  using io::Range;
+  t.rejectUnknownKeys({"com_kp", "com_ki", "foot_kp", "foot_ki", "foot_kw", "hand_kp", "hand_ki", "hand_kw",
+                       "hand_weight_standing", "hand_weight_walking", "hand_blend_time_s", "torso_weight",
+                       "torso_kw", "neck_weight", "neck_kw", "posture_weight", "posture_gain", "posture_by_joint",
+                       "regularization", "joint_position_limits", "limit_margin_rad", "velocity_limit_scale",
+                       "integral_limit"});
+  WholeBodyQpParams p;
+  // Gains are inverse time constants of first-order error dynamics: they must be positive, and a
+  // gain above 1/dt would overshoot in one period (checked against the period where it is known).
+  p.com_kp = t.getDouble("com_kp", p.com_kp, Range::positive());
+  p.com_ki = t.getDouble("com_ki", p.com_ki, Range::nonNegative());
+  p.foot_kp = t.getDouble("foot_kp", p.foot_kp, Range::positive());
+  p.foot_ki = t.getDouble("foot_ki", p.foot_ki, Range::nonNegative());
+  p.foot_kw = t.getDouble("foot_kw", p.foot_kw, Range::positive());
+  p.hand_kp = t.getDouble("hand_kp", p.hand_kp, Range::positive());
+  p.hand_ki = t.getDouble("hand_ki", p.hand_ki, Range::nonNegative());
+  p.hand_kw = t.getDouble("hand_kw", p.hand_kw, Range::positive());
+  p.hand_weight_standing = readWeight6(t, "hand_weight_standing", p.hand_weight_standing);
+  p.hand_weight_walking = readWeight6(t, "hand_weight_walking", p.hand_weight_walking);
+  p.hand_blend_time_s = t.getDouble("hand_blend_time_s", p.hand_blend_time_s, Range::nonNegative());
+  p.torso_weight = t.getDouble("torso_weight", p.torso_weight, Range::nonNegative());
+  p.torso_kw = t.getDouble("torso_kw", p.torso_kw, Range::positive());
+  p.neck_weight = t.getDouble("neck_weight", p.neck_weight, Range::nonNegative());
+  p.neck_kw = t.getDouble("neck_kw", p.neck_kw, Range::positive());
+  p.posture_weight = t.getDouble("posture_weight", p.posture_weight, Range::positive());
+  p.posture_gain = t.getDouble("posture_gain", p.posture_gain, Range::nonNegative());
+  if (auto pj = t.optionalTable("posture_by_joint")) {
+    p.posture_by_joint.clear();
+    for (const std::string& k : pj->keys()) {
+      const auto v = pj->getDoubleArray(k, 2, Range::nonNegative());
+      if (!(v[0] > 0)) pj->fail(k, "expected [weight > 0, gain >= 0]");
+      p.posture_by_joint.push_back({k, Eigen::Vector2d(v[0], v[1])});
+    }
+  }
+  p.regularization = t.getDouble("regularization", p.regularization, Range{1e-12, 1.0});
+  p.joint_position_limits = t.getBool("joint_position_limits", p.joint_position_limits);
+  p.limit_margin_rad = t.getDouble("limit_margin_rad", p.limit_margin_rad, Range{0, 0.2});
+  p.velocity_limit_scale = t.getDouble("velocity_limit_scale", p.velocity_limit_scale, Range{0.01, 1.0});
+  p.integral_limit = t.getDouble("integral_limit", p.integral_limit, Range::nonNegative());
+  return p;
+}
+
+Eigen::Vector3d orientationError(const Eigen::Matrix3d& R, const Eigen::Matrix3d& R_star) {
+  const Eigen::Matrix3d A = R * R_star.transpose();
+  // vee(sk(A)) = 1/2 (A32 - A23, A13 - A31, A21 - A12)
+  return 0.5 * Eigen::Vector3d(A(2, 1) - A(1, 2), A(0, 2) - A(2, 0), A(1, 0) - A(0, 1));
+}
+
+WholeBodyQp::WholeBodyQp(const model::RobotDescription& robot, const WholeBodyQpParams& params,
+                         std::unique_ptr<qp::QpSolver> solver)
+    : model_(robot.model), frames_(robot.frames), params_(params), solver_(std::move(solver)),
+      n_(robot.model.nJoints()), nv_(robot.model.nv()) {
+  if (!solver_) throw std::invalid_argument("WholeBodyQp: no solver");
+  qp_.resize(nv_, kEqualities);
+  solver_->reserve(nv_, kEqualities);
+  J6_.resize(6, nv_);
+  WJ_.resize(6, nv_);
+  J_com_.resize(3, nv_);
+  posture_weight_.resize(n_);
+  posture_gain_.resize(n_);
+  for (int j = 0; j < n_; ++j) {
+    posture_weight_[j] = params_.posture_weight;
+    posture_gain_[j] = params_.posture_gain;
+    std::size_t best = 0;
+    for (const auto& [key, wg] : params_.posture_by_joint)
+      if (model_.joint(j).name.find(key) != std::string::npos && key.size() > best) {
+        best = key.size();
+        posture_weight_[j] = wg[0];
+        posture_gain_[j] = wg[1];
+      }
+  }
+  s_lo_ = model_.lowerLimits().array() + params_.limit_margin_rad;
+  s_hi_ = model_.upperLimits().array() - params_.limit_margin_rad;
+  v_max_ = model_.velocityLimits() * params_.velocity_limit_scale;
+}
+
+void WholeBodyQp::reset() {
+  int_com_.setZero();
+  for (auto* v : {&int_foot_[0], &int_foot_[1], &int_hand_[0], &int_hand_[1]}) v->setZero();
+  hand_blend_ = 0;
+  solver_->resetWarmStart();
+}
+
+void WholeBodyQp::addSoftTask(const Eigen::Ref<const Eigen::MatrixXd>& J, const Eigen::Ref<const Eigen::VectorXd>& v_star,
+                              const Eigen::Ref<const Eigen::VectorXd>& weight) {
+  const Eigen::Index r = J.rows();
+  WJ_.topRows(r).noalias() = weight.asDiagonal() * J;
+  qp_.H.noalias() += J.transpose() * WJ_.topRows(r);
+  qp_.g.noalias() -= WJ_.topRows(r).transpose() * v_star;
+}
+
+const qp::QpResult& WholeBodyQp::solve(const model::RobotData& data, const Eigen::Ref<const Eigen::VectorXd>& s,
+                                       const WholeBodyReferences& ref, double dt_s) {
+  const double ilim = params_.integral_limit;
+  auto integrate = [&](Eigen::Vector3d& acc, const Eigen::Vector3d& e) {
+    acc = (acc + e * dt_s).cwiseMax(-ilim).cwiseMin(ilim);
+  };
+
+  qp_.H.setZero();
+  qp_.g.setZero();
+  // Postural task and regularisation on the joint block.
+  qp_.H.diagonal().setConstant(params_.regularization);
+  qp_.H.diagonal().tail(n_) += posture_weight_;
+  // s_dot* = -Ks (s - s_d): the cost -(s_dot*)' Lambda s_dot contributes g = -Lambda s_dot*.
+  qp_.g.tail(n_) = (posture_weight_.array() * posture_gain_.array() * (s - ref.posture).array()).matrix();
+
+  // Hard equalities: CoM (rows 0-2), left foot (3-8), right foot (9-14).
+  Eigen::Vector3d e_com = model::centerOfMass(data) - ref.com_position;
+  integrate(int_com_, e_com);
+  model::comJacobian(model_, data, J_com_);
+  qp_.A.topRows(3) = J_com_;
+  Eigen::Vector3d v_com = ref.com_velocity - params_.com_kp * e_com - params_.com_ki * int_com_;
+  qp_.lbA.head<3>() = v_com;
+  qp_.ubA.head<3>() = v_com;
+  const Eigen::Isometry3d* foot_ref[2] = {&ref.left_foot, &ref.right_foot};
+  const Vector6d* foot_vel[2] = {&ref.left_foot_velocity, &ref.right_foot_velocity};
+  const int foot_frame[2] = {frames_.left_sole, frames_.right_sole};
+  for (int f = 0; f < 2; ++f) {
+    const Eigen::Isometry3d X = model::framePose(model_, data, foot_frame[f]);
+    const Eigen::Vector3d e_p = X.translation() - foot_ref[f]->translation();
+    integrate(int_foot_[f], e_p);
+    Vector6d v;
+    v.head<3>() = foot_vel[f]->head<3>() - params_.foot_kp * e_p - params_.foot_ki * int_foot_[f];
+    v.tail<3>() = foot_vel[f]->tail<3>() - params_.foot_kw * orientationError(X.linear(), foot_ref[f]->linear());
+    model::frameJacobian(model_, data, foot_frame[f], J6_);
+    qp_.A.middleRows(3 + 6 * f, 6) = J6_;
+    qp_.lbA.segment<6>(3 + 6 * f) = v;
+    qp_.ubA.segment<6>(3 + 6 * f) = v;
+  }
+
+  // Soft tasks.
+  const double blend_rate = params_.hand_blend_time_s > 0 ? dt_s / params_.hand_blend_time_s : 1.0;
+  hand_blend_ = std::clamp(hand_blend_ + (ref.walking ? blend_rate : -blend_rate), 0.0, 1.0);
+  const Vector6d w_hand = (1 - hand_blend_) * params_.hand_weight_standing + hand_blend_ * params_.hand_weight_walking;
+  const Eigen::Isometry3d* hand_ref[2] = {&ref.left_hand, &ref.right_hand};
+  const Vector6d* hand_vel[2] = {&ref.left_hand_velocity, &ref.right_hand_velocity};
+  const int hand_frame[2] = {frames_.left_hand, frames_.right_hand};
+  for (int h = 0; h < 2; ++h) {
+    const Eigen::Isometry3d X = model::framePose(model_, data, hand_frame[h]);
+    const Eigen::Vector3d e_p = X.translation() - hand_ref[h]->translation();
+    integrate(int_hand_[h], e_p);
+    Vector6d v;
+    v.head<3>() = hand_vel[h]->head<3>() - params_.hand_kp * e_p - params_.hand_ki * int_hand_[h];
+    v.tail<3>() = hand_vel[h]->tail<3>() - params_.hand_kw * orientationError(X.linear(), hand_ref[h]->linear());
+    model::frameJacobian(model_, data, hand_frame[h], J6_);
+    addSoftTask(J6_, v, w_hand);
+  }
+  const std::pair<int, const Eigen::Matrix3d*> orient[2] = {{frames_.torso, &ref.torso_orientation},
+                                                            {frames_.head, &ref.head_orientation}};
+  const double w_orient[2] = {params_.torso_weight, params_.neck_weight};
+  const double k_orient[2] = {params_.torso_kw, params_.neck_kw};
+  for (int k = 0; k < 2; ++k) {
+    if (w_orient[k] <= 0) continue;
+    const Eigen::Matrix3d R = model::framePose(model_, data, orient[k].first).linear();
+    const Eigen::Vector3d w_star = -k_orient[k] * orientationError(R, *orient[k].second);
+    model::frameJacobian(model_, data, orient[k].first, J6_);
+    const Eigen::Vector3d weight = Eigen::Vector3d::Constant(w_orient[k]);
+    addSoftTask(J6_.bottomRows(3), w_star, weight);
+  }
+
+  // Bounds: base free; joints within velocity limits and, over one period, within their range.
+  qp_.lb.head<6>().setConstant(-kInf);
+  qp_.ub.head<6>().setConstant(kInf);
+  for (int j = 0; j < n_; ++j) {
+    double lo = -v_max_[j], hi = v_max_[j];
+    if (params_.joint_position_limits) {
+      lo = std::max(lo, (s_lo_[j] - s[j]) / dt_s);
+      hi = std::min(hi, (s_hi_[j] - s[j]) / dt_s);
+      // Far outside the range (more than v_max * dt): return towards it at the velocity limit.
+      if (lo > hi) (s[j] > s_hi_[j] ? hi : lo) = (s[j] > s_hi_[j] ? lo : hi);
+    }
+    qp_.lb[6 + j] = lo;
+    qp_.ub[6 + j] = hi;
+  }
+  return solver_->solve(qp_);
+}
+
+}  // namespace telewalk::control

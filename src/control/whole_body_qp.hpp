@@ -1,0 +1,115 @@
+#pragma once
+// The paper's whole-body QP inverse kinematics over nu = (v_B, omega_B, s_dot) (mixed representation,
+// see model/kinematics.hpp):
+//
+//   min  sum_soft 1/2 |J_i nu - v*_i|^2_{W_i}  +  1/2 (s_dot - s_dot*)' Lambda (s_dot - s_dot*)  +  eps/2 |nu|^2
+//   s.t. J_C nu = v*_C,  J_Fl nu = v*_Fl,  J_Fr nu = v*_Fr                       (hard: CoM, both feet)
+//        max(-v_max, (s_min - s)/dt) <= s_dot <= min(v_max, (s_max - s)/dt)     (joint limits over one period)
+//
+// soft tasks: torso (chest) orientation, left and right hand poses (weights blended between standing and
+// walking), head orientation (the operator's head to the neck), and the postural task
+// s_dot* = -Ks (s - s_d). Task velocities follow the paper: v* = feed-forward - [Kp e_p + Ki int e_p;
+// K_w sk(R R*')^vee] with e_p = p - p*, sk(A) = (A - A')/2.
+//
+// The problem is built in place in a preallocated qp::QpProblem each cycle and solved by whichever
+// backend the solver object is; nothing allocates per cycle (with the active-set backend).
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <memory>
+
+#include "model/kinematics.hpp"
+#include "model/robot_description.hpp"
+#include "solvers/qp_solver.hpp"
+
+namespace telewalk::io {
+class ConfigTable;
+}
+
+namespace telewalk::control {
+
+using Vector6d = Eigen::Matrix<double, 6, 1>;
+
+/// TOML table [whole_body_qp]. Defaults: the public reference implementation's iCub gains.
+struct WholeBodyQpParams {
+  double com_kp = 1.0, com_ki = 0.0;                 ///< [1/s], [1/s^2]
+  double foot_kp = 7.0, foot_ki = 0.0, foot_kw = 5.0;
+  double hand_kp = 2.5, hand_ki = 0.0, hand_kw = 1.0;
+  Vector6d hand_weight_standing = (Vector6d() << 10, 10, 10, 1, 1, 1).finished();
+  Vector6d hand_weight_walking = (Vector6d() << 2.5, 2.5, 2.5, 1, 1, 1).finished();
+  double hand_blend_time_s = 0.5;                     ///< time to blend the hand weights
+  double torso_weight = 10.0, torso_kw = 5.0;
+  double neck_weight = 5.0, neck_kw = 5.0;
+  /// Postural task: weight and gain per joint, by name substring (longest match wins), else defaults.
+  double posture_weight = 1.0, posture_gain = 1.0;
+  std::vector<std::pair<std::string, Eigen::Vector2d>> posture_by_joint = {
+      {"torso", {1.0, 3.0}}, {"shoulder", {0.2, 3.0}}, {"elbow", {0.15, 3.0}}, {"neck", {0.5, 3.0}},
+      {"hip", {1.0, 1.0}},   {"knee", {1.0, 1.0}},     {"ankle", {1.0, 1.0}}};
+  double regularization = 1e-6;        ///< eps on every variable, keeps H positive definite
+  bool joint_position_limits = true;   ///< as velocity bounds over one period
+  double limit_margin_rad = 0.01;      ///< keep this far inside the URDF limits
+  double velocity_limit_scale = 0.9;   ///< share of the URDF velocity limits allowed
+  double integral_limit = 0.05;        ///< anti-windup: |integral of e_p| per axis [m s]
+
+  static WholeBodyQpParams fromConfig(const io::ConfigTable& table);
+};
+
+/// What the whole-body layer is asked to track, all in W. Velocities are (linear; angular).
+struct WholeBodyReferences {
+  Eigen::Vector3d com_position = Eigen::Vector3d::Zero();
+  Eigen::Vector3d com_velocity = Eigen::Vector3d::Zero();
+  Eigen::Isometry3d left_foot = Eigen::Isometry3d::Identity(), right_foot = Eigen::Isometry3d::Identity();
+  Vector6d left_foot_velocity = Vector6d::Zero(), right_foot_velocity = Vector6d::Zero();
+  Eigen::Isometry3d left_hand = Eigen::Isometry3d::Identity(), right_hand = Eigen::Isometry3d::Identity();
+  Vector6d left_hand_velocity = Vector6d::Zero(), right_hand_velocity = Vector6d::Zero();
+  Eigen::Matrix3d torso_orientation = Eigen::Matrix3d::Identity();
+  Eigen::Matrix3d head_orientation = Eigen::Matrix3d::Identity();
+  Eigen::VectorXd posture;  ///< s_d, size n
+  bool walking = false;     ///< selects (with blending) the walking hand weights
+};
+
+class WholeBodyQp {
+ public:
+  /// @param solver backend; reserved here for (nv, 15).
+  WholeBodyQp(const model::RobotDescription& robot, const WholeBodyQpParams& params,
+              std::unique_ptr<qp::QpSolver> solver);
+
+  /// Builds and solves the QP at the kinematics in `data` (forwardKinematics already called at the
+  /// IK state, base pose included, joints s) for one period dt_s. Returns the solver's result; the
+  /// solution nu is in result().x only if result().isSolutionUsable(). Does not allocate.
+  const qp::QpResult& solve(const model::RobotData& data, const Eigen::Ref<const Eigen::VectorXd>& s,
+                            const WholeBodyReferences& ref, double dt_s);
+
+  /// Resets integral terms, hand-weight blending and the solver's warm start.
+  void reset();
+
+  const qp::QpProblem& problem() const { return qp_; }
+  const qp::QpResult& result() const { return solver_->result(); }
+  qp::QpSolver& solver() { return *solver_; }
+  const WholeBodyQpParams& params() const { return params_; }
+  int nv() const { return nv_; }
+  static constexpr int kEqualities = 15;  ///< CoM 3 + feet 6 + 6
+  double handBlend() const { return hand_blend_; }
+
+ private:
+  void addSoftTask(const Eigen::Ref<const Eigen::MatrixXd>& J, const Eigen::Ref<const Eigen::VectorXd>& v_star,
+                   const Eigen::Ref<const Eigen::VectorXd>& weight);
+
+  const model::RobotModel& model_;
+  model::RobotFrames frames_;
+  WholeBodyQpParams params_;
+  std::unique_ptr<qp::QpSolver> solver_;
+  int n_, nv_;
+  qp::QpProblem qp_;
+  Eigen::MatrixXd J6_, WJ_;                 // 6 x nv scratch
+  Eigen::MatrixXd J_com_;                   // 3 x nv
+  Eigen::VectorXd posture_weight_, posture_gain_, s_lo_, s_hi_, v_max_;
+  Eigen::Vector3d int_com_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d int_foot_[2] = {Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
+  Eigen::Vector3d int_hand_[2] = {Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
+  double hand_blend_ = 0;  // 0 standing weights, 1 walking weights
+};
+
+/// sk(R R*')^vee: the orientation error used by the paper's task velocities.
+Eigen::Vector3d orientationError(const Eigen::Matrix3d& R, const Eigen::Matrix3d& R_star);
+
+}  // namespace telewalk::control
