@@ -131,10 +131,13 @@ void writeDense(const std::string& path, mat_t* mat, const char* name, const Eig
   if (!var || Mat_VarWrite(mat, var.get(), MAT_COMPRESSION_NONE) != 0) fail(path, std::string("cannot write ") + name);
 }
 
+// matio's own log lines would duplicate our exception messages on stderr.
+void silentLog(int, char*) {}
+
 }  // namespace
 
 MarosMeszarosProblem readMarosMeszaros(const std::string& path) {
-  Mat_LogInit("telewalk");
+  Mat_LogInitFunc("telewalk", &silentLog);
   MatPtr mat(Mat_Open(path.c_str(), MAT_ACC_RDONLY));
   if (!mat) fail(path, "cannot open as a MATLAB .mat file");
   const Eigen::MatrixXd P = readMatrix(path, mat.get(), "P", true);
@@ -245,7 +248,7 @@ void writeMarosMeszaros(const std::string& path, const QpProblem& p, double r) {
     l(m + k) = toFile(p.lb(j));
     u(m + k) = toFile(p.ub(j));
   }
-  Mat_LogInit("telewalk");
+  Mat_LogInitFunc("telewalk", &silentLog);
   MatPtr mat(Mat_CreateVer(path.c_str(), nullptr, MAT_FT_MAT5));
   if (!mat) fail(path, "cannot create the .mat file");
   writeSparse(path, mat.get(), "P", p.H);

@@ -114,7 +114,7 @@ void printDetail(const Row& row, const std::string& solver) {
   fmt::print("iterations:  {}\n", row.iterations);
   fmt::print("residuals:   primal {:.3e}, dual {:.3e}, gap {:.3e}\n", row.residuals.primal,
              row.residuals.dual, row.residuals.gap);
-  fmt::print("solve time:  {:.3f} ms (median)\n", row.median_s * 1e3);
+  fmt::print("solve time:  {:.1f} us (median of the cold repeats)\n", row.median_s * 1e6);
 }
 
 int runQpSolve(const QpSolveArgs& args) {
@@ -127,6 +127,10 @@ int runQpSolve(const QpSolveArgs& args) {
   }
   namespace fs = std::filesystem;
   std::error_code ec;
+  if (!fs::exists(args.path, ec)) {
+    fmt::print(stderr, "telewalk qp solve: error: {}: no such file or folder\n", args.path);
+    return 2;
+  }
   if (fs::is_directory(args.path, ec)) {
     std::vector<std::string> files;
     for (const auto& entry : fs::directory_iterator(args.path, ec)) {
