@@ -2,6 +2,9 @@
 
 #include "io/config.hpp"
 
+#include <cmath>
+#include <numbers>
+
 namespace telewalk::control {
 
 SimplifiedModelController::Options SimplifiedModelController::Options::fromConfig(const io::ConfigTable& root,
@@ -47,6 +50,8 @@ void fillFeet(const trajectory::WalkingReference& ref, WholeBodyReference& out) 
 SimplifiedModelController::SimplifiedModelController(const Options& options,
                                                      const trajectory::WalkingTrajectory::Options& traj)
     : options_(options), dt_(traj.control_period_s), omega_(traj.dcm.omega()), zmp_com_(options.zmp_com) {
+  const double fc = options.zmp_com.measured_zmp_cutoff_hz;
+  zmp_alpha_ = fc > 0.0 ? 1.0 - std::exp(-2.0 * std::numbers::pi * fc * dt_) : 1.0;
   if (options.type == Type::Mpc)
     dcm_ = std::make_unique<DcmMpc>(options.mpc, omega_, options.dcm, dt_);
   else
@@ -56,6 +61,7 @@ SimplifiedModelController::SimplifiedModelController(const Options& options,
 void SimplifiedModelController::reset(const SimplifiedModelMeasurement& m) {
   dcm_->reset(m.zmp_W);
   com_star_ = m.com_W;
+  zmp_filtered_ = m.zmp_W;
 }
 
 const WholeBodyReference& SimplifiedModelController::update(double t_s, const trajectory::WalkingTrajectory& plan,
@@ -63,7 +69,8 @@ const WholeBodyReference& SimplifiedModelController::update(double t_s, const tr
   plan.evaluate(t_s, reference_);
   const Eigen::Vector2d dcm = m.com_W + m.com_velocity_W / omega_;
   const DcmControlOutput& u = dcm_->update({t_s, dcm, &plan});
-  const Eigen::Vector2d v = zmp_com_.computeComVelocity(u.zmp_W, m.zmp_W, reference_.dcm.com,
+  zmp_filtered_ += zmp_alpha_ * (m.zmp_W - zmp_filtered_);
+  const Eigen::Vector2d v = zmp_com_.computeComVelocity(u.zmp_W, zmp_filtered_, reference_.dcm.com,
                                                         reference_.dcm.com_velocity, m.com_W);
   com_star_ += v * dt_;
   fillFeet(reference_, output_);

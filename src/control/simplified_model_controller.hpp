@@ -7,6 +7,7 @@
 /// Per cycle (allocation free):
 ///   plan.advance(t); plan.evaluate(t) -> references;
 ///   xi = x + x_d / omega (measured) -> DCM controller -> r_zmp_ref;
+///   measured ZMP (low-passed, [zmp_com_controller] measured_zmp_cutoff_hz) and r_zmp_ref ->
 ///   ZMP-CoM controller -> x_d*; x* integrates x_d* (starting at the measured CoM at reset()).
 /// Fixed after construction (Options); per-tick state is the integral, the MPC warm start and x*.
 #include "control/dcm_controller.hpp"
@@ -90,6 +91,8 @@ class SimplifiedModelController {
 
   const WholeBodyReference& output() const { return output_; }
   const trajectory::WalkingReference& reference() const { return reference_; }
+  /// The measured ZMP after the low-pass filter, as used by the ZMP-CoM controller last cycle.
+  const Eigen::Vector2d& filteredZmp() const { return zmp_filtered_; }
   DcmTrackingController& dcmController() { return *dcm_; }
   const ZmpComController& zmpComController() const { return zmp_com_; }
   double omega() const { return omega_; }
@@ -100,6 +103,8 @@ class SimplifiedModelController {
   std::unique_ptr<DcmTrackingController> dcm_;
   ZmpComController zmp_com_;
   Eigen::Vector2d com_star_ = Eigen::Vector2d::Zero();
+  Eigen::Vector2d zmp_filtered_ = Eigen::Vector2d::Zero();
+  double zmp_alpha_ = 1.0;  // filter gain per cycle (1: no filter)
   trajectory::WalkingReference reference_;
   WholeBodyReference output_;
 };

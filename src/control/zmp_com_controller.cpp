@@ -19,7 +19,7 @@ std::string ZmpComController::Options::check(double omega) const {
 }
 
 ZmpComController::Options ZmpComController::Options::fromConfig(const io::ConfigTable& t, double omega) {
-  t.rejectUnknownKeys({"k_zmp", "k_com"});
+  t.rejectUnknownKeys({"k_zmp", "k_com", "measured_zmp_cutoff_hz"});
   Options o;
   if (t.has("k_zmp")) {
     const auto v = t.getDoubleArray("k_zmp", 2);
@@ -29,6 +29,7 @@ ZmpComController::Options ZmpComController::Options::fromConfig(const io::Config
     const auto v = t.getDoubleArray("k_com", 2);
     o.k_com = {v[0], v[1]};
   }
+  o.measured_zmp_cutoff_hz = t.getDouble("measured_zmp_cutoff_hz", o.measured_zmp_cutoff_hz, io::Range::nonNegative());
   if (const std::string err = o.check(omega); !err.empty()) {
     const auto colon = err.find(':');
     t.fail(err.substr(0, colon), err.substr(colon + 2));

@@ -4,7 +4,8 @@
 ///   x_d* = x_d_ref - Kzmp (r_zmp_ref - r_zmp) + Kcom (x_ref - x),  Kcom > omega I, 0 < Kzmp < omega I,
 /// diagonal gains; x_ref, x_d_ref are the planned CoM (the LIPM driven by the planned DCM),
 /// r_zmp_ref the DCM controller's ZMP, r_zmp and x measured. Output: the CoM velocity the
-/// whole-body QP tracks. Allocation free.
+/// whole-body QP tracks. Allocation free. The optional measured-ZMP filter is applied by
+/// SimplifiedModelController (it owns the per-tick state).
 #include <Eigen/Core>
 
 namespace telewalk::io {
@@ -19,6 +20,11 @@ class ZmpComController {
   struct Options {
     Eigen::Vector2d k_zmp{3.0, 3.0};   ///< 1/s, 0 < k_zmp < omega
     Eigen::Vector2d k_com{10.0, 10.0}; ///< 1/s, k_com > omega
+    /// Hz, first-order low-pass on the measured ZMP before it enters the law; 0 = none (the paper).
+    /// The raw ZMP of a stiff position-controlled robot reflects this cycle's velocity command at
+    /// once, and the loop gain of that path (servo damping * Kzmp / omega^2) exceeds 1 at 100 Hz:
+    /// the command then alternates cycle to cycle (seen in tests/control/simplified_model_test.cpp).
+    double measured_zmp_cutoff_hz = 2.0;
 
     /// @param omega the LIPM's omega (from [dcm] com_height), for the gain conditions.
     /// @throws io::ConfigError naming the key when a condition fails.

@@ -51,6 +51,13 @@ TEST(WalkingLayersConfig, ShippedFileLoadsWithTheDefaults) {
   EXPECT_EQ(o.control.dcm.kp, d_ctrl.dcm.kp);
   EXPECT_EQ(o.control.zmp_com.k_zmp, d_ctrl.zmp_com.k_zmp);
   EXPECT_EQ(o.control.zmp_com.k_com, d_ctrl.zmp_com.k_com);
+  EXPECT_EQ(o.control.zmp_com.measured_zmp_cutoff_hz, d_ctrl.zmp_com.measured_zmp_cutoff_hz);
+  EXPECT_EQ(o.control.dcm.ki, d_ctrl.dcm.ki);
+  EXPECT_EQ(o.control.dcm.integral_limit, d_ctrl.dcm.integral_limit);
+  EXPECT_EQ(o.control.mpc.dcm_weight, d_ctrl.mpc.dcm_weight);
+  EXPECT_EQ(o.control.mpc.terminal_dcm_weight, d_ctrl.mpc.terminal_dcm_weight);
+  EXPECT_EQ(o.trajectory.dcm.zmp_offset, d_traj.dcm.zmp_offset);
+  EXPECT_EQ(o.trajectory.planner.min_angle_variation_deg, d_traj.planner.min_angle_variation_deg);
   EXPECT_EQ(o.control.mpc.horizon_samples, d_ctrl.mpc.horizon_samples);
   EXPECT_EQ(o.control.mpc.sampling_s, d_ctrl.mpc.sampling_s);
   EXPECT_EQ(o.control.mpc.zmp_increment_weight, d_ctrl.mpc.zmp_increment_weight);
@@ -97,6 +104,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"zmp_com_controller", "k_zmp", "[5.0, 3.0]", "zmp_com_controller.k_zmp"},  // Kzmp < omega
         BadCase{"zmp_com_controller", "k_zmp", "[0.0, 3.0]", "zmp_com_controller.k_zmp"},  // Kzmp > 0
         BadCase{"zmp_com_controller", "k_com", "[10.0, 4.0]", "zmp_com_controller.k_com"}, // Kcom > omega
+        BadCase{"zmp_com_controller", "measured_zmp_cutoff_hz", "-1.0", "zmp_com_controller.measured_zmp_cutoff_hz"},
         BadCase{"dcm", "com_height", "1.2", "zmp_com_controller.k_zmp"},  // omega 2.86 < k_zmp 3
         BadCase{"dcm", "com_height", "-0.53", "dcm.com_height"},
         BadCase{"dcm", "ds_interpolation", "\"linear\"", "dcm.ds_interpolation"},

@@ -11,7 +11,7 @@ struct Fixture {
   model::RobotData data{robot.model};
   Eigen::Isometry3d X_WB;
   Eigen::VectorXd s;
-  WholeBodyReferences ref;
+  WholeBodyQpReferences ref;
   Fixture() {
     s = robot.home_posture;
     X_WB = model::basePoseFromFrame(robot.model, data, s, robot.frames.left_sole, Eigen::Isometry3d::Identity());
