@@ -114,7 +114,7 @@ void WholeBodyQp::addSoftTask(const Eigen::Ref<const Eigen::MatrixXd>& J, const 
 }
 
 const qp::QpResult& WholeBodyQp::solve(const model::RobotData& data, const Eigen::Ref<const Eigen::VectorXd>& s,
-                                       const WholeBodyReferences& ref, double dt_s) {
+                                       const WholeBodyQpReferences& ref, double dt_s) {
   const double ilim = params_.integral_limit;
   auto integrate = [&](Eigen::Vector3d& acc, const Eigen::Vector3d& e) {
     acc = (acc + e * dt_s).cwiseMax(-ilim).cwiseMin(ilim);

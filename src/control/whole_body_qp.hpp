@@ -54,7 +54,7 @@ struct WholeBodyQpParams {
 };
 
 /// What the whole-body layer is asked to track, all in W. Velocities are (linear; angular).
-struct WholeBodyReferences {
+struct WholeBodyQpReferences {
   Eigen::Vector3d com_position = Eigen::Vector3d::Zero();
   Eigen::Vector3d com_velocity = Eigen::Vector3d::Zero();
   Eigen::Isometry3d left_foot = Eigen::Isometry3d::Identity(), right_foot = Eigen::Isometry3d::Identity();
@@ -77,7 +77,7 @@ class WholeBodyQp {
   /// IK state, base pose included, joints s) for one period dt_s. Returns the solver's result; the
   /// solution nu is in result().x only if result().isSolutionUsable(). Does not allocate.
   const qp::QpResult& solve(const model::RobotData& data, const Eigen::Ref<const Eigen::VectorXd>& s,
-                            const WholeBodyReferences& ref, double dt_s);
+                            const WholeBodyQpReferences& ref, double dt_s);
 
   /// Resets integral terms, hand-weight blending and the solver's warm start.
   void reset();

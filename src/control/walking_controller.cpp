@@ -1,0 +1,202 @@
+#include "control/walking_controller.hpp"
+
+#include <Eigen/LU>
+
+#include "io/config.hpp"
+#include "model/stance.hpp"
+
+namespace telewalk::control {
+
+namespace {
+
+Eigen::Isometry3d toIsometry(const trajectory::FootState& f) {
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.linear() = Eigen::AngleAxisd(f.pose.yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  X.translation() << f.pose.x, f.pose.y, f.z;
+  return X;
+}
+
+trajectory::PlanarPose toPlanar(const Eigen::Isometry3d& X) {
+  return {X.translation().x(), X.translation().y(), std::atan2(X.linear()(1, 0), X.linear()(0, 0))};
+}
+
+}  // namespace
+
+WalkingControllerOptions WalkingControllerOptions::fromConfig(const io::ConfigTable& root) {
+  WalkingControllerOptions o;
+  o.layers = loadWalkingLayers(root);
+  if (auto t = root.optionalTable("whole_body_qp")) o.whole_body = WholeBodyQpParams::fromConfig(*t);
+  if (auto t = root.optionalTable("walking_controller")) {
+    t->rejectUnknownKeys({"contact_force_threshold_n"});
+    o.contact_force_threshold_n =
+        t->getDouble("contact_force_threshold_n", o.contact_force_threshold_n, io::Range::positive());
+  }
+  return o;
+}
+
+WalkingController::WalkingController(const model::RobotDescription& robot, const WalkingControllerOptions& options,
+                                     std::unique_ptr<qp::QpSolver> solver)
+    : robot_(robot), options_(options), trajectory_(options.layers.trajectory),
+      smc_(options.layers.control, options.layers.trajectory), wbqp_(robot, options.whole_body, std::move(solver)),
+      measured_(robot.model), ik_(robot.model), dt_(options.layers.trajectory.control_period_s) {
+  const int n = robot.model.nJoints(), nv = robot.model.nv();
+  s_ik_ = robot.home_posture;
+  q_safe_ = robot.home_posture;
+  nu_meas_ = Eigen::VectorXd::Zero(nv);
+  J_stance_.resize(6, nv);
+  J_com_.resize(3, nv);
+  ref_.posture = robot.home_posture;
+  s_lower_ = robot.model.lowerLimits();
+  s_upper_ = robot.model.upperLimits();
+  (void)n;
+}
+
+Eigen::Isometry3d WalkingController::midFeetFrame(double t_s) const {
+  trajectory::WalkingReference r;
+  trajectory_.evaluate(t_s, r);
+  const trajectory::PlanarPose m = trajectory::midFeetFrame(r.left.pose, r.right.pose);
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.linear() = Eigen::AngleAxisd(m.yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  X.translation() << m.x, m.y, 0.0;
+  return X;
+}
+
+void WalkingController::reset(const io::RobotMeasurement& m) {
+  const auto& model = robot_.model;
+  s_ik_ = m.joint_positions;
+  q_safe_ = s_ik_;
+  stance_ = 0;
+  X_W_stance_ = Eigen::Isometry3d::Identity();
+  X_WB_ik_ = model::basePoseFromFrame(model, ik_, s_ik_, robot_.frames.left_sole, X_W_stance_);
+  X_WB_meas_ = X_WB_ik_;
+  Eigen::Isometry3d X_WR = model::framePose(model, ik_, robot_.frames.right_sole);
+  X_WR.linear() = model::yawOnly(X_WR.linear());
+  X_WR.translation().z() = 0;
+  trajectory_.reset({0, 0, 0}, toPlanar(X_WR), m.time_s);
+  const Eigen::Vector3d com = model::centerOfMass(ik_);
+  SimplifiedModelMeasurement sm;
+  sm.com_W = com.head<2>();
+  sm.zmp_W = com.head<2>();
+  smc_.reset(sm);
+  wbqp_.reset();
+  // The operator's zero: the home hands, torso and head in the mid-feet frame.
+  const Eigen::Isometry3d X_MW = midFeetFrame(m.time_s).inverse();
+  home_targets_.X_M_left_hand = X_MW * model::framePose(model, ik_, robot_.frames.left_hand);
+  home_targets_.X_M_right_hand = X_MW * model::framePose(model, ik_, robot_.frames.right_hand);
+  home_targets_.R_neck.setIdentity();
+  targets_ = home_targets_;
+  R_M_torso_home_ = X_MW.linear() * model::framePose(model, ik_, robot_.frames.torso).linear();
+  R_M_head_home_ = X_MW.linear() * model::framePose(model, ik_, robot_.frames.head).linear();
+  failures_ = 0;
+}
+
+void WalkingController::setCommand(const trajectory::PlannerCommand& command, double t_s) {
+  trajectory_.setCommand(command, t_s);
+}
+
+void WalkingController::estimateBase(const io::RobotMeasurement& m) {
+  const auto& model = robot_.model;
+  // Legged odometry: the stance foot is where the plan put it. In double support the previous stance
+  // foot stays the reference until the other foot is the only one on the ground.
+  const bool in_contact[2] = {plan_ref_.left.in_contact, plan_ref_.right.in_contact};
+  int stance = stance_;
+  if (in_contact[0] != in_contact[1]) stance = in_contact[0] ? 0 : 1;
+  if (stance != stance_) stance_ = stance;
+  X_W_stance_ = toIsometry(stance_ == 0 ? plan_ref_.left : plan_ref_.right);
+  const int sole = stance_ == 0 ? robot_.frames.left_sole : robot_.frames.right_sole;
+  X_WB_meas_ = model::basePoseFromFrame(model, measured_, m.joint_positions, sole, X_W_stance_);
+  // Base velocity from the stance foot at rest: J_b nu_b + J_s s_dot = 0.
+  model::frameJacobian(model, measured_, sole, J_stance_);
+  const Eigen::Matrix<double, 6, 6> Jb = J_stance_.leftCols<6>();
+  nu_meas_.tail(model.nJoints()) = m.joint_velocities;
+  Eigen::Matrix<double, 6, 1> rhs;
+  rhs.noalias() = -J_stance_.rightCols(model.nJoints()) * m.joint_velocities;  // noalias: no temporary
+  nu_meas_.head<6>() = Jb.partialPivLu().solve(rhs);
+}
+
+bool WalkingController::step(const io::RobotMeasurement& m, Eigen::Ref<Eigen::VectorXd> q_ref) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto& model = robot_.model;
+  const double t = m.time_s;
+  trajectory_.advance(t);
+  trajectory_.evaluate(t, plan_ref_);
+  estimateBase(m);
+
+  // Measured CoM, CoM velocity and ZMP (from the foot wrenches, weighted by vertical force).
+  const Eigen::Vector3d com = model::centerOfMass(measured_);
+  model::comJacobian(model, measured_, J_com_);
+  Eigen::Vector3d com_vel;
+  com_vel.noalias() = J_com_ * nu_meas_;
+  Eigen::Vector2d zmp = Eigen::Vector2d::Zero();
+  double fz_total = 0;
+  const io::Wrench* w[2] = {&m.left_foot_wrench, &m.right_foot_wrench};
+  const int soles[2] = {robot_.frames.left_sole, robot_.frames.right_sole};
+  for (int f = 0; f < 2; ++f) {
+    telemetry_.feet_measured[f] = model::framePose(model, measured_, soles[f]);
+    const double fz = (*w[f])[2];
+    if (fz < options_.contact_force_threshold_n) continue;
+    const Eigen::Vector3d p_S(-(*w[f])[4] / fz, (*w[f])[3] / fz, 0.0);
+    zmp += fz * (telemetry_.feet_measured[f] * p_S).head<2>();
+    fz_total += fz;
+  }
+  zmp = fz_total > 0 ? Eigen::Vector2d(zmp / fz_total) : com.head<2>();
+  SimplifiedModelMeasurement sm;
+  sm.com_W = com.head<2>();
+  sm.com_velocity_W = com_vel.head<2>();
+  sm.zmp_W = zmp;
+  const WholeBodyReference& wb = smc_.update(t, trajectory_, sm);
+
+  // Whole-body references in W.
+  ref_.com_position = wb.com_position_W;
+  ref_.com_velocity = wb.com_velocity_W;
+  ref_.left_foot = wb.left.X_WSole;
+  ref_.right_foot = wb.right.X_WSole;
+  ref_.left_foot_velocity = wb.left.V_WSole;
+  ref_.right_foot_velocity = wb.right.V_WSole;
+  const trajectory::PlanarPose mid = trajectory::midFeetFrame(plan_ref_.left.pose, plan_ref_.right.pose);
+  Eigen::Isometry3d X_WM = Eigen::Isometry3d::Identity();
+  X_WM.linear() = Eigen::AngleAxisd(mid.yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  X_WM.translation() << mid.x, mid.y, 0.0;
+  ref_.left_hand = X_WM * targets_.X_M_left_hand;
+  ref_.right_hand = X_WM * targets_.X_M_right_hand;
+  ref_.torso_orientation = X_WM.linear() * R_M_torso_home_;
+  ref_.head_orientation = X_WM.linear() * R_M_head_home_ * targets_.R_neck;
+  ref_.walking = !trajectory_.isStanding(t);
+
+  model::forwardKinematics(model, ik_, X_WB_ik_, s_ik_);
+  const qp::QpResult& r = wbqp_.solve(ik_, s_ik_, ref_, dt_);
+  const bool ok = r.isSolutionUsable();
+  if (ok) {
+    model::integrateConfiguration(X_WB_ik_, s_ik_, r.x, dt_);
+    s_ik_ = s_ik_.cwiseMax(s_lower_).cwiseMin(s_upper_);
+    q_safe_ = s_ik_;
+  } else {
+    ++failures_;
+  }
+  q_ref = q_safe_;
+
+  telemetry_.t_s = t;
+  telemetry_.com_measured = com;
+  telemetry_.com_desired = wb.com_position_W;
+  telemetry_.dcm_measured = wb.dcm_measured_W;
+  telemetry_.dcm_desired = wb.dcm_reference_W;
+  telemetry_.zmp_measured = zmp;
+  telemetry_.zmp_desired = wb.zmp_W;
+  telemetry_.feet_desired[0] = ref_.left_foot;
+  telemetry_.feet_desired[1] = ref_.right_foot;
+  telemetry_.feet_contact[0] = wb.left.in_contact;
+  telemetry_.feet_contact[1] = wb.right.in_contact;
+  telemetry_.hands_measured[0] = model::framePose(model, measured_, robot_.frames.left_hand);
+  telemetry_.hands_measured[1] = model::framePose(model, measured_, robot_.frames.right_hand);
+  telemetry_.hands_desired[0] = ref_.left_hand;
+  telemetry_.hands_desired[1] = ref_.right_hand;
+  telemetry_.qp_status = r.status;
+  telemetry_.qp_solve_time_s = r.solve_time_s;
+  telemetry_.qp_iterations = r.iterations;
+  telemetry_.walking = ref_.walking;
+  telemetry_.held_reference = !ok;
+  telemetry_.cycle_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return ok;
+}
+
+}  // namespace telewalk::control

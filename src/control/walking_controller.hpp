@@ -1,0 +1,107 @@
+#pragma once
+// The robot side of the paper's architecture as one control cycle:
+//   measurements -> legged odometry (stance foot fixed where the plan put it) -> measured CoM, DCM, ZMP
+//   -> trajectory layer (footsteps, feet, DCM plan) -> simplified-model control (DCM + ZMP-CoM)
+//   -> whole-body QP on the integrated kinematic state -> joint position references.
+// A QP result that is not Solved never reaches the robot: the last safe references are held and the
+// failure is counted. step() allocates nothing and does no I/O.
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <chrono>
+#include <memory>
+
+#include "control/simplified_model_controller.hpp"
+#include "control/whole_body_qp.hpp"
+#include "io/robot_interface.hpp"
+#include "model/kinematics.hpp"
+#include "model/robot_description.hpp"
+#include "trajectory/walking_trajectory.hpp"
+
+namespace telewalk::io {
+class ConfigTable;
+}
+
+namespace telewalk::control {
+
+/// Everything the controller is configured with, from one file: the walking-layer tables, [whole_body_qp],
+/// [solver] and [walking_controller].
+struct WalkingControllerOptions {
+  WalkingLayersOptions layers;
+  WholeBodyQpParams whole_body;
+  double contact_force_threshold_n = 20.0;  ///< a foot with less vertical force takes no part in the ZMP
+
+  static WalkingControllerOptions fromConfig(const io::ConfigTable& root);
+};
+
+/// Operator-side inputs, expressed in the robot's mid-feet frame M (x forward, z up, on the ground).
+struct OperatorTargets {
+  Eigen::Isometry3d X_M_left_hand = Eigen::Isometry3d::Identity();
+  Eigen::Isometry3d X_M_right_hand = Eigen::Isometry3d::Identity();
+  Eigen::Matrix3d R_neck = Eigen::Matrix3d::Identity();  ///< head rotation relative to the home head
+};
+
+/// One cycle's signals, for summaries and logs.
+struct ControllerTelemetry {
+  double t_s = 0;
+  Eigen::Vector3d com_measured = Eigen::Vector3d::Zero(), com_desired = Eigen::Vector3d::Zero();
+  Eigen::Vector2d dcm_measured = Eigen::Vector2d::Zero(), dcm_desired = Eigen::Vector2d::Zero();
+  Eigen::Vector2d zmp_measured = Eigen::Vector2d::Zero(), zmp_desired = Eigen::Vector2d::Zero();
+  Eigen::Isometry3d feet_measured[2], feet_desired[2], hands_measured[2], hands_desired[2];
+  bool feet_contact[2] = {true, true};
+  qp::QpStatus qp_status = qp::QpStatus::NotSolved;
+  double qp_solve_time_s = 0;
+  int qp_iterations = 0;
+  double cycle_time_s = 0;
+  bool walking = false;
+  bool held_reference = false;  ///< the QP failed this cycle: the previous references were kept
+};
+
+class WalkingController {
+ public:
+  WalkingController(const model::RobotDescription& robot, const WalkingControllerOptions& options,
+                    std::unique_ptr<qp::QpSolver> solver);
+
+  /// Starts standing at the measured posture, the left sole at the world origin (flat, yaw 0).
+  void reset(const io::RobotMeasurement& m);
+
+  /// A new planner command from the operator (not per cycle: replanning allocates within bounds).
+  void setCommand(const trajectory::PlannerCommand& command, double t_s);
+  void setOperatorTargets(const OperatorTargets& targets) { targets_ = targets; }
+  /// The home hand poses in M, the natural zero of the operator's hand commands.
+  const OperatorTargets& homeTargets() const { return home_targets_; }
+
+  /// One control cycle: returns true when q_ref was updated from a solved QP (false: held).
+  bool step(const io::RobotMeasurement& m, Eigen::Ref<Eigen::VectorXd> q_ref);
+
+  const ControllerTelemetry& telemetry() const { return telemetry_; }
+  const trajectory::WalkingTrajectory& trajectory() const { return trajectory_; }
+  const WholeBodyQp& wholeBodyQp() const { return wbqp_; }
+  bool isStanding(double t_s) const { return trajectory_.isStanding(t_s); }
+  /// Mid-feet frame of the plan at t (planar, z = 0).
+  Eigen::Isometry3d midFeetFrame(double t_s) const;
+  long failures() const { return failures_; }
+
+ private:
+  void estimateBase(const io::RobotMeasurement& m);
+
+  const model::RobotDescription& robot_;
+  WalkingControllerOptions options_;
+  trajectory::WalkingTrajectory trajectory_;
+  SimplifiedModelController smc_;
+  WholeBodyQp wbqp_;
+  model::RobotData measured_, ik_;
+  Eigen::Isometry3d X_WB_ik_ = Eigen::Isometry3d::Identity(), X_WB_meas_ = Eigen::Isometry3d::Identity();
+  Eigen::VectorXd s_ik_, q_safe_, nu_meas_, s_lower_, s_upper_;
+  Eigen::MatrixXd J_stance_, J_com_;
+  int stance_ = 0;  // 0 left, 1 right
+  Eigen::Isometry3d X_W_stance_ = Eigen::Isometry3d::Identity();
+  WholeBodyQpReferences ref_;
+  OperatorTargets targets_, home_targets_;
+  Eigen::Matrix3d R_M_torso_home_ = Eigen::Matrix3d::Identity(), R_M_head_home_ = Eigen::Matrix3d::Identity();
+  trajectory::WalkingReference plan_ref_;
+  ControllerTelemetry telemetry_;
+  long failures_ = 0;
+  double dt_;
+};
+
+}  // namespace telewalk::control
