@@ -135,6 +135,7 @@ struct WholeBodySequence {
   int m_eq = 15;
   bool drift_hessian = true;
   double drift = 0.01;  // per-step angular increment
+  double target_scale = 1.0;  // scales the task targets t: larger -> more joints at their limits
   Eigen::MatrixXd J0, J1, C0, C1;
   Eigen::VectorXd t0, t1, c0, w;
   QpProblem problem;
@@ -164,7 +165,7 @@ struct WholeBodySequence {
     if (drift_hessian) J += s * J1;
     problem.H.noalias() = J.transpose() * w.asDiagonal() * J;
     problem.H.diagonal().array() += 1e-3;
-    const Eigen::VectorXd t = t0 + s * t1 + c * t1.reverse();
+    const Eigen::VectorXd t = target_scale * (t0 + s * t1 + c * t1.reverse());
     problem.g.noalias() = -(J.transpose() * w.asDiagonal() * t);
     problem.A = C0;
     if (drift_hessian) problem.A += s * C1;
