@@ -129,66 +129,67 @@ double supportTerm(double y, double lo, double hi) {
 
 }  // namespace
 
-QpResiduals computeResiduals(const QpProblem& p, const Eigen::Ref<const Eigen::VectorXd>& x,
-                             const Eigen::Ref<const Eigen::VectorXd>& y_A,
-                             const Eigen::Ref<const Eigen::VectorXd>& y_bounds) {
-  QpResiduals r;
+void computeResidualsAndScales(const QpProblem& p, const Eigen::Ref<const Eigen::VectorXd>& x,
+                               const Eigen::Ref<const Eigen::VectorXd>& y_A,
+                               const Eigen::Ref<const Eigen::VectorXd>& y_bounds, QpResiduals& residuals,
+                               QpResiduals& scales, double& objective) {
   const Eigen::Index n = x.size();
   const Eigen::Index m = p.A.rows();
-  double primal = 0.0;
-  double dual = 0.0;
-  double quad = 0.0;
-  double support = 0.0;
+  double primal = 0.0, dual = 0.0, quad = 0.0, support = 0.0;
+  double primal_scale = n > 0 ? x.cwiseAbs().maxCoeff() : 0.0;
+  double dual_scale = 0.0, support_scale = 0.0;
+  auto bound_scale = [&](double lo, double hi) {
+    if (!isInfiniteBound(lo)) primal_scale = std::max(primal_scale, std::abs(lo));
+    if (!isInfiniteBound(hi)) primal_scale = std::max(primal_scale, std::abs(hi));
+  };
   for (Eigen::Index i = 0; i < m; ++i) {
-    primal = std::max(primal, violation(p.A.row(i).dot(x), p.lbA(i), p.ubA(i)));
-    support += supportTerm(y_A(i), p.lbA(i), p.ubA(i));
+    const double ax = p.A.row(i).dot(x);
+    primal = std::max(primal, violation(ax, p.lbA(i), p.ubA(i)));
+    primal_scale = std::max(primal_scale, std::abs(ax));
+    bound_scale(p.lbA(i), p.ubA(i));
+    const double t = supportTerm(y_A(i), p.lbA(i), p.ubA(i));
+    support += t;
+    support_scale += std::abs(t);
   }
   for (Eigen::Index j = 0; j < n; ++j) {
     primal = std::max(primal, violation(x(j), p.lb(j), p.ub(j)));
-    support += supportTerm(y_bounds(j), p.lb(j), p.ub(j));
+    bound_scale(p.lb(j), p.ub(j));
+    const double t = supportTerm(y_bounds(j), p.lb(j), p.ub(j));
+    support += t;
+    support_scale += std::abs(t);
     // Row j of H x + g + A'y + y_b (H symmetric: row j == column j).
     const double hx = p.H.col(j).dot(x);
     quad += x(j) * hx;
-    double s = hx + p.g(j) + y_bounds(j);
-    if (m > 0) s += p.A.col(j).dot(y_A);
-    dual = std::max(dual, std::abs(s));
+    const double aty = m > 0 ? p.A.col(j).dot(y_A) : 0.0;
+    dual = std::max(dual, std::abs(hx + p.g(j) + aty + y_bounds(j)));
+    dual_scale = std::max({dual_scale, std::abs(hx), std::abs(p.g(j)), std::abs(aty), std::abs(y_bounds(j))});
   }
-  r.primal = primal;
-  r.dual = dual;
-  r.gap = std::abs(quad + p.g.dot(x) + support);
-  if (std::isnan(r.gap)) r.gap = std::numeric_limits<double>::infinity();
+  const double linear = p.g.dot(x);
+  residuals.primal = primal;
+  residuals.dual = dual;
+  residuals.gap = std::abs(quad + linear + support);
+  if (std::isnan(residuals.gap)) residuals.gap = std::numeric_limits<double>::infinity();
+  scales.primal = primal_scale;
+  scales.dual = dual_scale;
+  scales.gap = std::max({std::abs(quad), std::abs(linear), support_scale});
+  objective = 0.5 * quad + linear;
+}
+
+QpResiduals computeResiduals(const QpProblem& p, const Eigen::Ref<const Eigen::VectorXd>& x,
+                             const Eigen::Ref<const Eigen::VectorXd>& y_A,
+                             const Eigen::Ref<const Eigen::VectorXd>& y_bounds) {
+  QpResiduals r, s;
+  double objective = 0.0;
+  computeResidualsAndScales(p, x, y_A, y_bounds, r, s, objective);
   return r;
 }
 
 QpResiduals computeResidualScales(const QpProblem& p, const Eigen::Ref<const Eigen::VectorXd>& x,
                                   const Eigen::Ref<const Eigen::VectorXd>& y_A,
                                   const Eigen::Ref<const Eigen::VectorXd>& y_bounds) {
-  QpResiduals s;
-  const Eigen::Index n = x.size();
-  const Eigen::Index m = p.A.rows();
-  double primal = x.size() > 0 ? x.cwiseAbs().maxCoeff() : 0.0;
-  double dual = std::max(p.g.size() > 0 ? p.g.cwiseAbs().maxCoeff() : 0.0,
-                         y_bounds.size() > 0 ? y_bounds.cwiseAbs().maxCoeff() : 0.0);
-  double quad = 0.0;
-  double support = 0.0;
-  for (Eigen::Index i = 0; i < m; ++i) {
-    primal = std::max(primal, std::abs(p.A.row(i).dot(x)));
-    if (!isInfiniteBound(p.lbA(i))) primal = std::max(primal, std::abs(p.lbA(i)));
-    if (!isInfiniteBound(p.ubA(i))) primal = std::max(primal, std::abs(p.ubA(i)));
-    support += std::abs(supportTerm(y_A(i), p.lbA(i), p.ubA(i)));
-  }
-  for (Eigen::Index j = 0; j < n; ++j) {
-    if (!isInfiniteBound(p.lb(j))) primal = std::max(primal, std::abs(p.lb(j)));
-    if (!isInfiniteBound(p.ub(j))) primal = std::max(primal, std::abs(p.ub(j)));
-    support += std::abs(supportTerm(y_bounds(j), p.lb(j), p.ub(j)));
-    const double hx = p.H.col(j).dot(x);
-    quad += x(j) * hx;
-    dual = std::max(dual, std::abs(hx));
-    if (m > 0) dual = std::max(dual, std::abs(p.A.col(j).dot(y_A)));
-  }
-  s.primal = primal;
-  s.dual = dual;
-  s.gap = std::max({std::abs(quad), std::abs(p.g.dot(x)), support});
+  QpResiduals r, s;
+  double objective = 0.0;
+  computeResidualsAndScales(p, x, y_A, y_bounds, r, s, objective);
   return s;
 }
 

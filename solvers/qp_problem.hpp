@@ -101,6 +101,13 @@ QpResiduals computeResidualScales(const QpProblem& problem,
                                   const Eigen::Ref<const Eigen::VectorXd>& y_A,
                                   const Eigen::Ref<const Eigen::VectorXd>& y_bounds);
 
+/// One pass computing computeResiduals(), computeResidualScales() and the objective 1/2x'Hx + g'x
+/// (what QpSolver::solve() uses). [out] residuals, scales, objective. Does not allocate.
+void computeResidualsAndScales(const QpProblem& problem, const Eigen::Ref<const Eigen::VectorXd>& x,
+                               const Eigen::Ref<const Eigen::VectorXd>& y_A,
+                               const Eigen::Ref<const Eigen::VectorXd>& y_bounds, QpResiduals& residuals,
+                               QpResiduals& scales, double& objective);
+
 /// The one result object of every backend. Counters start at -1; message starts "solve was not called".
 struct QpResult {
   QpStatus status = QpStatus::NotSolved;

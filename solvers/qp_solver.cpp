@@ -35,11 +35,10 @@ const QpResult& QpSolver::solve(const QpProblem& problem) {
   if (r.message.capacity() < 256) r.message.reserve(256);
   r.iterations = 0;
   solveImpl(problem, r);
-  r.objective = problem.objective(r.x);
-  r.residuals = computeResiduals(problem, r.x, r.y_A, r.y_bounds);
+  QpResiduals s;
+  computeResidualsAndScales(problem, r.x, r.y_A, r.y_bounds, r.residuals, s, r.objective);
   if (r.status == QpStatus::Solved) {
     const CommonOptions& o = common();
-    const QpResiduals s = computeResidualScales(problem, r.x, r.y_A, r.y_bounds);
     const double tp = o.primal_tolerance * std::max(1.0, s.primal);
     const double td = o.dual_tolerance * std::max(1.0, s.dual);
     const double tg = o.gap_tolerance * std::max(1.0, s.gap);

@@ -59,7 +59,7 @@ class QpSolver {
   virtual bool supportsWarmStart() const = 0;
 
  protected:
-  /// Runs the backend. Sizes of result.x/y_A/y_bounds are already n/n/m... (n, m, n). Must set
+  /// Runs the backend. result.x, y_A and y_bounds are already sized n, m, n. Must set
   /// status (Solved when the backend believes it converged), x, y_A, y_bounds, iterations, message.
   virtual void solveImpl(const QpProblem& problem, QpResult& result) = 0;
   /// Acceptance tolerances of this backend.
