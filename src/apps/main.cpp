@@ -11,6 +11,7 @@ int main(int argc, char** argv) {
   int exit_code = 0;
   telewalk::apps::addModelCommands(app, exit_code);
   telewalk::apps::addQpCommands(app, exit_code);
+  telewalk::apps::addWalkCommands(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -17,6 +17,7 @@ class JsonWriter {
   void key(std::string_view k);
   void value(double v);
   void value(long long v);
+  void value(long v) { value(static_cast<long long>(v)); }
   void value(int v) { value(static_cast<long long>(v)); }
   void value(std::size_t v) { value(static_cast<long long>(v)); }
   void value(bool v);

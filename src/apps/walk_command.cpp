@@ -1,0 +1,45 @@
+// telewalk walk --config config/walk.toml [--solver NAME] [--log run.mat] [--json]
+#include <fmt/format.h>
+
+#include "apps/commands.hpp"
+#include "apps/walk_run.hpp"
+#include "io/config.hpp"
+#include "io/json_writer.hpp"
+#include "model/robot_model.hpp"
+
+namespace telewalk::apps {
+
+void addWalkCommands(CLI::App& app, int& exit_code) {
+  CLI::App* walk = app.add_subcommand("walk", "Scripted walk of the simulated iCub (stand, walk, turn, walk, stop)");
+  static WalkRunOptions options;
+  static bool json = false;
+  static std::string config = "config/walk.toml", log, solver;
+  walk->add_option("--config", config, "Walk configuration TOML")->capture_default_str();
+  walk->add_option("--solver", solver, "QP backend for the whole-body QP (overrides [solver].name)");
+  walk->add_option("--log", log, "Write every signal to this MATLAB v5 .mat file");
+  walk->add_flag("--json", json, "Print the summary as one JSON object");
+  walk->callback([&exit_code] {
+    options.config = config;
+    options.log = log;
+    options.solver_override = solver;
+    try {
+      const WalkSummary s = runWalk(options);
+      if (json) {
+        io::JsonWriter w;
+        writeSummaryJson(s, w);
+        fmt::print("{}\n", w.str());
+      } else {
+        printSummary(s);
+      }
+      exit_code = s.fell ? 1 : 0;
+    } catch (const io::ConfigError& e) {
+      fmt::print(stderr, "telewalk walk: {}\n", e.what());
+      exit_code = 2;
+    } catch (const model::ModelError& e) {
+      fmt::print(stderr, "telewalk walk: {}\n", e.what());
+      exit_code = 2;
+    }
+  });
+}
+
+}  // namespace telewalk::apps

@@ -1,0 +1,393 @@
+#include "apps/walk_run.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <sstream>
+
+#include "control/solver_config.hpp"
+#include "control/walking_controller.hpp"
+#include "io/config.hpp"
+#include "io/json_writer.hpp"
+#include "io/mat_log.hpp"
+#include "model/stance.hpp"
+#include "sim/simbody_plant.hpp"
+
+namespace telewalk::apps {
+
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+constexpr double kRadToDeg = 180.0 / kPi;
+
+struct Scenario {
+  double stand_s = 1.0;
+  std::vector<ScenarioStep> steps;
+  double replan_interval_s = 1.0;
+  double turn_rate_radps = 0.2;
+  double walk_tolerance_m = 0.03;
+  double turn_tolerance_rad = 3.0 * kPi / 180;
+  double hand_amplitude_m = 0.05;
+  double hand_period_s = 4.0;
+  double settle_s = 1.0;
+  double max_duration_s = 60.0;
+
+  static Scenario fromConfig(const io::ConfigTable& t) {
+    using io::Range;
+    t.rejectUnknownKeys({"stand_s", "sequence", "replan_interval_s", "turn_rate_deg_s", "walk_tolerance_m",
+                         "turn_tolerance_deg", "hand_amplitude_m", "hand_period_s", "settle_s", "max_duration_s"});
+    Scenario s;
+    s.stand_s = t.getDouble("stand_s", s.stand_s, Range{0, 60});
+    const auto seq = t.getStringArray("sequence");
+    for (std::size_t i = 0; i < seq.size(); ++i) {
+      std::istringstream in(seq[i]);
+      std::string kind;
+      double amount = 0;
+      in >> kind;
+      ScenarioStep step;
+      const std::string key = fmt::format("sequence[{}]", i);
+      if (kind == "stop") {
+        step.kind = ScenarioStep::Kind::Stop;
+      } else if ((kind == "walk" || kind == "turn") && (in >> amount) && std::isfinite(amount)) {
+        step.kind = kind == "walk" ? ScenarioStep::Kind::Walk : ScenarioStep::Kind::Turn;
+        step.amount = kind == "walk" ? amount : amount * kPi / 180;
+        if (kind == "walk" && !(amount > 0 && amount <= 20)) t.fail("sequence", fmt::format("{}: walk distance must be in (0, 20] m", key));
+        if (kind == "turn" && !(std::abs(amount) <= 360)) t.fail("sequence", fmt::format("{}: turn must be within +-360 deg", key));
+      } else {
+        t.fail("sequence", fmt::format("{}: expected \"walk <m>\", \"turn <deg>\" or \"stop\", got \"{}\"", key, seq[i]));
+      }
+      s.steps.push_back(step);
+    }
+    s.replan_interval_s = t.getDouble("replan_interval_s", s.replan_interval_s, Range{0.05, 10});
+    s.turn_rate_radps = t.getDouble("turn_rate_deg_s", s.turn_rate_radps * kRadToDeg, Range{1, 90}) / kRadToDeg;
+    s.walk_tolerance_m = t.getDouble("walk_tolerance_m", s.walk_tolerance_m, Range{0.001, 1});
+    s.turn_tolerance_rad = t.getDouble("turn_tolerance_deg", s.turn_tolerance_rad * kRadToDeg, Range{0.1, 45}) / kRadToDeg;
+    s.hand_amplitude_m = t.getDouble("hand_amplitude_m", s.hand_amplitude_m, Range{0, 0.2});
+    s.hand_period_s = t.getDouble("hand_period_s", s.hand_period_s, Range{0.2, 60});
+    s.settle_s = t.getDouble("settle_s", s.settle_s, Range{0, 60});
+    s.max_duration_s = t.getDouble("max_duration_s", s.max_duration_s, Range{0.1, 3600});
+    return s;
+  }
+};
+
+double yawOf(const Eigen::Matrix3d& R) { return std::atan2(R(1, 0), R(0, 0)); }
+
+Eigen::Isometry3d planar(double x, double y, double yaw) {
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.linear() = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  X.translation() << x, y, 0;
+  return X;
+}
+
+double wrap(double a) { return std::remainder(a, 2 * kPi); }
+
+Percentiles percentiles(std::vector<double> v) {
+  Percentiles p;
+  if (v.empty()) return p;
+  std::sort(v.begin(), v.end());
+  p.p50 = v[v.size() / 2];
+  p.p99 = v[static_cast<std::size_t>(0.99 * static_cast<double>(v.size() - 1))];
+  p.max = v.back();
+  return p;
+}
+
+double rotationAngle(const Eigen::Matrix3d& A, const Eigen::Matrix3d& B) {
+  return Eigen::AngleAxisd(A * B.transpose()).angle();
+}
+
+Eigen::Vector3d rpy(const Eigen::Matrix3d& R) {
+  return {std::atan2(R(2, 1), R(2, 2)), std::asin(std::clamp(-R(2, 0), -1.0, 1.0)), std::atan2(R(1, 0), R(0, 0))};
+}
+
+}  // namespace
+
+WalkSummary runWalk(const WalkRunOptions& options) {
+  const io::ConfigFile file = io::ConfigFile::load(options.config);
+  const io::ConfigTable root = file.root();
+  root.rejectUnknownKeys({"robot", "sim", "solver", "whole_body_qp", "walking_controller", "walking", "planner", "feet",
+                          "dcm", "dcm_controller", "zmp_com_controller", "dcm_mpc", "scenario"});
+  const io::ConfigTable robot_t = root.table("robot");
+  robot_t.rejectUnknownKeys({"description"});
+  const model::RobotDescription robot = model::RobotDescription::load(robot_t.getPath("description"));
+  const control::WalkingControllerOptions ctl_opt = control::WalkingControllerOptions::fromConfig(root);
+  sim::SimbodyPlantOptions sim_opt;
+  if (auto t = root.optionalTable("sim")) sim_opt = sim::SimbodyPlantOptions::fromConfig(*t);
+  const double period = ctl_opt.layers.trajectory.control_period_s;
+  if (std::abs(sim_opt.period_s - period) > 1e-12) {
+    if (root.has("sim") && root.table("sim").has("period_s"))
+      root.table("sim").fail("period_s", fmt::format("must equal walking.control_period_s = {}", period));
+    sim_opt.period_s = period;
+    sim_opt.max_step_s = std::min(sim_opt.max_step_s, period);
+  }
+  const Scenario scenario = Scenario::fromConfig(root.table("scenario"));
+  std::unique_ptr<qp::QpSolver> solver = control::makeSolverFromConfig(root.table("solver"), options.solver_override);
+  WalkSummary summary;
+  summary.solver = std::string(solver->name());
+  summary.period_s = period;
+
+  control::WalkingController controller(robot, ctl_opt, std::move(solver));
+  sim::SimbodyPlant plant(robot.model, robot.frames.left_sole, robot.frames.right_sole, sim_opt);
+  model::RobotData truth(robot.model);
+  const Eigen::Isometry3d X_WB0 = model::basePoseFromFrame(robot.model, truth, robot.home_posture, robot.frames.left_sole,
+                                                           Eigen::Isometry3d::Identity());
+  plant.reset(X_WB0, robot.home_posture);
+
+  const int n = robot.model.nJoints();
+  io::RobotMeasurement m;
+  m.joint_positions.resize(n);
+  m.joint_velocities.resize(n);
+  plant.read(m);
+  controller.reset(m);
+  Eigen::VectorXd q_ref = robot.home_posture;
+
+  const int max_cycles = static_cast<int>(std::ceil(scenario.max_duration_s / period));
+  std::vector<double> qp_times, cycle_times;
+  qp_times.reserve(max_cycles);
+  cycle_times.reserve(max_cycles);
+  io::MatLog log(options.log.empty() ? 0 : max_cycles);
+  const int L_t = log.addSignal("t", 1), L_com = log.addSignal("com_measured", 3), L_comd = log.addSignal("com_desired", 3),
+            L_dcm = log.addSignal("dcm_measured", 2), L_dcmd = log.addSignal("dcm_desired", 2),
+            L_zmp = log.addSignal("zmp_measured", 2), L_zmpd = log.addSignal("zmp_desired", 2),
+            L_lf = log.addSignal("left_foot_measured", 3), L_lfd = log.addSignal("left_foot_desired", 3),
+            L_rf = log.addSignal("right_foot_measured", 3), L_rfd = log.addSignal("right_foot_desired", 3),
+            L_contact = log.addSignal("feet_contact", 2), L_lh = log.addSignal("left_hand_measured", 6),
+            L_lhd = log.addSignal("left_hand_desired", 6), L_rh = log.addSignal("right_hand_measured", 6),
+            L_rhd = log.addSignal("right_hand_desired", 6), L_q = log.addSignal("joints_measured", n),
+            L_qr = log.addSignal("joints_reference", n), L_qpt = log.addSignal("qp_solve_time_s", 1),
+            L_qpi = log.addSignal("qp_iterations", 1), L_qps = log.addSignal("qp_status", 1),
+            L_cyc = log.addSignal("cycle_time_s", 1), L_base = log.addSignal("true_base", 6);
+
+  // The goal of the whole sequence, composed from the start mid-feet frame.
+  const Eigen::Isometry3d X_W_start = controller.midFeetFrame(m.time_s);
+  Eigen::Isometry3d X_W_goal = X_W_start;
+  for (const auto& st : scenario.steps) {
+    if (st.kind == ScenarioStep::Kind::Walk) X_W_goal = X_W_goal * planar(st.amount, 0, 0);
+    if (st.kind == ScenarioStep::Kind::Turn) X_W_goal = X_W_goal * planar(0, 0, st.amount);
+  }
+  const Eigen::Vector2d ref_point = ctl_opt.layers.trajectory.planner.reference_point;
+
+  std::size_t phase = 0;
+  bool phase_started = false;
+  Eigen::Isometry3d X_W_target = X_W_start;
+  double last_command_t = -1e9, done_t = -1;
+  double sq_com = 0, sq_feet = 0, sq_hand_p[2] = {0, 0}, sq_hand_r[2] = {0, 0};
+  long n_track = 0, n_hand = 0;
+  bool was_contact[2] = {true, true};
+  Eigen::Vector2d last_base = X_WB0.translation().head<2>();
+  const control::OperatorTargets home = controller.homeTargets();
+
+  for (int k = 0; k < max_cycles; ++k) {
+    plant.read(m);
+    const double t = m.time_s;
+    // Scenario: one phase at a time, re-sending walk goals as the plan's horizon runs out.
+    if (t >= scenario.stand_s && phase < scenario.steps.size()) {
+      const ScenarioStep& st = scenario.steps[phase];
+      const Eigen::Isometry3d X_WM = controller.midFeetFrame(t);
+      if (!phase_started) {
+        phase_started = true;
+        last_command_t = -1e9;
+        X_W_target = st.kind == ScenarioStep::Kind::Walk ? X_WM * planar(st.amount, 0, 0)
+                     : st.kind == ScenarioStep::Kind::Turn ? X_WM * planar(0, 0, st.amount)
+                                                           : X_WM;
+      }
+      const Eigen::Vector3d to_target = X_WM.inverse() * X_W_target.translation();
+      const double yaw_left = wrap(yawOf(X_W_target.linear()) - yawOf(X_WM.linear()));
+      const bool standing = controller.isStanding(t) && !controller.trajectory().hasPendingPlan();
+      bool done = false;
+      if (st.kind == ScenarioStep::Kind::Walk) {
+        done = standing && to_target.head<2>().norm() < scenario.walk_tolerance_m;
+        if (!done && t - last_command_t >= scenario.replan_interval_s) {
+          controller.setCommand(trajectory::PlannerCommand::goal(to_target.x() + ref_point.x(), to_target.y() + ref_point.y()), t);
+          last_command_t = t;
+        }
+      } else if (st.kind == ScenarioStep::Kind::Turn) {
+        done = standing && std::abs(yaw_left) < scenario.turn_tolerance_rad;
+        if (!done && standing && t - last_command_t >= scenario.replan_interval_s) {
+          const double w = std::copysign(scenario.turn_rate_radps, yaw_left);
+          controller.setCommand(trajectory::PlannerCommand::velocity(0.0, w, std::abs(yaw_left) / scenario.turn_rate_radps), t);
+          last_command_t = t;
+        }
+      } else {
+        if (t - last_command_t > 1e8) {
+          controller.setCommand(trajectory::PlannerCommand::stop(), t);
+          last_command_t = t;
+        }
+        done = standing;
+      }
+      if (done) {
+        ++phase;
+        phase_started = false;
+      }
+    }
+    if (phase >= scenario.steps.size() && done_t < 0) done_t = t;
+    if (done_t >= 0 && t - done_t >= scenario.settle_s) {
+      summary.scenario_completed = true;
+      break;
+    }
+    // The scripted reaching motion: a sinusoid of hand_amplitude_m on each axis, phase-shifted.
+    control::OperatorTargets targets = home;
+    if (t >= scenario.stand_s && done_t < 0) {
+      const double a = 2 * kPi * (t - scenario.stand_s) / scenario.hand_period_s;
+      const Eigen::Vector3d d = scenario.hand_amplitude_m * Eigen::Vector3d(std::sin(a), std::sin(a + 2 * kPi / 3), std::sin(a + 4 * kPi / 3));
+      targets.X_M_left_hand.translation() += d;
+      targets.X_M_right_hand.translation() += Eigen::Vector3d(d.x(), -d.y(), d.z());
+    }
+    controller.setOperatorTargets(targets);
+
+    controller.step(m, q_ref);
+    plant.writePositionReferences(q_ref);
+    const control::ControllerTelemetry& tm = controller.telemetry();
+    qp_times.push_back(tm.qp_solve_time_s * 1e6);
+    cycle_times.push_back(tm.cycle_time_s * 1e6);
+    ++summary.qp_solves;
+    if (tm.held_reference) ++summary.qp_failures;
+    if (t >= scenario.stand_s) {
+      sq_com += (tm.com_measured - tm.com_desired).squaredNorm();
+      sq_feet += 0.5 * ((tm.feet_measured[0].translation() - tm.feet_desired[0].translation()).squaredNorm() +
+                        (tm.feet_measured[1].translation() - tm.feet_desired[1].translation()).squaredNorm());
+      ++n_track;
+      for (int h = 0; h < 2; ++h) {
+        sq_hand_p[h] += (tm.hands_measured[h].translation() - tm.hands_desired[h].translation()).squaredNorm();
+        sq_hand_r[h] += std::pow(rotationAngle(tm.hands_measured[h].linear(), tm.hands_desired[h].linear()), 2);
+      }
+      ++n_hand;
+    }
+    for (int f = 0; f < 2; ++f) {
+      if (was_contact[f] && !tm.feet_contact[f]) ++summary.steps;
+      was_contact[f] = tm.feet_contact[f];
+    }
+    const Eigen::Isometry3d X_true = plant.trueBasePose();
+    summary.distance_walked_m += (X_true.translation().head<2>() - last_base).norm();
+    last_base = X_true.translation().head<2>();
+    if (log.beginSample()) {
+      log.set(L_t, t);
+      log.set(L_com, tm.com_measured);
+      log.set(L_comd, tm.com_desired);
+      log.set(L_dcm, tm.dcm_measured);
+      log.set(L_dcmd, tm.dcm_desired);
+      log.set(L_zmp, tm.zmp_measured);
+      log.set(L_zmpd, tm.zmp_desired);
+      log.set(L_lf, tm.feet_measured[0].translation());
+      log.set(L_lfd, tm.feet_desired[0].translation());
+      log.set(L_rf, tm.feet_measured[1].translation());
+      log.set(L_rfd, tm.feet_desired[1].translation());
+      log.set(L_contact, Eigen::Vector2d(tm.feet_contact[0], tm.feet_contact[1]));
+      const int hand_ids[2][2] = {{L_lh, L_lhd}, {L_rh, L_rhd}};
+      for (int h = 0; h < 2; ++h) {
+        Eigen::Matrix<double, 6, 1> v;
+        v << tm.hands_measured[h].translation(), rpy(tm.hands_measured[h].linear());
+        log.set(hand_ids[h][0], v);
+        v << tm.hands_desired[h].translation(), rpy(tm.hands_desired[h].linear());
+        log.set(hand_ids[h][1], v);
+      }
+      log.set(L_q, m.joint_positions);
+      log.set(L_qr, q_ref);
+      log.set(L_qpt, tm.qp_solve_time_s);
+      log.set(L_qpi, tm.qp_iterations);
+      log.set(L_qps, static_cast<double>(tm.qp_status));
+      log.set(L_cyc, tm.cycle_time_s);
+      Eigen::Matrix<double, 6, 1> b;
+      b << X_true.translation(), rpy(X_true.linear());
+      log.set(L_base, b);
+    }
+    plant.waitForNextCycle();
+    ++summary.cycles;
+    if (plant.fallState().fallen) {
+      summary.fell = true;
+      summary.fall_time_s = plant.fallState().time_s;
+      summary.fall_reason = plant.fallState().reason;
+      break;
+    }
+  }
+  summary.simulated_s = plant.time();
+  summary.real_time_factor = plant.time() > 0 ? plant.integrationWallSeconds() / plant.time() : 0;
+  if (n_track > 0) {
+    summary.com_rms_m = std::sqrt(sq_com / static_cast<double>(n_track));
+    summary.feet_rms_m = std::sqrt(sq_feet / static_cast<double>(n_track));
+  }
+  for (int h = 0; h < 2; ++h) {
+    summary.hand_position_rms_m[h] = n_hand ? std::sqrt(sq_hand_p[h] / static_cast<double>(n_hand)) : 0;
+    summary.hand_orientation_rms_deg[h] = n_hand ? std::sqrt(sq_hand_r[h] / static_cast<double>(n_hand)) * kRadToDeg : 0;
+  }
+  // Final pose error of the true robot's mid-feet frame against the sequence's goal.
+  plant.read(m);
+  model::forwardKinematics(robot.model, truth, plant.trueBasePose(), m.joint_positions);
+  const Eigen::Isometry3d L = model::framePose(robot.model, truth, robot.frames.left_sole);
+  const Eigen::Isometry3d R = model::framePose(robot.model, truth, robot.frames.right_sole);
+  const double yl = yawOf(L.linear()), yr = yawOf(R.linear());
+  const Eigen::Vector2d mid = 0.5 * (L.translation() + R.translation()).head<2>();
+  const double ymid = yr + 0.5 * wrap(yl - yr);
+  summary.final_position_error_m = (mid - X_W_goal.translation().head<2>()).norm();
+  summary.final_yaw_error_deg = std::abs(wrap(ymid - yawOf(X_W_goal.linear()))) * kRadToDeg;
+  summary.qp_time_us = percentiles(qp_times);
+  summary.cycle_time_us = percentiles(cycle_times);
+  if (!options.log.empty()) log.write(options.log);
+  return summary;
+}
+
+void printSummary(const WalkSummary& s) {
+  fmt::print("walk summary ({} solver, {:.2f} s simulated, {} cycles at {:.0f} Hz)\n", s.solver, s.simulated_s, s.cycles,
+             1.0 / s.period_s);
+  if (s.fell)
+    fmt::print("  fell                 yes, at {:.2f} s ({})\n", s.fall_time_s, s.fall_reason);
+  else
+    fmt::print("  fell                 no\n");
+  fmt::print("  scenario completed   {}\n", s.scenario_completed ? "yes" : "no");
+  fmt::print("  distance walked      {:.3f} m (true base path)\n", s.distance_walked_m);
+  fmt::print("  final pose error     {:.3f} m, {:.1f} deg\n", s.final_position_error_m, s.final_yaw_error_deg);
+  fmt::print("  steps                {}\n", s.steps);
+  fmt::print("  CoM tracking RMS     {:.4f} m\n", s.com_rms_m);
+  fmt::print("  feet tracking RMS    {:.4f} m\n", s.feet_rms_m);
+  fmt::print("  hand tracking RMS    left {:.4f} m / {:.2f} deg, right {:.4f} m / {:.2f} deg\n", s.hand_position_rms_m[0],
+             s.hand_orientation_rms_deg[0], s.hand_position_rms_m[1], s.hand_orientation_rms_deg[1]);
+  fmt::print("  QP solve time        p50 {:.1f} us, p99 {:.1f} us, max {:.1f} us; {} failures in {} solves\n",
+             s.qp_time_us.p50, s.qp_time_us.p99, s.qp_time_us.max, s.qp_failures, s.qp_solves);
+  fmt::print("  controller cycle     p50 {:.1f} us, p99 {:.1f} us ({:.1f} % of the {:.0f} ms period at p99)\n",
+             s.cycle_time_us.p50, s.cycle_time_us.p99, 100 * s.cycle_time_us.p99 * 1e-6 / s.period_s, s.period_s * 1e3);
+  fmt::print("  simulation           {:.2f} wall s per simulated s\n", s.real_time_factor);
+}
+
+void writeSummaryJson(const WalkSummary& s, io::JsonWriter& w) {
+  auto pct = [&](const char* key, const Percentiles& p) {
+    w.key(key);
+    w.beginObject();
+    w.field("p50", p.p50);
+    w.field("p99", p.p99);
+    w.field("max", p.max);
+    w.endObject();
+  };
+  w.beginObject();
+  w.field("solver", s.solver);
+  w.field("fell", s.fell);
+  if (s.fell) {
+    w.field("fall_time_s", s.fall_time_s);
+    w.field("fall_reason", s.fall_reason);
+  } else {
+    w.key("fall_time_s");
+    w.null();
+  }
+  w.field("scenario_completed", s.scenario_completed);
+  w.field("simulated_s", s.simulated_s);
+  w.field("cycles", s.cycles);
+  w.field("period_s", s.period_s);
+  w.field("distance_walked_m", s.distance_walked_m);
+  w.field("final_position_error_m", s.final_position_error_m);
+  w.field("final_yaw_error_deg", s.final_yaw_error_deg);
+  w.field("steps", s.steps);
+  w.field("com_rms_m", s.com_rms_m);
+  w.field("feet_rms_m", s.feet_rms_m);
+  w.field("left_hand_position_rms_m", s.hand_position_rms_m[0]);
+  w.field("left_hand_orientation_rms_deg", s.hand_orientation_rms_deg[0]);
+  w.field("right_hand_position_rms_m", s.hand_position_rms_m[1]);
+  w.field("right_hand_orientation_rms_deg", s.hand_orientation_rms_deg[1]);
+  pct("qp_solve_time_us", s.qp_time_us);
+  w.field("qp_solves", s.qp_solves);
+  w.field("qp_failures", s.qp_failures);
+  pct("cycle_time_us", s.cycle_time_us);
+  w.field("real_time_factor", s.real_time_factor);
+  w.endObject();
+}
+
+}  // namespace telewalk::apps

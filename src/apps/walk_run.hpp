@@ -1,0 +1,56 @@
+#pragma once
+// The scripted walk: the simulated iCub stands, then follows a goal sequence (walks and in-place turns)
+// while the hands follow a scripted reaching motion. Shared by `telewalk walk` and its tests.
+#include <Eigen/Geometry>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace telewalk::io {
+class JsonWriter;
+}
+
+namespace telewalk::apps {
+
+struct ScenarioStep {
+  enum class Kind { Walk, Turn, Stop } kind = Kind::Stop;
+  double amount = 0;  ///< m for Walk, rad for Turn (positive: left)
+};
+
+struct WalkRunOptions {
+  std::filesystem::path config;
+  std::string solver_override;  ///< empty: the config's [solver] name
+  std::filesystem::path log;    ///< empty: no log
+};
+
+struct Percentiles {
+  double p50 = 0, p99 = 0, max = 0;
+};
+
+struct WalkSummary {
+  std::string solver;
+  bool fell = false;
+  double fall_time_s = 0;
+  std::string fall_reason;
+  double simulated_s = 0;
+  double distance_walked_m = 0;
+  double final_position_error_m = 0, final_yaw_error_deg = 0;
+  int steps = 0;
+  double com_rms_m = 0, feet_rms_m = 0;
+  double hand_position_rms_m[2] = {0, 0}, hand_orientation_rms_deg[2] = {0, 0};
+  Percentiles qp_time_us, cycle_time_us;
+  long qp_solves = 0, qp_failures = 0;
+  double period_s = 0;
+  double real_time_factor = 0;  ///< wall seconds of integration per simulated second
+  bool scenario_completed = false;
+  int cycles = 0;
+};
+
+/// Runs the scenario of `options.config`; throws io::ConfigError / model::ModelError on bad input.
+WalkSummary runWalk(const WalkRunOptions& options);
+
+void printSummary(const WalkSummary& s);
+void writeSummaryJson(const WalkSummary& s, io::JsonWriter& w);
+
+}  // namespace telewalk::apps
