@@ -27,7 +27,7 @@ struct Scenario {
   std::vector<ScenarioStep> steps;
   double replan_interval_s = 1.0;
   double turn_rate_radps = 0.2;
-  double walk_tolerance_m = 0.03;
+  double rehorizon_distance_m = 0.4;
   double turn_tolerance_rad = 3.0 * kPi / 180;
   double hand_amplitude_m = 0.05;
   double hand_period_s = 4.0;
@@ -36,7 +36,7 @@ struct Scenario {
 
   static Scenario fromConfig(const io::ConfigTable& t) {
     using io::Range;
-    t.rejectUnknownKeys({"stand_s", "sequence", "replan_interval_s", "turn_rate_deg_s", "walk_tolerance_m",
+    t.rejectUnknownKeys({"stand_s", "sequence", "replan_interval_s", "turn_rate_deg_s", "rehorizon_distance_m",
                          "turn_tolerance_deg", "hand_amplitude_m", "hand_period_s", "settle_s", "max_duration_s"});
     Scenario s;
     s.stand_s = t.getDouble("stand_s", s.stand_s, Range{0, 60});
@@ -62,7 +62,7 @@ struct Scenario {
     }
     s.replan_interval_s = t.getDouble("replan_interval_s", s.replan_interval_s, Range{0.05, 10});
     s.turn_rate_radps = t.getDouble("turn_rate_deg_s", s.turn_rate_radps * kRadToDeg, Range{1, 90}) / kRadToDeg;
-    s.walk_tolerance_m = t.getDouble("walk_tolerance_m", s.walk_tolerance_m, Range{0.001, 1});
+    s.rehorizon_distance_m = t.getDouble("rehorizon_distance_m", s.rehorizon_distance_m, Range{0.05, 10});
     s.turn_tolerance_rad = t.getDouble("turn_tolerance_deg", s.turn_tolerance_rad * kRadToDeg, Range{0.1, 45}) / kRadToDeg;
     s.hand_amplitude_m = t.getDouble("hand_amplitude_m", s.hand_amplitude_m, Range{0, 0.2});
     s.hand_period_s = t.getDouble("hand_period_s", s.hand_period_s, Range{0.2, 60});
@@ -172,10 +172,19 @@ WalkSummary runWalk(const WalkRunOptions& options) {
   bool phase_started = false;
   Eigen::Isometry3d X_W_target = X_W_start;
   double last_command_t = -1e9, done_t = -1;
+  int turn_commands = 0;
   double sq_com = 0, sq_feet = 0, sq_hand_p[2] = {0, 0}, sq_hand_r[2] = {0, 0};
   long n_track = 0, n_hand = 0;
   bool was_contact[2] = {true, true};
-  Eigen::Vector2d last_base = X_WB0.translation().head<2>();
+  // Distance walked: the path of the true mid-point of the soles (it moves only when a foot does, so
+  // the body's sway does not count).
+  auto trueMidFeet = [&](const Eigen::Isometry3d& X_WB, const Eigen::VectorXd& s) {
+    model::forwardKinematics(robot.model, truth, X_WB, s);
+    return Eigen::Vector2d(0.5 * (model::framePose(robot.model, truth, robot.frames.left_sole).translation() +
+                                  model::framePose(robot.model, truth, robot.frames.right_sole).translation())
+                                     .head<2>());
+  };
+  Eigen::Vector2d last_mid = trueMidFeet(X_WB0, m.joint_positions);
   const control::OperatorTargets home = controller.homeTargets();
 
   for (int k = 0; k < max_cycles; ++k) {
@@ -188,6 +197,7 @@ WalkSummary runWalk(const WalkRunOptions& options) {
       if (!phase_started) {
         phase_started = true;
         last_command_t = -1e9;
+        turn_commands = 0;
         X_W_target = st.kind == ScenarioStep::Kind::Walk ? X_WM * planar(st.amount, 0, 0)
                      : st.kind == ScenarioStep::Kind::Turn ? X_WM * planar(0, 0, st.amount)
                                                            : X_WM;
@@ -197,24 +207,30 @@ WalkSummary runWalk(const WalkRunOptions& options) {
       const bool standing = controller.isStanding(t) && !controller.trajectory().hasPendingPlan();
       bool done = false;
       if (st.kind == ScenarioStep::Kind::Walk) {
-        done = standing && to_target.head<2>().norm() < scenario.walk_tolerance_m;
-        if (!done && t - last_command_t >= scenario.replan_interval_s) {
+        // Goals are re-sent while far (a plan covers planner.horizon_s only); near the target the
+        // last plan is left to finish, since a goal behind the unicycle's point would turn the robot.
+        const bool far = to_target.head<2>().norm() > scenario.rehorizon_distance_m;
+        if ((last_command_t < 0 || far) && t - last_command_t >= scenario.replan_interval_s) {
           controller.setCommand(trajectory::PlannerCommand::goal(to_target.x() + ref_point.x(), to_target.y() + ref_point.y()), t);
           last_command_t = t;
         }
+        done = standing && !far && last_command_t >= 0 && t - last_command_t > period;
       } else if (st.kind == ScenarioStep::Kind::Turn) {
-        done = standing && std::abs(yaw_left) < scenario.turn_tolerance_rad;
-        if (!done && standing && t - last_command_t >= scenario.replan_interval_s) {
+        // One turn in place, and at most two corrections of what is left once standing.
+        if (standing && std::abs(yaw_left) >= scenario.turn_tolerance_rad && turn_commands < 3 &&
+            t - last_command_t > period) {
           const double w = std::copysign(scenario.turn_rate_radps, yaw_left);
           controller.setCommand(trajectory::PlannerCommand::velocity(0.0, w, std::abs(yaw_left) / scenario.turn_rate_radps), t);
           last_command_t = t;
+          ++turn_commands;
         }
+        done = standing && t - last_command_t > period && (std::abs(yaw_left) < scenario.turn_tolerance_rad || turn_commands >= 3);
       } else {
-        if (t - last_command_t > 1e8) {
+        if (last_command_t < -1e8) {  // once, at the start of the phase
           controller.setCommand(trajectory::PlannerCommand::stop(), t);
           last_command_t = t;
         }
-        done = standing;
+        done = standing && t - last_command_t > period;
       }
       if (done) {
         ++phase;
@@ -259,8 +275,9 @@ WalkSummary runWalk(const WalkRunOptions& options) {
       was_contact[f] = tm.feet_contact[f];
     }
     const Eigen::Isometry3d X_true = plant.trueBasePose();
-    summary.distance_walked_m += (X_true.translation().head<2>() - last_base).norm();
-    last_base = X_true.translation().head<2>();
+    const Eigen::Vector2d mid_now = trueMidFeet(X_true, m.joint_positions);
+    summary.distance_walked_m += (mid_now - last_mid).norm();
+    last_mid = mid_now;
     if (log.beginSample()) {
       log.set(L_t, t);
       log.set(L_com, tm.com_measured);
@@ -335,7 +352,7 @@ void printSummary(const WalkSummary& s) {
   else
     fmt::print("  fell                 no\n");
   fmt::print("  scenario completed   {}\n", s.scenario_completed ? "yes" : "no");
-  fmt::print("  distance walked      {:.3f} m (true base path)\n", s.distance_walked_m);
+  fmt::print("  distance walked      {:.3f} m (path of the true mid-feet point)\n", s.distance_walked_m);
   fmt::print("  final pose error     {:.3f} m, {:.1f} deg\n", s.final_position_error_m, s.final_yaw_error_deg);
   fmt::print("  steps                {}\n", s.steps);
   fmt::print("  CoM tracking RMS     {:.4f} m\n", s.com_rms_m);

@@ -1,0 +1,53 @@
+// A shortened scripted walk (about six steps) on the Simbody iCub: it does not fall, completes the
+// scenario, ends near its goal, and the summary's fields are filled and consistent.
+#include <gtest/gtest.h>
+
+#include "apps/walk_run.hpp"
+#include "cli_support.hpp"
+
+namespace telewalk::apps {
+namespace {
+
+TEST(Walk, ShortWalkCompletesWithoutFalling) {
+  WalkRunOptions opt;
+  opt.config = TELEWALK_SOURCE_DIR "/config/walk_short.toml";
+  opt.log = std::filesystem::temp_directory_path() / "telewalk_walk_test.mat";
+  const WalkSummary s = runWalk(opt);
+  EXPECT_FALSE(s.fell) << s.fall_reason << " at " << s.fall_time_s;
+  EXPECT_TRUE(s.scenario_completed);
+  EXPECT_EQ(s.solver, "active-set");
+  EXPECT_GE(s.steps, 4);
+  EXPECT_LE(s.steps, 10);
+  EXPECT_NEAR(s.distance_walked_m, 0.5, 0.1);
+  EXPECT_LT(s.final_position_error_m, 0.1);
+  EXPECT_LT(s.final_yaw_error_deg, 10.0);
+  EXPECT_EQ(s.qp_failures, 0);
+  EXPECT_EQ(s.qp_solves, s.cycles);
+  EXPECT_LT(s.com_rms_m, 0.02);
+  EXPECT_LT(s.feet_rms_m, 0.02);
+  EXPECT_GT(s.hand_position_rms_m[0], 0.0);
+  EXPECT_GT(s.qp_time_us.p50, 0.0);
+  EXPECT_LE(s.qp_time_us.p50, s.qp_time_us.p99);
+  EXPECT_LE(s.qp_time_us.p99, s.qp_time_us.max);
+  EXPECT_GT(s.real_time_factor, 0.0);
+  // The log opens in scipy with one row per cycle.
+  ASSERT_TRUE(std::filesystem::exists(opt.log));
+  const std::string cmd = "/usr/bin/python3 -c \"import scipy.io as s, sys; d = s.loadmat(sys.argv[1]); "
+                          "sys.exit(0 if d['com_measured'].shape == (" + std::to_string(s.cycles) +
+                          ", 3) and d['joints_measured'].shape[1] == 26 else 1)\" " + opt.log.string();
+  EXPECT_EQ(std::system(cmd.c_str()), 0);
+  std::filesystem::remove(opt.log);
+}
+
+TEST(Walk, JsonSummaryFromTheCommandLine) {
+  const auto r = testing::runTelewalk("walk --config " TELEWALK_SOURCE_DIR "/config/walk_short.toml --json");
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(testing::isJsonObject(r.out)) << r.out;
+  for (const char* key : {"\"fell\":false", "\"distance_walked_m\"", "\"final_position_error_m\"", "\"steps\"",
+                          "\"com_rms_m\"", "\"feet_rms_m\"", "\"left_hand_position_rms_m\"", "\"qp_solve_time_us\"",
+                          "\"qp_failures\":0", "\"cycle_time_us\"", "\"real_time_factor\""})
+    EXPECT_NE(r.out.find(key), std::string::npos) << key;
+}
+
+}  // namespace
+}  // namespace telewalk::apps
