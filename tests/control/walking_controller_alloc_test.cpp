@@ -1,0 +1,53 @@
+// The control cycle (odometry, trajectory, simplified model, whole-body QP) allocates nothing, standing
+// and walking. The robot is replaced by perfect position tracking: the measured joints are the
+// previous references, the feet carry half the weight each.
+#include <gtest/gtest.h>
+
+#include "control/walking_controller.hpp"
+#include "io/config.hpp"
+#include "solvers/registry.hpp"
+#include "support/alloc_counter.hpp"
+
+namespace telewalk::control {
+namespace {
+
+TEST(WalkingControllerAlloc, StepDoesNotAllocate) {
+  ASSERT_TRUE(testing::AllocationCounter::enabled());
+  const auto robot = model::RobotDescription::load(TELEWALK_SOURCE_DIR "/models/icub/robot.toml");
+  const auto cfg = io::ConfigFile::load(TELEWALK_SOURCE_DIR "/config/walk.toml");
+  const auto options = WalkingControllerOptions::fromConfig(cfg.root());
+  WalkingController ctl(robot, options, qp::makeSolver("active-set"));
+  io::RobotMeasurement m;
+  m.joint_positions = robot.home_posture;
+  m.joint_velocities = Eigen::VectorXd::Zero(robot.model.nJoints());
+  const double weight = robot.model.totalMass() * 9.81;
+  m.left_foot_wrench << 0, 0, weight / 2, 0, 0, 0;
+  m.right_foot_wrench = m.left_foot_wrench;
+  ctl.reset(m);
+  Eigen::VectorXd q_ref(robot.model.nJoints());
+  const double dt = options.layers.trajectory.control_period_s;
+  std::size_t allocations = 0;
+  int solved = 0;
+  auto run = [&](int cycles) {
+    for (int k = 0; k < cycles; ++k) {
+      testing::AllocationCounter counter;
+      solved += ctl.step(m, q_ref) ? 1 : 0;
+      allocations += counter.count();
+      m.time_s += dt;
+      m.joint_velocities = (q_ref - m.joint_positions) / dt;
+      m.joint_positions = q_ref;
+    }
+  };
+  run(20);  // first solves may size the solver's workspace
+  allocations = 0;
+  solved = 0;
+  run(100);
+  ctl.setCommand(trajectory::PlannerCommand::goal(0.5, 0.0), m.time_s);  // replanning may allocate: not per cycle
+  run(300);
+  EXPECT_EQ(allocations, 0u);
+  EXPECT_EQ(solved, 400);
+  EXPECT_TRUE(ctl.telemetry().walking);
+}
+
+}  // namespace
+}  // namespace telewalk::control
