@@ -11,7 +11,14 @@
 /// cycle writes g in place from the measured DCM and the planned DCM preview; the constraint rows
 /// of sample k are rewritten in place only when the contact phase (or plan) at t + k dT changes.
 /// Solved by the backend named in [dcm_mpc] solver through qp::makeSolver; if it fails, the
-/// saturated instantaneous law is used for that cycle (solver_ok = false).
+/// saturated instantaneous law is used for that cycle (solver_ok = false). Re-solved every control
+/// cycle (the plan is analytic, so the horizon starts at the current time at any control period).
+///
+/// Default horizon: dT = 0.04 s, N = 25 (1.0 s, n = 50, m = 200). The horizon must cover more than
+/// one step (0.8 s) so the next foot's polygon is in view, and the ZMP box constraint is imposed on
+/// all 25 samples. The public 2 s x 10 ms (n = 400) does not fit a dense QP at 100 Hz; 0.05 s x 20
+/// left a 8 mm tracking floor at R = 0.05 and 3.4 mm at R = 0.001 in the LIPM tests, 0.04 s x 25
+/// gives 2 mm, and its active-set cycle is ~30 us median, ~60 us p99 here (bench_trajectory).
 #include "control/dcm_controller.hpp"
 #include "control/dcm_tracking_controller.hpp"
 #include "solvers/qp_problem.hpp"

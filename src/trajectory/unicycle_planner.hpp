@@ -7,7 +7,10 @@
 /// yaw_rate_margin. Footsteps are then taken along the unicycle path, the feet at +-nominal_width/2
 /// from it, one every T in [T_min, T_max] (nominal first), under the step limits; a candidate that
 /// breaks a limit at every admissible duration is projected onto the limits. When the path ends the
-/// last step brings the feet parallel at the nominal width.
+/// last step brings the feet parallel at the nominal width (that squaring step may be shorter than
+/// min_step_length). If the path is too slow for any admissible step (every candidate shorter than
+/// min_step_length and turning less than min_angle_variation_deg) but not over, the robot waits in
+/// double support in 0.1 s increments, so that double support is then longer than the ratio says.
 #include "trajectory/footstep_plan.hpp"
 
 #include <vector>

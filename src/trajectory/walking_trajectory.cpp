@@ -42,6 +42,7 @@ void WalkingTrajectory::reset(const PlanarPose& left, const PlanarPose& right, d
 }
 
 double WalkingTrajectory::setCommand(const PlannerCommand& command, double t_now_s) {
+  advance(t_now_s);  // a pending plan already in effect becomes the base
   const Plan& cur = plans_[active_];
   const FootstepPlan& fp = cur.footsteps;
   const double earliest = t_now_s + options_.control_period_s;

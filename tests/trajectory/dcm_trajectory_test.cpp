@@ -1,6 +1,7 @@
 #include "trajectory/dcm_trajectory.hpp"
 
 #include "plan_checks.hpp"
+#include "trajectory/feet_trajectory.hpp"
 #include "trajectory/support_polygon.hpp"
 #include "trajectory/unicycle_planner.hpp"
 
@@ -88,8 +89,9 @@ TEST_P(DcmTrajectoryTest, ObeysTheLipmAndKeepsTheZmpInTheSupportPolygon) {
   dcm.compute(plan, DcmTrajectory::InitialState::atRest(z0));
   const double w = dcm.omega(), h = 1e-6;
   const SoleBox sole;
-  SupportPolygon poly;
-  double worst = -1.0;
+  const SoleBox zmp_box = FeetTrajectory::Options{}.zmp_box;
+  SupportPolygon poly, box_poly;
+  double worst = -1.0, worst_box = -1.0;
   for (double t = plan.t_start_s; t < plan.t_end_s + 0.5; t += 0.001) {
     const DcmState s = dcm.evaluate(t);
     // Independent identities by central differences of evaluate().
@@ -103,8 +105,11 @@ TEST_P(DcmTrajectoryTest, ObeysTheLipmAndKeepsTheZmpInTheSupportPolygon) {
     const ContactState c = plan.contactAt(t);
     poly.setFromFeet(sole, c.left_in_contact ? &c.left : nullptr, c.right_in_contact ? &c.right : nullptr);
     worst = std::max(worst, poly.violation(s.zmp));
+    box_poly.setFromFeet(zmp_box, c.left_in_contact ? &c.left : nullptr, c.right_in_contact ? &c.right : nullptr);
+    worst_box = std::max(worst_box, box_poly.violation(s.zmp));
   }
   EXPECT_LE(worst, 0.0) << "ZMP reference leaves the support polygon by " << worst << " m";
+  EXPECT_LE(worst_box, 0.0) << "ZMP reference leaves the (conservative) ZMP box polygon by " << worst_box << " m";
 }
 
 INSTANTIATE_TEST_SUITE_P(
