@@ -271,6 +271,21 @@ TEST(ActiveSet, IterationLimitIsReported) {
   EXPECT_EQ(solver.solve(k.problem).status, QpStatus::IterationLimit);
 }
 
+TEST(ActiveSet, TimeLimitIsReported) {
+  std::mt19937 rng(9);
+  KnownQpSpec spec;
+  spec.n = 30;
+  spec.m_ineq = 20;
+  spec.active_fraction = 0.8;
+  const auto k = makeKnownQp(rng, spec);
+  ActiveSetSolver::Options o;
+  o.time_limit_s = 1e-9;
+  ActiveSetSolver solver(o);
+  const auto& r = solver.solve(k.problem);
+  EXPECT_EQ(r.status, QpStatus::TimeLimit) << r.message;
+  EXPECT_EQ(r.x.size(), 30);
+}
+
 TEST(ActiveSet, SolveTimeAndIterationsAreFilled) {
   std::mt19937 rng(1);
   const auto k = makeKnownQp(rng, KnownQpSpec{});
