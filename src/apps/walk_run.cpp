@@ -245,10 +245,20 @@ WalkSummary runWalk(const WalkRunOptions& options) {
     // The scripted reaching motion: a sinusoid of hand_amplitude_m on each axis, phase-shifted.
     control::OperatorTargets targets = home;
     if (t >= scenario.stand_s && done_t < 0) {
-      const double a = 2 * kPi * (t - scenario.stand_s) / scenario.hand_period_s;
-      const Eigen::Vector3d d = scenario.hand_amplitude_m * Eigen::Vector3d(std::sin(a), std::sin(a + 2 * kPi / 3), std::sin(a + 4 * kPi / 3));
-      targets.X_M_left_hand.translation() += d;
-      targets.X_M_right_hand.translation() += Eigen::Vector3d(d.x(), -d.y(), d.z());
+      // Amplitude ramps in over the first period so the targets start without a jump.
+      const double tau = t - scenario.stand_s, w = 2 * kPi / scenario.hand_period_s;
+      const double ramp = std::min(1.0, tau / scenario.hand_period_s), ramp_rate = tau < scenario.hand_period_s ? 1.0 / scenario.hand_period_s : 0.0;
+      const Eigen::Vector3d phase(0, 2 * kPi / 3, 4 * kPi / 3);
+      Eigen::Vector3d d, v;
+      for (int i = 0; i < 3; ++i) {
+        d[i] = scenario.hand_amplitude_m * ramp * std::sin(w * tau + phase[i]);
+        v[i] = scenario.hand_amplitude_m * (ramp_rate * std::sin(w * tau + phase[i]) + ramp * w * std::cos(w * tau + phase[i]));
+      }
+      const Eigen::Vector3d mirror(1, -1, 1);
+      targets.X_F_left_hand.translation() += d;
+      targets.X_F_right_hand.translation() += d.cwiseProduct(mirror);
+      targets.V_F_left_hand.head<3>() = v;
+      targets.V_F_right_hand.head<3>() = v.cwiseProduct(mirror);
     }
     controller.setOperatorTargets(targets);
 

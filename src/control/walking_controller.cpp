@@ -27,9 +27,11 @@ WalkingControllerOptions WalkingControllerOptions::fromConfig(const io::ConfigTa
   o.layers = loadWalkingLayers(root);
   if (auto t = root.optionalTable("whole_body_qp")) o.whole_body = WholeBodyQpParams::fromConfig(*t);
   if (auto t = root.optionalTable("walking_controller")) {
-    t->rejectUnknownKeys({"contact_force_threshold_n"});
+    t->rejectUnknownKeys({"contact_force_threshold_n", "frame_yaw_time_constant_s"});
     o.contact_force_threshold_n =
         t->getDouble("contact_force_threshold_n", o.contact_force_threshold_n, io::Range::positive());
+    o.frame_yaw_time_constant_s =
+        t->getDouble("frame_yaw_time_constant_s", o.frame_yaw_time_constant_s, io::Range{0, 10});
   }
   return o;
 }
@@ -79,14 +81,19 @@ void WalkingController::reset(const io::RobotMeasurement& m) {
   sm.zmp_W = com.head<2>();
   smc_.reset(sm);
   wbqp_.reset();
-  // The operator's zero: the home hands, torso and head in the mid-feet frame.
-  const Eigen::Isometry3d X_MW = midFeetFrame(m.time_s).inverse();
-  home_targets_.X_M_left_hand = X_MW * model::framePose(model, ik_, robot_.frames.left_hand);
-  home_targets_.X_M_right_hand = X_MW * model::framePose(model, ik_, robot_.frames.right_hand);
+  // The operator's zero: the home hands, torso and head in the walking frame F.
+  const Eigen::Isometry3d X_WM = midFeetFrame(m.time_s);
+  frame_yaw_ = std::atan2(X_WM.linear()(1, 0), X_WM.linear()(0, 0));
+  X_WF_ = X_WM;
+  trajectory_.evaluate(m.time_s, plan_ref_);
+  X_WF_.translation() << plan_ref_.dcm.com.x(), plan_ref_.dcm.com.y(), 0.0;
+  const Eigen::Isometry3d X_FW = X_WF_.inverse();
+  home_targets_.X_F_left_hand = X_FW * model::framePose(model, ik_, robot_.frames.left_hand);
+  home_targets_.X_F_right_hand = X_FW * model::framePose(model, ik_, robot_.frames.right_hand);
   home_targets_.R_neck.setIdentity();
   targets_ = home_targets_;
-  R_M_torso_home_ = X_MW.linear() * model::framePose(model, ik_, robot_.frames.torso).linear();
-  R_M_head_home_ = X_MW.linear() * model::framePose(model, ik_, robot_.frames.head).linear();
+  R_F_torso_home_ = X_FW.linear() * model::framePose(model, ik_, robot_.frames.torso).linear();
+  R_F_head_home_ = X_FW.linear() * model::framePose(model, ik_, robot_.frames.head).linear();
   failures_ = 0;
 }
 
@@ -153,14 +160,25 @@ bool WalkingController::step(const io::RobotMeasurement& m, Eigen::Ref<Eigen::Ve
   ref_.right_foot = wb.right.X_WSole;
   ref_.left_foot_velocity = wb.left.V_WSole;
   ref_.right_foot_velocity = wb.right.V_WSole;
+  // The walking frame F: under the planned CoM, yaw filtered from the mid-feet yaw.
   const trajectory::PlanarPose mid = trajectory::midFeetFrame(plan_ref_.left.pose, plan_ref_.right.pose);
-  Eigen::Isometry3d X_WM = Eigen::Isometry3d::Identity();
-  X_WM.linear() = Eigen::AngleAxisd(mid.yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-  X_WM.translation() << mid.x, mid.y, 0.0;
-  ref_.left_hand = X_WM * targets_.X_M_left_hand;
-  ref_.right_hand = X_WM * targets_.X_M_right_hand;
-  ref_.torso_orientation = X_WM.linear() * R_M_torso_home_;
-  ref_.head_orientation = X_WM.linear() * R_M_head_home_ * targets_.R_neck;
+  const double tau = options_.frame_yaw_time_constant_s;
+  frame_yaw_ += (tau > 0 ? std::min(1.0, dt_ / tau) : 1.0) * trajectory::wrapAngle(mid.yaw - frame_yaw_);
+  frame_yaw_ = trajectory::wrapAngle(frame_yaw_);
+  X_WF_.linear() = Eigen::AngleAxisd(frame_yaw_, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  X_WF_.translation() << plan_ref_.dcm.com.x(), plan_ref_.dcm.com.y(), 0.0;
+  ref_.left_hand = X_WF_ * targets_.X_F_left_hand;
+  ref_.right_hand = X_WF_ * targets_.X_F_right_hand;
+  // Feed-forward: F translates with the planned CoM velocity; the yaw rate of F is left to feedback.
+  const Eigen::Vector3d v_F(plan_ref_.dcm.com_velocity.x(), plan_ref_.dcm.com_velocity.y(), 0.0);
+  const Vector6d* v_hand[2] = {&targets_.V_F_left_hand, &targets_.V_F_right_hand};
+  Vector6d* v_ref[2] = {&ref_.left_hand_velocity, &ref_.right_hand_velocity};
+  for (int h = 0; h < 2; ++h) {
+    v_ref[h]->head<3>() = v_F + X_WF_.linear() * v_hand[h]->head<3>();
+    v_ref[h]->tail<3>() = X_WF_.linear() * v_hand[h]->tail<3>();
+  }
+  ref_.torso_orientation = X_WF_.linear() * R_F_torso_home_;
+  ref_.head_orientation = X_WF_.linear() * R_F_head_home_ * targets_.R_neck;
   ref_.walking = !trajectory_.isStanding(t);
 
   model::forwardKinematics(model, ik_, X_WB_ik_, s_ik_);

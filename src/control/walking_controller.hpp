@@ -29,14 +29,19 @@ struct WalkingControllerOptions {
   WalkingLayersOptions layers;
   WholeBodyQpParams whole_body;
   double contact_force_threshold_n = 20.0;  ///< a foot with less vertical force takes no part in the ZMP
+  double frame_yaw_time_constant_s = 0.5;   ///< smoothing of the walking frame's yaw (see OperatorTargets)
 
   static WalkingControllerOptions fromConfig(const io::ConfigTable& root);
 };
 
-/// Operator-side inputs, expressed in the robot's mid-feet frame M (x forward, z up, on the ground).
+/// Operator-side inputs, expressed in the robot's walking frame F: origin on the ground under the planned
+/// CoM, z up, yaw following the mid-feet yaw through a first-order filter. F moves smoothly while the
+/// feet step, so hands held still in F do not jump when a foot lands.
 struct OperatorTargets {
-  Eigen::Isometry3d X_M_left_hand = Eigen::Isometry3d::Identity();
-  Eigen::Isometry3d X_M_right_hand = Eigen::Isometry3d::Identity();
+  Eigen::Isometry3d X_F_left_hand = Eigen::Isometry3d::Identity();
+  Eigen::Isometry3d X_F_right_hand = Eigen::Isometry3d::Identity();
+  /// Feed-forward hand velocities in F (linear; angular), e.g. the derivative of a scripted motion.
+  Vector6d V_F_left_hand = Vector6d::Zero(), V_F_right_hand = Vector6d::Zero();
   Eigen::Matrix3d R_neck = Eigen::Matrix3d::Identity();  ///< head rotation relative to the home head
 };
 
@@ -67,7 +72,7 @@ class WalkingController {
   /// A new planner command from the operator (not per cycle: replanning allocates within bounds).
   void setCommand(const trajectory::PlannerCommand& command, double t_s);
   void setOperatorTargets(const OperatorTargets& targets) { targets_ = targets; }
-  /// The home hand poses in M, the natural zero of the operator's hand commands.
+  /// The home hand poses in F, the natural zero of the operator's hand commands.
   const OperatorTargets& homeTargets() const { return home_targets_; }
 
   /// One control cycle: returns true when q_ref was updated from a solved QP (false: held).
@@ -79,6 +84,8 @@ class WalkingController {
   bool isStanding(double t_s) const { return trajectory_.isStanding(t_s); }
   /// Mid-feet frame of the plan at t (planar, z = 0).
   Eigen::Isometry3d midFeetFrame(double t_s) const;
+  /// The walking frame F of the last cycle.
+  const Eigen::Isometry3d& walkingFrame() const { return X_WF_; }
   long failures() const { return failures_; }
 
  private:
@@ -97,7 +104,9 @@ class WalkingController {
   Eigen::Isometry3d X_W_stance_ = Eigen::Isometry3d::Identity();
   WholeBodyQpReferences ref_;
   OperatorTargets targets_, home_targets_;
-  Eigen::Matrix3d R_M_torso_home_ = Eigen::Matrix3d::Identity(), R_M_head_home_ = Eigen::Matrix3d::Identity();
+  Eigen::Matrix3d R_F_torso_home_ = Eigen::Matrix3d::Identity(), R_F_head_home_ = Eigen::Matrix3d::Identity();
+  Eigen::Isometry3d X_WF_ = Eigen::Isometry3d::Identity();
+  double frame_yaw_ = 0;
   trajectory::WalkingReference plan_ref_;
   ControllerTelemetry telemetry_;
   long failures_ = 0;
