@@ -28,9 +28,7 @@ list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
 include(TelewalkDependencies)
 include(TelewalkHelpers)
 
-if(EXISTS ${PROJECT_SOURCE_DIR}/solvers/CMakeLists.txt AND NOT TELEWALK_DEV_SKIP_SOLVERS)
-  add_subdirectory(solvers)
-endif()
+add_subdirectory(solvers)
 add_subdirectory(src)
 add_subdirectory(src/apps)
 

@@ -6,7 +6,7 @@ if(TELEWALK_SANITIZE)
 endif()
 
 foreach(dir support solvers io model sim trajectory control teleop apps)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt AND NOT (TELEWALK_DEV_SKIP_SOLVERS AND dir MATCHES "solvers|control"))
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()
 endforeach()

@@ -49,13 +49,13 @@ void expectNoAllocation(SimplifiedModelController::Type type, double period) {
 }
 
 TEST(SimplifiedModelAlloc, InstantaneousCycleAllocatesNothing) {
-  if (!telewalk::testing::AllocationCounter::enabled()) GTEST_SKIP();
+  ASSERT_TRUE(telewalk::testing::AllocationCounter::enabled());  // alloc tests are not built under ASan
   expectNoAllocation(SimplifiedModelController::Type::Instantaneous, 0.01);
   expectNoAllocation(SimplifiedModelController::Type::Instantaneous, 0.001);
 }
 
 TEST(SimplifiedModelAlloc, MpcCycleAllocatesNothing) {
-  if (!telewalk::testing::AllocationCounter::enabled()) GTEST_SKIP();
+  ASSERT_TRUE(telewalk::testing::AllocationCounter::enabled());  // alloc tests are not built under ASan
   expectNoAllocation(SimplifiedModelController::Type::Mpc, 0.01);
 }
 

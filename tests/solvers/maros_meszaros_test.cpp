@@ -75,7 +75,7 @@ bool haveScipy() {
 // scipy.io.savemat: 1-D arrays stored as 1 x n, sparse P, upper-triangular P, dense P, missing r,
 // identity rows of A, +-1e20 infinities.
 TEST(MarosMeszaros, ReadsFilesWrittenByScipy) {
-  if (!haveScipy()) GTEST_SKIP() << "/usr/bin/python3 with scipy not available";
+  ASSERT_TRUE(haveScipy()) << "/usr/bin/python3 with scipy (python3-scipy, installed by setup.sh) is needed";
   const fs::path dir = tempDir();
   const fs::path script = dir / "write.py";
   std::ofstream(script) << R"(

@@ -68,8 +68,12 @@ TEST_P(DcmTrajectoryTest, ContinuousAtEveryPhaseBoundary) {
   EXPECT_LT((se.com - z_end).norm(), 1e-6);
 }
 
-TEST_P(DcmTrajectoryTest, CubicZmpRateJumpsOnlyWhereDocumented) {
-  if (GetParam().interpolation != DcmTrajectory::Interpolation::Cubic || plan.steps.empty()) GTEST_SKIP();
+// The cubic double support's ZMP-rate jump, on the cubic plans that take steps (instantiated below).
+class CubicDcmTrajectoryTest : public DcmTrajectoryTest {};
+
+TEST_P(CubicDcmTrajectoryTest, CubicZmpRateJumpsOnlyWhereDocumented) {
+  ASSERT_EQ(GetParam().interpolation, DcmTrajectory::Interpolation::Cubic);
+  ASSERT_FALSE(plan.steps.empty());
   DcmTrajectory dcm(dcm_options);
   dcm.compute(plan, DcmTrajectory::InitialState::atRest({0.015, 0.0}));
   // The paper's cubic matches position and velocity only: the ZMP rate is discontinuous at the
@@ -122,6 +126,14 @@ INSTANTIATE_TEST_SUITE_P(
                       Case{"turn_cubic", PlannerCommand::velocity(0.0, 0.3, 3.0), DcmTrajectory::Interpolation::Cubic},
                       Case{"turn_quintic", PlannerCommand::velocity(0.0, 0.3, 3.0), DcmTrajectory::Interpolation::Quintic},
                       Case{"stop_cubic", PlannerCommand::stop(), DcmTrajectory::Interpolation::Cubic}),
+    [](const ::testing::TestParamInfo<Case>& info) { return std::string(info.param.name); });
+
+INSTANTIATE_TEST_SUITE_P(
+    Plans, CubicDcmTrajectoryTest,
+    ::testing::Values(Case{"straight_cubic", PlannerCommand::goal(1.0, 0.0), DcmTrajectory::Interpolation::Cubic},
+                      Case{"curved_cubic", PlannerCommand::velocity(0.1, 0.15), DcmTrajectory::Interpolation::Cubic},
+                      Case{"lateral_cubic", PlannerCommand::goal(0.0, 0.6), DcmTrajectory::Interpolation::Cubic},
+                      Case{"turn_cubic", PlannerCommand::velocity(0.0, 0.3, 3.0), DcmTrajectory::Interpolation::Cubic}),
     [](const ::testing::TestParamInfo<Case>& info) { return std::string(info.param.name); });
 
 }  // namespace

@@ -10,7 +10,7 @@ namespace telewalk::trajectory {
 namespace {
 
 TEST(TrajectoryAlloc, CycleAndReplanAllocateNothing) {
-  if (!telewalk::testing::AllocationCounter::enabled()) GTEST_SKIP() << "allocation counting disabled";
+  ASSERT_TRUE(telewalk::testing::AllocationCounter::enabled());  // alloc tests are not built under ASan
   WalkingTrajectory::Options o;
   WalkingTrajectory walk(o);
   walk.reset({0, 0.08, 0}, {0, -0.08, 0}, 0.0);
