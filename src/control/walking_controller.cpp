@@ -2,6 +2,8 @@
 
 #include <Eigen/LU>
 
+#include <cmath>
+
 #include "io/config.hpp"
 #include "model/stance.hpp"
 
@@ -125,6 +127,15 @@ bool WalkingController::step(const io::RobotMeasurement& m, Eigen::Ref<Eigen::Ve
   const auto t0 = std::chrono::steady_clock::now();
   const auto& model = robot_.model;
   const double t = m.time_s;
+  // A measurement with NaN/Inf (a broken sensor or a garbled message) is never acted on.
+  if (!std::isfinite(t) || !m.joint_positions.allFinite() || !m.joint_velocities.allFinite() ||
+      !m.left_foot_wrench.allFinite() || !m.right_foot_wrench.allFinite()) {
+    q_ref = q_safe_;
+    ++failures_;
+    ++rejected_measurements_;
+    telemetry_.held_reference = true;
+    return false;
+  }
   trajectory_.advance(t);
   trajectory_.evaluate(t, plan_ref_);
   estimateBase(m);

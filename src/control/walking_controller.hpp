@@ -58,7 +58,7 @@ struct ControllerTelemetry {
   int qp_iterations = 0;
   double cycle_time_s = 0;
   bool walking = false;
-  bool held_reference = false;  ///< the QP failed this cycle: the previous references were kept
+  bool held_reference = false;  ///< the QP failed or the measurement was rejected: references kept
 };
 
 class WalkingController {
@@ -86,7 +86,9 @@ class WalkingController {
   Eigen::Isometry3d midFeetFrame(double t_s) const;
   /// The walking frame F of the last cycle.
   const Eigen::Isometry3d& walkingFrame() const { return X_WF_; }
+  /// Cycles whose references were held: QP not solved, or measurement rejected.
   long failures() const { return failures_; }
+  long rejectedMeasurements() const { return rejected_measurements_; }
 
  private:
   void estimateBase(const io::RobotMeasurement& m);
@@ -109,7 +111,7 @@ class WalkingController {
   double frame_yaw_ = 0;
   trajectory::WalkingReference plan_ref_;
   ControllerTelemetry telemetry_;
-  long failures_ = 0;
+  long failures_ = 0, rejected_measurements_ = 0;
   double dt_;
 };
 

@@ -16,3 +16,5 @@ telewalk_add_test(NAME control_simplified_model_test SOURCES simplified_model_te
                   LIBS telewalk_control LABELS unit)
 telewalk_add_test(NAME control_walking_controller_alloc_test SOURCES walking_controller_alloc_test.cpp
                   LIBS telewalk_control telewalk_test_support LABELS alloc)
+telewalk_add_test(NAME control_walking_controller_test SOURCES walking_controller_test.cpp
+                  LIBS telewalk_control LABELS unit)
