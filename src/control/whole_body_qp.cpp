@@ -139,13 +139,20 @@ const qp::QpResult& WholeBodyQp::solve(const model::RobotData& data, const Eigen
   const Eigen::Isometry3d* foot_ref[2] = {&ref.left_foot, &ref.right_foot};
   const Vector6d* foot_vel[2] = {&ref.left_foot_velocity, &ref.right_foot_velocity};
   const int foot_frame[2] = {frames_.left_sole, frames_.right_sole};
-  for (int f = 0; f < 2; ++f) {
-    const Eigen::Isometry3d X = model::framePose(model_, data, foot_frame[f]);
-    const Eigen::Vector3d e_p = X.translation() - foot_ref[f]->translation();
-    integrate(int_foot_[f], e_p);
+  // The paper's pose-task velocity: feed-forward - [Kp e_p + Ki int e_p; K_w sk(R R*')^vee].
+  auto poseTaskVelocity = [&](int frame, const Eigen::Isometry3d& X_ref, const Vector6d& v_ff, double kp, double ki,
+                              double kw, Eigen::Vector3d& integral) {
+    const Eigen::Isometry3d X = model::framePose(model_, data, frame);
+    const Eigen::Vector3d e_p = X.translation() - X_ref.translation();
+    integrate(integral, e_p);
     Vector6d v;
-    v.head<3>() = foot_vel[f]->head<3>() - params_.foot_kp * e_p - params_.foot_ki * int_foot_[f];
-    v.tail<3>() = foot_vel[f]->tail<3>() - params_.foot_kw * orientationError(X.linear(), foot_ref[f]->linear());
+    v.head<3>() = v_ff.head<3>() - kp * e_p - ki * integral;
+    v.tail<3>() = v_ff.tail<3>() - kw * orientationError(X.linear(), X_ref.linear());
+    return v;
+  };
+  for (int f = 0; f < 2; ++f) {
+    const Vector6d v = poseTaskVelocity(foot_frame[f], *foot_ref[f], *foot_vel[f], params_.foot_kp, params_.foot_ki,
+                                        params_.foot_kw, int_foot_[f]);
     model::frameJacobian(model_, data, foot_frame[f], J6_);
     qp_.A.middleRows(3 + 6 * f, 6) = J6_;
     qp_.lbA.segment<6>(3 + 6 * f) = v;
@@ -160,12 +167,8 @@ const qp::QpResult& WholeBodyQp::solve(const model::RobotData& data, const Eigen
   const Vector6d* hand_vel[2] = {&ref.left_hand_velocity, &ref.right_hand_velocity};
   const int hand_frame[2] = {frames_.left_hand, frames_.right_hand};
   for (int h = 0; h < 2; ++h) {
-    const Eigen::Isometry3d X = model::framePose(model_, data, hand_frame[h]);
-    const Eigen::Vector3d e_p = X.translation() - hand_ref[h]->translation();
-    integrate(int_hand_[h], e_p);
-    Vector6d v;
-    v.head<3>() = hand_vel[h]->head<3>() - params_.hand_kp * e_p - params_.hand_ki * int_hand_[h];
-    v.tail<3>() = hand_vel[h]->tail<3>() - params_.hand_kw * orientationError(X.linear(), hand_ref[h]->linear());
+    const Vector6d v = poseTaskVelocity(hand_frame[h], *hand_ref[h], *hand_vel[h], params_.hand_kp, params_.hand_ki,
+                                        params_.hand_kw, int_hand_[h]);
     model::frameJacobian(model_, data, hand_frame[h], J6_);
     addSoftTask(J6_, v, w_hand);
   }
