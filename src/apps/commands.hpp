@@ -8,5 +8,6 @@ namespace telewalk::apps {
 void addModelCommands(CLI::App& app, int& exit_code);
 void addQpCommands(CLI::App& app, int& exit_code);
 void addWalkCommands(CLI::App& app, int& exit_code);
+void addTeleopCommands(CLI::App& app, int& exit_code);
 
 }  // namespace telewalk::apps

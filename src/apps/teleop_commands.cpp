@@ -1,0 +1,113 @@
+// telewalk operator / robot / demo: the two teleoperation processes over ZeroMQ, and both in one go.
+#include <fmt/format.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+
+#include "apps/commands.hpp"
+#include "apps/teleop_run.hpp"
+#include "io/config.hpp"
+#include "io/json_writer.hpp"
+#include "model/robot_model.hpp"
+
+namespace telewalk::apps {
+
+namespace {
+
+template <typename F>
+int guarded(const char* what, F&& f) {
+  try {
+    return f();
+  } catch (const io::ConfigError& e) {
+    fmt::print(stderr, "telewalk {}: {}\n", what, e.what());
+    return 2;
+  } catch (const model::ModelError& e) {
+    fmt::print(stderr, "telewalk {}: {}\n", what, e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "telewalk {}: {}\n", what, e.what());
+    return 1;
+  }
+}
+
+int printRobot(const RobotRunSummary& s, bool json) {
+  if (json) {
+    io::JsonWriter w;
+    writeRobotSummaryJson(s, w);
+    fmt::print("{}\n", w.str());
+  } else {
+    printRobotSummary(s);
+  }
+  return s.walk.fell ? 1 : 0;
+}
+
+}  // namespace
+
+void addTeleopCommands(CLI::App& app, int& exit_code) {
+  static OperatorRunOptions op;
+  static RobotRunOptions rb;
+  static bool json = false, sim = true;
+  static std::string config = "config/teleop.toml";
+
+  CLI::App* opc = app.add_subcommand("operator", "Operator side: a source (scripted or a session CSV) -> VR retargeting -> link");
+  opc->add_option("--config", config, "Teleoperation configuration TOML")->capture_default_str();
+  opc->add_option("--source", op.source, "\"scripted\" or a recorded session CSV")->capture_default_str();
+  opc->add_option("--address", op.address, "Robot's ZeroMQ endpoint")->capture_default_str();
+  opc->add_option("--server-key", op.server_key, "Robot's CURVE public key (Z85) to encrypt the link");
+  opc->add_option("--duration", op.duration_s, "Stop after this many seconds of the source");
+  opc->add_flag("--estop-at-end", op.emergency_stop_at_end, "Send an emergency stop when the source ends");
+  opc->callback([&exit_code] {
+    exit_code = guarded("operator", [] {
+      op.config = config;
+      const OperatorRunSummary s = runOperator(op);
+      fmt::print(stderr, "operator: published {} commands in {:.1f} s\n", s.published, s.duration_s);
+      return 0;
+    });
+  });
+
+  CLI::App* rbc = app.add_subcommand("robot", "Robot side: link -> treadmill app -> walking controller -> robot");
+  rbc->add_option("--config", config, "Teleoperation configuration TOML")->capture_default_str();
+  rbc->add_flag("--sim,!--no-sim", sim, "Run on the Simbody iCub (the only robot interface in this build)");
+  rbc->add_option("--address", rb.address, "ZeroMQ endpoint to bind")->capture_default_str();
+  rbc->add_option("--key-file", rb.key_file, "CURVE server key pair (public, secret lines): encrypt and authenticate");
+  rbc->add_option("--duration", rb.duration_s, "Run at most this long [s]")->capture_default_str();
+  rbc->add_option("--idle-exit", rb.idle_exit_s, "End once the operator went silent this long [s]")->capture_default_str();
+  rbc->add_option("--solver", rb.solver_override, "QP backend");
+  rbc->add_flag("--json", json, "Print the summary as one JSON object");
+  rbc->callback([&exit_code] {
+    exit_code = guarded("robot", [] {
+      if (!sim) throw std::runtime_error("only the simulated robot (--sim) is available in this build");
+      rb.config = config;
+      return printRobot(runRobot(rb), json);
+    });
+  });
+
+  CLI::App* demo = app.add_subcommand("demo", "The scripted operator driving the simulated iCub: two processes over loopback");
+  demo->add_option("--config", config, "Teleoperation configuration TOML")->capture_default_str();
+  demo->add_option("--address", rb.address, "Loopback endpoint")->capture_default_str();
+  demo->add_option("--solver", rb.solver_override, "QP backend");
+  demo->add_flag("--json", json, "Print the summary as one JSON object");
+  demo->callback([&exit_code] {
+    exit_code = guarded("demo", [] {
+      rb.config = config;
+      // The operator is its own process, as on the operator's machine: this executable, re-run.
+      const std::string self = std::filesystem::read_symlink("/proc/self/exe").string();
+      const pid_t pid = fork();
+      if (pid < 0) throw std::runtime_error("fork failed");
+      if (pid == 0) {
+        usleep(300000);  // let the robot bind first (PUB/SUB drops what is sent before connecting)
+        execl(self.c_str(), self.c_str(), "operator", "--config", config.c_str(), "--address", rb.address.c_str(),
+              static_cast<char*>(nullptr));
+        _exit(127);
+      }
+      const RobotRunSummary s = runRobot(rb);
+      int status = 0;
+      waitpid(pid, &status, 0);
+      return printRobot(s, json);
+    });
+  });
+}
+
+}  // namespace telewalk::apps

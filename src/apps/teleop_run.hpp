@@ -1,0 +1,51 @@
+#pragma once
+// The two sides of teleoperation as runnable loops: the operator (a source -> VR retargeting -> link)
+// and the robot (link -> treadmill application -> walking controller -> simulated iCub).
+#include <filesystem>
+#include <string>
+
+#include "apps/walk_run.hpp"
+#include "io/operator_link.hpp"
+
+namespace telewalk::apps {
+
+struct OperatorRunOptions {
+  std::filesystem::path config = "config/teleop.toml";
+  std::string source = "scripted";  ///< "scripted" or a recorded session CSV path
+  std::string address = "tcp://127.0.0.1:5555";
+  std::string server_key;           ///< robot's CURVE public key (Z85) when the link is encrypted
+  double duration_s = -1;           ///< < 0: the whole source
+  bool emergency_stop_at_end = false;
+};
+
+struct OperatorRunSummary {
+  long published = 0;
+  double duration_s = 0;
+};
+
+OperatorRunSummary runOperator(const OperatorRunOptions& options);
+
+struct RobotRunOptions {
+  std::filesystem::path config = "config/teleop.toml";
+  std::string address = "tcp://127.0.0.1:5555";
+  std::string key_file;             ///< CURVE server key pair file; empty: no encryption
+  double duration_s = 60;           ///< at most this long
+  double idle_exit_s = 3.0;         ///< end once the operator was seen and then silent this long, standing
+  std::string solver_override;
+  std::filesystem::path log;
+};
+
+struct RobotRunSummary {
+  WalkSummary walk;
+  io::LinkStats link;
+  Percentiles latency_ms;           ///< operator sample -> joint reference
+  long link_timeouts = 0;           ///< times the robot stopped because commands stopped
+  bool emergency_stopped = false;
+  long rejected_yaw_jumps = 0;
+};
+
+RobotRunSummary runRobot(const RobotRunOptions& options);
+void printRobotSummary(const RobotRunSummary& s);
+void writeRobotSummaryJson(const RobotRunSummary& s, io::JsonWriter& w);
+
+}  // namespace telewalk::apps
