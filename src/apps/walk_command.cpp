@@ -1,4 +1,4 @@
-// telewalk walk --config config/walk.toml [--solver NAME] [--log run.mat] [--json]
+// telewalk walk --config config/walk.toml [--solver NAME] [--log run.mat] [--record-qp DIR] [--json]
 #include <fmt/format.h>
 
 #include "apps/commands.hpp"
@@ -13,15 +13,18 @@ void addWalkCommands(CLI::App& app, int& exit_code) {
   CLI::App* walk = app.add_subcommand("walk", "Scripted walk of the simulated iCub (stand, walk, turn, walk, stop)");
   static WalkRunOptions options;
   static bool json = false;
-  static std::string config = "config/walk.toml", log, solver;
+  static std::string config = "config/walk.toml", log, solver, record_qp;
   walk->add_option("--config", config, "Walk configuration TOML")->capture_default_str();
   walk->add_option("--solver", solver, "QP backend for the whole-body QP (overrides [solver].name)");
   walk->add_option("--log", log, "Write every signal to this MATLAB v5 .mat file");
+  walk->add_option("--record-qp", record_qp,
+                   "Record every whole-body QP (Maros-Meszaros .mat files + index.csv) into this folder");
   walk->add_flag("--json", json, "Print the summary as one JSON object");
   walk->callback([&exit_code] {
     options.config = config;
     options.log = log;
     options.solver_override = solver;
+    options.record_qp = record_qp;
     try {
       const WalkSummary s = runWalk(options);
       if (json) {

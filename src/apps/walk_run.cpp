@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <numbers>
 #include <sstream>
@@ -14,6 +15,7 @@
 #include "io/mat_log.hpp"
 #include "model/stance.hpp"
 #include "sim/simbody_plant.hpp"
+#include "solvers/qp_recording.hpp"
 
 namespace telewalk::apps {
 
@@ -143,9 +145,16 @@ WalkSummary runWalk(const WalkRunOptions& options) {
   Eigen::VectorXd q_ref = robot.home_posture;
 
   const int max_cycles = static_cast<int>(std::ceil(scenario.max_duration_s / period));
-  std::vector<double> qp_times, cycle_times;
+  std::vector<double> qp_times, cycle_times, record_times;
   qp_times.reserve(max_cycles);
   cycle_times.reserve(max_cycles);
+  // --record-qp: slots for every cycle preallocated here; the loop only copies, files come after.
+  std::unique_ptr<qp::QpRecorder> recorder;
+  if (!options.record_qp.empty()) {
+    const qp::QpProblem& p0 = controller.wholeBodyQp().problem();
+    recorder = std::make_unique<qp::QpRecorder>(max_cycles, p0.numVariables(), p0.numConstraints());
+    record_times.reserve(max_cycles);
+  }
   io::MatLog log(options.log.empty() ? 0 : max_cycles);
   const int L_t = log.addSignal("t", 1), L_com = log.addSignal("com_measured", 3), L_comd = log.addSignal("com_desired", 3),
             L_dcm = log.addSignal("dcm_measured", 2), L_dcmd = log.addSignal("dcm_desired", 2),
@@ -263,6 +272,11 @@ WalkSummary runWalk(const WalkRunOptions& options) {
     controller.setOperatorTargets(targets);
 
     controller.step(m, q_ref);
+    if (recorder) {
+      const auto r0 = std::chrono::steady_clock::now();
+      recorder->record(t, controller.wholeBodyQp().problem(), controller.wholeBodyQp().result());
+      record_times.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - r0).count());
+    }
     plant.writePositionReferences(q_ref);
     const control::ControllerTelemetry& tm = controller.telemetry();
     qp_times.push_back(tm.qp_solve_time_s * 1e6);
@@ -351,6 +365,12 @@ WalkSummary runWalk(const WalkRunOptions& options) {
   summary.qp_time_us = percentiles(qp_times);
   summary.cycle_time_us = percentiles(cycle_times);
   if (!options.log.empty()) log.write(options.log);
+  if (recorder) {
+    summary.record_copy_us = percentiles(record_times);
+    summary.qp_recorded = static_cast<long>(recorder->size());
+    summary.qp_record_dropped = static_cast<long>(recorder->dropped());
+    recorder->write(options.record_qp.string(), summary.solver);
+  }
   return summary;
 }
 
@@ -374,6 +394,9 @@ void printSummary(const WalkSummary& s) {
   fmt::print("  controller cycle     p50 {:.1f} us, p99 {:.1f} us ({:.1f} % of the {:.0f} ms period at p99)\n",
              s.cycle_time_us.p50, s.cycle_time_us.p99, 100 * s.cycle_time_us.p99 * 1e-6 / s.period_s, s.period_s * 1e3);
   fmt::print("  simulation           {:.2f} wall s per simulated s\n", s.real_time_factor);
+  if (s.qp_recorded > 0 || s.qp_record_dropped > 0)
+    fmt::print("  QP recording         {} QPs written, {} dropped; in-loop copy p50 {:.2f} us, p99 {:.2f} us, max {:.2f} us\n",
+               s.qp_recorded, s.qp_record_dropped, s.record_copy_us.p50, s.record_copy_us.p99, s.record_copy_us.max);
 }
 
 void writeSummaryJson(const WalkSummary& s, io::JsonWriter& w) {
@@ -414,6 +437,11 @@ void writeSummaryJson(const WalkSummary& s, io::JsonWriter& w) {
   w.field("qp_failures", s.qp_failures);
   pct("cycle_time_us", s.cycle_time_us);
   w.field("real_time_factor", s.real_time_factor);
+  if (s.qp_recorded > 0 || s.qp_record_dropped > 0) {
+    w.field("qp_recorded", s.qp_recorded);
+    w.field("qp_record_dropped", s.qp_record_dropped);
+    pct("record_copy_time_us", s.record_copy_us);
+  }
   w.endObject();
 }
 

@@ -22,6 +22,7 @@ struct WalkRunOptions {
   std::filesystem::path config;
   std::string solver_override;  ///< empty: the config's [solver] name
   std::filesystem::path log;    ///< empty: no log
+  std::filesystem::path record_qp;  ///< empty: no recording; else every whole-body QP to this folder
 };
 
 struct Percentiles {
@@ -45,6 +46,8 @@ struct WalkSummary {
   double real_time_factor = 0;  ///< wall seconds of integration per simulated second
   bool scenario_completed = false;
   int cycles = 0;
+  long qp_recorded = 0, qp_record_dropped = 0;  ///< with WalkRunOptions::record_qp
+  Percentiles record_copy_us;                   ///< time of the in-loop copy into the recorder
 };
 
 /// Runs the scenario of `options.config`; throws io::ConfigError / model::ModelError on bad input.

@@ -2,3 +2,5 @@ telewalk_add_test(NAME apps_cli_test SOURCES cli_test.cpp LIBS telewalk_apps LAB
 add_dependencies(apps_cli_test telewalk)
 telewalk_add_test(NAME apps_walk_test SOURCES walk_test.cpp LIBS telewalk_apps LABELS slow)
 add_dependencies(apps_walk_test telewalk)
+telewalk_add_test(NAME apps_bench_record_replay_test SOURCES bench_record_replay_test.cpp LIBS telewalk_apps LABELS slow)
+add_dependencies(apps_bench_record_replay_test telewalk)

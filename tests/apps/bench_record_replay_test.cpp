@@ -1,0 +1,130 @@
+// telewalk walk --record-qp on the short walk: every whole-body QP is written, reads back exactly,
+// and the active-set solver reproduces the recorded solutions (cold, and warm in sequence).
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "cli_support.hpp"
+#include "solvers/qp_recording.hpp"
+#include "solvers/registry.hpp"
+
+namespace {
+
+using namespace telewalk;
+namespace fs = std::filesystem;
+
+const fs::path& recordedDir() {
+  static const fs::path dir = [] {
+    const fs::path d = fs::temp_directory_path() / "telewalk_bench_record_replay";
+    fs::remove_all(d);
+    const auto r = telewalk::testing::runTelewalk("walk --config " TELEWALK_SOURCE_DIR "/config/walk_short.toml --record-qp " +
+                                        d.string() + " --json");
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_NE(r.out.find("\"qp_recorded\""), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("\"qp_record_dropped\":0"), std::string::npos) << r.out;
+    return d;
+  }();
+  return dir;
+}
+
+template <class M>
+bool sameValues(const M& a, const M& b) {
+  if (a.rows() != b.rows() || a.cols() != b.cols()) return false;
+  for (Eigen::Index k = 0; k < a.size(); ++k)
+    if (!(a.data()[k] == b.data()[k])) return false;
+  return true;
+}
+
+void everyCycleIsRecordedWithAnIndex() {
+  const auto files = qp::listQpFiles(recordedDir().string());
+  ASSERT_GT(files.size(), 300u);  // the short walk is ~800 cycles
+  std::ifstream in(recordedDir() / "index.csv");
+  std::string line;
+  std::size_t lines = 0;
+  while (std::getline(in, line)) ++lines;
+  EXPECT_EQ(lines, files.size() + 1);
+  for (std::size_t k = 0; k < files.size(); ++k) {
+    char name[32];
+    std::snprintf(name, sizeof name, "qp_%06zu.mat", k);
+    EXPECT_EQ(fs::path(files[k]).filename().string(), name);
+  }
+}
+
+void filesRoundTripExactlyAndResolveToTheRecordedSolution() {
+  const auto files = qp::listQpFiles(recordedDir().string());
+  ASSERT_GT(files.size(), 300u);
+  auto cold = qp::makeSolver("active-set");
+  const fs::path again = fs::temp_directory_path() / "telewalk_bench_record_again";
+  fs::remove_all(again);
+  for (const std::size_t k : {std::size_t{0}, std::size_t{1}, files.size() / 3, files.size() / 2, files.size() - 1}) {
+    const qp::RecordedQp q = qp::readQpFile(files[k]);
+    SCOPED_TRACE(files[k]);
+    ASSERT_EQ(q.problem.validate(), "");
+    EXPECT_EQ(q.problem.numVariables(), 32);
+    EXPECT_EQ(q.problem.numConstraints(), 15);  // no general row came back as a bound
+    EXPECT_EQ(q.recorded_general_rows, 15);
+    EXPECT_TRUE(sameValues(q.problem.H, Eigen::MatrixXd(q.problem.H.transpose())));  // exactly symmetric: read as is
+    ASSERT_TRUE(q.has_solution);
+    EXPECT_EQ(q.status, qp::QpStatus::Solved);
+    EXPECT_EQ(q.seq, static_cast<long>(k));
+    // Written again and read again: the same numbers, bit for bit.
+    qp::QpResult r;
+    r.x = q.x;
+    r.y_A = q.y_A;
+    r.y_bounds = q.y_bounds;
+    r.status = q.status;
+    qp::QpRecorder rec(1, q.problem.numVariables(), q.problem.numConstraints());
+    ASSERT_TRUE(rec.record(q.time_s, q.problem, r));
+    rec.write(again.string(), "active-set");
+    const qp::RecordedQp b = qp::readQpFile((again / "qp_000000.mat").string());
+    EXPECT_TRUE(sameValues(b.problem.H, q.problem.H));
+    EXPECT_TRUE(sameValues(b.problem.g, q.problem.g));
+    EXPECT_TRUE(sameValues(b.problem.A, q.problem.A));
+    EXPECT_TRUE(sameValues(b.problem.lbA, q.problem.lbA));
+    EXPECT_TRUE(sameValues(b.problem.ubA, q.problem.ubA));
+    EXPECT_TRUE(sameValues(b.problem.lb, q.problem.lb));
+    EXPECT_TRUE(sameValues(b.problem.ub, q.problem.ub));
+    EXPECT_TRUE(sameValues(b.x, q.x));
+    // A cold re-solve gives the recorded solution (strictly convex: unique).
+    cold->resetWarmStart();
+    const qp::QpResult& c = cold->solve(q.problem);
+    ASSERT_TRUE(c.isSolutionUsable()) << c.message;
+    EXPECT_LE((c.x - q.x).lpNorm<Eigen::Infinity>(), 1e-9);
+    EXPECT_LE(std::abs(c.objective - q.objective), 1e-9 * std::max(1.0, std::abs(q.objective)));
+  }
+  fs::remove_all(again);
+}
+
+void warmReplayInSequenceReproducesTheRun() {
+  const auto files = qp::listQpFiles(recordedDir().string());
+  ASSERT_GT(files.size(), 300u);
+  auto warm = qp::makeSolver("active-set");
+  double worst = 0;
+  for (const auto& f : files) {
+    const qp::RecordedQp q = qp::readQpFile(f);
+    const qp::QpResult& r = warm->solve(q.problem);
+    ASSERT_TRUE(r.isSolutionUsable()) << f << ": " << r.message;
+    ASSERT_TRUE(q.has_solution);
+    worst = std::max(worst, (r.x - q.x).lpNorm<Eigen::Infinity>());
+  }
+  EXPECT_LE(worst, 1e-9);
+}
+
+// One test (one process): ctest runs each TEST in its own process, and the walk takes ~10 s.
+TEST(RecordQp, ShortWalkIsRecordedRoundTripsAndReplays) {
+  {
+    SCOPED_TRACE("every cycle is recorded, with an index");
+    everyCycleIsRecordedWithAnIndex();
+  }
+  {
+    SCOPED_TRACE("files round-trip exactly and re-solve to the recorded solution");
+    filesRoundTripExactlyAndResolveToTheRecordedSolution();
+  }
+  {
+    SCOPED_TRACE("warm replay in sequence reproduces the run");
+    warmReplayInSequenceReproducesTheRun();
+  }
+}
+
+}  // namespace
