@@ -54,8 +54,8 @@ bool Range::contains(double v) const {
 }
 
 std::string Range::describe() const {
-  return fmt::format("in {}{}, {}{}", min_open ? "(" : "[", formatNumber(min), formatNumber(max),
-                     max_open ? ")" : "]");
+  return fmt::format("in {}{}, {}{}", min_open || std::isinf(min) ? "(" : "[", formatNumber(min), formatNumber(max),
+                     max_open || std::isinf(max) ? ")" : "]");
 }
 
 // ---------------------------------------------------------------------------------------------

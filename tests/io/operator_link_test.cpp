@@ -1,0 +1,242 @@
+// The operator link: every kind of bad message is dropped and counted by reason, never acted on; the
+// latest valid command is kept; a restarted operator is accepted; an emergency stop latches; with CURVE
+// keys a publisher without the robot's public key is not heard. Loopback only, bounded in time.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cstring>
+#include <random>
+#include <filesystem>
+#include <fstream>
+#include <thread>
+
+#include "io/operator_link.hpp"
+
+namespace telewalk::io {
+namespace {
+
+OperatorCommand validCommand(std::uint64_t session, std::uint64_t seq) {
+  OperatorCommand c;
+  c.session = session;
+  c.sequence = seq;
+  c.timestamp_s = systemClockSeconds();
+  c.user_speed_mps = 0.1;
+  c.user_yaw_rad = 0.2;
+  c.H_T_left_hand.translation() << 0.1, 0.2, -0.3;
+  c.H_T_right_hand.translation() << 0.1, -0.2, -0.3;
+  c.head = Eigen::Quaterniond(Eigen::AngleAxisd(0.1, Eigen::Vector3d::UnitZ()));
+  return c;
+}
+
+// Rewrites the CRC after a deliberate change, so that the change itself is what gets tested.
+void fixCrc(MessageBuffer& b) {
+  std::uint32_t c = 0xFFFFFFFFu;
+  for (std::size_t i = 0; i < kMessageSize - 4; ++i) {
+    c ^= b[i];
+    for (int k = 0; k < 8; ++k) c = (c >> 1) ^ (0xEDB88320u & (0u - (c & 1u)));
+  }
+  c = ~c;
+  std::memcpy(b.data() + kMessageSize - 4, &c, 4);
+}
+
+std::optional<DropReason> check(const MessageBuffer& b, double now = systemClockSeconds()) {
+  OperatorCommand out;
+  return decode(b.data(), b.size(), LinkLimits{}, now, out);
+}
+
+TEST(OperatorLink, RoundTrip) {
+  const OperatorCommand c = validCommand(7, 3);
+  MessageBuffer b;
+  encode(c, b);
+  OperatorCommand d;
+  ASSERT_FALSE(decode(b.data(), b.size(), LinkLimits{}, c.timestamp_s, d));
+  EXPECT_EQ(d.session, 7u);
+  EXPECT_EQ(d.sequence, 3u);
+  EXPECT_DOUBLE_EQ(d.timestamp_s, c.timestamp_s);
+  EXPECT_DOUBLE_EQ(d.user_speed_mps, 0.1);
+  EXPECT_LT((d.H_T_left_hand.matrix() - c.H_T_left_hand.matrix()).norm(), 1e-12);
+  EXPECT_LT(d.head.angularDistance(c.head), 1e-12);
+}
+
+TEST(OperatorLink, EachBadMessageHasItsReason) {
+  MessageBuffer good;
+  encode(validCommand(1, 1), good);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  {
+    OperatorCommand out;
+    EXPECT_EQ(decode(good.data(), good.size() - 1, LinkLimits{}, systemClockSeconds(), out), DropReason::Size);
+  }
+  MessageBuffer b = good;
+  b[0] = 'X';
+  EXPECT_EQ(check(b), DropReason::Magic);
+  b = good;
+  b[4] = 9;  // version 9
+  fixCrc(b);
+  EXPECT_EQ(check(b), DropReason::Version);
+  b = good;
+  b[100] ^= 0x40;  // a flipped bit in a hand target
+  EXPECT_EQ(check(b), DropReason::Checksum);
+  b = good;
+  b[6] = 7;  // type 7
+  fixCrc(b);
+  EXPECT_EQ(check(b), DropReason::Type);
+  auto with = [&](auto edit) {
+    OperatorCommand c = validCommand(1, 1);
+    edit(c);
+    MessageBuffer m;
+    encode(c, m);
+    return check(m);
+  };
+  EXPECT_EQ(with([&](OperatorCommand& c) { c.user_speed_mps = nan; }), DropReason::NonFinite);
+  EXPECT_EQ(with([&](OperatorCommand& c) { c.H_T_left_hand.translation().x() = std::numeric_limits<double>::infinity(); }),
+            DropReason::NonFinite);
+  EXPECT_EQ(with([&](OperatorCommand& c) { c.timestamp_s = nan; }), DropReason::NonFinite);
+  EXPECT_EQ(with([&](OperatorCommand& c) { c.user_speed_mps = 12.0; }), DropReason::OutOfRange);
+  EXPECT_EQ(with([&](OperatorCommand& c) { c.user_speed_mps = -0.5; }), DropReason::OutOfRange);
+  EXPECT_EQ(with([&](OperatorCommand& c) { c.H_T_right_hand.translation() << 3, 0, 0; }), DropReason::OutOfRange);
+  EXPECT_EQ(with([&](OperatorCommand& c) { c.timestamp_s -= 1.0; }), DropReason::Stale);
+  EXPECT_EQ(with([&](OperatorCommand& c) { c.timestamp_s += 5.0; }), DropReason::OutOfRange);
+  // A quaternion that is not a rotation.
+  b = good;
+  const double two = 2.0;
+  std::memcpy(b.data() + 160, &two, 8);
+  fixCrc(b);
+  EXPECT_EQ(check(b), DropReason::OutOfRange);
+}
+
+struct Loopback {
+  RobotCommandReceiver robot;
+  std::string address;
+  explicit Loopback(const std::optional<CurveKeys>& keys = std::nullopt)
+      : robot("tcp://127.0.0.1:*", LinkLimits{}, keys), address(robot.endpoint()) {}
+  // Publishes `send` repeatedly (PUB/SUB drops messages sent before the connection is up) until the
+  // robot has received something or the time runs out; returns whether anything arrived.
+  template <typename F>
+  bool until(F&& send, double seconds = 2.0) {
+    const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+    while (std::chrono::steady_clock::now() < end) {
+      send();
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+      if (robot.poll(systemClockSeconds()) || robot.stats().received > 0) return true;
+    }
+    return false;
+  }
+};
+
+TEST(OperatorLinkLoopback, GarbageAndNanFloodsChangeNothing) {
+  Loopback lb;
+  OperatorPublisher op(lb.address);
+  std::uint64_t seq = 0;
+  ASSERT_TRUE(lb.until([&] { op.publish(validCommand(op.session(), ++seq)); }));
+  ASSERT_TRUE(lb.robot.latest());
+  const OperatorCommand before = *lb.robot.latest();
+  const long accepted_before = lb.robot.stats().accepted;
+  std::mt19937 rng(5);
+  for (int i = 0; i < 500; ++i) {
+    if (i % 20 == 0) {  // paced, so that the publisher's high-water mark does not drop the flood itself
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+      lb.robot.poll(systemClockSeconds());
+    }
+    std::vector<std::uint8_t> junk(1 + rng() % 400);
+    for (auto& x : junk) x = static_cast<std::uint8_t>(rng());
+    op.publishRaw(junk.data(), junk.size());
+    OperatorCommand bad = validCommand(op.session(), ++seq);
+    bad.H_T_left_hand.translation().y() = std::numeric_limits<double>::quiet_NaN();
+    op.publish(bad);
+  }
+  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(3);
+  while (lb.robot.stats().received < accepted_before + 1000 && std::chrono::steady_clock::now() < end) {
+    lb.robot.poll(systemClockSeconds());
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  const LinkStats& st = lb.robot.stats();
+  EXPECT_EQ(st.accepted, accepted_before);
+  EXPECT_GE(st.dropped[static_cast<int>(DropReason::NonFinite)], 500);
+  EXPECT_GE(st.dropped_total(), 990);
+  EXPECT_EQ(lb.robot.latest()->sequence, before.sequence);
+  EXPECT_FALSE(lb.robot.emergencyStop());
+}
+
+TEST(OperatorLinkLoopback, OutOfOrderRestartAndEmergencyStop) {
+  Loopback lb;
+  {
+    OperatorPublisher op(lb.address);
+    ASSERT_TRUE(lb.until([&] { op.publish(validCommand(op.session(), 100)); }));
+    const long out_of_order = lb.robot.stats().dropped[static_cast<int>(DropReason::OutOfOrder)];
+    op.publish(validCommand(op.session(), 50));  // older sequence: dropped
+    op.publish(validCommand(op.session(), 101));
+    const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(2);
+    while (lb.robot.latest()->sequence != 101 && std::chrono::steady_clock::now() < end) {
+      lb.robot.poll(systemClockSeconds());
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    EXPECT_EQ(lb.robot.latest()->sequence, 101u);
+    EXPECT_GT(lb.robot.stats().dropped[static_cast<int>(DropReason::OutOfOrder)], out_of_order);
+  }
+  // A restarted operator has a new session and starts its sequence again: accepted.
+  OperatorPublisher again(lb.address);
+  const auto first_session = lb.robot.latest()->session;
+  ASSERT_NE(again.session(), first_session);
+  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(3);
+  while (lb.robot.latest()->session == first_session && std::chrono::steady_clock::now() < end) {
+    again.publish(validCommand(again.session(), 1));
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    lb.robot.poll(systemClockSeconds());
+  }
+  EXPECT_EQ(lb.robot.latest()->session, again.session());
+  EXPECT_EQ(lb.robot.stats().sessions, 2);
+  OperatorCommand stop = validCommand(again.session(), 2);
+  stop.type = OperatorMessageType::EmergencyStop;
+  const auto end2 = std::chrono::steady_clock::now() + std::chrono::seconds(2);
+  while (!lb.robot.emergencyStop() && std::chrono::steady_clock::now() < end2) {
+    again.publish(stop);
+    stop.sequence++;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    lb.robot.poll(systemClockSeconds());
+  }
+  EXPECT_TRUE(lb.robot.emergencyStop());
+  // The stop latches: later ordinary commands do not clear it.
+  again.publish(validCommand(again.session(), 1000));
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  lb.robot.poll(systemClockSeconds());
+  EXPECT_TRUE(lb.robot.emergencyStop());
+}
+
+TEST(OperatorLinkLoopback, CurveKeysKeepOutAPublisherWithoutTheServerKey) {
+  const CurveKeys server = CurveKeys::generate();
+  Loopback lb(server);
+  // Wrong server key: the handshake fails, nothing is delivered.
+  const CurveKeys other = CurveKeys::generate();
+  {
+    OperatorPublisher intruder(lb.address, other.public_key);
+    std::uint64_t seq = 0;
+    EXPECT_FALSE(lb.until([&] { intruder.publish(validCommand(intruder.session(), ++seq)); }, 1.0));
+  }
+  // No encryption at all: not heard either.
+  {
+    OperatorPublisher plain(lb.address);
+    std::uint64_t seq = 0;
+    EXPECT_FALSE(lb.until([&] { plain.publish(validCommand(plain.session(), ++seq)); }, 1.0));
+  }
+  EXPECT_EQ(lb.robot.stats().received, 0);
+  // The right key gets through.
+  OperatorPublisher op(lb.address, server.public_key);
+  std::uint64_t seq = 0;
+  EXPECT_TRUE(lb.until([&] { op.publish(validCommand(op.session(), ++seq)); }, 3.0));
+  EXPECT_GE(lb.robot.stats().accepted, 1);
+}
+
+TEST(CurveKeys, SaveAndLoad) {
+  const CurveKeys k = CurveKeys::generate();
+  const auto path = std::filesystem::temp_directory_path() / "telewalk_curve_test.key";
+  k.save(path.string());
+  const CurveKeys r = CurveKeys::load(path.string());
+  EXPECT_EQ(r.public_key, k.public_key);
+  EXPECT_EQ(r.secret_key, k.secret_key);
+  std::ofstream(path) << "short\n";
+  EXPECT_THROW(CurveKeys::load(path.string()), std::runtime_error);
+  std::filesystem::remove(path);
+}
+
+}  // namespace
+}  // namespace telewalk::io
