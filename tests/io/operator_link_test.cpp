@@ -145,14 +145,16 @@ TEST(OperatorLinkLoopback, GarbageAndNanFloodsChangeNothing) {
     op.publish(bad);
   }
   const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(3);
-  while (lb.robot.stats().received < accepted_before + 1000 && std::chrono::steady_clock::now() < end) {
+  while (lb.robot.stats().received < accepted_before + 1000 && std::chrono::steady_clock::now() < end) {  // until all or 3 s
     lb.robot.poll(systemClockSeconds());
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
   const LinkStats& st = lb.robot.stats();
   EXPECT_EQ(st.accepted, accepted_before);
-  EXPECT_GE(st.dropped[static_cast<int>(DropReason::NonFinite)], 500);
-  EXPECT_GE(st.dropped_total(), 990);
+  // PUB/SUB may lose part of a flood at its high-water mark; whatever arrived was dropped.
+  EXPECT_EQ(st.received, st.accepted + st.dropped_total());
+  EXPECT_GE(st.dropped[static_cast<int>(DropReason::NonFinite)], 400);
+  EXPECT_GE(st.dropped_total(), 800);
   EXPECT_EQ(lb.robot.latest()->sequence, before.sequence);
   EXPECT_FALSE(lb.robot.emergencyStop());
 }
