@@ -12,6 +12,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev libmatio-dev
   libzmq3-dev cppzmq-dev
   python3-numpy python3-scipy
+  python3-matplotlib libcpp-httplib-dev chromium
 )
 
 missing=()
@@ -27,6 +28,18 @@ if [ ${#missing[@]} -gt 0 ]; then
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
 else
   echo "setup: all ${#PACKAGES[@]} Debian packages already installed"
+fi
+
+# The 3D view's browser side (three.js, urdf-loader; versions pinned by src/apps/view/package-lock.json)
+# into src/apps/view/node_modules (git-ignored); skipped when those versions are already there.
+view_modules_ok() {
+  grep -qs '"version": "0.187.0"' src/apps/view/node_modules/three/package.json &&
+    grep -qs '"version": "0.13.0"' src/apps/view/node_modules/urdf-loader/package.json
+}
+if view_modules_ok; then
+  echo "setup: src/apps/view/node_modules up to date"
+else
+  (cd src/apps/view && npm ci --no-audit --no-fund --loglevel=error)
 fi
 
 if [ "${1:-}" = "--no-build" ]; then exit 0; fi

@@ -9,5 +9,6 @@ void addModelCommands(CLI::App& app, int& exit_code);
 void addQpCommands(CLI::App& app, int& exit_code);
 void addWalkCommands(CLI::App& app, int& exit_code);
 void addTeleopCommands(CLI::App& app, int& exit_code);
+void addPlotCommands(CLI::App& app, int& exit_code);
 
 }  // namespace telewalk::apps

@@ -13,6 +13,7 @@ int main(int argc, char** argv) {
   telewalk::apps::addQpCommands(app, exit_code);
   telewalk::apps::addWalkCommands(app, exit_code);
   telewalk::apps::addTeleopCommands(app, exit_code);
+  telewalk::apps::addPlotCommands(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -4,3 +4,8 @@ telewalk_add_test(NAME apps_walk_test SOURCES walk_test.cpp LIBS telewalk_apps L
 add_dependencies(apps_walk_test telewalk)
 telewalk_add_test(NAME apps_bench_record_replay_test SOURCES bench_record_replay_test.cpp LIBS telewalk_apps LABELS slow)
 add_dependencies(apps_bench_record_replay_test telewalk)
+# telewalk plot (figures from a log): a synthetic log (unit) and a real short walk (slow).
+telewalk_add_test(NAME apps_plot_test SOURCES plot_test.cpp LIBS telewalk_apps LABELS unit)
+add_dependencies(apps_plot_test telewalk)
+telewalk_add_test(NAME apps_plot_walk_test SOURCES plot_walk_test.cpp LIBS telewalk_apps LABELS slow)
+add_dependencies(apps_plot_walk_test telewalk)

@@ -1,0 +1,130 @@
+// telewalk plot LOG.mat --out DIR [--robot ROBOT.toml]: PNG figures from a `telewalk walk --log` file,
+// drawn by src/apps/plot/plot_log.py with Debian's /usr/bin/python3 and matplotlib (Agg backend).
+// This command checks the inputs, writes the joint limits of the robot for the script and runs it.
+#include <fmt/format.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "apps/commands.hpp"
+#include "apps/view/assets.hpp"
+#include "io/config.hpp"
+#include "io/json_writer.hpp"
+#include "model/robot_description.hpp"
+
+extern char** environ;
+
+namespace telewalk::apps {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr const char* kPython = "/usr/bin/python3";
+
+/// Empty if `path` starts like a MATLAB v5 .mat file, else what is wrong with it.
+std::string checkMatFile(const fs::path& path) {
+  std::error_code ec;
+  if (!fs::exists(path, ec)) return fmt::format("{}: no such file", path.string());
+  if (!fs::is_regular_file(path, ec)) return fmt::format("{}: not a regular file", path.string());
+  std::ifstream in(path, std::ios::binary);
+  char header[128] = {};
+  in.read(header, sizeof header);
+  if (in.gcount() < 128 || std::strncmp(header, "MATLAB 5.0 MAT-file", 19) != 0) {
+    return fmt::format("{}: not a MATLAB v5 .mat file (expected the log of `telewalk walk --log`)", path.string());
+  }
+  return {};
+}
+
+/// Runs argv[0] with argv, stdout and stderr inherited; returns its exit code (-1 if it did not run).
+int runProcess(const std::vector<std::string>& args) {
+  std::vector<char*> argv;
+  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  pid_t pid = 0;
+  if (posix_spawn(&pid, argv[0], nullptr, nullptr, argv.data(), environ) != 0) return -1;
+  int status = 0;
+  if (waitpid(pid, &status, 0) < 0) return -1;
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+struct PlotOptions {
+  std::string log, out, robot = "models/icub/robot.toml";
+};
+
+int runPlot(const PlotOptions& o) {
+  if (const std::string err = checkMatFile(o.log); !err.empty()) {
+    fmt::print(stderr, "telewalk plot: {}\n", err);
+    return 2;
+  }
+  const auto script = findSourceTreeFile("src/apps/plot/plot_log.py");
+  if (!script) {
+    fmt::print(stderr, "telewalk plot: cannot find src/apps/plot/plot_log.py next to the executable or in the source tree\n");
+    return 1;
+  }
+  if (access(kPython, X_OK) != 0) {
+    fmt::print(stderr, "telewalk plot: {} not found (./setup.sh installs python3-matplotlib)\n", kPython);
+    return 1;
+  }
+  const model::RobotDescription robot = model::RobotDescription::load(resolveInputPath(o.robot));
+  std::error_code ec;
+  fs::create_directories(o.out, ec);
+  if (ec) {
+    fmt::print(stderr, "telewalk plot: cannot create {}: {}\n", o.out, ec.message());
+    return 1;
+  }
+  // The joint limits, in the order of the log's joint columns, for the script.
+  io::JsonWriter w;
+  w.beginObject();
+  w.key("joints");
+  w.beginArray();
+  for (int j = 0; j < robot.model.nJoints(); ++j) {
+    const auto& jt = robot.model.joint(j);
+    w.beginObject();
+    w.field("name", jt.name);
+    w.field("lower", jt.lower);
+    w.field("upper", jt.upper);
+    w.endObject();
+  }
+  w.endArray();
+  w.endObject();
+  const fs::path limits = fs::temp_directory_path() / fmt::format("telewalk_plot_limits_{}.json", getpid());
+  std::ofstream(limits) << w.str();
+  const int rc = runProcess({kPython, script->string(), o.log, o.out, "--limits", limits.string()});
+  fs::remove(limits, ec);
+  if (rc == 2) return 2;  // the script found the log unreadable or incomplete (it printed why)
+  if (rc != 0) {
+    fmt::print(stderr, "telewalk plot: {} failed (exit {})\n", script->string(), rc);
+    return 1;
+  }
+  return 0;
+}
+
+}  // namespace
+
+void addPlotCommands(CLI::App& app, int& exit_code) {
+  CLI::App* plot = app.add_subcommand("plot", "PNG figures from a `telewalk walk --log` .mat file (matplotlib)");
+  static PlotOptions o;
+  plot->add_option("log", o.log, "The .mat log written by `telewalk walk --log`")->required();
+  plot->add_option("--out", o.out, "Folder for the PNG files (created)")->required();
+  plot->add_option("--robot", o.robot, "Robot TOML for the joint limits")->capture_default_str();
+  plot->callback([&exit_code] {
+    try {
+      exit_code = runPlot(o);
+    } catch (const io::ConfigError& e) {
+      fmt::print(stderr, "telewalk plot: {}\n", e.what());
+      exit_code = 2;
+    } catch (const model::ModelError& e) {
+      fmt::print(stderr, "telewalk plot: {}\n", e.what());
+      exit_code = 2;
+    }
+  });
+}
+
+}  // namespace telewalk::apps
