@@ -1,0 +1,1 @@
+telewalk_add_test(NAME teleop_applications_test SOURCES applications_test.cpp LIBS telewalk_teleop LABELS unit)
