@@ -8,6 +8,8 @@ namespace telewalk::apps {
 void addModelCommands(CLI::App& app, int& exit_code);
 void addQpCommands(CLI::App& app, int& exit_code);
 void addWalkCommands(CLI::App& app, int& exit_code);
+void addBenchCommands(CLI::App& app, int& exit_code);
+void addDeployCommands(CLI::App& app, int& exit_code);
 void addTeleopCommands(CLI::App& app, int& exit_code);
 void addPlotCommands(CLI::App& app, int& exit_code);
 

@@ -12,6 +12,8 @@ int main(int argc, char** argv) {
   telewalk::apps::addModelCommands(app, exit_code);
   telewalk::apps::addQpCommands(app, exit_code);
   telewalk::apps::addWalkCommands(app, exit_code);
+  telewalk::apps::addBenchCommands(app, exit_code);
+  telewalk::apps::addDeployCommands(app, exit_code);
   telewalk::apps::addTeleopCommands(app, exit_code);
   telewalk::apps::addPlotCommands(app, exit_code);
   try {

@@ -111,6 +111,45 @@ void warmReplayInSequenceReproducesTheRun() {
   EXPECT_LE(worst, 1e-9);
 }
 
+void benchSolversReplaysTheRecording() {
+  const fs::path report = fs::temp_directory_path() / "telewalk_bench_report";
+  fs::remove_all(report);
+  // Every backend, a prefix of the recording (the reference backends take ms per solve).
+  auto r = telewalk::testing::runTelewalk("bench solvers --problems " + recordedDir().string() + " --limit 40 --json --report " +
+                                          report.string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(telewalk::testing::isJsonObject(r.out)) << r.out;
+  for (const char* name : {"active-set", "ipopt", "nlopt-slsqp", "ceres"}) {
+    EXPECT_NE(r.out.find(std::string("\"solver\":\"") + name + "\",\"mode\":\"cold\""), std::string::npos) << name;
+    EXPECT_NE(r.out.find(std::string("\"solver\":\"") + name + "\",\"mode\":\"warm\""), std::string::npos) << name;
+  }
+  EXPECT_NE(r.out.find("\"problems\":40"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("\"solver\":\"active-set\",\"mode\":\"cold\",\"solved\":40,\"success_rate\":1"), std::string::npos) << r.out;
+  EXPECT_NE(r.err.find("active-set warm done"), std::string::npos) << r.err;  // progress on stderr
+  const std::string md = telewalk::testing::readAll(report / "report.md");
+  EXPECT_NE(md.find("| active-set | warm | 40/40 (100.0 %)"), std::string::npos) << md;
+  EXPECT_TRUE(fs::exists(report / "solve_times.csv"));
+  // Text output, and any folder of Maros-Meszaros files (no index: sorted by name).
+  const fs::path plain = fs::temp_directory_path() / "telewalk_bench_plain";
+  fs::remove_all(plain);
+  fs::create_directories(plain);
+  for (const char* f : {"qp_000010.mat", "qp_000011.mat", "qp_000012.mat"}) fs::copy_file(recordedDir() / f, plain / f);
+  r = telewalk::testing::runTelewalk("bench solvers --problems " + plain.string() + " --solvers active-set,nlopt-slsqp");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("3 problems"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("nlopt-slsqp"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("ipopt"), std::string::npos) << r.out;
+  // Bad input: exit 2 with the reason.
+  r = telewalk::testing::runTelewalk("bench solvers --problems " + plain.string() + " --solvers no-such-solver");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("no-such-solver"), std::string::npos) << r.err;
+  r = telewalk::testing::runTelewalk("bench solvers --problems " + (plain / "missing").string());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("missing"), std::string::npos) << r.err;
+  fs::remove_all(plain);
+  fs::remove_all(report);
+}
+
 // One test (one process): ctest runs each TEST in its own process, and the walk takes ~10 s.
 TEST(RecordQp, ShortWalkIsRecordedRoundTripsAndReplays) {
   {
@@ -124,6 +163,10 @@ TEST(RecordQp, ShortWalkIsRecordedRoundTripsAndReplays) {
   {
     SCOPED_TRACE("warm replay in sequence reproduces the run");
     warmReplayInSequenceReproducesTheRun();
+  }
+  {
+    SCOPED_TRACE("bench solvers replays the recording through every backend");
+    benchSolversReplaysTheRecording();
   }
 }
 
