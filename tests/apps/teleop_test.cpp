@@ -1,0 +1,68 @@
+// Two processes over loopback, as on the real set-up: `telewalk operator --source scripted` drives
+// `telewalk robot --sim`. The robot follows without falling; when the operator is killed mid-walk the
+// robot stops walking and stands.
+#include <gtest/gtest.h>
+
+#include "cli_support.hpp"
+
+namespace telewalk {
+namespace {
+
+const std::string kBin = TELEWALK_BINARY_DIR "/bin/telewalk";
+const std::string kConfig = TELEWALK_SOURCE_DIR "/config/teleop_short.toml";
+
+struct TwoProcessRun {
+  int robot_exit = -1;
+  std::string json;
+};
+
+// Starts the robot in the background, then runs `operator_cmd` (a shell fragment), then waits.
+TwoProcessRun twoProcesses(const std::string& address, const std::string& operator_cmd) {
+  const auto out = std::filesystem::temp_directory_path() / ("telewalk_teleop_" + std::to_string(std::hash<std::string>{}(address)) + ".json");
+  const std::string script = "bash -c '" + kBin + " robot --sim --config " + kConfig + " --address " + address +
+                             " --duration 60 --idle-exit 2 --json > " + out.string() + " & R=$!; sleep 0.5; " +
+                             operator_cmd + "; wait $R; echo $? > " + out.string() + ".rc'";
+  std::system(script.c_str());
+  TwoProcessRun r;
+  r.json = testing::readAll(out);
+  const std::string rc = testing::readAll(out.string() + ".rc");
+  r.robot_exit = rc.empty() ? -1 : std::stoi(rc);
+  std::filesystem::remove(out);
+  std::filesystem::remove(out.string() + ".rc");
+  return r;
+}
+
+long number(const std::string& json, const std::string& key) {
+  const auto p = json.find("\"" + key + "\":");
+  if (p == std::string::npos) return -1;
+  return std::stol(json.substr(p + key.size() + 3));
+}
+
+TEST(Teleop, ScriptedOperatorDrivesTheSimulatedRobot) {
+  const std::string address = "tcp://127.0.0.1:56781";
+  const TwoProcessRun r = twoProcesses(address, kBin + " operator --config " + kConfig + " --address " + address);
+  EXPECT_EQ(r.robot_exit, 0) << r.json;
+  ASSERT_TRUE(testing::isJsonObject(r.json)) << r.json;
+  EXPECT_NE(r.json.find("\"fell\":false"), std::string::npos) << r.json;
+  EXPECT_NE(r.json.find("\"scenario_completed\":true"), std::string::npos) << r.json;
+  EXPECT_GT(number(r.json, "accepted"), 300) << r.json;
+  EXPECT_EQ(number(r.json, "dropped"), 0) << r.json;
+  EXPECT_GE(number(r.json, "steps"), 4) << r.json;
+  EXPECT_NE(r.json.find("\"latency_ms\""), std::string::npos);
+}
+
+TEST(Teleop, KillingTheOperatorMidWalkStopsTheRobot) {
+  const std::string address = "tcp://127.0.0.1:56782";
+  // The scripted operator starts walking at 2 s; kill it hard at 4.5 s.
+  const TwoProcessRun r = twoProcesses(address, kBin + " operator --config " + kConfig + " --address " + address +
+                                          " & O=$!; sleep 4.5; kill -9 $O");
+  EXPECT_EQ(r.robot_exit, 0) << r.json;
+  ASSERT_TRUE(testing::isJsonObject(r.json)) << r.json;
+  EXPECT_NE(r.json.find("\"fell\":false"), std::string::npos) << r.json;
+  EXPECT_GE(number(r.json, "link_timeouts"), 1) << r.json;
+  // It ended standing (the run ends only once the robot stands after the operator went silent).
+  EXPECT_NE(r.json.find("\"scenario_completed\":true"), std::string::npos) << r.json;
+}
+
+}  // namespace
+}  // namespace telewalk
