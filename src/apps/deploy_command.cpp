@@ -1,6 +1,320 @@
-// telewalk deploy (see addDeployCommands)
+// telewalk deploy --solver NAME --robot ROBOT.toml --out DIR [--config config/deploy.toml] [--problems DIR]
+//
+// Checks on this machine, then writes the controller configuration for the robot:
+//  1. solve check: the solver (with the settings of [solver.NAME] in the deploy TOML) solves every
+//     recorded whole-body QP (the folder given by --problems, or recorded now from the walk of
+//     `walk_config` with its own solver), warm-started in sequence as the controller does, with no
+//     failure and within [accuracy]: the project's primal, dual and gap residuals, and the relative
+//     objective error |f - f_rec| / max(1, |f_rec|) against the recorded solution where there is one;
+//  2. cycle check: the whole controller cycle (legged odometry, trajectory layer, DCM + ZMP-CoM
+//     control, whole-body QP; the robot replaced by perfect position tracking as in
+//     bench/control/bench_controller.cpp, no simulator) over [timing].cycles cycles walking forward,
+//     with no held reference, has p99 <= (1 - margin) * period_s.
+// Only if both pass: DIR/controller.toml ([robot], [solver] name + settings, [walking] and
+// [dcm_mpc] rates) and DIR/deploy_report.md. Otherwise nothing is written and the exit code is 1,
+// with each failed check and by how much on stderr. Bad input (file, key, solver name): exit 2.
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <optional>
+#include <sstream>
+#include <unistd.h>
+#include <string>
+#include <vector>
+
 #include "apps/commands.hpp"
+#include "apps/walk_run.hpp"
+#include "control/solver_config.hpp"
+#include "control/walking_controller.hpp"
+#include "io/config.hpp"
+#include "model/robot_description.hpp"
+#include "solvers/qp_recording.hpp"
+#include "solvers/registry.hpp"
 
 namespace telewalk::apps {
-void addDeployCommands(CLI::App&, int&) {}
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct DeployArgs {
+  std::string solver, robot, out, config = "config/deploy.toml", problems;
+};
+
+struct DeployConfig {
+  fs::path walk_config;
+  double max_primal = 1e-8, max_dual = 1e-8, max_gap = 1e-8, max_objective_error = 1e-8;
+  double period_s = 0;  // 0: the walk config's walking.control_period_s
+  double margin = 0.5;
+  int cycles = 2000;
+  qp::SolverSettings settings;
+};
+
+DeployConfig loadDeployConfig(const std::string& path, const std::string& solver) {
+  const io::ConfigFile file = io::ConfigFile::load(path);
+  const io::ConfigTable root = file.root();
+  root.rejectUnknownKeys({"walk_config", "accuracy", "timing", "solver"});
+  DeployConfig c;
+  c.walk_config = root.getPath("walk_config");
+  if (auto t = root.optionalTable("accuracy")) {
+    t->rejectUnknownKeys({"primal_residual", "dual_residual", "gap", "objective_error"});
+    c.max_primal = t->getDouble("primal_residual", c.max_primal, io::Range::positive());
+    c.max_dual = t->getDouble("dual_residual", c.max_dual, io::Range::positive());
+    c.max_gap = t->getDouble("gap", c.max_gap, io::Range::positive());
+    c.max_objective_error = t->getDouble("objective_error", c.max_objective_error, io::Range::positive());
+  }
+  if (auto t = root.optionalTable("timing")) {
+    t->rejectUnknownKeys({"period_s", "margin", "cycles"});
+    c.period_s = t->getDouble("period_s", 0.0, io::Range::nonNegative());
+    c.margin = t->getDouble("margin", c.margin, io::Range{0.0, 1.0, false, true});
+    c.cycles = static_cast<int>(t->getInt("cycles", c.cycles, io::Range::between(100, 1e7)));
+  }
+  if (auto t = root.optionalTable("solver")) {
+    if (auto s = t->optionalTable(solver)) c.settings = control::solverSettingsFromConfig(*s);
+  }
+  return c;
+}
+
+std::string tomlValue(const qp::SettingValue& v) {
+  if (const auto* d = std::get_if<double>(&v)) {
+    if (std::isnan(*d)) return "nan";
+    if (std::isinf(*d)) return *d > 0 ? "inf" : "-inf";
+    std::string s = fmt::format("{:.17g}", *d);
+    if (s.find_first_of(".e") == std::string::npos) s += ".0";
+    return s;
+  }
+  if (const auto* i = std::get_if<std::int64_t>(&v)) return std::to_string(*i);
+  if (const auto* b = std::get_if<bool>(&v)) return *b ? "true" : "false";
+  std::string out = "\"";
+  for (const char ch : std::get<std::string>(v)) {
+    if (ch == '"' || ch == '\\') out += '\\';
+    out += ch;
+  }
+  return out + "\"";
+}
+
+struct SolveCheck {
+  long problems = 0, failures = 0;
+  std::string failure_kinds;
+  double worst_primal = 0, worst_dual = 0, worst_gap = 0, worst_objective_error = 0;
+  long compared = 0;
+};
+
+SolveCheck runSolveCheck(const std::vector<std::string>& files, qp::QpSolver& solver) {
+  SolveCheck c;
+  std::vector<std::pair<std::string, long>> kinds;
+  solver.resetWarmStart();
+  for (const auto& f : files) {
+    const qp::RecordedQp q = qp::readQpFile(f);
+    const std::string reason = q.problem.validate();
+    if (!reason.empty()) throw std::runtime_error(f + ": not a valid problem: " + reason);
+    const qp::QpResult& r = solver.solve(q.problem);
+    ++c.problems;
+    if (!r.isSolutionUsable()) {
+      ++c.failures;
+      const std::string k(qp::toString(r.status));
+      auto it = std::find_if(kinds.begin(), kinds.end(), [&](const auto& p) { return p.first == k; });
+      if (it == kinds.end())
+        kinds.emplace_back(k, 1);
+      else
+        ++it->second;
+      continue;
+    }
+    c.worst_primal = std::max(c.worst_primal, r.residuals.primal);
+    c.worst_dual = std::max(c.worst_dual, r.residuals.dual);
+    c.worst_gap = std::max(c.worst_gap, r.residuals.gap);
+    if (q.has_solution && q.status == qp::QpStatus::Solved) {
+      c.worst_objective_error =
+          std::max(c.worst_objective_error, std::abs(r.objective - q.objective) / std::max(1.0, std::abs(q.objective)));
+      ++c.compared;
+    }
+  }
+  for (const auto& [k, n] : kinds) c.failure_kinds += fmt::format("{}{} {}", c.failure_kinds.empty() ? "" : ", ", n, k);
+  return c;
+}
+
+struct CycleCheck {
+  int cycles = 0;
+  long held = 0;
+  double p50_us = 0, p99_us = 0, max_us = 0;
+};
+
+// The perfect-tracking loop of bench/control/bench_controller.cpp: a new forward goal every 3 s.
+CycleCheck runCycleCheck(const model::RobotDescription& robot, const control::WalkingControllerOptions& options,
+                         std::unique_ptr<qp::QpSolver> solver, int cycles) {
+  control::WalkingController ctl(robot, options, std::move(solver));
+  io::RobotMeasurement m;
+  m.joint_positions = robot.home_posture;
+  m.joint_velocities = Eigen::VectorXd::Zero(robot.model.nJoints());
+  m.left_foot_wrench << 0, 0, robot.model.totalMass() * 9.81 / 2, 0, 0, 0;
+  m.right_foot_wrench = m.left_foot_wrench;
+  ctl.reset(m);
+  Eigen::VectorXd q_ref(robot.model.nJoints());
+  const double dt = options.layers.trajectory.control_period_s;
+  std::vector<double> t_us;
+  t_us.reserve(static_cast<std::size_t>(cycles));
+  CycleCheck c;
+  for (int k = 0; k < cycles; ++k) {
+    if (k % 300 == 50) ctl.setCommand(trajectory::PlannerCommand::goal(0.6, 0.0), m.time_s);
+    const auto t0 = std::chrono::steady_clock::now();
+    const bool ok = ctl.step(m, q_ref);
+    t_us.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
+    if (!ok) ++c.held;
+    m.time_s += dt;
+    m.joint_velocities = (q_ref - m.joint_positions) / dt;
+    m.joint_positions = q_ref;
+  }
+  std::sort(t_us.begin(), t_us.end());
+  c.cycles = cycles;
+  c.p50_us = t_us[t_us.size() / 2];
+  c.p99_us = t_us[static_cast<std::size_t>(0.99 * static_cast<double>(t_us.size() - 1))];
+  c.max_us = t_us.back();
+  return c;
+}
+
+int runDeploy(const DeployArgs& a) {
+  DeployConfig cfg;
+  std::optional<model::RobotDescription> robot;
+  control::WalkingControllerOptions ctl_opt;
+  std::unique_ptr<qp::QpSolver> probe;
+  try {
+    cfg = loadDeployConfig(a.config, a.solver);
+    robot.emplace(model::RobotDescription::load(a.robot));
+    const io::ConfigFile walk = io::ConfigFile::load(cfg.walk_config);
+    ctl_opt = control::WalkingControllerOptions::fromConfig(walk.root());
+    probe = qp::makeSolver(a.solver, cfg.settings);
+  } catch (const io::ConfigError& e) {
+    fmt::print(stderr, "telewalk deploy: {}\n", e.what());
+    return 2;
+  } catch (const model::ModelError& e) {
+    fmt::print(stderr, "telewalk deploy: {}\n", e.what());
+    return 2;
+  } catch (const std::invalid_argument& e) {
+    fmt::print(stderr, "telewalk deploy: error: {}\n", e.what());
+    return 2;
+  }
+  const double control_period = ctl_opt.layers.trajectory.control_period_s;
+  const double period = cfg.period_s > 0 ? cfg.period_s : control_period;
+  const double budget = (1.0 - cfg.margin) * period;
+
+  // 1. The recorded problems.
+  std::string problems = a.problems;
+  if (problems.empty()) {
+    problems = (fs::temp_directory_path() / fmt::format("telewalk_deploy_qps_{}", ::getpid())).string();
+    fs::remove_all(problems);
+    fmt::print(stderr, "telewalk deploy: recording the walk of {} into {}\n", cfg.walk_config.string(), problems);
+    WalkRunOptions wo;
+    wo.config = cfg.walk_config;
+    wo.record_qp = problems;
+    const WalkSummary s = runWalk(wo);
+    if (s.fell) {
+      fmt::print(stderr, "telewalk deploy: the recording walk fell ({}); cannot check\n", s.fall_reason);
+      return 1;
+    }
+  }
+  struct RemoveOnExit {  // a recording made here is removed whatever the outcome
+    std::string dir;
+    ~RemoveOnExit() {
+      std::error_code ec;
+      if (!dir.empty()) fs::remove_all(dir, ec);
+    }
+  } cleanup{a.problems.empty() ? problems : std::string()};
+  std::vector<std::string> files;
+  try {
+    files = qp::listQpFiles(problems);
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "telewalk deploy: error: {}\n", e.what());
+    return 2;
+  }
+  fmt::print(stderr, "telewalk deploy: solve check on {} problems with {}\n", files.size(), a.solver);
+  SolveCheck sc;
+  try {
+    sc = runSolveCheck(files, *probe);
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "telewalk deploy: error: {}\n", e.what());
+    return 2;
+  }
+  fmt::print(stderr, "telewalk deploy: cycle check, {} controller cycles\n", cfg.cycles);
+  const CycleCheck cc = runCycleCheck(*robot, ctl_opt, qp::makeSolver(a.solver, cfg.settings), cfg.cycles);
+
+  std::vector<std::string> failed;
+  if (sc.failures > 0)
+    failed.push_back(fmt::format("solve check failed: {} of {} problems not solved ({}); allowed 0", sc.failures,
+                                 sc.problems, sc.failure_kinds));
+  auto limit = [&](const char* what, double value, double max) {
+    if (value > max)
+      failed.push_back(fmt::format("solve check failed: worst {} {:.3e} > {:.3e} (by a factor {:.3g})", what, value, max,
+                                   value / max));
+  };
+  limit("primal residual", sc.worst_primal, cfg.max_primal);
+  limit("dual residual", sc.worst_dual, cfg.max_dual);
+  limit("gap", sc.worst_gap, cfg.max_gap);
+  limit("objective error against the recording", sc.worst_objective_error, cfg.max_objective_error);
+  if (cc.held > 0)
+    failed.push_back(fmt::format("cycle check failed: {} of {} cycles held the last references (QP not solved)", cc.held,
+                                 cc.cycles));
+  if (cc.p99_us * 1e-6 > budget)
+    failed.push_back(fmt::format("cycle check failed: p99 cycle {:.1f} us > budget {:.3g} us ((1 - margin {}) x period "
+                                 "{:.3g} us) by {:.1f} us ({:.1f}x)",
+                                 cc.p99_us, budget * 1e6, cfg.margin, period * 1e6, cc.p99_us - budget * 1e6,
+                                 cc.p99_us / (budget * 1e6)));
+
+  const std::string figures = fmt::format(
+      "solve check: {} problems ({} compared with the recorded solution), {} failures, worst primal {:.2e}, dual {:.2e}, "
+      "gap {:.2e}, objective error {:.2e} (limits {:.1e}, {:.1e}, {:.1e}, {:.1e})\n"
+      "cycle check: {} cycles, p50 {:.1f} us, p99 {:.1f} us, max {:.1f} us; p99 is {:.2f} % of the {:.3g} ms period "
+      "(budget {:.0f} % at margin {})\n",
+      sc.problems, sc.compared, sc.failures, sc.worst_primal, sc.worst_dual, sc.worst_gap, sc.worst_objective_error,
+      cfg.max_primal, cfg.max_dual, cfg.max_gap, cfg.max_objective_error, cc.cycles, cc.p50_us, cc.p99_us, cc.max_us,
+      100 * cc.p99_us * 1e-6 / period, period * 1e3, 100 * (1 - cfg.margin), cfg.margin);
+  if (!failed.empty()) {
+    fmt::print(stderr, "telewalk deploy: REFUSED {} ({} check{} failed); nothing written\n", a.solver, failed.size(),
+               failed.size() == 1 ? "" : "s");
+    for (const auto& f : failed) fmt::print(stderr, "  {}\n", f);
+    fmt::print(stderr, "{}", figures);
+    return 1;
+  }
+
+  fs::create_directories(a.out);
+  const fs::path out_toml = fs::path(a.out) / "controller.toml";
+  {
+    std::ofstream o(out_toml);
+    o << "# Controller configuration written by `telewalk deploy` after its checks passed on this machine:\n";
+    std::istringstream lines(figures);
+    for (std::string line; std::getline(lines, line);) o << "#   " << line << "\n";
+    o << "\n[robot]\ndescription = " << tomlValue(fs::absolute(a.robot).string()) << "\n\n";
+    o << "[solver]\nname = " << tomlValue(a.solver) << "\n";
+    o << "[solver." << a.solver << "]\n";
+    for (const auto& [k, v] : cfg.settings) o << k << " = " << tomlValue(v) << "\n";
+    o << "\n[walking]\ncontrol_period_s = " << tomlValue(control_period) << "\n";
+    o << "\n[dcm_mpc]\nsampling_s = " << tomlValue(ctl_opt.layers.control.mpc.sampling_s) << "\n";
+    if (!o) {
+      fmt::print(stderr, "telewalk deploy: error: cannot write {}\n", out_toml.string());
+      return 1;
+    }
+  }
+  std::ofstream(fs::path(a.out) / "deploy_report.md")
+      << "# Deploy " << a.solver << "\n\nProblems: `" << problems << "`; robot `" << a.robot << "`; config `" << a.config
+      << "`.\n\n```\n" << figures << "```\n";
+  fmt::print("telewalk deploy: ACCEPTED {}; wrote {}\n{}", a.solver, out_toml.string(), figures);
+  return 0;
+}
+
+}  // namespace
+
+void addDeployCommands(CLI::App& app, int& exit_code) {
+  CLI::App* deploy = app.add_subcommand("deploy", "Check a QP solver on this machine, then write the controller configuration");
+  static DeployArgs args;
+  deploy->add_option("--solver", args.solver, "QP backend to deploy")->required();
+  deploy->add_option("--robot", args.robot, "Robot description TOML (models/icub/robot.toml)")->required();
+  deploy->add_option("--out", args.out, "Folder for controller.toml and deploy_report.md")->required();
+  deploy->add_option("--config", args.config, "Deploy thresholds TOML")->capture_default_str();
+  deploy->add_option("--problems", args.problems, "Recorded QP folder (default: record the walk of walk_config now)");
+  deploy->callback([&exit_code] { exit_code = runDeploy(args); });
+}
+
 }  // namespace telewalk::apps

@@ -9,3 +9,5 @@ telewalk_add_test(NAME apps_plot_test SOURCES plot_test.cpp LIBS telewalk_apps L
 add_dependencies(apps_plot_test telewalk)
 telewalk_add_test(NAME apps_plot_walk_test SOURCES plot_walk_test.cpp LIBS telewalk_apps LABELS slow)
 add_dependencies(apps_plot_walk_test telewalk)
+telewalk_add_test(NAME apps_deploy_test SOURCES deploy_test.cpp LIBS telewalk_apps LABELS slow)
+add_dependencies(apps_deploy_test telewalk)

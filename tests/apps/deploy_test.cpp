@@ -1,0 +1,112 @@
+// telewalk deploy: accepts the active-set solver (recording on the fly, or a recorded folder) and
+// writes a loadable controller configuration; refuses a starved solver, a too-tight accuracy and an
+// impossible period, naming the failed check, and then writes nothing.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "cli_support.hpp"
+#include "control/solver_config.hpp"
+#include "io/config.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using telewalk::testing::runTelewalk;
+
+const std::string kRobot = TELEWALK_SOURCE_DIR "/models/icub/robot.toml";
+
+fs::path writeConfig(const std::string& name, const std::string& body) {
+  const fs::path p = fs::temp_directory_path() / name;
+  std::ofstream(p) << "walk_config = \"" TELEWALK_SOURCE_DIR "/config/walk_short.toml\"\n" << body;
+  return p;
+}
+
+std::string deployArgs(const std::string& solver, const fs::path& out, const fs::path& config, const fs::path& problems) {
+  std::string a = "deploy --solver " + solver + " --robot " + kRobot + " --out " + out.string() + " --config " + config.string();
+  if (!problems.empty()) a += " --problems " + problems.string();
+  return a;
+}
+
+// One test (one process): the recording walks take ~10 s each.
+TEST(Deploy, AcceptsActiveSetAndRefusesStarvedSettings) {
+  const fs::path tmp = fs::temp_directory_path() / "telewalk_deploy_test";
+  fs::remove_all(tmp);
+  fs::create_directories(tmp);
+  const fs::path recorded = tmp / "qps";
+  auto r = runTelewalk("walk --config " TELEWALK_SOURCE_DIR "/config/walk_short.toml --record-qp " + recorded.string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+
+  {
+    SCOPED_TRACE("accepts active-set with the shipped config (recorded folder)");
+    const fs::path out = tmp / "accepted";
+    r = runTelewalk(deployArgs("active-set", out, TELEWALK_SOURCE_DIR "/config/deploy.toml", recorded));
+    EXPECT_EQ(r.exit_code, 0) << r.err << r.out;
+    EXPECT_NE(r.out.find("ACCEPTED active-set"), std::string::npos) << r.out;
+    ASSERT_TRUE(fs::exists(out / "controller.toml"));
+    EXPECT_TRUE(fs::exists(out / "deploy_report.md"));
+    const auto cfg = telewalk::io::ConfigFile::load(out / "controller.toml");
+    const auto solver = telewalk::control::makeSolverFromConfig(cfg.root().table("solver"));
+    EXPECT_EQ(solver->name(), "active-set");
+    EXPECT_EQ(cfg.root().table("walking").getDouble("control_period_s"), 0.01);
+  }
+  {
+    SCOPED_TRACE("accepts active-set, recording the short walk on the fly, and keeps its settings");
+    const fs::path out = tmp / "on_the_fly";
+    const fs::path config = writeConfig("telewalk_deploy_settings.toml", "[solver.active-set]\nmax_iterations = 300\n");
+    r = runTelewalk(deployArgs("active-set", out, config, {}));
+    EXPECT_EQ(r.exit_code, 0) << r.err << r.out;
+    const auto cfg = telewalk::io::ConfigFile::load(out / "controller.toml");
+    EXPECT_EQ(cfg.root().table("solver").table("active-set").getInt("max_iterations"), 300);
+    fs::remove(config);
+  }
+  {
+    SCOPED_TRACE("refuses a starved solver (1 ns time limit)");
+    const fs::path out = tmp / "starved";
+    const fs::path config = writeConfig("telewalk_deploy_starved.toml", "[solver.active-set]\ntime_limit_s = 1e-9\n");
+    r = runTelewalk(deployArgs("active-set", out, config, recorded));
+    EXPECT_EQ(r.exit_code, 1) << r.err << r.out;
+    EXPECT_NE(r.err.find("REFUSED"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("solve check failed"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("time-limit"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(out / "controller.toml"));
+    fs::remove(config);
+  }
+  {
+    SCOPED_TRACE("refuses an accuracy the solver does not reach, saying by how much");
+    const fs::path out = tmp / "accuracy";
+    const fs::path config = writeConfig("telewalk_deploy_accuracy.toml", "[accuracy]\ndual_residual = 1e-30\n");
+    r = runTelewalk(deployArgs("active-set", out, config, recorded));
+    EXPECT_EQ(r.exit_code, 1) << r.err << r.out;
+    EXPECT_NE(r.err.find("worst dual residual"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("by a factor"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(out / "controller.toml"));
+    fs::remove(config);
+  }
+  {
+    SCOPED_TRACE("refuses a 1 us period target");
+    const fs::path out = tmp / "period";
+    const fs::path config = writeConfig("telewalk_deploy_period.toml", "[timing]\nperiod_s = 1e-6\ncycles = 300\n");
+    r = runTelewalk(deployArgs("active-set", out, config, recorded));
+    EXPECT_EQ(r.exit_code, 1) << r.err << r.out;
+    EXPECT_NE(r.err.find("cycle check failed: p99 cycle"), std::string::npos) << r.err;
+    EXPECT_EQ(r.err.find("solve check failed"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(out));
+    fs::remove(config);
+  }
+  {
+    SCOPED_TRACE("bad input: unknown solver, unknown key");
+    r = runTelewalk(deployArgs("no-such-solver", tmp / "bad", TELEWALK_SOURCE_DIR "/config/deploy.toml", recorded));
+    EXPECT_EQ(r.exit_code, 2) << r.err;
+    EXPECT_NE(r.err.find("no-such-solver"), std::string::npos) << r.err;
+    const fs::path config = writeConfig("telewalk_deploy_badkey.toml", "[timing]\nperiod = 0.01\n");
+    r = runTelewalk(deployArgs("active-set", tmp / "bad", config, recorded));
+    EXPECT_EQ(r.exit_code, 2) << r.err;
+    EXPECT_NE(r.err.find("period"), std::string::npos) << r.err;
+    fs::remove(config);
+  }
+  fs::remove_all(tmp);
+}
+
+}  // namespace
