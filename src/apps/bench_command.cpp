@@ -383,8 +383,10 @@ int runBenchSolvers(const BenchArgs& a) {
 
 }  // namespace
 
+void addBenchBudgetCommand(CLI::App& bench, int& exit_code);  // budget_command.cpp
+
 void addBenchCommands(CLI::App& app, int& exit_code) {
-  CLI::App* bench = app.add_subcommand("bench", "Benchmarks: QP solvers on recorded problems");
+  CLI::App* bench = app.add_subcommand("bench", "Benchmarks: QP solvers on recorded problems, controller cycle budget");
   bench->require_subcommand(1);
   CLI::App* solvers = bench->add_subcommand("solvers", "Replay a folder of QPs through every backend, cold and warm");
   static BenchArgs args;
@@ -395,6 +397,7 @@ void addBenchCommands(CLI::App& app, int& exit_code) {
   solvers->add_option("--limit", args.limit, "Use only the first N problems (0: all)")->check(CLI::NonNegativeNumber);
   solvers->add_flag("--json", args.json, "Print the results as one JSON object");
   solvers->callback([&exit_code] { exit_code = runBenchSolvers(args); });
+  addBenchBudgetCommand(*bench, exit_code);
 }
 
 }  // namespace telewalk::apps

@@ -1,0 +1,213 @@
+// telewalk bench budget --config config/walk.toml [--solvers a,b] [--cycles N] [--rates 100,500,1000]
+//                       [--cores 1|2|both] [--json]
+// The whole controller cycle (legged odometry, trajectory layer, DCM/MPC + ZMP-CoM, whole-body QP)
+// in the perfect-tracking loop of bench/control/bench_controller.cpp (no simulator: it is excluded
+// from the figures by construction), walking forward with a new goal every 3 s, per solver and per
+// control rate (walking.control_period_s overridden to 1/rate). Reports cycle time p50/p99/max, the
+// share of the period at p99, and deadline misses (cycles longer than the period) per 10 000 cycles.
+// "1 core": the process pinned to one CPU (sched_setaffinity) for the run; "2 cores": no pinning.
+// Everything runs on one thread: the planner is not moved to a second thread (not done).
+#include <fmt/format.h>
+#include <sched.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "apps/commands.hpp"
+#include "control/solver_config.hpp"
+#include "control/walking_controller.hpp"
+#include "io/config.hpp"
+#include "io/json_writer.hpp"
+#include "model/robot_description.hpp"
+#include "solvers/registry.hpp"
+
+namespace telewalk::apps {
+
+namespace {
+
+struct BudgetArgs {
+  std::string config = "config/walk.toml", solvers, rates = "100,500,1000", cores = "both";
+  int cycles = 1000;
+  bool json = false;
+};
+
+struct BudgetRow {
+  std::string solver, cores;
+  double rate_hz = 0;
+  int cycles = 0;
+  long held = 0, misses = 0;
+  double p50_us = 0, p99_us = 0, max_us = 0;
+};
+
+template <class T>
+std::vector<T> splitAs(const std::string& s) {
+  std::vector<T> out;
+  std::stringstream ss(s);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    if (item.empty()) continue;
+    if constexpr (std::is_same_v<T, double>)
+      out.push_back(std::stod(item));
+    else
+      out.push_back(item);
+  }
+  return out;
+}
+
+BudgetRow runLoop(const model::RobotDescription& robot, control::WalkingControllerOptions options,
+                  std::unique_ptr<qp::QpSolver> solver, double rate_hz, int cycles) {
+  const double dt = 1.0 / rate_hz;
+  options.layers.trajectory.control_period_s = dt;
+  control::WalkingController ctl(robot, options, std::move(solver));
+  io::RobotMeasurement m;
+  m.joint_positions = robot.home_posture;
+  m.joint_velocities = Eigen::VectorXd::Zero(robot.model.nJoints());
+  m.left_foot_wrench << 0, 0, robot.model.totalMass() * 9.81 / 2, 0, 0, 0;
+  m.right_foot_wrench = m.left_foot_wrench;
+  ctl.reset(m);
+  Eigen::VectorXd q_ref(robot.model.nJoints());
+  std::vector<double> t_us;
+  t_us.reserve(static_cast<std::size_t>(cycles));
+  BudgetRow row;
+  const int goal_every = std::max(1, static_cast<int>(std::lround(3.0 / dt)));
+  for (int k = 0; k < cycles; ++k) {
+    if (k % goal_every == std::min(50, goal_every - 1)) ctl.setCommand(trajectory::PlannerCommand::goal(0.6, 0.0), m.time_s);
+    const auto t0 = std::chrono::steady_clock::now();
+    const bool ok = ctl.step(m, q_ref);
+    const double us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
+    t_us.push_back(us);
+    if (!ok) ++row.held;
+    if (us * 1e-6 > dt) ++row.misses;
+    m.time_s += dt;
+    m.joint_velocities = (q_ref - m.joint_positions) / dt;
+    m.joint_positions = q_ref;
+  }
+  std::sort(t_us.begin(), t_us.end());
+  row.rate_hz = rate_hz;
+  row.cycles = cycles;
+  row.p50_us = t_us[t_us.size() / 2];
+  row.p99_us = t_us[static_cast<std::size_t>(0.99 * static_cast<double>(t_us.size() - 1))];
+  row.max_us = t_us.back();
+  return row;
+}
+
+int runBudget(const BudgetArgs& a) {
+  std::optional<model::RobotDescription> robot;
+  control::WalkingControllerOptions options;
+  std::vector<std::string> names;
+  std::vector<double> rates;
+  std::unique_ptr<io::ConfigFile> file;
+  try {
+    file = std::make_unique<io::ConfigFile>(io::ConfigFile::load(a.config));
+    const io::ConfigTable root = file->root();
+    robot.emplace(model::RobotDescription::load(root.table("robot").getPath("description")));
+    options = control::WalkingControllerOptions::fromConfig(root);
+    names = a.solvers.empty() ? qp::registeredSolvers() : splitAs<std::string>(a.solvers);
+    for (const auto& n : names) (void)control::makeSolverFromConfig(root.table("solver"), n);
+    rates = splitAs<double>(a.rates);
+    for (double r : rates)
+      if (!(r > 0 && r <= 100000)) throw std::invalid_argument(fmt::format("--rates: {} Hz is not in (0, 1e5]", r));
+  } catch (const io::ConfigError& e) {
+    fmt::print(stderr, "telewalk bench budget: {}\n", e.what());
+    return 2;
+  } catch (const model::ModelError& e) {
+    fmt::print(stderr, "telewalk bench budget: {}\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "telewalk bench budget: error: {}\n", e.what());
+    return 2;
+  }
+  std::vector<std::string> core_modes;
+  if (a.cores == "1" || a.cores == "both") core_modes.push_back("1");
+  if (a.cores == "2" || a.cores == "both") core_modes.push_back("2");
+  cpu_set_t original;
+  CPU_ZERO(&original);
+  sched_getaffinity(0, sizeof original, &original);
+  std::vector<BudgetRow> rows;
+  const std::size_t total = names.size() * rates.size() * core_modes.size();
+  const bool tty = isatty(2) != 0;
+  for (const auto& cores : core_modes) {
+    if (cores == "1") {
+      cpu_set_t one;
+      CPU_ZERO(&one);
+      for (int c = 0; c < CPU_SETSIZE; ++c)
+        if (CPU_ISSET(c, &original)) {
+          CPU_SET(c, &one);
+          break;
+        }
+      sched_setaffinity(0, sizeof one, &one);
+    } else {
+      sched_setaffinity(0, sizeof original, &original);
+    }
+    for (const auto& n : names)
+      for (double r : rates) {
+        fmt::print(stderr, "{}bench budget [{}/{}] {} at {:.0f} Hz on {} core{}{}", tty ? "\r\033[K" : "", rows.size() + 1, total,
+                   n, r, cores, cores == "1" ? "" : "s", tty ? "" : "\n");
+        std::fflush(stderr);
+        auto solver = control::makeSolverFromConfig(file->root().table("solver"), n);
+        BudgetRow row = runLoop(*robot, options, std::move(solver), r, a.cycles);
+        row.solver = n;
+        row.cores = cores;
+        rows.push_back(row);
+      }
+  }
+  sched_setaffinity(0, sizeof original, &original);
+  if (tty) fmt::print(stderr, "\r\033[K");
+  if (a.json) {
+    io::JsonWriter w;
+    w.beginObject();
+    w.field("config", a.config);
+    w.field("cycles", a.cycles);
+    w.key("results");
+    w.beginArray();
+    for (const auto& r : rows) {
+      w.beginObject();
+      w.field("solver", r.solver);
+      w.field("cores", std::stoi(r.cores));
+      w.field("rate_hz", r.rate_hz);
+      w.field("cycle_p50_us", r.p50_us);
+      w.field("cycle_p99_us", r.p99_us);
+      w.field("cycle_max_us", r.max_us);
+      w.field("period_share_p99", r.p99_us * 1e-6 * r.rate_hz);
+      w.field("deadline_misses_per_10000", 1e4 * static_cast<double>(r.misses) / r.cycles);
+      w.field("held_references", r.held);
+      w.endObject();
+    }
+    w.endArray();
+    w.endObject();
+    fmt::print("{}\n", w.str());
+  } else {
+    fmt::print("bench budget: {} controller cycles per row, perfect tracking (no simulator), {}\n", a.cycles, a.config);
+    fmt::print("{:<12} {:>5} {:>7} {:>10} {:>10} {:>10} {:>12} {:>14} {:>6}\n", "solver", "cores", "rate Hz", "p50 us",
+               "p99 us", "max us", "p99/period", "misses/10000", "held");
+    for (const auto& r : rows)
+      fmt::print("{:<12} {:>5} {:>7.0f} {:>10.1f} {:>10.1f} {:>10.1f} {:>11.1f}% {:>14.1f} {:>6}\n", r.solver, r.cores,
+                 r.rate_hz, r.p50_us, r.p99_us, r.max_us, 100 * r.p99_us * 1e-6 * r.rate_hz,
+                 1e4 * static_cast<double>(r.misses) / r.cycles, r.held);
+  }
+  return 0;
+}
+
+}  // namespace
+
+void addBenchBudgetCommand(CLI::App& bench, int& exit_code) {
+  CLI::App* budget = bench.add_subcommand("budget", "Controller cycle time against the period at 100/500/1000 Hz, per solver");
+  static BudgetArgs args;
+  budget->add_option("--config", args.config, "Walk configuration TOML")->capture_default_str();
+  budget->add_option("--solvers", args.solvers, "Comma-separated backends (default: all registered)");
+  budget->add_option("--cycles", args.cycles, "Controller cycles per row")->check(CLI::Range(10, 10000000))->capture_default_str();
+  budget->add_option("--rates", args.rates, "Comma-separated control rates in Hz")->capture_default_str();
+  budget->add_option("--cores", args.cores, "1 (pinned to one CPU), 2 (unpinned) or both")
+      ->check(CLI::IsMember({"1", "2", "both"}))
+      ->capture_default_str();
+  budget->add_flag("--json", args.json, "Print the results as one JSON object");
+  budget->callback([&exit_code] { exit_code = runBudget(args); });
+}
+
+}  // namespace telewalk::apps

@@ -1,0 +1,36 @@
+// telewalk bench budget: output structure and bad input (timing figures come from runs, not tests).
+#include <gtest/gtest.h>
+
+#include "cli_support.hpp"
+
+namespace {
+
+using telewalk::testing::runTelewalk;
+
+TEST(BenchBudget, ReportsEveryRateAndCoreModeAsJson) {
+  const auto r = runTelewalk("bench budget --config " TELEWALK_SOURCE_DIR
+                             "/config/walk_short.toml --solvers active-set --cycles 100 --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(telewalk::testing::isJsonObject(r.out)) << r.out;
+  for (const char* rate : {"\"rate_hz\":100", "\"rate_hz\":500", "\"rate_hz\":1000"})
+    EXPECT_NE(r.out.find(rate), std::string::npos) << rate << "\n" << r.out;
+  EXPECT_NE(r.out.find("\"cores\":1"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("\"cores\":2"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("\"deadline_misses_per_10000\""), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("\"held_references\":0"), std::string::npos) << r.out;
+}
+
+TEST(BenchBudget, TextTableAndBadInput) {
+  auto r = runTelewalk("bench budget --config " TELEWALK_SOURCE_DIR
+                       "/config/walk_short.toml --solvers active-set --cycles 50 --rates 200 --cores 1");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("misses/10000"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("active-set       1     200"), std::string::npos) << r.out;
+  r = runTelewalk("bench budget --config " TELEWALK_SOURCE_DIR "/config/walk_short.toml --solvers nope --cycles 50");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("nope"), std::string::npos) << r.err;
+  r = runTelewalk("bench budget --config " TELEWALK_SOURCE_DIR "/config/walk_short.toml --rates -5 --cycles 50");
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+}
+
+}  // namespace
