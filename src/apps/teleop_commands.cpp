@@ -75,6 +75,7 @@ void addTeleopCommands(CLI::App& app, int& exit_code) {
   rbc->add_option("--duration", rb.duration_s, "Run at most this long [s]")->capture_default_str();
   rbc->add_option("--idle-exit", rb.idle_exit_s, "End once the operator went silent this long [s]")->capture_default_str();
   rbc->add_option("--solver", rb.solver_override, "QP backend");
+  rbc->add_option("--log", rb.log, "Write every signal to this MATLAB v5 .mat file");
   rbc->add_flag("--json", json, "Print the summary as one JSON object");
   rbc->callback([&exit_code] {
     exit_code = guarded("robot", [] {
@@ -88,10 +89,13 @@ void addTeleopCommands(CLI::App& app, int& exit_code) {
   demo->add_option("--config", config, "Teleoperation configuration TOML")->capture_default_str();
   demo->add_option("--address", rb.address, "Loopback endpoint")->capture_default_str();
   demo->add_option("--solver", rb.solver_override, "QP backend");
+  static std::string demo_log = "demo.mat";
+  demo->add_option("--log", demo_log, "Where the run's .mat log is written")->capture_default_str();
   demo->add_flag("--json", json, "Print the summary as one JSON object");
   demo->callback([&exit_code] {
     exit_code = guarded("demo", [] {
       rb.config = config;
+      rb.log = demo_log;
       // The operator is its own process, as on the operator's machine: this executable, re-run.
       const std::string self = std::filesystem::read_symlink("/proc/self/exe").string();
       const pid_t pid = fork();
@@ -105,7 +109,9 @@ void addTeleopCommands(CLI::App& app, int& exit_code) {
       const RobotRunSummary s = runRobot(rb);
       int status = 0;
       waitpid(pid, &status, 0);
-      return printRobot(s, json);
+      const int code = printRobot(s, json);
+      if (!json) fmt::print("log written to {}\n", rb.log.string());
+      return code;
     });
   });
 }

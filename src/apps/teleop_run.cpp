@@ -7,6 +7,7 @@
 #include <cmath>
 #include <thread>
 
+#include "apps/run_recorder.hpp"
 #include "control/solver_config.hpp"
 #include "control/walking_controller.hpp"
 #include "io/config.hpp"
@@ -68,16 +69,6 @@ teleop::ScriptedOperatorOptions scriptedOptions(const io::ConfigTable& root) {
     o.seed = static_cast<unsigned>(t->getInt("seed", o.seed, Range{0, 1e9}));
   }
   return o;
-}
-
-Percentiles percentilesOf(std::vector<double> v) {
-  Percentiles p;
-  if (v.empty()) return p;
-  std::sort(v.begin(), v.end());
-  p.p50 = v[v.size() / 2];
-  p.p99 = v[static_cast<std::size_t>(0.99 * static_cast<double>(v.size() - 1))];
-  p.max = v.back();
-  return p;
 }
 
 double yawOf(const Eigen::Matrix3d& R) { return std::atan2(R(1, 0), R(0, 0)); }
@@ -177,23 +168,13 @@ RobotRunSummary runRobot(const RobotRunOptions& options) {
   teleop::TreadmillApp treadmill(tm_opt);
   io::RobotCommandReceiver receiver(options.address, link_opt.limits, keys);
 
-  // Distance walked: the path of the true mid-point of the soles (body sway does not count).
-  auto trueMidFeet = [&](const Eigen::Isometry3d& X_WB, const Eigen::VectorXd& s) {
-    model::forwardKinematics(robot.model, truth, X_WB, s);
-    return Eigen::Vector2d(0.5 * (model::framePose(robot.model, truth, robot.frames.left_sole).translation() +
-                                  model::framePose(robot.model, truth, robot.frames.right_sole).translation())
-                                     .head<2>());
-  };
-  Eigen::Vector2d last_mid = trueMidFeet(X_WB0, m.joint_positions);
+  RunRecorder rec(robot, static_cast<int>(std::ceil(options.duration_s / period)), !options.log.empty());
+  rec.start(X_WB0, m.joint_positions);
   Eigen::VectorXd q_ref = robot.home_posture;
   const int max_cycles = static_cast<int>(std::ceil(options.duration_s / period));
-  std::vector<double> qp_times, cycle_times, latencies;
-  qp_times.reserve(max_cycles);
-  cycle_times.reserve(max_cycles);
+  std::vector<double> latencies;
   latencies.reserve(max_cycles);
-  double sq_com = 0, sq_feet = 0, sq_hand_p[2] = {0, 0}, sq_hand_r[2] = {0, 0};
-  long n_track = 0;
-  bool was_contact[2] = {true, true}, link_up = false, stopped_for_link = false, seen_operator = false;
+  bool link_up = false, stopped_for_link = false, seen_operator = false;
   double last_goal_t = -1e9;
   std::uint64_t last_used_sequence = 0, last_used_session = 0;
   const auto wall0 = std::chrono::steady_clock::now();
@@ -246,26 +227,7 @@ RobotRunSummary runRobot(const RobotRunOptions& options) {
       last_used_sequence = cmd->sequence;
       last_used_session = cmd->session;
     }
-    const control::ControllerTelemetry& tm = controller.telemetry();
-    qp_times.push_back(tm.qp_solve_time_s * 1e6);
-    cycle_times.push_back(tm.cycle_time_s * 1e6);
-    ++summary.qp_solves;
-    if (tm.held_reference) ++summary.qp_failures;
-    sq_com += (tm.com_measured - tm.com_desired).squaredNorm();
-    sq_feet += 0.5 * ((tm.feet_measured[0].translation() - tm.feet_desired[0].translation()).squaredNorm() +
-                      (tm.feet_measured[1].translation() - tm.feet_desired[1].translation()).squaredNorm());
-    for (int h = 0; h < 2; ++h) {
-      sq_hand_p[h] += (tm.hands_measured[h].translation() - tm.hands_desired[h].translation()).squaredNorm();
-      sq_hand_r[h] += std::pow(Eigen::AngleAxisd(tm.hands_measured[h].linear() * tm.hands_desired[h].linear().transpose()).angle(), 2);
-    }
-    ++n_track;
-    for (int f = 0; f < 2; ++f) {
-      if (was_contact[f] && !tm.feet_contact[f]) ++summary.steps;
-      was_contact[f] = tm.feet_contact[f];
-    }
-    const Eigen::Vector2d mid_now = trueMidFeet(plant.trueBasePose(), m.joint_positions);
-    summary.distance_walked_m += (mid_now - last_mid).norm();
-    last_mid = mid_now;
+    rec.sample(controller.telemetry(), m, q_ref, plant.trueBasePose(), true);
     plant.waitForNextCycle();
     ++summary.cycles;
     if (plant.fallState().fallen) {
@@ -282,17 +244,9 @@ RobotRunSummary runRobot(const RobotRunOptions& options) {
   }
   summary.simulated_s = plant.time();
   summary.real_time_factor = plant.time() > 0 ? plant.integrationWallSeconds() / plant.time() : 0;
-  if (n_track > 0) {
-    summary.com_rms_m = std::sqrt(sq_com / static_cast<double>(n_track));
-    summary.feet_rms_m = std::sqrt(sq_feet / static_cast<double>(n_track));
-    for (int h = 0; h < 2; ++h) {
-      summary.hand_position_rms_m[h] = std::sqrt(sq_hand_p[h] / static_cast<double>(n_track));
-      summary.hand_orientation_rms_deg[h] = std::sqrt(sq_hand_r[h] / static_cast<double>(n_track)) * 180 / M_PI;
-    }
-  }
-  summary.qp_time_us = percentilesOf(qp_times);
-  summary.cycle_time_us = percentilesOf(cycle_times);
-  out.latency_ms = percentilesOf(latencies);
+  rec.finish(summary);
+  if (!options.log.empty()) rec.writeLog(options.log);
+  out.latency_ms = percentiles(latencies);
   out.link = receiver.stats();
   out.rejected_yaw_jumps = treadmill.rejectedJumps();
   return out;

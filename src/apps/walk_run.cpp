@@ -12,7 +12,7 @@
 #include "control/walking_controller.hpp"
 #include "io/config.hpp"
 #include "io/json_writer.hpp"
-#include "io/mat_log.hpp"
+#include "apps/run_recorder.hpp"
 #include "model/stance.hpp"
 #include "sim/simbody_plant.hpp"
 #include "solvers/qp_recording.hpp"
@@ -85,24 +85,6 @@ Eigen::Isometry3d planar(double x, double y, double yaw) {
 
 double wrap(double a) { return std::remainder(a, 2 * kPi); }
 
-Percentiles percentiles(std::vector<double> v) {
-  Percentiles p;
-  if (v.empty()) return p;
-  std::sort(v.begin(), v.end());
-  p.p50 = v[v.size() / 2];
-  p.p99 = v[static_cast<std::size_t>(0.99 * static_cast<double>(v.size() - 1))];
-  p.max = v.back();
-  return p;
-}
-
-double rotationAngle(const Eigen::Matrix3d& A, const Eigen::Matrix3d& B) {
-  return Eigen::AngleAxisd(A * B.transpose()).angle();
-}
-
-Eigen::Vector3d rpy(const Eigen::Matrix3d& R) {
-  return {std::atan2(R(2, 1), R(2, 2)), std::asin(std::clamp(-R(2, 0), -1.0, 1.0)), std::atan2(R(1, 0), R(0, 0))};
-}
-
 }  // namespace
 
 WalkSummary runWalk(const WalkRunOptions& options) {
@@ -145,9 +127,7 @@ WalkSummary runWalk(const WalkRunOptions& options) {
   Eigen::VectorXd q_ref = robot.home_posture;
 
   const int max_cycles = static_cast<int>(std::ceil(scenario.max_duration_s / period));
-  std::vector<double> qp_times, cycle_times, record_times;
-  qp_times.reserve(max_cycles);
-  cycle_times.reserve(max_cycles);
+  std::vector<double> record_times;
   // --record-qp: slots for every cycle preallocated here; the loop only copies, files come after.
   std::unique_ptr<qp::QpRecorder> recorder;
   if (!options.record_qp.empty()) {
@@ -155,18 +135,8 @@ WalkSummary runWalk(const WalkRunOptions& options) {
     recorder = std::make_unique<qp::QpRecorder>(max_cycles, p0.numVariables(), p0.numConstraints());
     record_times.reserve(max_cycles);
   }
-  io::MatLog log(options.log.empty() ? 0 : max_cycles);
-  const int L_t = log.addSignal("t", 1), L_com = log.addSignal("com_measured", 3), L_comd = log.addSignal("com_desired", 3),
-            L_dcm = log.addSignal("dcm_measured", 2), L_dcmd = log.addSignal("dcm_desired", 2),
-            L_zmp = log.addSignal("zmp_measured", 2), L_zmpd = log.addSignal("zmp_desired", 2),
-            L_lf = log.addSignal("left_foot_measured", 3), L_lfd = log.addSignal("left_foot_desired", 3),
-            L_rf = log.addSignal("right_foot_measured", 3), L_rfd = log.addSignal("right_foot_desired", 3),
-            L_contact = log.addSignal("feet_contact", 2), L_lh = log.addSignal("left_hand_measured", 6),
-            L_lhd = log.addSignal("left_hand_desired", 6), L_rh = log.addSignal("right_hand_measured", 6),
-            L_rhd = log.addSignal("right_hand_desired", 6), L_q = log.addSignal("joints_measured", n),
-            L_qr = log.addSignal("joints_reference", n), L_qpt = log.addSignal("qp_solve_time_s", 1),
-            L_qpi = log.addSignal("qp_iterations", 1), L_qps = log.addSignal("qp_status", 1),
-            L_cyc = log.addSignal("cycle_time_s", 1), L_base = log.addSignal("true_base", 6);
+  RunRecorder rec(robot, max_cycles, !options.log.empty());
+  rec.start(X_WB0, m.joint_positions);
 
   // The goal of the whole sequence, composed from the start mid-feet frame.
   const Eigen::Isometry3d X_W_start = controller.midFeetFrame(m.time_s);
@@ -182,18 +152,6 @@ WalkSummary runWalk(const WalkRunOptions& options) {
   Eigen::Isometry3d X_W_target = X_W_start;
   double last_command_t = -1e9, done_t = -1;
   int turn_commands = 0;
-  double sq_com = 0, sq_feet = 0, sq_hand_p[2] = {0, 0}, sq_hand_r[2] = {0, 0};
-  long n_track = 0, n_hand = 0;
-  bool was_contact[2] = {true, true};
-  // Distance walked: the path of the true mid-point of the soles (it moves only when a foot does, so
-  // the body's sway does not count).
-  auto trueMidFeet = [&](const Eigen::Isometry3d& X_WB, const Eigen::VectorXd& s) {
-    model::forwardKinematics(robot.model, truth, X_WB, s);
-    return Eigen::Vector2d(0.5 * (model::framePose(robot.model, truth, robot.frames.left_sole).translation() +
-                                  model::framePose(robot.model, truth, robot.frames.right_sole).translation())
-                                     .head<2>());
-  };
-  Eigen::Vector2d last_mid = trueMidFeet(X_WB0, m.joint_positions);
   const control::OperatorTargets home = controller.homeTargets();
 
   for (int k = 0; k < max_cycles; ++k) {
@@ -278,61 +236,7 @@ WalkSummary runWalk(const WalkRunOptions& options) {
       record_times.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - r0).count());
     }
     plant.writePositionReferences(q_ref);
-    const control::ControllerTelemetry& tm = controller.telemetry();
-    qp_times.push_back(tm.qp_solve_time_s * 1e6);
-    cycle_times.push_back(tm.cycle_time_s * 1e6);
-    ++summary.qp_solves;
-    if (tm.held_reference) ++summary.qp_failures;
-    if (t >= scenario.stand_s) {
-      sq_com += (tm.com_measured - tm.com_desired).squaredNorm();
-      sq_feet += 0.5 * ((tm.feet_measured[0].translation() - tm.feet_desired[0].translation()).squaredNorm() +
-                        (tm.feet_measured[1].translation() - tm.feet_desired[1].translation()).squaredNorm());
-      ++n_track;
-      for (int h = 0; h < 2; ++h) {
-        sq_hand_p[h] += (tm.hands_measured[h].translation() - tm.hands_desired[h].translation()).squaredNorm();
-        sq_hand_r[h] += std::pow(rotationAngle(tm.hands_measured[h].linear(), tm.hands_desired[h].linear()), 2);
-      }
-      ++n_hand;
-    }
-    for (int f = 0; f < 2; ++f) {
-      if (was_contact[f] && !tm.feet_contact[f]) ++summary.steps;
-      was_contact[f] = tm.feet_contact[f];
-    }
-    const Eigen::Isometry3d X_true = plant.trueBasePose();
-    const Eigen::Vector2d mid_now = trueMidFeet(X_true, m.joint_positions);
-    summary.distance_walked_m += (mid_now - last_mid).norm();
-    last_mid = mid_now;
-    if (log.beginSample()) {
-      log.set(L_t, t);
-      log.set(L_com, tm.com_measured);
-      log.set(L_comd, tm.com_desired);
-      log.set(L_dcm, tm.dcm_measured);
-      log.set(L_dcmd, tm.dcm_desired);
-      log.set(L_zmp, tm.zmp_measured);
-      log.set(L_zmpd, tm.zmp_desired);
-      log.set(L_lf, tm.feet_measured[0].translation());
-      log.set(L_lfd, tm.feet_desired[0].translation());
-      log.set(L_rf, tm.feet_measured[1].translation());
-      log.set(L_rfd, tm.feet_desired[1].translation());
-      log.set(L_contact, Eigen::Vector2d(tm.feet_contact[0], tm.feet_contact[1]));
-      const int hand_ids[2][2] = {{L_lh, L_lhd}, {L_rh, L_rhd}};
-      for (int h = 0; h < 2; ++h) {
-        Eigen::Matrix<double, 6, 1> v;
-        v << tm.hands_measured[h].translation(), rpy(tm.hands_measured[h].linear());
-        log.set(hand_ids[h][0], v);
-        v << tm.hands_desired[h].translation(), rpy(tm.hands_desired[h].linear());
-        log.set(hand_ids[h][1], v);
-      }
-      log.set(L_q, m.joint_positions);
-      log.set(L_qr, q_ref);
-      log.set(L_qpt, tm.qp_solve_time_s);
-      log.set(L_qpi, tm.qp_iterations);
-      log.set(L_qps, static_cast<double>(tm.qp_status));
-      log.set(L_cyc, tm.cycle_time_s);
-      Eigen::Matrix<double, 6, 1> b;
-      b << X_true.translation(), rpy(X_true.linear());
-      log.set(L_base, b);
-    }
+    rec.sample(controller.telemetry(), m, q_ref, plant.trueBasePose(), t >= scenario.stand_s);
     plant.waitForNextCycle();
     ++summary.cycles;
     if (plant.fallState().fallen) {
@@ -344,14 +248,7 @@ WalkSummary runWalk(const WalkRunOptions& options) {
   }
   summary.simulated_s = plant.time();
   summary.real_time_factor = plant.time() > 0 ? plant.integrationWallSeconds() / plant.time() : 0;
-  if (n_track > 0) {
-    summary.com_rms_m = std::sqrt(sq_com / static_cast<double>(n_track));
-    summary.feet_rms_m = std::sqrt(sq_feet / static_cast<double>(n_track));
-  }
-  for (int h = 0; h < 2; ++h) {
-    summary.hand_position_rms_m[h] = n_hand ? std::sqrt(sq_hand_p[h] / static_cast<double>(n_hand)) : 0;
-    summary.hand_orientation_rms_deg[h] = n_hand ? std::sqrt(sq_hand_r[h] / static_cast<double>(n_hand)) * kRadToDeg : 0;
-  }
+  rec.finish(summary);
   // Final pose error of the true robot's mid-feet frame against the sequence's goal.
   plant.read(m);
   model::forwardKinematics(robot.model, truth, plant.trueBasePose(), m.joint_positions);
@@ -362,9 +259,7 @@ WalkSummary runWalk(const WalkRunOptions& options) {
   const double ymid = yr + 0.5 * wrap(yl - yr);
   summary.final_position_error_m = (mid - X_W_goal.translation().head<2>()).norm();
   summary.final_yaw_error_deg = std::abs(wrap(ymid - yawOf(X_W_goal.linear()))) * kRadToDeg;
-  summary.qp_time_us = percentiles(qp_times);
-  summary.cycle_time_us = percentiles(cycle_times);
-  if (!options.log.empty()) log.write(options.log);
+  if (!options.log.empty()) rec.writeLog(options.log);
   if (recorder) {
     summary.record_copy_us = percentiles(record_times);
     summary.qp_recorded = static_cast<long>(recorder->size());

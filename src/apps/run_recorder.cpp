@@ -1,0 +1,139 @@
+#include "apps/run_recorder.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace telewalk::apps {
+
+namespace {
+Eigen::Vector3d rpy(const Eigen::Matrix3d& R) {
+  return {std::atan2(R(2, 1), R(2, 2)), std::asin(std::clamp(-R(2, 0), -1.0, 1.0)), std::atan2(R(1, 0), R(0, 0))};
+}
+}  // namespace
+
+Percentiles percentiles(std::vector<double> v) {
+  Percentiles p;
+  if (v.empty()) return p;
+  std::sort(v.begin(), v.end());
+  p.p50 = v[v.size() / 2];
+  p.p99 = v[static_cast<std::size_t>(0.99 * static_cast<double>(v.size() - 1))];
+  p.max = v.back();
+  return p;
+}
+
+RunRecorder::RunRecorder(const model::RobotDescription& robot, int max_cycles, bool with_log)
+    : robot_(robot), truth_(robot.model), log_(with_log ? max_cycles : 0), with_log_(with_log) {
+  qp_times_us_.reserve(max_cycles);
+  cycle_times_us_.reserve(max_cycles);
+  const int n = robot.model.nJoints();
+  L_t = log_.addSignal("t", 1);
+  L_com = log_.addSignal("com_measured", 3);
+  L_comd = log_.addSignal("com_desired", 3);
+  L_dcm = log_.addSignal("dcm_measured", 2);
+  L_dcmd = log_.addSignal("dcm_desired", 2);
+  L_zmp = log_.addSignal("zmp_measured", 2);
+  L_zmpd = log_.addSignal("zmp_desired", 2);
+  L_lf = log_.addSignal("left_foot_measured", 3);
+  L_lfd = log_.addSignal("left_foot_desired", 3);
+  L_rf = log_.addSignal("right_foot_measured", 3);
+  L_rfd = log_.addSignal("right_foot_desired", 3);
+  L_contact = log_.addSignal("feet_contact", 2);
+  L_lh = log_.addSignal("left_hand_measured", 6);
+  L_lhd = log_.addSignal("left_hand_desired", 6);
+  L_rh = log_.addSignal("right_hand_measured", 6);
+  L_rhd = log_.addSignal("right_hand_desired", 6);
+  L_q = log_.addSignal("joints_measured", n);
+  L_qr = log_.addSignal("joints_reference", n);
+  L_qpt = log_.addSignal("qp_solve_time_s", 1);
+  L_qpi = log_.addSignal("qp_iterations", 1);
+  L_qps = log_.addSignal("qp_status", 1);
+  L_cyc = log_.addSignal("cycle_time_s", 1);
+  L_base = log_.addSignal("true_base", 6);
+}
+
+Eigen::Vector2d RunRecorder::trueMidFeet(const Eigen::Isometry3d& X_WB, const Eigen::VectorXd& s) {
+  // The mid-point of the true soles moves only when a foot does, so the body's sway does not count.
+  model::forwardKinematics(robot_.model, truth_, X_WB, s);
+  return 0.5 * (model::framePose(robot_.model, truth_, robot_.frames.left_sole).translation() +
+                model::framePose(robot_.model, truth_, robot_.frames.right_sole).translation())
+                   .head<2>();
+}
+
+void RunRecorder::start(const Eigen::Isometry3d& X_WB_true, const Eigen::VectorXd& s) {
+  last_mid_ = trueMidFeet(X_WB_true, s);
+}
+
+void RunRecorder::sample(const control::ControllerTelemetry& tm, const io::RobotMeasurement& m,
+                         const Eigen::VectorXd& q_ref, const Eigen::Isometry3d& X_WB_true, bool track) {
+  qp_times_us_.push_back(tm.qp_solve_time_s * 1e6);
+  cycle_times_us_.push_back(tm.cycle_time_s * 1e6);
+  ++solves_;
+  if (tm.held_reference) ++failures_;
+  if (track) {
+    sq_com_ += (tm.com_measured - tm.com_desired).squaredNorm();
+    sq_feet_ += 0.5 * ((tm.feet_measured[0].translation() - tm.feet_desired[0].translation()).squaredNorm() +
+                       (tm.feet_measured[1].translation() - tm.feet_desired[1].translation()).squaredNorm());
+    for (int h = 0; h < 2; ++h) {
+      sq_hand_p_[h] += (tm.hands_measured[h].translation() - tm.hands_desired[h].translation()).squaredNorm();
+      sq_hand_r_[h] += std::pow(Eigen::AngleAxisd(tm.hands_measured[h].linear() * tm.hands_desired[h].linear().transpose()).angle(), 2);
+    }
+    ++n_track_;
+  }
+  for (int f = 0; f < 2; ++f) {
+    if (was_contact_[f] && !tm.feet_contact[f]) ++steps_;
+    was_contact_[f] = tm.feet_contact[f];
+  }
+  const Eigen::Vector2d mid = trueMidFeet(X_WB_true, m.joint_positions);
+  distance_ += (mid - last_mid_).norm();
+  last_mid_ = mid;
+  if (!with_log_ || !log_.beginSample()) return;
+  log_.set(L_t, tm.t_s);
+  log_.set(L_com, tm.com_measured);
+  log_.set(L_comd, tm.com_desired);
+  log_.set(L_dcm, tm.dcm_measured);
+  log_.set(L_dcmd, tm.dcm_desired);
+  log_.set(L_zmp, tm.zmp_measured);
+  log_.set(L_zmpd, tm.zmp_desired);
+  log_.set(L_lf, tm.feet_measured[0].translation());
+  log_.set(L_lfd, tm.feet_desired[0].translation());
+  log_.set(L_rf, tm.feet_measured[1].translation());
+  log_.set(L_rfd, tm.feet_desired[1].translation());
+  log_.set(L_contact, Eigen::Vector2d(tm.feet_contact[0], tm.feet_contact[1]));
+  const int hand_ids[2][2] = {{L_lh, L_lhd}, {L_rh, L_rhd}};
+  for (int h = 0; h < 2; ++h) {
+    Eigen::Matrix<double, 6, 1> v;
+    v << tm.hands_measured[h].translation(), rpy(tm.hands_measured[h].linear());
+    log_.set(hand_ids[h][0], v);
+    v << tm.hands_desired[h].translation(), rpy(tm.hands_desired[h].linear());
+    log_.set(hand_ids[h][1], v);
+  }
+  log_.set(L_q, m.joint_positions);
+  log_.set(L_qr, q_ref);
+  log_.set(L_qpt, tm.qp_solve_time_s);
+  log_.set(L_qpi, tm.qp_iterations);
+  log_.set(L_qps, static_cast<double>(tm.qp_status));
+  log_.set(L_cyc, tm.cycle_time_s);
+  Eigen::Matrix<double, 6, 1> b;
+  b << X_WB_true.translation(), rpy(X_WB_true.linear());
+  log_.set(L_base, b);
+}
+
+void RunRecorder::finish(WalkSummary& s) const {
+  if (n_track_ > 0) {
+    const double n = static_cast<double>(n_track_);
+    s.com_rms_m = std::sqrt(sq_com_ / n);
+    s.feet_rms_m = std::sqrt(sq_feet_ / n);
+    for (int h = 0; h < 2; ++h) {
+      s.hand_position_rms_m[h] = std::sqrt(sq_hand_p_[h] / n);
+      s.hand_orientation_rms_deg[h] = std::sqrt(sq_hand_r_[h] / n) * 180.0 / M_PI;
+    }
+  }
+  s.steps = steps_;
+  s.distance_walked_m = distance_;
+  s.qp_solves = solves_;
+  s.qp_failures = failures_;
+  s.qp_time_us = percentiles(qp_times_us_);
+  s.cycle_time_us = percentiles(cycle_times_us_);
+}
+
+}  // namespace telewalk::apps

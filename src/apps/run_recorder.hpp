@@ -1,0 +1,51 @@
+#pragma once
+// What a run on the simulated robot measures and logs, cycle by cycle, for `walk`, `robot` and `demo`:
+// tracking errors (CoM, feet, hands as in the paper's figure 3), steps, the distance walked by the true
+// mid-feet point, QP and cycle times, and every signal for the .mat log. Buffers are preallocated for
+// the run's maximum length, so sample() allocates nothing.
+#include <Eigen/Geometry>
+#include <filesystem>
+#include <vector>
+
+#include "apps/walk_run.hpp"
+#include "control/walking_controller.hpp"
+#include "io/mat_log.hpp"
+#include "model/kinematics.hpp"
+
+namespace telewalk::apps {
+
+class RunRecorder {
+ public:
+  RunRecorder(const model::RobotDescription& robot, int max_cycles, bool with_log);
+
+  /// The true state at the start (for the distance walked).
+  void start(const Eigen::Isometry3d& X_WB_true, const Eigen::VectorXd& s);
+  /// One cycle, after the controller's step. `track`: count this cycle in the tracking RMS.
+  void sample(const control::ControllerTelemetry& tm, const io::RobotMeasurement& m, const Eigen::VectorXd& q_ref,
+              const Eigen::Isometry3d& X_WB_true, bool track);
+  /// Fills the measured fields of `s` (RMS, steps, distance, QP and cycle statistics).
+  void finish(WalkSummary& s) const;
+  void writeLog(const std::filesystem::path& path) const { log_.write(path); }
+
+ private:
+  Eigen::Vector2d trueMidFeet(const Eigen::Isometry3d& X_WB, const Eigen::VectorXd& s);
+
+  const model::RobotDescription& robot_;
+  model::RobotData truth_;
+  io::MatLog log_;
+  bool with_log_;
+  std::vector<double> qp_times_us_, cycle_times_us_;
+  double sq_com_ = 0, sq_feet_ = 0, sq_hand_p_[2] = {0, 0}, sq_hand_r_[2] = {0, 0};
+  long n_track_ = 0, solves_ = 0, failures_ = 0;
+  int steps_ = 0;
+  bool was_contact_[2] = {true, true};
+  double distance_ = 0;
+  Eigen::Vector2d last_mid_ = Eigen::Vector2d::Zero();
+  int L_t, L_com, L_comd, L_dcm, L_dcmd, L_zmp, L_zmpd, L_lf, L_lfd, L_rf, L_rfd, L_contact, L_lh, L_lhd, L_rh, L_rhd,
+      L_q, L_qr, L_qpt, L_qpi, L_qps, L_cyc, L_base;
+};
+
+/// Median, 99th percentile and maximum.
+Percentiles percentiles(std::vector<double> v);
+
+}  // namespace telewalk::apps
