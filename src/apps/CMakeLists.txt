@@ -13,3 +13,12 @@ foreach(lib telewalk_solvers telewalk_io telewalk_model telewalk_trajectory tele
 endforeach()
 add_executable(telewalk main.cpp)
 target_link_libraries(telewalk PRIVATE telewalk_apps)
+
+# ---- telewalk plot / view (begin) ----
+# The view's server (src/io/view_server.cpp) uses cpp-httplib (Debian's compiled library); the
+# plot and view commands find their scripts and web page in the source tree baked in here.
+pkg_check_modules(CPPHTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+find_package(Threads REQUIRED)
+target_link_libraries(telewalk_io PRIVATE PkgConfig::CPPHTTPLIB Threads::Threads)
+target_compile_definitions(telewalk_apps PRIVATE TELEWALK_APPS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# ---- telewalk plot / view (end) ----

@@ -12,5 +12,6 @@ void addBenchCommands(CLI::App& app, int& exit_code);
 void addDeployCommands(CLI::App& app, int& exit_code);
 void addTeleopCommands(CLI::App& app, int& exit_code);
 void addPlotCommands(CLI::App& app, int& exit_code);
+void addViewCommands(CLI::App& app, int& exit_code);
 
 }  // namespace telewalk::apps

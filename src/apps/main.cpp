@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
   telewalk::apps::addDeployCommands(app, exit_code);
   telewalk::apps::addTeleopCommands(app, exit_code);
   telewalk::apps::addPlotCommands(app, exit_code);
+  telewalk::apps::addViewCommands(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -13,3 +13,6 @@ telewalk_add_test(NAME apps_deploy_test SOURCES deploy_test.cpp LIBS telewalk_ap
 add_dependencies(apps_deploy_test telewalk)
 telewalk_add_test(NAME apps_bench_budget_test SOURCES bench_budget_test.cpp LIBS telewalk_apps LABELS unit)
 add_dependencies(apps_bench_budget_test telewalk)
+# telewalk view --replay in headless Chromium (software WebGL, about 25 s).
+telewalk_add_test(NAME apps_view_test SOURCES view_test.cpp LIBS telewalk_apps LABELS slow)
+add_dependencies(apps_view_test telewalk)

@@ -1,0 +1,89 @@
+#pragma once
+// The 3D view's server: serves the web page (src/apps/view), three.js and urdf-loader (its
+// node_modules), the robot URDF, and a server-sent-event stream of ViewFrame at /events, from a
+// background thread (cpp-httplib). publish() is the only call a control loop makes: it never blocks
+// and never allocates (it copies into a preallocated frame, or drops the frame if the server thread
+// holds the lock at that instant). GET /events?frames=N closes the stream after N frames (tests).
+#include <array>
+#include <atomic>
+#include <condition_variable>
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+namespace telewalk::io {
+
+/// One snapshot for the view. Angles in rad, positions in m, world frame W (z up).
+struct ViewFrame {
+  static constexpr int kMaxJoints = 64;
+  static constexpr int kMaxFootsteps = 64;
+  struct Footstep {
+    double x = 0, y = 0, yaw = 0;
+    int side = 0;  ///< 0 left, 1 right
+  };
+  double t = 0;
+  std::array<double, 6> base{};  ///< x y z roll pitch yaw, R = Rz(yaw) Ry(pitch) Rx(roll)
+  int n_joints = 0;              ///< in the order of ViewServerOptions::joint_names
+  std::array<double, kMaxJoints> joints{};
+  std::array<double, 3> com_measured{}, com_desired{};
+  std::array<double, 2> dcm_measured{}, dcm_desired{}, zmp_measured{}, zmp_desired{};
+  std::array<double, 3> left_foot{}, right_foot{};  ///< sole origins
+  std::array<double, 2> feet_yaw{};                 ///< left, right
+  std::array<int, 2> contact{};                     ///< left, right: 1 in contact
+  std::array<double, 6> left_hand{}, right_hand{}, left_hand_target{}, right_hand_target{};  ///< x y z r p y
+  int n_footsteps = 0;  ///< planned footsteps
+  std::array<Footstep, kMaxFootsteps> footsteps{};
+  std::array<double, 3> command{};  ///< operator command (e.g. vx, vy, yaw rate); NaN if none
+  double qp_solve_time_s = 0;
+  int qp_status = 0;
+};
+
+struct ViewServerOptions {
+  std::string host = "127.0.0.1";
+  int port = 0;                      ///< 0: any free port (see ViewServer::port())
+  std::filesystem::path web_root;    ///< holds index.html, view.js and node_modules/
+  std::filesystem::path urdf;        ///< served as /robot.urdf
+  std::vector<std::string> joint_names;
+  std::string mode = "live";         ///< "live" or "replay", shown in the panel
+  std::string solver;                ///< shown in the panel
+  std::array<double, 2> sole_x{-0.068, 0.131}, sole_y{-0.045, 0.053};  ///< left sole box (right: y mirrored)
+};
+
+/// JSON of one frame, as sent on /events (joint names are in /info.json).
+std::string viewFrameJson(const ViewFrame& f);
+
+class ViewServer {
+ public:
+  /// Binds and starts the server thread; throws std::runtime_error if the port cannot be bound or
+  /// web_root has no index.html.
+  explicit ViewServer(ViewServerOptions options);
+  ~ViewServer();
+  ViewServer(const ViewServer&) = delete;
+  ViewServer& operator=(const ViewServer&) = delete;
+
+  int port() const { return port_; }
+  /// Non-blocking, allocation-free; false if the frame was dropped (server thread busy copying).
+  bool publish(const ViewFrame& frame) noexcept;
+  /// Frames sent to all clients so far.
+  std::uint64_t framesSent() const { return frames_sent_.load(); }
+  void stop();
+
+ private:
+  struct Impl;
+  ViewServerOptions options_;
+  std::unique_ptr<Impl> impl_;
+  int port_ = 0;
+  std::mutex mutex_;
+  std::condition_variable cv_;
+  ViewFrame latest_;
+  std::uint64_t seq_ = 0;
+  std::atomic<bool> stopping_{false};
+  std::atomic<std::uint64_t> frames_sent_{0};
+  std::thread thread_;
+};
+
+}  // namespace telewalk::io
