@@ -150,6 +150,7 @@ RobotRunSummary runRobot(const RobotRunOptions& options) {
   WalkSummary& summary = out.walk;
   summary.solver = std::string(solver->name());
   summary.period_s = period;
+  summary.has_goal = false;
   control::WalkingController controller(robot, ctl_opt, std::move(solver));
   sim::SimbodyPlant plant(robot.model, robot.frames.left_sole, robot.frames.right_sole, sim_opt);
   model::RobotData truth(robot.model);

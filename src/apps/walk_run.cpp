@@ -276,9 +276,10 @@ void printSummary(const WalkSummary& s) {
     fmt::print("  fell                 yes, at {:.2f} s ({})\n", s.fall_time_s, s.fall_reason);
   else
     fmt::print("  fell                 no\n");
-  fmt::print("  scenario completed   {}\n", s.scenario_completed ? "yes" : "no");
+  fmt::print("  {:<20} {}\n", s.has_goal ? "scenario completed" : "ended standing", s.scenario_completed ? "yes" : "no");
   fmt::print("  distance walked      {:.3f} m (path of the true mid-feet point)\n", s.distance_walked_m);
-  fmt::print("  final pose error     {:.3f} m, {:.1f} deg\n", s.final_position_error_m, s.final_yaw_error_deg);
+  if (s.has_goal)
+    fmt::print("  final pose error     {:.3f} m, {:.1f} deg\n", s.final_position_error_m, s.final_yaw_error_deg);
   fmt::print("  steps                {}\n", s.steps);
   fmt::print("  CoM tracking RMS     {:.4f} m\n", s.com_rms_m);
   fmt::print("  feet tracking RMS    {:.4f} m\n", s.feet_rms_m);
@@ -318,8 +319,10 @@ void writeSummaryJson(const WalkSummary& s, io::JsonWriter& w) {
   w.field("cycles", s.cycles);
   w.field("period_s", s.period_s);
   w.field("distance_walked_m", s.distance_walked_m);
-  w.field("final_position_error_m", s.final_position_error_m);
-  w.field("final_yaw_error_deg", s.final_yaw_error_deg);
+  if (s.has_goal) {
+    w.field("final_position_error_m", s.final_position_error_m);
+    w.field("final_yaw_error_deg", s.final_yaw_error_deg);
+  }
   w.field("steps", s.steps);
   w.field("com_rms_m", s.com_rms_m);
   w.field("feet_rms_m", s.feet_rms_m);

@@ -36,6 +36,7 @@ struct WalkSummary {
   std::string fall_reason;
   double simulated_s = 0;
   double distance_walked_m = 0;
+  bool has_goal = true;  ///< false for teleoperation: no scripted goal, no final pose error
   double final_position_error_m = 0, final_yaw_error_deg = 0;
   int steps = 0;
   double com_rms_m = 0, feet_rms_m = 0;
