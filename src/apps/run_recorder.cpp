@@ -1,7 +1,12 @@
 #include "apps/run_recorder.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
+
+#include "control/solver_config.hpp"
+#include "io/config.hpp"
 
 namespace telewalk::apps {
 
@@ -10,6 +15,23 @@ Eigen::Vector3d rpy(const Eigen::Matrix3d& R) {
   return {std::atan2(R(2, 1), R(2, 2)), std::asin(std::clamp(-R(2, 0), -1.0, 1.0)), std::atan2(R(1, 0), R(0, 0))};
 }
 }  // namespace
+
+SimulatedRobotConfig SimulatedRobotConfig::load(const io::ConfigTable& root, const std::string& solver_override) {
+  const io::ConfigTable robot_t = root.table("robot");
+  robot_t.rejectUnknownKeys({"description"});
+  SimulatedRobotConfig c{model::RobotDescription::load(robot_t.getPath("description")),
+                         control::WalkingControllerOptions::fromConfig(root), {}, nullptr, 0.01};
+  if (auto t = root.optionalTable("sim")) c.sim = sim::SimbodyPlantOptions::fromConfig(*t);
+  c.period_s = c.controller.layers.trajectory.control_period_s;
+  if (std::abs(c.sim.period_s - c.period_s) > 1e-12) {
+    if (root.has("sim") && root.table("sim").has("period_s"))
+      root.table("sim").fail("period_s", fmt::format("must equal walking.control_period_s = {}", c.period_s));
+    c.sim.period_s = c.period_s;
+    c.sim.max_step_s = std::min(c.sim.max_step_s, c.period_s);
+  }
+  c.solver = control::makeSolverFromConfig(root.table("solver"), solver_override);
+  return c;
+}
 
 Percentiles percentiles(std::vector<double> v) {
   Percentiles p;

@@ -11,8 +11,26 @@
 #include "control/walking_controller.hpp"
 #include "io/mat_log.hpp"
 #include "model/kinematics.hpp"
+#include "sim/simbody_plant.hpp"
+
+namespace telewalk::io {
+class ConfigTable;
+}
 
 namespace telewalk::apps {
+
+/// The parts of a simulated run every command configures the same way, from one file's root table:
+/// [robot] description, the controller tables, [sim] (its period follows walking.control_period_s)
+/// and [solver] (optionally overridden by name).
+struct SimulatedRobotConfig {
+  model::RobotDescription robot;
+  control::WalkingControllerOptions controller;
+  sim::SimbodyPlantOptions sim;
+  std::unique_ptr<qp::QpSolver> solver;
+  double period_s = 0.01;
+
+  static SimulatedRobotConfig load(const io::ConfigTable& root, const std::string& solver_override);
+};
 
 class RunRecorder {
  public:

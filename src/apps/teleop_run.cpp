@@ -128,21 +128,17 @@ RobotRunSummary runRobot(const RobotRunOptions& options) {
   const io::ConfigFile file = io::ConfigFile::load(options.config);
   const io::ConfigTable root = file.root();
   root.rejectUnknownKeys(kTeleopTables);
-  const io::ConfigTable robot_t = root.table("robot");
-  robot_t.rejectUnknownKeys({"description"});
-  const model::RobotDescription robot = model::RobotDescription::load(robot_t.getPath("description"));
-  const control::WalkingControllerOptions ctl_opt = control::WalkingControllerOptions::fromConfig(root);
-  sim::SimbodyPlantOptions sim_opt;
-  if (auto t = root.optionalTable("sim")) sim_opt = sim::SimbodyPlantOptions::fromConfig(*t);
-  const double period = ctl_opt.layers.trajectory.control_period_s;
-  sim_opt.period_s = period;
-  sim_opt.max_step_s = std::min(sim_opt.max_step_s, period);
+  SimulatedRobotConfig cfg = SimulatedRobotConfig::load(root, options.solver_override);
+  const model::RobotDescription& robot = cfg.robot;
+  const control::WalkingControllerOptions& ctl_opt = cfg.controller;
+  const sim::SimbodyPlantOptions& sim_opt = cfg.sim;
+  const double period = cfg.period_s;
   const LinkOptions link_opt = linkOptions(root);
   teleop::TreadmillOptions tm_opt;
   if (auto t = root.optionalTable("treadmill")) tm_opt = teleop::TreadmillOptions::fromConfig(*t);
   teleop::VrOptions vr_opt;
   if (auto t = root.optionalTable("vr")) vr_opt = teleop::VrOptions::fromConfig(*t);
-  std::unique_ptr<qp::QpSolver> solver = control::makeSolverFromConfig(root.table("solver"), options.solver_override);
+  std::unique_ptr<qp::QpSolver> solver = std::move(cfg.solver);
   std::optional<io::CurveKeys> keys;
   if (!options.key_file.empty()) keys = io::CurveKeys::load(options.key_file);
 

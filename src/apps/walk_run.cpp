@@ -92,21 +92,13 @@ WalkSummary runWalk(const WalkRunOptions& options) {
   const io::ConfigTable root = file.root();
   root.rejectUnknownKeys({"robot", "sim", "solver", "whole_body_qp", "walking_controller", "walking", "planner", "feet",
                           "dcm", "dcm_controller", "zmp_com_controller", "dcm_mpc", "scenario"});
-  const io::ConfigTable robot_t = root.table("robot");
-  robot_t.rejectUnknownKeys({"description"});
-  const model::RobotDescription robot = model::RobotDescription::load(robot_t.getPath("description"));
-  const control::WalkingControllerOptions ctl_opt = control::WalkingControllerOptions::fromConfig(root);
-  sim::SimbodyPlantOptions sim_opt;
-  if (auto t = root.optionalTable("sim")) sim_opt = sim::SimbodyPlantOptions::fromConfig(*t);
-  const double period = ctl_opt.layers.trajectory.control_period_s;
-  if (std::abs(sim_opt.period_s - period) > 1e-12) {
-    if (root.has("sim") && root.table("sim").has("period_s"))
-      root.table("sim").fail("period_s", fmt::format("must equal walking.control_period_s = {}", period));
-    sim_opt.period_s = period;
-    sim_opt.max_step_s = std::min(sim_opt.max_step_s, period);
-  }
+  SimulatedRobotConfig cfg = SimulatedRobotConfig::load(root, options.solver_override);
+  const model::RobotDescription& robot = cfg.robot;
+  const control::WalkingControllerOptions& ctl_opt = cfg.controller;
+  const sim::SimbodyPlantOptions& sim_opt = cfg.sim;
+  const double period = cfg.period_s;
   const Scenario scenario = Scenario::fromConfig(root.table("scenario"));
-  std::unique_ptr<qp::QpSolver> solver = control::makeSolverFromConfig(root.table("solver"), options.solver_override);
+  std::unique_ptr<qp::QpSolver> solver = std::move(cfg.solver);
   WalkSummary summary;
   summary.solver = std::string(solver->name());
   summary.period_s = period;
