@@ -17,7 +17,7 @@ telewalk_layer(io DEPS tomlplusplus::tomlplusplus fmt::fmt PkgConfig::MATIO cppz
 telewalk_layer(model DEPS telewalk_io urdfdom::urdfdom_model tinyxml)
 telewalk_layer(trajectory DEPS telewalk_model telewalk_io)
 telewalk_layer(control DEPS telewalk_trajectory telewalk_model telewalk_solvers telewalk_io)
-telewalk_layer(teleop DEPS telewalk_io)
+telewalk_layer(teleop DEPS telewalk_io cppzmq)
 telewalk_layer(sim DEPS telewalk_model telewalk_io)
 if(TARGET telewalk_sim)
   telewalk_use_simbody(telewalk_sim)

@@ -53,7 +53,7 @@ void addTeleopCommands(CLI::App& app, int& exit_code) {
 
   CLI::App* opc = app.add_subcommand("operator", "Operator side: a source (scripted or a session CSV) -> VR retargeting -> link");
   opc->add_option("--config", config, "Teleoperation configuration TOML")->capture_default_str();
-  opc->add_option("--source", op.source, "\"scripted\" or a recorded session CSV")->capture_default_str();
+  opc->add_option("--source", op.source, "\"scripted\", a recorded session CSV, or a bridge's ZeroMQ endpoint (tcp://...) publishing session rows")->capture_default_str();
   opc->add_option("--address", op.address, "Robot's ZeroMQ endpoint")->capture_default_str();
   opc->add_option("--server-key", op.server_key, "Robot's CURVE public key (Z85) to encrypt the link");
   opc->add_option("--duration", op.duration_s, "Stop after this many seconds of the source");

@@ -84,6 +84,8 @@ OperatorRunSummary runOperator(const OperatorRunOptions& options) {
   std::unique_ptr<teleop::OperatorSource> source;
   if (options.source == "scripted")
     source = std::make_unique<teleop::ScriptedOperator>(scriptedOptions(root));
+  else if (options.source.rfind("tcp://", 0) == 0 || options.source.rfind("ipc://", 0) == 0)
+    source = std::make_unique<teleop::LiveSource>(options.source);
   else
     source = std::make_unique<teleop::RecordedSession>(options.source);
   teleop::VrRetargeting vr(vr_opt);

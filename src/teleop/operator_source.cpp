@@ -6,6 +6,7 @@
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
+#include <zmq.hpp>
 
 namespace telewalk::teleop {
 
@@ -64,6 +65,39 @@ bool ScriptedOperator::next(OperatorSample& s) {
   return true;
 }
 
+std::string parseSessionRow(const std::string& line, OperatorSample& s) {
+  std::stringstream ss(line);
+  std::vector<double> v;
+  std::string cell;
+  while (std::getline(ss, cell, ',')) {
+    try {
+      std::size_t used = 0;
+      v.push_back(std::stod(cell, &used));
+      if (used != cell.size()) return fmt::format("not a number: '{}'", cell);
+    } catch (const std::exception&) {
+      return fmt::format("not a number: '{}'", cell);
+    }
+  }
+  if (v.size() != 25) return fmt::format("expected 25 columns, got {}", v.size());
+  for (double x : v)
+    if (!std::isfinite(x)) return "non-finite value";
+  s.t_s = v[0];
+  s.user_speed_mps = v[1];
+  s.user_yaw_rad = v[2];
+  auto readPose = [&](int i) {
+    Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+    X.translation() << v[i], v[i + 1], v[i + 2];
+    X.linear() = Eigen::Quaterniond(v[i + 3], v[i + 4], v[i + 5], v[i + 6]).normalized().toRotationMatrix();
+    return X;
+  };
+  s.vr.V_T_head = readPose(3);
+  s.vr.V_T_left = readPose(10);
+  s.vr.V_T_right = readPose(17);
+  s.vr.user_yaw_rad = s.user_yaw_rad;
+  s.emergency_stop = v[24] != 0;
+  return "";
+}
+
 RecordedSession::RecordedSession(const std::filesystem::path& csv) {
   std::ifstream in(csv);
   if (!in) throw std::runtime_error(fmt::format("{}: cannot open session file", csv.string()));
@@ -73,42 +107,40 @@ RecordedSession::RecordedSession(const std::filesystem::path& csv) {
   while (std::getline(in, line)) {
     ++lineno;
     if (line.empty()) continue;
-    std::stringstream ss(line);
-    std::vector<double> v;
-    std::string cell;
-    while (std::getline(ss, cell, ',')) {
-      try {
-        std::size_t used = 0;
-        v.push_back(std::stod(cell, &used));
-        if (used != cell.size()) throw std::invalid_argument(cell);
-      } catch (const std::exception&) {
-        throw std::runtime_error(fmt::format("{}:{}: not a number: '{}'", csv.string(), lineno, cell));
-      }
-    }
-    if (v.size() != 25) throw std::runtime_error(fmt::format("{}:{}: expected 25 columns, got {}", csv.string(), lineno, v.size()));
-    for (double x : v)
-      if (!std::isfinite(x)) throw std::runtime_error(fmt::format("{}:{}: non-finite value", csv.string(), lineno));
     OperatorSample s;
-    s.t_s = v[0];
-    s.user_speed_mps = v[1];
-    s.user_yaw_rad = v[2];
-    auto readPose = [&](int i) {
-      Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-      X.translation() << v[i], v[i + 1], v[i + 2];
-      X.linear() = Eigen::Quaterniond(v[i + 3], v[i + 4], v[i + 5], v[i + 6]).normalized().toRotationMatrix();
-      return X;
-    };
-    s.vr.V_T_head = readPose(3);
-    s.vr.V_T_left = readPose(10);
-    s.vr.V_T_right = readPose(17);
-    s.vr.user_yaw_rad = s.user_yaw_rad;
-    s.emergency_stop = v[24] != 0;
+    const std::string error = parseSessionRow(line, s);
+    if (!error.empty()) throw std::runtime_error(fmt::format("{}:{}: {}", csv.string(), lineno, error));
     if (!samples_.empty() && !(s.t_s > samples_.back().t_s))
       throw std::runtime_error(fmt::format("{}:{}: timestamps must increase", csv.string(), lineno));
     samples_.push_back(s);
   }
   if (samples_.size() >= 2)
     rate_ = static_cast<double>(samples_.size() - 1) / (samples_.back().t_s - samples_.front().t_s);
+}
+
+struct LiveSource::Impl {
+  zmq::context_t ctx{1};
+  zmq::socket_t socket{ctx, zmq::socket_type::sub};
+};
+
+LiveSource::LiveSource(const std::string& address, double rate_hz, double timeout_s)
+    : impl_(std::make_unique<Impl>()), rate_(rate_hz), timeout_s_(timeout_s) {
+  impl_->socket.set(zmq::sockopt::linger, 0);
+  impl_->socket.set(zmq::sockopt::subscribe, "");
+  impl_->socket.set(zmq::sockopt::rcvtimeo, static_cast<int>(timeout_s * 1000));
+  impl_->socket.connect(address);
+}
+
+LiveSource::~LiveSource() = default;
+
+bool LiveSource::next(OperatorSample& s) {
+  for (int tries = 0; tries < 1000; ++tries) {
+    zmq::message_t msg;
+    if (!impl_->socket.recv(msg, zmq::recv_flags::none)) return false;  // nothing for timeout_s: ended
+    if (parseSessionRow(msg.to_string(), s).empty()) return true;
+    ++malformed_;
+  }
+  return false;
 }
 
 bool RecordedSession::next(OperatorSample& s) {

@@ -8,6 +8,7 @@
 //   t,speed,yaw,head_x,head_y,head_z,head_qw,head_qx,head_qy,head_qz,
 //   left_x,left_y,left_z,left_qw,left_qx,left_qy,left_qz,right_x,right_y,right_z,right_qw,right_qx,right_qy,right_qz,estop
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -58,6 +59,27 @@ class ScriptedOperator final : public OperatorSource {
   long k_ = 0;
   unsigned state_;
   double noise();
+};
+
+/// Parses one CSV row of the session format (25 numbers). Returns an error message, empty on success.
+std::string parseSessionRow(const std::string& line, OperatorSample& out);
+
+/// A live source: a headset or treadmill bridge publishes session-format CSV rows (one per ZeroMQ
+/// message) on a PUB socket; this SUB socket connects to it. next() waits up to `timeout_s` for a row
+/// and ends the source when none comes; malformed rows are skipped and counted.
+class LiveSource final : public OperatorSource {
+ public:
+  LiveSource(const std::string& address, double rate_hz = 60.0, double timeout_s = 2.0);
+  ~LiveSource() override;
+  bool next(OperatorSample& s) override;
+  double rateHz() const override { return rate_; }
+  long malformed() const { return malformed_; }
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  double rate_, timeout_s_;
+  long malformed_ = 0;
 };
 
 class RecordedSession final : public OperatorSource {

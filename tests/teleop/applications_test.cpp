@@ -1,6 +1,10 @@
 // The treadmill and VR applications and the operator sources.
 #include <gtest/gtest.h>
 
+#include <chrono>
+#include <thread>
+#include <zmq.hpp>
+
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -146,6 +150,34 @@ TEST(OperatorSources, ScriptedIsDeterministicAndRecordedRoundTrips) {
   std::ofstream(path) << "header\n0,1,2\n";
   EXPECT_THROW(RecordedSession bad(path), std::runtime_error);
   std::filesystem::remove(path);
+}
+
+TEST(OperatorSources, LiveSourceReadsABridgesRowsAndSkipsMalformedOnes) {
+  zmq::context_t ctx(1);
+  zmq::socket_t bridge(ctx, zmq::socket_type::pub);
+  bridge.set(zmq::sockopt::linger, 0);
+  bridge.bind("tcp://127.0.0.1:*");
+  LiveSource live(bridge.get(zmq::sockopt::last_endpoint), 60.0, 0.5);
+  const std::string good = "1.5,0.1,0.2,0,0,1.7,1,0,0,0,0.3,0.2,1.2,1,0,0,0,0.3,-0.2,1.2,1,0,0,0,0";
+  // PUB drops what it sends before the subscriber is connected: send until the source has a row.
+  std::thread sender([&] {
+    for (int i = 0; i < 100; ++i) {
+      bridge.send(zmq::str_buffer("garbage,row"), zmq::send_flags::dontwait);
+      bridge.send(zmq::buffer(good), zmq::send_flags::dontwait);
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+  });
+  OperatorSample s;
+  const bool got = live.next(s);
+  sender.join();
+  ASSERT_TRUE(got);
+  EXPECT_DOUBLE_EQ(s.t_s, 1.5);
+  EXPECT_DOUBLE_EQ(s.user_speed_mps, 0.1);
+  EXPECT_NEAR(s.vr.V_T_left.translation().z(), 1.2, 1e-12);
+  // After the bridge goes quiet the source ends (within its timeout) instead of blocking forever.
+  while (live.next(s)) {
+  }
+  EXPECT_GT(live.malformed(), 0);  // the garbage rows sent after the connection were skipped
 }
 
 }  // namespace
