@@ -25,7 +25,8 @@ namespace telewalk::apps {
 
 class LiveView {
  public:
-  /// Starts serving on 127.0.0.1:port (0: any free port) and prints the address.
+  /// Starts serving on 127.0.0.1:port (0: any free port) and prints the address on stderr (stdout
+  /// may carry a JSON summary).
   LiveView(int port, const model::RobotDescription& robot, const std::string& solver, int decimation = 2)
       : decimation_(std::max(1, decimation)) {
     const auto index = findSourceTreeFile("src/apps/view/index.html");
@@ -39,8 +40,7 @@ class LiveView {
     o.solver = solver;
     server_ = std::make_unique<io::ViewServer>(o);
     frame_.command = {std::nan(""), std::nan(""), std::nan("")};
-    fmt::print("telewalk view: http://127.0.0.1:{}/ (live)\n", server_->port());
-    std::fflush(stdout);
+    fmt::print(stderr, "telewalk view: http://127.0.0.1:{}/ (live)\n", server_->port());
   }
 
   int port() const { return server_->port(); }
