@@ -13,6 +13,7 @@ add_library(telewalk_solvers STATIC
   multiplier_estimate.cpp
   registry.cpp
   maros_meszaros.cpp
+  qp_recording.cpp
 )
 target_include_directories(telewalk_solvers PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(telewalk_solvers

@@ -13,6 +13,6 @@ telewalk_add_test(NAME solvers_qp_commands_test
   LABELS unit)
 target_include_directories(solvers_qp_commands_test PRIVATE ${PROJECT_SOURCE_DIR}/src)
 telewalk_add_test(NAME solvers_qp_recording_test
-  SOURCES qp_recording_test.cpp ${PROJECT_SOURCE_DIR}/solvers/qp_recording.cpp
+  SOURCES qp_recording_test.cpp
   LIBS telewalk_solvers
   LABELS unit)
