@@ -9,6 +9,8 @@ telewalk_add_test(NAME apps_plot_test SOURCES plot_test.cpp LIBS telewalk_apps L
 add_dependencies(apps_plot_test telewalk)
 telewalk_add_test(NAME apps_plot_walk_test SOURCES plot_walk_test.cpp LIBS telewalk_apps LABELS slow)
 add_dependencies(apps_plot_walk_test telewalk)
+telewalk_add_test(NAME apps_teleop_test SOURCES teleop_test.cpp LIBS telewalk_apps LABELS slow)
+add_dependencies(apps_teleop_test telewalk)
 telewalk_add_test(NAME apps_deploy_test SOURCES deploy_test.cpp LIBS telewalk_apps LABELS slow)
 add_dependencies(apps_deploy_test telewalk)
 telewalk_add_test(NAME apps_bench_budget_test SOURCES bench_budget_test.cpp LIBS telewalk_apps LABELS unit)
