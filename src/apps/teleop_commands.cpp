@@ -76,6 +76,8 @@ void addTeleopCommands(CLI::App& app, int& exit_code) {
   rbc->add_option("--idle-exit", rb.idle_exit_s, "End once the operator went silent this long [s]")->capture_default_str();
   rbc->add_option("--solver", rb.solver_override, "QP backend");
   rbc->add_option("--log", rb.log, "Write every signal to this MATLAB v5 .mat file");
+  rbc->add_option("--record-qp", rb.record_qp, "Record every whole-body QP to this folder (.mat + index.csv)");
+  rbc->add_option("--view", rb.view_port, "Serve the live 3D view on this port (0: any free port)");
   rbc->add_flag("--json", json, "Print the summary as one JSON object");
   rbc->callback([&exit_code] {
     exit_code = guarded("robot", [] {
@@ -91,6 +93,8 @@ void addTeleopCommands(CLI::App& app, int& exit_code) {
   demo->add_option("--solver", rb.solver_override, "QP backend");
   static std::string demo_log = "demo.mat";
   demo->add_option("--log", demo_log, "Where the run's .mat log is written")->capture_default_str();
+  demo->add_option("--record-qp", rb.record_qp, "Record every whole-body QP to this folder (.mat + index.csv)");
+  demo->add_option("--view", rb.view_port, "Serve the live 3D view on this port (0: any free port)");
   demo->add_flag("--json", json, "Print the summary as one JSON object");
   demo->callback([&exit_code] {
     exit_code = guarded("demo", [] {

@@ -5,9 +5,12 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <optional>
 #include <thread>
 
 #include "apps/run_recorder.hpp"
+#include "apps/view/live_view.hpp"
+#include "solvers/qp_recording.hpp"
 #include "control/solver_config.hpp"
 #include "control/walking_controller.hpp"
 #include "io/config.hpp"
@@ -150,6 +153,8 @@ RobotRunSummary runRobot(const RobotRunOptions& options) {
   summary.period_s = period;
   summary.has_goal = false;
   control::WalkingController controller(robot, ctl_opt, std::move(solver));
+  std::optional<LiveView> view;
+  if (options.view_port >= 0) view.emplace(options.view_port, robot, summary.solver);
   sim::SimbodyPlant plant(robot.model, robot.frames.left_sole, robot.frames.right_sole, sim_opt);
   model::RobotData truth(robot.model);
   const Eigen::Isometry3d X_WB0 = model::basePoseFromFrame(robot.model, truth, robot.home_posture, robot.frames.left_sole,
@@ -173,6 +178,10 @@ RobotRunSummary runRobot(const RobotRunOptions& options) {
   const int max_cycles = static_cast<int>(std::ceil(options.duration_s / period));
   std::vector<double> latencies;
   latencies.reserve(max_cycles);
+  std::unique_ptr<qp::QpRecorder> qp_recorder;  // preallocated: the loop only copies
+  if (!options.record_qp.empty())
+    qp_recorder = std::make_unique<qp::QpRecorder>(max_cycles, controller.wholeBodyQp().problem().numVariables(),
+                                                   controller.wholeBodyQp().problem().numConstraints());
   bool link_up = false, stopped_for_link = false, seen_operator = false;
   double last_goal_t = -1e9;
   std::uint64_t last_used_sequence = 0, last_used_session = 0;
@@ -220,6 +229,8 @@ RobotRunSummary runRobot(const RobotRunOptions& options) {
     }
     controller.setOperatorTargets(targets);
     controller.step(m, q_ref);
+    if (view) view->publish(controller, plant.trueBasePose(), m.joint_positions, t);
+    if (qp_recorder) qp_recorder->record(t, controller.wholeBodyQp().problem(), controller.wholeBodyQp().result());
     plant.writePositionReferences(q_ref);
     if (fresh && (cmd->sequence != last_used_sequence || cmd->session != last_used_session)) {
       latencies.push_back(1e3 * (io::systemClockSeconds() - cmd->timestamp_s));
@@ -245,6 +256,11 @@ RobotRunSummary runRobot(const RobotRunOptions& options) {
   summary.real_time_factor = plant.time() > 0 ? plant.integrationWallSeconds() / plant.time() : 0;
   rec.finish(summary);
   if (!options.log.empty()) rec.writeLog(options.log);
+  if (qp_recorder) {
+    summary.qp_recorded = static_cast<long>(qp_recorder->size());
+    summary.qp_record_dropped = static_cast<long>(qp_recorder->dropped());
+    qp_recorder->write(options.record_qp.string(), summary.solver);
+  }
   out.latency_ms = percentiles(latencies);
   out.link = receiver.stats();
   out.rejected_yaw_jumps = treadmill.rejectedJumps();

@@ -33,6 +33,8 @@ struct RobotRunOptions {
   double idle_exit_s = 3.0;         ///< end once the operator was seen and then silent this long, standing
   std::string solver_override;
   std::filesystem::path log;
+  std::filesystem::path record_qp;  ///< every whole-body QP of the run to this folder (see walk)
+  int view_port = -1;               ///< >= 0: live 3D view on this port
 };
 
 struct RobotRunSummary {

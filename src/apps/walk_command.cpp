@@ -14,9 +14,11 @@ void addWalkCommands(CLI::App& app, int& exit_code) {
   static WalkRunOptions options;
   static bool json = false;
   static std::string config = "config/walk.toml", log, solver, record_qp;
+  static int view_port = -1;
   walk->add_option("--config", config, "Walk configuration TOML")->capture_default_str();
   walk->add_option("--solver", solver, "QP backend for the whole-body QP (overrides [solver].name)");
   walk->add_option("--log", log, "Write every signal to this MATLAB v5 .mat file");
+  walk->add_option("--view", view_port, "Serve the live 3D view on this port (0: any free port)");
   walk->add_option("--record-qp", record_qp,
                    "Record every whole-body QP (Maros-Meszaros .mat files + index.csv) into this folder");
   walk->add_flag("--json", json, "Print the summary as one JSON object");
@@ -25,6 +27,7 @@ void addWalkCommands(CLI::App& app, int& exit_code) {
     options.log = log;
     options.solver_override = solver;
     options.record_qp = record_qp;
+    options.view_port = view_port;
     try {
       const WalkSummary s = runWalk(options);
       if (json) {

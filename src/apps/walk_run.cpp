@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <numbers>
+#include <optional>
 #include <sstream>
 
 #include "control/solver_config.hpp"
@@ -13,6 +14,7 @@
 #include "io/config.hpp"
 #include "io/json_writer.hpp"
 #include "apps/run_recorder.hpp"
+#include "apps/view/live_view.hpp"
 #include "model/stance.hpp"
 #include "sim/simbody_plant.hpp"
 #include "solvers/qp_recording.hpp"
@@ -104,6 +106,8 @@ WalkSummary runWalk(const WalkRunOptions& options) {
   summary.period_s = period;
 
   control::WalkingController controller(robot, ctl_opt, std::move(solver));
+  std::optional<LiveView> view;
+  if (options.view_port >= 0) view.emplace(options.view_port, robot, summary.solver);
   sim::SimbodyPlant plant(robot.model, robot.frames.left_sole, robot.frames.right_sole, sim_opt);
   model::RobotData truth(robot.model);
   const Eigen::Isometry3d X_WB0 = model::basePoseFromFrame(robot.model, truth, robot.home_posture, robot.frames.left_sole,
@@ -222,6 +226,7 @@ WalkSummary runWalk(const WalkRunOptions& options) {
     controller.setOperatorTargets(targets);
 
     controller.step(m, q_ref);
+    if (view) view->publish(controller, plant.trueBasePose(), m.joint_positions, t);
     if (recorder) {
       const auto r0 = std::chrono::steady_clock::now();
       recorder->record(t, controller.wholeBodyQp().problem(), controller.wholeBodyQp().result());

@@ -23,6 +23,7 @@ struct WalkRunOptions {
   std::string solver_override;  ///< empty: the config's [solver] name
   std::filesystem::path log;    ///< empty: no log
   std::filesystem::path record_qp;  ///< empty: no recording; else every whole-body QP to this folder
+  int view_port = -1;               ///< >= 0: serve the live 3D view on this port (0: any free port)
 };
 
 struct Percentiles {
