@@ -114,7 +114,18 @@ void addTeleopCommands(CLI::App& app, int& exit_code) {
       int status = 0;
       waitpid(pid, &status, 0);
       const int code = printRobot(s, json);
-      if (!json) fmt::print("log written to {}\n", rb.log.string());
+      // The paper's plots from the log, by `telewalk plot` (matplotlib), into <log stem>_plots/.
+      const std::string plots = std::filesystem::path(rb.log).replace_extension("").string() + "_plots";
+      const pid_t plot_pid = fork();
+      if (plot_pid == 0) {
+        if (json) freopen("/dev/null", "w", stdout);
+        execl(self.c_str(), self.c_str(), "plot", rb.log.c_str(), "--out", plots.c_str(), static_cast<char*>(nullptr));
+        _exit(127);
+      }
+      int plot_status = 0;
+      if (plot_pid > 0) waitpid(plot_pid, &plot_status, 0);
+      const bool plotted = plot_pid > 0 && WIFEXITED(plot_status) && WEXITSTATUS(plot_status) == 0;
+      if (!json) fmt::print("log written to {}; plots {}\n", rb.log.string(), plotted ? "written to " + plots + "/" : "failed");
       return code;
     });
   });
