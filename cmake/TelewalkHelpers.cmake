@@ -11,7 +11,8 @@ endfunction()
 
 # telewalk_add_test(NAME n SOURCES ... LIBS ... [LABELS ...] [SIMBODY])
 # Builds a GoogleTest executable and registers its tests with ctest under the given labels
-# (unit: fast, also run under the sanitizers; slow; alloc: counts heap allocations, not under ASan).
+# (unit: fast, also run under the sanitizers; cli: runs the telewalk binary; slow; alloc: counts heap
+# allocations, not under ASan).
 function(telewalk_add_test)
   cmake_parse_arguments(T "SIMBODY" "NAME" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${T_NAME} ${T_SOURCES})

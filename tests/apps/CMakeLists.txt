@@ -1,11 +1,14 @@
-telewalk_add_test(NAME apps_cli_test SOURCES cli_test.cpp LIBS telewalk_apps LABELS unit)
+# Tests that run build/bin/telewalk (and through it python3 or chromium) as processes are labelled `cli`:
+# fast, run by the normal test command, but left out of the sanitizer job, which checks the libraries
+# in-process and does not build the tool.
+telewalk_add_test(NAME apps_cli_test SOURCES cli_test.cpp LIBS telewalk_apps LABELS cli)
 add_dependencies(apps_cli_test telewalk)
 telewalk_add_test(NAME apps_walk_test SOURCES walk_test.cpp LIBS telewalk_apps LABELS slow)
 add_dependencies(apps_walk_test telewalk)
 telewalk_add_test(NAME apps_bench_record_replay_test SOURCES bench_record_replay_test.cpp LIBS telewalk_apps LABELS slow)
 add_dependencies(apps_bench_record_replay_test telewalk)
 # telewalk plot (figures from a log): a synthetic log (unit) and a real short walk (slow).
-telewalk_add_test(NAME apps_plot_test SOURCES plot_test.cpp LIBS telewalk_apps LABELS unit)
+telewalk_add_test(NAME apps_plot_test SOURCES plot_test.cpp LIBS telewalk_apps LABELS cli)
 add_dependencies(apps_plot_test telewalk)
 telewalk_add_test(NAME apps_plot_walk_test SOURCES plot_walk_test.cpp LIBS telewalk_apps LABELS slow)
 add_dependencies(apps_plot_walk_test telewalk)
@@ -13,7 +16,7 @@ telewalk_add_test(NAME apps_teleop_test SOURCES teleop_test.cpp LIBS telewalk_ap
 add_dependencies(apps_teleop_test telewalk)
 telewalk_add_test(NAME apps_deploy_test SOURCES deploy_test.cpp LIBS telewalk_apps LABELS slow)
 add_dependencies(apps_deploy_test telewalk)
-telewalk_add_test(NAME apps_bench_budget_test SOURCES bench_budget_test.cpp LIBS telewalk_apps LABELS unit)
+telewalk_add_test(NAME apps_bench_budget_test SOURCES bench_budget_test.cpp LIBS telewalk_apps LABELS cli)
 add_dependencies(apps_bench_budget_test telewalk)
 # telewalk view --replay in headless Chromium (software WebGL, about 25 s).
 telewalk_add_test(NAME apps_view_test SOURCES view_test.cpp LIBS telewalk_apps LABELS slow)
