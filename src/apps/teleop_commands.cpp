@@ -3,6 +3,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 
@@ -102,6 +103,7 @@ void addTeleopCommands(CLI::App& app, int& exit_code) {
       rb.log = demo_log;
       // The operator is its own process, as on the operator's machine: this executable, re-run.
       const std::string self = std::filesystem::read_symlink("/proc/self/exe").string();
+      std::fflush(stdout);
       const pid_t pid = fork();
       if (pid < 0) throw std::runtime_error("fork failed");
       if (pid == 0) {
@@ -116,6 +118,7 @@ void addTeleopCommands(CLI::App& app, int& exit_code) {
       const int code = printRobot(s, json);
       // The paper's plots from the log, by `telewalk plot` (matplotlib), into <log stem>_plots/.
       const std::string plots = std::filesystem::path(rb.log).replace_extension("").string() + "_plots";
+      std::fflush(stdout);  // the summary first, then what the plot process prints
       const pid_t plot_pid = fork();
       if (plot_pid == 0) {
         if (json) freopen("/dev/null", "w", stdout);
