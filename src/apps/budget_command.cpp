@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "apps/commands.hpp"
+#include "control/ideal_robot.hpp"
 #include "control/solver_config.hpp"
 #include "control/walking_controller.hpp"
 #include "io/config.hpp"
@@ -64,30 +65,12 @@ BudgetRow runLoop(const model::RobotDescription& robot, control::WalkingControll
                   std::unique_ptr<qp::QpSolver> solver, double rate_hz, int cycles) {
   const double dt = 1.0 / rate_hz;
   options.layers.trajectory.control_period_s = dt;
-  control::WalkingController ctl(robot, options, std::move(solver));
-  io::RobotMeasurement m;
-  m.joint_positions = robot.home_posture;
-  m.joint_velocities = Eigen::VectorXd::Zero(robot.model.nJoints());
-  m.left_foot_wrench << 0, 0, robot.model.totalMass() * 9.81 / 2, 0, 0, 0;
-  m.right_foot_wrench = m.left_foot_wrench;
-  ctl.reset(m);
-  Eigen::VectorXd q_ref(robot.model.nJoints());
-  std::vector<double> t_us;
-  t_us.reserve(static_cast<std::size_t>(cycles));
+  control::IdealCycleRun run = control::runIdealCycles(robot, options, std::move(solver), cycles);
+  std::vector<double>& t_us = run.cycle_us;
   BudgetRow row;
-  const int goal_every = std::max(1, static_cast<int>(std::lround(3.0 / dt)));
-  for (int k = 0; k < cycles; ++k) {
-    if (k % goal_every == std::min(50, goal_every - 1)) ctl.setCommand(trajectory::PlannerCommand::goal(0.6, 0.0), m.time_s);
-    const auto t0 = std::chrono::steady_clock::now();
-    const bool ok = ctl.step(m, q_ref);
-    const double us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
-    t_us.push_back(us);
-    if (!ok) ++row.held;
+  row.held = run.held;
+  for (double us : t_us)
     if (us * 1e-6 > dt) ++row.misses;
-    m.time_s += dt;
-    m.joint_velocities = (q_ref - m.joint_positions) / dt;
-    m.joint_positions = q_ref;
-  }
   std::sort(t_us.begin(), t_us.end());
   row.rate_hz = rate_hz;
   row.cycles = cycles;

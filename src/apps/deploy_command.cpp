@@ -27,6 +27,7 @@
 #include <vector>
 
 #include "apps/commands.hpp"
+#include "control/ideal_robot.hpp"
 #include "apps/walk_run.hpp"
 #include "control/solver_config.hpp"
 #include "control/walking_controller.hpp"
@@ -143,32 +144,14 @@ struct CycleCheck {
   double p50_us = 0, p99_us = 0, max_us = 0;
 };
 
-// The perfect-tracking loop of bench/control/bench_controller.cpp: a new forward goal every 3 s.
+// The controller on the ideal robot (control/ideal_robot.hpp), walking forward.
 CycleCheck runCycleCheck(const model::RobotDescription& robot, const control::WalkingControllerOptions& options,
                          std::unique_ptr<qp::QpSolver> solver, int cycles) {
-  control::WalkingController ctl(robot, options, std::move(solver));
-  io::RobotMeasurement m;
-  m.joint_positions = robot.home_posture;
-  m.joint_velocities = Eigen::VectorXd::Zero(robot.model.nJoints());
-  m.left_foot_wrench << 0, 0, robot.model.totalMass() * 9.81 / 2, 0, 0, 0;
-  m.right_foot_wrench = m.left_foot_wrench;
-  ctl.reset(m);
-  Eigen::VectorXd q_ref(robot.model.nJoints());
-  const double dt = options.layers.trajectory.control_period_s;
-  std::vector<double> t_us;
-  t_us.reserve(static_cast<std::size_t>(cycles));
-  CycleCheck c;
-  for (int k = 0; k < cycles; ++k) {
-    if (k % 300 == 50) ctl.setCommand(trajectory::PlannerCommand::goal(0.6, 0.0), m.time_s);
-    const auto t0 = std::chrono::steady_clock::now();
-    const bool ok = ctl.step(m, q_ref);
-    t_us.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
-    if (!ok) ++c.held;
-    m.time_s += dt;
-    m.joint_velocities = (q_ref - m.joint_positions) / dt;
-    m.joint_positions = q_ref;
-  }
+  control::IdealCycleRun run = control::runIdealCycles(robot, options, std::move(solver), cycles);
+  std::vector<double>& t_us = run.cycle_us;
   std::sort(t_us.begin(), t_us.end());
+  CycleCheck c;
+  c.held = run.held;
   c.cycles = cycles;
   c.p50_us = t_us[t_us.size() / 2];
   c.p99_us = t_us[static_cast<std::size_t>(0.99 * static_cast<double>(t_us.size() - 1))];
