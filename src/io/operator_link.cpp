@@ -92,6 +92,7 @@ void encode(const OperatorCommand& c, MessageBuffer& out) {
 
 std::optional<DropReason> decode(const std::uint8_t* data, std::size_t size, const LinkLimits& limits, double now_s,
                                  OperatorCommand& out) {
+  static_assert(kMessageSize == 32 + 8 * (2 + 7 + 7 + 4) + 4, "the layout in operator_link.hpp");
   if (size != kMessageSize) return DropReason::Size;
   if (std::memcmp(data, kMagic, 4) != 0) return DropReason::Magic;
   const std::uint8_t* p = data + 4;
@@ -106,7 +107,7 @@ std::optional<DropReason> decode(const std::uint8_t* data, std::size_t size, con
   c.type = static_cast<OperatorMessageType>(type);
   c.session = get<std::uint64_t>(p);
   c.sequence = get<std::uint64_t>(p);
-  double v[2 + 3 + 7 + 7 + 4];
+  double v[2 + 7 + 7 + 4];  // treadmill (2), left hand (7), right hand (7), head quaternion (4)
   c.timestamp_s = get<double>(p);
   for (double& x : v) x = get<double>(p);
   if (!std::isfinite(c.timestamp_s)) return DropReason::NonFinite;
