@@ -25,13 +25,7 @@ std::optional<ActiveSetSolver::Options> ActiveSetSolver::Options::fromSettings(
     const SolverSettings& settings, std::string* error) {
   Options o;
   SettingsReader reader(settings, "active-set");
-  CommonOptions c{o.max_iterations, o.time_limit_s, o.primal_tolerance, o.dual_tolerance, o.gap_tolerance};
-  c.read(reader);
-  o.max_iterations = c.max_iterations;
-  o.time_limit_s = c.time_limit_s;
-  o.primal_tolerance = c.primal_tolerance;
-  o.dual_tolerance = c.dual_tolerance;
-  o.gap_tolerance = c.gap_tolerance;
+  readCommonOptions(reader, o);
   reader.read("feasibility_tolerance", o.feasibility_tolerance, 0.0, 1e-3);
   reader.read("linear_dependence_tolerance", o.linear_dependence_tolerance, 1e-16, 1e-2);
   reader.read("pd_tolerance", o.pd_tolerance, 0.0, 1e-2);
@@ -71,11 +65,7 @@ bool ActiveSetSolver::Options::isValid(std::string* error) const {
 ActiveSetSolver::ActiveSetSolver(const Options& options) : options_(options) {
   std::string error;
   if (!options_.isValid(&error)) throw std::invalid_argument(error);
-  common_.max_iterations = options_.max_iterations;
-  common_.time_limit_s = options_.time_limit_s;
-  common_.primal_tolerance = options_.primal_tolerance;
-  common_.dual_tolerance = options_.dual_tolerance;
-  common_.gap_tolerance = options_.gap_tolerance;
+  common_ = commonOptionsOf(options_);
 }
 
 ActiveSetSolver::ActiveSetSolver() : ActiveSetSolver(Options{}) {}

@@ -78,13 +78,7 @@ std::optional<CeresQpSolver::Options> CeresQpSolver::Options::fromSettings(const
                                                                           std::string* error) {
   Options o;
   SettingsReader reader(settings, "ceres");
-  CommonOptions c{o.max_iterations, o.time_limit_s, o.primal_tolerance, o.dual_tolerance, o.gap_tolerance};
-  c.read(reader);
-  o.max_iterations = c.max_iterations;
-  o.time_limit_s = c.time_limit_s;
-  o.primal_tolerance = c.primal_tolerance;
-  o.dual_tolerance = c.dual_tolerance;
-  o.gap_tolerance = c.gap_tolerance;
+  readCommonOptions(reader, o);
   reader.read("constraint_weight", o.constraint_weight, 1.0, 1e16);
   reader.read("hessian_regularization", o.hessian_regularization, 0.0, 1.0);
   reader.read("function_tolerance", o.function_tolerance, 0.0, 1.0);
@@ -97,8 +91,7 @@ std::optional<CeresQpSolver::Options> CeresQpSolver::Options::fromSettings(const
 }
 
 CeresQpSolver::CeresQpSolver(const Options& options) : options_(options) {
-  common_ = CommonOptions{options_.max_iterations, options_.time_limit_s, options_.primal_tolerance,
-                          options_.dual_tolerance, options_.gap_tolerance};
+  common_ = commonOptionsOf(options_);
 }
 
 CeresQpSolver::CeresQpSolver() : CeresQpSolver(Options{}) {}

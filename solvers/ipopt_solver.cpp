@@ -123,13 +123,7 @@ std::optional<IpoptSolver::Options> IpoptSolver::Options::fromSettings(const Sol
                                                                       std::string* error) {
   Options o;
   SettingsReader reader(settings, "ipopt");
-  CommonOptions c{o.max_iterations, o.time_limit_s, o.primal_tolerance, o.dual_tolerance, o.gap_tolerance};
-  c.read(reader);
-  o.max_iterations = c.max_iterations;
-  o.time_limit_s = c.time_limit_s;
-  o.primal_tolerance = c.primal_tolerance;
-  o.dual_tolerance = c.dual_tolerance;
-  o.gap_tolerance = c.gap_tolerance;
+  readCommonOptions(reader, o);
   reader.read("tol", o.tol, 1e-14, 1.0);
   reader.read("bound_relax_factor", o.bound_relax_factor, 0.0, 1e-2);
   reader.read("print_level", o.print_level, 0, 12);
@@ -145,8 +139,7 @@ struct IpoptSolver::Impl {
 };
 
 IpoptSolver::IpoptSolver(const Options& options) : options_(options), impl_(std::make_unique<Impl>()) {
-  common_ = CommonOptions{options_.max_iterations, options_.time_limit_s, options_.primal_tolerance,
-                          options_.dual_tolerance, options_.gap_tolerance};
+  common_ = commonOptionsOf(options_);
   impl_->app = IpoptApplicationFactory();
   impl_->nlp = new QpTnlp();
   auto& opt = *impl_->app->Options();

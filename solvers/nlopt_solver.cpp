@@ -61,13 +61,7 @@ std::optional<NloptSlsqpSolver::Options> NloptSlsqpSolver::Options::fromSettings
     const SolverSettings& settings, std::string* error) {
   Options o;
   SettingsReader reader(settings, "nlopt-slsqp");
-  CommonOptions c{o.max_iterations, o.time_limit_s, o.primal_tolerance, o.dual_tolerance, o.gap_tolerance};
-  c.read(reader);
-  o.max_iterations = c.max_iterations;
-  o.time_limit_s = c.time_limit_s;
-  o.primal_tolerance = c.primal_tolerance;
-  o.dual_tolerance = c.dual_tolerance;
-  o.gap_tolerance = c.gap_tolerance;
+  readCommonOptions(reader, o);
   reader.read("ftol_rel", o.ftol_rel, 0.0, 1.0);
   reader.read("xtol_rel", o.xtol_rel, 0.0, 1.0);
   reader.read("constraint_tolerance", o.constraint_tolerance, 0.0, 1.0);
@@ -78,8 +72,7 @@ std::optional<NloptSlsqpSolver::Options> NloptSlsqpSolver::Options::fromSettings
 }
 
 NloptSlsqpSolver::NloptSlsqpSolver(const Options& options) : options_(options) {
-  common_ = CommonOptions{options_.max_iterations, options_.time_limit_s, options_.primal_tolerance,
-                          options_.dual_tolerance, options_.gap_tolerance};
+  common_ = commonOptionsOf(options_);
 }
 
 NloptSlsqpSolver::NloptSlsqpSolver() : NloptSlsqpSolver(Options{}) {}

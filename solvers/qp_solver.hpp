@@ -29,6 +29,24 @@ struct CommonOptions {
   void read(SettingsReader& reader);
 };
 
+/// The common fields of a backend's Options, which keeps them under the same five names.
+template <class BackendOptions>
+CommonOptions commonOptionsOf(const BackendOptions& o) {
+  return {o.max_iterations, o.time_limit_s, o.primal_tolerance, o.dual_tolerance, o.gap_tolerance};
+}
+
+/// Reads the common keys into a backend's Options, with the backend's own values as defaults.
+template <class BackendOptions>
+void readCommonOptions(SettingsReader& reader, BackendOptions& o) {
+  CommonOptions c = commonOptionsOf(o);
+  c.read(reader);
+  o.max_iterations = c.max_iterations;
+  o.time_limit_s = c.time_limit_s;
+  o.primal_tolerance = c.primal_tolerance;
+  o.dual_tolerance = c.dual_tolerance;
+  o.gap_tolerance = c.gap_tolerance;
+}
+
 /// Abstract QP solver. Not thread-safe; use one solver object per thread.
 class QpSolver {
  public:
