@@ -112,13 +112,6 @@ std::string_view toString(QpStatus status) {
 
 namespace {
 
-double violation(double v, double lo, double hi) {
-  double viol = 0.0;
-  if (!isInfiniteBound(lo)) viol = std::max(viol, lo - v);
-  if (!isInfiniteBound(hi)) viol = std::max(viol, v - hi);
-  return viol;
-}
-
 // ub*max(y,0) + lb*min(y,0) with inf*0 = 0; returns +inf if a nonzero multiplier sits on an
 // infinite bound.
 double supportTerm(double y, double lo, double hi) {
@@ -129,31 +122,45 @@ double supportTerm(double y, double lo, double hi) {
 
 }  // namespace
 
-void computeResidualsAndScales(const QpProblem& p, const Eigen::Ref<const Eigen::VectorXd>& x,
-                               const Eigen::Ref<const Eigen::VectorXd>& y_A,
-                               const Eigen::Ref<const Eigen::VectorXd>& y_bounds, QpResiduals& residuals,
-                               QpResiduals& scales, double& objective) {
+void computeResiduals(const QpProblem& p, const Eigen::Ref<const Eigen::VectorXd>& x,
+                      const Eigen::Ref<const Eigen::VectorXd>& y_A,
+                      const Eigen::Ref<const Eigen::VectorXd>& y_bounds, QpResiduals& absolute,
+                      QpResiduals& relative, double& objective) {
   const Eigen::Index n = x.size();
   const Eigen::Index m = p.A.rows();
-  double primal = 0.0, dual = 0.0, quad = 0.0, support = 0.0;
-  double primal_scale = n > 0 ? x.cwiseAbs().maxCoeff() : 0.0;
+  const double inf = std::numeric_limits<double>::infinity();
+  // std::max drops NaN and supportTerm maps it to 0: non-finite iterates are refused up front.
+  if (!x.allFinite() || !y_A.allFinite() || !y_bounds.allFinite()) {
+    absolute = relative = QpResiduals{inf, inf, inf};
+    objective = std::numeric_limits<double>::quiet_NaN();
+    return;
+  }
+  double primal = 0.0, primal_rel = 0.0, dual = 0.0, quad = 0.0, support = 0.0;
   double dual_scale = 0.0, support_scale = 0.0;
-  auto bound_scale = [&](double lo, double hi) {
-    if (!isInfiniteBound(lo)) primal_scale = std::max(primal_scale, std::abs(lo));
-    if (!isInfiniteBound(hi)) primal_scale = std::max(primal_scale, std::abs(hi));
+  // A violation relative to its own row: the bound it violates and the roundoff scale of a'x.
+  auto check = [&](double v, double lo, double hi, double roundoff_scale) {
+    double viol = 0.0, bound = 0.0;
+    if (!isInfiniteBound(lo) && lo - v > viol) { viol = lo - v; bound = lo; }
+    if (!isInfiniteBound(hi) && v - hi > viol) { viol = v - hi; bound = hi; }
+    if (viol > 0.0) {
+      primal = std::max(primal, viol);
+      primal_rel = std::max(primal_rel, viol / std::max({1.0, std::abs(bound), roundoff_scale}));
+    }
   };
   for (Eigen::Index i = 0; i < m; ++i) {
-    const double ax = p.A.row(i).dot(x);
-    primal = std::max(primal, violation(ax, p.lbA(i), p.ubA(i)));
-    primal_scale = std::max(primal_scale, std::abs(ax));
-    bound_scale(p.lbA(i), p.ubA(i));
+    double ax = 0.0, ax_abs = 0.0;
+    for (Eigen::Index j = 0; j < n; ++j) {
+      const double t = p.A(i, j) * x(j);
+      ax += t;
+      ax_abs += std::abs(t);
+    }
+    check(ax, p.lbA(i), p.ubA(i), ax_abs);
     const double t = supportTerm(y_A(i), p.lbA(i), p.ubA(i));
     support += t;
     support_scale += std::abs(t);
   }
   for (Eigen::Index j = 0; j < n; ++j) {
-    primal = std::max(primal, violation(x(j), p.lb(j), p.ub(j)));
-    bound_scale(p.lb(j), p.ub(j));
+    check(x(j), p.lb(j), p.ub(j), 0.0);
     const double t = supportTerm(y_bounds(j), p.lb(j), p.ub(j));
     support += t;
     support_scale += std::abs(t);
@@ -165,32 +172,60 @@ void computeResidualsAndScales(const QpProblem& p, const Eigen::Ref<const Eigen:
     dual_scale = std::max({dual_scale, std::abs(hx), std::abs(p.g(j)), std::abs(aty), std::abs(y_bounds(j))});
   }
   const double linear = p.g.dot(x);
-  residuals.primal = primal;
-  residuals.dual = dual;
-  residuals.gap = std::abs(quad + linear + support);
-  if (std::isnan(residuals.gap)) residuals.gap = std::numeric_limits<double>::infinity();
-  scales.primal = primal_scale;
-  scales.dual = dual_scale;
-  scales.gap = std::max({std::abs(quad), std::abs(linear), support_scale});
+  absolute.primal = primal;
+  absolute.dual = dual;
+  absolute.gap = std::abs(quad + linear + support);
+  if (std::isnan(absolute.gap)) absolute.gap = inf;
+  relative.primal = primal_rel;
+  relative.dual = dual / std::max(1.0, dual_scale);
+  relative.gap = absolute.gap / std::max({1.0, std::abs(quad), std::abs(linear), support_scale});
   objective = 0.5 * quad + linear;
 }
 
 QpResiduals computeResiduals(const QpProblem& p, const Eigen::Ref<const Eigen::VectorXd>& x,
                              const Eigen::Ref<const Eigen::VectorXd>& y_A,
                              const Eigen::Ref<const Eigen::VectorXd>& y_bounds) {
-  QpResiduals r, s;
+  QpResiduals absolute, relative;
   double objective = 0.0;
-  computeResidualsAndScales(p, x, y_A, y_bounds, r, s, objective);
-  return r;
+  computeResiduals(p, x, y_A, y_bounds, absolute, relative, objective);
+  return absolute;
 }
 
-QpResiduals computeResidualScales(const QpProblem& p, const Eigen::Ref<const Eigen::VectorXd>& x,
-                                  const Eigen::Ref<const Eigen::VectorXd>& y_A,
-                                  const Eigen::Ref<const Eigen::VectorXd>& y_bounds) {
-  QpResiduals r, s;
-  double objective = 0.0;
-  computeResidualsAndScales(p, x, y_A, y_bounds, r, s, objective);
-  return s;
+bool verifyInfeasibilityCertificate(const QpProblem& p, const Eigen::Ref<const Eigen::VectorXd>& y_A,
+                                    const Eigen::Ref<const Eigen::VectorXd>& y_bounds, double tolerance,
+                                    double* residual, double* support_out) {
+  const Eigen::Index n = p.numVariables();
+  const Eigen::Index m = p.numConstraints();
+  double ymax = 0.0;
+  if (y_A.size() == m && m > 0) ymax = y_A.cwiseAbs().maxCoeff();
+  if (y_bounds.size() == n && n > 0) ymax = std::max(ymax, y_bounds.cwiseAbs().maxCoeff());
+  if (!(ymax > 0.0) || !std::isfinite(ymax) || y_A.size() != m || y_bounds.size() != n) {
+    if (residual != nullptr) *residual = std::numeric_limits<double>::infinity();
+    if (support_out != nullptr) *support_out = std::numeric_limits<double>::infinity();
+    return false;
+  }
+  const double s = 1.0 / ymax;
+  double worst = 0.0, scale = 1.0, support = 0.0, support_scale = 1.0;
+  for (Eigen::Index j = 0; j < n; ++j) {
+    double aty = 0.0, aty_abs = 0.0;
+    for (Eigen::Index i = 0; i < m; ++i) {
+      aty += p.A(i, j) * (s * y_A(i));
+      aty_abs += std::abs(p.A(i, j) * s * y_A(i));
+    }
+    worst = std::max(worst, std::abs(aty + s * y_bounds(j)));
+    scale = std::max(scale, aty_abs);
+    const double t = supportTerm(s * y_bounds(j), p.lb(j), p.ub(j));
+    support += t;
+    support_scale += std::abs(t);
+  }
+  for (Eigen::Index i = 0; i < m; ++i) {
+    const double t = supportTerm(s * y_A(i), p.lbA(i), p.ubA(i));
+    support += t;
+    support_scale += std::abs(t);
+  }
+  if (residual != nullptr) *residual = worst;
+  if (support_out != nullptr) *support_out = support;
+  return worst <= tolerance * scale && support <= -tolerance * support_scale;
 }
 
 }  // namespace telewalk::qp

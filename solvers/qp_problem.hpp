@@ -74,39 +74,55 @@ enum class QpStatus {
 /// "numerical-failure", "invalid-input", "not-solved".
 std::string_view toString(QpStatus status);
 
-/// The project's own optimality measures (absolute, infinity norms).
+/// The project's own optimality measures (infinity norms). QpResult holds them twice: absolute
+/// (`residuals`) and relative (`relative_residuals`, each divided by its own scale, see
+/// computeResiduals()); a backend's "solved" is accepted on the relative ones.
 struct QpResiduals {
   double primal = std::numeric_limits<double>::infinity();  ///< largest bound/row violation
   double dual = std::numeric_limits<double>::infinity();    ///< ||Hx + g + A'y_A + y_bounds||_inf
   double gap = std::numeric_limits<double>::infinity();     ///< |primal - dual objective|, see below
 };
 
-/// Computes the residuals of (x, y_A, y_bounds) for `problem`:
-///   primal = max over rows and variables of max(lb - v, v - ub, 0) (infinite bounds ignored)
-///   dual   = ||H x + g + A' y_A + y_bounds||_inf
+/// Computes the residuals of (x, y_A, y_bounds) for `problem`, absolute and relative:
+///   primal = max over rows and variables of max(lb - v, v - ub, 0) (infinite bounds ignored);
+///            relative: each violation divided by max(1, |violated bound|, sum_j |a_ij x_j|) of its
+///            own row (a bound: max(1, |bound|)), so that one large bound elsewhere scales nothing;
+///   dual   = ||H x + g + A' y_A + y_bounds||_inf; relative: divided by
+///            max(1, ||Hx||, ||g||, ||A'y_A||, ||y_bounds||);
 ///   gap    = |x'Hx + g'x + sum_i (ubA_i max(y_i,0) + lbA_i min(y_i,0)) + (same for lb, ub)|,
 ///            where an infinite bound times a zero multiplier counts 0 and an infinite bound times a
-///            nonzero multiplier makes gap = +inf (the multiplier is dual infeasible).
-/// @pre sizes match the problem (x n, y_A m, y_bounds n).
+///            nonzero multiplier makes gap = +inf (the multiplier is dual infeasible); relative:
+///            divided by max(1, |x'Hx|, |g'x|, sum of |bound * multiplier|).
+/// A NaN or Inf anywhere in x, y_A or y_bounds makes every residual +inf. Also gives the objective
+/// 1/2 x'Hx + g'x. Does not allocate. @pre sizes match the problem (x n, y_A m, y_bounds n).
+void computeResiduals(const QpProblem& problem, const Eigen::Ref<const Eigen::VectorXd>& x,
+                      const Eigen::Ref<const Eigen::VectorXd>& y_A,
+                      const Eigen::Ref<const Eigen::VectorXd>& y_bounds, QpResiduals& absolute,
+                      QpResiduals& relative, double& objective);
+
+/// The absolute residuals only (see above).
 QpResiduals computeResiduals(const QpProblem& problem, const Eigen::Ref<const Eigen::VectorXd>& x,
                              const Eigen::Ref<const Eigen::VectorXd>& y_A,
                              const Eigen::Ref<const Eigen::VectorXd>& y_bounds);
 
-/// Scales used to make the residual tolerances relative: each residual is accepted when it is
-/// <= tolerance * max(1, scale). primal: largest |finite bound| and |A x|_inf, |x|_inf;
-/// dual: largest of |Hx|, |g|, |A'y_A|, |y_bounds| (inf norms); gap: largest of |x'Hx|, |g'x|, and the
-/// bound-multiplier sum.
-QpResiduals computeResidualScales(const QpProblem& problem,
-                                  const Eigen::Ref<const Eigen::VectorXd>& x,
-                                  const Eigen::Ref<const Eigen::VectorXd>& y_A,
-                                  const Eigen::Ref<const Eigen::VectorXd>& y_bounds);
+/// Checks a Farkas certificate of primal infeasibility (y_A, y_bounds), sign convention as the
+/// multipliers: A'y_A + y_bounds = 0 and the support value sum_i (ubA_i max(y_i,0) + lbA_i min(y_i,0))
+/// + (same for the bounds) < 0 prove that no x satisfies the constraints. Accepted when, with y
+/// scaled to ||y||_inf = 1, ||A'y_A + y_bounds||_inf <= tolerance * max(1, max_j sum_i |a_ij y_i|)
+/// and support <= -tolerance * max(1, sum of |bound * y|). [out] *residual, *support (scaled y).
+bool verifyInfeasibilityCertificate(const QpProblem& problem, const Eigen::Ref<const Eigen::VectorXd>& y_A,
+                                    const Eigen::Ref<const Eigen::VectorXd>& y_bounds, double tolerance,
+                                    double* residual, double* support);
 
-/// One pass computing computeResiduals(), computeResidualScales() and the objective 1/2x'Hx + g'x
-/// (what QpSolver::solve() uses). [out] residuals, scales, objective. Does not allocate.
-void computeResidualsAndScales(const QpProblem& problem, const Eigen::Ref<const Eigen::VectorXd>& x,
-                               const Eigen::Ref<const Eigen::VectorXd>& y_A,
-                               const Eigen::Ref<const Eigen::VectorXd>& y_bounds, QpResiduals& residuals,
-                               QpResiduals& scales, double& objective);
+/// How a solve went, beyond the status: filled by the backends that know (active-set fills all).
+struct QpSolveSummary {
+  std::string_view warm_start = "none";  ///< "cold", "active-set", "equalities", "factorization"
+  int constraints_added = 0;             ///< inequalities that entered the working set
+  int constraints_dropped = 0;           ///< inequalities that left it
+  int active_constraints = 0;            ///< working-set size at the end (equalities included)
+  int proximal_rounds = 0;               ///< outer proximal iterations (semidefinite H)
+  std::string_view stop_reason = "";     ///< why the backend stopped, e.g. "no violated constraint"
+};
 
 /// The one result object of every backend. Counters start at -1; message starts "solve was not called".
 struct QpResult {
@@ -117,7 +133,11 @@ struct QpResult {
   double objective = std::numeric_limits<double>::quiet_NaN();  ///< 1/2 x'Hx + g'x
   int iterations = -1;        ///< backend iterations (active-set: added + dropped constraints)
   double solve_time_s = -1.0; ///< wall time of solve(), seconds
-  QpResiduals residuals;      ///< computed by computeResiduals(), never by the backend
+  QpResiduals residuals;      ///< computed by computeResiduals(), never by the backend (absolute)
+  QpResiduals relative_residuals;  ///< the same, each divided by its scale (what acceptance uses)
+  /// Infeasible only: true if (y_A, y_bounds) hold a Farkas certificate (QpSolver::solve() checks it).
+  bool has_certificate = false;
+  QpSolveSummary summary;
   std::string message = "solve was not called";
 
   bool isSolutionUsable() const { return status == QpStatus::Solved; }

@@ -5,25 +5,27 @@
 
 namespace telewalk::qp {
 
-void CommonOptions::read(SettingsReader& reader) {
+void CommonOptions::read(SettingsReader& reader, int min_iterations) {
   const double inf = std::numeric_limits<double>::infinity();
-  reader.read("max_iterations", max_iterations, 1, 100'000'000);
+  reader.read("max_iterations", max_iterations, min_iterations, 100'000'000);
   reader.read("time_limit_s", time_limit_s, 1e-9, inf);
   reader.read("primal_tolerance", primal_tolerance, 1e-15, 1.0);
   reader.read("dual_tolerance", dual_tolerance, 1e-15, 1.0);
   reader.read("gap_tolerance", gap_tolerance, 1e-15, 1.0);
 }
 
-const QpResult& QpSolver::solve(const QpProblem& problem) {
+const QpResult& QpSolver::solve(const QpProblem& problem, const QpDataChange& change) {
   const auto start = std::chrono::steady_clock::now();
   QpResult& r = result_;
+  r.has_certificate = false;
+  r.summary = QpSolveSummary{};
   std::string reason = problem.validate();
   if (!reason.empty()) {
     r.status = QpStatus::InvalidInput;
     r.message = "invalid input: " + reason;
     r.iterations = 0;
     r.objective = std::numeric_limits<double>::quiet_NaN();
-    r.residuals = QpResiduals{};
+    r.residuals = r.relative_residuals = QpResiduals{};
     r.solve_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     return r;
   }
@@ -34,21 +36,31 @@ const QpResult& QpSolver::solve(const QpProblem& problem) {
   if (r.y_bounds.size() != n) r.y_bounds.setZero(n);
   if (r.message.capacity() < 256) r.message.reserve(256);
   r.iterations = 0;
-  solveImpl(problem, r);
-  QpResiduals s;
-  computeResidualsAndScales(problem, r.x, r.y_A, r.y_bounds, r.residuals, s, r.objective);
-  if (r.status == QpStatus::Solved) {
-    const CommonOptions& o = common();
-    const double tp = o.primal_tolerance * std::max(1.0, s.primal);
-    const double td = o.dual_tolerance * std::max(1.0, s.dual);
-    const double tg = o.gap_tolerance * std::max(1.0, s.gap);
-    if (!(r.residuals.primal <= tp && r.residuals.dual <= td && r.residuals.gap <= tg)) {
+  solveImpl(problem, change, r);
+  const CommonOptions& o = common();
+  if (r.status == QpStatus::Infeasible && r.has_certificate) {
+    // The backend's certificate, checked from the problem data (the residuals below do not apply).
+    double residual = 0.0, support = 0.0;
+    if (!verifyInfeasibilityCertificate(problem, r.y_A, r.y_bounds, o.primal_tolerance, &residual, &support)) {
       char buffer[320];
       std::snprintf(buffer, sizeof(buffer),
-                    "%.*s reported solved but the residual check failed: primal %.3g (tol %.3g), "
+                    "%.*s reported infeasible but its certificate does not verify: |A'y + y_b| %.3g, "
+                    "support %.3g (must be < 0)",
+                    static_cast<int>(name().size()), name().data(), residual, support);
+      r.status = QpStatus::NumericalFailure;
+      r.message = buffer;
+    }
+  }
+  computeResiduals(problem, r.x, r.y_A, r.y_bounds, r.residuals, r.relative_residuals, r.objective);
+  if (r.status == QpStatus::Solved) {
+    const QpResiduals& rel = r.relative_residuals;
+    if (!(rel.primal <= o.primal_tolerance && rel.dual <= o.dual_tolerance && rel.gap <= o.gap_tolerance)) {
+      char buffer[320];
+      std::snprintf(buffer, sizeof(buffer),
+                    "%.*s reported solved but the residual check failed: relative primal %.3g (tol %.3g), "
                     "dual %.3g (tol %.3g), gap %.3g (tol %.3g)",
-                    static_cast<int>(name().size()), name().data(), r.residuals.primal, tp,
-                    r.residuals.dual, td, r.residuals.gap, tg);
+                    static_cast<int>(name().size()), name().data(), rel.primal, o.primal_tolerance,
+                    rel.dual, o.dual_tolerance, rel.gap, o.gap_tolerance);
       r.status = QpStatus::NumericalFailure;
       r.message = buffer;
     }

@@ -37,11 +37,14 @@ TEST(Registry, UnknownNameListsKnownNames) {
 
 TEST(Registry, BadSettingsThrowWithTheMessage) {
   try {
-    makeSolver("active-set", {{"max_iterations", std::int64_t{0}}});
+    makeSolver("active-set", {{"max_iterations", std::int64_t{-1}}});
     FAIL();
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("max_iterations"), std::string::npos) << e.what();
   }
+  // 0 is the active-set solver's automatic limit (1000 + 10 (n + m)); other backends refuse it.
+  EXPECT_NO_THROW(makeSolver("active-set", {{"max_iterations", std::int64_t{0}}}));
+  EXPECT_THROW(makeSolver("ipopt", {{"max_iterations", std::int64_t{0}}}), std::invalid_argument);
   auto s = makeSolver("active-set", {{"max_iterations", std::int64_t{50}}, {"warm_start", false}});
   EXPECT_FALSE(s->supportsWarmStart());
 }
