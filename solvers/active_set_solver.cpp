@@ -84,6 +84,11 @@ ActiveSetSolver::ActiveSetSolver() : ActiveSetSolver(Options{}) {}
 
 ActiveSetSolver::~ActiveSetSolver() = default;
 
+std::string ActiveSetSolver::libraryVersion() const {
+  return "telewalk active-set (Eigen " + std::to_string(EIGEN_WORLD_VERSION) + "." + std::to_string(EIGEN_MAJOR_VERSION) +
+         "." + std::to_string(EIGEN_MINOR_VERSION) + ")";
+}
+
 double ActiveSetSolver::workspaceBytes(Eigen::Index n, Eigen::Index m) {
   const double dn = static_cast<double>(n);
   const double dm = static_cast<double>(m);
@@ -528,6 +533,24 @@ void ActiveSetSolver::computeSubspacePoint(const QpProblem& p) {
   }
 }
 
+// One step of iterative refinement on the working set: the residual r = b - N'x of the active
+// constraints, computed from the problem data, is removed by dx = J1 R^-T r (so N'dx = r), and the
+// multipliers follow with du = R^-1 R^-T r (so that H dx = N du keeps stationarity).
+void ActiveSetSolver::refineOnWorkingSet(const QpProblem& p) {
+  const int q = q_;
+  if (q == 0) return;
+  updateAx();
+  auto r = b_act_.head(q);
+  for (int k = 0; k < q; ++k) {
+    const int id = active_[static_cast<std::size_t>(k)];
+    r(k) = rhs(p, id) - normalDotX(id);
+  }
+  R_.topLeftCorner(q, q).transpose().triangularView<Eigen::Lower>().solveInPlace(r);
+  x_.noalias() += J_.leftCols(q) * r;
+  R_.topLeftCorner(q, q).triangularView<Eigen::Upper>().solveInPlace(r);
+  u_.head(q) += r;
+}
+
 bool ActiveSetSolver::isValidInequality(const QpProblem& p, int id) const {
   const auto m2 = static_cast<int>(2 * m_);
   if (id < 0 || id >= m2 + static_cast<int>(2 * n_)) return false;
@@ -652,7 +675,8 @@ QpStatus ActiveSetSolver::runDual(const QpProblem& p, int& iterations) {
     for (;;) {
       const int p_id = mostViolated(p);
       if (p_id < 0) {
-        computeSubspacePoint(p);  // refinement from the final factorization
+        computeSubspacePoint(p);  // x and u from the final factorization
+        refineOnWorkingSet(p);
         refined = true;
         break;
       }

@@ -84,6 +84,7 @@ class ActiveSetSolver final : public QpSolver {
   ~ActiveSetSolver() override;
 
   std::string_view name() const override { return "active-set"; }
+  std::string libraryVersion() const override;
   void reserve(Eigen::Index n, Eigen::Index m) override;
   void resetWarmStart() override;
   bool supportsWarmStart() const override { return options_.warm_start; }
@@ -127,6 +128,7 @@ class ActiveSetSolver final : public QpSolver {
   void dropConstraint(int k);
   void computeStep();                    // z_ = J2 d2, r_ = R^-1 d1
   void computeSubspacePoint(const QpProblem& p);  // x_, u_ from the working set and g_eff_
+  void refineOnWorkingSet(const QpProblem& p);
   bool isValidInequality(const QpProblem& p, int id) const;
   int mostViolated(const QpProblem& p) const;
   bool dropNegativeMultipliers(const QpProblem& p, int& iterations);

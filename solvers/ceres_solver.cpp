@@ -225,4 +225,7 @@ void CeresQpSolver::solveImpl(const QpProblem& p, QpResult& result) {
   have_x_ = true;
 }
 
+// The version is a compile-time fact of the package built against.
+std::string CeresQpSolver::libraryVersion() const { return std::string("Ceres ") + CERES_VERSION_STRING; }
+
 }  // namespace telewalk::qp

@@ -42,6 +42,7 @@ class CeresQpSolver final : public QpSolver {
   ~CeresQpSolver() override;
 
   std::string_view name() const override { return "ceres"; }
+  std::string libraryVersion() const override;
   void reserve(Eigen::Index n, Eigen::Index m) override;
   void resetWarmStart() override { have_x_ = false; }
   bool supportsWarmStart() const override { return options_.warm_start; }

@@ -3,6 +3,7 @@
 #include <coin/IpIpoptApplication.hpp>
 #include <coin/IpIpoptData.hpp>
 #include <coin/IpTNLP.hpp>
+#include <coin/IpoptConfig.h>
 
 #include <cmath>
 
@@ -213,5 +214,8 @@ void IpoptSolver::solveImpl(const QpProblem& problem, QpResult& result) {
       break;
   }
 }
+
+// The version is a compile-time fact of the package built against.
+std::string IpoptSolver::libraryVersion() const { return std::string("Ipopt ") + IPOPT_VERSION; }
 
 }  // namespace telewalk::qp

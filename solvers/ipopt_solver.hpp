@@ -35,6 +35,7 @@ class IpoptSolver final : public QpSolver {
   ~IpoptSolver() override;
 
   std::string_view name() const override { return "ipopt"; }
+  std::string libraryVersion() const override;
   void reserve(Eigen::Index n, Eigen::Index m) override;
   void resetWarmStart() override {}
   bool supportsWarmStart() const override { return false; }

@@ -164,4 +164,11 @@ void NloptSlsqpSolver::solveImpl(const QpProblem& p, QpResult& result) {
   have_x_ = true;
 }
 
+// The version is a compile-time fact of the package built against.
+std::string NloptSlsqpSolver::libraryVersion() const {
+  int major = 0, minor = 0, bugfix = 0;
+  nlopt::version(major, minor, bugfix);
+  return "NLopt " + std::to_string(major) + "." + std::to_string(minor) + "." + std::to_string(bugfix);
+}
+
 }  // namespace telewalk::qp

@@ -37,6 +37,7 @@ class NloptSlsqpSolver final : public QpSolver {
   ~NloptSlsqpSolver() override;
 
   std::string_view name() const override { return "nlopt-slsqp"; }
+  std::string libraryVersion() const override;
   void reserve(Eigen::Index n, Eigen::Index m) override;
   void resetWarmStart() override { have_x_ = false; }
   bool supportsWarmStart() const override { return options_.warm_start; }

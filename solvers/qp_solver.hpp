@@ -69,6 +69,9 @@ class QpSolver {
   /// Registry name, e.g. "active-set".
   virtual std::string_view name() const = 0;
 
+  /// The library behind the backend and its version, e.g. "Ipopt 3.11.9" (for benchmark reports).
+  virtual std::string libraryVersion() const = 0;
+
   /// Preallocates every buffer for n variables and m general rows. Optional: the first solve at a
   /// new size does it too. Invalidates the warm start.
   virtual void reserve(Eigen::Index n, Eigen::Index m) = 0;

@@ -5,6 +5,13 @@
 // rate, residuals (primal, dual, gap: worst and median over all problems), objective error against
 // the most accurate result of any run (relative: |f - f_ref| / max(1, |f_ref|), over the solved
 // problems), iterations, solve time p50/p90/p99/max (QpResult::solve_time_s). Progress on stderr.
+// In the field's conventions (qpbenchmark): success rates at the tolerance profiles "default"
+// (1e-6) and "high" (1e-9), where a solve succeeds when the backend did not give up (Solved, or a
+// "solved" that failed the backend's own tolerance) and the project's relative primal, dual and gap
+// residuals are each <= the profile's tolerance; and the shifted geometric mean of the solve time
+// (shift 10 us) over all problems, an unsuccessful solve (default profile) counting as 1 s. A
+// `--record-qp` folder with wbqp/ and mpc/ streams is benchmarked stream by stream. The report
+// names the CPU model and each backend's library version.
 // Exit code 0 when every file was read (whatever the statuses), 2 on bad input.
 #include <fmt/format.h>
 #include <unistd.h>
@@ -31,7 +38,7 @@ namespace {
 
 struct SolveRecord {
   qp::QpStatus status = qp::QpStatus::NotSolved;
-  qp::QpResiduals residuals;
+  qp::QpResiduals residuals, relative;
   double objective = 0, time_s = 0;
   int iterations = 0;
 };
@@ -65,8 +72,20 @@ struct PassSummary {
   Stat primal, dual, gap, objective_error;
   double iterations_median = 0, iterations_max = 0;
   double p50_us = 0, p90_us = 0, p99_us = 0, max_us = 0;
+  long success_default = 0, success_high = 0;  // profiles 1e-6 and 1e-9
+  double sgm_us = 0;                           // shifted geometric mean, shift 10 us
   std::vector<std::pair<std::string, long>> failures;  // status -> count
 };
+
+constexpr double kProfileDefault = 1e-6, kProfileHigh = 1e-9;
+constexpr double kSgmShiftUs = 10.0, kFailurePenaltyUs = 1e6;
+
+// Success at a tolerance profile: the backend did not give up, and the project's relative
+// residuals meet the profile.
+bool succeeds(const SolveRecord& r, double tolerance) {
+  const bool converged = r.status == qp::QpStatus::Solved || r.status == qp::QpStatus::NumericalFailure;
+  return converged && r.relative.primal <= tolerance && r.relative.dual <= tolerance && r.relative.gap <= tolerance;
+}
 
 class Progress {
  public:
@@ -146,6 +165,10 @@ std::vector<PassSummary> summarize(const std::vector<Pass>& passes, std::size_t 
       ga.push_back(r.residuals.gap);
       it.push_back(r.iterations);
       t.push_back(r.time_s * 1e6);
+      const bool ok = succeeds(r, kProfileDefault);
+      s.success_default += ok ? 1 : 0;
+      s.success_high += succeeds(r, kProfileHigh) ? 1 : 0;
+      s.sgm_us += std::log((ok ? r.time_s * 1e6 : kFailurePenaltyUs) + kSgmShiftUs);
       if (r.status == qp::QpStatus::Solved) {
         ++s.solved;
         if (std::isfinite(ref[k])) oe.push_back(std::abs(r.objective - ref[k]) / std::max(1.0, std::abs(ref[k])));
@@ -168,6 +191,7 @@ std::vector<PassSummary> summarize(const std::vector<Pass>& passes, std::size_t 
     s.p90_us = quantile(t, 0.9);
     s.p99_us = quantile(t, 0.99);
     s.max_us = t.empty() ? 0 : *std::max_element(t.begin(), t.end());
+    s.sgm_us = n_problems > 0 ? std::exp(s.sgm_us / static_cast<double>(n_problems)) - kSgmShiftUs : 0.0;
     out.push_back(std::move(s));
   }
   return out;
@@ -181,12 +205,15 @@ std::string failuresText(const PassSummary& s) {
 
 std::string markdownTable(const std::vector<PassSummary>& sums) {
   std::string out =
-      "| solver | mode | solved | primal worst / median | dual worst / median | gap worst / median | objective error "
+      "| solver | mode | solved | success 1e-6 / 1e-9 | shifted geo. mean (us) | primal worst / median | dual worst / median | gap worst / median | objective error "
       "worst / median | iterations median / max | time p50 / p90 / p99 / max (us) | failures |\n"
-      "|---|---|---|---|---|---|---|---|---|---|\n";
+      "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& s : sums) {
-    out += fmt::format("| {} | {} | {}/{} ({:.1f} %) | {} / {} | {} / {} | {} / {} | {} / {} | {:.0f} / {:.0f} | {} / {} / {} / {} | {} |\n",
-                       s.solver, s.mode, s.solved, s.problems, 100.0 * static_cast<double>(s.solved) / std::max(1L, s.problems),
+    const double np = static_cast<double>(std::max(1L, s.problems));
+    out += fmt::format("| {} | {} | {}/{} ({:.1f} %) | {:.1f} % / {:.1f} % | {} | {} / {} | {} / {} | {} / {} | {} / {} | {:.0f} / {:.0f} | {} / {} / {} / {} | {} |\n",
+                       s.solver, s.mode, s.solved, s.problems, 100.0 * static_cast<double>(s.solved) / np,
+                       100.0 * static_cast<double>(s.success_default) / np,
+                       100.0 * static_cast<double>(s.success_high) / np, us(s.sgm_us),
                        sci(s.primal.worst), sci(s.primal.median), sci(s.dual.worst), sci(s.dual.median), sci(s.gap.worst),
                        sci(s.gap.median), sci(s.objective_error.worst), sci(s.objective_error.median), s.iterations_median,
                        s.iterations_max, us(s.p50_us), us(s.p90_us), us(s.p99_us), us(s.max_us), failuresText(s));
@@ -194,21 +221,48 @@ std::string markdownTable(const std::vector<PassSummary>& sums) {
   return out;
 }
 
-void printText(const std::vector<PassSummary>& sums, const std::string& folder) {
-  fmt::print("bench solvers: {} problems from {}\n", sums.empty() ? 0 : sums.front().problems, folder);
-  fmt::print("{:<12} {:<5} {:>9} {:>17} {:>17} {:>17} {:>17} {:>9} {:>9} {:>9} {:>9} {:>9}  {}\n", "solver", "mode",
-             "solved", "primal wst/med", "dual wst/med", "gap wst/med", "obj.err wst/med", "iter med", "p50 us",
+// One stream of problems: a folder's own .mat files ("wbqp" for a --record-qp folder) or its mpc/.
+struct BenchSet {
+  std::string label, folder;
+  std::vector<std::string> files;
+  std::vector<Pass> passes;
+  std::vector<PassSummary> sums;
+};
+
+struct Environment {
+  std::string cpu;
+  std::vector<std::pair<std::string, std::string>> libraries;  // backend -> library version
+};
+
+std::string cpuModel() {
+  std::ifstream in("/proc/cpuinfo");
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.rfind("model name", 0) == 0) {
+      const auto colon = line.find(':');
+      if (colon != std::string::npos) return line.substr(line.find_first_not_of(' ', colon + 1));
+    }
+  }
+  return "unknown";
+}
+
+void printText(const BenchSet& set) {
+  const auto& sums = set.sums;
+  fmt::print("bench solvers: {} problems from {} ({})\n", sums.empty() ? 0 : sums.front().problems, set.folder, set.label);
+  fmt::print("{:<12} {:<5} {:>9} {:>13} {:>8} {:>17} {:>17} {:>17} {:>17} {:>9} {:>9} {:>9} {:>9} {:>9}  {}\n",
+             "solver", "mode", "solved", "ok 1e-6/1e-9", "sgm us", "primal wst/med", "dual wst/med", "gap wst/med", "obj.err wst/med", "iter med", "p50 us",
              "p90 us", "p99 us", "max us", "failures");
   for (const auto& s : sums) {
-    fmt::print("{:<12} {:<5} {:>9} {:>17} {:>17} {:>17} {:>17} {:>9.0f} {:>9} {:>9} {:>9} {:>9}  {}\n", s.solver, s.mode,
-               fmt::format("{}/{}", s.solved, s.problems), sci(s.primal.worst) + "/" + sci(s.primal.median),
+    fmt::print("{:<12} {:<5} {:>9} {:>13} {:>8} {:>17} {:>17} {:>17} {:>17} {:>9.0f} {:>9} {:>9} {:>9} {:>9}  {}\n",
+               s.solver, s.mode, fmt::format("{}/{}", s.solved, s.problems),
+               fmt::format("{}/{}", s.success_default, s.success_high), us(s.sgm_us), sci(s.primal.worst) + "/" + sci(s.primal.median),
                sci(s.dual.worst) + "/" + sci(s.dual.median), sci(s.gap.worst) + "/" + sci(s.gap.median),
                sci(s.objective_error.worst) + "/" + sci(s.objective_error.median), s.iterations_median, us(s.p50_us),
                us(s.p90_us), us(s.p99_us), us(s.max_us), failuresText(s));
   }
 }
 
-void writeJson(const std::vector<PassSummary>& sums, const std::string& folder) {
+void writeJson(const std::vector<BenchSet>& sets, const Environment& env) {
   io::JsonWriter w;
   auto stat = [&](const char* key, const Stat& s) {
     w.key(key);
@@ -218,7 +272,18 @@ void writeJson(const std::vector<PassSummary>& sums, const std::string& folder) 
     w.endObject();
   };
   w.beginObject();
-  w.field("problems_folder", folder);
+  w.field("cpu", env.cpu);
+  w.key("libraries");
+  w.beginObject();
+  for (const auto& [name, version] : env.libraries) w.field(name, version);
+  w.endObject();
+  w.key("sets");
+  w.beginArray();
+  for (const BenchSet& set : sets) {
+  const auto& sums = set.sums;
+  w.beginObject();
+  w.field("stream", set.label);
+  w.field("problems_folder", set.folder);
   w.field("problems", sums.empty() ? 0L : sums.front().problems);
   w.key("results");
   w.beginArray();
@@ -228,6 +293,12 @@ void writeJson(const std::vector<PassSummary>& sums, const std::string& folder) 
     w.field("mode", s.mode);
     w.field("solved", s.solved);
     w.field("success_rate", static_cast<double>(s.solved) / std::max(1L, s.problems));
+    w.key("success_rate_by_profile");
+    w.beginObject();
+    w.field("default_1e-6", static_cast<double>(s.success_default) / std::max(1L, s.problems));
+    w.field("high_1e-9", static_cast<double>(s.success_high) / std::max(1L, s.problems));
+    w.endObject();
+    w.field("shifted_geometric_mean_us", s.sgm_us);
     stat("primal_residual", s.primal);
     stat("dual_residual", s.dual);
     stat("gap", s.gap);
@@ -246,6 +317,9 @@ void writeJson(const std::vector<PassSummary>& sums, const std::string& folder) 
     for (const auto& [name, count] : s.failures) w.field(name, count);
     w.endObject();
     w.endObject();
+  }
+  w.endArray();
+  w.endObject();
   }
   w.endArray();
   w.endObject();
@@ -284,94 +358,127 @@ fig.tight_layout()
 fig.savefig(sys.argv[1] + "/solve_time_over_run.png", dpi=110)
 )PY";
 
-void writeReport(const std::string& dir, const std::vector<Pass>& passes, const std::vector<PassSummary>& sums,
-                 const std::vector<std::string>& files, const std::string& folder) {
+void writeReport(const std::string& dir, const std::vector<BenchSet>& sets, const Environment& env,
+                 const std::string& command) {
   namespace fs = std::filesystem;
   fs::create_directories(dir);
-  {
-    std::ofstream csv(fs::path(dir) / "solve_times.csv");
-    csv << "solver,mode,seq,file,status,iterations,time_us,primal,dual,gap,objective\n";
-    for (const auto& p : passes)
-      for (std::size_t k = 0; k < p.solves.size(); ++k) {
-        const auto& r = p.solves[k];
-        csv << fmt::format("{},{},{},{},{},{},{:.3f},{:.3e},{:.3e},{:.3e},{:.17g}\n", p.solver, p.mode, k,
-                           fs::path(files[k]).filename().string(), qp::toString(r.status), r.iterations, r.time_s * 1e6,
-                           r.residuals.primal, r.residuals.dual, r.residuals.gap, r.objective);
-      }
-  }
-  std::ofstream(fs::path(dir) / "plot.py") << kPlotScript;
-  const std::string cmd = fmt::format("/usr/bin/python3 '{}' '{}' > '{}' 2>&1", (fs::path(dir) / "plot.py").string(), dir,
-                                      (fs::path(dir) / "plot.log").string());
-  const bool plotted = std::system(cmd.c_str()) == 0;
   std::ofstream md(fs::path(dir) / "report.md");
   md << "# QP solver comparison\n\n";
-  md << fmt::format("{} problems from `{}`; every backend cold (warm start reset before each solve) and warm (one solver "
-                    "object, the problems in order). Residuals are the project's (`computeResiduals`), infinity norms; "
-                    "objective error is relative to the most accurate solved result of any run on the same problem "
-                    "(|f - f_ref| / max(1, |f_ref|)). Times are `QpResult::solve_time_s` of one run on this machine.\n\n",
-                    files.size(), folder);
-  md << markdownTable(sums) << "\n";
-  if (plotted) {
-    md << "![solve time distribution](solve_time_distribution.png)\n\n![solve time over the run](solve_time_over_run.png)\n";
-  } else {
-    md << "Plots not made (see plot.log; needs /usr/bin/python3 with matplotlib).\n";
+  md << fmt::format("Command: `{}`\n\nCPU: {}\n\nLibraries: ", command, env.cpu);
+  for (std::size_t k = 0; k < env.libraries.size(); ++k)
+    md << (k ? ", " : "") << env.libraries[k].first << " = " << env.libraries[k].second;
+  md << "\n\nEvery backend cold (warm start reset before each solve) and warm (one solver object, the problems in "
+        "order). Residuals are the project's (`computeResiduals`), infinity norms; success at a profile: the backend "
+        "did not give up and the relative primal, dual and gap residuals are each <= 1e-6 (default) or 1e-9 (high). "
+        "Shifted geometric mean of the solve time: shift 10 us, an unsuccessful solve counts as 1 s. Objective error "
+        "is relative to the most accurate solved result of any run on the same problem (|f - f_ref| / max(1, "
+        "|f_ref|)). Times are `QpResult::solve_time_s` of one run on this machine.\n\n";
+  for (const BenchSet& set : sets) {
+    const fs::path sub = sets.size() > 1 ? fs::path(dir) / set.label : fs::path(dir);
+    fs::create_directories(sub);
+    {
+      std::ofstream csv(sub / "solve_times.csv");
+      csv << "solver,mode,seq,file,status,iterations,time_us,primal,dual,gap,objective\n";
+      for (const auto& p : set.passes)
+        for (std::size_t k = 0; k < p.solves.size(); ++k) {
+          const auto& r = p.solves[k];
+          csv << fmt::format("{},{},{},{},{},{},{:.3f},{:.3e},{:.3e},{:.3e},{:.17g}\n", p.solver, p.mode, k,
+                             fs::path(set.files[k]).filename().string(), qp::toString(r.status), r.iterations,
+                             r.time_s * 1e6, r.residuals.primal, r.residuals.dual, r.residuals.gap, r.objective);
+        }
+    }
+    std::ofstream(sub / "plot.py") << kPlotScript;
+    const std::string cmd = fmt::format("/usr/bin/python3 '{}' '{}' > '{}' 2>&1", (sub / "plot.py").string(),
+                                        sub.string(), (sub / "plot.log").string());
+    const bool plotted = std::system(cmd.c_str()) == 0;
+    const std::string rel = sets.size() > 1 ? set.label + "/" : "";
+    md << fmt::format("## {} ({} problems from `{}`)\n\n", set.label, set.files.size(), set.folder);
+    md << markdownTable(set.sums) << "\n";
+    if (plotted) {
+      md << fmt::format("![solve time distribution]({0}solve_time_distribution.png)\n\n"
+                        "![solve time over the run]({0}solve_time_over_run.png)\n\n", rel);
+    } else {
+      md << "Plots not made (see plot.log; needs /usr/bin/python3 with matplotlib).\n\n";
+    }
+    md << fmt::format("Per-solve data: `{}solve_times.csv`.\n\n", rel);
   }
-  md << "\nPer-solve data: `solve_times.csv`.\n";
 }
 
-int runBenchSolvers(const BenchArgs& a) {
+// The streams of a folder: its own .mat files, and mpc/ when a --record-qp run had the MPC on.
+std::vector<BenchSet> findSets(const std::string& folder) {
+  namespace fs = std::filesystem;
+  std::vector<BenchSet> sets;
+  const fs::path mpc = fs::path(folder) / "mpc";
+  const bool has_mpc = fs::is_directory(mpc);
+  const bool recorded = fs::exists(fs::path(folder) / "index.csv");
+  if (recorded || !has_mpc) sets.push_back({recorded ? "wbqp" : "problems", folder, qp::listQpFiles(folder), {}, {}});
+  if (has_mpc) sets.push_back({"mpc", mpc.string(), qp::listQpFiles(mpc.string()), {}, {}});
+  return sets;
+}
+
+int runBenchSolvers(const BenchArgs& a, const std::string& command) {
   std::vector<std::string> names = a.solvers.empty() ? qp::registeredSolvers() : splitList(a.solvers);
+  Environment env{cpuModel(), {}};
   for (const auto& name : names) {
     try {
-      (void)qp::makeSolver(name);
+      env.libraries.emplace_back(name, qp::makeSolver(name)->libraryVersion());
     } catch (const std::exception& e) {
       fmt::print(stderr, "telewalk bench solvers: error: {}\n", e.what());
       return 2;
     }
   }
-  std::vector<std::string> files;
-  std::vector<qp::RecordedQp> problems;
+  std::vector<BenchSet> sets;
+  std::vector<std::vector<qp::RecordedQp>> problems;
   try {
-    files = qp::listQpFiles(a.problems);
-    if (a.limit > 0 && static_cast<long>(files.size()) > a.limit) files.resize(static_cast<std::size_t>(a.limit));
-    Progress progress("reading problems", files.size());
-    for (std::size_t k = 0; k < files.size(); ++k) {
-      problems.push_back(qp::readQpFile(files[k]));
-      const std::string reason = problems.back().problem.validate();
-      if (!reason.empty()) throw std::runtime_error(files[k] + ": not a valid problem: " + reason);
-      progress.update(k + 1);
+    sets = findSets(a.problems);
+    for (BenchSet& set : sets) {
+      if (a.limit > 0 && static_cast<long>(set.files.size()) > a.limit) set.files.resize(static_cast<std::size_t>(a.limit));
+      Progress progress("reading " + set.label, set.files.size());
+      problems.emplace_back();
+      for (std::size_t k = 0; k < set.files.size(); ++k) {
+        problems.back().push_back(qp::readQpFile(set.files[k]));
+        const std::string reason = problems.back().back().problem.validate();
+        if (!reason.empty()) throw std::runtime_error(set.files[k] + ": not a valid problem: " + reason);
+        progress.update(k + 1);
+      }
+      progress.finish();
     }
-    progress.finish();
   } catch (const std::exception& e) {
     fmt::print(stderr, "telewalk bench solvers: error: {}\n", e.what());
     return 2;
   }
-  std::vector<Pass> passes;
-  for (const auto& name : names) {
-    for (const char* mode : {"cold", "warm"}) {
-      const bool warm = std::string(mode) == "warm";
-      auto solver = qp::makeSolver(name);
-      Pass pass{name, mode, {}};
-      pass.solves.reserve(problems.size());
-      Progress progress(name + " " + mode, problems.size());
-      for (std::size_t k = 0; k < problems.size(); ++k) {
-        if (!warm || k == 0) solver->resetWarmStart();
-        const qp::QpResult& r = solver->solve(problems[k].problem);
-        pass.solves.push_back({r.status, r.residuals, r.objective, r.solve_time_s, r.iterations});
-        progress.update(k + 1);
+  for (std::size_t s = 0; s < sets.size(); ++s) {
+    BenchSet& set = sets[s];
+    for (const auto& name : names) {
+      for (const char* mode : {"cold", "warm"}) {
+        const bool warm = std::string(mode) == "warm";
+        auto solver = qp::makeSolver(name);
+        Pass pass{name, mode, {}};
+        pass.solves.reserve(problems[s].size());
+        Progress progress(name + " " + mode + (sets.size() > 1 ? " (" + set.label + ")" : ""), problems[s].size());
+        for (std::size_t k = 0; k < problems[s].size(); ++k) {
+          if (!warm || k == 0) solver->resetWarmStart();
+          const qp::QpResult& r = solver->solve(problems[s][k].problem);
+          pass.solves.push_back({r.status, r.residuals, r.relative_residuals, r.objective, r.solve_time_s, r.iterations});
+          progress.update(k + 1);
+        }
+        progress.finish();
+        set.passes.push_back(std::move(pass));
       }
-      progress.finish();
-      passes.push_back(std::move(pass));
     }
+    set.sums = summarize(set.passes, problems[s].size());
   }
-  const auto sums = summarize(passes, problems.size());
-  if (a.json)
-    writeJson(sums, a.problems);
-  else
-    printText(sums, a.problems);
+  if (a.json) {
+    writeJson(sets, env);
+  } else {
+    fmt::print("CPU: {}\nlibraries:", env.cpu);
+    for (const auto& [name, version] : env.libraries) fmt::print(" {} = {};", name, version);
+    fmt::print("\n");
+    for (const BenchSet& set : sets) printText(set);
+  }
   if (!a.report.empty()) {
     try {
-      writeReport(a.report, passes, sums, files, a.problems);
+      writeReport(a.report, sets, env, command);
       fmt::print(stderr, "bench solvers: report in {}\n", (std::filesystem::path(a.report) / "report.md").string());
     } catch (const std::exception& e) {
       fmt::print(stderr, "telewalk bench solvers: error: writing the report: {}\n", e.what());
@@ -396,7 +503,12 @@ void addBenchCommands(CLI::App& app, int& exit_code) {
   solvers->add_option("--report", args.report, "Write report.md, solve_times.csv and PNG plots to this folder");
   solvers->add_option("--limit", args.limit, "Use only the first N problems (0: all)")->check(CLI::NonNegativeNumber);
   solvers->add_flag("--json", args.json, "Print the results as one JSON object");
-  solvers->callback([&exit_code] { exit_code = runBenchSolvers(args); });
+  solvers->callback([&exit_code] {
+    std::string command = "telewalk bench solvers --problems " + args.problems;
+    if (!args.solvers.empty()) command += " --solvers " + args.solvers;
+    if (args.limit > 0) command += " --limit " + std::to_string(args.limit);
+    exit_code = runBenchSolvers(args, command);
+  });
   addBenchBudgetCommand(*bench, exit_code);
 }
 

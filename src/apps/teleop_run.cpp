@@ -8,6 +8,7 @@
 #include <optional>
 #include <thread>
 
+#include "apps/qp_streams.hpp"
 #include "apps/run_recorder.hpp"
 #include "apps/view/live_view.hpp"
 #include "solvers/qp_recording.hpp"
@@ -178,10 +179,8 @@ RobotRunSummary runRobot(const RobotRunOptions& options) {
   const int max_cycles = static_cast<int>(std::ceil(options.duration_s / period));
   std::vector<double> latencies;
   latencies.reserve(max_cycles);
-  std::unique_ptr<qp::QpRecorder> qp_recorder;  // preallocated: the loop only copies
-  if (!options.record_qp.empty())
-    qp_recorder = std::make_unique<qp::QpRecorder>(max_cycles, controller.wholeBodyQp().problem().numVariables(),
-                                                   controller.wholeBodyQp().problem().numConstraints());
+  std::unique_ptr<QpStreamRecorder> qp_recorder;  // preallocated: the loop only copies
+  if (!options.record_qp.empty()) qp_recorder = std::make_unique<QpStreamRecorder>(controller, max_cycles);
   bool link_up = false, stopped_for_link = false, seen_operator = false;
   double last_goal_t = -1e9;
   std::uint64_t last_used_sequence = 0, last_used_session = 0;
@@ -230,7 +229,7 @@ RobotRunSummary runRobot(const RobotRunOptions& options) {
     controller.setOperatorTargets(targets);
     controller.step(m, q_ref);
     if (view) view->publish(controller, plant.trueBasePose(), m.joint_positions, t);
-    if (qp_recorder) qp_recorder->record(t, controller.wholeBodyQp().problem(), controller.wholeBodyQp().result());
+    if (qp_recorder) qp_recorder->record(t);
     plant.writePositionReferences(q_ref);
     if (fresh && (cmd->sequence != last_used_sequence || cmd->session != last_used_session)) {
       latencies.push_back(1e3 * (io::systemClockSeconds() - cmd->timestamp_s));
@@ -257,8 +256,8 @@ RobotRunSummary runRobot(const RobotRunOptions& options) {
   rec.finish(summary);
   if (!options.log.empty()) rec.writeLog(options.log);
   if (qp_recorder) {
-    summary.qp_recorded = static_cast<long>(qp_recorder->size());
-    summary.qp_record_dropped = static_cast<long>(qp_recorder->dropped());
+    summary.qp_recorded = qp_recorder->recorded();
+    summary.qp_record_dropped = qp_recorder->dropped();
     qp_recorder->write(options.record_qp.string(), summary.solver);
   }
   out.latency_ms = percentiles(latencies);

@@ -13,6 +13,7 @@
 #include "control/walking_controller.hpp"
 #include "io/config.hpp"
 #include "io/json_writer.hpp"
+#include "apps/qp_streams.hpp"
 #include "apps/run_recorder.hpp"
 #include "apps/view/live_view.hpp"
 #include "model/stance.hpp"
@@ -125,10 +126,9 @@ WalkSummary runWalk(const WalkRunOptions& options) {
   const int max_cycles = static_cast<int>(std::ceil(scenario.max_duration_s / period));
   std::vector<double> record_times;
   // --record-qp: slots for every cycle preallocated here; the loop only copies, files come after.
-  std::unique_ptr<qp::QpRecorder> recorder;
+  std::unique_ptr<QpStreamRecorder> recorder;
   if (!options.record_qp.empty()) {
-    const qp::QpProblem& p0 = controller.wholeBodyQp().problem();
-    recorder = std::make_unique<qp::QpRecorder>(max_cycles, p0.numVariables(), p0.numConstraints());
+    recorder = std::make_unique<QpStreamRecorder>(controller, max_cycles);
     record_times.reserve(max_cycles);
   }
   RunRecorder rec(robot, max_cycles, !options.log.empty());
@@ -229,7 +229,7 @@ WalkSummary runWalk(const WalkRunOptions& options) {
     if (view) view->publish(controller, plant.trueBasePose(), m.joint_positions, t);
     if (recorder) {
       const auto r0 = std::chrono::steady_clock::now();
-      recorder->record(t, controller.wholeBodyQp().problem(), controller.wholeBodyQp().result());
+      recorder->record(t);
       record_times.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - r0).count());
     }
     plant.writePositionReferences(q_ref);
@@ -259,8 +259,8 @@ WalkSummary runWalk(const WalkRunOptions& options) {
   if (!options.log.empty()) rec.writeLog(options.log);
   if (recorder) {
     summary.record_copy_us = percentiles(record_times);
-    summary.qp_recorded = static_cast<long>(recorder->size());
-    summary.qp_record_dropped = static_cast<long>(recorder->dropped());
+    summary.qp_recorded = recorder->recorded();
+    summary.qp_record_dropped = recorder->dropped();
     recorder->write(options.record_qp.string(), summary.solver);
   }
   return summary;

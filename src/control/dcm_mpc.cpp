@@ -119,6 +119,7 @@ const DcmControlOutput& DcmMpc::update(const DcmControlInput& in) {
   const double dT = options_.sampling_s;
   const int N = N_;
   // Constraint rows of every sample, rebuilt only when its contact phase changes.
+  const std::int64_t rebuilds_before = row_rebuilds_;
   for (int k = 0; k < N; ++k) {
     const double t = in.t_s + k * dT;
     const std::uint64_t key = (plan.revisionAt(t) << 16) ^ static_cast<std::uint64_t>(plan.contactAt(t).phase);
@@ -143,7 +144,11 @@ const DcmControlOutput& DcmMpc::update(const DcmControlInput& in) {
   problem_.g[0] -= options_.zmp_increment_weight * u_prev_.x();
   problem_.g[1] -= options_.zmp_increment_weight * u_prev_.y();
 
-  const qp::QpResult& res = solver_->solve(problem_);
+  // H is fixed after construction and A changes only with a rebuilt row: say so, so the solver
+  // neither compares nor copies them.
+  const qp::QpDataChange change{qp::DataChange::Unchanged,
+                                row_rebuilds_ == rebuilds_before ? qp::DataChange::Unchanged : qp::DataChange::Changed};
+  const qp::QpResult& res = solver_->solve(problem_, change);
   last_dcm_ = in.dcm_W;
   if (res.isSolutionUsable()) {
     output_.zmp_W = res.x.head<2>();

@@ -94,6 +94,10 @@ class SimplifiedModelController {
   /// The measured ZMP after the low-pass filter, as used by the ZMP-CoM controller last cycle.
   const Eigen::Vector2d& filteredZmp() const { return zmp_filtered_; }
   DcmTrackingController& dcmController() { return *dcm_; }
+  /// The DCM MPC when it is the DCM controller, else null.
+  const DcmMpc* mpc() const {
+    return options_.type == Type::Mpc ? static_cast<const DcmMpc*>(dcm_.get()) : nullptr;
+  }
   const ZmpComController& zmpComController() const { return zmp_com_; }
   double omega() const { return omega_; }
 

@@ -81,6 +81,8 @@ class WalkingController {
   const ControllerTelemetry& telemetry() const { return telemetry_; }
   const trajectory::WalkingTrajectory& trajectory() const { return trajectory_; }
   const WholeBodyQp& wholeBodyQp() const { return wbqp_; }
+  /// The DCM MPC when the simplified-model layer uses it, else null.
+  const DcmMpc* dcmMpc() const { return smc_.mpc(); }
   bool isStanding(double t_s) const { return trajectory_.isStanding(t_s); }
   /// Mid-feet frame of the plan at t (planar, z = 0).
   Eigen::Isometry3d midFeetFrame(double t_s) const;

@@ -3,6 +3,17 @@ telewalk_add_test(NAME solvers_unit_test
           backends_test.cpp warm_start_test.cpp maros_meszaros_test.cpp
   LIBS telewalk_solvers
   LABELS unit)
+telewalk_add_test(NAME solvers_active_set_regression_test
+  SOURCES active_set_regression_test.cpp
+  LIBS telewalk_solvers
+  LABELS unit)
+# The standard test set, read in place from ../shared (TELEWALK_QP_DATA overrides the folder).
+telewalk_add_test(NAME solvers_maros_meszaros_suite_test
+  SOURCES maros_meszaros_suite_test.cpp
+  LIBS telewalk_solvers
+  LABELS unit)
+target_compile_definitions(solvers_maros_meszaros_suite_test PRIVATE
+  TELEWALK_QP_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/qp/maros-meszaros-small")
 telewalk_add_test(NAME solvers_alloc_test
   SOURCES active_set_alloc_test.cpp
   LIBS telewalk_solvers telewalk_test_support

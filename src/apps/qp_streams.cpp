@@ -1,0 +1,34 @@
+#include "apps/qp_streams.hpp"
+
+#include <filesystem>
+
+namespace telewalk::apps {
+
+QpStreamRecorder::QpStreamRecorder(const control::WalkingController& controller, std::size_t capacity)
+    : controller_(controller),
+      wbqp_(capacity, controller.wholeBodyQp().problem().numVariables(),
+            controller.wholeBodyQp().problem().numConstraints()) {
+  if (const control::DcmMpc* mpc = controller.dcmMpc()) {
+    mpc_ = std::make_unique<qp::QpRecorder>(capacity, mpc->problem().numVariables(), mpc->problem().numConstraints());
+  }
+}
+
+void QpStreamRecorder::record(double t_s) {
+  wbqp_.record(t_s, controller_.wholeBodyQp().problem(), controller_.wholeBodyQp().result());
+  if (mpc_) mpc_->record(t_s, controller_.dcmMpc()->problem(), controller_.dcmMpc()->lastResult());
+}
+
+void QpStreamRecorder::write(const std::string& dir, const std::string& solver) const {
+  wbqp_.write(dir, solver);
+  if (mpc_) mpc_->write((std::filesystem::path(dir) / "mpc").string(), solver);
+}
+
+long QpStreamRecorder::recorded() const {
+  return static_cast<long>(wbqp_.size() + (mpc_ ? mpc_->size() : 0));
+}
+
+long QpStreamRecorder::dropped() const {
+  return static_cast<long>(wbqp_.dropped() + (mpc_ ? mpc_->dropped() : 0));
+}
+
+}  // namespace telewalk::apps
