@@ -92,8 +92,8 @@ std::string ActiveSetSolver::libraryVersion() const {
 double ActiveSetSolver::workspaceBytes(Eigen::Index n, Eigen::Index m) {
   const double dn = static_cast<double>(n);
   const double dm = static_cast<double>(m);
-  // H_cache_, L_, V_, J_, R_ and the eigen solver's n x n, A' (n x m), vectors and index arrays.
-  return 8.0 * (6.0 * dn * dn + dn * dm) + 64.0 * (dn + dm);
+  // H_cache_, L_, V_, J_, R_ and the eigen solver's n x n, A' and A's copy, vectors and index arrays.
+  return 8.0 * (6.0 * dn * dn + 2.0 * dn * dm) + 64.0 * (dn + dm);
 }
 
 void ActiveSetSolver::reserve(Eigen::Index n, Eigen::Index m) {
@@ -105,6 +105,7 @@ void ActiveSetSolver::reserve(Eigen::Index n, Eigen::Index m) {
   J_.setZero(n, n);
   R_.setZero(n, n);
   AT_.setZero(n, m);
+  A_copy_.setConstant(m, n, std::numeric_limits<double>::quiet_NaN());  // equal to no A
   beta_.setZero(n);
   x_.setZero(n);
   u_.setZero(n);
@@ -210,6 +211,12 @@ bool ActiveSetSolver::factorHessian(const QpProblem& p, QpResult& result) {
 bool ActiveSetSolver::copyRows(const QpProblem& p, bool compare) {
   const Eigen::Index m = m_;
   const Eigen::Index n = n_;
+  // Fast path: A identical to the last solve (contiguous column compares, as the MPC's A mostly is).
+  if (compare && A_copy_ == p.A) {
+    std::fill(row_changed_.begin(), row_changed_.end(), 0);
+    return false;
+  }
+  if (m > 0) A_copy_ = p.A;
   bool any = false;
   double max_norm = 0.0;
   for (Eigen::Index i = 0; i < m; ++i) {
@@ -308,39 +315,70 @@ void ActiveSetSolver::applyInverseFactor(int id, Eigen::Ref<Eigen::VectorXd> c) 
   L_.bottomRightCorner(k, k).triangularView<Eigen::Lower>().solveInPlace(c.tail(k));
 }
 
-// Householder QR of L^-1 A_eq' one column at a time; dependent columns are set aside.
+// Householder QR of M = L^-1 A_eq' (all columns by one triangular solve), right-looking: each new
+// reflector is applied to the remaining columns at once. A column whose part below the current rank
+// is negligible against its norm is dependent: set aside, checked at the final x.
 void ActiveSetSolver::factorEqualities(const QpProblem&) {
   const Eigen::Index n = n_;
+  const auto m2 = static_cast<int>(2 * m_);
   eq_ids_ = new_eq_ids_;
   dep_eq_ids_.clear();
   std::fill(in_active_.begin(), in_active_.end(), 0);
   q_ = 0;
-  auto c = d_.head(n);
-  for (int id : eq_ids_) {
-    applyInverseFactor(id, c);
-    const double full = c.norm();
-    for (int k = 0; k < q_; ++k) {
-      auto t = c.tail(n - k);
-      t -= (beta_(k) * V_.col(k).tail(n - k).dot(t)) * V_.col(k).tail(n - k);
+  const auto ne = static_cast<Eigen::Index>(std::min<std::size_t>(eq_ids_.size(), static_cast<std::size_t>(n)));
+  // More equality candidates than n: the extra ones are dependent or inconsistent by count; they go
+  // through the same per-column test one at a time below.
+  auto M = J_.leftCols(ne);  // J_ is free until formExplicitFactorization()
+  for (Eigen::Index c = 0; c < ne; ++c) {
+    const int id = eq_ids_[static_cast<std::size_t>(c)];
+    const double sign = (id & 1) ? -1.0 : 1.0;
+    if (id < m2) {
+      M.col(c) = sign * AT_.col(id >> 1);
+    } else {
+      M.col(c).setZero();
+      M((id - m2) >> 1, c) = sign;
     }
+  }
+  if (ne > 0) L_.triangularView<Eigen::Lower>().solveInPlace(M);
+  auto addColumn = [&](int id, Eigen::Ref<Eigen::VectorXd> col, double full, Eigen::Index next, Eigen::Index last) {
     const Eigen::Index free = n - q_;
-    const double part = free > 0 ? c.tail(free).norm() : 0.0;
+    const double part = free > 0 ? col.tail(free).norm() : 0.0;
     if (!(part > options_.linear_dependence_tolerance * full)) {
       dep_eq_ids_.push_back(id);
-      continue;
+      return;
     }
     auto v = V_.col(q_).tail(free);
-    v = c.tail(free);
+    v = col.tail(free);
     const double alpha = v(0) > 0.0 ? -part : part;
     v(0) -= alpha;
     const double vv = v.squaredNorm();
     beta_(q_) = vv > 0.0 ? 2.0 / vv : 0.0;
-    R_.col(q_).head(q_) = c.head(q_);
+    R_.col(q_).head(q_) = col.head(q_);
     R_(q_, q_) = alpha;
+    if (last > next) {  // the reflection on the columns still to come
+      auto rest = M.block(q_, next, free, last - next);
+      w_.head(last - next).noalias() = rest.transpose() * v;
+      rest.noalias() -= (beta_(q_) * v) * w_.head(last - next).transpose();
+    }
     active_[static_cast<std::size_t>(q_)] = id;
     is_eq_[static_cast<std::size_t>(q_)] = 1;
     in_active_[static_cast<std::size_t>(id)] = 1;
     ++q_;
+  };
+  for (Eigen::Index c = 0; c < ne; ++c) {
+    // The norm of L^-1 n is kept by the reflections: compute it from the untouched head and tail.
+    const double full = M.col(c).norm();
+    addColumn(eq_ids_[static_cast<std::size_t>(c)], M.col(c), full, c + 1, ne);
+  }
+  for (std::size_t c = static_cast<std::size_t>(ne); c < eq_ids_.size(); ++c) {
+    auto col = d_.head(n);
+    applyInverseFactor(eq_ids_[c], col);
+    const double full = col.norm();
+    for (int k = 0; k < q_; ++k) {
+      auto t = col.tail(n - k);
+      t -= (beta_(k) * V_.col(k).tail(n - k).dot(t)) * V_.col(k).tail(n - k);
+    }
+    addColumn(eq_ids_[c], col, full, 0, 0);
   }
   q_eq_ = q_;
   level_ = Level::Equalities;

@@ -148,7 +148,7 @@ class ActiveSetSolver final : public QpSolver {
 
   // Factorizations: L_ (Cholesky of H or H + rho I), V_/beta_/Req_ (compact equality QR: reflector
   // k in V_.col(k) rows k.., 2 / v'v in beta_(k)), J_ and R_ (the explicit GI factorization).
-  Eigen::MatrixXd H_cache_, L_, V_, J_, R_, AT_;
+  Eigen::MatrixXd H_cache_, L_, V_, J_, R_, AT_, A_copy_;
   Eigen::VectorXd beta_, x_, u_, d_, z_, r_, w_, b_act_, g_eff_, Ax_, rownorm_, x_prox_, dx_;
   Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen_;
   std::vector<int> active_, eq_ids_, new_eq_ids_, dep_eq_ids_, prev_ids_, skipped_;

@@ -52,15 +52,20 @@ std::string QpProblem::validate() const {
   if (ubA.size() != m) return sizeError("ubA", m, 1, ubA.size(), 1);
   if (lb.size() != n) return sizeError("lb", n, 1, lb.size(), 1);
   if (ub.size() != n) return sizeError("ub", n, 1, ub.size(), 1);
-  for (Eigen::Index j = 0; j < n; ++j) {
-    if (!std::isfinite(g(j))) return at("g", j) + " is not finite (" + num(g(j)) + ")";
-    for (Eigen::Index i = 0; i < n; ++i) {
-      if (!std::isfinite(H(i, j))) return at("H", i, j) + " is not finite (" + num(H(i, j)) + ")";
+  // Vectorized checks first (this runs on every solve); the element is located only on failure.
+  if (!g.allFinite() || !H.allFinite()) {
+    for (Eigen::Index j = 0; j < n; ++j) {
+      if (!std::isfinite(g(j))) return at("g", j) + " is not finite (" + num(g(j)) + ")";
+      for (Eigen::Index i = 0; i < n; ++i) {
+        if (!std::isfinite(H(i, j))) return at("H", i, j) + " is not finite (" + num(H(i, j)) + ")";
+      }
     }
   }
-  for (Eigen::Index j = 0; j < n; ++j) {
-    for (Eigen::Index i = 0; i < m; ++i) {
-      if (!std::isfinite(A(i, j))) return at("A", i, j) + " is not finite (" + num(A(i, j)) + ")";
+  if (!A.allFinite()) {
+    for (Eigen::Index j = 0; j < n; ++j) {
+      for (Eigen::Index i = 0; i < m; ++i) {
+        if (!std::isfinite(A(i, j))) return at("A", i, j) + " is not finite (" + num(A(i, j)) + ")";
+      }
     }
   }
   for (Eigen::Index i = 0; i < m; ++i) {
@@ -79,6 +84,7 @@ std::string QpProblem::validate() const {
   }
   for (Eigen::Index j = 0; j < n; ++j) {
     for (Eigen::Index i = j + 1; i < n; ++i) {
+      if (H(i, j) == H(j, i)) continue;  // the common case: exactly symmetric
       const double scale = 1.0 + std::max(std::abs(H(i, j)), std::abs(H(j, i)));
       if (std::abs(H(i, j) - H(j, i)) > 1e-9 * scale) {
         return "H is not symmetric: " + at("H", i, j) + " = " + num(H(i, j)) + " but " +
@@ -120,12 +126,21 @@ double supportTerm(double y, double lo, double hi) {
   return 0.0;
 }
 
+// The part of y on the side of an infinite bound: no such multiplier exists in the dual, so it is
+// dual infeasibility (counted in the dual residual), and the support uses the rest of y.
+double wrongSide(double y, double lo, double hi) {
+  if (y > 0.0 && isInfiniteBound(hi)) return y;
+  if (y < 0.0 && isInfiniteBound(lo)) return y;
+  return 0.0;
+}
+
 }  // namespace
 
 void computeResiduals(const QpProblem& p, const Eigen::Ref<const Eigen::VectorXd>& x,
                       const Eigen::Ref<const Eigen::VectorXd>& y_A,
                       const Eigen::Ref<const Eigen::VectorXd>& y_bounds, QpResiduals& absolute,
-                      QpResiduals& relative, double& objective) {
+                      QpResiduals& relative, double& objective, Eigen::VectorXd* ax_ws,
+                      Eigen::VectorXd* ax_abs_ws) {
   const Eigen::Index n = x.size();
   const Eigen::Index m = p.A.rows();
   const double inf = std::numeric_limits<double>::infinity();
@@ -136,7 +151,7 @@ void computeResiduals(const QpProblem& p, const Eigen::Ref<const Eigen::VectorXd
     return;
   }
   double primal = 0.0, primal_rel = 0.0, dual = 0.0, quad = 0.0, support = 0.0;
-  double dual_scale = 0.0, support_scale = 0.0;
+  double dual_scale = 0.0, support_scale = 0.0, sign_violation = 0.0;
   // A violation relative to its own row: the bound it violates and the roundoff scale of a'x.
   auto check = [&](double v, double lo, double hi, double roundoff_scale) {
     double viol = 0.0, bound = 0.0;
@@ -147,21 +162,36 @@ void computeResiduals(const QpProblem& p, const Eigen::Ref<const Eigen::VectorXd
       primal_rel = std::max(primal_rel, viol / std::max({1.0, std::abs(bound), roundoff_scale}));
     }
   };
+  const bool sweep = ax_ws != nullptr && ax_abs_ws != nullptr && ax_ws->size() == m && ax_abs_ws->size() == m;
+  if (sweep && m > 0) {
+    ax_ws->noalias() = p.A * x;
+    ax_abs_ws->setZero();
+    for (Eigen::Index j = 0; j < n; ++j) ax_abs_ws->noalias() += p.A.col(j).cwiseAbs() * std::abs(x(j));
+  }
   for (Eigen::Index i = 0; i < m; ++i) {
     double ax = 0.0, ax_abs = 0.0;
-    for (Eigen::Index j = 0; j < n; ++j) {
-      const double t = p.A(i, j) * x(j);
-      ax += t;
-      ax_abs += std::abs(t);
+    if (sweep) {
+      ax = (*ax_ws)(i);
+      ax_abs = (*ax_abs_ws)(i);
+    } else {
+      for (Eigen::Index j = 0; j < n; ++j) {
+        const double t = p.A(i, j) * x(j);
+        ax += t;
+        ax_abs += std::abs(t);
+      }
     }
     check(ax, p.lbA(i), p.ubA(i), ax_abs);
-    const double t = supportTerm(y_A(i), p.lbA(i), p.ubA(i));
+    const double wrong = wrongSide(y_A(i), p.lbA(i), p.ubA(i));
+    sign_violation = std::max(sign_violation, std::abs(wrong));
+    const double t = supportTerm(y_A(i) - wrong, p.lbA(i), p.ubA(i));
     support += t;
     support_scale += std::abs(t);
   }
   for (Eigen::Index j = 0; j < n; ++j) {
     check(x(j), p.lb(j), p.ub(j), 0.0);
-    const double t = supportTerm(y_bounds(j), p.lb(j), p.ub(j));
+    const double wrong = wrongSide(y_bounds(j), p.lb(j), p.ub(j));
+    sign_violation = std::max(sign_violation, std::abs(wrong));
+    const double t = supportTerm(y_bounds(j) - wrong, p.lb(j), p.ub(j));
     support += t;
     support_scale += std::abs(t);
     // Row j of H x + g + A'y + y_b (H symmetric: row j == column j).
@@ -173,11 +203,11 @@ void computeResiduals(const QpProblem& p, const Eigen::Ref<const Eigen::VectorXd
   }
   const double linear = p.g.dot(x);
   absolute.primal = primal;
-  absolute.dual = dual;
+  absolute.dual = std::max(dual, sign_violation);
   absolute.gap = std::abs(quad + linear + support);
   if (std::isnan(absolute.gap)) absolute.gap = inf;
   relative.primal = primal_rel;
-  relative.dual = dual / std::max(1.0, dual_scale);
+  relative.dual = absolute.dual / std::max(1.0, dual_scale);
   relative.gap = absolute.gap / std::max({1.0, std::abs(quad), std::abs(linear), support_scale});
   objective = 0.5 * quad + linear;
 }

@@ -87,18 +87,21 @@ struct QpResiduals {
 ///   primal = max over rows and variables of max(lb - v, v - ub, 0) (infinite bounds ignored);
 ///            relative: each violation divided by max(1, |violated bound|, sum_j |a_ij x_j|) of its
 ///            own row (a bound: max(1, |bound|)), so that one large bound elsewhere scales nothing;
-///   dual   = ||H x + g + A' y_A + y_bounds||_inf; relative: divided by
+///   dual   = max(||H x + g + A' y_A + y_bounds||_inf, largest |y| on the side of an infinite bound
+///            (such a multiplier is dual infeasible)); relative: divided by
 ///            max(1, ||Hx||, ||g||, ||A'y_A||, ||y_bounds||);
-///   gap    = |x'Hx + g'x + sum_i (ubA_i max(y_i,0) + lbA_i min(y_i,0)) + (same for lb, ub)|,
-///            where an infinite bound times a zero multiplier counts 0 and an infinite bound times a
-///            nonzero multiplier makes gap = +inf (the multiplier is dual infeasible); relative:
+///   gap    = |x'Hx + g'x + sum_i (ubA_i max(y_i,0) + lbA_i min(y_i,0)) + (same for lb, ub)|, with
+///            the multipliers on the side of an infinite bound left out (they are in `dual`); relative:
 ///            divided by max(1, |x'Hx|, |g'x|, sum of |bound * multiplier|).
 /// A NaN or Inf anywhere in x, y_A or y_bounds makes every residual +inf. Also gives the objective
 /// 1/2 x'Hx + g'x. Does not allocate. @pre sizes match the problem (x n, y_A m, y_bounds n).
+/// `ax` and `ax_abs` (size m, optional) are scratch for A x and |A| |x|: with them the row pass is
+/// two column-major sweeps instead of m strided dot products.
 void computeResiduals(const QpProblem& problem, const Eigen::Ref<const Eigen::VectorXd>& x,
                       const Eigen::Ref<const Eigen::VectorXd>& y_A,
                       const Eigen::Ref<const Eigen::VectorXd>& y_bounds, QpResiduals& absolute,
-                      QpResiduals& relative, double& objective);
+                      QpResiduals& relative, double& objective, Eigen::VectorXd* ax = nullptr,
+                      Eigen::VectorXd* ax_abs = nullptr);
 
 /// The absolute residuals only (see above).
 QpResiduals computeResiduals(const QpProblem& problem, const Eigen::Ref<const Eigen::VectorXd>& x,

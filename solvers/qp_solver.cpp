@@ -34,6 +34,10 @@ const QpResult& QpSolver::solve(const QpProblem& problem, const QpDataChange& ch
   if (r.x.size() != n) r.x.setZero(n);
   if (r.y_A.size() != m) r.y_A.setZero(m);
   if (r.y_bounds.size() != n) r.y_bounds.setZero(n);
+  if (residual_ax_.size() != m) {
+    residual_ax_.setZero(m);
+    residual_ax_abs_.setZero(m);
+  }
   if (r.message.capacity() < 256) r.message.reserve(256);
   r.iterations = 0;
   solveImpl(problem, change, r);
@@ -51,7 +55,8 @@ const QpResult& QpSolver::solve(const QpProblem& problem, const QpDataChange& ch
       r.message = buffer;
     }
   }
-  computeResiduals(problem, r.x, r.y_A, r.y_bounds, r.residuals, r.relative_residuals, r.objective);
+  computeResiduals(problem, r.x, r.y_A, r.y_bounds, r.residuals, r.relative_residuals, r.objective, &residual_ax_,
+                   &residual_ax_abs_);
   if (r.status == QpStatus::Solved) {
     const QpResiduals& rel = r.relative_residuals;
     if (!(rel.primal <= o.primal_tolerance && rel.dual <= o.dual_tolerance && rel.gap <= o.gap_tolerance)) {

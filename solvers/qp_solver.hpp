@@ -103,6 +103,9 @@ class QpSolver {
   virtual const CommonOptions& common() const = 0;
 
   QpResult result_;
+
+ private:
+  Eigen::VectorXd residual_ax_, residual_ax_abs_;  // scratch of the residual pass (size m)
 };
 
 }  // namespace telewalk::qp

@@ -115,16 +115,20 @@ TEST(Residuals, HandExampleValues) {
   EXPECT_DOUBLE_EQ(r.gap, 17.5);
 }
 
-TEST(Residuals, InfiniteBoundTimesZeroIsZeroButNonzeroIsInfinite) {
+TEST(Residuals, AMultiplierOnAnInfiniteBoundIsDualInfeasibility) {
   QpProblem p = small();
   const Eigen::Vector2d x(0.0, 0.0);
   const Eigen::Vector2d yb(0.0, 0.0);
-  // y_A < 0 would price the infinite lower bound -> gap infinite.
-  EXPECT_TRUE(std::isinf(computeResiduals(p, x, Eigen::VectorXd::Constant(1, -1.0), yb).gap));
-  EXPECT_TRUE(std::isfinite(computeResiduals(p, x, Eigen::VectorXd::Constant(1, 0.0), yb).gap));
+  const QpResiduals zero = computeResiduals(p, x, Eigen::VectorXd::Constant(1, 0.0), yb);
+  EXPECT_TRUE(std::isfinite(zero.gap));
+  // y_A < 0 would price the infinite lower bound: that multiplier is not in the dual, so its size
+  // is a dual residual (at least |y| = 3) and the gap leaves it out (stays finite, as with y = 0).
+  const QpResiduals wrong = computeResiduals(p, x, Eigen::VectorXd::Constant(1, -3.0), yb);
+  EXPECT_GE(wrong.dual, 3.0);
+  EXPECT_DOUBLE_EQ(wrong.gap, zero.gap);
   // 1e20 counts as infinite too.
   p.lbA(0) = -1e20;
-  EXPECT_TRUE(std::isinf(computeResiduals(p, x, Eigen::VectorXd::Constant(1, -1.0), yb).gap));
+  EXPECT_GE(computeResiduals(p, x, Eigen::VectorXd::Constant(1, -3.0), yb).dual, 3.0);
   EXPECT_TRUE(isInfiniteBound(1e20));
   EXPECT_FALSE(isInfiniteBound(9.9e19));
 }
