@@ -15,7 +15,7 @@ using namespace telewalk;
 void BM_ControllerCycle(benchmark::State& state, const char* solver) {
   const auto robot = model::RobotDescription::load(TELEWALK_SOURCE_DIR "/models/icub/robot.toml");
   const auto cfg = io::ConfigFile::load(TELEWALK_SOURCE_DIR "/config/walk.toml");
-  const auto options = control::WalkingControllerOptions::fromConfig(cfg.root());
+  const auto options = control::WalkingControllerOptions::fromConfig(cfg.root(), robot);
   control::WalkingController ctl(robot, options, qp::makeSolver(solver));
   control::IdealRobot ideal(robot, options.layers.trajectory.control_period_s);
   ctl.reset(ideal.measurement());

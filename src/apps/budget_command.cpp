@@ -90,7 +90,7 @@ int runBudget(const BudgetArgs& a) {
     file = std::make_unique<io::ConfigFile>(io::ConfigFile::load(a.config));
     const io::ConfigTable root = file->root();
     robot.emplace(model::RobotDescription::load(root.table("robot").getPath("description")));
-    options = control::WalkingControllerOptions::fromConfig(root);
+    options = control::WalkingControllerOptions::fromConfig(root, *robot);
     names = a.solvers.empty() ? qp::registeredSolvers() : splitAs<std::string>(a.solvers);
     for (const auto& n : names) (void)control::makeSolverFromConfig(root.table("solver"), n);
     rates = splitAs<double>(a.rates);

@@ -168,7 +168,7 @@ int runDeploy(const DeployArgs& a) {
     cfg = loadDeployConfig(a.config, a.solver);
     robot.emplace(model::RobotDescription::load(a.robot));
     const io::ConfigFile walk = io::ConfigFile::load(cfg.walk_config);
-    ctl_opt = control::WalkingControllerOptions::fromConfig(walk.root());
+    ctl_opt = control::WalkingControllerOptions::fromConfig(walk.root(), *robot);
     probe = qp::makeSolver(a.solver, cfg.settings);
   } catch (const io::ConfigError& e) {
     fmt::print(stderr, "telewalk deploy: {}\n", e.what());

@@ -1,9 +1,12 @@
-// telewalk model check ROBOT.toml [--json]: load a robot and print what the controller will use.
+// telewalk model check ROBOT.toml [--config WALK.toml] [--json]: load a robot and print what the
+// controller will use: joints, frames, contact source and soles, derived CoM height and omega, joint
+// groups, the tasks that are on, and warnings (with --config also the config's overrides).
 #include <fmt/format.h>
 
 #include <numbers>
 
 #include "apps/commands.hpp"
+#include "control/walking_controller.hpp"
 #include "io/config.hpp"
 #include "io/json_writer.hpp"
 #include "model/kinematics.hpp"
@@ -25,9 +28,38 @@ Eigen::Vector3d rollPitchYaw(const Eigen::Matrix3d& R) {
   return {std::atan2(R(2, 1), R(2, 2)), pitch, std::atan2(R(1, 0), R(0, 0))};
 }
 
-int runModelCheck(const std::string& path, bool json) {
+std::string jointList(const model::RobotDescription& robot, const model::JointGroup& g) {
+  std::string s;
+  for (int j : g.joints) s += fmt::format("{}{}", s.empty() ? "" : " ", robot.model.joint(j).name);
+  return s;
+}
+
+// Which tasks of the whole-body QP this robot has, with the reason when one is off.
+std::vector<std::pair<std::string, std::string>> taskReport(const model::RobotDescription& r) {
+  using model::JointRole;
+  auto state = [&](int frame, JointRole role, const char* frame_key, const char* role_name) -> std::string {
+    if (frame < 0) return fmt::format("off (no [frames] {})", frame_key);
+    if (!r.hasRole(role)) return fmt::format("off (no joint group with role \"{}\")", role_name);
+    return "on";
+  };
+  return {{"hands", state(r.frames.left_hand, JointRole::Arm, "left_hand/right_hand", "arm")},
+          {"neck", state(r.frames.head, JointRole::Neck, "head", "neck")},
+          {"torso", state(r.frames.torso, JointRole::Torso, "torso", "torso")}};
+}
+
+int runModelCheck(const std::string& path, const std::string& config, bool json) {
   using model::RobotDescription;
   const RobotDescription robot = RobotDescription::load(path);
+  std::vector<std::string> warnings = robot.warnings;
+  double com_height_used = robot.derived.com_height_m;
+  if (!config.empty()) {
+    const io::ConfigFile cfg = io::ConfigFile::load(config);
+    const control::WalkingControllerOptions o = control::WalkingControllerOptions::fromConfig(cfg.root(), robot);
+    for (const std::string& w : o.layers.trajectory.warnings) warnings.push_back(w);
+    com_height_used = o.layers.trajectory.dcm.com_height;
+  }
+  const auto tasks = taskReport(robot);
+  const char* source = robot.contact.source == model::RobotContact::Source::Declared ? "declared" : "collision-boxes";
   const model::RobotModel& m = robot.model;
   model::RobotData data(m);
   model::forwardKinematics(m, data, Eigen::Isometry3d::Identity(), robot.home_posture);
@@ -44,6 +76,7 @@ int runModelCheck(const std::string& path, bool json) {
       {"head", robot.frames.head},           {"torso", robot.frames.torso},
       {"base", robot.frames.base}};
   for (const auto& [role, f] : roles) {
+    if (f < 0) continue;
     const Eigen::Isometry3d X = X_MW * model::framePose(m, data, f);
     frames.push_back({role, m.frame(f).name, X.translation(), rollPitchYaw(X.linear())});
   }
@@ -70,7 +103,8 @@ int runModelCheck(const std::string& path, bool json) {
       w.field("name", jt.name);
       w.field("lower", jt.lower);
       w.field("upper", jt.upper);
-      w.field("velocity_limit", jt.velocity_limit);
+      w.field("velocity_limit", robot.velocity_limits[j]);
+      w.field("effort_limit", robot.effort_limits[j]);
       w.field("home", robot.home_posture[j]);
       w.endObject();
     }
@@ -91,6 +125,65 @@ int runModelCheck(const std::string& path, bool json) {
     }
     w.endObject();
     w.field("home_com_m", com);
+    w.key("contact");
+    w.beginObject();
+    w.field("source", source);
+    w.field("detail", robot.contact.detail);
+    const char* side[2] = {"left", "right"};
+    for (int f = 0; f < 2; ++f) {
+      const model::SoleRectangle& r = robot.contact.sole[f];
+      const model::SoleRectangle& z = robot.contact.zmp_box[f];
+      w.key(fmt::format("{}_sole", side[f]));
+      w.beginObject();
+      w.field("x", Eigen::Vector2d(r.x_min, r.x_max));
+      w.field("y", Eigen::Vector2d(r.y_min, r.y_max));
+      w.field("z", r.z);
+      w.endObject();
+      if (robot.contact.zmp_box_declared) {
+        w.key(fmt::format("{}_zmp", side[f]));
+        w.beginObject();
+        w.field("x", Eigen::Vector2d(z.x_min, z.x_max));
+        w.field("y", Eigen::Vector2d(z.y_min, z.y_max));
+        w.endObject();
+      }
+    }
+    w.field("zmp_offset", robot.contact.zmp_offset);
+    w.endObject();
+    w.field("com_height_m", robot.derived.com_height_m);
+    w.field("omega_radps", robot.derived.omega_radps);
+    w.field("com_height_used_m", com_height_used);
+    w.key("joint_groups");
+    w.beginArray();
+    for (const auto& g : robot.groups) {
+      w.beginObject();
+      w.field("name", g.name);
+      w.field("role", model::roleName(g.role));
+      w.key("joints");
+      w.beginArray();
+      for (int j : g.joints) w.value(m.joint(j).name);
+      w.endArray();
+      if (g.servo_kp > 0) {
+        w.field("servo_kp", g.servo_kp);
+        w.field("servo_kd", g.servo_kd);
+      }
+      if (g.posture_weight > 0) w.field("posture_weight", g.posture_weight);
+      if (g.posture_gain >= 0) w.field("posture_gain", g.posture_gain);
+      w.endObject();
+    }
+    w.endArray();
+    w.key("ungrouped_joints");
+    w.beginArray();
+    for (int j = 0; j < m.nJoints(); ++j)
+      if (robot.joint_group[j] < 0) w.value(m.joint(j).name);
+    w.endArray();
+    w.key("tasks");
+    w.beginObject();
+    for (const auto& [task, st] : tasks) w.field(task, st);
+    w.endObject();
+    w.key("warnings");
+    w.beginArray();
+    for (const auto& x : warnings) w.value(x);
+    w.endArray();
     w.endObject();
     fmt::print("{}\n", w.str());
     return 0;
@@ -105,7 +198,7 @@ int runModelCheck(const std::string& path, bool json) {
   for (int j = 0; j < m.nJoints(); ++j) {
     const auto& jt = m.joint(j);
     fmt::print("{:<20} {:>10.2f} {:>10.2f} {:>10.2f} {:>12.2f}\n", jt.name, jt.lower * kRadToDeg,
-               jt.upper * kRadToDeg, robot.home_posture[j] * kRadToDeg, jt.velocity_limit);
+               jt.upper * kRadToDeg, robot.home_posture[j] * kRadToDeg, robot.velocity_limits[j]);
   }
   if (!m.lockedJoints().empty()) {
     fmt::print("\nlocked joints:");
@@ -119,6 +212,41 @@ int runModelCheck(const std::string& path, bool json) {
     fmt::print("{:<11} {:<12} {:>8.4f} {:>8.4f} {:>8.4f} {:>9.2f} {:>9.2f} {:>9.2f}\n", f.role, f.name, f.p.x(),
                f.p.y(), f.p.z(), f.rpy.x() * kRadToDeg, f.rpy.y() * kRadToDeg, f.rpy.z() * kRadToDeg);
   fmt::print("{:<11} {:<12} {:>8.4f} {:>8.4f} {:>8.4f}\n", "com", "", com.x(), com.y(), com.z());
+
+  fmt::print("\ncontact      {} ({})\n", source, robot.contact.detail);
+  const char* side[2] = {"left", "right"};
+  for (int f = 0; f < 2; ++f) {
+    const model::SoleRectangle& r = robot.contact.sole[f];
+    fmt::print("  {:<5} sole x [{:.4f}, {:.4f}] y [{:.4f}, {:.4f}] m at z {:.4f} m in {}\n", side[f], r.x_min, r.x_max,
+               r.y_min, r.y_max, r.z, m.frame(f == 0 ? robot.frames.left_sole : robot.frames.right_sole).name);
+  }
+  for (int f = 0; f < 2 && robot.contact.zmp_box_declared; ++f) {
+    const model::SoleRectangle& z = robot.contact.zmp_box[f];
+    fmt::print("  {:<5} ZMP box x [{:.4f}, {:.4f}] y [{:.4f}, {:.4f}] m\n", side[f], z.x_min, z.x_max, z.y_min, z.y_max);
+  }
+  if (!robot.contact.zmp_box_declared) fmt::print("  ZMP boxes: the soles scaled by the walk config's [feet] zmp_box_ratio\n");
+  fmt::print("  nominal ZMP ({:.4f}, {:.4f}) m in the left sole frame\n", robot.contact.zmp_offset.x(),
+             robot.contact.zmp_offset.y());
+  fmt::print("CoM height   {:.4f} m above the soles at the home posture, omega {:.3f} 1/s{}\n",
+             robot.derived.com_height_m, robot.derived.omega_radps,
+             config.empty() ? "" : fmt::format(" (the config uses {:.4f} m)", com_height_used));
+  fmt::print("\njoint groups:\n");
+  for (const auto& g : robot.groups) {
+    fmt::print("  {:<10} {:<6}", g.name, model::roleName(g.role));
+    if (g.servo_kp > 0) fmt::print(" servo {:g}/{:g}", g.servo_kp, g.servo_kd);
+    if (g.posture_weight > 0 || g.posture_gain >= 0)
+      fmt::print(" posture {}/{}", g.posture_weight > 0 ? fmt::format("{:g}", g.posture_weight) : "default",
+                 g.posture_gain >= 0 ? fmt::format("{:g}", g.posture_gain) : "default");
+    fmt::print(": {}\n", jointList(robot, g));
+  }
+  std::string ungrouped;
+  for (int j = 0; j < m.nJoints(); ++j)
+    if (robot.joint_group[j] < 0) ungrouped += " " + m.joint(j).name;
+  if (!ungrouped.empty()) fmt::print("  in no group (default gains, role other):{}\n", ungrouped);
+  fmt::print("tasks        ");
+  for (const auto& [task, st] : tasks) fmt::print("{} {}; ", task, st);
+  fmt::print("\n");
+  for (const auto& x : warnings) fmt::print("warning      {}\n", x);
   return 0;
 }
 
@@ -128,13 +256,14 @@ void addModelCommands(CLI::App& app, int& exit_code) {
   CLI::App* model = app.add_subcommand("model", "Robot model tools");
   model->require_subcommand(1);
   CLI::App* check = model->add_subcommand("check", "Load a robot TOML and its URDF and print the model");
-  static std::string path;
+  static std::string path, config;
   static bool json = false;
   check->add_option("robot_toml", path, "Robot description TOML (e.g. models/icub/robot.toml)")->required();
+  check->add_option("--config", config, "A walk config: also report its overrides of the robot's values");
   check->add_flag("--json", json, "Print one JSON object");
   check->callback([&exit_code] {
     try {
-      exit_code = runModelCheck(path, json);
+      exit_code = runModelCheck(path, config, json);
     } catch (const io::ConfigError& e) {
       fmt::print(stderr, "telewalk model check: {}\n", e.what());
       exit_code = 2;

@@ -16,11 +16,16 @@ Eigen::Vector3d rpy(const Eigen::Matrix3d& R) {
 }
 }  // namespace
 
-SimulatedRobotConfig SimulatedRobotConfig::load(const io::ConfigTable& root, const std::string& solver_override) {
+SimulatedRobotConfig SimulatedRobotConfig::load(const io::ConfigTable& root, const std::string& solver_override,
+                                                const std::filesystem::path& robot_override) {
   const io::ConfigTable robot_t = root.table("robot");
   robot_t.rejectUnknownKeys({"description"});
-  SimulatedRobotConfig c{model::RobotDescription::load(robot_t.getPath("description")),
-                         control::WalkingControllerOptions::fromConfig(root), {}, nullptr, 0.01};
+  model::RobotDescription robot =
+      model::RobotDescription::load(robot_override.empty() ? robot_t.getPath("description") : robot_override);
+  control::WalkingControllerOptions controller = control::WalkingControllerOptions::fromConfig(root, robot);
+  SimulatedRobotConfig c{std::move(robot), std::move(controller), {}, nullptr, 0.01, {}};
+  c.warnings = c.robot.warnings;
+  for (const std::string& w : c.controller.layers.trajectory.warnings) c.warnings.push_back(w);
   if (auto t = root.optionalTable("sim")) c.sim = sim::SimbodyPlantOptions::fromConfig(*t);
   c.period_s = c.controller.layers.trajectory.control_period_s;
   if (std::abs(c.sim.period_s - c.period_s) > 1e-12) {

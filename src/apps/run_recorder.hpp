@@ -20,16 +20,18 @@ class ConfigTable;
 namespace telewalk::apps {
 
 /// The parts of a simulated run every command configures the same way, from one file's root table:
-/// [robot] description, the controller tables, [sim] (its period follows walking.control_period_s)
-/// and [solver] (optionally overridden by name).
+/// [robot] description (or `robot_override`, a robot TOML, instead), the controller tables, [sim] (its
+/// period follows walking.control_period_s) and [solver] (optionally overridden by name).
 struct SimulatedRobotConfig {
   model::RobotDescription robot;
   control::WalkingControllerOptions controller;
   sim::SimbodyPlantOptions sim;
   std::unique_ptr<qp::QpSolver> solver;
   double period_s = 0.01;
+  std::vector<std::string> warnings;  ///< the robot's and the config's, for the run summary
 
-  static SimulatedRobotConfig load(const io::ConfigTable& root, const std::string& solver_override);
+  static SimulatedRobotConfig load(const io::ConfigTable& root, const std::string& solver_override,
+                                   const std::filesystem::path& robot_override = {});
 };
 
 class RunRecorder {

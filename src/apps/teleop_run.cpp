@@ -152,10 +152,13 @@ RobotRunSummary runRobot(const RobotRunOptions& options) {
   summary.solver = std::string(solver->name());
   summary.period_s = period;
   summary.has_goal = false;
+  summary.robot = robot.name;
+  summary.com_height_m = ctl_opt.layers.trajectory.dcm.com_height;
+  summary.warnings = cfg.warnings;
   control::WalkingController controller(robot, ctl_opt, std::move(solver));
   std::optional<LiveView> view;
   if (options.view_port >= 0) view.emplace(options.view_port, robot, summary.solver);
-  sim::SimbodyPlant plant(robot.model, robot.frames.left_sole, robot.frames.right_sole, sim_opt);
+  sim::SimbodyPlant plant(robot, sim_opt);
   model::RobotData truth(robot.model);
   const Eigen::Isometry3d X_WB0 = model::basePoseFromFrame(robot.model, truth, robot.home_posture, robot.frames.left_sole,
                                                            Eigen::Isometry3d::Identity());

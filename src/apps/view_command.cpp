@@ -169,6 +169,7 @@ int runView(const ViewOptions& o) {
   so.web_root = web_root->parent_path();
   so.urdf = robot.urdf_path;
   so.joint_names = names;
+  setSoles(robot, so);
   so.mode = "replay " + fs::path(o.replay).filename().string();
   so.solver = "from log";
   io::ViewServer server(so);

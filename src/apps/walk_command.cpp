@@ -1,4 +1,4 @@
-// telewalk walk --config config/walk.toml [--solver NAME] [--log run.mat] [--record-qp DIR] [--json]
+// telewalk walk --config config/walk.toml [--robot ROBOT.toml] [--solver NAME] [--log run.mat] [--record-qp DIR] [--json]
 #include <fmt/format.h>
 
 #include "apps/commands.hpp"
@@ -13,9 +13,10 @@ void addWalkCommands(CLI::App& app, int& exit_code) {
   CLI::App* walk = app.add_subcommand("walk", "Scripted walk of the simulated iCub (stand, walk, turn, walk, stop)");
   static WalkRunOptions options;
   static bool json = false;
-  static std::string config = "config/walk.toml", log, solver, record_qp;
+  static std::string config = "config/walk.toml", robot, log, solver, record_qp;
   static int view_port = -1;
   walk->add_option("--config", config, "Walk configuration TOML")->capture_default_str();
+  walk->add_option("--robot", robot, "Robot description TOML to walk instead of the config's [robot] description");
   walk->add_option("--solver", solver, "QP backend for the whole-body QP (overrides [solver].name)");
   walk->add_option("--log", log, "Write every signal to this MATLAB v5 .mat file");
   walk->add_option("--view", view_port, "Serve the live 3D view on this port (0: any free port)");
@@ -24,6 +25,7 @@ void addWalkCommands(CLI::App& app, int& exit_code) {
   walk->add_flag("--json", json, "Print the summary as one JSON object");
   walk->callback([&exit_code] {
     options.config = config;
+    options.robot = robot;
     options.log = log;
     options.solver_override = solver;
     options.record_qp = record_qp;

@@ -94,7 +94,7 @@ WalkSummary runWalk(const WalkRunOptions& options) {
   const io::ConfigTable root = file.root();
   root.rejectUnknownKeys({"robot", "sim", "solver", "whole_body_qp", "walking_controller", "walking", "planner", "feet",
                           "dcm", "dcm_controller", "zmp_com_controller", "dcm_mpc", "scenario"});
-  SimulatedRobotConfig cfg = SimulatedRobotConfig::load(root, options.solver_override);
+  SimulatedRobotConfig cfg = SimulatedRobotConfig::load(root, options.solver_override, options.robot);
   const model::RobotDescription& robot = cfg.robot;
   const control::WalkingControllerOptions& ctl_opt = cfg.controller;
   const sim::SimbodyPlantOptions& sim_opt = cfg.sim;
@@ -104,11 +104,14 @@ WalkSummary runWalk(const WalkRunOptions& options) {
   WalkSummary summary;
   summary.solver = std::string(solver->name());
   summary.period_s = period;
+  summary.robot = robot.name;
+  summary.com_height_m = ctl_opt.layers.trajectory.dcm.com_height;
+  summary.warnings = cfg.warnings;
 
   control::WalkingController controller(robot, ctl_opt, std::move(solver));
   std::optional<LiveView> view;
   if (options.view_port >= 0) view.emplace(options.view_port, robot, summary.solver);
-  sim::SimbodyPlant plant(robot.model, robot.frames.left_sole, robot.frames.right_sole, sim_opt);
+  sim::SimbodyPlant plant(robot, sim_opt);
   model::RobotData truth(robot.model);
   const Eigen::Isometry3d X_WB0 = model::basePoseFromFrame(robot.model, truth, robot.home_posture, robot.frames.left_sole,
                                                            Eigen::Isometry3d::Identity());
@@ -269,6 +272,8 @@ WalkSummary runWalk(const WalkRunOptions& options) {
 void printSummary(const WalkSummary& s) {
   fmt::print("walk summary ({} solver, {:.2f} s simulated, {} cycles at {:.0f} Hz)\n", s.solver, s.simulated_s, s.cycles,
              1.0 / s.period_s);
+  if (!s.robot.empty()) fmt::print("  robot                {} (CoM height {:.3f} m)\n", s.robot, s.com_height_m);
+  for (const std::string& w : s.warnings) fmt::print("  warning              {}\n", w);
   if (s.fell)
     fmt::print("  fell                 yes, at {:.2f} s ({})\n", s.fall_time_s, s.fall_reason);
   else
@@ -303,6 +308,12 @@ void writeSummaryJson(const WalkSummary& s, io::JsonWriter& w) {
   };
   w.beginObject();
   w.field("solver", s.solver);
+  w.field("robot", s.robot);
+  w.field("com_height_m", s.com_height_m);
+  w.key("warnings");
+  w.beginArray();
+  for (const std::string& x : s.warnings) w.value(x);
+  w.endArray();
   w.field("fell", s.fell);
   if (s.fell) {
     w.field("fall_time_s", s.fall_time_s);

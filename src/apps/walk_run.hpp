@@ -20,6 +20,7 @@ struct ScenarioStep {
 
 struct WalkRunOptions {
   std::filesystem::path config;
+  std::filesystem::path robot;  ///< empty: the config's [robot] description; else this robot TOML
   std::string solver_override;  ///< empty: the config's [solver] name
   std::filesystem::path log;    ///< empty: no log
   std::filesystem::path record_qp;  ///< empty: no recording; else every whole-body QP to this folder
@@ -32,6 +33,9 @@ struct Percentiles {
 
 struct WalkSummary {
   std::string solver;
+  std::string robot;                  ///< the robot description's name
+  double com_height_m = 0;            ///< CoM height the controller used
+  std::vector<std::string> warnings;  ///< robot and config warnings (overrides, capped limits, tasks off)
   bool fell = false;
   double fall_time_s = 0;
   std::string fall_reason;

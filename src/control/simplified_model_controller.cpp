@@ -22,9 +22,9 @@ SimplifiedModelController::Options SimplifiedModelController::Options::fromConfi
   return o;
 }
 
-WalkingLayersOptions loadWalkingLayers(const io::ConfigTable& root) {
+WalkingLayersOptions loadWalkingLayers(const io::ConfigTable& root, const trajectory::RobotWalkingGeometry* robot) {
   WalkingLayersOptions o;
-  o.trajectory = trajectory::WalkingTrajectory::Options::fromConfig(root);
+  o.trajectory = trajectory::WalkingTrajectory::Options::fromConfig(root, robot);
   o.control = SimplifiedModelController::Options::fromConfig(root, o.trajectory.dcm.omega());
   return o;
 }

@@ -60,8 +60,10 @@ void fillFeet(const trajectory::WalkingReference& ref, WholeBodyReference& out);
 /// The options of both layers from one file (config/walking_layers.toml): the trajectory tables
 /// ([walking], [planner], [feet], [dcm]) and the control tables ([dcm_controller],
 /// [zmp_com_controller], [dcm_mpc]). @throws io::ConfigError naming the key.
+/// With `robot`, its geometry (CoM height, soles, ZMP boxes) replaces the robot-less defaults.
 struct WalkingLayersOptions;
-WalkingLayersOptions loadWalkingLayers(const io::ConfigTable& root);
+WalkingLayersOptions loadWalkingLayers(const io::ConfigTable& root,
+                                       const trajectory::RobotWalkingGeometry* robot = nullptr);
 
 class SimplifiedModelController {
  public:

@@ -18,15 +18,33 @@ Eigen::Isometry3d toIsometry(const trajectory::FootState& f) {
   return X;
 }
 
+// The pose of an optional frame (-1: the robot has none; its task is off), else the base pose.
+Eigen::Isometry3d optionalFramePose(const model::RobotModel& model, const model::RobotData& data, int frame) {
+  return model::framePose(model, data, frame >= 0 ? frame : 0);
+}
+
 trajectory::PlanarPose toPlanar(const Eigen::Isometry3d& X) {
   return {X.translation().x(), X.translation().y(), std::atan2(X.linear()(1, 0), X.linear()(0, 0))};
 }
 
 }  // namespace
 
-WalkingControllerOptions WalkingControllerOptions::fromConfig(const io::ConfigTable& root) {
+trajectory::RobotWalkingGeometry walkingGeometry(const model::RobotDescription& robot) {
+  const auto rect = [](const model::SoleRectangle& r) { return trajectory::SoleRect{r.x_min, r.x_max, r.y_min, r.y_max}; };
+  trajectory::RobotWalkingGeometry g;
+  g.com_height_m = robot.derived.com_height_m;
+  g.sole = {rect(robot.contact.sole[0]), rect(robot.contact.sole[1])};
+  g.has_zmp_box = robot.contact.zmp_box_declared;
+  if (g.has_zmp_box) g.zmp_box = {rect(robot.contact.zmp_box[0]), rect(robot.contact.zmp_box[1])};
+  g.zmp_offset = robot.contact.zmp_offset;
+  return g;
+}
+
+WalkingControllerOptions WalkingControllerOptions::fromConfig(const io::ConfigTable& root,
+                                                              const model::RobotDescription& robot) {
   WalkingControllerOptions o;
-  o.layers = loadWalkingLayers(root);
+  const trajectory::RobotWalkingGeometry geometry = walkingGeometry(robot);
+  o.layers = loadWalkingLayers(root, &geometry);
   if (auto t = root.optionalTable("whole_body_qp")) o.whole_body = WholeBodyQpParams::fromConfig(*t);
   if (auto t = root.optionalTable("walking_controller")) {
     t->rejectUnknownKeys({"contact_force_threshold_n", "frame_yaw_time_constant_s"});
@@ -90,12 +108,12 @@ void WalkingController::reset(const io::RobotMeasurement& m) {
   trajectory_.evaluate(m.time_s, plan_ref_);
   X_WF_.translation() << plan_ref_.dcm.com.x(), plan_ref_.dcm.com.y(), 0.0;
   const Eigen::Isometry3d X_FW = X_WF_.inverse();
-  home_targets_.X_F_left_hand = X_FW * model::framePose(model, ik_, robot_.frames.left_hand);
-  home_targets_.X_F_right_hand = X_FW * model::framePose(model, ik_, robot_.frames.right_hand);
+  home_targets_.X_F_left_hand = X_FW * optionalFramePose(model, ik_, robot_.frames.left_hand);
+  home_targets_.X_F_right_hand = X_FW * optionalFramePose(model, ik_, robot_.frames.right_hand);
   home_targets_.R_neck.setIdentity();
   targets_ = home_targets_;
-  R_F_torso_home_ = X_FW.linear() * model::framePose(model, ik_, robot_.frames.torso).linear();
-  R_F_head_home_ = X_FW.linear() * model::framePose(model, ik_, robot_.frames.head).linear();
+  R_F_torso_home_ = X_FW.linear() * optionalFramePose(model, ik_, robot_.frames.torso).linear();
+  R_F_head_home_ = X_FW.linear() * optionalFramePose(model, ik_, robot_.frames.head).linear();
   failures_ = 0;
 }
 
@@ -215,8 +233,8 @@ bool WalkingController::step(const io::RobotMeasurement& m, Eigen::Ref<Eigen::Ve
   telemetry_.feet_desired[1] = ref_.right_foot;
   telemetry_.feet_contact[0] = wb.left.in_contact;
   telemetry_.feet_contact[1] = wb.right.in_contact;
-  telemetry_.hands_measured[0] = model::framePose(model, measured_, robot_.frames.left_hand);
-  telemetry_.hands_measured[1] = model::framePose(model, measured_, robot_.frames.right_hand);
+  telemetry_.hands_measured[0] = optionalFramePose(model, measured_, robot_.frames.left_hand);
+  telemetry_.hands_measured[1] = optionalFramePose(model, measured_, robot_.frames.right_hand);
   telemetry_.hands_desired[0] = ref_.left_hand;
   telemetry_.hands_desired[1] = ref_.right_hand;
   telemetry_.qp_status = r.status;

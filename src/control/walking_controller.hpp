@@ -31,8 +31,13 @@ struct WalkingControllerOptions {
   double contact_force_threshold_n = 20.0;  ///< a foot with less vertical force takes no part in the ZMP
   double frame_yaw_time_constant_s = 0.5;   ///< smoothing of the walking frame's yaw (see OperatorTargets)
 
-  static WalkingControllerOptions fromConfig(const io::ConfigTable& root);
+  /// The robot's geometry and derived values (CoM height, soles, ZMP boxes) fill what the walk
+  /// config, shared by robots, leaves out; overrides more than 5 % off land in layers.trajectory.warnings.
+  static WalkingControllerOptions fromConfig(const io::ConfigTable& root, const model::RobotDescription& robot);
 };
+
+/// The trajectory layer's view of a robot description.
+trajectory::RobotWalkingGeometry walkingGeometry(const model::RobotDescription& robot);
 
 /// Operator-side inputs, expressed in the robot's walking frame F: origin on the ground under the planned
 /// CoM, z up, yaw following the mid-feet yaw through a first-order filter. F moves smoothly while the

@@ -23,9 +23,12 @@ Vector6d readWeight6(const io::ConfigTable& t, std::string_view key, const Vecto
 
 WholeBodyQpParams WholeBodyQpParams::fromConfig(const io::ConfigTable& t) {
   using io::Range;
+  if (t.has("posture_by_joint"))
+    t.fail("posture_by_joint", "posture weights per joint belong to the robot: set posture_weight / posture_gain "
+                               "in its [joint_groups.*] tables of the robot TOML");
   t.rejectUnknownKeys({"com_kp", "com_ki", "foot_kp", "foot_ki", "foot_kw", "hand_kp", "hand_ki", "hand_kw",
                        "hand_weight_standing", "hand_weight_walking", "hand_blend_time_s", "torso_weight",
-                       "torso_kw", "neck_weight", "neck_kw", "posture_weight", "posture_gain", "posture_by_joint",
+                       "torso_kw", "neck_weight", "neck_kw", "posture_weight", "posture_gain",
                        "regularization", "joint_position_limits", "limit_margin_rad", "velocity_limit_scale",
                        "integral_limit"});
   WholeBodyQpParams p;
@@ -48,14 +51,6 @@ WholeBodyQpParams WholeBodyQpParams::fromConfig(const io::ConfigTable& t) {
   p.neck_kw = t.getDouble("neck_kw", p.neck_kw, Range::positive());
   p.posture_weight = t.getDouble("posture_weight", p.posture_weight, Range::positive());
   p.posture_gain = t.getDouble("posture_gain", p.posture_gain, Range::nonNegative());
-  if (auto pj = t.optionalTable("posture_by_joint")) {
-    p.posture_by_joint.clear();
-    for (const std::string& k : pj->keys()) {
-      const auto v = pj->getDoubleArray(k, 2, Range::nonNegative());
-      if (!(v[0] > 0)) pj->fail(k, "expected [weight > 0, gain >= 0]");
-      p.posture_by_joint.push_back({k, Eigen::Vector2d(v[0], v[1])});
-    }
-  }
   p.regularization = t.getDouble("regularization", p.regularization, Range{1e-12, 1.0});
   p.joint_position_limits = t.getBool("joint_position_limits", p.joint_position_limits);
   p.limit_margin_rad = t.getDouble("limit_margin_rad", p.limit_margin_rad, Range{0, 0.2});
@@ -82,20 +77,25 @@ WholeBodyQp::WholeBodyQp(const model::RobotDescription& robot, const WholeBodyQp
   J_com_.resize(3, nv_);
   posture_weight_.resize(n_);
   posture_gain_.resize(n_);
+  // Posture weights and gains per joint from the robot TOML's groups; joints in no group (or groups
+  // that set none) get the [whole_body_qp] defaults.
   for (int j = 0; j < n_; ++j) {
     posture_weight_[j] = params_.posture_weight;
     posture_gain_[j] = params_.posture_gain;
-    std::size_t best = 0;
-    for (const auto& [key, wg] : params_.posture_by_joint)
-      if (model_.joint(j).name.find(key) != std::string::npos && key.size() > best) {
-        best = key.size();
-        posture_weight_[j] = wg[0];
-        posture_gain_[j] = wg[1];
-      }
+    const int g = robot.joint_group.empty() ? -1 : robot.joint_group[j];
+    if (g < 0) continue;
+    if (robot.groups[g].posture_weight > 0) posture_weight_[j] = robot.groups[g].posture_weight;
+    if (robot.groups[g].posture_gain >= 0) posture_gain_[j] = robot.groups[g].posture_gain;
   }
   s_lo_ = model_.lowerLimits().array() + params_.limit_margin_rad;
   s_hi_ = model_.upperLimits().array() - params_.limit_margin_rad;
-  v_max_ = model_.velocityLimits() * params_.velocity_limit_scale;
+  // Velocity limits with placeholders replaced by the robot description's caps.
+  v_max_ = (robot.velocity_limits.size() == n_ ? robot.velocity_limits : model_.velocityLimits()) *
+           params_.velocity_limit_scale;
+  using model::JointRole;
+  hands_on_ = frames_.left_hand >= 0 && frames_.right_hand >= 0 && robot.hasRole(JointRole::Arm);
+  neck_on_ = frames_.head >= 0 && robot.hasRole(JointRole::Neck);
+  torso_on_ = frames_.torso >= 0 && robot.hasRole(JointRole::Torso);
 }
 
 void WholeBodyQp::reset() {
@@ -166,7 +166,7 @@ const qp::QpResult& WholeBodyQp::solve(const model::RobotData& data, const Eigen
   const Eigen::Isometry3d* hand_ref[2] = {&ref.left_hand, &ref.right_hand};
   const Vector6d* hand_vel[2] = {&ref.left_hand_velocity, &ref.right_hand_velocity};
   const int hand_frame[2] = {frames_.left_hand, frames_.right_hand};
-  for (int h = 0; h < 2; ++h) {
+  for (int h = 0; h < 2 && hands_on_; ++h) {
     const Vector6d v = poseTaskVelocity(hand_frame[h], *hand_ref[h], *hand_vel[h], params_.hand_kp, params_.hand_ki,
                                         params_.hand_kw, int_hand_[h]);
     model::frameJacobian(model_, data, hand_frame[h], J6_);
@@ -174,7 +174,7 @@ const qp::QpResult& WholeBodyQp::solve(const model::RobotData& data, const Eigen
   }
   const std::pair<int, const Eigen::Matrix3d*> orient[2] = {{frames_.torso, &ref.torso_orientation},
                                                             {frames_.head, &ref.head_orientation}};
-  const double w_orient[2] = {params_.torso_weight, params_.neck_weight};
+  const double w_orient[2] = {torso_on_ ? params_.torso_weight : 0.0, neck_on_ ? params_.neck_weight : 0.0};
   const double k_orient[2] = {params_.torso_kw, params_.neck_kw};
   for (int k = 0; k < 2; ++k) {
     if (w_orient[k] <= 0) continue;

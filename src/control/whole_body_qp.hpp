@@ -39,11 +39,8 @@ struct WholeBodyQpParams {
   double hand_blend_time_s = 0.5;                     ///< time to blend the hand weights
   double torso_weight = 10.0, torso_kw = 5.0;
   double neck_weight = 5.0, neck_kw = 5.0;
-  /// Postural task: weight and gain per joint, by name substring (longest match wins), else defaults.
+  /// Postural task of a joint whose robot-TOML group sets no posture_weight / posture_gain.
   double posture_weight = 1.0, posture_gain = 1.0;
-  std::vector<std::pair<std::string, Eigen::Vector2d>> posture_by_joint = {
-      {"torso", {1.0, 3.0}}, {"shoulder", {0.2, 3.0}}, {"elbow", {0.15, 3.0}}, {"neck", {0.5, 3.0}},
-      {"hip", {1.0, 1.0}},   {"knee", {1.0, 1.0}},     {"ankle", {1.0, 1.0}}};
   double regularization = 1e-6;        ///< eps on every variable, keeps H positive definite
   bool joint_position_limits = true;   ///< as velocity bounds over one period
   double limit_margin_rad = 0.01;      ///< keep this far inside the URDF limits
@@ -89,6 +86,13 @@ class WholeBodyQp {
   int nv() const { return nv_; }
   static constexpr int kEqualities = 15;  ///< CoM 3 + feet 6 + 6
   double handBlend() const { return hand_blend_; }
+  /// Which soft tasks exist for this robot: a task needs its frame and a joint group of its role
+  /// (hands: "arm", head: "neck", torso: "torso").
+  bool handTasks() const { return hands_on_; }
+  bool neckTask() const { return neck_on_; }
+  bool torsoTask() const { return torso_on_; }
+  const Eigen::VectorXd& postureWeights() const { return posture_weight_; }
+  const Eigen::VectorXd& postureGains() const { return posture_gain_; }
 
  private:
   void addSoftTask(const Eigen::Ref<const Eigen::MatrixXd>& J, const Eigen::Ref<const Eigen::VectorXd>& v_star,
@@ -107,6 +111,7 @@ class WholeBodyQp {
   Eigen::Vector3d int_foot_[2] = {Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
   Eigen::Vector3d int_hand_[2] = {Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
   double hand_blend_ = 0;  // 0 standing weights, 1 walking weights
+  bool hands_on_ = true, neck_on_ = true, torso_on_ = true;
 };
 
 /// sk(R R*')^vee: the orientation error used by the paper's task velocities.

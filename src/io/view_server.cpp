@@ -109,16 +109,17 @@ ViewServer::ViewServer(ViewServerOptions options) : options_(std::move(options))
   info.beginArray();
   for (const auto& n : options_.joint_names) info.value(n);
   info.endArray();
-  info.key("sole_x");
-  info.beginArray();
-  info.value(options_.sole_x[0]);
-  info.value(options_.sole_x[1]);
-  info.endArray();
-  info.key("sole_y");
-  info.beginArray();
-  info.value(options_.sole_y[0]);
-  info.value(options_.sole_y[1]);
-  info.endArray();
+  const std::pair<const char*, const std::array<double, 2>*> soles[] = {{"sole_x", &options_.sole_x},
+                                                                         {"sole_y", &options_.sole_y},
+                                                                         {"right_sole_x", &options_.right_sole_x},
+                                                                         {"right_sole_y", &options_.right_sole_y}};
+  for (const auto& [key, v] : soles) {
+    info.key(key);
+    info.beginArray();
+    info.value((*v)[0]);
+    info.value((*v)[1]);
+    info.endArray();
+  }
   info.endObject();
   const std::string info_json = info.str();
 

@@ -50,7 +50,9 @@ struct ViewServerOptions {
   std::vector<std::string> joint_names;
   std::string mode = "live";         ///< "live" or "replay", shown in the panel
   std::string solver;                ///< shown in the panel
-  std::array<double, 2> sole_x{-0.068, 0.131}, sole_y{-0.045, 0.053};  ///< left sole box (right: y mirrored)
+  /// Sole rectangles (the robot description's [contact]), each in its sole frame: [back, front], [right, left].
+  std::array<double, 2> sole_x{-0.068, 0.131}, sole_y{-0.045, 0.053};              ///< left foot
+  std::array<double, 2> right_sole_x{-0.068, 0.131}, right_sole_y{-0.053, 0.045};  ///< right foot
 };
 
 /// JSON of one frame, as sent on /events (joint names are in /info.json).

@@ -2,16 +2,23 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
+#include <optional>
+#include <tuple>
 
 #include "io/config.hpp"
+#include "model/kinematics.hpp"
+#include "model/stance.hpp"
 
 namespace telewalk::model {
 
 namespace {
 
 constexpr double kDegToRad = std::numbers::pi / 180.0;
+constexpr double kInf = std::numeric_limits<double>::infinity();
 
 int requireFrame(const io::ConfigTable& t, const RobotModel& model, std::string_view key) {
   const std::string name = t.getString(key);
@@ -20,12 +27,246 @@ int requireFrame(const io::ConfigTable& t, const RobotModel& model, std::string_
   return f;
 }
 
+int optionalFrame(const io::ConfigTable& t, const RobotModel& model, std::string_view key) {
+  return t.has(key) ? requireFrame(t, model, key) : -1;
+}
+
+// [a, b] with a < b, e.g. [back, front].
+std::pair<double, double> readInterval(const io::ConfigTable& t, std::string_view key, const char* lo, const char* hi) {
+  const auto v = t.getDoubleArray(key, 2, io::Range::between(-2.0, 2.0));
+  if (!(v[0] < v[1]))
+    t.fail(key, fmt::format("expected [{}, {}] with {} < {} (metres in the sole frame), got [{}, {}]", lo, hi, lo, hi,
+                            v[0], v[1]));
+  return {v[0], v[1]};
+}
+
+SoleRectangle readRectangle(const io::ConfigTable& t, const std::string& prefix) {
+  SoleRectangle r;
+  std::tie(r.x_min, r.x_max) = readInterval(t, prefix + "_x", "back", "front");
+  std::tie(r.y_min, r.y_max) = readInterval(t, prefix + "_y", "right", "left");
+  return r;
+}
+
+bool inside(const SoleRectangle& inner, const SoleRectangle& outer) {
+  return inner.x_min >= outer.x_min && inner.x_max <= outer.x_max && inner.y_min >= outer.y_min &&
+         inner.y_max <= outer.y_max;
+}
+
+// The footprint of the collision boxes of the body that carries `sole_frame`, in the sole frame: the
+// bounding rectangle of their corners, at the height of the lowest corner. Empty when there are none.
+std::optional<SoleRectangle> boxFootprint(const RobotModel& model, int sole_frame, std::string& links) {
+  const Frame& sole = model.frame(sole_frame);
+  const Eigen::Isometry3d X_sole_body = sole.X_body_frame.inverse();
+  SoleRectangle r{kInf, -kInf, kInf, -kInf, kInf};
+  bool any = false;
+  for (const CollisionShape& s : model.collisionShapes()) {
+    if (s.body != sole.body || s.type != CollisionShape::Type::Box) continue;
+    any = true;
+    if (links.find("'" + s.link + "'") == std::string::npos) links += fmt::format("{}'{}'", links.empty() ? "" : ", ", s.link);
+    for (int k = 0; k < 8; ++k) {
+      const Eigen::Vector3d corner(((k & 1) ? 0.5 : -0.5) * s.size.x(), ((k & 2) ? 0.5 : -0.5) * s.size.y(),
+                                   ((k & 4) ? 0.5 : -0.5) * s.size.z());
+      const Eigen::Vector3d p = X_sole_body * s.X_body_shape * corner;
+      r.x_min = std::min(r.x_min, p.x());
+      r.x_max = std::max(r.x_max, p.x());
+      r.y_min = std::min(r.y_min, p.y());
+      r.y_max = std::max(r.y_max, p.y());
+      r.z = std::min(r.z, p.z());
+    }
+  }
+  if (!any) return std::nullopt;
+  return r;
+}
+
+RobotContact loadContact(const io::ConfigTable& root, const RobotModel& model, const RobotFrames& frames) {
+  RobotContact c;
+  const char* side[2] = {"left", "right"};
+  if (auto t = root.optionalTable("contact")) {
+    t->rejectUnknownKeys({"left_sole_x", "left_sole_y", "right_sole_x", "right_sole_y", "left_zmp_x", "left_zmp_y",
+                          "right_zmp_x", "right_zmp_y", "zmp_offset"});
+    c.source = RobotContact::Source::Declared;
+    c.detail = "[contact] of the robot TOML";
+    for (int f = 0; f < 2; ++f) c.sole[f] = readRectangle(*t, fmt::format("{}_sole", side[f]));
+    const char* zmp_keys[4] = {"left_zmp_x", "left_zmp_y", "right_zmp_x", "right_zmp_y"};
+    int n_zmp = 0;
+    for (const char* k : zmp_keys) n_zmp += t->has(k) ? 1 : 0;
+    if (n_zmp != 0 && n_zmp != 4) {
+      for (const char* k : zmp_keys)
+        if (!t->has(k)) t->fail(k, "missing: give all four ZMP box keys (left_zmp_x/_y, right_zmp_x/_y) or none");
+    }
+    if (n_zmp == 4) {
+      c.zmp_box_declared = true;
+      for (int f = 0; f < 2; ++f) {
+        const std::string prefix = fmt::format("{}_zmp", side[f]);
+        c.zmp_box[f] = readRectangle(*t, prefix);
+        if (!inside(c.zmp_box[f], c.sole[f]))
+          t->fail(prefix + "_x", fmt::format("the ZMP box must lie inside the sole rectangle {}_sole_x/_y", side[f]));
+      }
+    }
+    if (t->has("zmp_offset")) {
+      const auto z = t->getDoubleArray("zmp_offset", 2, io::Range::between(-0.5, 0.5));
+      c.zmp_offset = {z[0], z[1]};
+    } else if (c.zmp_box_declared) {
+      c.zmp_offset = {0.5 * (c.zmp_box[0].x_min + c.zmp_box[0].x_max), 0.0};
+    } else {
+      c.zmp_offset = {0.5 * (c.sole[0].x_min + c.sole[0].x_max), 0.0};
+    }
+    return c;
+  }
+  // No [contact]: the collision boxes on the sole links (or on the bodies those links merge into).
+  c.source = RobotContact::Source::CollisionBoxes;
+  const int sole_frame[2] = {frames.left_sole, frames.right_sole};
+  std::string links;
+  for (int f = 0; f < 2; ++f) {
+    std::string foot_links;
+    const auto r = boxFootprint(model, sole_frame[f], foot_links);
+    if (!r) {
+      const io::ConfigTable ft = root.table("frames");
+      const std::string key = fmt::format("{}_sole", side[f]);
+      throw io::ConfigError(
+          ft.fileName(), ft.lineOf(key), 1, "contact",
+          fmt::format("missing: no contact source for the {} foot: the robot TOML has no [contact] table and the URDF "
+                      "has no collision box on the body of '{}' ({} mesh collision(s) cannot be used). Fix: add "
+                      "[contact] with left_sole_x = [back, front], left_sole_y = [right, left], right_sole_x, "
+                      "right_sole_y (metres, each in its sole frame: x forward, y left)",
+                      side[f], model.frame(sole_frame[f]).name, model.nMeshCollisions()));
+    }
+    c.sole[f] = *r;
+    links += fmt::format("{}{}", links.empty() ? "" : ", ", foot_links);
+  }
+  c.detail = "collision boxes of " + links;
+  c.zmp_offset = {0.5 * (c.sole[0].x_min + c.sole[0].x_max), 0.0};
+  return c;
+}
+
+JointRole parseRole(const io::ConfigTable& t) {
+  const std::string r = t.getChoice("role", {"leg", "arm", "torso", "neck", "other"});
+  if (r == "leg") return JointRole::Leg;
+  if (r == "arm") return JointRole::Arm;
+  if (r == "torso") return JointRole::Torso;
+  if (r == "neck") return JointRole::Neck;
+  return JointRole::Other;
+}
+
+void loadGroups(const io::ConfigTable& root, RobotDescription& d) {
+  const int n = d.model.nJoints();
+  d.joint_role.assign(n, JointRole::Other);
+  d.joint_group.assign(n, -1);
+  const auto groups = root.optionalTable("joint_groups");
+  if (!groups) return;
+  for (const std::string& name : groups->keys()) {
+    const io::ConfigTable g = groups->table(name);
+    g.rejectUnknownKeys({"role", "joints", "servo_kp", "servo_kd", "posture_weight", "posture_gain"});
+    JointGroup jg;
+    jg.name = name;
+    jg.role = parseRole(g);
+    const auto joints = g.getStringArray("joints");
+    if (joints.empty()) g.fail("joints", "expected at least one joint");
+    for (const std::string& j : joints) {
+      const int k = d.model.findJoint(j);
+      if (k < 0) {
+        const bool locked = d.model.lockedJoints().count(j) > 0;
+        g.fail("joints", fmt::format("'{}' is not a controlled joint of the robot{}", j,
+                                     locked ? " (it is locked: list it in [joints] controlled to group it)" : ""));
+      }
+      if (d.joint_group[k] >= 0)
+        g.fail("joints", fmt::format("'{}' is already in group '{}'", j, d.groups[d.joint_group[k]].name));
+      d.joint_group[k] = static_cast<int>(d.groups.size());
+      d.joint_role[k] = jg.role;
+      jg.joints.push_back(k);
+    }
+    jg.servo_kp = g.getDouble("servo_kp", -1.0, io::Range{0.0, 1e6, true, false});
+    jg.servo_kd = g.getDouble("servo_kd", -1.0, io::Range{0.0, 1e5});
+    if ((jg.servo_kp < 0) != (jg.servo_kd < 0)) g.fail(jg.servo_kp < 0 ? "servo_kp" : "servo_kd", "missing: give servo_kp and servo_kd together");
+    jg.posture_weight = g.getDouble("posture_weight", -1.0, io::Range{0.0, 1e4, true, false});
+    jg.posture_gain = g.getDouble("posture_gain", -1.0, io::Range{0.0, 1e3});
+    d.groups.push_back(std::move(jg));
+  }
+}
+
+void capLimits(const io::ConfigTable& root, RobotDescription& d) {
+  const int n = d.model.nJoints();
+  d.effort_limits.resize(n);
+  d.velocity_limits.resize(n);
+  double real_effort = 0, real_velocity = 0;
+  for (int j = 0; j < n; ++j) {
+    const Joint& jt = d.model.joint(j);
+    if (jt.effort_limit < RobotDescription::kPlaceholderLimit) real_effort = std::max(real_effort, jt.effort_limit);
+    if (jt.velocity_limit < RobotDescription::kPlaceholderLimit) real_velocity = std::max(real_velocity, jt.velocity_limit);
+  }
+  std::optional<io::ConfigTable> t = root.optionalTable("limits");
+  if (t) t->rejectUnknownKeys({"effort_cap_nm", "velocity_cap_radps"});
+  const io::Range cap_range{0.0, RobotDescription::kPlaceholderLimit, true, true};
+  if (t)
+    for (const char* key : {"effort_cap_nm", "velocity_cap_radps"}) (void)t->getDouble(key, 1.0, cap_range);
+  auto cap = [&](const char* key, double derived, const char* what) {
+    if (t && t->has(key)) return t->getDouble(key, cap_range);
+    if (derived > 0) return derived;
+    if (t) t->fail(key, fmt::format("missing: every {} limit is a placeholder (>= 1e4); give the cap", what));
+    root.fail("limits", fmt::format("missing: every {} limit is a placeholder (>= 1e4); add [limits] {}", what, key));
+  };
+  std::string effort_joints, velocity_joints;
+  double effort_cap = -1, velocity_cap = -1;
+  for (int j = 0; j < n; ++j) {
+    const Joint& jt = d.model.joint(j);
+    d.effort_limits[j] = jt.effort_limit;
+    d.velocity_limits[j] = jt.velocity_limit;
+    if (jt.effort_limit >= RobotDescription::kPlaceholderLimit) {
+      if (effort_cap < 0) effort_cap = cap("effort_cap_nm", real_effort, "effort");
+      d.effort_limits[j] = effort_cap;
+      effort_joints += fmt::format("{}{}", effort_joints.empty() ? "" : ", ", jt.name);
+    }
+    if (jt.velocity_limit >= RobotDescription::kPlaceholderLimit) {
+      if (velocity_cap < 0) velocity_cap = cap("velocity_cap_radps", real_velocity, "velocity");
+      d.velocity_limits[j] = velocity_cap;
+      velocity_joints += fmt::format("{}{}", velocity_joints.empty() ? "" : ", ", jt.name);
+    }
+  }
+  const bool effort_set = t && t->has("effort_cap_nm"), velocity_set = t && t->has("velocity_cap_radps");
+  if (!effort_joints.empty())
+    d.warnings.push_back(fmt::format("placeholder effort limits (>= 1e4) on {} replaced by {:g} N m ({})", effort_joints,
+                                     effort_cap, effort_set ? "[limits] effort_cap_nm" : "the largest real effort limit"));
+  if (!velocity_joints.empty())
+    d.warnings.push_back(fmt::format("placeholder velocity limits (>= 1e4) on {} replaced by {:g} rad/s ({})",
+                                     velocity_joints, velocity_cap,
+                                     velocity_set ? "[limits] velocity_cap_radps" : "the largest real velocity limit"));
+}
+
+void derive(RobotDescription& d) {
+  RobotData data(d.model);
+  basePoseFromFrame(d.model, data, d.home_posture, d.frames.left_sole, Eigen::Isometry3d::Identity());
+  const Eigen::Isometry3d L = framePose(d.model, data, d.frames.left_sole);
+  const Eigen::Isometry3d R = framePose(d.model, data, d.frames.right_sole);
+  const double ground = 0.5 * (L.translation().z() + R.translation().z());
+  d.derived.mass_kg = d.model.totalMass();
+  d.derived.com_height_m = centerOfMass(data).z() - ground;
+  if (std::abs(L.translation().z() - R.translation().z()) > 0.005 || std::abs(R.linear()(2, 2) - 1.0) > 1e-3)
+    d.warnings.push_back(fmt::format("the home posture does not put both soles flat on one plane (right sole {:.4f} m "
+                                     "above the left): the robot will not stand level",
+                                     R.translation().z() - L.translation().z()));
+  if (d.derived.com_height_m > 0) d.derived.omega_radps = std::sqrt(RobotDerived::kGravity / d.derived.com_height_m);
+}
+
 }  // namespace
+
+const char* roleName(JointRole role) {
+  switch (role) {
+    case JointRole::Leg: return "leg";
+    case JointRole::Arm: return "arm";
+    case JointRole::Torso: return "torso";
+    case JointRole::Neck: return "neck";
+    default: return "other";
+  }
+}
+
+bool RobotDescription::hasRole(JointRole role) const {
+  return std::find(joint_role.begin(), joint_role.end(), role) != joint_role.end();
+}
 
 RobotDescription RobotDescription::load(const std::filesystem::path& robot_toml) {
   const io::ConfigFile file = io::ConfigFile::load(robot_toml);
   const io::ConfigTable root = file.root();
-  root.rejectUnknownKeys({"robot", "joints", "frames", "home_posture_deg"});
+  root.rejectUnknownKeys({"robot", "joints", "frames", "home_posture_deg", "contact", "joint_groups", "limits"});
 
   const io::ConfigTable robot = root.table("robot");
   robot.rejectUnknownKeys({"name", "urdf"});
@@ -61,11 +302,13 @@ RobotDescription RobotDescription::load(const std::filesystem::path& robot_toml)
   RobotFrames frames;
   frames.left_sole = requireFrame(frames_t, model, "left_sole");
   frames.right_sole = requireFrame(frames_t, model, "right_sole");
-  frames.left_hand = requireFrame(frames_t, model, "left_hand");
-  frames.right_hand = requireFrame(frames_t, model, "right_hand");
-  frames.head = requireFrame(frames_t, model, "head");
-  frames.torso = requireFrame(frames_t, model, "torso");
+  frames.left_hand = optionalFrame(frames_t, model, "left_hand");
+  frames.right_hand = optionalFrame(frames_t, model, "right_hand");
+  frames.head = optionalFrame(frames_t, model, "head");
+  frames.torso = optionalFrame(frames_t, model, "torso");
   frames.base = requireFrame(frames_t, model, "base");
+  if ((frames.left_hand < 0) != (frames.right_hand < 0))
+    frames_t.fail(frames.left_hand < 0 ? "left_hand" : "right_hand", "missing: name both hand frames or neither");
 
   const io::ConfigTable home = root.table("home_posture_deg");
   Eigen::VectorXd home_posture(model.nJoints());
@@ -78,7 +321,22 @@ RobotDescription RobotDescription::load(const std::filesystem::path& robot_toml)
     if (!home.has(joint.name)) home.fail(joint.name, "missing: every controlled joint needs a home position");
     home_posture[j] = home.getDouble(joint.name, io::Range::between(lo, hi)) * scale;
   }
-  return RobotDescription{name, robot_toml, urdf, std::move(options), std::move(model), frames, home_posture};
+  RobotContact contact = loadContact(root, model, frames);
+  RobotDescription d{name, robot_toml, urdf, std::move(options), std::move(model), frames, home_posture,
+                     contact, {}, {}, {}, {}, {}, {}, {}};
+  loadGroups(root, d);
+  capLimits(root, d);
+  derive(d);
+  if (!(d.derived.com_height_m > 0.05))
+    root.fail("home_posture_deg", fmt::format("the home posture puts the CoM {:.3f} m above the soles: expected a standing posture",
+                              d.derived.com_height_m));
+  if (d.frames.left_hand >= 0 && !d.hasRole(JointRole::Arm))
+    d.warnings.push_back("hand frames named but no joint group has role \"arm\": the hand tasks are off");
+  if (d.frames.head >= 0 && !d.hasRole(JointRole::Neck))
+    d.warnings.push_back("no joint group has role \"neck\": the head (neck) task is off");
+  if (d.frames.torso >= 0 && !d.hasRole(JointRole::Torso))
+    d.warnings.push_back("no joint group has role \"torso\": the torso orientation task is off");
+  return d;
 }
 
 }  // namespace telewalk::model

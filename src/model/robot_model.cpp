@@ -234,6 +234,10 @@ class RobotModelBuilder {
           fail(fmt::format("joint '{}': floating and planar joints inside the tree are not supported", j->name));
         auto lk = options_.locked_joint_positions.find(j->name);
         const double value = lk == options_.locked_joint_positions.end() ? 0.0 : lk->second;
+        if (j->limits && j->type != urdf::Joint::CONTINUOUS && (value < j->limits->lower || value > j->limits->upper))
+          fail(fmt::format("locked joint '{}' at {}{} is outside its limits [{}, {}]", j->name, value,
+                           lk == options_.locked_joint_positions.end() ? " (not listed: locked at 0)" : "",
+                           j->limits->lower, j->limits->upper));
         locked_[j->name] = value;
         if (axis.norm() < 1e-12) fail(fmt::format("joint '{}' has a zero axis", j->name));
         axis.normalize();

@@ -12,9 +12,14 @@ namespace telewalk::sim {
 
 SimbodyPlantOptions SimbodyPlantOptions::fromConfig(const io::ConfigTable& t) {
   using io::Range;
+  for (const char* k : {"servo_kp", "servo_kd", "servo_gains"})
+    if (t.has(k))
+      t.fail(k, "servo gains belong to the robot: remove them here and set servo_kp / servo_kd in the robot TOML's "
+                "[joint_groups.*] tables (joints in no group get servo_default_stiffness * m g h_com)");
   t.rejectUnknownKeys({"period_s", "integrator", "accuracy", "max_step_s", "gravity_mps2", "contact_stiffness_npm",
-                       "contact_damping_nspm", "friction_coefficient", "friction_transition_mps", "servo_kp",
-                       "servo_kd", "servo_gains", "fall_height_ratio", "body_ground_clearance_m"});
+                       "contact_damping_nspm", "friction_coefficient", "friction_transition_mps",
+                       "servo_default_stiffness", "servo_default_damping_s", "fall_height_ratio",
+                       "body_ground_clearance_m"});
   SimbodyPlantOptions o;
   o.period_s = t.getDouble("period_s", o.period_s, Range{1e-4, 0.1});
   o.integrator = t.getChoice("integrator", o.integrator, {"semi-explicit-euler2", "runge-kutta-merson"});
@@ -25,16 +30,8 @@ SimbodyPlantOptions SimbodyPlantOptions::fromConfig(const io::ConfigTable& t) {
   o.contact_damping_nspm = t.getDouble("contact_damping_nspm", o.contact_damping_nspm, Range::nonNegative());
   o.friction_coefficient = t.getDouble("friction_coefficient", o.friction_coefficient, Range{0, 5});
   o.friction_transition_mps = t.getDouble("friction_transition_mps", o.friction_transition_mps, Range{1e-4, 1});
-  o.servo_kp = t.getDouble("servo_kp", o.servo_kp, Range::positive());
-  o.servo_kd = t.getDouble("servo_kd", o.servo_kd, Range::nonNegative());
-  if (auto g = t.optionalTable("servo_gains")) {
-    o.servo_gains.clear();
-    for (const std::string& k : g->keys()) {
-      const auto v = g->getDoubleArray(k, 2, Range::nonNegative());
-      if (!(v[0] > 0)) g->fail(k, "expected [kp > 0, kd >= 0]");
-      o.servo_gains[k] = {v[0], v[1]};
-    }
-  }
+  o.servo_default_stiffness = t.getDouble("servo_default_stiffness", o.servo_default_stiffness, Range{0.0, 1e3, true, false});
+  o.servo_default_damping_s = t.getDouble("servo_default_damping_s", o.servo_default_damping_s, Range{0.0, 1.0});
   o.fall_height_ratio = t.getDouble("fall_height_ratio", o.fall_height_ratio, Range::open(0, 1));
   o.body_ground_clearance_m = t.getDouble("body_ground_clearance_m", o.body_ground_clearance_m, Range{0, 0.5});
   if (o.max_step_s > o.period_s) t.fail("max_step_s", "must not exceed period_s");
@@ -155,6 +152,7 @@ struct SimbodyPlant::Impl {
   ServoForce* servo = nullptr;
   std::unique_ptr<SimTK::Integrator> integrator;
   std::unique_ptr<SimTK::TimeStepper> stepper;
+  Eigen::VectorXd kp, kd;
   double start_base_height = 0;
   double wall_s = 0;
   FallState fall;
@@ -163,9 +161,10 @@ struct SimbodyPlant::Impl {
   const SimTK::State& state() const { return integrator->getState(); }
 };
 
-SimbodyPlant::SimbodyPlant(const model::RobotModel& model, int left_sole_frame, int right_sole_frame,
-                           const SimbodyPlantOptions& options)
-    : impl_(std::make_unique<Impl>(model, options)) {
+SimbodyPlant::SimbodyPlant(const model::RobotDescription& robot, const SimbodyPlantOptions& options)
+    : impl_(std::make_unique<Impl>(robot.model, options)) {
+  const model::RobotModel& model = robot.model;
+  const int left_sole_frame = robot.frames.left_sole, right_sole_frame = robot.frames.right_sole;
   Impl& I = *impl_;
   SimTK::Force::UniformGravity gravity(I.forces, I.matter, SimTK::Vec3(0, 0, -options.gravity_mps2));
   (void)gravity;
@@ -208,33 +207,35 @@ SimbodyPlant::SimbodyPlant(const model::RobotModel& model, int left_sole_frame, 
   I.foot_body[1] = model.frame(right_sole_frame).body;
   I.X_foot_sole[0] = model.frame(left_sole_frame).X_body_frame;
   I.X_foot_sole[1] = model.frame(right_sole_frame).X_body_frame;
-  // Contact points: the corners of every collision box (spheres and cylinders: their centre's lowest point).
-  for (const auto& shape : model.collisionShapes()) {
-    const int foot = shape.body == I.foot_body[0] ? 0 : shape.body == I.foot_body[1] ? 1 : -1;
-    if (shape.type != model::CollisionShape::Type::Box) continue;
-    for (int k = 0; k < 8; ++k) {
-      const Eigen::Vector3d corner(((k & 1) ? 0.5 : -0.5) * shape.size.x(), ((k & 2) ? 0.5 : -0.5) * shape.size.y(),
-                                   ((k & 4) ? 0.5 : -0.5) * shape.size.z());
-      I.contacts.push_back({I.body_index[shape.body], toVec3(shape.X_body_shape * corner), foot});
+  // Contact points: the corners of each foot's sole rectangle (robot.contact: declared in the robot
+  // TOML or taken from the collision boxes of the sole links), at the rectangle's height.
+  for (int f = 0; f < 2; ++f) {
+    const model::SoleRectangle& r = robot.contact.sole[f];
+    for (int k = 0; k < 4; ++k) {
+      const Eigen::Vector3d p_S((k & 1) ? r.x_max : r.x_min, (k & 2) ? r.y_max : r.y_min, r.z);
+      I.contacts.push_back({I.body_index[I.foot_body[f]], toVec3(I.X_foot_sole[f] * p_S), f});
     }
   }
-  if (I.contacts.empty()) throw std::runtime_error("SimbodyPlant: the model has no collision boxes to stand on");
   for (int b = 0; b < model.nBodies(); ++b)
     if (b != I.foot_body[0] && b != I.foot_body[1]) I.non_foot_bodies.push_back(b);
 
+  // Servo gains from the robot TOML's groups; a joint in no group (or a group that sets none) gets the
+  // default scaled by the robot's weight moment m g h_com.
+  const double kp_default = options.servo_default_stiffness * robot.derived.mass_kg * options.gravity_mps2 *
+                            robot.derived.com_height_m;
   Eigen::VectorXd kp(model.nJoints()), kd(model.nJoints()), effort(model.nJoints());
   for (int j = 0; j < model.nJoints(); ++j) {
-    kp[j] = options.servo_kp;
-    kd[j] = options.servo_kd;
-    std::size_t best = 0;
-    for (const auto& [key, gains] : options.servo_gains)
-      if (model.joint(j).name.find(key) != std::string::npos && key.size() > best) {
-        best = key.size();
-        kp[j] = gains.first;
-        kd[j] = gains.second;
-      }
-    effort[j] = model.joint(j).effort_limit;
+    kp[j] = kp_default;
+    kd[j] = options.servo_default_damping_s * kp_default;
+    const int g = robot.joint_group.empty() ? -1 : robot.joint_group[j];
+    if (g >= 0 && robot.groups[g].servo_kp > 0) {
+      kp[j] = robot.groups[g].servo_kp;
+      kd[j] = robot.groups[g].servo_kd;
+    }
+    effort[j] = robot.effort_limits.size() == model.nJoints() ? robot.effort_limits[j] : model.joint(j).effort_limit;
   }
+  I.kp = kp;
+  I.kd = kd;
   auto* contact = new ContactForce(I.matter, I.contacts, I.options);
   SimTK::Force::Custom contact_force(I.forces, contact);  // the subsystem owns the implementation
   I.contact_force = contact;
@@ -271,6 +272,8 @@ double SimbodyPlant::time() const { return impl_->state().getTime(); }
 double SimbodyPlant::integrationWallSeconds() const { return impl_->wall_s; }
 int SimbodyPlant::nContactPoints() const { return static_cast<int>(impl_->contacts.size()); }
 const SimbodyPlant::FallState& SimbodyPlant::fallState() const { return impl_->fall; }
+const Eigen::VectorXd& SimbodyPlant::servoKp() const { return impl_->kp; }
+const Eigen::VectorXd& SimbodyPlant::servoKd() const { return impl_->kd; }
 
 std::string SimbodyPlant::describe() const {
   return fmt::format("Simbody plant: {} bodies, {} joints, {} contact points, {} integrator, accuracy {}",

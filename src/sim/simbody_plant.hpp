@@ -1,7 +1,8 @@
 #pragma once
 // The simulated robot: a Simbody multibody system built from the merged RobotModel, with joint
-// position servos (PD, torque-limited by the URDF efforts), compliant point contact between the
-// collision boxes and a flat ground (z = 0 in W), and measurements like a real robot's. It implements
+// position servos (PD, gains from the robot TOML's joint groups, torque-limited by the URDF efforts with
+// placeholders capped), compliant point contact between the corners of the robot description's sole
+// rectangles and a flat ground (z = 0 in W), and measurements like a real robot's. It implements
 // io::RobotInterface, so the controller cannot tell it from hardware. Simbody stays behind a pimpl.
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -10,7 +11,7 @@
 #include <string>
 
 #include "io/robot_interface.hpp"
-#include "model/robot_model.hpp"
+#include "model/robot_description.hpp"
 
 namespace telewalk::io {
 class ConfigTable;
@@ -31,11 +32,11 @@ struct SimbodyPlantOptions {
   double friction_coefficient = 1.0;
   double friction_transition_mps = 0.05;  ///< regularised Coulomb friction: full friction above this slip
                                           ///< (the main cost driver: 0.01 doubles the integration time)
-  double servo_kp = 300;                  ///< default joint servo stiffness [N m/rad]
-  double servo_kd = 3;                    ///< default joint servo damping [N m s/rad]
-  /// Per-joint overrides: a joint whose name contains the key uses (kp, kd); longest key wins.
-  std::map<std::string, std::pair<double, double>> servo_gains = {
-      {"hip", {1500, 15}}, {"knee", {1500, 15}}, {"ankle", {1500, 15}}, {"torso", {1500, 15}}};
+  /// Servo gains of a joint whose robot-TOML group sets none, scaled by the robot:
+  /// kp = servo_default_stiffness * m g h_com [N m/rad] (m: mass, h_com: CoM height at home),
+  /// kd = servo_default_damping_s * kp.
+  double servo_default_stiffness = 2.0;
+  double servo_default_damping_s = 0.01;
   double fall_height_ratio = 0.7;         ///< fallen if the base drops below this share of its start height
   double body_ground_clearance_m = 0.03;  ///< fallen if a non-foot body origin/CoM gets this close to the ground
 
@@ -45,9 +46,9 @@ struct SimbodyPlantOptions {
 
 class SimbodyPlant final : public io::RobotInterface {
  public:
-  /// @param foot_bodies the bodies that may touch the ground (those of the sole frames).
-  SimbodyPlant(const model::RobotModel& model, int left_sole_frame, int right_sole_frame,
-               const SimbodyPlantOptions& options);
+  /// The feet touch the ground at the corners of robot.contact's sole rectangles. Keeps a reference
+  /// to robot.model (it must outlive the plant).
+  SimbodyPlant(const model::RobotDescription& robot, const SimbodyPlantOptions& options);
   ~SimbodyPlant() override;
 
   /// Places the robot at base pose X_WB with joints s, at rest; servo references = s.
@@ -75,6 +76,9 @@ class SimbodyPlant final : public io::RobotInterface {
   double integrationWallSeconds() const;
   Eigen::Isometry3d trueBasePose() const;
   int nContactPoints() const;
+  /// Servo gains per joint, as used.
+  const Eigen::VectorXd& servoKp() const;
+  const Eigen::VectorXd& servoKd() const;
 
  private:
   struct Impl;

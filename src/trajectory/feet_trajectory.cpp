@@ -12,34 +12,26 @@ namespace {
 double smooth(double s) { return s * s * (3.0 - 2.0 * s); }
 double smoothDot(double s) { return 6.0 * s * (1.0 - s); }
 
-SoleBox readBox(const io::ConfigTable& t, std::string_view kx, std::string_view ky, SoleBox box) {
-  if (t.has(kx)) {
-    const auto x = t.getDoubleArray(kx, 2);
-    if (!(x[0] < x[1])) t.fail(kx, "expected [min, max] with min < max");
-    box.x_min = x[0];
-    box.x_max = x[1];
-  }
-  if (t.has(ky)) {
-    const auto y = t.getDoubleArray(ky, 2);
-    if (!(y[0] < y[1])) t.fail(ky, "expected [min, max] with min < max");
-    box.y_min = y[0];
-    box.y_max = y[1];
-  }
-  return box;
-}
 }  // namespace
 
 FeetTrajectory::Options FeetTrajectory::Options::fromConfig(const io::ConfigTable& t) {
-  t.rejectUnknownKeys({"swing_height", "swing_apex_ratio", "sole_x", "sole_y", "zmp_box_x", "zmp_box_y"});
+  // The soles belong to the robot: a walk config shared by robots must not carry them.
+  for (const char* k : {"sole_x", "sole_y"})
+    if (t.has(k))
+      t.fail(k, "the sole rectangle is part of the robot: remove it here and declare [contact] left_sole_x, "
+                "left_sole_y, right_sole_x, right_sole_y in the robot TOML");
+  for (const char* k : {"zmp_box_x", "zmp_box_y"})
+    if (t.has(k))
+      t.fail(k, "the ZMP box is part of the robot: remove it here and declare [contact] left_zmp_x, left_zmp_y, "
+                "right_zmp_x, right_zmp_y in the robot TOML (or set zmp_box_ratio)");
+  t.rejectUnknownKeys({"swing_height", "swing_apex_ratio", "zmp_box_ratio"});
   Options o;
   o.swing_height = t.getDouble("swing_height", o.swing_height, io::Range::positive());
   o.swing_apex_ratio = t.getDouble("swing_apex_ratio", o.swing_apex_ratio, io::Range::open(0.0, 1.0));
-  o.sole = readBox(t, "sole_x", "sole_y", o.sole);
-  o.zmp_box = readBox(t, "zmp_box_x", "zmp_box_y", o.zmp_box);
-  if (o.zmp_box.x_min < o.sole.x_min || o.zmp_box.x_max > o.sole.x_max)
-    t.fail("zmp_box_x", "the ZMP box must lie inside the sole (sole_x)");
-  if (o.zmp_box.y_min < o.sole.y_min || o.zmp_box.y_max > o.sole.y_max)
-    t.fail("zmp_box_y", "the ZMP box must lie inside the sole (sole_y)");
+  if (t.has("zmp_box_ratio")) {
+    const auto r = t.getDoubleArray("zmp_box_ratio", 2, io::Range{0.0, 1.0, true, false});
+    o.zmp_box_ratio = {r[0], r[1]};
+  }
   return o;
 }
 

@@ -28,8 +28,13 @@ class FeetTrajectory {
   struct Options {
     double swing_height = 0.02;      ///< m, apex height of a swing
     double swing_apex_ratio = 0.5;   ///< where in the swing the apex is, in (0, 1)
-    SoleBox sole;                    ///< sole_x / sole_y: the physical sole (left foot), m
-    SoleBox zmp_box{-0.02, 0.05, -0.045, 0.05};  ///< zmp_box_x / zmp_box_y: ZMP constraint box (left), m
+    /// The physical soles and the ZMP constraint boxes come from the robot description ([contact] of
+    /// the robot TOML); these defaults (iCub 2.5) serve the robot-less unit tests.
+    SoleBox sole;
+    SoleBox zmp_box = SoleBox::mirrored({-0.02, 0.05, -0.045, 0.05});
+    /// zmp_box_ratio: a robot whose TOML declares no ZMP box gets its sole rectangle scaled by this
+    /// (x, y) about the rectangle's centre.
+    Eigen::Vector2d zmp_box_ratio{0.35, 0.9};
 
     static Options fromConfig(const io::ConfigTable& table);
   };

@@ -7,13 +7,11 @@
 namespace telewalk::trajectory {
 
 Eigen::Vector2d SoleBox::corner(Foot foot, int i) const {
-  // Counter-clockwise for the left box; mirroring y reverses the order, so walk it backwards.
+  // (back, right), (front, right), (front, left), (back, left): counter-clockwise.
   static constexpr int kx[4] = {0, 1, 1, 0};
   static constexpr int ky[4] = {0, 0, 1, 1};
-  const int j = foot == Foot::Left ? i : 3 - i;
-  const double x = kx[j] ? x_max : x_min;
-  const double y = ky[j] ? y_max : y_min;
-  return {x, foot == Foot::Left ? y : -y};
+  const SoleRect& r = of(foot);
+  return {kx[i] ? r.x_max : r.x_min, ky[i] ? r.y_max : r.y_min};
 }
 
 namespace {

@@ -12,14 +12,24 @@ class ConfigTable;
 
 namespace telewalk::trajectory {
 
-/// An axis-aligned box in a sole frame, for the LEFT foot; the right foot uses it mirrored in y.
-struct SoleBox {
-  double x_min = -0.068;  ///< m, back edge
-  double x_max = 0.131;   ///< m, front edge
-  double y_min = -0.045;  ///< m, inner edge (left foot)
-  double y_max = 0.053;   ///< m, outer edge (left foot)
+/// An axis-aligned rectangle in one sole frame (x forward, y left), metres.
+struct SoleRect {
+  double x_min = 0;  ///< m, back edge
+  double x_max = 0;  ///< m, front edge
+  double y_min = 0;  ///< m, right edge
+  double y_max = 0;  ///< m, left edge
+};
 
-  /// Corner `i` (0..3, counter-clockwise) of the box of `foot`, in its sole frame.
+/// The rectangles of both feet, each in its own sole frame. The defaults are the iCub 2.5 sole for
+/// robot-less unit tests; with a robot they come from its description ([contact] of the robot TOML).
+struct SoleBox {
+  SoleRect left{-0.068, 0.131, -0.045, 0.053};
+  SoleRect right{-0.068, 0.131, -0.053, 0.045};
+
+  /// Both feet from the left one, the right mirrored in y.
+  static SoleBox mirrored(const SoleRect& left) { return {left, {left.x_min, left.x_max, -left.y_max, -left.y_min}}; }
+  const SoleRect& of(Foot foot) const { return foot == Foot::Left ? left : right; }
+  /// Corner `i` (0..3, counter-clockwise) of the rectangle of `foot`, in its sole frame.
   Eigen::Vector2d corner(Foot foot, int i) const;
 };
 

@@ -2,11 +2,26 @@
 
 #include "io/config.hpp"
 
+#include <fmt/format.h>
+
+#include <cmath>
 #include <limits>
 
 namespace telewalk::trajectory {
 
-WalkingTrajectory::Options WalkingTrajectory::Options::fromConfig(const io::ConfigTable& root) {
+namespace {
+
+// The sole rectangle scaled by `ratio` about its centre.
+SoleRect scaled(const SoleRect& r, const Eigen::Vector2d& ratio) {
+  const double cx = 0.5 * (r.x_min + r.x_max), cy = 0.5 * (r.y_min + r.y_max);
+  const double hx = 0.5 * ratio.x() * (r.x_max - r.x_min), hy = 0.5 * ratio.y() * (r.y_max - r.y_min);
+  return {cx - hx, cx + hx, cy - hy, cy + hy};
+}
+
+}  // namespace
+
+WalkingTrajectory::Options WalkingTrajectory::Options::fromConfig(const io::ConfigTable& root,
+                                                                  const RobotWalkingGeometry* robot) {
   Options o;
   if (auto t = root.optionalTable("walking")) {
     t->rejectUnknownKeys({"control_period_s"});
@@ -14,7 +29,23 @@ WalkingTrajectory::Options WalkingTrajectory::Options::fromConfig(const io::Conf
   }
   if (auto t = root.optionalTable("planner")) o.planner = UnicyclePlanner::Options::fromConfig(*t);
   if (auto t = root.optionalTable("feet")) o.feet = FeetTrajectory::Options::fromConfig(*t);
-  if (auto t = root.optionalTable("dcm")) o.dcm = DcmTrajectory::Options::fromConfig(*t);
+  const auto dcm_t = root.optionalTable("dcm");
+  if (dcm_t) o.dcm = DcmTrajectory::Options::fromConfig(*dcm_t);
+  if (!robot) return o;
+  o.feet.sole = robot->sole;
+  o.feet.zmp_box = robot->has_zmp_box ? robot->zmp_box
+                                      : SoleBox{scaled(robot->sole.left, o.feet.zmp_box_ratio),
+                                                scaled(robot->sole.right, o.feet.zmp_box_ratio)};
+  if (!(dcm_t && dcm_t->has("zmp_offset"))) o.dcm.zmp_offset = robot->zmp_offset;
+  if (dcm_t && dcm_t->has("com_height")) {
+    const double off = std::abs(o.dcm.com_height - robot->com_height_m) / robot->com_height_m;
+    if (off > 0.05)
+      o.warnings.push_back(fmt::format("[dcm] com_height = {:.3f} m overrides the model's {:.3f} m at the home posture "
+                                       "({:.1f} % off)",
+                                       o.dcm.com_height, robot->com_height_m, 100 * off));
+  } else {
+    o.dcm.com_height = robot->com_height_m;
+  }
   return o;
 }
 

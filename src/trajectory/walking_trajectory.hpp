@@ -18,6 +18,8 @@
 
 #include <array>
 #include <cstdint>
+#include <string>
+#include <vector>
 
 namespace telewalk::io {
 class ConfigTable;
@@ -35,6 +37,17 @@ struct WalkingReference {
   int phase = 0;              ///< ContactState::phase of the plan in effect
 };
 
+/// What the trajectory layer takes from the robot description instead of a walk config: the CoM
+/// height at the home posture, the sole rectangles, the ZMP boxes (when the robot declares them) and
+/// the nominal ZMP in the left sole frame.
+struct RobotWalkingGeometry {
+  double com_height_m = 0.0;
+  SoleBox sole;
+  bool has_zmp_box = false;
+  SoleBox zmp_box;
+  Eigen::Vector2d zmp_offset = Eigen::Vector2d::Zero();
+};
+
 class WalkingTrajectory {
  public:
   /// The trajectory tables of a config file: [walking], [planner], [feet], [dcm].
@@ -43,9 +56,13 @@ class WalkingTrajectory {
     UnicyclePlanner::Options planner;
     FeetTrajectory::Options feet;
     DcmTrajectory::Options dcm;
+    /// Load-time notes: config values that override the robot's by more than 5 %.
+    std::vector<std::string> warnings;
 
-    /// Reads the four tables from the file's root table (each table optional: defaults).
-    static Options fromConfig(const io::ConfigTable& root);
+    /// Reads the four tables from the file's root table (each table optional: defaults). With a
+    /// robot, its geometry fills the soles, the ZMP boxes, [dcm] com_height and zmp_offset; a config
+    /// value of com_height or zmp_offset overrides the robot's.
+    static Options fromConfig(const io::ConfigTable& root, const RobotWalkingGeometry* robot = nullptr);
   };
 
   explicit WalkingTrajectory(const Options& options);

@@ -2,6 +2,9 @@
 // naming the file (and line and key where known) with exit code 2.
 #include <gtest/gtest.h>
 
+#include <cctype>
+#include <tuple>
+
 #include "cli_support.hpp"
 
 namespace telewalk {
@@ -69,6 +72,87 @@ TEST(CliModelCheck, BadInputsExitWithTwo) {
   const auto r = runTelewalk("model check /nonexistent/robot.toml");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("cannot open"), std::string::npos) << r.err;
+}
+
+TEST(CliModelCheck, ReportsContactCoMHeightGroupsAndTasksOfBothRobots) {
+  auto r = runTelewalk("model check " + kRobot);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  for (const char* s : {"contact      declared ([contact] of the robot TOML)", "left  sole x [-0.0680, 0.1310]",
+                        "right sole x [-0.0680, 0.1310] y [-0.0530, 0.0450]", "CoM height   0.51",
+                        "legs       leg    servo 1500/15 posture 1/1", "tasks        hands on; neck on; torso on;"})
+    EXPECT_NE(r.out.find(s), std::string::npos) << s << " in\n" << r.out;
+  EXPECT_EQ(r.out.find("warning"), std::string::npos) << r.out;
+  r = runTelewalk("model check " TELEWALK_SOURCE_DIR "/models/ergocub/robot.toml");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  for (const char* s : {"contact      collision-boxes (collision boxes of 'l_foot_front', 'l_foot_rear', 'r_foot_front'",
+                        "at z 0.0020 m in l_sole", "arms       arm    servo 510/5.1", "warning      placeholder effort limits",
+                        "l_hand_palm"})
+    EXPECT_NE(r.out.find(s), std::string::npos) << s << " in\n" << r.out;
+  r = runTelewalk("model check --json " TELEWALK_SOURCE_DIR "/models/ergocub/robot.toml");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(testing::isJsonObject(r.out)) << r.out;
+  for (const char* s : {"\"source\":\"collision-boxes\"", "\"com_height_m\":0.", "\"omega_radps\":", "\"joint_groups\":[",
+                        "\"tasks\":{\"hands\":\"on\"", "\"warnings\":[\"placeholder"})
+    EXPECT_NE(r.out.find(s), std::string::npos) << s << " in\n" << r.out;
+}
+
+TEST(CliModelCheck, WarnsWhenTheConfigOverridesTheCoMHeight) {
+  std::string walk = testing::readAll(TELEWALK_SOURCE_DIR "/config/walk_short.toml");
+  walk.replace(walk.find("gravity = 9.81"), 14, "gravity = 9.81\ncom_height = 0.60");
+  walk.replace(walk.find("../models/icub/robot.toml"), 25, kRobot);
+  const auto path = writeTemp("telewalk_cli_override.toml", walk);
+  const auto r = runTelewalk("model check " + kRobot + " --config " + path.string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("warning      [dcm] com_height = 0.600 m overrides the model's 0.51"), std::string::npos) << r.out;
+  std::filesystem::remove(path);
+}
+
+TEST(CliModelCheck, RobotDescriptionErrorsNameFileLineAndKey) {
+  std::string no_contact = shippedWith("urdf = \"" TELEWALK_SOURCE_DIR "/models/icub/icub.urdf\"",
+                                       "urdf = \"" TELEWALK_REALISTIC_URDF "\"");
+  no_contact.erase(no_contact.find("[contact]"), no_contact.find("[joint_groups.legs]") - no_contact.find("[contact]"));
+  const BadCase cases[] = {
+      {"back_beyond_front", shippedWith("left_sole_x = [-0.068, 0.131]", "left_sole_x = [0.131, -0.068]"),
+       ": key 'contact.left_sole_x': expected [back, front] with back < front"},
+      {"no_sole_frame", shippedWith("left_sole = \"l_sole\"", "left_sole = \"l_foot_sole\""),
+       ": key 'frames.left_sole': the URDF has no link (frame) named 'l_foot_sole'"},
+      {"group_unknown_joint", shippedWith("\"r_knee\", \"r_ankle_pitch\", \"r_ankle_roll\"]", "\"r_kne\", \"r_ankle_pitch\", \"r_ankle_roll\"]"),
+       ": key 'joint_groups.legs.joints': 'r_kne' is not a controlled joint"},
+      {"no_contact_source", no_contact, ": key 'contact': missing: no contact source for the left foot"},
+  };
+  for (const auto& c : cases) {
+    const auto path = writeTemp(std::string("telewalk_cli_robot_") + c.name + ".toml", c.text);
+    const auto r = runTelewalk("model check " + path.string());
+    EXPECT_EQ(r.exit_code, 2) << c.name << ": " << r.err;
+    // file:line:column: key '...': message
+    const auto at = r.err.find(path.string() + ":");
+    ASSERT_NE(at, std::string::npos) << c.name << ": " << r.err;
+    EXPECT_TRUE(std::isdigit(static_cast<unsigned char>(r.err[at + path.string().size() + 1]))) << c.name << ": " << r.err;
+    EXPECT_NE(r.err.find(c.expect), std::string::npos) << c.name << ": " << r.err;
+    // The walk command reports the same error for the same robot.
+    const auto w = runTelewalk("walk --config " TELEWALK_SOURCE_DIR "/config/walk_short.toml --robot " + path.string());
+    EXPECT_EQ(w.exit_code, 2) << c.name << ": " << w.err;
+    EXPECT_NE(w.err.find(c.expect), std::string::npos) << c.name << ": " << w.err;
+    std::filesystem::remove(path);
+  }
+}
+
+TEST(CliWalk, RobotSpecificKeysInAWalkConfigAreErrors) {
+  for (const auto& [table, line, key] :
+       {std::tuple{"[feet]", "sole_x = [-0.068, 0.131]", "feet.sole_x"},
+        std::tuple{"[feet]", "zmp_box_y = [-0.045, 0.05]", "feet.zmp_box_y"},
+        std::tuple{"[sim]", "servo_kp = 300.0", "sim.servo_kp"},
+        std::tuple{"[whole_body_qp]", "posture_by_joint = { hip = [1.0, 1.0] }", "whole_body_qp.posture_by_joint"}}) {
+    std::string walk = testing::readAll(TELEWALK_SOURCE_DIR "/config/walk_short.toml");
+    walk.replace(walk.find(table), std::string(table).size(), std::string(table) + "\n" + line);
+    walk.replace(walk.find("../models/icub/robot.toml"), 25, kRobot);
+    const auto path = writeTemp("telewalk_cli_walk_robot_key.toml", walk);
+    const auto r = runTelewalk("walk --config " + path.string());
+    EXPECT_EQ(r.exit_code, 2) << key << ": " << r.err;
+    EXPECT_NE(r.err.find(std::string("key '") + key + "'"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("robot TOML"), std::string::npos) << r.err;
+    std::filesystem::remove(path);
+  }
 }
 
 TEST(CliModelCheck, MalformedUrdfExitsWithTwo) {

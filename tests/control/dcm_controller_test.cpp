@@ -43,7 +43,7 @@ TEST(DcmController, SaturatesOntoThePolygonAndStopsIntegrating) {
   c.reset({0, 0});
   trajectory::SupportPolygon poly;
   const trajectory::PlanarPose foot{0.0, 0.0, 0.0};
-  poly.setFromFeet(trajectory::SoleBox{-0.02, 0.05, -0.045, 0.05}, &foot, nullptr);
+  poly.setFromFeet(trajectory::SoleBox::mirrored({-0.02, 0.05, -0.045, 0.05}), &foot, nullptr);
   trajectory::DcmState r;  // at rest at the origin
   const Eigen::Vector2d xi(0.10, 0.0);  // far ahead: the law asks for 0.18 m
   for (int k = 0; k < 100; ++k) {

@@ -15,7 +15,7 @@ TEST(WalkingControllerAlloc, StepDoesNotAllocate) {
   ASSERT_TRUE(testing::AllocationCounter::enabled());
   const auto robot = model::RobotDescription::load(TELEWALK_SOURCE_DIR "/models/icub/robot.toml");
   const auto cfg = io::ConfigFile::load(TELEWALK_SOURCE_DIR "/config/walk.toml");
-  const auto options = WalkingControllerOptions::fromConfig(cfg.root());
+  const auto options = WalkingControllerOptions::fromConfig(cfg.root(), robot);
   WalkingController ctl(robot, options, qp::makeSolver("active-set"));
   io::RobotMeasurement m;
   m.joint_positions = robot.home_posture;

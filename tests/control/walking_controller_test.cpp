@@ -12,7 +12,7 @@ namespace {
 struct Standing {
   model::RobotDescription robot = model::RobotDescription::load(TELEWALK_SOURCE_DIR "/models/icub/robot.toml");
   io::ConfigFile cfg = io::ConfigFile::load(TELEWALK_SOURCE_DIR "/config/walk.toml");
-  WalkingControllerOptions options = WalkingControllerOptions::fromConfig(cfg.root());
+  WalkingControllerOptions options = WalkingControllerOptions::fromConfig(cfg.root(), robot);
   io::RobotMeasurement m;
   Standing() {
     m.joint_positions = robot.home_posture;

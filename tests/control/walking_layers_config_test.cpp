@@ -44,7 +44,7 @@ TEST(WalkingLayersConfig, ShippedFileLoadsWithTheDefaults) {
   EXPECT_EQ(o.trajectory.planner.max_step_length, d_traj.planner.max_step_length);
   EXPECT_EQ(o.trajectory.planner.switch_over_swing_ratio, d_traj.planner.switch_over_swing_ratio);
   EXPECT_EQ(o.trajectory.feet.swing_height, d_traj.feet.swing_height);
-  EXPECT_EQ(o.trajectory.feet.zmp_box.y_max, d_traj.feet.zmp_box.y_max);
+  EXPECT_EQ(o.trajectory.feet.zmp_box.left.y_max, d_traj.feet.zmp_box.left.y_max);
   EXPECT_EQ(o.trajectory.dcm.com_height, d_traj.dcm.com_height);
   const SimplifiedModelController::Options d_ctrl;
   EXPECT_EQ(o.control.type, SimplifiedModelController::Type::Instantaneous);

@@ -30,7 +30,11 @@ TEST(WholeBodyQp, CoMMovesFeetStayHandsFollow) {
   p.hand_weight_standing.tail<3>().setConstant(0.01);
   // The arms' postural task pulls back towards the home posture (the paper's "large hand error");
   // soften it so the hand can show that it tracks.
-  p.posture_by_joint = {{"shoulder", {0.02, 1.0}}, {"elbow", {0.02, 1.0}}};
+  for (auto& g : f.robot.groups)
+    if (g.role == model::JointRole::Arm) {
+      g.posture_weight = 0.02;
+      g.posture_gain = 1.0;
+    }
   WholeBodyQp qp(f.robot, p, qp::makeSolver("active-set"));
   const Eigen::Isometry3d L0 = f.ref.left_foot, R0 = f.ref.right_foot;
   f.ref.com_position += Eigen::Vector3d(0.02, 0.03, -0.01);

@@ -76,6 +76,166 @@ TEST_F(RobotTomlTest, ShippedRobotLoads) {
   EXPECT_EQ(r.model.lockedJoints().size(), 6u);  // the wrists
 }
 
+TEST_F(RobotTomlTest, ShippedIcubDeclaresItsSolesAndGroups) {
+  const RobotDescription r = RobotDescription::load(kShipped);
+  EXPECT_EQ(r.contact.source, RobotContact::Source::Declared);
+  EXPECT_DOUBLE_EQ(r.contact.sole[0].x_min, -0.068);
+  EXPECT_DOUBLE_EQ(r.contact.sole[0].x_max, 0.131);
+  EXPECT_DOUBLE_EQ(r.contact.sole[1].y_min, -0.053);
+  EXPECT_TRUE(r.contact.zmp_box_declared);
+  EXPECT_DOUBLE_EQ(r.contact.zmp_offset.x(), 0.015);
+  // The declared soles are the URDF's foot boxes (the base model has them too).
+  EXPECT_EQ(r.model.collisionShapes().size(), 2u);
+  // CoM height at the home posture: the value the walk configs used to carry by hand (0.513 m).
+  EXPECT_NEAR(r.derived.com_height_m, 0.513, 0.005);
+  EXPECT_NEAR(r.derived.omega_radps, std::sqrt(9.81 / r.derived.com_height_m), 1e-12);
+  ASSERT_EQ(r.groups.size(), 5u);
+  EXPECT_EQ(r.joint_role[r.model.jointIndex("l_knee")], JointRole::Leg);
+  EXPECT_EQ(r.joint_role[r.model.jointIndex("neck_yaw")], JointRole::Neck);
+  EXPECT_EQ(r.groups[r.joint_group[r.model.jointIndex("r_elbow")]].posture_weight, 0.15);
+  for (int j = 0; j < r.model.nJoints(); ++j) EXPECT_GE(r.joint_group[j], 0) << r.model.joint(j).name;
+  EXPECT_TRUE(r.warnings.empty()) << r.warnings.front();
+}
+
+TEST(ErgoCubToml, LoadsWithSolesFromTheFootBoxes) {
+  const RobotDescription r = RobotDescription::load(TELEWALK_SOURCE_DIR "/models/ergocub/robot.toml");
+  EXPECT_GE(r.model.totalMass(), 55.0);
+  EXPECT_LE(r.model.totalMass(), 57.0);
+  EXPECT_EQ(r.model.nJoints(), 26);
+  EXPECT_EQ(r.model.frame(r.frames.left_hand).name, "l_hand_palm");
+  // 30 finger joints, all locked inside their ranges (which exclude 0), plus the wrists.
+  int fingers = 0;
+  for (const auto& [name, v] : r.model.lockedJoints())
+    if (name.find("_prox") != std::string::npos || name.find("_mid") != std::string::npos ||
+        name.find("_dist") != std::string::npos) {
+      ++fingers;
+      EXPECT_GT(v, 0.04) << name;
+    }
+  EXPECT_EQ(fingers, 30);
+  // No [contact]: the front and rear boxes (0.117 x 0.1 m, 2 mm above the sole frame) merged into the foot.
+  EXPECT_EQ(r.contact.source, RobotContact::Source::CollisionBoxes);
+  EXPECT_NE(r.contact.detail.find("l_foot_front"), std::string::npos) << r.contact.detail;
+  EXPECT_NE(r.contact.detail.find("r_foot_rear"), std::string::npos) << r.contact.detail;
+  for (int f = 0; f < 2; ++f) {
+    EXPECT_NEAR(r.contact.sole[f].x_max - r.contact.sole[f].x_min, 2 * 0.117, 1e-9);
+    EXPECT_NEAR(r.contact.sole[f].y_max - r.contact.sole[f].y_min, 0.1, 1e-9);
+    EXPECT_NEAR(r.contact.sole[f].z, 0.002, 1e-9);
+  }
+  EXPECT_FALSE(r.contact.zmp_box_declared);
+  // A larger robot: CoM height derived at its home posture (hip 10, knee -42, ankle -25, torso 10 deg).
+  EXPECT_GT(r.derived.com_height_m, 0.62);
+  EXPECT_LT(r.derived.com_height_m, 0.75);
+  // The neck's placeholder limits are capped, with a warning.
+  const int neck = r.model.jointIndex("neck_pitch");
+  EXPECT_GE(r.model.joint(neck).effort_limit, 1e4);
+  EXPECT_DOUBLE_EQ(r.effort_limits[neck], 20.0);
+  EXPECT_DOUBLE_EQ(r.velocity_limits[neck], 3.0);
+  ASSERT_EQ(r.warnings.size(), 2u);
+  EXPECT_NE(r.warnings[0].find("neck_pitch"), std::string::npos) << r.warnings[0];
+}
+
+TEST_F(RobotTomlTest, ContactBackBeyondFront) {
+  expectError(replace("left_sole_x = [-0.068, 0.131]", "left_sole_x = [0.131, -0.068]"), "contact.left_sole_x",
+              "back < front");
+}
+
+TEST_F(RobotTomlTest, ContactRightBeyondLeft) {
+  expectError(replace("right_sole_y = [-0.053, 0.045]", "right_sole_y = [0.045, -0.053]"), "contact.right_sole_y",
+              "right < left");
+}
+
+TEST_F(RobotTomlTest, ContactMissingKey) {
+  expectError(replace("right_sole_x = [-0.068, 0.131]\n", ""), "contact.right_sole_x", "missing", false);
+}
+
+TEST_F(RobotTomlTest, ZmpBoxOutsideTheSole) {
+  expectError(replace("left_zmp_x = [-0.02, 0.05]", "left_zmp_x = [-0.1, 0.05]"), "contact.left_zmp_x", "inside");
+}
+
+TEST_F(RobotTomlTest, NoContactTableUsesTheFootBoxes) {
+  const auto a = text_.find("[contact]"), b = text_.find("[joint_groups.legs]");
+  const auto path = dir_ / "robot.toml";
+  std::ofstream(path) << std::string(text_).erase(a, b - a);
+  const RobotDescription r = RobotDescription::load(path);
+  EXPECT_EQ(r.contact.source, RobotContact::Source::CollisionBoxes);
+  EXPECT_NEAR(r.contact.sole[0].x_min, -0.068, 1e-12);
+  EXPECT_NEAR(r.contact.sole[0].y_max, 0.053, 1e-12);
+  EXPECT_NEAR(r.contact.sole[1].y_min, -0.053, 1e-12);
+  EXPECT_NEAR(r.contact.sole[0].z, 0.0, 1e-12);
+}
+
+TEST_F(RobotTomlTest, NoContactSource) {
+  // The mesh-only realistic variant (like the public iCub URDF) without [contact]: nothing to stand on.
+  std::string t = withUrdf(TELEWALK_REALISTIC_URDF);
+  const auto a = t.find("[contact]"), b = t.find("[joint_groups.legs]");
+  t.erase(a, b - a);
+  const auto path = dir_ / "robot.toml";
+  std::ofstream(path) << t;
+  try {
+    RobotDescription::load(path);
+    FAIL() << "loaded a robot with no contact source";
+  } catch (const io::ConfigError& e) {
+    EXPECT_EQ(e.file(), path.string());
+    EXPECT_EQ(e.key(), "contact");
+    EXPECT_GT(e.line(), 0);
+    for (const char* s : {"no [contact]", "l_sole", "mesh", "left_sole_x = [back, front]", "right_sole_y"})
+      EXPECT_NE(e.reason().find(s), std::string::npos) << s << " in " << e.what();
+  }
+}
+
+TEST_F(RobotTomlTest, RealisticVariantWithContactLoads) {
+  // Mesh-only geometry, root x backward: [contact] is the only contact source, and the CoM height
+  // derived at the home posture is the base model's (the same physical robot).
+  const auto path = dir_ / "robot.toml";
+  std::ofstream(path) << withUrdf(TELEWALK_REALISTIC_URDF);
+  const RobotDescription r = RobotDescription::load(path);
+  EXPECT_EQ(r.model.collisionShapes().size(), 0u);
+  EXPECT_GT(r.model.nMeshCollisions(), 0);
+  EXPECT_EQ(r.contact.source, RobotContact::Source::Declared);
+  const RobotDescription base = RobotDescription::load(kShipped);
+  EXPECT_NEAR(r.derived.com_height_m, base.derived.com_height_m, 1e-9);
+}
+
+TEST_F(RobotTomlTest, GroupWithUnknownJoint) {
+  expectError(replace("joints = [\"torso_pitch\", \"torso_roll\", \"torso_yaw\"]",
+                      "joints = [\"torso_pitch\", \"torso_rol\", \"torso_yaw\"]"),
+              "joint_groups.torso.joints", "'torso_rol' is not a controlled joint");
+}
+
+TEST_F(RobotTomlTest, GroupWithLockedJoint) {
+  expectError(replace("joints = [\"l_elbow\", \"r_elbow\"]", "joints = [\"l_elbow\", \"l_wrist_pitch\"]"),
+              "joint_groups.elbows.joints", "it is locked");
+}
+
+TEST_F(RobotTomlTest, JointInTwoGroups) {
+  expectError(replace("joints = [\"l_elbow\", \"r_elbow\"]", "joints = [\"l_elbow\", \"neck_yaw\"]"),
+              "joint_groups.neck.joints", "already in group 'elbows'");
+}
+
+TEST_F(RobotTomlTest, GroupBadRole) {
+  expectError(replace("role = \"neck\"", "role = \"head\""), "joint_groups.neck.role", "expected one of");
+}
+
+TEST_F(RobotTomlTest, GroupNegativeGain) {
+  expectError(replace("servo_kp = 300.0\nservo_kd = 3.0\nposture_weight = 0.15", "servo_kp = -300.0\nservo_kd = 3.0\nposture_weight = 0.15"),
+              "joint_groups.elbows.servo_kp", "expected a value in");
+}
+
+TEST_F(RobotTomlTest, NoNeckGroupTurnsTheNeckTaskOff) {
+  const auto a = text_.find("[joint_groups.neck]");
+  const auto path = dir_ / "robot.toml";
+  std::ofstream(path) << std::string(text_).erase(a);
+  const RobotDescription r = RobotDescription::load(path);
+  EXPECT_FALSE(r.hasRole(JointRole::Neck));
+  EXPECT_EQ(r.joint_group[r.model.jointIndex("neck_pitch")], -1);
+  ASSERT_EQ(r.warnings.size(), 1u);
+  EXPECT_NE(r.warnings[0].find("neck"), std::string::npos);
+}
+
+TEST_F(RobotTomlTest, LimitsCapOutOfRange) {
+  expectError(text_ + "\n[limits]\neffort_cap_nm = 1e5\n", "limits.effort_cap_nm", "expected a value in");
+}
+
 TEST_F(RobotTomlTest, SyntaxErrorHasLineAndColumn) {
   const auto path = dir_ / "robot.toml";
   std::ofstream(path) << "[robot]\nname = \"x\"\nurdf = \n";

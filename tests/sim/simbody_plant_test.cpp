@@ -23,7 +23,7 @@ struct Standing {
 TEST(SimbodyPlant, StandsInHomePosture) {
   Standing st;
   SimbodyPlantOptions opt;
-  SimbodyPlant plant(st.robot.model, st.robot.frames.left_sole, st.robot.frames.right_sole, opt);
+  SimbodyPlant plant(st.robot, opt);
   plant.reset(st.X_WB, st.robot.home_posture);
   io::RobotMeasurement m;
   m.joint_positions.resize(plant.nJoints());
@@ -49,7 +49,7 @@ TEST(SimbodyPlant, StandsInHomePosture) {
 
 TEST(SimbodyPlant, RejectsBadReferences) {
   Standing st;
-  SimbodyPlant plant(st.robot.model, st.robot.frames.left_sole, st.robot.frames.right_sole, {});
+  SimbodyPlant plant(st.robot, {});
   plant.reset(st.X_WB, st.robot.home_posture);
   Eigen::VectorXd q = st.robot.home_posture;
   q[3] = std::numeric_limits<double>::quiet_NaN();
@@ -62,10 +62,9 @@ TEST(SimbodyPlant, FallsWhenServosLetGo) {
   // With very weak servos the robot collapses, and the plant says so.
   Standing st;
   SimbodyPlantOptions opt;
-  opt.servo_kp = 1.0;
-  opt.servo_kd = 0.1;
-  opt.servo_gains.clear();
-  SimbodyPlant plant(st.robot.model, st.robot.frames.left_sole, st.robot.frames.right_sole, opt);
+  opt.servo_default_stiffness = 0.005;  // kp about 1 N m/rad
+  for (auto& g : st.robot.groups) g.servo_kp = g.servo_kd = -1;  // every joint on the default
+  SimbodyPlant plant(st.robot, opt);
   plant.reset(st.X_WB, st.robot.home_posture);
   for (int k = 0; k < 300 && !plant.fallState().fallen; ++k) plant.waitForNextCycle();
   EXPECT_TRUE(plant.fallState().fallen);

@@ -97,7 +97,7 @@ TEST(WalkingTrajectory, ShippedConfigLoads) {
   const auto o = shippedOptions();
   EXPECT_DOUBLE_EQ(o.control_period_s, 0.01);
   EXPECT_DOUBLE_EQ(o.planner.nominal_width, 0.16);
-  EXPECT_DOUBLE_EQ(o.feet.zmp_box.x_max, 0.05);
+  EXPECT_DOUBLE_EQ(o.feet.zmp_box.left.x_max, 0.05);
   EXPECT_NEAR(o.dcm.omega(), std::sqrt(9.81 / 0.53), 1e-12);
 }
 

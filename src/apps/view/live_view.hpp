@@ -23,6 +23,16 @@
 
 namespace telewalk::apps {
 
+/// The view's sole rectangles from the robot description.
+inline void setSoles(const model::RobotDescription& robot, io::ViewServerOptions& o) {
+  const model::SoleRectangle& l = robot.contact.sole[0];
+  const model::SoleRectangle& r = robot.contact.sole[1];
+  o.sole_x = {l.x_min, l.x_max};
+  o.sole_y = {l.y_min, l.y_max};
+  o.right_sole_x = {r.x_min, r.x_max};
+  o.right_sole_y = {r.y_min, r.y_max};
+}
+
 class LiveView {
  public:
   /// Starts serving on 127.0.0.1:port (0: any free port) and prints the address on stderr (stdout
@@ -36,6 +46,7 @@ class LiveView {
     o.web_root = index->parent_path();
     o.urdf = robot.urdf_path;
     for (int j = 0; j < robot.model.nJoints(); ++j) o.joint_names.push_back(robot.model.joint(j).name);
+    setSoles(robot, o);
     o.mode = "live";
     o.solver = solver;
     server_ = std::make_unique<io::ViewServer>(o);

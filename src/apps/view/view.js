@@ -65,8 +65,9 @@ let info = { joint_names: [], sole_x: [-0.068, 0.131], sole_y: [-0.045, 0.053], 
 let robot = null;
 
 function soleCorners(x, y, yaw, side) {
-  const [x0, x1] = info.sole_x;
-  const [y0, y1] = side === 0 ? info.sole_y : [-info.sole_y[1], -info.sole_y[0]];
+  // Each foot's rectangle in its own sole frame (the robot description's [contact]).
+  const [x0, x1] = side === 0 || !info.right_sole_x ? info.sole_x : info.right_sole_x;
+  const [y0, y1] = side === 0 ? info.sole_y : (info.right_sole_y || [-info.sole_y[1], -info.sole_y[0]]);
   const c = Math.cos(yaw), s = Math.sin(yaw);
   return [[x0, y0], [x1, y0], [x1, y1], [x0, y1]].map(([u, v]) => [x + c * u - s * v, y + s * u + c * v]);
 }

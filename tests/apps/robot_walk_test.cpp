@@ -1,0 +1,69 @@
+// Any humanoid (issue 11): the same walk configs walk the iCub, its mesh-only realistic variant (soles
+// from [contact]) and the ergoCub-class robot (soles from its foot collision boxes), only the robot
+// swapped: no fall, final position error < 0.1 m, no QP failure.
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "apps/walk_run.hpp"
+#include "cli_support.hpp"
+
+namespace telewalk::apps {
+namespace {
+
+const std::filesystem::path kIcub = TELEWALK_SOURCE_DIR "/models/icub/robot.toml";
+const std::filesystem::path kErgoCub = TELEWALK_SOURCE_DIR "/models/ergocub/robot.toml";
+const std::filesystem::path kShort = TELEWALK_SOURCE_DIR "/config/walk_short.toml";
+const std::filesystem::path kFull = TELEWALK_SOURCE_DIR "/config/walk.toml";
+
+WalkSummary walk(const std::filesystem::path& config, const std::filesystem::path& robot) {
+  WalkRunOptions opt;
+  opt.config = config;
+  opt.robot = robot;
+  const WalkSummary s = runWalk(opt);
+  std::printf("%s on %s: fell %d, final error %.3f m / %.1f deg, %d steps, QP failures %ld in %ld, CoM height %.3f m\n",
+              s.robot.c_str(), config.filename().c_str(), s.fell, s.final_position_error_m, s.final_yaw_error_deg,
+              s.steps, s.qp_failures, s.qp_solves, s.com_height_m);
+  return s;
+}
+
+void expectWalked(const WalkSummary& s, int min_steps) {
+  EXPECT_FALSE(s.fell) << s.fall_reason << " at " << s.fall_time_s;
+  EXPECT_TRUE(s.scenario_completed);
+  EXPECT_LT(s.final_position_error_m, 0.1);
+  EXPECT_LT(s.final_yaw_error_deg, 10.0);
+  EXPECT_EQ(s.qp_failures, 0);
+  EXPECT_GE(s.steps, min_steps);
+}
+
+TEST(AnyRobot, MeshOnlyIcubWalksOnItsDeclaredSoles) {
+  // The realistic variant has no primitive collision at all: without [contact] it cannot stand.
+  std::string t = testing::readAll(kIcub);
+  t.replace(t.find("urdf = \"icub.urdf\""), 18, "urdf = \"" TELEWALK_REALISTIC_URDF "\"");
+  const auto path = std::filesystem::temp_directory_path() / "telewalk_realistic_icub_robot.toml";
+  std::ofstream(path) << t;
+  const WalkSummary s = walk(kShort, path);
+  expectWalked(s, 4);
+  EXPECT_EQ(s.robot, "icub-2.5-telewalk");
+  EXPECT_NEAR(s.com_height_m, 0.513, 0.005);
+  std::filesystem::remove(path);
+}
+
+TEST(AnyRobot, ErgoCubWalksTheShortWalkFromTheCommandLine) {
+  const auto r = testing::runTelewalk("walk --config " + kShort.string() + " --robot " + kErgoCub.string() + " --json");
+  EXPECT_EQ(r.exit_code, 0) << r.err << r.out;
+  ASSERT_TRUE(testing::isJsonObject(r.out)) << r.out;
+  for (const char* key : {"\"fell\":false", "\"qp_failures\":0", "\"scenario_completed\":true",
+                          "\"robot\":\"ergocub-class-telewalk\"", "placeholder effort limits"})
+    EXPECT_NE(r.out.find(key), std::string::npos) << key << " in " << r.out;
+  const auto e = r.out.find("\"final_position_error_m\":");
+  ASSERT_NE(e, std::string::npos);
+  EXPECT_LT(std::stod(r.out.substr(e + 25)), 0.1) << r.out;
+}
+
+TEST(AnyRobot, ErgoCubWalksTheFullScriptedWalk) { expectWalked(walk(kFull, kErgoCub), 25); }
+
+TEST(AnyRobot, IcubWalksTheFullScriptedWalk) { expectWalked(walk(kFull, kIcub), 25); }
+
+}  // namespace
+}  // namespace telewalk::apps
