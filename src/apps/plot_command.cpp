@@ -93,6 +93,17 @@ int runPlot(const PlotOptions& o) {
     w.endObject();
   }
   w.endArray();
+  // The sole rectangles of the robot description, for the support polygon.
+  w.key("soles");
+  w.beginObject();
+  for (int f = 0; f < 2; ++f) {
+    const model::SoleRectangle& r = robot.contact.sole[f];
+    w.key(f == 0 ? "left" : "right");
+    w.beginArray();
+    for (double v : {r.x_min, r.x_max, r.y_min, r.y_max}) w.value(v);
+    w.endArray();
+  }
+  w.endObject();
   w.endObject();
   const fs::path limits = fs::temp_directory_path() / fmt::format("telewalk_plot_limits_{}.json", getpid());
   std::ofstream(limits) << w.str();

@@ -49,6 +49,39 @@ TEST(AnyRobot, MeshOnlyIcubWalksOnItsDeclaredSoles) {
   std::filesystem::remove(path);
 }
 
+// `text` with the first `from` replaced by `to` (which must be there).
+std::string replaced(std::string text, const std::string& from, const std::string& to) {
+  const auto pos = text.find(from);
+  EXPECT_NE(pos, std::string::npos) << from;
+  return pos == std::string::npos ? text : text.replace(pos, from.size(), to);
+}
+
+TEST(AnyRobot, OptionalChainsNoNeckFewerArmJointsWalk) {
+  // The iCub with its neck and elbows locked (no neck joints, three joints per arm): it loads, the neck
+  // task is off (and said so), and it walks with the same walk config.
+  std::string t = testing::readAll(kIcub);
+  t = replaced(t, "urdf = \"icub.urdf\"", "urdf = \"" TELEWALK_SOURCE_DIR "/models/icub/icub.urdf\"");
+  t = replaced(t, "\"l_shoulder_yaw\", \"l_elbow\",", "\"l_shoulder_yaw\",");
+  t = replaced(t, "\"r_shoulder_yaw\", \"r_elbow\",", "\"r_shoulder_yaw\",");
+  t = replaced(t, "  \"neck_pitch\", \"neck_roll\", \"neck_yaw\",\n", "");
+  for (const char* home : {"l_elbow = 30.0\n", "r_elbow = 30.0\n", "neck_pitch = 0.0\n", "neck_roll = 0.0\n", "neck_yaw = 0.0\n"})
+    t = replaced(t, std::string("\n") + home, "\n");  // their home entries
+  t = replaced(t, "[joints.locked_deg]\n", "[joints.locked_deg]\nl_elbow = 30.0\nr_elbow = 30.0\nneck_pitch = 0.0\nneck_roll = 0.0\nneck_yaw = 0.0\n");
+  t.erase(t.find("[joint_groups.elbows]"));          // the elbow and neck groups are the last two
+  const auto path = std::filesystem::temp_directory_path() / "telewalk_icub_no_neck_robot.toml";
+  std::ofstream(path) << t;
+  const auto check = testing::runTelewalk("model check " + path.string());
+  ASSERT_EQ(check.exit_code, 0) << check.err;
+  EXPECT_NE(check.out.find("21 controlled joints"), std::string::npos) << check.out;
+  EXPECT_NE(check.out.find("neck off (no joint group with role \"neck\")"), std::string::npos) << check.out;
+  EXPECT_NE(check.out.find("hands on"), std::string::npos) << check.out;
+  const WalkSummary s = walk(kShort, path);
+  expectWalked(s, 4);
+  ASSERT_EQ(s.warnings.size(), 1u);
+  EXPECT_NE(s.warnings[0].find("neck"), std::string::npos) << s.warnings[0];
+  std::filesystem::remove(path);
+}
+
 TEST(AnyRobot, ErgoCubWalksTheShortWalkFromTheCommandLine) {
   const auto r = testing::runTelewalk("walk --config " + kShort.string() + " --robot " + kErgoCub.string() + " --json");
   EXPECT_EQ(r.exit_code, 0) << r.err << r.out;

@@ -134,6 +134,29 @@ TEST(ErgoCubToml, LoadsWithSolesFromTheFootBoxes) {
   EXPECT_NE(r.warnings[0].find("neck_pitch"), std::string::npos) << r.warnings[0];
 }
 
+TEST(ErgoCubToml, AFingerLeftAtZeroIsOutsideItsRange) {
+  // The finger ranges exclude 0: a finger joint that is not listed (locked at 0) is an error.
+  std::ifstream in(TELEWALK_SOURCE_DIR "/models/ergocub/robot.toml");
+  std::string t(std::istreambuf_iterator<char>(in), {});
+  t.replace(t.find("l_index_mid = 10.0\n"), 19, "");
+  t.replace(t.find("urdf = \"ergocub.urdf\""), 21, "urdf = \"" TELEWALK_SOURCE_DIR "/models/ergocub/ergocub.urdf\"");
+  const auto path = std::filesystem::temp_directory_path() / "telewalk_ergocub_finger.toml";
+  std::ofstream(path) << t;
+  try {
+    RobotDescription::load(path);
+    FAIL() << "a finger locked at 0 was accepted";
+  } catch (const io::ConfigError& e) {
+    EXPECT_EQ(e.key(), "joints.locked_deg");
+    EXPECT_NE(e.reason().find("'l_index_mid' at 0 (not listed: locked at 0) is outside its limits"), std::string::npos)
+        << e.what();
+  }
+  std::filesystem::remove(path);
+}
+
+TEST_F(RobotTomlTest, LockedOutsideItsLimits) {
+  expectError(replace("l_wrist_pitch = 0.0", "l_wrist_pitch = 40.0"), "joints.locked_deg", "outside its limits");
+}
+
 TEST_F(RobotTomlTest, ContactBackBeyondFront) {
   expectError(replace("left_sole_x = [-0.068, 0.131]", "left_sole_x = [0.131, -0.068]"), "contact.left_sole_x",
               "back < front");

@@ -29,9 +29,9 @@ FIGURES = {
     "joints.png": (1600, 1300),
     "solver_time.png": (1400, 700),
 }
-# Left sole box in the l_sole frame (config/walk.toml [feet] sole_x, sole_y); y mirrored for the right.
-SOLE_X = (-0.068, 0.131)
-SOLE_Y_LEFT = (-0.045, 0.053)
+# Sole rectangles (x_min, x_max, y_min, y_max), each in its sole frame: the robot description's [contact],
+# passed in LIMITS.json "soles" by `telewalk plot`; the iCub's when absent.
+SOLES = {"left": (-0.068, 0.131, -0.045, 0.053), "right": (-0.068, 0.131, -0.053, 0.045)}
 
 REQUIRED = {
     "t": 1, "com_measured": 3, "com_desired": 3, "dcm_measured": 2, "dcm_desired": 2,
@@ -83,8 +83,8 @@ def feet_yaw(d, side):
 
 
 def sole_corners(x, y, yaw, side):
-    ylo, yhi = SOLE_Y_LEFT if side == "left" else (-SOLE_Y_LEFT[1], -SOLE_Y_LEFT[0])
-    local = np.array([[SOLE_X[0], ylo], [SOLE_X[1], ylo], [SOLE_X[1], yhi], [SOLE_X[0], yhi]])
+    x0, x1, ylo, yhi = SOLES[side]
+    local = np.array([[x0, ylo], [x1, ylo], [x1, yhi], [x0, yhi]])
     c, s = math.cos(yaw), math.sin(yaw)
     R = np.array([[c, -s], [s, c]])
     return local @ R.T + np.array([x, y])
@@ -287,7 +287,11 @@ def main(argv):
     limits = None
     if args.limits:
         with open(args.limits) as f:
-            limits = json.load(f)["joints"]
+            spec = json.load(f)
+        limits = spec["joints"]
+        for side in ("left", "right"):
+            if side in spec.get("soles", {}):
+                SOLES[side] = tuple(spec["soles"][side])
         if len(limits) != d["joints_measured"].shape[1]:
             print(f"plot_log.py: {len(limits)} joint limits for {d['joints_measured'].shape[1]} logged joints",
                   file=sys.stderr)
