@@ -18,3 +18,5 @@ telewalk_add_test(NAME control_walking_controller_alloc_test SOURCES walking_con
                   LIBS telewalk_control telewalk_test_support LABELS alloc)
 telewalk_add_test(NAME control_walking_controller_test SOURCES walking_controller_test.cpp
                   LIBS telewalk_control LABELS unit)
+telewalk_add_test(NAME control_robot_geometry_test SOURCES robot_geometry_test.cpp
+                  LIBS telewalk_control LABELS unit)

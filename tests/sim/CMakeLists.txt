@@ -14,3 +14,5 @@ target_compile_definitions(sim_simbody_crosscheck_test PRIVATE TELEWALK_REALISTI
 
 telewalk_add_test(NAME sim_simbody_plant_test SOURCES simbody_plant_test.cpp
                   LIBS telewalk_sim telewalk_model LABELS unit)
+add_dependencies(sim_simbody_plant_test icub_realistic_urdf)
+target_compile_definitions(sim_simbody_plant_test PRIVATE TELEWALK_REALISTIC_URDF="${_variant}")

@@ -2,6 +2,9 @@
 // the weight, the measurements are consistent, and bad references are rejected.
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <fstream>
+
 #include "model/robot_description.hpp"
 #include "model/stance.hpp"
 #include "sim/simbody_plant.hpp"
@@ -10,9 +13,10 @@ namespace telewalk::sim {
 namespace {
 
 struct Standing {
-  model::RobotDescription robot = model::RobotDescription::load(TELEWALK_SOURCE_DIR "/models/icub/robot.toml");
+  model::RobotDescription robot;
   Eigen::Isometry3d X_WB;
-  Standing() {
+  explicit Standing(const std::filesystem::path& toml = TELEWALK_SOURCE_DIR "/models/icub/robot.toml")
+      : robot(model::RobotDescription::load(toml)) {
     model::RobotData d(robot.model);
     // Left sole flat on the ground (z = 0); the home posture puts the right sole level with it.
     X_WB = model::basePoseFromFrame(robot.model, d, robot.home_posture, robot.frames.left_sole,
@@ -45,6 +49,58 @@ TEST(SimbodyPlant, StandsInHomePosture) {
   RecordProperty("real_time_factor", std::to_string(plant.integrationWallSeconds() / 2.0));
   std::printf("standing: %.3f wall s per simulated s, %d contact points\n", plant.integrationWallSeconds() / 2.0,
               plant.nContactPoints());
+}
+
+// Stands 2 s; the feet carry the weight, and both feet touch at the corners of their sole rectangles.
+void expectStands(Standing& st) {
+  SimbodyPlant plant(st.robot, {});
+  EXPECT_EQ(plant.nContactPoints(), 8);
+  plant.reset(st.X_WB, st.robot.home_posture);
+  io::RobotMeasurement m;
+  m.joint_positions.resize(plant.nJoints());
+  m.joint_velocities.resize(plant.nJoints());
+  for (int k = 0; k < 200; ++k) plant.waitForNextCycle();
+  ASSERT_FALSE(plant.fallState().fallen) << plant.fallState().reason;
+  ASSERT_TRUE(plant.read(m));
+  const double weight = st.robot.model.totalMass() * 9.81;
+  EXPECT_NEAR(m.left_foot_wrench[2] + m.right_foot_wrench[2], weight, 0.02 * weight);
+  EXPECT_GT(m.left_foot_wrench[2], 0.3 * weight);
+  EXPECT_GT(m.right_foot_wrench[2], 0.3 * weight);
+  // The contact plane is z = rect.z in the sole frame: the base settles by that and the compression.
+  EXPECT_NEAR(plant.trueBasePose().translation().z(), st.X_WB.translation().z() - st.robot.contact.sole[0].z, 0.01);
+}
+
+TEST(SimbodyPlant, MeshOnlyRobotStandsOnItsDeclaredSoles) {
+  // The realistic variant has no collision primitive: the [contact] rectangles are all it stands on.
+  std::ifstream in(TELEWALK_SOURCE_DIR "/models/icub/robot.toml");
+  std::string t(std::istreambuf_iterator<char>(in), {});
+  t.replace(t.find("urdf = \"icub.urdf\""), 18, "urdf = \"" TELEWALK_REALISTIC_URDF "\"");
+  const auto path = std::filesystem::temp_directory_path() / "telewalk_plant_realistic.toml";
+  std::ofstream(path) << t;
+  Standing st(path);
+  ASSERT_EQ(st.robot.model.collisionShapes().size(), 0u);
+  expectStands(st);
+  std::filesystem::remove(path);
+}
+
+TEST(SimbodyPlant, ErgoCubStandsOnItsFootBoxes) {
+  Standing st(TELEWALK_SOURCE_DIR "/models/ergocub/robot.toml");
+  expectStands(st);
+}
+
+TEST(SimbodyPlant, ServoGainsFromGroupsElseScaledByTheRobot) {
+  Standing st;
+  const int knee = st.robot.model.jointIndex("l_knee"), elbow = st.robot.model.jointIndex("r_elbow");
+  st.robot.groups[st.robot.joint_group[elbow]].servo_kp = -1;  // this group now sets no gains
+  SimbodyPlantOptions opt;
+  opt.servo_default_stiffness = 3.0;
+  opt.servo_default_damping_s = 0.02;
+  SimbodyPlant plant(st.robot, opt);
+  EXPECT_DOUBLE_EQ(plant.servoKp()[knee], 1500.0);
+  EXPECT_DOUBLE_EQ(plant.servoKd()[knee], 15.0);
+  const double mgh = st.robot.model.totalMass() * opt.gravity_mps2 * st.robot.derived.com_height_m;
+  EXPECT_NEAR(plant.servoKp()[elbow], 3.0 * mgh, 1e-9);
+  EXPECT_NEAR(plant.servoKd()[elbow], 0.02 * 3.0 * mgh, 1e-9);
 }
 
 TEST(SimbodyPlant, RejectsBadReferences) {

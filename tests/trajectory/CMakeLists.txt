@@ -8,3 +8,5 @@ telewalk_add_test(NAME trajectory_walking_trajectory_test SOURCES walking_trajec
                   LIBS telewalk_trajectory LABELS unit)
 telewalk_add_test(NAME trajectory_alloc_test SOURCES trajectory_alloc_test.cpp
                   LIBS telewalk_trajectory telewalk_test_support LABELS alloc)
+telewalk_add_test(NAME trajectory_support_polygon_test SOURCES support_polygon_test.cpp
+                  LIBS telewalk_trajectory LABELS unit)
