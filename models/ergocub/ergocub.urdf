@@ -887,21 +887,21 @@
     <parent link="root_link"/>
     <child link="torso_1"/>
     <axis xyz="0 1 0"/>
-    <limit lower="-0.3490658503988659" upper="1.2217304763960306" effort="90" velocity="2.5"/>
+    <limit lower="-0.3490658503988659" upper="1.2217304763960306" effort="96" velocity="2.5"/>
   </joint>
   <joint name="torso_roll" type="revolute">
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <parent link="torso_1"/>
     <child link="torso_2"/>
     <axis xyz="1 0 0"/>
-    <limit lower="-0.5235987755982988" upper="0.5235987755982988" effort="90" velocity="2.5"/>
+    <limit lower="-0.5235987755982988" upper="0.5235987755982988" effort="96" velocity="2.5"/>
   </joint>
   <joint name="torso_yaw" type="revolute">
     <origin xyz="0 0 0.06" rpy="0 0 0"/>
     <parent link="torso_2"/>
     <child link="upper_torso"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-0.8726646259971648" upper="0.8726646259971648" effort="60" velocity="2.5"/>
+    <limit lower="-0.8726646259971648" upper="0.8726646259971648" effort="72" velocity="2.5"/>
   </joint>
   <joint name="chest_fixed_joint" type="fixed">
     <origin xyz="0 0 0.2" rpy="0 0 0"/>
@@ -939,49 +939,49 @@
     <parent link="upper_torso"/>
     <child link="l_shoulder_1"/>
     <axis xyz="0 1 0"/>
-    <limit lower="-1.6667894356545847" upper="0.17453292519943295" effort="60" velocity="3.5"/>
+    <limit lower="-1.6667894356545847" upper="0.17453292519943295" effort="72" velocity="3.5"/>
   </joint>
   <joint name="l_shoulder_roll" type="revolute">
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <parent link="l_shoulder_1"/>
     <child link="l_shoulder_2"/>
     <axis xyz="1 0 0"/>
-    <limit lower="0" upper="2.8064894372068823" effort="60" velocity="3.5"/>
+    <limit lower="0" upper="2.8064894372068823" effort="72" velocity="3.5"/>
   </joint>
   <joint name="l_shoulder_yaw" type="revolute">
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <parent link="l_shoulder_2"/>
     <child link="l_upper_arm"/>
     <axis xyz="0 0 -1"/>
-    <limit lower="-0.6457718232379019" upper="1.3962634015954636" effort="40" velocity="3.5"/>
+    <limit lower="-0.6457718232379019" upper="1.3962634015954636" effort="48" velocity="3.5"/>
   </joint>
   <joint name="l_elbow" type="revolute">
     <origin xyz="0 0 -0.22" rpy="0 0 0"/>
     <parent link="l_upper_arm"/>
     <child link="l_elbow_1"/>
     <axis xyz="0 -1 0"/>
-    <limit lower="0.2617993877991494" upper="1.8500490071139892" effort="40" velocity="3.5"/>
+    <limit lower="0.2617993877991494" upper="1.8500490071139892" effort="48" velocity="3.5"/>
   </joint>
   <joint name="l_wrist_prosup" type="revolute">
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <parent link="l_elbow_1"/>
     <child link="l_forearm"/>
     <axis xyz="0 0 -1"/>
-    <limit lower="-1.0471975511965976" upper="1.0471975511965976" effort="10" velocity="3"/>
+    <limit lower="-1.0471975511965976" upper="1.0471975511965976" effort="12" velocity="3"/>
   </joint>
   <joint name="l_wrist_pitch" type="revolute">
     <origin xyz="0 0 -0.21" rpy="0 0 0"/>
     <parent link="l_forearm"/>
     <child link="l_wrist_1"/>
     <axis xyz="0 1 0"/>
-    <limit lower="-1.3962634015954636" upper="0.4363323129985824" effort="10" velocity="3"/>
+    <limit lower="-1.3962634015954636" upper="0.4363323129985824" effort="12" velocity="3"/>
   </joint>
   <joint name="l_wrist_yaw" type="revolute">
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <parent link="l_wrist_1"/>
     <child link="l_hand"/>
     <axis xyz="1 0 0"/>
-    <limit lower="-0.3490658503988659" upper="0.4363323129985824" effort="10" velocity="3"/>
+    <limit lower="-0.3490658503988659" upper="0.4363323129985824" effort="12" velocity="3"/>
   </joint>
   <joint name="l_hand_palm_fixed_joint" type="fixed">
     <origin xyz="0 -0.015 -0.055" rpy="0 0 0"/>
@@ -1123,49 +1123,49 @@
     <parent link="upper_torso"/>
     <child link="r_shoulder_1"/>
     <axis xyz="0 1 0"/>
-    <limit lower="-1.6667894356545847" upper="0.17453292519943295" effort="60" velocity="3.5"/>
+    <limit lower="-1.6667894356545847" upper="0.17453292519943295" effort="72" velocity="3.5"/>
   </joint>
   <joint name="r_shoulder_roll" type="revolute">
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <parent link="r_shoulder_1"/>
     <child link="r_shoulder_2"/>
     <axis xyz="-1 0 0"/>
-    <limit lower="0" upper="2.8064894372068823" effort="60" velocity="3.5"/>
+    <limit lower="0" upper="2.8064894372068823" effort="72" velocity="3.5"/>
   </joint>
   <joint name="r_shoulder_yaw" type="revolute">
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <parent link="r_shoulder_2"/>
     <child link="r_upper_arm"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-0.6457718232379019" upper="1.3962634015954636" effort="40" velocity="3.5"/>
+    <limit lower="-0.6457718232379019" upper="1.3962634015954636" effort="48" velocity="3.5"/>
   </joint>
   <joint name="r_elbow" type="revolute">
     <origin xyz="0 0 -0.22" rpy="0 0 0"/>
     <parent link="r_upper_arm"/>
     <child link="r_elbow_1"/>
     <axis xyz="0 -1 0"/>
-    <limit lower="0.2617993877991494" upper="1.8500490071139892" effort="40" velocity="3.5"/>
+    <limit lower="0.2617993877991494" upper="1.8500490071139892" effort="48" velocity="3.5"/>
   </joint>
   <joint name="r_wrist_prosup" type="revolute">
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <parent link="r_elbow_1"/>
     <child link="r_forearm"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-1.0471975511965976" upper="1.0471975511965976" effort="10" velocity="3"/>
+    <limit lower="-1.0471975511965976" upper="1.0471975511965976" effort="12" velocity="3"/>
   </joint>
   <joint name="r_wrist_pitch" type="revolute">
     <origin xyz="0 0 -0.21" rpy="0 0 0"/>
     <parent link="r_forearm"/>
     <child link="r_wrist_1"/>
     <axis xyz="0 1 0"/>
-    <limit lower="-1.3962634015954636" upper="0.4363323129985824" effort="10" velocity="3"/>
+    <limit lower="-1.3962634015954636" upper="0.4363323129985824" effort="12" velocity="3"/>
   </joint>
   <joint name="r_wrist_yaw" type="revolute">
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <parent link="r_wrist_1"/>
     <child link="r_hand"/>
     <axis xyz="-1 0 0"/>
-    <limit lower="-0.3490658503988659" upper="0.4363323129985824" effort="10" velocity="3"/>
+    <limit lower="-0.3490658503988659" upper="0.4363323129985824" effort="12" velocity="3"/>
   </joint>
   <joint name="r_hand_palm_fixed_joint" type="fixed">
     <origin xyz="0 0.015 -0.055" rpy="0 0 0"/>
@@ -1307,42 +1307,42 @@
     <parent link="root_link"/>
     <child link="l_hip_1"/>
     <axis xyz="0 -1 0"/>
-    <limit lower="-0.7853981633974483" upper="2.3387411976724017" effort="130" velocity="5.1"/>
+    <limit lower="-0.7853981633974483" upper="2.3387411976724017" effort="132" velocity="5.1"/>
   </joint>
   <joint name="l_hip_roll" type="revolute">
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <parent link="l_hip_1"/>
     <child link="l_hip_2"/>
     <axis xyz="1 0 0"/>
-    <limit lower="-0.3490658503988659" upper="2.0943951023931953" effort="130" velocity="5.1"/>
+    <limit lower="-0.3490658503988659" upper="2.0943951023931953" effort="132" velocity="5.1"/>
   </joint>
   <joint name="l_hip_yaw" type="revolute">
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <parent link="l_hip_2"/>
     <child link="l_upper_leg"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-1.3962634015954636" upper="1.3962634015954636" effort="90" velocity="7.6"/>
+    <limit lower="-1.3962634015954636" upper="1.3962634015954636" effort="88.8" velocity="7.6"/>
   </joint>
   <joint name="l_knee" type="revolute">
     <origin xyz="0 0 -0.31" rpy="0 0 0"/>
     <parent link="l_upper_leg"/>
     <child link="l_lower_leg"/>
     <axis xyz="0 -1 0"/>
-    <limit lower="-2.1642082724729685" upper="0.06981317007977318" effort="130" velocity="5.1"/>
+    <limit lower="-2.1642082724729685" upper="0.06981317007977318" effort="132" velocity="5.1"/>
   </joint>
   <joint name="l_ankle_pitch" type="revolute">
     <origin xyz="0 0 -0.31" rpy="0 0 0"/>
     <parent link="l_lower_leg"/>
     <child link="l_ankle_1"/>
     <axis xyz="0 1 0"/>
-    <limit lower="-0.6108652381980153" upper="0.6108652381980153" effort="110" velocity="7.6"/>
+    <limit lower="-0.6108652381980153" upper="0.6108652381980153" effort="108" velocity="7.6"/>
   </joint>
   <joint name="l_ankle_roll" type="revolute">
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <parent link="l_ankle_1"/>
     <child link="l_ankle_2"/>
     <axis xyz="1 0 0"/>
-    <limit lower="-0.4363323129985824" upper="0.4363323129985824" effort="90" velocity="7.6"/>
+    <limit lower="-0.4363323129985824" upper="0.4363323129985824" effort="88.8" velocity="7.6"/>
   </joint>
   <joint name="l_foot_fixed_joint" type="fixed">
     <origin xyz="0 0 0" rpy="0 0 0"/>
@@ -1369,42 +1369,42 @@
     <parent link="root_link"/>
     <child link="r_hip_1"/>
     <axis xyz="0 -1 0"/>
-    <limit lower="-0.7853981633974483" upper="2.3387411976724017" effort="130" velocity="5.1"/>
+    <limit lower="-0.7853981633974483" upper="2.3387411976724017" effort="132" velocity="5.1"/>
   </joint>
   <joint name="r_hip_roll" type="revolute">
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <parent link="r_hip_1"/>
     <child link="r_hip_2"/>
     <axis xyz="-1 0 0"/>
-    <limit lower="-0.3490658503988659" upper="2.0943951023931953" effort="130" velocity="5.1"/>
+    <limit lower="-0.3490658503988659" upper="2.0943951023931953" effort="132" velocity="5.1"/>
   </joint>
   <joint name="r_hip_yaw" type="revolute">
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <parent link="r_hip_2"/>
     <child link="r_upper_leg"/>
     <axis xyz="0 0 -1"/>
-    <limit lower="-1.3962634015954636" upper="1.3962634015954636" effort="90" velocity="7.6"/>
+    <limit lower="-1.3962634015954636" upper="1.3962634015954636" effort="88.8" velocity="7.6"/>
   </joint>
   <joint name="r_knee" type="revolute">
     <origin xyz="0 0 -0.31" rpy="0 0 0"/>
     <parent link="r_upper_leg"/>
     <child link="r_lower_leg"/>
     <axis xyz="0 -1 0"/>
-    <limit lower="-2.1642082724729685" upper="0.06981317007977318" effort="130" velocity="5.1"/>
+    <limit lower="-2.1642082724729685" upper="0.06981317007977318" effort="132" velocity="5.1"/>
   </joint>
   <joint name="r_ankle_pitch" type="revolute">
     <origin xyz="0 0 -0.31" rpy="0 0 0"/>
     <parent link="r_lower_leg"/>
     <child link="r_ankle_1"/>
     <axis xyz="0 1 0"/>
-    <limit lower="-0.6108652381980153" upper="0.6108652381980153" effort="110" velocity="7.6"/>
+    <limit lower="-0.6108652381980153" upper="0.6108652381980153" effort="108" velocity="7.6"/>
   </joint>
   <joint name="r_ankle_roll" type="revolute">
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <parent link="r_ankle_1"/>
     <child link="r_ankle_2"/>
     <axis xyz="-1 0 0"/>
-    <limit lower="-0.4363323129985824" upper="0.4363323129985824" effort="90" velocity="7.6"/>
+    <limit lower="-0.4363323129985824" upper="0.4363323129985824" effort="88.8" velocity="7.6"/>
   </joint>
   <joint name="r_foot_fixed_joint" type="fixed">
     <origin xyz="0 0 0" rpy="0 0 0"/>

@@ -63,42 +63,24 @@ MASS = {
     "ankle_1": 0.50, "ankle_2": 0.40, "foot": 1.10, "foot_box": 0.10,
 }
 
-# (lower_deg, upper_deg, effort_Nm, velocity_rad_s); effort 1e9 / velocity 5e4 are placeholders.
-LIMITS = {
-    "torso_pitch": (-20.0, 70.0, 90.0, 2.5), "torso_roll": (-30.0, 30.0, 90.0, 2.5),
-    "torso_yaw": (-50.0, 50.0, 60.0, 2.5),
-    "neck_pitch": (-40.0, 30.0, 1e9, 5e4), "neck_roll": (-20.0, 20.0, 1e9, 5e4),
-    "neck_yaw": (-45.0, 45.0, 1e9, 5e4),
-    "shoulder_pitch": (-95.5, 10.0, 60.0, 3.5), "shoulder_roll": (0.0, 160.8, 60.0, 3.5),
-    "shoulder_yaw": (-37.0, 80.0, 40.0, 3.5), "elbow": (15.0, 106.0, 40.0, 3.5),
-    "wrist_prosup": (-60.0, 60.0, 10.0, 3.0), "wrist_pitch": (-80.0, 25.0, 10.0, 3.0),
-    "wrist_yaw": (-20.0, 25.0, 10.0, 3.0),
-    "hip_pitch": (-45.0, 134.0, 130.0, 5.1), "hip_roll": (-20.0, 120.0, 130.0, 5.1),
-    "hip_yaw": (-80.0, 80.0, 90.0, 7.6), "knee": (-124.0, 4.0, 130.0, 5.1),
-    "ankle_pitch": (-35.0, 35.0, 110.0, 7.6), "ankle_roll": (-25.0, 25.0, 90.0, 7.6),
-}
+# Joint ranges and velocity limits as the iCub model's; efforts scaled for the heavier robot, and the
+# neck's limits left as placeholders (effort 1e9 N m, velocity 5e4 rad/s), as real URDFs carry them.
+EFFORT_SCALE = 2.4
+LIMITS = {k: (lo, hi, eff * EFFORT_SCALE, vel) for k, (lo, hi, eff, vel) in G.LIMITS.items()}
+for _k in ("neck_pitch", "neck_roll", "neck_yaw"):
+    LIMITS[_k] = LIMITS[_k][:2] + (1e9, 5e4)
 FINGERS = ("thumb", "index", "middle", "ring", "pinkie")
 PHALANGES = ("prox", "mid", "dist")
 FINGER_LOWER_DEG = (5.75, 3.63, 2.78)   # by phalanx: every finger range excludes 0
 FINGER_UPPER_DEG = 90.0
 
 
-def limit(key):
-    lo, hi, eff, vel = LIMITS[key]
-    return (D(lo), D(hi), eff, vel)
-
-
 def body(model, name, mass_key, com, inertia, vis=None):
-    m = MASS[mass_key]
-    G.check_inertia(name, inertia)
-    link = model.add_link(Link(name, Inertial(m, Tf.xyz_rpy(com), inertia)))
-    if vis is not None:
-        link.visuals.append(vis)
-    return link
+    return G.body(model, name, mass_key, com, inertia, vis, masses=MASS)
 
 
 def revolute(model, name, parent, child, xyz, axis, key):
-    model.add_joint(Joint(name, "revolute", parent, child, Tf.xyz_rpy(xyz), axis, limit(key)))
+    G.revolute(model, name, parent, child, xyz, axis, key, limits=LIMITS)
 
 
 def build():

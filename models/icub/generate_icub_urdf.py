@@ -267,14 +267,15 @@ LIMITS = {
 }
 
 
-def limit(key):
-    lo, hi, eff, vel = LIMITS[key]
+def limit(key, limits=None):
+    lo, hi, eff, vel = (limits or LIMITS)[key]
     return (D(lo), D(hi), eff, vel)
 
 
-def body(model, name, mass_key, com, inertia, vis=None):
-    """Add a link with mass MASS[mass_key], COM com (link frame) and inertia about the COM."""
-    m = MASS[mass_key]
+def body(model, name, mass_key, com, inertia, vis=None, masses=None):
+    """Add a link with mass MASS[mass_key] (or masses[mass_key]), COM com (link frame) and inertia about
+    the COM."""
+    m = (masses or MASS)[mass_key]
     check_inertia(name, inertia)
     link = model.add_link(Link(name, Inertial(m, Tf.xyz_rpy(com), inertia)))
     if vis is not None:
@@ -288,8 +289,8 @@ def frame(model, name, parent, xyz, rpy=(0.0, 0.0, 0.0), jname=None):
                           Tf.xyz_rpy(xyz, rpy)))
 
 
-def revolute(model, name, parent, child, xyz, axis, key):
-    model.add_joint(Joint(name, "revolute", parent, child, Tf.xyz_rpy(xyz), axis, limit(key)))
+def revolute(model, name, parent, child, xyz, axis, key, limits=None):
+    model.add_joint(Joint(name, "revolute", parent, child, Tf.xyz_rpy(xyz), axis, limit(key, limits)))
 
 
 def build_base():
