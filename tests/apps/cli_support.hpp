@@ -8,6 +8,7 @@
 #include <sstream>
 #include <string>
 #include <sys/wait.h>
+#include <unistd.h>
 
 namespace telewalk::testing {
 
@@ -25,7 +26,8 @@ inline std::string readAll(const std::filesystem::path& p) {
 
 inline CliResult runTelewalk(const std::string& args) {
   const auto dir = std::filesystem::temp_directory_path();
-  const auto tag = std::to_string(std::hash<std::string>{}(args));
+  // The process id keeps tests that run the same command in parallel (ctest -j) from sharing files.
+  const auto tag = std::to_string(std::hash<std::string>{}(args)) + "_" + std::to_string(::getpid());
   const auto out = dir / ("telewalk_cli_" + tag + ".out"), err = dir / ("telewalk_cli_" + tag + ".err");
   const std::string cmd = std::string(TELEWALK_BINARY_DIR "/bin/telewalk ") + args + " > " + out.string() + " 2> " + err.string();
   const int status = std::system(cmd.c_str());
