@@ -5,7 +5,9 @@
 #include <cctype>
 #include <tuple>
 
+#include "apps/run_recorder.hpp"
 #include "cli_support.hpp"
+#include "io/config.hpp"
 
 namespace telewalk {
 namespace {
@@ -105,6 +107,20 @@ TEST(CliModelCheck, WarnsWhenTheConfigOverridesTheCoMHeight) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("warning      [dcm] com_height = 0.600 m overrides the model's 0.51"), std::string::npos) << r.out;
   std::filesystem::remove(path);
+}
+
+TEST(RunConfig, RunSummaryCarriesTheRobotsAndTheOverridesWarnings) {
+  // What `walk`, `robot` and `demo` print as "warning" lines: the robot's and the config's.
+  std::string walk = testing::readAll(TELEWALK_SOURCE_DIR "/config/walk_short.toml");
+  walk.replace(walk.find("gravity = 9.81"), 14, "gravity = 9.81\ncom_height = 0.513");
+  const auto file = io::ConfigFile::parse(walk, TELEWALK_SOURCE_DIR "/config/override.toml");
+  const auto cfg = apps::SimulatedRobotConfig::load(file.root(), "", TELEWALK_SOURCE_DIR "/models/ergocub/robot.toml");
+  EXPECT_EQ(cfg.robot.name, "ergocub-class-telewalk");
+  EXPECT_DOUBLE_EQ(cfg.controller.layers.trajectory.dcm.com_height, 0.513);
+  ASSERT_EQ(cfg.warnings.size(), 3u);
+  EXPECT_NE(cfg.warnings[0].find("placeholder effort"), std::string::npos);
+  EXPECT_NE(cfg.warnings[2].find("[dcm] com_height = 0.513 m overrides the model's 0.704 m"), std::string::npos)
+      << cfg.warnings[2];
 }
 
 TEST(CliModelCheck, RobotDescriptionErrorsNameFileLineAndKey) {
