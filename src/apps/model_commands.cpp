@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 
 #include <numbers>
+#include <optional>
 
 #include "apps/commands.hpp"
 #include "control/walking_controller.hpp"
@@ -52,11 +53,13 @@ int runModelCheck(const std::string& path, const std::string& config, bool json)
   const RobotDescription robot = RobotDescription::load(path);
   std::vector<std::string> warnings = robot.warnings;
   double com_height_used = robot.derived.com_height_m;
+  std::optional<trajectory::SoleBox> zmp_used;  // with --config: the ZMP boxes the controller will use
   if (!config.empty()) {
     const io::ConfigFile cfg = io::ConfigFile::load(config);
     const control::WalkingControllerOptions o = control::WalkingControllerOptions::fromConfig(cfg.root(), robot);
     for (const std::string& w : o.layers.trajectory.warnings) warnings.push_back(w);
     com_height_used = o.layers.trajectory.dcm.com_height;
+    zmp_used = o.layers.trajectory.feet.zmp_box;
   }
   const auto tasks = taskReport(robot);
   const char* source = robot.contact.source == model::RobotContact::Source::Declared ? "declared" : "collision-boxes";
@@ -224,7 +227,14 @@ int runModelCheck(const std::string& path, const std::string& config, bool json)
     const model::SoleRectangle& z = robot.contact.zmp_box[f];
     fmt::print("  {:<5} ZMP box x [{:.4f}, {:.4f}] y [{:.4f}, {:.4f}] m\n", side[f], z.x_min, z.x_max, z.y_min, z.y_max);
   }
-  if (!robot.contact.zmp_box_declared) fmt::print("  ZMP boxes: the soles scaled by the walk config's [feet] zmp_box_ratio\n");
+  if (!robot.contact.zmp_box_declared) {
+    fmt::print("  ZMP boxes: the soles scaled by the walk config's [feet] zmp_box_ratio\n");
+    for (int f = 0; f < 2 && zmp_used; ++f) {
+      const trajectory::SoleRect& z = f == 0 ? zmp_used->left : zmp_used->right;
+      fmt::print("  {:<5} ZMP box x [{:.4f}, {:.4f}] y [{:.4f}, {:.4f}] m (from --config)\n", side[f], z.x_min, z.x_max,
+                 z.y_min, z.y_max);
+    }
+  }
   fmt::print("  nominal ZMP ({:.4f}, {:.4f}) m in the left sole frame\n", robot.contact.zmp_offset.x(),
              robot.contact.zmp_offset.y());
   fmt::print("CoM height   {:.4f} m above the soles at the home posture, omega {:.3f} 1/s{}\n",

@@ -90,6 +90,12 @@ TEST(CliModelCheck, ReportsContactCoMHeightGroupsAndTasksOfBothRobots) {
                         "at z 0.0020 m in l_sole", "arms       arm    servo 510/5.1", "warning      placeholder effort limits",
                         "l_hand_palm"})
     EXPECT_NE(r.out.find(s), std::string::npos) << s << " in\n" << r.out;
+  r = runTelewalk("model check " TELEWALK_SOURCE_DIR "/models/ergocub/robot.toml --config " TELEWALK_SOURCE_DIR
+                  "/config/walk.toml");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  // The soles scaled by [feet] zmp_box_ratio (0.35, 0.9) about their centre: 0.032 -+ 0.35 * 0.234 / 2.
+  EXPECT_NE(r.out.find("left  ZMP box x [-0.0089, 0.0729] y [-0.0450, 0.0450] m (from --config)"), std::string::npos)
+      << r.out;
   r = runTelewalk("model check --json " TELEWALK_SOURCE_DIR "/models/ergocub/robot.toml");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_TRUE(testing::isJsonObject(r.out)) << r.out;
