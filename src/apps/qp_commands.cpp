@@ -54,9 +54,10 @@ struct Row {
   std::string status;
   double objective = 0.0;
   int iterations = 0;
-  qp::QpResiduals residuals;
+  qp::QpResiduals residuals, relative;
   double median_s = 0.0;
   std::string message;
+  qp::QpSolveSummary summary;  // string_views into the backend's static names
 };
 
 // Returns false (and prints the reason) when the file is not a valid problem.
@@ -90,7 +91,9 @@ bool solveFile(const std::string& file, const QpSolveArgs& args, qp::QpSolver& s
   row.objective = r.objective + mm.r;
   row.iterations = r.iterations;
   row.residuals = r.residuals;
+  row.relative = r.relative_residuals;
   row.message = r.message;
+  row.summary = r.summary;
   return true;
 }
 
@@ -98,10 +101,15 @@ void printJson(const Row& row, const std::string& solver) {
   fmt::print(
       "{{\"file\": {}, \"solver\": {}, \"n\": {}, \"m\": {}, \"status\": {}, \"objective\": {}, "
       "\"iterations\": {}, \"primal_residual\": {}, \"dual_residual\": {}, \"gap\": {}, "
+      "\"relative_residuals\": {{\"primal\": {}, \"dual\": {}, \"gap\": {}}}, \"warm_start\": {}, "
+      "\"constraints_added\": {}, \"constraints_dropped\": {}, \"active_constraints\": {}, \"stop_reason\": {}, "
       "\"median_solve_time_s\": {}, \"message\": {}}}\n",
       jsonString(row.file), jsonString(solver), row.n, row.m, jsonString(row.status),
       jsonNumber(row.objective), row.iterations, jsonNumber(row.residuals.primal),
-      jsonNumber(row.residuals.dual), jsonNumber(row.residuals.gap), jsonNumber(row.median_s),
+      jsonNumber(row.residuals.dual), jsonNumber(row.residuals.gap), jsonNumber(row.relative.primal),
+      jsonNumber(row.relative.dual), jsonNumber(row.relative.gap), jsonString(std::string(row.summary.warm_start)),
+      row.summary.constraints_added, row.summary.constraints_dropped, row.summary.active_constraints,
+      jsonString(std::string(row.summary.stop_reason)), jsonNumber(row.median_s),
       jsonString(row.message));
 }
 
@@ -112,8 +120,13 @@ void printDetail(const Row& row, const std::string& solver) {
   fmt::print("status:      {} ({})\n", row.status, row.message);
   fmt::print("objective:   {:.12g} (including r)\n", row.objective);
   fmt::print("iterations:  {}\n", row.iterations);
-  fmt::print("residuals:   primal {:.3e}, dual {:.3e}, gap {:.3e}\n", row.residuals.primal,
-             row.residuals.dual, row.residuals.gap);
+  fmt::print("residuals:   primal {:.3e}, dual {:.3e}, gap {:.3e} (relative {:.1e}, {:.1e}, {:.1e})\n",
+             row.residuals.primal, row.residuals.dual, row.residuals.gap, row.relative.primal, row.relative.dual,
+             row.relative.gap);
+  if (!row.summary.stop_reason.empty())
+    fmt::print("summary:     {} start, {} added, {} dropped, {} in the working set; stopped: {}\n",
+               row.summary.warm_start, row.summary.constraints_added, row.summary.constraints_dropped,
+               row.summary.active_constraints, row.summary.stop_reason);
   fmt::print("solve time:  {:.1f} us (median of the cold repeats)\n", row.median_s * 1e6);
 }
 
