@@ -140,22 +140,7 @@ TEST(ActiveSet, InfeasibleProblems) {
     spec.n = 5 + t % 15;
     spec.m_eq = 1 + t % 3;
     spec.m_ineq = 4;
-    auto k = makeKnownQp(rng, spec);
-    QpProblem& p = k.problem;
-    const Eigen::Index m = p.numConstraints();
-    QpProblem q(p.numVariables(), m + 2);
-    q.H = p.H;
-    q.g = p.g;
-    q.A.topRows(m) = p.A;
-    q.lbA.head(m) = p.lbA;
-    q.ubA.head(m) = p.ubA;
-    q.lb = p.lb;
-    q.ub = p.ub;
-    const Eigen::VectorXd a = testing::randomVector(rng, p.numVariables());
-    q.A.row(m) = a.transpose();
-    q.A.row(m + 1) = -a.transpose();
-    q.lbA(m) = 1.0;
-    q.lbA(m + 1) = 0.0;  // a'x >= 1 and -a'x >= 0
+    const QpProblem q = testing::makeContradictoryQp(rng, spec);  // a'x >= 1 and -a'x >= 0
     solver.resetWarmStart();
     EXPECT_EQ(solver.solve(q).status, QpStatus::Infeasible) << "problem " << t << ": " << solver.result().message;
   }

@@ -127,20 +127,11 @@ TEST(GeneratedSuite, FarkasInfeasibleIsCertified) {
     const auto k = testing::makeKnownQp(rng, s);
     // Three rows whose nonnegative combination is 0 with a positive right-hand side:
     // a'x >= 1, b'x >= 1, -(a + b)'x >= 0.
-    const Eigen::Index m = k.problem.numConstraints();
-    QpProblem q(n, m + 3);
-    q.H = k.problem.H;
-    q.g = k.problem.g;
-    q.A.topRows(m) = k.problem.A;
-    q.lbA.head(m) = k.problem.lbA;
-    q.ubA.head(m) = k.problem.ubA;
-    q.lb = k.problem.lb;
-    q.ub = k.problem.ub;
     const Eigen::VectorXd a = testing::randomVector(rng, n), b = testing::randomVector(rng, n);
-    q.A.row(m) = a.transpose();
-    q.A.row(m + 1) = b.transpose();
-    q.A.row(m + 2) = -(a + b).transpose();
-    q.lbA.tail(3) << 1.0, 1.0, 0.0;
+    Eigen::MatrixXd rows(3, n);
+    rows << a.transpose(), b.transpose(), -(a + b).transpose();
+    const QpProblem q = testing::withRows(k.problem, rows, Eigen::Vector3d(1.0, 1.0, 0.0),
+                                          Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity()));
     ActiveSetSolver solver;
     const QpResult& r = solver.solve(q);
     ASSERT_EQ(r.status, QpStatus::Infeasible) << r.message;

@@ -127,6 +127,33 @@ inline KnownQp makeKnownQp(std::mt19937& rng, const KnownQpSpec& s) {
   return k;
 }
 
+// `p` with the rows `rows` (k x n) appended as lo <= rows x <= hi.
+inline QpProblem withRows(const QpProblem& p, const Eigen::MatrixXd& rows, const Eigen::VectorXd& lo,
+                          const Eigen::VectorXd& hi) {
+  const Eigen::Index m = p.numConstraints();
+  QpProblem q(p.numVariables(), m + rows.rows());
+  q.H = p.H;
+  q.g = p.g;
+  q.A.topRows(m) = p.A;
+  q.A.bottomRows(rows.rows()) = rows;
+  q.lbA << p.lbA, lo;
+  q.ubA << p.ubA, hi;
+  q.lb = p.lb;
+  q.ub = p.ub;
+  return q;
+}
+
+// A known feasible problem made infeasible by a'x >= 1 and -a'x >= 0 (a random).
+inline QpProblem makeContradictoryQp(std::mt19937& rng, const KnownQpSpec& spec) {
+  const KnownQp k = makeKnownQp(rng, spec);
+  const Eigen::VectorXd a = randomVector(rng, spec.n);
+  Eigen::MatrixXd rows(2, spec.n);
+  rows.row(0) = a.transpose();
+  rows.row(1) = -a.transpose();
+  const double inf = std::numeric_limits<double>::infinity();
+  return withRows(k.problem, rows, Eigen::Vector2d(1.0, 0.0), Eigen::Vector2d(inf, inf));
+}
+
 // Whole-body-QP-shaped sequence: n variables (6 free base + n-6 joints with box bounds [-1, 1]),
 // 15 contact equalities C x = c, objective 1/2||J x - t||_W^2 + 1/2 reg ||x||^2 with J of rank n.
 // step(k) drifts J (optionally), W, t and c smoothly so the active bounds change by a few per step.
