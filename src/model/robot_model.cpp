@@ -1,5 +1,7 @@
 #include "model/robot_model.hpp"
 
+#include "model/urdf_checks.hpp"
+
 #include <console_bridge/console.h>
 #include <fmt/format.h>
 #include <tinyxml.h>
@@ -56,8 +58,8 @@ struct MassAccumulator {
 
 class RobotModelBuilder {
  public:
-  RobotModelBuilder(const urdf::ModelInterface& urdf, const ModelOptions& options, std::string source)
-      : urdf_(urdf), options_(options), source_(std::move(source)) {}
+  RobotModelBuilder(const urdf::ModelInterface& urdf, const ModelOptions& options, std::string source, UrdfLines lines)
+      : urdf_(urdf), options_(options), source_(std::move(source)), lines_(std::move(lines)) {}
 
   RobotModel build() {
     RobotModel m;
@@ -77,9 +79,9 @@ class RobotModelBuilder {
         fail(fmt::format("controlled joint '{}' is not a joint of the URDF{}", name, suggest(name)));
       if (!seen.insert(name).second) fail(fmt::format("controlled joint '{}' is listed twice", name));
       const auto type = it->second->type;
-      if (type == urdf::Joint::FIXED) fail(fmt::format("controlled joint '{}' is a fixed joint", name));
+      if (type == urdf::Joint::FIXED) failAt(name, fmt::format("controlled joint '{}' is a fixed joint", name));
       if (type == urdf::Joint::FLOATING || type == urdf::Joint::PLANAR)
-        fail(fmt::format("joint '{}': floating and planar joints inside the tree are not supported", name));
+        failAt(name, fmt::format("joint '{}': floating and planar joints inside the tree are not supported", name));
       index_of_[name] = static_cast<int>(i);
     }
     for (const auto& [name, value] : options_.locked_joint_positions) {
@@ -98,7 +100,7 @@ class RobotModelBuilder {
     base.name = root->name;
     m.bodies_.push_back(base);
     acc_.emplace_back();
-    visit(m, root, 0, Eigen::Isometry3d::Identity());
+    visitTree(m, root);
     m.locked_ = locked_;
 
     for (std::size_t b = 0; b < m.bodies_.size(); ++b) {
@@ -113,6 +115,7 @@ class RobotModelBuilder {
       }
       m.total_mass_ += body.mass;
     }
+    if (!(m.total_mass_ > 0)) fail("no link has an <inertial> with mass: a robot needs mass > 0");
     for (std::size_t j = 0; j < m.joints_.size(); ++j)
       if (m.joints_[j].body < 0) fail(fmt::format("controlled joint '{}' is not reachable from the root", controlled[j]));
     return m;
@@ -120,6 +123,10 @@ class RobotModelBuilder {
 
  private:
   [[noreturn]] void fail(const std::string& what) const { throw ModelError(fmt::format("{}: {}", source_, what)); }
+  /// As fail, located at the line of the joint's element.
+  [[noreturn]] void failAt(const std::string& joint, const std::string& what) const {
+    throw ModelError(lines_.joint(source_, joint) + what);
+  }
 
   std::string suggest(const std::string& name) const {
     // Offer joints that share a prefix or suffix, which catches l_/r_ swaps and typos at the end.
@@ -136,10 +143,19 @@ class RobotModelBuilder {
     return s + "?)";
   }
 
-  void collectMovable(const urdf::LinkConstSharedPtr& link, std::vector<std::string>& out) const {
-    for (const auto& j : link->child_joints) {
+  // Depth first, children in URDF order, with an explicit stack (the depth is the input's).
+  void collectMovable(const urdf::LinkConstSharedPtr& root, std::vector<std::string>& out) const {
+    std::vector<const urdf::Joint*> stack;
+    auto pushChildren = [&](const urdf::LinkConstSharedPtr& link) {
+      if (!link) return;
+      for (auto it = link->child_joints.rbegin(); it != link->child_joints.rend(); ++it) stack.push_back(it->get());
+    };
+    pushChildren(root);
+    while (!stack.empty()) {
+      const urdf::Joint* j = stack.back();
+      stack.pop_back();
       if (j->type != urdf::Joint::FIXED && !options_.locked_joint_positions.count(j->name)) out.push_back(j->name);
-      collectMovable(urdf_.getLink(j->child_link_name), out);
+      pushChildren(urdf_.getLink(j->child_link_name));
     }
   }
 
@@ -187,68 +203,93 @@ class RobotModelBuilder {
     }
   }
 
-  void visit(RobotModel& m, const urdf::LinkConstSharedPtr& link, int body, const Eigen::Isometry3d& X_body_link) {
-    m.frames_.push_back(Frame{link->name, body, X_body_link});
-    addInertial(*link, body, X_body_link);
-    addCollisions(m, *link, body, X_body_link);
-    for (const auto& j : link->child_joints) {
-      const urdf::LinkConstSharedPtr child = urdf_.getLink(j->child_link_name);
-      if (!child) fail(fmt::format("joint '{}' names a missing child link '{}'", j->name, j->child_link_name));
-      const Eigen::Isometry3d X_link_joint = toIsometry(j->parent_to_joint_origin_transform);
-      Eigen::Vector3d axis(j->axis.x, j->axis.y, j->axis.z);
-      auto ctl = index_of_.find(j->name);
+  void addLink(RobotModel& m, const urdf::Link& link, int body, const Eigen::Isometry3d& X_body_link) {
+    m.frames_.push_back(Frame{link.name, body, X_body_link});
+    addInertial(link, body, X_body_link);
+    addCollisions(m, link, body, X_body_link);
+  }
+
+  // Depth first from the root (the order of bodies and frames), with an explicit stack of the joints
+  // still to visit, so that a long chain in the input cannot overflow the call stack.
+  void visitTree(RobotModel& m, const urdf::LinkConstSharedPtr& root) {
+    struct Pending {
+      const urdf::Joint* joint;
+      int body;                     // body of the joint's parent link
+      Eigen::Isometry3d X_body_link;  // parent link in that body
+    };
+    std::vector<Pending> stack;
+    auto pushChildren = [&](const urdf::Link& link, int body, const Eigen::Isometry3d& X_body_link) {
+      for (auto it = link.child_joints.rbegin(); it != link.child_joints.rend(); ++it)
+        stack.push_back({it->get(), body, X_body_link});
+    };
+    addLink(m, *root, 0, Eigen::Isometry3d::Identity());
+    pushChildren(*root, 0, Eigen::Isometry3d::Identity());
+    while (!stack.empty()) {
+      const Pending next = stack.back();
+      stack.pop_back();
+      const urdf::Joint& j = *next.joint;
+      const urdf::LinkConstSharedPtr child = urdf_.getLink(j.child_link_name);
+      if (!child) failAt(j.name, fmt::format("joint '{}' names a missing child link '{}'", j.name, j.child_link_name));
+      int child_body = next.body;
+      Eigen::Isometry3d X_body_child = Eigen::Isometry3d::Identity();
+      const Eigen::Isometry3d X_link_joint = toIsometry(j.parent_to_joint_origin_transform);
+      Eigen::Vector3d axis(j.axis.x, j.axis.y, j.axis.z);
+      auto ctl = index_of_.find(j.name);
       if (ctl != index_of_.end()) {
-        if (axis.norm() < 1e-12) fail(fmt::format("joint '{}' has a zero axis", j->name));
+        if (axis.norm() < 1e-12) failAt(j.name, fmt::format("joint '{}' has a zero axis", j.name));
         axis.normalize();
         Body b;
         b.name = child->name;
-        b.parent = body;
+        b.parent = next.body;
         b.joint = ctl->second;
-        b.X_parent_joint = X_body_link * X_link_joint;
-        const int child_body = static_cast<int>(m.bodies_.size());
+        b.X_parent_joint = next.X_body_link * X_link_joint;
+        child_body = static_cast<int>(m.bodies_.size());
         m.bodies_.push_back(b);
         acc_.emplace_back();
         Joint& jt = m.joints_[ctl->second];
-        jt.name = j->name;
-        jt.type = j->type == urdf::Joint::PRISMATIC ? JointType::Prismatic : JointType::Revolute;
+        jt.name = j.name;
+        jt.type = j.type == urdf::Joint::PRISMATIC ? JointType::Prismatic : JointType::Revolute;
         jt.body = child_body;
         jt.axis = axis;
         jt.lower = -kInf;
         jt.upper = kInf;
         jt.velocity_limit = kInf;
         jt.effort_limit = kInf;
-        if (j->limits && j->type != urdf::Joint::CONTINUOUS) {
-          jt.lower = j->limits->lower;
-          jt.upper = j->limits->upper;
-          if (!(jt.lower <= jt.upper)) fail(fmt::format("joint '{}': lower limit {} > upper limit {}", j->name, jt.lower, jt.upper));
+        if (j.limits && j.type != urdf::Joint::CONTINUOUS) {
+          jt.lower = j.limits->lower;
+          jt.upper = j.limits->upper;
+          if (!(jt.lower <= jt.upper))
+            failAt(j.name, fmt::format("joint '{}': lower limit {} > upper limit {}", j.name, jt.lower, jt.upper));
         }
-        if (j->limits && j->limits->velocity > 0) jt.velocity_limit = j->limits->velocity;
-        if (j->limits && j->limits->effort > 0) jt.effort_limit = j->limits->effort;
-        visit(m, child, child_body, Eigen::Isometry3d::Identity());
-        continue;
+        if (j.limits && j.limits->velocity > 0) jt.velocity_limit = j.limits->velocity;
+        if (j.limits && j.limits->effort > 0) jt.effort_limit = j.limits->effort;
+      } else {
+        // Merged: fixed, or a movable joint welded at its locked value.
+        Eigen::Isometry3d motion = Eigen::Isometry3d::Identity();
+        if (j.type != urdf::Joint::FIXED) {
+          if (j.type == urdf::Joint::FLOATING || j.type == urdf::Joint::PLANAR)
+            failAt(j.name, fmt::format("joint '{}': floating and planar joints inside the tree are not supported", j.name));
+          auto lk = options_.locked_joint_positions.find(j.name);
+          const double value = lk == options_.locked_joint_positions.end() ? 0.0 : lk->second;
+          locked_[j.name] = value;
+          if (axis.norm() < 1e-12) failAt(j.name, fmt::format("joint '{}' has a zero axis", j.name));
+          axis.normalize();
+          if (j.type == urdf::Joint::PRISMATIC)
+            motion.translation() = value * axis;
+          else
+            motion.linear() = Eigen::AngleAxisd(value, axis).toRotationMatrix();
+        }
+        X_body_child = next.X_body_link * X_link_joint * motion;
       }
-      // Merged: fixed, or a movable joint welded at its locked value.
-      Eigen::Isometry3d motion = Eigen::Isometry3d::Identity();
-      if (j->type != urdf::Joint::FIXED) {
-        if (j->type == urdf::Joint::FLOATING || j->type == urdf::Joint::PLANAR)
-          fail(fmt::format("joint '{}': floating and planar joints inside the tree are not supported", j->name));
-        auto lk = options_.locked_joint_positions.find(j->name);
-        const double value = lk == options_.locked_joint_positions.end() ? 0.0 : lk->second;
-        locked_[j->name] = value;
-        if (axis.norm() < 1e-12) fail(fmt::format("joint '{}' has a zero axis", j->name));
-        axis.normalize();
-        if (j->type == urdf::Joint::PRISMATIC)
-          motion.translation() = value * axis;
-        else
-          motion.linear() = Eigen::AngleAxisd(value, axis).toRotationMatrix();
-      }
-      visit(m, child, body, X_body_link * X_link_joint * motion);
+      addLink(m, *child, child_body, X_body_child);
+      pushChildren(*child, child_body, X_body_child);
     }
   }
 
   const urdf::ModelInterface& urdf_;
   const ModelOptions& options_;
   std::string source_;
+  UrdfLines lines_;
   std::map<std::string, int> index_of_;
   std::map<std::string, double> locked_;
   std::vector<MassAccumulator> acc_;
@@ -256,12 +297,15 @@ class RobotModelBuilder {
 
 RobotModel RobotModel::fromUrdfString(const std::string& xml, const ModelOptions& options,
                                       const std::string& source_name) {
-  // urdfdom reports neither lines nor much detail for XML syntax errors: check the XML first.
+  // urdfdom reports neither lines nor much detail for XML syntax errors, and drops elements whose
+  // numbers do not parse: check the text and the elements first (urdf_checks.hpp).
+  checkUrdfText(xml, source_name);
   TiXmlDocument doc;
   doc.Parse(xml.c_str());
   if (doc.Error())
     throw ModelError(fmt::format("{}:{}:{}: malformed XML: {}", source_name, doc.ErrorRow(), doc.ErrorCol(),
                                  doc.ErrorDesc()));
+  UrdfLines lines = checkUrdfElements(doc, source_name);
   urdf::ModelInterfaceSharedPtr urdf;
   std::string messages;
   {
@@ -274,15 +318,29 @@ RobotModel RobotModel::fromUrdfString(const std::string& xml, const ModelOptions
   }
   if (!urdf)
     throw ModelError(fmt::format("{}: not a valid URDF: {}", source_name, messages.empty() ? "parse failed" : messages));
-  return RobotModelBuilder(*urdf, options, source_name).build();
+  return RobotModelBuilder(*urdf, options, source_name, std::move(lines)).build();
 }
 
 RobotModel RobotModel::fromUrdfFile(const std::filesystem::path& urdf, const ModelOptions& options) {
+  // Only a regular file of bounded size is read (a folder reads as empty, /dev/zero never ends).
+  std::error_code ec;
+  if (std::filesystem::is_directory(urdf, ec))
+    throw ModelError(fmt::format("{}: is a folder, expected a URDF file", urdf.string()));
+  if (!std::filesystem::is_regular_file(urdf, ec))
+    throw ModelError(fmt::format("{}: {}", urdf.string(), std::filesystem::exists(urdf, ec)
+                                                            ? "not a regular file (a device or a pipe?), expected a URDF file"
+                                                            : "cannot open URDF file: no such file"));
+  const auto bytes = std::filesystem::file_size(urdf, ec);
+  if (ec) throw ModelError(fmt::format("{}: cannot open URDF file: {}", urdf.string(), ec.message()));
+  if (bytes > UrdfLimits::kMaxFileBytes)
+    throw ModelError(fmt::format("{}: {} bytes is larger than the {} MiB accepted for a URDF", urdf.string(), bytes,
+                                 UrdfLimits::kMaxFileBytes >> 20));
   std::ifstream in(urdf, std::ios::binary);
   if (!in) throw ModelError(fmt::format("{}: cannot open URDF file", urdf.string()));
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return fromUrdfString(ss.str(), options, urdf.string());
+  std::string text(static_cast<std::size_t>(bytes), '\0');
+  in.read(text.data(), static_cast<std::streamsize>(bytes));
+  text.resize(static_cast<std::size_t>(in.gcount()));
+  return fromUrdfString(text, options, urdf.string());
 }
 
 int RobotModel::findFrame(std::string_view name) const {
