@@ -64,12 +64,32 @@ ConfigFile::ConfigFile(ConfigFile&&) noexcept = default;
 ConfigFile& ConfigFile::operator=(ConfigFile&&) noexcept = default;
 ConfigFile::~ConfigFile() = default;
 
+namespace {
+// Empty when `path` is a regular file that can be read, else why not.
+std::string fileProblem(const std::filesystem::path& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) return "is a folder, expected a file";
+  if (!std::filesystem::exists(path, ec)) return "no such file";
+  if (!std::filesystem::is_regular_file(path, ec)) return "not a regular file (a device or a pipe?)";
+  return {};
+}
+}  // namespace
+
 ConfigFile ConfigFile::load(const std::filesystem::path& path) {
+  if (const std::string why = fileProblem(path); !why.empty())
+    throw ConfigError(path.string(), 0, 0, "", "cannot open file: " + why);
+  std::error_code ec;
+  const std::uintmax_t bytes = std::filesystem::file_size(path, ec);
+  if (ec) throw ConfigError(path.string(), 0, 0, "", "cannot open file: " + ec.message());
+  if (bytes > kMaxFileBytes)
+    throw ConfigError(path.string(), 0, 0, "",
+                      fmt::format("{} bytes is larger than the {} MiB accepted for a TOML file", bytes, kMaxFileBytes >> 20));
   std::ifstream in(path, std::ios::binary);
   if (!in) throw ConfigError(path.string(), 0, 0, "", "cannot open file");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  ConfigFile f = parse(ss.str(), path.string());
+  std::string text(static_cast<std::size_t>(bytes), '\0');
+  in.read(text.data(), static_cast<std::streamsize>(bytes));
+  text.resize(static_cast<std::size_t>(in.gcount()));
+  ConfigFile f = parse(text, path.string());
   f.dir_ = path.parent_path();
   return f;
 }
@@ -233,6 +253,12 @@ std::filesystem::path ConfigTable::getPath(std::string_view key) const {
   std::filesystem::path p = getString(key);
   if (p.is_relative()) p = file_->directory() / p;
   return p.lexically_normal();
+}
+
+std::filesystem::path ConfigTable::getFilePath(std::string_view key) const {
+  const std::filesystem::path p = getPath(key);
+  if (const std::string why = fileProblem(p); !why.empty()) fail(key, fmt::format("'{}': {}", p.string(), why));
+  return p;
 }
 
 ConfigTable ConfigTable::table(std::string_view key) const {

@@ -84,6 +84,9 @@ class ConfigTable {
   std::vector<std::string> getStringArray(std::string_view key) const;
   /// A path value, resolved relative to the directory of the file it was read from.
   std::filesystem::path getPath(std::string_view key) const;
+  /// As getPath, and the path must name an existing regular file (not a folder or a device): else a
+  /// ConfigError at the key.
+  std::filesystem::path getFilePath(std::string_view key) const;
 
   ConfigTable table(std::string_view key) const;                  ///< required sub-table
   std::optional<ConfigTable> optionalTable(std::string_view key) const;
@@ -121,6 +124,8 @@ class ConfigTable {
 /// A parsed TOML file. A syntax error throws ConfigError with the parser's line and column.
 class ConfigFile {
  public:
+  static constexpr std::uintmax_t kMaxFileBytes = 16u << 20;  ///< configurations are a few KiB
+  /// Reads a regular file of at most kMaxFileBytes (a folder, a device or a larger file is a ConfigError).
   static ConfigFile load(const std::filesystem::path& path);
   /// Parse text as if read from `name` (tests, embedded defaults).
   static ConfigFile parse(std::string_view text, const std::string& name);

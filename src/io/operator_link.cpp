@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstring>
@@ -62,8 +63,18 @@ const char* toString(DropReason r) {
     case DropReason::OutOfRange: return "out-of-range";
     case DropReason::Stale: return "stale";
     case DropReason::OutOfOrder: return "out-of-order";
+    case DropReason::OldSession: return "old-session";
     default: return "?";
   }
+}
+
+std::uint64_t makeSessionId(double start_s, std::uint64_t random) {
+  const auto us = static_cast<std::uint64_t>(std::max(0.0, start_s) * 1e6);
+  return (us << kSessionRandomBits) | (random & ((std::uint64_t{1} << kSessionRandomBits) - 1));
+}
+
+double sessionStartSeconds(std::uint64_t session) {
+  return static_cast<double>(session >> kSessionRandomBits) * 1e-6;
 }
 
 double systemClockSeconds() {
@@ -132,6 +143,7 @@ std::optional<DropReason> decode(const std::uint8_t* data, std::size_t size, con
   if (std::abs(c.head.norm() - 1.0) > 1e-3) return DropReason::OutOfRange;
   c.head.normalize();
   if (c.timestamp_s > now_s + limits.max_future_s) return DropReason::OutOfRange;
+  if (sessionStartSeconds(c.session) > now_s + limits.max_future_s) return DropReason::OutOfRange;
   if (now_s - c.timestamp_s > limits.max_age_s) return DropReason::Stale;
   out = c;
   return std::nullopt;
@@ -171,8 +183,7 @@ OperatorPublisher::OperatorPublisher(const std::string& address, const std::stri
                                      const std::optional<CurveKeys>& client_keys)
     : impl_(std::make_unique<Impl>()) {
   std::random_device rd;
-  session_ = (static_cast<std::uint64_t>(rd()) << 32) ^ rd() ^
-             static_cast<std::uint64_t>(std::chrono::steady_clock::now().time_since_epoch().count());
+  session_ = makeSessionId(systemClockSeconds(), rd());
   impl_->socket.set(zmq::sockopt::linger, 0);
   impl_->socket.set(zmq::sockopt::sndhwm, 100);
   if (!server_public_key.empty()) {
@@ -228,13 +239,14 @@ bool RobotCommandReceiver::poll(double now_s) {
     OperatorCommand c;
     // A truncated read (message larger than the buffer) reports the true size: it fails the size check.
     auto reason = decode(impl_->buf.data(), r->size, limits_, now_s, c);
+    if (!reason && latest_ && c.session < latest_->session) reason = DropReason::OldSession;
     if (!reason && latest_ && c.session == latest_->session && c.sequence <= latest_->sequence)
       reason = DropReason::OutOfOrder;
     if (reason) {
       ++stats_.dropped[static_cast<std::size_t>(*reason)];
       continue;
     }
-    if (!latest_ || c.session != latest_->session) ++stats_.sessions;
+    if (!latest_ || c.session > latest_->session) ++stats_.sessions;
     if (c.type == OperatorMessageType::EmergencyStop) estop_ = true;
     latest_ = c;
     latest_arrival_s_ = now_s;

@@ -6,7 +6,8 @@
 //   0      4     magic "TWOP"
 //   4      2     version (1)
 //   6      2     type: 1 command, 2 emergency stop
-//   8      8     session id (random per operator start; a new id is a restarted operator)
+//   8      8     session id, ordered by start: (microseconds since the epoch at the operator's start) << 10
+//                | 10 random bits; a larger id is a restarted operator, a smaller one an old session
 //   16     8     sequence number (strictly increasing within a session)
 //   24     8     operator timestamp [s], system clock, at the capture of the sample
 //   32     16    treadmill readout: user speed [m/s] (>= 0), user yaw [rad] in the treadmill frame
@@ -15,6 +16,10 @@
 //   160    32    head (neck) orientation relative to the home head, quaternion (w, x, y, z)
 //   192    4     CRC-32 (IEEE 802.3) of bytes [0, 192)
 // The robot keeps the latest valid command and never blocks its control loop on the network.
+// Replay protection per link: the robot accepts a message only from the current session with a
+// sequence number above the last accepted one, or from a newer session (which then becomes the
+// current one); messages of older sessions are dropped ("old-session"), whatever their timestamp.
+// A session id whose start time lies in the future (beyond max_future_s) is out of range.
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <array>
@@ -45,7 +50,14 @@ inline constexpr std::size_t kMessageSize = 4 + 2 + 2 + 8 + 8 + 8 + 16 + 56 + 56
 using MessageBuffer = std::array<std::uint8_t, kMessageSize>;
 
 /// Why a message was dropped.
-enum class DropReason { Size, Magic, Version, Checksum, Type, NonFinite, OutOfRange, Stale, OutOfOrder, Count };
+enum class DropReason { Size, Magic, Version, Checksum, Type, NonFinite, OutOfRange, Stale, OutOfOrder, OldSession, Count };
+
+/// Bits of a session id below its start time (see the wire format).
+inline constexpr int kSessionRandomBits = 10;
+/// A session id that starts at `start_s` (system clock) with `random` in its low bits.
+std::uint64_t makeSessionId(double start_s, std::uint64_t random);
+/// The start time [s] a session id carries.
+double sessionStartSeconds(std::uint64_t session);
 const char* toString(DropReason r);
 
 /// Limits of what a command may hold (robot side, TOML table [link]).
@@ -96,7 +108,7 @@ class OperatorPublisher {
 struct LinkStats {
   long received = 0, accepted = 0;
   std::array<long, static_cast<std::size_t>(DropReason::Count)> dropped{};
-  long sessions = 0;  ///< distinct operator sessions accepted
+  long sessions = 0;  ///< distinct operator sessions accepted (each newer than the one before)
   long dropped_total() const {
     long n = 0;
     for (long d : dropped) n += d;
