@@ -1,5 +1,6 @@
 #include "solvers/ceres_solver.hpp"
 
+#include "solvers/empty_qp.hpp"
 #include "solvers/multiplier_estimate.hpp"
 
 #include <ceres/ceres.h>
@@ -106,6 +107,10 @@ void CeresQpSolver::reserve(Eigen::Index n, Eigen::Index) {
 void CeresQpSolver::solveImpl(const QpProblem& p, QpResult& result) {
   const Eigen::Index n = p.numVariables();
   const Eigen::Index m = p.numConstraints();
+  if (n == 0) {  // Ceres aborts on a parameter block of size 0
+    solveEmptyQp(p, result, "ceres");
+    return;
+  }
   double max_diag = 1.0;
   for (Eigen::Index i = 0; i < n; ++i) max_diag = std::max(max_diag, std::abs(p.H(i, i)));
   Eigen::MatrixXd Hr = p.H;

@@ -3,6 +3,7 @@
 #include <matio.h>
 
 #include <cmath>
+#include <filesystem>
 #include <memory>
 #include <stdexcept>
 #include <vector>
@@ -26,15 +27,50 @@ using VarPtr = std::unique_ptr<matvar_t, VarFreer>;
 
 Eigen::Index dim(const matvar_t* v, int k) { return k < v->rank ? static_cast<Eigen::Index>(v->dims[k]) : 1; }
 
+// The fields a file holds, for messages ("P, q, r").
+std::string fieldNames(const std::string& path) {
+  MatPtr mat(Mat_Open(path.c_str(), MAT_ACC_RDONLY));
+  std::string out;
+  if (!mat) return out;
+  for (int k = 0; k < 64; ++k) {
+    VarPtr info(Mat_VarReadNextInfo(mat.get()));
+    if (!info) break;
+    out += (out.empty() ? "" : ", ") + std::string(info->name ? info->name : "?");
+  }
+  return out;
+}
+
+// Rows and columns of a field from its header, checked against the dense limit before its data is read.
+std::pair<Eigen::Index, Eigen::Index> fieldSize(const std::string& path, mat_t* mat, const char* name, bool required,
+                                                std::uintmax_t max_doubles, bool* present) {
+  VarPtr info(Mat_VarReadInfo(mat, name));
+  *present = info != nullptr;
+  if (!info) {
+    if (required) {
+      const std::string names = fieldNames(path);
+      fail(path, std::string("field ") + name + " is missing or unreadable (fields found: " +
+                     (names.empty() ? "none" : names) + "; a truncated file?)");
+    }
+    return {0, 0};
+  }
+  if (info->rank != 2) fail(path, std::string("field ") + name + " has rank " + std::to_string(info->rank) + ", expected 2");
+  const auto rows = static_cast<std::uintmax_t>(info->dims[0]), cols = static_cast<std::uintmax_t>(info->dims[1]);
+  if (cols != 0 && rows > max_doubles / cols)
+    fail(path, std::string("field ") + name + " is " + std::to_string(rows) + " x " + std::to_string(cols) +
+                   ": a dense copy would need more than " + std::to_string(max_doubles) +
+                   " doubles; too large for the dense solvers");
+  return {static_cast<Eigen::Index>(rows), static_cast<Eigen::Index>(cols)};
+}
+
 // A real double matrix, dense or sparse, as a dense Eigen matrix.
 Eigen::MatrixXd readMatrix(const std::string& path, mat_t* mat, const char* name, bool required,
-                           bool* present = nullptr) {
+                           std::uintmax_t max_doubles, bool* present = nullptr) {
+  bool found = false;
+  fieldSize(path, mat, name, required, max_doubles, &found);
+  if (present != nullptr) *present = found;
+  if (!found) return {};
   VarPtr var(Mat_VarRead(mat, name));
-  if (present != nullptr) *present = var != nullptr;
-  if (!var) {
-    if (required) fail(path, std::string("field ") + name + " is missing");
-    return {};
-  }
+  if (!var) fail(path, std::string("field ") + name + " is unreadable (a truncated or corrupt file?)");
   if (var->rank != 2) fail(path, std::string("field ") + name + " has rank " + std::to_string(var->rank) + ", expected 2");
   if (var->isComplex) fail(path, std::string("field ") + name + " is complex, expected real double");
   const Eigen::Index rows = dim(var.get(), 0);
@@ -136,29 +172,57 @@ void silentLog(int, char*) {}
 
 }  // namespace
 
-MarosMeszarosProblem readMarosMeszaros(const std::string& path) {
+MarosMeszarosProblem readMarosMeszaros(const std::string& path, const MatReadLimits& limits) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (fs::is_directory(path, ec)) fail(path, "is a folder, expected a .mat file");
+  if (!fs::exists(path, ec)) fail(path, "cannot open: no such file");
+  if (!fs::is_regular_file(path, ec)) fail(path, "not a regular file (a device or a pipe?), expected a .mat file");
+  const std::uintmax_t bytes = fs::file_size(path, ec);
+  if (ec) fail(path, "cannot open: " + ec.message());
+  if (bytes > limits.max_file_bytes)
+    fail(path, std::to_string(bytes) + " bytes is larger than the " + std::to_string(limits.max_file_bytes) +
+                   " bytes accepted for a .mat QP");
   Mat_LogInitFunc("telewalk", &silentLog);
   MatPtr mat(Mat_Open(path.c_str(), MAT_ACC_RDONLY));
   if (!mat) fail(path, "cannot open as a MATLAB .mat file");
-  const Eigen::MatrixXd P = readMatrix(path, mat.get(), "P", true);
+  // Sizes first, from the headers: the dense copies of H (n x n) and A (m x n) together must fit.
+  bool found = false;
+  const auto [pn, pc] = fieldSize(path, mat.get(), "P", true, limits.max_dense_doubles, &found);
+  const auto [am, ac] = fieldSize(path, mat.get(), "A", true, limits.max_dense_doubles, &found);
+  const auto nu = static_cast<std::uintmax_t>(std::max(pn, pc)), mu = static_cast<std::uintmax_t>(am);
+  if (nu != 0 && (nu > limits.max_dense_doubles / nu || mu > (limits.max_dense_doubles - nu * nu) / nu))
+    fail(path, "the QP is too large for the dense solvers: n = " + std::to_string(pn) + ", m = " + std::to_string(am) +
+                   " need n*n + m*n = " + std::to_string(nu * nu + mu * nu) + " doubles, more than the " +
+                   std::to_string(limits.max_dense_doubles) + " accepted");
+  const Eigen::MatrixXd P = readMatrix(path, mat.get(), "P", true, limits.max_dense_doubles);
   if (P.rows() != P.cols()) {
     fail(path, "field P: expected a square matrix, got " + std::to_string(P.rows()) + " x " + std::to_string(P.cols()));
   }
   const Eigen::Index n = P.rows();
-  const Eigen::VectorXd q = asVector(path, readMatrix(path, mat.get(), "q", true), "q", n);
+  const Eigen::VectorXd q = asVector(path, readMatrix(path, mat.get(), "q", true, limits.max_dense_doubles), "q", n);
   bool has_r = false;
-  const Eigen::MatrixXd rm = readMatrix(path, mat.get(), "r", false, &has_r);
+  const Eigen::MatrixXd rm = readMatrix(path, mat.get(), "r", false, limits.max_dense_doubles, &has_r);
   double r = 0.0;
   if (has_r) {
     if (rm.size() != 1) fail(path, "field r: expected a scalar, got " + std::to_string(rm.rows()) + " x " + std::to_string(rm.cols()));
     r = rm(0, 0);
+    if (!std::isfinite(r)) fail(path, "field r: expected a finite number, got " + std::to_string(r));
   }
-  Eigen::MatrixXd A = readMatrix(path, mat.get(), "A", true);
+  Eigen::MatrixXd A = readMatrix(path, mat.get(), "A", true, limits.max_dense_doubles);
   if (A.size() == 0) A.resize(0, n);
   if (A.cols() != n) fail(path, "field A: expected " + std::to_string(n) + " columns, got " + std::to_string(A.cols()));
   const Eigen::Index m_all = A.rows();
-  const Eigen::VectorXd l = asVector(path, readMatrix(path, mat.get(), "l", true), "l", m_all);
-  const Eigen::VectorXd u = asVector(path, readMatrix(path, mat.get(), "u", true), "u", m_all);
+  const Eigen::VectorXd l = asVector(path, readMatrix(path, mat.get(), "l", true, limits.max_dense_doubles), "l", m_all);
+  const Eigen::VectorXd u = asVector(path, readMatrix(path, mat.get(), "u", true, limits.max_dense_doubles), "u", m_all);
+  for (Eigen::Index k = 0; k < n; ++k) {
+    if (!std::isfinite(q(k))) fail(path, "field q: entry " + std::to_string(k + 1) + " is not finite");
+  }
+  for (Eigen::Index k = 0; k < m_all; ++k) {
+    // +-inf (or |v| >= 1e20) is an absent bound; NaN is no bound at all.
+    if (std::isnan(l(k))) fail(path, "field l: entry " + std::to_string(k + 1) + " is NaN (use -1e20 or -inf for no bound)");
+    if (std::isnan(u(k))) fail(path, "field u: entry " + std::to_string(k + 1) + " is NaN (use 1e20 or inf for no bound)");
+  }
   for (Eigen::Index k = 0; k < P.size(); ++k) {
     if (!std::isfinite(P.data()[k])) fail(path, "field P has a non-finite entry");
   }

@@ -19,6 +19,7 @@
 
 #include "solvers/qp_problem.hpp"
 
+#include <cstdint>
 #include <string>
 
 namespace telewalk::qp {
@@ -29,9 +30,18 @@ struct MarosMeszarosProblem {
   Eigen::Index bound_rows = 0; ///< rows of A that were turned into variable bounds
 };
 
-/// @throws std::runtime_error("<path>: <reason>") if the file cannot be opened, a field is missing,
-///         of the wrong class (only real double, dense or sparse) or of inconsistent size.
-MarosMeszarosProblem readMarosMeszaros(const std::string& path);
+/// What the reader accepts. The solvers are dense: a QP is refused, before any dense copy is made,
+/// when n*n + m*n (H and A) exceed max_dense_doubles.
+struct MatReadLimits {
+  std::uintmax_t max_file_bytes = std::uintmax_t{1} << 30;  ///< 1 GiB; the largest Maros-Meszaros file is ~40 MB
+  std::uintmax_t max_dense_doubles = std::uintmax_t{1} << 28;  ///< 2 GiB of doubles for H and A together
+};
+
+/// @throws std::runtime_error("<path>: <reason>") if the file cannot be opened, is not a regular file
+///         or is larger than the limit, a field is missing or unreadable (truncated file), of the
+///         wrong class (only real double, dense or sparse), of inconsistent size, holds NaN (or a
+///         non-finite P, A, q, r), or the problem is too large for a dense solver.
+MarosMeszarosProblem readMarosMeszaros(const std::string& path, const MatReadLimits& limits = {});
 
 /// @throws std::runtime_error("<path>: <reason>") if the file cannot be written.
 /// @pre problem.validate() is empty.

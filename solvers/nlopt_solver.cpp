@@ -1,5 +1,6 @@
 #include "solvers/nlopt_solver.hpp"
 
+#include "solvers/empty_qp.hpp"
 #include "solvers/multiplier_estimate.hpp"
 
 #include <nlopt.hpp>
@@ -87,6 +88,10 @@ void NloptSlsqpSolver::reserve(Eigen::Index n, Eigen::Index) {
 void NloptSlsqpSolver::solveImpl(const QpProblem& p, QpResult& result) {
   const Eigen::Index n = p.numVariables();
   const Eigen::Index m = p.numConstraints();
+  if (n == 0) {  // NLopt refuses a problem without variables ("NULL args")
+    solveEmptyQp(p, result, "nlopt-slsqp");
+    return;
+  }
   NloptData data{&p, {}, {}};
   for (Eigen::Index i = 0; i < m; ++i) {
     if (p.lbA(i) == p.ubA(i)) {

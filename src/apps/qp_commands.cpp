@@ -25,6 +25,7 @@ struct QpSolveArgs {
   std::string solver = "active-set";
   int repeat = 1;
   bool json = false;
+  qp::MatReadLimits limits;  // the file-size and dense-size caps of the reader
 };
 
 std::string jsonString(const std::string& s) {
@@ -64,7 +65,7 @@ bool solveFile(const std::string& file, const QpSolveArgs& args, qp::QpSolver& s
   row.file = file;
   qp::MarosMeszarosProblem mm;
   try {
-    mm = qp::readMarosMeszaros(file);
+    mm = qp::readMarosMeszaros(file, args.limits);
   } catch (const std::exception& e) {
     fmt::print(stderr, "telewalk qp solve: error: {}\n", e.what());
     return false;
@@ -188,6 +189,11 @@ void addQpCommands(CLI::App& app, int& exit_code) {
       ->check(CLI::Range(1, 1000000))
       ->capture_default_str();
   solve->add_flag("--json", args->json, "one JSON object per line instead of text");
+  solve->add_option("--max-dense", args->limits.max_dense_doubles,
+                    "largest n*n + m*n (doubles of the dense H and A) accepted; larger problems are refused "
+                    "before any dense copy")
+      ->check(CLI::Range(std::uintmax_t{1}, std::uintmax_t{1} << 34))
+      ->capture_default_str();
   solve->callback([args, &exit_code]() { exit_code = runQpSolve(*args); });
 }
 

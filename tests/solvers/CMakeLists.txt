@@ -16,3 +16,7 @@ telewalk_add_test(NAME solvers_qp_recording_test
   SOURCES qp_recording_test.cpp
   LIBS telewalk_solvers
   LABELS unit)
+telewalk_add_test(NAME solvers_mat_input_test
+  SOURCES mat_input_test.cpp
+  LIBS telewalk_solvers
+  LABELS unit)
