@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "apps/commands.hpp"
+#include "apps/output_folder.hpp"
 #include "io/json_writer.hpp"
 #include "solvers/qp_recording.hpp"
 #include "solvers/registry.hpp"
@@ -317,6 +318,8 @@ void writeReport(const std::string& dir, const std::vector<Pass>& passes, const 
     md << "Plots not made (see plot.log; needs /usr/bin/python3 with matplotlib).\n";
   }
   md << "\nPer-solve data: `solve_times.csv`.\n";
+  md.flush();
+  if (!md) throw std::runtime_error((fs::path(dir) / "report.md").string() + ": cannot write");
 }
 
 int runBenchSolvers(const BenchArgs& a) {
@@ -326,6 +329,12 @@ int runBenchSolvers(const BenchArgs& a) {
       (void)qp::makeSolver(name);
     } catch (const std::exception& e) {
       fmt::print(stderr, "telewalk bench solvers: error: {}\n", e.what());
+      return 2;
+    }
+  }
+  if (!a.report.empty()) {  // before the work: a report that cannot be written is bad input
+    if (const std::string why = checkOutputFolder(a.report); !why.empty()) {
+      fmt::print(stderr, "telewalk bench solvers: error: --report {}\n", why);
       return 2;
     }
   }
@@ -394,7 +403,19 @@ void addBenchCommands(CLI::App& app, int& exit_code) {
       ->required();
   solvers->add_option("--solvers", args.solvers, "Comma-separated backends (default: all registered)");
   solvers->add_option("--report", args.report, "Write report.md, solve_times.csv and PNG plots to this folder");
-  solvers->add_option("--limit", args.limit, "Use only the first N problems (0: all)")->check(CLI::NonNegativeNumber);
+  solvers->add_option("--limit", args.limit, "Use only the first N problems (0: all)")
+      ->check(CLI::Validator(
+          [](const std::string& v) -> std::string {
+            long n = -1;
+            std::size_t used = 0;
+            try {
+              n = std::stol(v, &used);
+            } catch (const std::exception&) {
+              used = 0;
+            }
+            return used == v.size() && n >= 0 ? std::string() : "expected a whole number >= 0 (0: all), got " + v;
+          },
+          "N >= 0", "limit"));
   solvers->add_flag("--json", args.json, "Print the results as one JSON object");
   solvers->callback([&exit_code] { exit_code = runBenchSolvers(args); });
   addBenchBudgetCommand(*bench, exit_code);

@@ -89,7 +89,7 @@ int runBudget(const BudgetArgs& a) {
   try {
     file = std::make_unique<io::ConfigFile>(io::ConfigFile::load(a.config));
     const io::ConfigTable root = file->root();
-    robot.emplace(model::RobotDescription::load(root.table("robot").getPath("description")));
+    robot.emplace(model::RobotDescription::load(root.table("robot").getFilePath("description")));
     options = control::WalkingControllerOptions::fromConfig(root);
     names = a.solvers.empty() ? qp::registeredSolvers() : splitAs<std::string>(a.solvers);
     for (const auto& n : names) (void)control::makeSolverFromConfig(root.table("solver"), n);

@@ -27,6 +27,7 @@
 #include <vector>
 
 #include "apps/commands.hpp"
+#include "apps/output_folder.hpp"
 #include "control/ideal_robot.hpp"
 #include "apps/walk_run.hpp"
 #include "control/solver_config.hpp"
@@ -60,7 +61,7 @@ DeployConfig loadDeployConfig(const std::string& path, const std::string& solver
   const io::ConfigTable root = file.root();
   root.rejectUnknownKeys({"walk_config", "accuracy", "timing", "solver"});
   DeployConfig c;
-  c.walk_config = root.getPath("walk_config");
+  c.walk_config = root.getFilePath("walk_config");
   if (auto t = root.optionalTable("accuracy")) {
     t->rejectUnknownKeys({"primal_residual", "dual_residual", "gap", "objective_error"});
     c.max_primal = t->getDouble("primal_residual", c.max_primal, io::Range::positive());
@@ -160,6 +161,11 @@ CycleCheck runCycleCheck(const model::RobotDescription& robot, const control::Wa
 }
 
 int runDeploy(const DeployArgs& a) {
+  // The output folder first: the checks take minutes and their result must be writable.
+  if (const std::string why = checkOutputFolder(a.out); !why.empty()) {
+    fmt::print(stderr, "telewalk deploy: error: --out {}\n", why);
+    return 2;
+  }
   DeployConfig cfg;
   std::optional<model::RobotDescription> robot;
   control::WalkingControllerOptions ctl_opt;
@@ -225,6 +231,11 @@ int runDeploy(const DeployArgs& a) {
   const CycleCheck cc = runCycleCheck(*robot, ctl_opt, qp::makeSolver(a.solver, cfg.settings), cfg.cycles);
 
   std::vector<std::string> failed;
+  if (sc.problems == 0 || sc.compared == 0)
+    failed.push_back(fmt::format("solve check failed: it compared nothing: {} problems, none with a recorded solved "
+                                 "solution to compare the objective with; allowed: at least 1 (record them with "
+                                 "`telewalk walk --record-qp`)",
+                                 sc.problems));
   if (sc.failures > 0)
     failed.push_back(fmt::format("solve check failed: {} of {} problems not solved ({}); allowed 0", sc.failures,
                                  sc.problems, sc.failure_kinds));
@@ -262,7 +273,8 @@ int runDeploy(const DeployArgs& a) {
     return 1;
   }
 
-  fs::create_directories(a.out);
+  std::error_code mkdir_error;
+  fs::create_directories(a.out, mkdir_error);
   const fs::path out_toml = fs::path(a.out) / "controller.toml";
   {
     std::ofstream o(out_toml);

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "control/solver_config.hpp"
 #include "io/config.hpp"
@@ -14,12 +15,67 @@ namespace {
 Eigen::Vector3d rpy(const Eigen::Matrix3d& R) {
   return {std::atan2(R(2, 1), R(2, 2)), std::asin(std::clamp(-R(2, 0), -1.0, 1.0)), std::atan2(R(1, 0), R(0, 0))};
 }
+// Inertia [kg m^2] that each joint's servo drives: its subtree (every body it moves) about the joint
+// axis, in the home posture.
+std::vector<double> subtreeAxisInertias(const model::RobotDescription& robot) {
+  const model::RobotModel& model = robot.model;
+  model::RobotData data(model);
+  model::forwardKinematics(model, data, Eigen::Isometry3d::Identity(), robot.home_posture);
+  std::vector<double> inertia(static_cast<std::size_t>(model.nJoints()), 0.0);
+  for (int b = 1; b < model.nBodies(); ++b) {
+    const model::Body& body = model.body(b);
+    const Eigen::Vector3d c = data.p_WB[b] + data.R_WB[b] * body.com_B;
+    const Eigen::Matrix3d I_c = data.R_WB[b] * body.inertia_com_B * data.R_WB[b].transpose();
+    for (int a = b; a > 0; a = model.body(a).parent) {  // every joint between the base and b moves b
+      const Eigen::Vector3d& axis = data.axis_W[a];
+      const Eigen::Vector3d r = c - data.p_WB[a];
+      inertia[static_cast<std::size_t>(model.body(a).joint)] +=
+          axis.dot(I_c * axis) + body.mass * (r.squaredNorm() - std::pow(axis.dot(r), 2));
+    }
+  }
+  return inertia;
+}
+
+// A PD servo of stiffness kp on inertia I oscillates at sqrt(kp / I); an explicit integrator step h is
+// stable only for h < 2 sqrt(I / kp), i.e. kp < 4 I / h^2. The integrators here are error-controlled:
+// above that bound they shrink their step without end (servo_kp = 1e300 never finished). So every
+// servo stiffness of [sim] (servo_kp and the kp of each servo_gains entry) must stay below 4 I / h^2
+// for the smallest I that a controlled joint drives (its subtree in the home posture) and
+// h = max_step_s.
+void checkServoStiffness(const io::ConfigTable& sim, const model::RobotDescription& robot, double max_step_s) {
+  const std::vector<double> inertia = subtreeAxisInertias(robot);
+  double i_min = std::numeric_limits<double>::infinity();
+  std::string softest;
+  for (int j = 0; j < robot.model.nJoints(); ++j) {
+    if (inertia[static_cast<std::size_t>(j)] < i_min) {
+      i_min = inertia[static_cast<std::size_t>(j)];
+      softest = robot.model.joint(j).name;
+    }
+  }
+  if (!(i_min > 0)) {
+    sim.fail("servo_kp", fmt::format("controlled joint '{}' moves no inertia about its axis: a servo cannot drive it "
+                                     "(give its links an <inertial>)",
+                                     softest));
+  }
+  const double kp_max = 4.0 * i_min / (max_step_s * max_step_s);
+  auto check = [&](const io::ConfigTable& t, std::string_view key, double kp) {
+    if (!(kp <= kp_max))
+      t.fail(key, fmt::format("servo stiffness {:g} N m/rad: expected a value in (0, {:.4g}] N m/rad = 4 I / "
+                              "max_step_s^2 (I = {:.3g} kg m^2 driven by joint '{}' about its axis; max_step_s = "
+                              "{:g} s), above which the integrator step is unstable",
+                              kp, kp_max, i_min, softest, max_step_s));
+  };
+  if (sim.has("servo_kp")) check(sim, "servo_kp", sim.getDouble("servo_kp"));
+  if (auto g = sim.optionalTable("servo_gains"))
+    for (const std::string& k : g->keys()) check(*g, k, g->getDoubleArray(k, 2)[0]);  // [kp, kd], validated
+}
+
 }  // namespace
 
 SimulatedRobotConfig SimulatedRobotConfig::load(const io::ConfigTable& root, const std::string& solver_override) {
   const io::ConfigTable robot_t = root.table("robot");
   robot_t.rejectUnknownKeys({"description"});
-  SimulatedRobotConfig c{model::RobotDescription::load(robot_t.getPath("description")),
+  SimulatedRobotConfig c{model::RobotDescription::load(robot_t.getFilePath("description")),
                          control::WalkingControllerOptions::fromConfig(root), {}, nullptr, 0.01};
   if (auto t = root.optionalTable("sim")) c.sim = sim::SimbodyPlantOptions::fromConfig(*t);
   c.period_s = c.controller.layers.trajectory.control_period_s;
@@ -29,6 +85,7 @@ SimulatedRobotConfig SimulatedRobotConfig::load(const io::ConfigTable& root, con
     c.sim.period_s = c.period_s;
     c.sim.max_step_s = std::min(c.sim.max_step_s, c.period_s);
   }
+  if (auto t = root.optionalTable("sim")) checkServoStiffness(*t, c.robot, c.sim.max_step_s);
   c.solver = control::makeSolverFromConfig(root.table("solver"), solver_override);
   return c;
 }

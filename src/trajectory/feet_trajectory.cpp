@@ -32,7 +32,9 @@ SoleBox readBox(const io::ConfigTable& t, std::string_view kx, std::string_view 
 FeetTrajectory::Options FeetTrajectory::Options::fromConfig(const io::ConfigTable& t) {
   t.rejectUnknownKeys({"swing_height", "swing_apex_ratio", "sole_x", "sole_y", "zmp_box_x", "zmp_box_y"});
   Options o;
-  o.swing_height = t.getDouble("swing_height", o.swing_height, io::Range::positive());
+  // Bounded above by the legs (WalkingTrajectory::Options: a quarter of dcm.com_height); 1 m here
+  // keeps the spline finite whatever table is read alone.
+  o.swing_height = t.getDouble("swing_height", o.swing_height, io::Range{0.0, 1.0, true, false});
   o.swing_apex_ratio = t.getDouble("swing_apex_ratio", o.swing_apex_ratio, io::Range::open(0.0, 1.0));
   o.sole = readBox(t, "sole_x", "sole_y", o.sole);
   o.zmp_box = readBox(t, "zmp_box_x", "zmp_box_y", o.zmp_box);

@@ -34,6 +34,9 @@ std::string UnicyclePlanner::Options::check() const {
   if (!(min_angle_variation_deg < max_angle_variation_deg)) return "min_angle_variation_deg: must be < max_angle_variation_deg";
   if (!(integration_step_s < min_step_duration_s)) return "integration_step_s: must be < min_step_duration_s";
   if (!(horizon_s > max_step_duration_s)) return "horizon_s: must be > max_step_duration_s";
+  // Euler on the tracking error e' = -k e gives e <- (1 - k dt) e: monotone only for k dt < 1.
+  if (!(integration_step_s * unicycle_gain < 1.0))
+    return "integration_step_s: integration_step_s x unicycle_gain must be < 1 (explicit Euler on the tracking law)";
   return {};
 }
 
@@ -47,7 +50,10 @@ UnicyclePlanner::Options UnicyclePlanner::Options::fromConfig(const io::ConfigTa
   Options o;
   const auto pos = io::Range::positive();
   o.horizon_s = t.getDouble("horizon_s", o.horizon_s, io::Range::between(1.0, 60.0));
-  o.integration_step_s = t.getDouble("integration_step_s", o.integration_step_s, io::Range{0.0, 0.1, true, false});
+  // [1 ms, 100 ms]: the plan preallocates horizon_s / integration_step_s + 2 samples (at most 60 000
+  // here; 1e-8 s asked for billions), and a finer step than 1 ms changes no footstep (steps last
+  // 0.75 s or more). The Euler step of the tracking law is checked against unicycle_gain below.
+  o.integration_step_s = t.getDouble("integration_step_s", o.integration_step_s, io::Range::between(1e-3, 0.1));
   o.unicycle_gain = t.getDouble("unicycle_gain", o.unicycle_gain, pos);
   if (t.has("reference_point")) {
     const auto d = t.getDoubleArray("reference_point", 2);

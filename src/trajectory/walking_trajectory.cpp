@@ -2,6 +2,8 @@
 
 #include "io/config.hpp"
 
+#include <fmt/format.h>
+
 #include <limits>
 
 namespace telewalk::trajectory {
@@ -10,11 +12,26 @@ WalkingTrajectory::Options WalkingTrajectory::Options::fromConfig(const io::Conf
   Options o;
   if (auto t = root.optionalTable("walking")) {
     t->rejectUnknownKeys({"control_period_s"});
-    o.control_period_s = t->getDouble("control_period_s", o.control_period_s, io::Range{0.0, 0.1, true, false});
+    // [0.1 ms, 100 ms]: the buffers of a run hold one sample per period (1e-300 s asked for 1e300
+    // of them), the simulated plant's own period range ([sim] period_s) starts at 0.1 ms, and above
+    // 100 ms the DCM (time constant 1/omega ~ 0.23 s for the iCub) is no longer sampled finely.
+    o.control_period_s = t->getDouble("control_period_s", o.control_period_s, io::Range::between(1e-4, 0.1));
   }
   if (auto t = root.optionalTable("planner")) o.planner = UnicyclePlanner::Options::fromConfig(*t);
   if (auto t = root.optionalTable("feet")) o.feet = FeetTrajectory::Options::fromConfig(*t);
   if (auto t = root.optionalTable("dcm")) o.dcm = DcmTrajectory::Options::fromConfig(*t);
+  // The swing apex against the legs: the stance leg is bent to hold the CoM at com_height, and the
+  // swing leg (as long) lifts its foot only by bending further. Above a quarter of the CoM height
+  // (0.13 m for the iCub's 0.51 m; the reference implementation uses 0.02 m) the feet task and the
+  // hard CoM task cannot both hold and the robot falls.
+  const double max_swing = kMaxSwingHeightRatio * o.dcm.com_height;
+  if (o.feet.swing_height > max_swing) {
+    const auto t = root.optionalTable("feet");
+    const std::string message = fmt::format("expected a value in (0, {:.4g}] m (a quarter of dcm.com_height = {:.4g} m), got {}",
+                                            max_swing, o.dcm.com_height, o.feet.swing_height);
+    if (t && t->has("swing_height")) t->fail("swing_height", message);
+    root.fail("dcm", "com_height too low for the default feet.swing_height: " + message);
+  }
   return o;
 }
 

@@ -39,6 +39,8 @@ class WalkingTrajectory {
  public:
   /// The trajectory tables of a config file: [walking], [planner], [feet], [dcm].
   struct Options {
+    /// feet.swing_height may be at most this share of dcm.com_height (see fromConfig).
+    static constexpr double kMaxSwingHeightRatio = 0.25;
     double control_period_s = 0.01;  ///< [walking] control_period_s: the sampling period of the loop
     UnicyclePlanner::Options planner;
     FeetTrajectory::Options feet;

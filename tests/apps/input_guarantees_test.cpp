@@ -1,0 +1,153 @@
+// Issue 13 through the tool: bad input ends with exit code 2 and a message naming the file, the line,
+// the key and the accepted range, before any work; a gate that compared nothing refuses. The inputs
+// are written here (configs derived from the shipped ones, QPs by writeMarosMeszaros).
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <unistd.h>
+
+#include "cli_support.hpp"
+#include "solvers/maros_meszaros.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using telewalk::testing::readAll;
+using telewalk::testing::runTelewalk;
+
+class InputGuarantees : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("telewalk_input_guarantees_" + std::to_string(::getpid()) + "_" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  // config/walk_short.toml with `from` replaced by `to`, its robot given by absolute path.
+  fs::path walkConfig(const std::string& from, const std::string& to) {
+    std::string text = readAll(TELEWALK_SOURCE_DIR "/config/walk_short.toml");
+    auto replace = [&](const std::string& a, const std::string& b) {
+      const auto pos = text.find(a);
+      EXPECT_NE(pos, std::string::npos) << a;
+      if (pos != std::string::npos) text.replace(pos, a.size(), b);
+    };
+    replace("\"../models/icub/robot.toml\"", "\"" TELEWALK_SOURCE_DIR "/models/icub/robot.toml\"");
+    if (!from.empty()) replace(from, to);
+    const fs::path p = dir_ / "walk.toml";
+    std::ofstream(p) << text;
+    return p;
+  }
+  // Expects exit code 2 and every part in stderr.
+  void expectBadInput(const std::string& args, std::initializer_list<std::string> parts) {
+    const auto r = runTelewalk(args);
+    EXPECT_EQ(r.exit_code, 2) << args << "\n" << r.err << r.out;
+    for (const auto& p : parts) EXPECT_NE(r.err.find(p), std::string::npos) << args << ": " << p << "\n" << r.err;
+  }
+  static telewalk::qp::QpProblem fourVariables() {
+    telewalk::qp::QpProblem p;
+    p.resize(4, 1);
+    p.H.setIdentity();
+    p.g.setConstant(-1);
+    p.A.setOnes();
+    p.lbA << -1;
+    p.ubA << 1;
+    p.lb.setConstant(-telewalk::qp::kInfinity);
+    p.ub.setConstant(telewalk::qp::kInfinity);
+    return p;
+  }
+  fs::path dir_;
+};
+
+TEST_F(InputGuarantees, WalkConfigRangesAreCheckedAtLoad) {
+  // Each used to hang, fall or end in "vector::reserve" / bad_alloc (exit 1).
+  const std::string file = (dir_ / "walk.toml").string();
+  expectBadInput("walk --config " + walkConfig("servo_kp = 300.0", "servo_kp = 1e300").string(),
+                 {file + ":", "sim.servo_kp", "expected a value in (0, ", "4 I / max_step_s^2"});
+  expectBadInput("walk --config " + walkConfig("hip = [1500.0, 15.0]", "hip = [1e12, 15.0]").string(),
+                 {"sim.servo_gains.hip", "4 I / max_step_s^2"});
+  expectBadInput("walk --config " + walkConfig("swing_height = 0.02", "swing_height = 5").string(),
+                 {file + ":", "feet.swing_height", "in (0, 1]"});
+  expectBadInput("walk --config " + walkConfig("swing_height = 0.02", "swing_height = 0.5").string(),
+                 {"feet.swing_height", "a quarter of dcm.com_height"});
+  expectBadInput("walk --config " + walkConfig("control_period_s = 0.01", "control_period_s = 1e-300").string(),
+                 {file + ":", "walking.control_period_s", "[0.0001, 0.1]"});
+  expectBadInput("walk --config " + walkConfig("integration_step_s = 0.01", "integration_step_s = 1e-8").string(),
+                 {"planner.integration_step_s", "[0.001, 0.1]"});
+  expectBadInput("walk --config " + walkConfig("unicycle_gain = 10.0", "unicycle_gain = 200.0").string(),
+                 {"planner.integration_step_s", "x unicycle_gain must be < 1"});
+}
+
+TEST_F(InputGuarantees, DescriptionPathsAreCheckedAtTheirKey) {
+  const std::string file = (dir_ / "walk.toml").string();
+  expectBadInput("walk --config " + walkConfig("/models/icub/robot.toml\"", "/models/icub\"").string(),
+                 {file + ":5:", "robot.description", "is a folder"});
+  expectBadInput("walk --config " + walkConfig("/models/icub/robot.toml\"", "/models/icub/nope.toml\"").string(),
+                 {file + ":5:", "robot.description", "no such file"});
+}
+
+TEST_F(InputGuarantees, ModelCheckRefusesAMasslessRobot) {
+  // All masses 0 used to pass `model check` (mass 0) and hang the walk.
+  const std::string urdf = std::regex_replace(readAll(TELEWALK_SOURCE_DIR "/models/icub/icub.urdf"),
+                                              std::regex("<mass value=\"[^\"]*\""), "<mass value=\"0\"");
+  ASSERT_EQ(urdf.find("<mass value=\"0.") , std::string::npos);
+  std::ofstream(dir_ / "icub.urdf") << urdf;
+  fs::copy_file(TELEWALK_SOURCE_DIR "/models/icub/robot.toml", dir_ / "robot.toml");
+  expectBadInput("model check " + (dir_ / "robot.toml").string(),
+                 {(dir_ / "robot.toml").string() + ":", "robot.urdf", (dir_ / "icub.urdf").string() + ":",
+                  "mass 0 kg is outside (0, 10000] kg"});
+}
+
+TEST_F(InputGuarantees, QpSolveRefusesNanBoundsAndTooLargeProblemsAndSolvesAnEmptyOne) {
+  auto p = fourVariables();
+  p.lb(2) = std::numeric_limits<double>::quiet_NaN();
+  p.ub(2) = 1;
+  telewalk::qp::writeMarosMeszaros((dir_ / "nan.mat").string(), p);
+  for (const char* solver : {"active-set", "ceres", "ipopt", "nlopt-slsqp"})
+    expectBadInput("qp solve " + (dir_ / "nan.mat").string() + " --solver " + solver, {"nan.mat", "field l", "NaN"});
+  telewalk::qp::writeMarosMeszaros((dir_ / "four.mat").string(), fourVariables());
+  expectBadInput("qp solve " + (dir_ / "four.mat").string() + " --max-dense 19",
+                 {"four.mat", "too large for the dense solvers: n = 4, m = 1", "more than the 19"});
+  telewalk::qp::QpProblem empty;
+  empty.resize(0, 0);
+  telewalk::qp::writeMarosMeszaros((dir_ / "empty.mat").string(), empty);
+  for (const char* solver : {"active-set", "ceres", "ipopt", "nlopt-slsqp"}) {
+    const auto r = runTelewalk("qp solve " + (dir_ / "empty.mat").string() + " --solver " + solver);
+    EXPECT_EQ(r.exit_code, 0) << solver << r.err;  // Ceres aborted (exit 134)
+    EXPECT_NE(r.out.find("status:      solved"), std::string::npos) << solver << r.out;
+  }
+}
+
+TEST_F(InputGuarantees, OutputFoldersAreCheckedBeforeTheWork) {
+  std::ofstream(dir_ / "file") << "x";
+  fs::create_directories(dir_ / "qps");
+  telewalk::qp::writeMarosMeszaros((dir_ / "qps" / "four.mat").string(), fourVariables());
+  const std::string blocked = (dir_ / "file" / "report").string();
+  expectBadInput("bench solvers --problems " + (dir_ / "qps").string() + " --report " + blocked,
+                 {"--report", blocked, "is not a folder"});
+  expectBadInput("bench solvers --problems " + (dir_ / "qps").string() + " --limit -1", {"whole number >= 0"});
+  // deploy: refused before recording or loading anything (no "recording" line).
+  const auto r = runTelewalk("deploy --solver active-set --robot " TELEWALK_SOURCE_DIR "/models/icub/robot.toml --out " +
+                             blocked);
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("--out " + blocked), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("recording"), std::string::npos) << r.err;
+}
+
+TEST_F(InputGuarantees, DeployGateThatComparedNothingRefuses) {
+  fs::create_directories(dir_ / "qps");
+  telewalk::qp::writeMarosMeszaros((dir_ / "qps" / "four.mat").string(), fourVariables());
+  std::ofstream(dir_ / "deploy.toml") << "walk_config = \"" TELEWALK_SOURCE_DIR "/config/walk_short.toml\"\n"
+                                      << "[timing]\ncycles = 100\n";
+  const auto r = runTelewalk("deploy --solver active-set --robot " TELEWALK_SOURCE_DIR "/models/icub/robot.toml --out " +
+                             (dir_ / "out").string() + " --config " + (dir_ / "deploy.toml").string() + " --problems " +
+                             (dir_ / "qps").string());
+  EXPECT_EQ(r.exit_code, 1) << r.err << r.out;
+  EXPECT_NE(r.err.find("REFUSED"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("compared nothing"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir_ / "out" / "controller.toml"));
+}
+
+}  // namespace
