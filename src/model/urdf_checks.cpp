@@ -33,6 +33,8 @@ class ElementChecker {
  public:
   explicit ElementChecker(std::string source) : source_(std::move(source)) {}
 
+  const std::string& source() const { return source_; }
+
   [[noreturn]] void fail(const TiXmlElement& e, const std::string& what) const {
     throw ModelError(fmt::format("{}:{}: {}", source_, e.Row(), what));
   }
@@ -159,6 +161,47 @@ class ElementChecker {
   std::string source_;
 };
 
+// The joints must form a tree over the links: each names an existing parent and child link, a link is
+// the child of one joint at most, and following parents from any link ends at a root (no cycle).
+// urdfdom leaks the links of a cycle (shared pointers both ways), so this is checked before it runs.
+void checkTree(const TiXmlElement& robot, const UrdfLines& lines, const ElementChecker& check) {
+  std::map<std::string, std::string> parent_of;  // child link -> parent link
+  for (const TiXmlElement* j = robot.FirstChildElement("joint"); j != nullptr; j = j->NextSiblingElement("joint")) {
+    const std::string owner = fmt::format("joint '{}'", j->Attribute("name"));
+    auto linkOf = [&](const char* role) {
+      const TiXmlElement* e = j->FirstChildElement(role);
+      const char* link = e ? e->Attribute("link") : nullptr;
+      if (link == nullptr) check.fail(*j, fmt::format("{}: needs <{} link=\"...\"/>", owner, role));
+      if (!lines.links.count(link)) check.fail(*e, fmt::format("{}: <{}> names no link: '{}'", owner, role, link));
+      return std::string(link);
+    };
+    const std::string parent = linkOf("parent"), child = linkOf("child");
+    if (parent == child) check.fail(*j, fmt::format("{}: link '{}' is its own parent", owner, child));
+    if (!parent_of.emplace(child, parent).second)
+      check.fail(*j, fmt::format("{}: link '{}' is already the child of another joint", owner, child));
+  }
+  std::map<std::string, int> state;  // 1: on the current path, 2: leads to a root
+  for (const auto& [start, line] : lines.links) {
+    std::vector<std::string> path;
+    std::string link = start;
+    bool cycle = false;
+    while (true) {
+      if (auto st = state.find(link); st != state.end()) {
+        cycle = st->second == 1;  // back on the current path
+        break;
+      }
+      state[link] = 1;
+      path.push_back(link);
+      auto up = parent_of.find(link);
+      if (up == parent_of.end()) break;  // a root
+      link = up->second;
+    }
+    if (cycle)
+      throw ModelError(fmt::format("{}:{}: link '{}' is part of a cycle of joints", check.source(), lines.links.at(link), link));
+    for (const auto& l : path) state[l] = 2;
+  }
+}
+
 }  // namespace
 
 std::string UrdfLines::link(const std::string& source, const std::string& name) const {
@@ -232,7 +275,8 @@ UrdfLines checkUrdfElements(const TiXmlDocument& doc, const std::string& source)
     const char* name = l->Attribute("name");
     if (name == nullptr) check.fail(*l, "<link> without a name");
     const std::string owner = fmt::format("link '{}'", name);
-    lines.links.emplace(name, l->Row());
+    if (!lines.links.emplace(name, l->Row()).second)
+      check.fail(*l, fmt::format("{} is defined twice (first at line {})", owner, lines.links[name]));
     check.inertial(*l, owner);
     check.geometry(*l, "collision", owner);
     check.geometry(*l, "visual", owner);
@@ -240,9 +284,12 @@ UrdfLines checkUrdfElements(const TiXmlDocument& doc, const std::string& source)
   for (const TiXmlElement* j = robot->FirstChildElement("joint"); j != nullptr; j = j->NextSiblingElement("joint")) {
     const char* name = j->Attribute("name");
     if (name == nullptr) check.fail(*j, "<joint> without a name");
-    lines.joints.emplace(name, j->Row());
-    check.joint(*j, fmt::format("joint '{}'", name));
+    const std::string owner = fmt::format("joint '{}'", name);
+    if (!lines.joints.emplace(name, j->Row()).second)
+      check.fail(*j, fmt::format("{} is defined twice (first at line {})", owner, lines.joints[name]));
+    check.joint(*j, owner);
   }
+  checkTree(*robot, lines, check);
   return lines;
 }
 

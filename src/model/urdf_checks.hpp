@@ -19,7 +19,7 @@ class TiXmlDocument;
 namespace telewalk::model {
 
 struct UrdfLimits {
-  static constexpr std::size_t kMaxFileBytes = 64u << 20;  ///< real robots' URDFs are < 1 MiB
+  static constexpr std::size_t kMaxFileBytes = 16u << 20;  ///< real robots' URDFs are < 1 MiB; parsing 16 MiB takes ~4 s
   static constexpr int kMaxDepth = 1000;                    ///< URDF nests 4-5 deep
   static constexpr double kMaxLinkMass = 1e4;               ///< kg, ten tonnes per link
   static constexpr double kMaxOffset = 1e3;                 ///< m, any origin translation

@@ -140,6 +140,25 @@ TEST(UrdfValidation, ModelErrorsNameTheLineOfTheJoint) {
   expectError(robot(kInertial, "", "fixed"), {"test.urdf:7: controlled joint 'j1' is a fixed joint"}, o);
 }
 
+TEST(UrdfValidation, JointsMustFormATree) {
+  // A link that is its own parent made urdfdom leak (found by fuzz_robot_loader).
+  std::string self = robot();
+  self.replace(self.find("<child link=\"link1\"/>"), 21, "<child link=\"base\"/>");
+  expectError(self, {"test.urdf:7:", "joint 'j1': link 'base' is its own parent"});
+  std::string cycle = robot();
+  cycle.insert(cycle.find("</robot>"), "<joint name=\"back\" type=\"fixed\"><parent link=\"link1\"/><child link=\"base\"/></joint>\n");
+  expectError(cycle, {"cycle of joints"});
+  std::string twice = robot();
+  twice.insert(twice.find("</robot>"), "<joint name=\"again\" type=\"fixed\"><parent link=\"base\"/><child link=\"link1\"/></joint>\n");
+  expectError(twice, {"joint 'again': link 'link1' is already the child of another joint"});
+  std::string missing = robot();
+  missing.replace(missing.find("<child link=\"link1\"/>"), 21, "<child link=\"nope\"/>");
+  expectError(missing, {"test.urdf:8:", "<child> names no link: 'nope'"});
+  std::string dup = robot();
+  dup.insert(dup.find("<joint"), "<link name=\"link1\"/>\n");
+  expectError(dup, {"link 'link1' is defined twice (first at line 4)"});
+}
+
 TEST(UrdfValidation, TextProblems) {
   std::string nul = robot();
   nul[nul.find("<link name=\"link1\">") + 3] = '\0';
@@ -177,7 +196,7 @@ TEST_F(UrdfFileTest, OnlyRegularFilesOfBoundedSizeAreRead) {
   const fs::path big = dir_ / "big.urdf";
   std::ofstream(big) << robot();
   fs::resize_file(big, UrdfLimits::kMaxFileBytes + 1);  // sparse: no disk used
-  expectFileError(big, "larger than the 64 MiB");
+  expectFileError(big, "larger than the 16 MiB");
 }
 
 TEST_F(UrdfFileTest, RobotTomlReportsUrdfProblemsAtItsKey) {
