@@ -16,6 +16,7 @@ add_library(telewalk_solvers STATIC
   qp_recording.cpp
 )
 target_include_directories(telewalk_solvers PUBLIC ${PROJECT_SOURCE_DIR})
+find_package(ZLIB REQUIRED)  # the .mat reader checks compressed variables before matio reads them
 target_link_libraries(telewalk_solvers
   PUBLIC Eigen3::Eigen
-  PRIVATE Ceres::ceres NLopt::nlopt PkgConfig::IPOPT PkgConfig::MATIO)
+  PRIVATE Ceres::ceres NLopt::nlopt PkgConfig::IPOPT PkgConfig::MATIO ZLIB::ZLIB)

@@ -1,6 +1,12 @@
 #include "solvers/maros_meszaros.hpp"
 
 #include <matio.h>
+#include <zlib.h>
+
+#include <algorithm>
+#include <cstring>
+#include <fstream>
+#include <iterator>
 
 #include <cmath>
 #include <filesystem>
@@ -167,6 +173,105 @@ void writeDense(const std::string& path, mat_t* mat, const char* name, const Eig
   if (!var || Mat_VarWrite(mat, var.get(), MAT_COMPRESSION_NONE) != 0) fail(path, std::string("cannot write ") + name);
 }
 
+// --- MAT v5 structure, checked before matio reads the file -----------------------------------------
+// matio allocates what a tag declares (a dimensions tag of 4 GB asked for 8.5 GB, found by
+// fuzz_mat_reader). So every element must fit inside its parent and the file, compressed elements
+// must inflate to at most a cap, and only numeric, logical, char and sparse variables are accepted
+// (no struct, cell or object, whose fields nest).
+constexpr std::uint32_t kMiMatrix = 14, kMiCompressed = 15;
+
+std::uint32_t u32(const std::uint8_t* p) {
+  std::uint32_t v;
+  std::memcpy(&v, p, 4);
+  return v;
+}
+
+// Checks one miMATRIX payload (the bytes after its tag).
+void checkMatrixPayload(const std::string& path, const std::uint8_t* p, std::size_t size, std::size_t at) {
+  std::size_t off = 0;
+  int k = 0;
+  while (off < size) {
+    if (size - off < 8) fail(path, "malformed variable at byte " + std::to_string(at) + ": a cut element tag");
+    std::uint32_t type = u32(p + off), nbytes = u32(p + off + 4);
+    std::size_t step = 0;
+    if ((type >> 16) != 0) {  // small data element: up to 4 bytes inside the tag
+      nbytes = type >> 16;
+      type &= 0xFFFF;
+      if (nbytes > 4) fail(path, "malformed variable at byte " + std::to_string(at) + ": a small element of " + std::to_string(nbytes) + " bytes");
+      step = 8;
+    } else {
+      if (nbytes > size - off - 8)
+        fail(path, "malformed variable at byte " + std::to_string(at) + ": an element declares " + std::to_string(nbytes) +
+                       " bytes, " + std::to_string(size - off - 8) + " remain (a truncated or corrupt file?)");
+      step = 8 + ((static_cast<std::size_t>(nbytes) + 7) / 8) * 8;
+    }
+    if (k == 0) {  // array flags: the class is the low byte of the first word
+      if (nbytes < 8) fail(path, "malformed variable at byte " + std::to_string(at) + ": no array flags");
+      const std::uint32_t cls = u32(p + off + 8) & 0xFF;
+      if (cls < 4 || cls > 15)
+        fail(path, "variable at byte " + std::to_string(at) + ": matio class " + std::to_string(cls) +
+                       " (struct, cell or object) is not accepted in a QP file");
+    } else if (k == 1 && (nbytes < 8 || nbytes > 32 || nbytes % 4 != 0)) {  // dimensions, rank 2..8
+      fail(path, "malformed variable at byte " + std::to_string(at) + ": dimensions of " + std::to_string(nbytes) + " bytes");
+    }
+    off += std::min(step, size - off);
+    ++k;
+  }
+  if (k < 3) fail(path, "malformed variable at byte " + std::to_string(at) + ": no flags, dimensions and name");
+}
+
+void checkMatStructure(const std::string& path, std::uintmax_t max_inflated) {
+  std::ifstream in(path, std::ios::binary);
+  std::vector<std::uint8_t> data((std::istreambuf_iterator<char>(in)), {});
+  if (data.size() < 128) fail(path, "not a MATLAB v5 .mat file: " + std::to_string(data.size()) + " bytes, shorter than its header");
+  if (data[126] != 'I' || data[127] != 'M' || data[124] != 0 || data[125] != 1)
+    fail(path, "not a little-endian MATLAB v5 .mat file (v7.3/HDF5 and big-endian files are not read; save with "
+               "scipy.io.savemat or MATLAB -v7)");
+  std::size_t off = 128;
+  std::vector<std::uint8_t> inflated;
+  while (off < data.size()) {
+    if (data.size() - off < 8) fail(path, "truncated: a cut element tag at byte " + std::to_string(off));
+    const std::uint32_t type = u32(&data[off]), nbytes = u32(&data[off + 4]);
+    if (nbytes > data.size() - off - 8)
+      fail(path, "truncated: the element at byte " + std::to_string(off) + " declares " + std::to_string(nbytes) +
+                     " bytes, the file has " + std::to_string(data.size() - off - 8) + " more");
+    const std::uint8_t* payload = &data[off + 8];
+    if (type == kMiMatrix) {
+      checkMatrixPayload(path, payload, nbytes, off);
+    } else if (type == kMiCompressed) {
+      z_stream z{};
+      if (inflateInit(&z) != Z_OK) fail(path, "zlib cannot start");
+      z.next_in = const_cast<Bytef*>(payload);
+      z.avail_in = nbytes;
+      inflated.clear();
+      std::uint8_t chunk[1 << 16];
+      int rc = Z_OK;
+      while (rc == Z_OK) {
+        z.next_out = chunk;
+        z.avail_out = sizeof(chunk);
+        rc = inflate(&z, Z_NO_FLUSH);
+        inflated.insert(inflated.end(), chunk, chunk + (sizeof(chunk) - z.avail_out));
+        if (inflated.size() > max_inflated) break;
+        if (rc == Z_BUF_ERROR && z.avail_in == 0) break;
+      }
+      inflateEnd(&z);
+      if (inflated.size() > max_inflated)
+        fail(path, "the compressed element at byte " + std::to_string(off) + " inflates to more than " +
+                       std::to_string(max_inflated) + " bytes");
+      if (rc != Z_STREAM_END) fail(path, "the compressed element at byte " + std::to_string(off) + " is corrupt or truncated");
+      if (inflated.size() < 8 || u32(inflated.data()) != kMiMatrix ||
+          u32(inflated.data() + 4) > inflated.size() - 8)
+        fail(path, "the compressed element at byte " + std::to_string(off) + " does not hold one variable");
+      checkMatrixPayload(path, inflated.data() + 8, u32(inflated.data() + 4), off);
+    } else {
+      fail(path, "element at byte " + std::to_string(off) + " of type " + std::to_string(type) +
+                     ": expected a variable (miMATRIX or miCOMPRESSED)");
+    }
+    off += 8 + static_cast<std::size_t>(nbytes);
+    if (type == kMiMatrix) off = std::min(data.size(), (off + 7) / 8 * 8);
+  }
+}
+
 // matio's own log lines would duplicate our exception messages on stderr.
 void silentLog(int, char*) {}
 
@@ -183,6 +288,7 @@ MarosMeszarosProblem readMarosMeszaros(const std::string& path, const MatReadLim
   if (bytes > limits.max_file_bytes)
     fail(path, std::to_string(bytes) + " bytes is larger than the " + std::to_string(limits.max_file_bytes) +
                    " bytes accepted for a .mat QP");
+  checkMatStructure(path, 8 * limits.max_dense_doubles + (std::uintmax_t{16} << 20));
   Mat_LogInitFunc("telewalk", &silentLog);
   MatPtr mat(Mat_Open(path.c_str(), MAT_ACC_RDONLY));
   if (!mat) fail(path, "cannot open as a MATLAB .mat file");
