@@ -103,6 +103,23 @@ TEST_F(MatInputTest, TruncatedFoldersAndDevices) {
   EXPECT_NE(readError("/dev/zero").find("not a regular file"), std::string::npos);
 }
 
+TEST_F(MatInputTest, CorruptTagsAreRefusedBeforeMatioAllocatesThem) {
+  // A dimensions tag declaring ~4 GB made matio ask for 8.5 GB (found by fuzz_mat_reader).
+  writeMarosMeszaros((dir_ / "qp.mat").string(), problem());
+  std::fstream f(dir_ / "qp.mat", std::ios::in | std::ios::out | std::ios::binary);
+  std::uint32_t tag[2];
+  f.seekg(152);  // header 128, variable tag 8, array flags 16: the dimensions tag
+  f.read(reinterpret_cast<char*>(tag), 8);
+  ASSERT_EQ(tag[0], 5u);  // miINT32
+  ASSERT_EQ(tag[1], 8u);  // two dimensions
+  tag[1] = 0xFF000000u;
+  f.seekp(152);
+  f.write(reinterpret_cast<const char*>(tag), 8);
+  f.close();
+  const std::string e = readError(dir_ / "qp.mat");
+  EXPECT_NE(e.find("malformed variable at byte 128"), std::string::npos) << e;
+}
+
 TEST(EmptyQp, EveryBackendSolvesNZero) {
   QpProblem p;
   p.resize(0, 0);
