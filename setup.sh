@@ -13,6 +13,7 @@ PACKAGES=(
   libzmq3-dev cppzmq-dev
   python3-numpy python3-scipy
   python3-matplotlib libcpp-httplib-dev chromium
+  clang libclang-rt-14-dev
 )
 
 missing=()

@@ -12,7 +12,6 @@
 #include <limits>
 #include <mutex>
 #include <set>
-#include <sstream>
 
 namespace telewalk::model {
 
