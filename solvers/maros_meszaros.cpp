@@ -187,7 +187,8 @@ std::uint32_t u32(const std::uint8_t* p) {
 }
 
 // Checks one miMATRIX payload (the bytes after its tag).
-void checkMatrixPayload(const std::string& path, const std::uint8_t* p, std::size_t size, std::size_t at) {
+void checkMatrixPayload(const std::string& path, const std::uint8_t* p, std::size_t size, std::size_t at,
+                        std::uintmax_t max_elements) {
   std::size_t off = 0;
   int k = 0;
   while (off < size) {
@@ -211,8 +212,25 @@ void checkMatrixPayload(const std::string& path, const std::uint8_t* p, std::siz
       if (cls < 4 || cls > 15)
         fail(path, "variable at byte " + std::to_string(at) + ": matio class " + std::to_string(cls) +
                        " (struct, cell or object) is not accepted in a QP file");
-    } else if (k == 1 && (nbytes < 8 || nbytes > 32 || nbytes % 4 != 0)) {  // dimensions, rank 2..8
-      fail(path, "malformed variable at byte " + std::to_string(at) + ": dimensions of " + std::to_string(nbytes) + " bytes");
+    } else if (k == 1) {  // dimensions: miINT32, rank 2..8, at most max_elements entries in all
+      if (type != 5 || nbytes < 8 || nbytes > 32 || nbytes % 4 != 0)
+        fail(path, "malformed variable at byte " + std::to_string(at) + ": dimensions of type " + std::to_string(type) +
+                       " and " + std::to_string(nbytes) + " bytes (expected miINT32, rank 2 to 8)");
+      std::uintmax_t elements = 1;
+      bool too_many = false;
+      std::string shape;
+      for (std::uint32_t d = 0; d < nbytes / 4; ++d) {
+        std::int32_t dim;
+        std::memcpy(&dim, p + off + 8 + 4 * d, 4);
+        if (dim < 0) fail(path, "malformed variable at byte " + std::to_string(at) + ": a negative dimension");
+        const auto ud = static_cast<std::uintmax_t>(dim);
+        too_many = too_many || (ud != 0 && elements > max_elements / ud);
+        elements = too_many ? elements : elements * ud;
+        shape += (d == 0 ? "" : " x ") + std::to_string(dim);
+      }
+      if (too_many)
+        fail(path, "the variable at byte " + std::to_string(at) + " is " + shape + ": a dense copy would need more than the " +
+                       std::to_string(max_elements) + " doubles accepted (too large for the dense solvers)");
     }
     off += std::min(step, size - off);
     ++k;
@@ -220,7 +238,7 @@ void checkMatrixPayload(const std::string& path, const std::uint8_t* p, std::siz
   if (k < 3) fail(path, "malformed variable at byte " + std::to_string(at) + ": no flags, dimensions and name");
 }
 
-void checkMatStructure(const std::string& path, std::uintmax_t max_inflated) {
+void checkMatStructure(const std::string& path, std::uintmax_t max_inflated, std::uintmax_t max_elements) {
   std::ifstream in(path, std::ios::binary);
   std::vector<std::uint8_t> data((std::istreambuf_iterator<char>(in)), {});
   if (data.size() < 128) fail(path, "not a MATLAB v5 .mat file: " + std::to_string(data.size()) + " bytes, shorter than its header");
@@ -237,7 +255,7 @@ void checkMatStructure(const std::string& path, std::uintmax_t max_inflated) {
                      " bytes, the file has " + std::to_string(data.size() - off - 8) + " more");
     const std::uint8_t* payload = &data[off + 8];
     if (type == kMiMatrix) {
-      checkMatrixPayload(path, payload, nbytes, off);
+      checkMatrixPayload(path, payload, nbytes, off, max_elements);
     } else if (type == kMiCompressed) {
       z_stream z{};
       if (inflateInit(&z) != Z_OK) fail(path, "zlib cannot start");
@@ -262,7 +280,7 @@ void checkMatStructure(const std::string& path, std::uintmax_t max_inflated) {
       if (inflated.size() < 8 || u32(inflated.data()) != kMiMatrix ||
           u32(inflated.data() + 4) > inflated.size() - 8)
         fail(path, "the compressed element at byte " + std::to_string(off) + " does not hold one variable");
-      checkMatrixPayload(path, inflated.data() + 8, u32(inflated.data() + 4), off);
+      checkMatrixPayload(path, inflated.data() + 8, u32(inflated.data() + 4), off, max_elements);
     } else {
       fail(path, "element at byte " + std::to_string(off) + " of type " + std::to_string(type) +
                      ": expected a variable (miMATRIX or miCOMPRESSED)");
@@ -288,7 +306,7 @@ MarosMeszarosProblem readMarosMeszaros(const std::string& path, const MatReadLim
   if (bytes > limits.max_file_bytes)
     fail(path, std::to_string(bytes) + " bytes is larger than the " + std::to_string(limits.max_file_bytes) +
                    " bytes accepted for a .mat QP");
-  checkMatStructure(path, 8 * limits.max_dense_doubles + (std::uintmax_t{16} << 20));
+  checkMatStructure(path, 8 * limits.max_dense_doubles + (std::uintmax_t{16} << 20), limits.max_dense_doubles);
   Mat_LogInitFunc("telewalk", &silentLog);
   MatPtr mat(Mat_Open(path.c_str(), MAT_ACC_RDONLY));
   if (!mat) fail(path, "cannot open as a MATLAB .mat file");

@@ -86,6 +86,9 @@ TEST_F(MatInputTest, TooLargeForADenseSolverIsRefusedWithTheNumbers) {
   EXPECT_NE(e.find("too large for the dense solvers: n = 2, m = 2 need n*n + m*n = 8 doubles, more than the 7"),
             std::string::npos)
       << e;
+  limits.max_dense_doubles = 3;  // P alone (2 x 2) is refused from its header, before matio reads it
+  EXPECT_NE(readError(dir_ / "qp.mat", limits).find("is 2 x 2: a dense copy would need more than the 3 doubles"),
+            std::string::npos);
   limits.max_dense_doubles = 8;
   EXPECT_NO_THROW(readMarosMeszaros((dir_ / "qp.mat").string(), limits));
   limits.max_file_bytes = 10;
