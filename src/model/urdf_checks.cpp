@@ -271,24 +271,23 @@ UrdfLines checkUrdfElements(const TiXmlDocument& doc, const std::string& source)
   if (robot == nullptr || std::strcmp(robot->Value(), "robot") != 0)
     throw ModelError(fmt::format("{}:{}: expected a <robot> root element", source, robot ? robot->Row() : 1));
   const ElementChecker check(source);
+  // "link 'name'" of a named, not yet seen <link> or <joint>, whose line is recorded in `seen`.
+  auto owner = [&](const TiXmlElement& e, std::map<std::string, int>& seen) {
+    const char* name = e.Attribute("name");
+    if (name == nullptr) check.fail(e, fmt::format("<{}> without a name", e.Value()));
+    const std::string who = fmt::format("{} '{}'", e.Value(), name);
+    if (!seen.emplace(name, e.Row()).second)
+      check.fail(e, fmt::format("{} is defined twice (first at line {})", who, seen[name]));
+    return who;
+  };
   for (const TiXmlElement* l = robot->FirstChildElement("link"); l != nullptr; l = l->NextSiblingElement("link")) {
-    const char* name = l->Attribute("name");
-    if (name == nullptr) check.fail(*l, "<link> without a name");
-    const std::string owner = fmt::format("link '{}'", name);
-    if (!lines.links.emplace(name, l->Row()).second)
-      check.fail(*l, fmt::format("{} is defined twice (first at line {})", owner, lines.links[name]));
-    check.inertial(*l, owner);
-    check.geometry(*l, "collision", owner);
-    check.geometry(*l, "visual", owner);
+    const std::string who = owner(*l, lines.links);
+    check.inertial(*l, who);
+    check.geometry(*l, "collision", who);
+    check.geometry(*l, "visual", who);
   }
-  for (const TiXmlElement* j = robot->FirstChildElement("joint"); j != nullptr; j = j->NextSiblingElement("joint")) {
-    const char* name = j->Attribute("name");
-    if (name == nullptr) check.fail(*j, "<joint> without a name");
-    const std::string owner = fmt::format("joint '{}'", name);
-    if (!lines.joints.emplace(name, j->Row()).second)
-      check.fail(*j, fmt::format("{} is defined twice (first at line {})", owner, lines.joints[name]));
-    check.joint(*j, owner);
-  }
+  for (const TiXmlElement* j = robot->FirstChildElement("joint"); j != nullptr; j = j->NextSiblingElement("joint"))
+    check.joint(*j, owner(*j, lines.joints));
   checkTree(*robot, lines, check);
   return lines;
 }
