@@ -119,7 +119,7 @@ void ActiveSetSolver::reserve(Eigen::Index n, Eigen::Index m) {
   rownorm_.setZero(m);
   x_prox_.setZero(n);
   dx_.setZero(n);
-  eigen_ = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(n);  // preallocates for the PSD test
+  eigen_ = std::make_unique<Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>>(n);  // preallocated for the PSD test
   const auto cap = static_cast<std::size_t>(n + m + 1);
   active_.assign(static_cast<std::size_t>(n + 1), -1);
   is_eq_.assign(static_cast<std::size_t>(n + 1), 0);
@@ -177,11 +177,11 @@ bool ActiveSetSolver::factorHessian(const QpProblem& p, QpResult& result) {
   rho_ = 0.0;
   if (!cholesky(0.0)) {
     // Semidefinite or indefinite: the extreme eigenvalues decide, relative to the largest.
-    eigen_.compute(p.H, Eigen::EigenvaluesOnly);
-    const double lmin = eigen_.eigenvalues().minCoeff();
-    const double lmax = eigen_.eigenvalues().maxCoeff();
+    eigen_->compute(p.H, Eigen::EigenvaluesOnly);
+    const double lmin = eigen_->eigenvalues().minCoeff();
+    const double lmax = eigen_->eigenvalues().maxCoeff();
     const double scale = std::max(std::abs(lmin), std::abs(lmax));
-    if (eigen_.info() != Eigen::Success || !(lmin >= -options_.psd_tolerance * scale)) {
+    if (eigen_->info() != Eigen::Success || !(lmin >= -options_.psd_tolerance * scale)) {
       char buffer[256];
       std::snprintf(buffer, sizeof(buffer),
                     "invalid input: H is not positive semidefinite: lambda_min %.6g, lambda_max %.6g "

@@ -39,6 +39,7 @@
 
 #include "solvers/qp_solver.hpp"
 
+#include <memory>
 #include <optional>
 #include <vector>
 
@@ -150,7 +151,8 @@ class ActiveSetSolver final : public QpSolver {
   // k in V_.col(k) rows k.., 2 / v'v in beta_(k)), J_ and R_ (the explicit GI factorization).
   Eigen::MatrixXd H_cache_, L_, V_, J_, R_, AT_, A_copy_;
   Eigen::VectorXd beta_, x_, u_, d_, z_, r_, w_, b_act_, g_eff_, Ax_, rownorm_, x_prox_, dx_;
-  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen_;
+  // Made in reserve() at its size (held by pointer: Eigen's solver does not copy cleanly before compute()).
+  std::unique_ptr<Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>> eigen_;
   std::vector<int> active_, eq_ids_, new_eq_ids_, dep_eq_ids_, prev_ids_, skipped_;
   std::vector<unsigned char> is_eq_, zero_row_, row_changed_, in_active_;
   int q_ = 0, q_eq_ = 0;

@@ -28,6 +28,7 @@
 #include <vector>
 
 #include "apps/commands.hpp"
+#include "apps/output_folder.hpp"
 #include "io/json_writer.hpp"
 #include "solvers/qp_recording.hpp"
 #include "solvers/registry.hpp"
@@ -402,6 +403,8 @@ void writeReport(const std::string& dir, const std::vector<BenchSet>& sets, cons
     }
     md << fmt::format("Per-solve data: `{}solve_times.csv`.\n\n", rel);
   }
+  md.flush();
+  if (!md) throw std::runtime_error((fs::path(dir) / "report.md").string() + ": cannot write");
 }
 
 // The streams of a folder: its own .mat files, and mpc/ when a --record-qp run had the MPC on.
@@ -424,6 +427,12 @@ int runBenchSolvers(const BenchArgs& a, const std::string& command) {
       env.libraries.emplace_back(name, qp::makeSolver(name)->libraryVersion());
     } catch (const std::exception& e) {
       fmt::print(stderr, "telewalk bench solvers: error: {}\n", e.what());
+      return 2;
+    }
+  }
+  if (!a.report.empty()) {  // before the work: a report that cannot be written is bad input
+    if (const std::string why = checkOutputFolder(a.report); !why.empty()) {
+      fmt::print(stderr, "telewalk bench solvers: error: --report {}\n", why);
       return 2;
     }
   }
@@ -501,7 +510,19 @@ void addBenchCommands(CLI::App& app, int& exit_code) {
       ->required();
   solvers->add_option("--solvers", args.solvers, "Comma-separated backends (default: all registered)");
   solvers->add_option("--report", args.report, "Write report.md, solve_times.csv and PNG plots to this folder");
-  solvers->add_option("--limit", args.limit, "Use only the first N problems (0: all)")->check(CLI::NonNegativeNumber);
+  solvers->add_option("--limit", args.limit, "Use only the first N problems (0: all)")
+      ->check(CLI::Validator(
+          [](const std::string& v) -> std::string {
+            long n = -1;
+            std::size_t used = 0;
+            try {
+              n = std::stol(v, &used);
+            } catch (const std::exception&) {
+              used = 0;
+            }
+            return used == v.size() && n >= 0 ? std::string() : "expected a whole number >= 0 (0: all), got " + v;
+          },
+          "N >= 0", "limit"));
   solvers->add_flag("--json", args.json, "Print the results as one JSON object");
   solvers->callback([&exit_code] {
     std::string command = "telewalk bench solvers --problems " + args.problems;

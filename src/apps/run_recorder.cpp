@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "control/solver_config.hpp"
 #include "io/config.hpp"
@@ -14,6 +15,62 @@ namespace {
 Eigen::Vector3d rpy(const Eigen::Matrix3d& R) {
   return {std::atan2(R(2, 1), R(2, 2)), std::asin(std::clamp(-R(2, 0), -1.0, 1.0)), std::atan2(R(1, 0), R(0, 0))};
 }
+// Inertia [kg m^2] that each joint's servo drives: its subtree (every body it moves) about the joint
+// axis, in the home posture.
+std::vector<double> subtreeAxisInertias(const model::RobotDescription& robot) {
+  const model::RobotModel& model = robot.model;
+  model::RobotData data(model);
+  model::forwardKinematics(model, data, Eigen::Isometry3d::Identity(), robot.home_posture);
+  std::vector<double> inertia(static_cast<std::size_t>(model.nJoints()), 0.0);
+  for (int b = 1; b < model.nBodies(); ++b) {
+    const model::Body& body = model.body(b);
+    const Eigen::Vector3d c = data.p_WB[b] + data.R_WB[b] * body.com_B;
+    const Eigen::Matrix3d I_c = data.R_WB[b] * body.inertia_com_B * data.R_WB[b].transpose();
+    for (int a = b; a > 0; a = model.body(a).parent) {  // every joint between the base and b moves b
+      const Eigen::Vector3d& axis = data.axis_W[a];
+      const Eigen::Vector3d r = c - data.p_WB[a];
+      inertia[static_cast<std::size_t>(model.body(a).joint)] +=
+          axis.dot(I_c * axis) + body.mass * (r.squaredNorm() - std::pow(axis.dot(r), 2));
+    }
+  }
+  return inertia;
+}
+
+// A PD servo of stiffness kp on inertia I oscillates at sqrt(kp / I); an explicit integrator step h is
+// stable only for h < 2 sqrt(I / kp), i.e. kp < 4 I / h^2. The integrators here are error-controlled:
+// above that bound they shrink their step without end (servo_kp = 1e300 never finished). So each
+// controlled joint's servo stiffness (its [joint_groups.*] servo_kp in the robot TOML, else
+// [sim] servo_default_stiffness * m g h_com, as the plant resolves them) must stay below 4 I / h^2, with
+// I what the joint drives about its axis (its subtree in the home posture) and h = max_step_s.
+void checkServoStiffness(const io::ConfigTable* sim, const model::RobotDescription& robot,
+                         const sim::SimbodyPlantOptions& options) {
+  const std::vector<double> inertia = subtreeAxisInertias(robot);
+  const double h = options.max_step_s;
+  const double kp_default =
+      options.servo_default_stiffness * robot.derived.mass_kg * options.gravity_mps2 * robot.derived.com_height_m;
+  for (int j = 0; j < robot.model.nJoints(); ++j) {
+    const double I = inertia[static_cast<std::size_t>(j)];
+    const int g = robot.joint_group.empty() ? -1 : robot.joint_group[static_cast<std::size_t>(j)];
+    const bool from_group = g >= 0 && robot.groups[static_cast<std::size_t>(g)].servo_kp > 0;
+    const double kp = from_group ? robot.groups[static_cast<std::size_t>(g)].servo_kp : kp_default;
+    const double kp_max = 4.0 * I / (h * h);
+    if (I > 0 && kp <= kp_max) continue;
+    const std::string name = robot.model.joint(j).name;
+    const std::string why =
+        !(I > 0) ? fmt::format("controlled joint '{}' moves no inertia about its axis: a servo cannot drive it (give "
+                               "its links an <inertial>)", name)
+                 : fmt::format("servo stiffness {:g} N m/rad of joint '{}': expected a value in (0, {:.4g}] N m/rad = "
+                               "4 I / max_step_s^2 (I = {:.3g} kg m^2 about its axis; max_step_s = {:g} s), above "
+                               "which the integrator step is unstable", kp, name, kp_max, I, h);
+    if (from_group) {
+      throw io::ConfigError(robot.toml_path.string(), 0, 0,
+                            "joint_groups." + robot.groups[static_cast<std::size_t>(g)].name + ".servo_kp", why);
+    }
+    if (sim != nullptr) sim->fail("servo_default_stiffness", why);
+    throw io::ConfigError("", 0, 0, "sim.servo_default_stiffness", why);
+  }
+}
+
 }  // namespace
 
 SimulatedRobotConfig SimulatedRobotConfig::load(const io::ConfigTable& root, const std::string& solver_override,
@@ -21,7 +78,7 @@ SimulatedRobotConfig SimulatedRobotConfig::load(const io::ConfigTable& root, con
   const io::ConfigTable robot_t = root.table("robot");
   robot_t.rejectUnknownKeys({"description"});
   model::RobotDescription robot =
-      model::RobotDescription::load(robot_override.empty() ? robot_t.getPath("description") : robot_override);
+      model::RobotDescription::load(robot_override.empty() ? robot_t.getFilePath("description") : robot_override);
   control::WalkingControllerOptions controller = control::WalkingControllerOptions::fromConfig(root, robot);
   SimulatedRobotConfig c{std::move(robot), std::move(controller), {}, nullptr, 0.01, {}};
   c.warnings = c.robot.warnings;
@@ -34,6 +91,8 @@ SimulatedRobotConfig SimulatedRobotConfig::load(const io::ConfigTable& root, con
     c.sim.period_s = c.period_s;
     c.sim.max_step_s = std::min(c.sim.max_step_s, c.period_s);
   }
+  const auto sim_t = root.optionalTable("sim");
+  checkServoStiffness(sim_t ? &*sim_t : nullptr, c.robot, c.sim);
   c.solver = control::makeSolverFromConfig(root.table("solver"), solver_override);
   return c;
 }

@@ -26,7 +26,9 @@ FeetTrajectory::Options FeetTrajectory::Options::fromConfig(const io::ConfigTabl
                 "right_zmp_x, right_zmp_y in the robot TOML (or set zmp_box_ratio)");
   t.rejectUnknownKeys({"swing_height", "swing_apex_ratio", "zmp_box_ratio"});
   Options o;
-  o.swing_height = t.getDouble("swing_height", o.swing_height, io::Range::positive());
+  // Bounded above by the legs (WalkingTrajectory::Options: a quarter of dcm.com_height); 1 m here
+  // keeps the spline finite whatever table is read alone.
+  o.swing_height = t.getDouble("swing_height", o.swing_height, io::Range{0.0, 1.0, true, false});
   o.swing_apex_ratio = t.getDouble("swing_apex_ratio", o.swing_apex_ratio, io::Range::open(0.0, 1.0));
   if (t.has("zmp_box_ratio")) {
     const auto r = t.getDoubleArray("zmp_box_ratio", 2, io::Range{0.0, 1.0, true, false});

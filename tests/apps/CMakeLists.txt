@@ -29,3 +29,6 @@ telewalk_add_test(NAME apps_robot_walk_test SOURCES robot_walk_test.cpp LIBS tel
 add_dependencies(apps_robot_walk_test telewalk icub_realistic_urdf)
 target_compile_definitions(apps_robot_walk_test PRIVATE
                            TELEWALK_REALISTIC_URDF="${PROJECT_BINARY_DIR}/tests/sim/icub_realistic.urdf")
+# Issue 13: bad input through the tool (exit 2, file:line:key and the accepted range).
+telewalk_add_test(NAME apps_input_guarantees_test SOURCES input_guarantees_test.cpp LIBS telewalk_apps LABELS cli)
+add_dependencies(apps_input_guarantees_test telewalk)

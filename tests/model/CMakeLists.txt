@@ -8,3 +8,5 @@ target_compile_definitions(model_robot_description_test PRIVATE
                            TELEWALK_REALISTIC_URDF="${PROJECT_BINARY_DIR}/tests/sim/icub_realistic.urdf")
 telewalk_add_test(NAME model_kinematics_alloc_test SOURCES kinematics_alloc_test.cpp
                   LIBS telewalk_model telewalk_test_support LABELS alloc)
+telewalk_add_test(NAME model_urdf_validation_test SOURCES urdf_validation_test.cpp
+                  LIBS telewalk_model LABELS unit)
