@@ -31,9 +31,8 @@ add_library(fuzz_io STATIC ${TW}/src/io/config.cpp ${TW}/src/io/operator_link.cp
 target_include_directories(fuzz_io PUBLIC ${TW}/src ${TW})
 target_link_libraries(fuzz_io PUBLIC Eigen3::Eigen tomlplusplus::tomlplusplus fmt::fmt cppzmq)
 
-add_library(fuzz_model STATIC ${TW}/src/model/robot_model.cpp ${TW}/src/model/urdf_checks.cpp
-                              ${TW}/src/model/robot_description.cpp ${TW}/src/model/kinematics.cpp
-                              ${TW}/src/model/stance.cpp)
+file(GLOB _model_sources ${TW}/src/model/*.cpp)
+add_library(fuzz_model STATIC ${_model_sources})
 target_link_libraries(fuzz_model PUBLIC fuzz_io urdfdom::urdfdom_model tinyxml)
 
 file(GLOB _solver_sources ${TW}/solvers/*.cpp)
@@ -51,5 +50,7 @@ function(fuzz_target name)
 endfunction()
 fuzz_target(robot_loader fuzz_model)
 fuzz_target(walk_config fuzz_control)
+# The walk config is read against a robot (its derived CoM height, soles and groups): the shipped iCub.
+target_compile_definitions(fuzz_walk_config PRIVATE TELEWALK_ICUB_TOML="${TW}/models/icub/robot.toml")
 fuzz_target(mat_reader fuzz_solvers)
 fuzz_target(link_decoder fuzz_io)
