@@ -1,5 +1,5 @@
 # The robot side, one static library per layer. Includes point one way:
-# apps -> teleop -> control -> trajectory -> model -> io; sim is a plant behind the robot interface.
+# apps -> runtime -> teleop -> control -> trajectory -> model -> io; sim is a plant behind the robot interface.
 # Include root is src/: #include "model/robot_model.hpp".
 
 function(telewalk_layer name)
@@ -22,3 +22,10 @@ telewalk_layer(sim DEPS telewalk_model telewalk_io)
 if(TARGET telewalk_sim)
   telewalk_use_simbody(telewalk_sim)
 endif()
+# The robot-side runtime: scenario runner, teleoperation pipeline, run recorder, deploy bundle. It
+# sets the plant and the controller up in one place; the command-line tool only parses and prints.
+pkg_check_modules(CPPHTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+find_package(Threads REQUIRED)
+target_link_libraries(telewalk_io PRIVATE PkgConfig::CPPHTTPLIB Threads::Threads)  # the view server
+telewalk_layer(runtime DEPS telewalk_control telewalk_teleop telewalk_sim telewalk_io Threads::Threads)
+target_compile_definitions(telewalk_runtime PRIVATE TELEWALK_APPS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

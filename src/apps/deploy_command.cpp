@@ -29,7 +29,7 @@
 #include "apps/commands.hpp"
 #include "apps/output_folder.hpp"
 #include "control/ideal_robot.hpp"
-#include "apps/walk_run.hpp"
+#include "runtime/walk_run.hpp"
 #include "control/solver_config.hpp"
 #include "control/walking_controller.hpp"
 #include "io/config.hpp"
@@ -38,6 +38,8 @@
 #include "solvers/registry.hpp"
 
 namespace telewalk::apps {
+
+using namespace runtime;  // the runner and its summaries
 
 namespace {
 

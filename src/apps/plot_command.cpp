@@ -13,7 +13,7 @@
 #include <vector>
 
 #include "apps/commands.hpp"
-#include "apps/view/assets.hpp"
+#include "runtime/assets.hpp"
 #include "io/config.hpp"
 #include "io/json_writer.hpp"
 #include "model/robot_description.hpp"
@@ -21,6 +21,8 @@
 extern char** environ;
 
 namespace telewalk::apps {
+
+using namespace runtime;  // the runner and its summaries
 
 namespace {
 

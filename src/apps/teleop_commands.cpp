@@ -8,12 +8,15 @@
 #include <filesystem>
 
 #include "apps/commands.hpp"
-#include "apps/teleop_run.hpp"
+#include "apps/run_printing.hpp"
+#include "runtime/teleop_run.hpp"
 #include "io/config.hpp"
 #include "io/json_writer.hpp"
 #include "model/robot_model.hpp"
 
 namespace telewalk::apps {
+
+using namespace runtime;  // the runner and its summaries
 
 namespace {
 

@@ -17,13 +17,15 @@
 #include <vector>
 
 #include "apps/commands.hpp"
-#include "apps/view/assets.hpp"
-#include "apps/view/live_view.hpp"  // compiled here too, so that the live hook always builds
+#include "runtime/assets.hpp"
+#include "runtime/live_view.hpp"  // compiled here too, so that the live hook always builds
 #include "io/config.hpp"
 #include "io/view_server.hpp"
 #include "model/robot_description.hpp"
 
 namespace telewalk::apps {
+
+using namespace runtime;  // the runner and its summaries
 
 namespace {
 

@@ -2,12 +2,15 @@
 #include <fmt/format.h>
 
 #include "apps/commands.hpp"
-#include "apps/walk_run.hpp"
+#include "apps/run_printing.hpp"
+#include "runtime/walk_run.hpp"
 #include "io/config.hpp"
 #include "io/json_writer.hpp"
 #include "model/robot_model.hpp"
 
 namespace telewalk::apps {
+
+using namespace runtime;  // the runner and its summaries
 
 void addWalkCommands(CLI::App& app, int& exit_code) {
   CLI::App* walk = app.add_subcommand("walk", "Scripted walk of the simulated iCub (stand, walk, turn, walk, stop)");

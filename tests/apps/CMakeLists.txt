@@ -5,8 +5,6 @@ telewalk_add_test(NAME apps_cli_test SOURCES cli_test.cpp LIBS telewalk_apps LAB
 add_dependencies(apps_cli_test telewalk icub_realistic_urdf)
 target_compile_definitions(apps_cli_test PRIVATE
                            TELEWALK_REALISTIC_URDF="${PROJECT_BINARY_DIR}/tests/sim/icub_realistic.urdf")
-telewalk_add_test(NAME apps_walk_test SOURCES walk_test.cpp LIBS telewalk_apps LABELS slow)
-add_dependencies(apps_walk_test telewalk)
 telewalk_add_test(NAME apps_bench_record_replay_test SOURCES bench_record_replay_test.cpp LIBS telewalk_apps LABELS slow)
 add_dependencies(apps_bench_record_replay_test telewalk)
 # telewalk plot (figures from a log): a synthetic log (unit) and a real short walk (slow).
@@ -23,12 +21,6 @@ add_dependencies(apps_bench_budget_test telewalk)
 # telewalk view --replay in headless Chromium (software WebGL, about 25 s).
 telewalk_add_test(NAME apps_view_test SOURCES view_test.cpp LIBS telewalk_apps LABELS slow)
 add_dependencies(apps_view_test telewalk)
-# Issue 11: the same walk configs on the realistic (mesh-only) iCub, the ergoCub-class robot and the
-# iCub, full scripted walks included (about 3-4 minutes in all).
-telewalk_add_test(NAME apps_robot_walk_test SOURCES robot_walk_test.cpp LIBS telewalk_apps LABELS slow)
-add_dependencies(apps_robot_walk_test telewalk icub_realistic_urdf)
-target_compile_definitions(apps_robot_walk_test PRIVATE
-                           TELEWALK_REALISTIC_URDF="${PROJECT_BINARY_DIR}/tests/sim/icub_realistic.urdf")
 # Issue 13: bad input through the tool (exit 2, file:line:key and the accepted range).
 telewalk_add_test(NAME apps_input_guarantees_test SOURCES input_guarantees_test.cpp LIBS telewalk_apps LABELS cli)
 add_dependencies(apps_input_guarantees_test telewalk)

@@ -5,7 +5,7 @@
 #include <cctype>
 #include <tuple>
 
-#include "apps/run_recorder.hpp"
+#include "runtime/run_recorder.hpp"
 #include "cli_support.hpp"
 #include "io/config.hpp"
 
@@ -120,7 +120,7 @@ TEST(RunConfig, RunSummaryCarriesTheRobotsAndTheOverridesWarnings) {
   std::string walk = testing::readAll(TELEWALK_SOURCE_DIR "/config/walk_short.toml");
   walk.replace(walk.find("gravity = 9.81"), 14, "gravity = 9.81\ncom_height = 0.513");
   const auto file = io::ConfigFile::parse(walk, TELEWALK_SOURCE_DIR "/config/override.toml");
-  const auto cfg = apps::SimulatedRobotConfig::load(file.root(), "", TELEWALK_SOURCE_DIR "/models/ergocub/robot.toml");
+  const auto cfg = runtime::SimulatedRobotConfig::load(file.root(), "", TELEWALK_SOURCE_DIR "/models/ergocub/robot.toml");
   EXPECT_EQ(cfg.robot.name, "ergocub-class-telewalk");
   EXPECT_DOUBLE_EQ(cfg.controller.layers.trajectory.dcm.com_height, 0.513);
   ASSERT_EQ(cfg.warnings.size(), 3u);

@@ -11,7 +11,7 @@ namespace telewalk::io {
 class JsonWriter;
 }
 
-namespace telewalk::apps {
+namespace telewalk::runtime {
 
 struct ScenarioStep {
   enum class Kind { Walk, Turn, Stop } kind = Kind::Stop;
@@ -59,7 +59,6 @@ struct WalkSummary {
 /// Runs the scenario of `options.config`; throws io::ConfigError / model::ModelError on bad input.
 WalkSummary runWalk(const WalkRunOptions& options);
 
-void printSummary(const WalkSummary& s);
 void writeSummaryJson(const WalkSummary& s, io::JsonWriter& w);
 
-}  // namespace telewalk::apps
+}  // namespace telewalk::runtime

@@ -5,10 +5,10 @@
 
 #include <fstream>
 
-#include "apps/walk_run.hpp"
-#include "cli_support.hpp"
+#include "runtime/walk_run.hpp"
+#include "apps/cli_support.hpp"
 
-namespace telewalk::apps {
+namespace telewalk::runtime {
 namespace {
 
 const std::filesystem::path kIcub = TELEWALK_SOURCE_DIR "/models/icub/robot.toml";
@@ -99,4 +99,4 @@ TEST(AnyRobot, ErgoCubWalksTheFullScriptedWalk) { expectWalked(walk(kFull, kErgo
 TEST(AnyRobot, IcubWalksTheFullScriptedWalk) { expectWalked(walk(kFull, kIcub), 25); }
 
 }  // namespace
-}  // namespace telewalk::apps
+}  // namespace telewalk::runtime

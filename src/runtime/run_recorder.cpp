@@ -1,4 +1,4 @@
-#include "apps/run_recorder.hpp"
+#include "runtime/run_recorder.hpp"
 
 #include <fmt/format.h>
 
@@ -9,7 +9,7 @@
 #include "control/solver_config.hpp"
 #include "io/config.hpp"
 
-namespace telewalk::apps {
+namespace telewalk::runtime {
 
 namespace {
 Eigen::Vector3d rpy(const Eigen::Matrix3d& R) {
@@ -222,4 +222,4 @@ void RunRecorder::finish(WalkSummary& s) const {
   s.cycle_time_us = percentiles(cycle_times_us_);
 }
 
-}  // namespace telewalk::apps
+}  // namespace telewalk::runtime

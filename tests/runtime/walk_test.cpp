@@ -2,10 +2,10 @@
 // scenario, ends near its goal, and the summary's fields are filled and consistent.
 #include <gtest/gtest.h>
 
-#include "apps/walk_run.hpp"
-#include "cli_support.hpp"
+#include "runtime/walk_run.hpp"
+#include "apps/cli_support.hpp"
 
-namespace telewalk::apps {
+namespace telewalk::runtime {
 namespace {
 
 TEST(Walk, ShortWalkCompletesWithoutFalling) {
@@ -50,4 +50,4 @@ TEST(Walk, JsonSummaryFromTheCommandLine) {
 }
 
 }  // namespace
-}  // namespace telewalk::apps
+}  // namespace telewalk::runtime

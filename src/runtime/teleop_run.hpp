@@ -4,10 +4,10 @@
 #include <filesystem>
 #include <string>
 
-#include "apps/walk_run.hpp"
+#include "runtime/walk_run.hpp"
 #include "io/operator_link.hpp"
 
-namespace telewalk::apps {
+namespace telewalk::runtime {
 
 struct OperatorRunOptions {
   std::filesystem::path config = "config/teleop.toml";
@@ -47,7 +47,6 @@ struct RobotRunSummary {
 };
 
 RobotRunSummary runRobot(const RobotRunOptions& options);
-void printRobotSummary(const RobotRunSummary& s);
 void writeRobotSummaryJson(const RobotRunSummary& s, io::JsonWriter& w);
 
-}  // namespace telewalk::apps
+}  // namespace telewalk::runtime

@@ -1,4 +1,4 @@
-#include "apps/walk_run.hpp"
+#include "runtime/walk_run.hpp"
 
 #include <fmt/format.h>
 
@@ -13,14 +13,14 @@
 #include "control/walking_controller.hpp"
 #include "io/config.hpp"
 #include "io/json_writer.hpp"
-#include "apps/qp_streams.hpp"
-#include "apps/run_recorder.hpp"
-#include "apps/view/live_view.hpp"
+#include "runtime/qp_streams.hpp"
+#include "runtime/run_recorder.hpp"
+#include "runtime/live_view.hpp"
 #include "model/stance.hpp"
 #include "sim/simbody_plant.hpp"
 #include "solvers/qp_recording.hpp"
 
-namespace telewalk::apps {
+namespace telewalk::runtime {
 
 namespace {
 
@@ -269,34 +269,6 @@ WalkSummary runWalk(const WalkRunOptions& options) {
   return summary;
 }
 
-void printSummary(const WalkSummary& s) {
-  fmt::print("walk summary ({} solver, {:.2f} s simulated, {} cycles at {:.0f} Hz)\n", s.solver, s.simulated_s, s.cycles,
-             1.0 / s.period_s);
-  if (!s.robot.empty()) fmt::print("  robot                {} (CoM height {:.3f} m)\n", s.robot, s.com_height_m);
-  for (const std::string& w : s.warnings) fmt::print("  warning              {}\n", w);
-  if (s.fell)
-    fmt::print("  fell                 yes, at {:.2f} s ({})\n", s.fall_time_s, s.fall_reason);
-  else
-    fmt::print("  fell                 no\n");
-  fmt::print("  {:<20} {}\n", s.has_goal ? "scenario completed" : "ended standing", s.scenario_completed ? "yes" : "no");
-  fmt::print("  distance walked      {:.3f} m (path of the true mid-feet point)\n", s.distance_walked_m);
-  if (s.has_goal)
-    fmt::print("  final pose error     {:.3f} m, {:.1f} deg\n", s.final_position_error_m, s.final_yaw_error_deg);
-  fmt::print("  steps                {}\n", s.steps);
-  fmt::print("  CoM tracking RMS     {:.4f} m\n", s.com_rms_m);
-  fmt::print("  feet tracking RMS    {:.4f} m\n", s.feet_rms_m);
-  fmt::print("  hand tracking RMS    left {:.4f} m / {:.2f} deg, right {:.4f} m / {:.2f} deg\n", s.hand_position_rms_m[0],
-             s.hand_orientation_rms_deg[0], s.hand_position_rms_m[1], s.hand_orientation_rms_deg[1]);
-  fmt::print("  QP solve time        p50 {:.1f} us, p99 {:.1f} us, max {:.1f} us; {} failures in {} solves\n",
-             s.qp_time_us.p50, s.qp_time_us.p99, s.qp_time_us.max, s.qp_failures, s.qp_solves);
-  fmt::print("  controller cycle     p50 {:.1f} us, p99 {:.1f} us ({:.1f} % of the {:.0f} ms period at p99)\n",
-             s.cycle_time_us.p50, s.cycle_time_us.p99, 100 * s.cycle_time_us.p99 * 1e-6 / s.period_s, s.period_s * 1e3);
-  fmt::print("  simulation           {:.2f} wall s per simulated s\n", s.real_time_factor);
-  if (s.qp_recorded > 0 || s.qp_record_dropped > 0)
-    fmt::print("  QP recording         {} QPs written, {} dropped; in-loop copy p50 {:.2f} us, p99 {:.2f} us, max {:.2f} us\n",
-               s.qp_recorded, s.qp_record_dropped, s.record_copy_us.p50, s.record_copy_us.p99, s.record_copy_us.max);
-}
-
 void writeSummaryJson(const WalkSummary& s, io::JsonWriter& w) {
   auto pct = [&](const char* key, const Percentiles& p) {
     w.key(key);
@@ -351,4 +323,4 @@ void writeSummaryJson(const WalkSummary& s, io::JsonWriter& w) {
   w.endObject();
 }
 
-}  // namespace telewalk::apps
+}  // namespace telewalk::runtime

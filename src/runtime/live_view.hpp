@@ -3,7 +3,7 @@
 // the walking controller once per cycle. publish() is noexcept and allocates nothing (the server
 // thread formats and sends); it forwards every `decimation`-th cycle (default 2: 50 Hz at 100 Hz).
 // Wiring in a control loop (see the report of issue 8):
-//   std::optional<apps::LiveView> view;
+//   std::optional<runtime::LiveView> view;
 //   if (options.view_port > 0) view.emplace(options.view_port, robot, summary.solver);
 //   ... each cycle, after controller.step(...):
 //   if (view) view->publish(controller, plant.trueBasePose(), m.joint_positions, t);
@@ -16,12 +16,12 @@
 #include <memory>
 #include <string>
 
-#include "apps/view/assets.hpp"
+#include "runtime/assets.hpp"
 #include "control/walking_controller.hpp"
 #include "io/view_server.hpp"
 #include "model/robot_description.hpp"
 
-namespace telewalk::apps {
+namespace telewalk::runtime {
 
 /// The view's sole rectangles from the robot description.
 inline void setSoles(const model::RobotDescription& robot, io::ViewServerOptions& o) {
@@ -113,4 +113,4 @@ class LiveView {
   std::unique_ptr<io::ViewServer> server_;
 };
 
-}  // namespace telewalk::apps
+}  // namespace telewalk::runtime

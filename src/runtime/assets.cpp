@@ -1,19 +1,13 @@
-#pragma once
-// Where the files that `telewalk plot` and `telewalk view` use at run time live (the plotting script,
-// the web page, node_modules, the robot model): found relative to the executable first
-// (build/bin/telewalk -> the source tree two levels up), then the source tree baked in at build time.
+#include "runtime/assets.hpp"
+
 #include <unistd.h>
 
 #include <array>
-#include <filesystem>
-#include <optional>
-#include <string>
 #include <system_error>
 
-namespace telewalk::apps {
+namespace telewalk::runtime {
 
-/// The source tree that holds `relative` (e.g. "src/apps/plot/plot_log.py"), or nullopt.
-inline std::optional<std::filesystem::path> findSourceTreeFile(const std::filesystem::path& relative) {
+std::optional<std::filesystem::path> findSourceTreeFile(const std::filesystem::path& relative) {
   namespace fs = std::filesystem;
   std::error_code ec;
   std::array<char, 4096> buf{};
@@ -22,6 +16,7 @@ inline std::optional<std::filesystem::path> findSourceTreeFile(const std::filesy
     const fs::path exe(std::string(buf.data(), static_cast<std::size_t>(len)));
     for (fs::path dir = exe.parent_path(); !dir.empty() && dir != dir.root_path(); dir = dir.parent_path()) {
       if (fs::exists(dir / relative, ec)) return dir / relative;
+      if (fs::exists(dir / "share/telewalk" / relative, ec)) return dir / "share/telewalk" / relative;
     }
   }
 #ifdef TELEWALK_APPS_SOURCE_DIR
@@ -30,12 +25,11 @@ inline std::optional<std::filesystem::path> findSourceTreeFile(const std::filesy
   return std::nullopt;
 }
 
-/// `path` as given if it exists (relative to the working directory), else relative to the source tree.
-inline std::filesystem::path resolveInputPath(const std::filesystem::path& path) {
+std::filesystem::path resolveInputPath(const std::filesystem::path& path) {
   std::error_code ec;
   if (path.is_absolute() || std::filesystem::exists(path, ec)) return path;
   if (auto p = findSourceTreeFile(path)) return *p;
   return path;
 }
 
-}  // namespace telewalk::apps
+}  // namespace telewalk::runtime

@@ -1,4 +1,4 @@
-#include "apps/teleop_run.hpp"
+#include "runtime/teleop_run.hpp"
 
 #include <fmt/format.h>
 
@@ -8,9 +8,9 @@
 #include <optional>
 #include <thread>
 
-#include "apps/qp_streams.hpp"
-#include "apps/run_recorder.hpp"
-#include "apps/view/live_view.hpp"
+#include "runtime/qp_streams.hpp"
+#include "runtime/run_recorder.hpp"
+#include "runtime/live_view.hpp"
 #include "solvers/qp_recording.hpp"
 #include "control/solver_config.hpp"
 #include "control/walking_controller.hpp"
@@ -22,7 +22,7 @@
 #include "teleop/treadmill_app.hpp"
 #include "teleop/vr_retargeting.hpp"
 
-namespace telewalk::apps {
+namespace telewalk::runtime {
 
 namespace {
 
@@ -269,23 +269,6 @@ RobotRunSummary runRobot(const RobotRunOptions& options) {
   return out;
 }
 
-void printRobotSummary(const RobotRunSummary& s) {
-  printSummary(s.walk);
-  fmt::print("  link                 received {}, accepted {}, dropped {} (", s.link.received, s.link.accepted,
-             s.link.dropped_total());
-  bool first = true;
-  for (std::size_t i = 0; i < s.link.dropped.size(); ++i) {
-    if (s.link.dropped[i] == 0) continue;
-    fmt::print("{}{} {}", first ? "" : ", ", s.link.dropped[i], io::toString(static_cast<io::DropReason>(i)));
-    first = false;
-  }
-  fmt::print("), {} operator session(s)\n", s.link.sessions);
-  fmt::print("  latency              operator sample -> joint reference p50 {:.2f} ms, p99 {:.2f} ms, max {:.2f} ms\n",
-             s.latency_ms.p50, s.latency_ms.p99, s.latency_ms.max);
-  fmt::print("  safety               {} link timeout stop(s), emergency stop {}, {} rejected yaw jumps\n",
-             s.link_timeouts, s.emergency_stopped ? "yes" : "no", s.rejected_yaw_jumps);
-}
-
 void writeRobotSummaryJson(const RobotRunSummary& s, io::JsonWriter& w) {
   w.beginObject();
   w.key("walk");
@@ -314,4 +297,4 @@ void writeRobotSummaryJson(const RobotRunSummary& s, io::JsonWriter& w) {
   w.endObject();
 }
 
-}  // namespace telewalk::apps
+}  // namespace telewalk::runtime

@@ -1,8 +1,8 @@
-#include "apps/qp_streams.hpp"
+#include "runtime/qp_streams.hpp"
 
 #include <filesystem>
 
-namespace telewalk::apps {
+namespace telewalk::runtime {
 
 QpStreamRecorder::QpStreamRecorder(const control::WalkingController& controller, std::size_t capacity)
     : controller_(controller),
@@ -31,4 +31,4 @@ long QpStreamRecorder::dropped() const {
   return static_cast<long>(wbqp_.dropped() + (mpc_ ? mpc_->dropped() : 0));
 }
 
-}  // namespace telewalk::apps
+}  // namespace telewalk::runtime

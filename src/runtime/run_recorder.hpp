@@ -7,7 +7,7 @@
 #include <filesystem>
 #include <vector>
 
-#include "apps/walk_run.hpp"
+#include "runtime/walk_run.hpp"
 #include "control/walking_controller.hpp"
 #include "io/mat_log.hpp"
 #include "model/kinematics.hpp"
@@ -17,7 +17,7 @@ namespace telewalk::io {
 class ConfigTable;
 }
 
-namespace telewalk::apps {
+namespace telewalk::runtime {
 
 /// The parts of a simulated run every command configures the same way, from one file's root table:
 /// [robot] description (or `robot_override`, a robot TOML, instead), the controller tables, [sim] (its
@@ -68,4 +68,4 @@ class RunRecorder {
 /// Median, 99th percentile and maximum.
 Percentiles percentiles(std::vector<double> v);
 
-}  // namespace telewalk::apps
+}  // namespace telewalk::runtime

@@ -8,7 +8,7 @@
 #include "control/walking_controller.hpp"
 #include "solvers/qp_recording.hpp"
 
-namespace telewalk::apps {
+namespace telewalk::runtime {
 
 class QpStreamRecorder {
  public:
@@ -28,4 +28,4 @@ class QpStreamRecorder {
   std::unique_ptr<qp::QpRecorder> mpc_;
 };
 
-}  // namespace telewalk::apps
+}  // namespace telewalk::runtime

@@ -1,0 +1,9 @@
+# The runtime as a library: scripted walks on the simulated robots.
+telewalk_add_test(NAME runtime_walk_test SOURCES walk_test.cpp LIBS telewalk_runtime telewalk_test_support LABELS slow)
+add_dependencies(runtime_walk_test telewalk)
+# Issue 11: the same walk configs on the realistic (mesh-only) iCub, the ergoCub-class robot and the
+# iCub, full scripted walks included (about 3-4 minutes in all).
+telewalk_add_test(NAME runtime_robot_walk_test SOURCES robot_walk_test.cpp LIBS telewalk_runtime telewalk_test_support LABELS slow)
+add_dependencies(runtime_robot_walk_test telewalk icub_realistic_urdf)
+target_compile_definitions(runtime_robot_walk_test PRIVATE
+                           TELEWALK_REALISTIC_URDF="${PROJECT_BINARY_DIR}/tests/sim/icub_realistic.urdf")
