@@ -13,5 +13,6 @@ void addDeployCommands(CLI::App& app, int& exit_code);
 void addTeleopCommands(CLI::App& app, int& exit_code);
 void addPlotCommands(CLI::App& app, int& exit_code);
 void addViewCommands(CLI::App& app, int& exit_code);
+void addPlantCommands(CLI::App& app, int& exit_code);
 
 }  // namespace telewalk::apps

@@ -29,7 +29,15 @@ void printSummary(const WalkSummary& s) {
              s.qp_time_us.p50, s.qp_time_us.p99, s.qp_time_us.max, s.qp_failures, s.qp_solves);
   fmt::print("  controller cycle     p50 {:.1f} us, p99 {:.1f} us ({:.1f} % of the {:.0f} ms period at p99)\n",
              s.cycle_time_us.p50, s.cycle_time_us.p99, 100 * s.cycle_time_us.p99 * 1e-6 / s.period_s, s.period_s * 1e3);
-  fmt::print("  simulation           {:.2f} wall s per simulated s\n", s.real_time_factor);
+  if (s.remote) {
+    fmt::print("  robot                {}\n", s.robot_interface);
+    fmt::print("  robot link           {} loss(es){}, {} missed robot cycles, {} refused messages; measurement -> "
+               "references p50 {:.3f} ms, p99 {:.3f} ms\n",
+               s.robot_losses, s.robot_lost ? " (run ended: robot silent)" : "", s.robot_missed_cycles,
+               s.protocol_refused, s.robot_latency_ms.p50, s.robot_latency_ms.p99);
+  } else {
+    fmt::print("  simulation           {:.2f} wall s per simulated s\n", s.real_time_factor);
+  }
   if (s.qp_recorded > 0 || s.qp_record_dropped > 0)
     fmt::print("  QP recording         {} QPs written, {} dropped; in-loop copy p50 {:.2f} us, p99 {:.2f} us, max {:.2f} us\n",
                s.qp_recorded, s.qp_record_dropped, s.record_copy_us.p50, s.record_copy_us.p99, s.record_copy_us.max);

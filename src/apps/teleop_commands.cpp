@@ -10,6 +10,7 @@
 #include "apps/commands.hpp"
 #include "apps/run_printing.hpp"
 #include "runtime/teleop_run.hpp"
+#include "io/robot_link.hpp"
 #include "io/config.hpp"
 #include "io/json_writer.hpp"
 #include "model/robot_model.hpp"
@@ -30,6 +31,12 @@ int guarded(const char* what, F&& f) {
   } catch (const model::ModelError& e) {
     fmt::print(stderr, "telewalk {}: {}\n", what, e.what());
     return 2;
+  } catch (const io::ProtocolVersionError& e) {
+    fmt::print(stderr, "telewalk {}: {}\n", what, e.what());
+    return 2;
+  } catch (const std::invalid_argument& e) {
+    fmt::print(stderr, "telewalk {}: {}\n", what, e.what());
+    return 2;
   } catch (const std::exception& e) {
     fmt::print(stderr, "telewalk {}: {}\n", what, e.what());
     return 1;
@@ -44,7 +51,7 @@ int printRobot(const RobotRunSummary& s, bool json) {
   } else {
     printRobotSummary(s);
   }
-  return s.walk.fell ? 1 : 0;
+  return s.walk.fell || s.walk.robot_lost ? 1 : 0;
 }
 
 }  // namespace
@@ -75,6 +82,9 @@ void addTeleopCommands(CLI::App& app, int& exit_code) {
   rbc->add_option("--config", config, "Teleoperation configuration TOML")->capture_default_str();
   rbc->add_flag("--sim,!--no-sim", sim, "Run on the Simbody iCub (the only robot interface in this build)");
   rbc->add_option("--address", rb.address, "ZeroMQ endpoint to bind")->capture_default_str();
+  rbc->add_option("--connect", rb.connection.address,
+                  "Run against the robot server at this address (`telewalk plant --serve`, robot protocol) instead of "
+                  "the in-process plant");
   rbc->add_option("--key-file", rb.key_file, "CURVE server key pair (public, secret lines): encrypt and authenticate");
   rbc->add_option("--duration", rb.duration_s, "Run at most this long [s]")->capture_default_str();
   rbc->add_option("--idle-exit", rb.idle_exit_s, "End once the operator went silent this long [s]")->capture_default_str();
@@ -85,7 +95,8 @@ void addTeleopCommands(CLI::App& app, int& exit_code) {
   rbc->add_flag("--json", json, "Print the summary as one JSON object");
   rbc->callback([&exit_code] {
     exit_code = guarded("robot", [] {
-      if (!sim) throw std::runtime_error("only the simulated robot (--sim) is available in this build");
+      if (!sim && !rb.connection.remote())
+        throw std::runtime_error("--no-sim needs --connect ADDRESS (a robot that speaks the robot protocol)");
       rb.config = config;
       return printRobot(runRobot(rb), json);
     });
@@ -100,6 +111,11 @@ void addTeleopCommands(CLI::App& app, int& exit_code) {
   demo->add_option("--record-qp", rb.record_qp, "Record every whole-body QP to this folder (.mat + index.csv)");
   demo->add_option("--view", rb.view_port, "Serve the live 3D view on this port (0: any free port)");
   demo->add_flag("--json", json, "Print the summary as one JSON object");
+  static bool three_processes = false;
+  static std::string plant_address = "tcp://127.0.0.1:6010";
+  demo->add_flag("--plant-process", three_processes,
+                 "Three processes: operator, controller and the simulated robot (`plant --serve`), over the robot protocol");
+  demo->add_option("--plant-address", plant_address, "The robot server's address with --plant-process")->capture_default_str();
   demo->callback([&exit_code] {
     exit_code = guarded("demo", [] {
       rb.config = config;
@@ -115,9 +131,22 @@ void addTeleopCommands(CLI::App& app, int& exit_code) {
               static_cast<char*>(nullptr));
         _exit(127);
       }
+      pid_t plant_pid = -1;
+      if (three_processes) {
+        plant_pid = fork();
+        if (plant_pid < 0) throw std::runtime_error("fork failed");
+        if (plant_pid == 0) {
+          if (json) freopen("/dev/null", "w", stdout);
+          execl(self.c_str(), self.c_str(), "plant", "--serve", plant_address.c_str(), "--config", config.c_str(),
+                static_cast<char*>(nullptr));
+          _exit(127);
+        }
+        rb.connection.address = plant_address;
+      }
       const RobotRunSummary s = runRobot(rb);
       int status = 0;
       waitpid(pid, &status, 0);
+      if (plant_pid > 0) waitpid(plant_pid, &status, 0);  // it ends on its own once the controller is gone
       const int code = printRobot(s, json);
       // The paper's plots from the log, by `telewalk plot` (matplotlib), into <log stem>_plots/.
       const std::string plots = std::filesystem::path(rb.log).replace_extension("").string() + "_plots";

@@ -1,4 +1,4 @@
-// telewalk walk --config config/walk.toml [--robot ROBOT.toml] [--solver NAME] [--log run.mat] [--record-qp DIR] [--json]
+// telewalk walk --config config/walk.toml [--connect ADDRESS] [--robot ROBOT.toml] [--solver NAME] [--log run.mat] [--record-qp DIR] [--json]
 #include <fmt/format.h>
 
 #include "apps/commands.hpp"
@@ -6,6 +6,7 @@
 #include "runtime/walk_run.hpp"
 #include "io/config.hpp"
 #include "io/json_writer.hpp"
+#include "io/robot_link.hpp"
 #include "model/robot_model.hpp"
 
 namespace telewalk::apps {
@@ -26,6 +27,9 @@ void addWalkCommands(CLI::App& app, int& exit_code) {
   walk->add_option("--record-qp", record_qp,
                    "Record every whole-body QP (Maros-Meszaros .mat files + index.csv) into this folder");
   walk->add_flag("--json", json, "Print the summary as one JSON object");
+  walk->add_option("--connect", options.connection.address,
+                   "Walk the robot server at this address (`telewalk plant --serve`, robot protocol) instead of the "
+                   "in-process plant");
   walk->callback([&exit_code] {
     options.config = config;
     options.robot = robot;
@@ -42,13 +46,22 @@ void addWalkCommands(CLI::App& app, int& exit_code) {
       } else {
         printSummary(s);
       }
-      exit_code = s.fell ? 1 : 0;
+      exit_code = s.fell || s.robot_lost ? 1 : 0;
+    } catch (const io::ProtocolVersionError& e) {
+      fmt::print(stderr, "telewalk walk: {}\n", e.what());
+      exit_code = 2;
+    } catch (const std::invalid_argument& e) {
+      fmt::print(stderr, "telewalk walk: {}\n", e.what());
+      exit_code = 2;
     } catch (const io::ConfigError& e) {
       fmt::print(stderr, "telewalk walk: {}\n", e.what());
       exit_code = 2;
     } catch (const model::ModelError& e) {
       fmt::print(stderr, "telewalk walk: {}\n", e.what());
       exit_code = 2;
+    } catch (const std::runtime_error& e) {  // a robot that does not answer
+      fmt::print(stderr, "telewalk walk: {}\n", e.what());
+      exit_code = 1;
     }
   });
 }

@@ -11,21 +11,14 @@
 #include <stdexcept>
 #include <zmq.hpp>
 
+#include "io/crc32.hpp"
+
 namespace telewalk::io {
 
 namespace {
 
 constexpr char kMagic[4] = {'T', 'W', 'O', 'P'};
 constexpr std::size_t kPayload = kMessageSize - 4;
-
-std::uint32_t crc32(const std::uint8_t* data, std::size_t n) {
-  std::uint32_t c = 0xFFFFFFFFu;
-  for (std::size_t i = 0; i < n; ++i) {
-    c ^= data[i];
-    for (int k = 0; k < 8; ++k) c = (c >> 1) ^ (0xEDB88320u & (0u - (c & 1u)));
-  }
-  return ~c;
-}
 
 // x86-64 and the other targets we build for are little-endian; the copies below are the wire order.
 template <typename T>

@@ -16,8 +16,8 @@
 #include "control/walking_controller.hpp"
 #include "io/config.hpp"
 #include "io/json_writer.hpp"
-#include "model/stance.hpp"
-#include "sim/simbody_plant.hpp"
+#include "model/kinematics.hpp"
+#include "runtime/control_session.hpp"
 #include "teleop/operator_source.hpp"
 #include "teleop/treadmill_app.hpp"
 #include "teleop/vr_retargeting.hpp"
@@ -137,38 +137,32 @@ RobotRunSummary runRobot(const RobotRunOptions& options) {
   SimulatedRobotConfig cfg = SimulatedRobotConfig::load(root, options.solver_override);
   const model::RobotDescription& robot = cfg.robot;
   const control::WalkingControllerOptions& ctl_opt = cfg.controller;
-  const sim::SimbodyPlantOptions& sim_opt = cfg.sim;
   const double period = cfg.period_s;
   const LinkOptions link_opt = linkOptions(root);
   teleop::TreadmillOptions tm_opt;
   if (auto t = root.optionalTable("treadmill")) tm_opt = teleop::TreadmillOptions::fromConfig(*t);
   teleop::VrOptions vr_opt;
   if (auto t = root.optionalTable("vr")) vr_opt = teleop::VrOptions::fromConfig(*t);
-  std::unique_ptr<qp::QpSolver> solver = std::move(cfg.solver);
   std::optional<io::CurveKeys> keys;
   if (!options.key_file.empty()) keys = io::CurveKeys::load(options.key_file);
 
   RobotRunSummary out;
   WalkSummary& summary = out.walk;
-  summary.solver = std::string(solver->name());
+  summary.solver = std::string(cfg.solver->name());
   summary.period_s = period;
   summary.has_goal = false;
   summary.robot = robot.name;
   summary.com_height_m = ctl_opt.layers.trajectory.dcm.com_height;
   summary.warnings = cfg.warnings;
-  control::WalkingController controller(robot, ctl_opt, std::move(solver));
+  ControlSession session(cfg, options.connection);
+  control::WalkingController& controller = session.controller();
+  io::RobotInterface& robot_if = session.robotInterface();
+  io::RobotMeasurement& m = session.measurement();
   std::optional<LiveView> view;
   if (options.view_port >= 0) view.emplace(options.view_port, robot, summary.solver);
-  sim::SimbodyPlant plant(robot, sim_opt);
   model::RobotData truth(robot.model);
-  const Eigen::Isometry3d X_WB0 = model::basePoseFromFrame(robot.model, truth, robot.home_posture, robot.frames.left_sole,
-                                                           Eigen::Isometry3d::Identity());
-  plant.reset(X_WB0, robot.home_posture);
-  io::RobotMeasurement m;
-  m.joint_positions.resize(robot.model.nJoints());
-  m.joint_velocities.resize(robot.model.nJoints());
-  plant.read(m);
-  controller.reset(m);
+  const Eigen::Isometry3d X_WB0 = session.startBasePose();
+  model::forwardKinematics(robot.model, truth, X_WB0, robot.home_posture);
   // The robot's head in the walking frame F at home: operator hand targets are head-relative (eq. 3).
   const Eigen::Isometry3d X_FW = controller.walkingFrame().inverse();
   const Eigen::Matrix3d R_F_head = (X_FW * model::framePose(robot.model, truth, robot.frames.head)).linear();
@@ -188,10 +182,17 @@ RobotRunSummary runRobot(const RobotRunOptions& options) {
   double last_goal_t = -1e9;
   std::uint64_t last_used_sequence = 0, last_used_session = 0;
   const auto wall0 = std::chrono::steady_clock::now();
+  RobotLossGuard loss(options.connection, summary);
   for (int k = 0; k < max_cycles; ++k) {
     // Real time: the operator is a person on a treadmill, not a simulation.
-    std::this_thread::sleep_until(wall0 + std::chrono::duration<double>(static_cast<double>(k) * period));
-    plant.read(m);
+    // In process the plant integrates at once, so the loop sleeps; a remote robot paces read().
+    if (!options.connection.remote())
+      std::this_thread::sleep_until(wall0 + std::chrono::duration<double>(static_cast<double>(k) * period));
+    if (!session.read()) {
+      if (loss.lost()) break;  // the robot is silent: hold, and give up after give_up_s
+      continue;
+    }
+    loss.back();
     const double t = m.time_s;
     const double now = io::systemClockSeconds();
     receiver.poll(now);
@@ -231,21 +232,19 @@ RobotRunSummary runRobot(const RobotRunOptions& options) {
     }
     controller.setOperatorTargets(targets);
     controller.step(m, q_ref);
-    if (view) view->publish(controller, plant.trueBasePose(), m.joint_positions, t);
+    if (view) view->publish(controller, session.trueBasePose(), m.joint_positions, t);
     if (qp_recorder) qp_recorder->record(t);
-    plant.writePositionReferences(q_ref);
+    robot_if.writePositionReferences(q_ref);
     if (fresh && (cmd->sequence != last_used_sequence || cmd->session != last_used_session)) {
       latencies.push_back(1e3 * (io::systemClockSeconds() - cmd->timestamp_s));
       last_used_sequence = cmd->sequence;
       last_used_session = cmd->session;
     }
-    rec.sample(controller.telemetry(), m, q_ref, plant.trueBasePose(), true);
-    plant.waitForNextCycle();
+    rec.sample(controller.telemetry(), m, q_ref, session.trueBasePose(), true);
+    robot_if.waitForNextCycle();
     ++summary.cycles;
-    if (plant.fallState().fallen) {
+    if (session.fallen(&summary.fall_time_s, &summary.fall_reason)) {
       summary.fell = true;
-      summary.fall_time_s = plant.fallState().time_s;
-      summary.fall_reason = plant.fallState().reason;
       break;
     }
     const bool idle = (seen_operator && !fresh) || receiver.emergencyStop();
@@ -254,9 +253,10 @@ RobotRunSummary runRobot(const RobotRunOptions& options) {
       break;
     }
   }
-  summary.simulated_s = plant.time();
-  summary.real_time_factor = plant.time() > 0 ? plant.integrationWallSeconds() / plant.time() : 0;
+  summary.simulated_s = session.simulatedSeconds();
+  summary.real_time_factor = session.realTimeFactor();
   rec.finish(summary);
+  reportRobotLink(session, summary);
   if (!options.log.empty()) rec.writeLog(options.log);
   if (qp_recorder) {
     summary.qp_recorded = qp_recorder->recorded();

@@ -35,6 +35,7 @@ struct RobotRunOptions {
   std::filesystem::path log;
   std::filesystem::path record_qp;  ///< every whole-body QP of the run to this folder (see walk)
   int view_port = -1;               ///< >= 0: live 3D view on this port
+  RobotConnection connection;       ///< empty address: the in-process Simbody plant
 };
 
 struct RobotRunSummary {

@@ -16,8 +16,7 @@
 #include "runtime/qp_streams.hpp"
 #include "runtime/run_recorder.hpp"
 #include "runtime/live_view.hpp"
-#include "model/stance.hpp"
-#include "sim/simbody_plant.hpp"
+#include "runtime/control_session.hpp"
 #include "solvers/qp_recording.hpp"
 
 namespace telewalk::runtime {
@@ -98,32 +97,23 @@ WalkSummary runWalk(const WalkRunOptions& options) {
   SimulatedRobotConfig cfg = SimulatedRobotConfig::load(root, options.solver_override, options.robot);
   const model::RobotDescription& robot = cfg.robot;
   const control::WalkingControllerOptions& ctl_opt = cfg.controller;
-  const sim::SimbodyPlantOptions& sim_opt = cfg.sim;
   const double period = cfg.period_s;
   const Scenario scenario = Scenario::fromConfig(root.table("scenario"));
-  std::unique_ptr<qp::QpSolver> solver = std::move(cfg.solver);
   WalkSummary summary;
-  summary.solver = std::string(solver->name());
+  summary.solver = std::string(cfg.solver->name());
   summary.period_s = period;
   summary.robot = robot.name;
   summary.com_height_m = ctl_opt.layers.trajectory.dcm.com_height;
   summary.warnings = cfg.warnings;
 
-  control::WalkingController controller(robot, ctl_opt, std::move(solver));
+  ControlSession session(cfg, options.connection);
+  control::WalkingController& controller = session.controller();
+  io::RobotInterface& robot_if = session.robotInterface();
+  io::RobotMeasurement& m = session.measurement();
   std::optional<LiveView> view;
   if (options.view_port >= 0) view.emplace(options.view_port, robot, summary.solver);
-  sim::SimbodyPlant plant(robot, sim_opt);
   model::RobotData truth(robot.model);
-  const Eigen::Isometry3d X_WB0 = model::basePoseFromFrame(robot.model, truth, robot.home_posture, robot.frames.left_sole,
-                                                           Eigen::Isometry3d::Identity());
-  plant.reset(X_WB0, robot.home_posture);
-
-  const int n = robot.model.nJoints();
-  io::RobotMeasurement m;
-  m.joint_positions.resize(n);
-  m.joint_velocities.resize(n);
-  plant.read(m);
-  controller.reset(m);
+  const Eigen::Isometry3d X_WB0 = session.startBasePose();
   Eigen::VectorXd q_ref = robot.home_posture;
 
   const int max_cycles = static_cast<int>(std::ceil(scenario.max_duration_s / period));
@@ -153,8 +143,14 @@ WalkSummary runWalk(const WalkRunOptions& options) {
   int turn_commands = 0;
   const control::OperatorTargets home = controller.homeTargets();
 
+  RobotLossGuard loss(options.connection, summary);
   for (int k = 0; k < max_cycles; ++k) {
-    plant.read(m);
+    if (!session.read()) {
+      // The robot is silent (remote only): hold (no step, no new references) until it is back.
+      if (loss.lost()) break;
+      continue;
+    }
+    loss.back();
     const double t = m.time_s;
     // Scenario: one phase at a time, re-sending walk goals as the plan's horizon runs out.
     if (t >= scenario.stand_s && phase < scenario.steps.size()) {
@@ -229,29 +225,28 @@ WalkSummary runWalk(const WalkRunOptions& options) {
     controller.setOperatorTargets(targets);
 
     controller.step(m, q_ref);
-    if (view) view->publish(controller, plant.trueBasePose(), m.joint_positions, t);
+    if (view) view->publish(controller, session.trueBasePose(), m.joint_positions, t);
     if (recorder) {
       const auto r0 = std::chrono::steady_clock::now();
       recorder->record(t);
       record_times.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - r0).count());
     }
-    plant.writePositionReferences(q_ref);
-    rec.sample(controller.telemetry(), m, q_ref, plant.trueBasePose(), t >= scenario.stand_s);
-    plant.waitForNextCycle();
+    robot_if.writePositionReferences(q_ref);
+    rec.sample(controller.telemetry(), m, q_ref, session.trueBasePose(), t >= scenario.stand_s);
+    robot_if.waitForNextCycle();
     ++summary.cycles;
-    if (plant.fallState().fallen) {
+    if (session.fallen(&summary.fall_time_s, &summary.fall_reason)) {
       summary.fell = true;
-      summary.fall_time_s = plant.fallState().time_s;
-      summary.fall_reason = plant.fallState().reason;
       break;
     }
   }
-  summary.simulated_s = plant.time();
-  summary.real_time_factor = plant.time() > 0 ? plant.integrationWallSeconds() / plant.time() : 0;
+  summary.simulated_s = session.simulatedSeconds();
+  summary.real_time_factor = session.realTimeFactor();
   rec.finish(summary);
+  reportRobotLink(session, summary);
   // Final pose error of the true robot's mid-feet frame against the sequence's goal.
-  plant.read(m);
-  model::forwardKinematics(robot.model, truth, plant.trueBasePose(), m.joint_positions);
+  if (session.plant()) robot_if.read(m);
+  model::forwardKinematics(robot.model, truth, session.trueBasePose(), m.joint_positions);
   const Eigen::Isometry3d L = model::framePose(robot.model, truth, robot.frames.left_sole);
   const Eigen::Isometry3d R = model::framePose(robot.model, truth, robot.frames.right_sole);
   const double yl = yawOf(L.linear()), yr = yawOf(R.linear());
@@ -315,6 +310,17 @@ void writeSummaryJson(const WalkSummary& s, io::JsonWriter& w) {
   w.field("qp_failures", s.qp_failures);
   pct("cycle_time_us", s.cycle_time_us);
   w.field("real_time_factor", s.real_time_factor);
+  w.field("robot_interface", s.robot_interface);
+  if (s.remote) {
+    w.key("robot_link");
+    w.beginObject();
+    w.field("lost", s.robot_lost);
+    w.field("losses", s.robot_losses);
+    w.field("missed_cycles", s.robot_missed_cycles);
+    w.field("refused_messages", s.protocol_refused);
+    pct("measurement_to_reference_ms", s.robot_latency_ms);
+    w.endObject();
+  }
   if (s.qp_recorded > 0 || s.qp_record_dropped > 0) {
     w.field("qp_recorded", s.qp_recorded);
     w.field("qp_record_dropped", s.qp_record_dropped);

@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "runtime/robot_connection.hpp"
+
 namespace telewalk::io {
 class JsonWriter;
 }
@@ -25,6 +27,7 @@ struct WalkRunOptions {
   std::filesystem::path log;    ///< empty: no log
   std::filesystem::path record_qp;  ///< empty: no recording; else every whole-body QP to this folder
   int view_port = -1;               ///< >= 0: serve the live 3D view on this port (0: any free port)
+  RobotConnection connection;       ///< empty address: the in-process Simbody plant
 };
 
 struct Percentiles {
@@ -54,6 +57,14 @@ struct WalkSummary {
   int cycles = 0;
   long qp_recorded = 0, qp_record_dropped = 0;  ///< with WalkRunOptions::record_qp
   Percentiles record_copy_us;                   ///< time of the in-loop copy into the recorder
+  // The robot across the protocol (walk/robot --connect); in-process: robot_interface only.
+  std::string robot_interface;       ///< what the controller ran against
+  bool remote = false;
+  bool robot_lost = false;           ///< the run ended because the robot fell silent (RobotConnection::give_up_s)
+  long robot_losses = 0;             ///< times no measurement came within loss_timeout_s
+  long robot_missed_cycles = 0;      ///< robot cycles this controller did not answer
+  long protocol_refused = 0;         ///< robot messages refused (size, CRC, joint count, non-finite, ...)
+  Percentiles robot_latency_ms;      ///< measurement arrival -> references sent, controller's clock
 };
 
 /// Runs the scenario of `options.config`; throws io::ConfigError / model::ModelError on bad input.

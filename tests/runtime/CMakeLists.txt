@@ -7,3 +7,6 @@ telewalk_add_test(NAME runtime_robot_walk_test SOURCES robot_walk_test.cpp LIBS 
 add_dependencies(runtime_robot_walk_test telewalk icub_realistic_urdf)
 target_compile_definitions(runtime_robot_walk_test PRIVATE
                            TELEWALK_REALISTIC_URDF="${PROJECT_BINARY_DIR}/tests/sim/icub_realistic.urdf")
+# Issue 16: controller and robot in separate processes (robot protocol); about 30 s.
+telewalk_add_test(NAME runtime_process_boundary_test SOURCES process_boundary_test.cpp LIBS telewalk_test_support LABELS slow)
+add_dependencies(runtime_process_boundary_test telewalk)

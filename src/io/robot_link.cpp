@@ -1,0 +1,192 @@
+#include "io/robot_link.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <zmq.hpp>
+
+namespace telewalk::io {
+
+double LatencySamples::percentile(double p) const {
+  if (v_.empty()) return 0;
+  std::vector<double> s = v_;  // after the run, not in the loop
+  const std::size_t k = std::min(s.size() - 1, static_cast<std::size_t>(std::ceil(p * static_cast<double>(s.size()))) -
+                                                   (p > 0 ? 1 : 0));
+  std::nth_element(s.begin(), s.begin() + static_cast<std::ptrdiff_t>(k), s.end());
+  return s[k];
+}
+
+namespace {
+
+void configureSubscriber(zmq::socket_t& s) {
+  s.set(zmq::sockopt::linger, 0);
+  s.set(zmq::sockopt::conflate, 1);  // only the newest message matters
+  s.set(zmq::sockopt::subscribe, "");
+}
+
+void configurePublisher(zmq::socket_t& s) {
+  s.set(zmq::sockopt::linger, 0);
+  s.set(zmq::sockopt::sndhwm, 4);
+}
+
+}  // namespace
+
+// --- robot side ------------------------------------------------------------------------------------
+struct RobotServerLink::Impl {
+  zmq::context_t ctx{1};
+  zmq::socket_t pub{ctx, zmq::socket_type::pub};
+  zmq::socket_t sub{ctx, zmq::socket_type::sub};
+};
+
+RobotServerLink::RobotServerLink(const std::string& address, int n_joints)
+    : impl_(std::make_unique<Impl>()), n_(n_joints), q_ref_(Eigen::VectorXd::Zero(n_joints)),
+      scratch_(Eigen::VectorXd::Zero(n_joints)) {
+  const std::string ref_address = referenceAddress(address);
+  configurePublisher(impl_->pub);
+  configureSubscriber(impl_->sub);
+  impl_->pub.bind(address);
+  impl_->sub.bind(ref_address);
+  out_.resize(kMeasurementSize(n_joints));
+  in_.resize(kReferenceSize(n_joints) + 64);  // larger messages are reported truncated: a size error
+}
+
+RobotServerLink::~RobotServerLink() = default;
+
+std::string RobotServerLink::measurementEndpoint() const { return impl_->pub.get(zmq::sockopt::last_endpoint); }
+
+void RobotServerLink::publish(const RobotMeasurement& m, MeasurementHeader& h) {
+  h.sequence = ++sequence_;
+  h.timestamp_ns = monotonicNanoseconds();
+  encodeMeasurement(m, h, out_);
+  impl_->pub.send(zmq::const_buffer(out_.data(), out_.size()), zmq::send_flags::dontwait);
+}
+
+bool RobotServerLink::receiveOne(int timeout_ms) {
+  zmq::pollitem_t item{static_cast<void*>(impl_->sub), 0, ZMQ_POLLIN, 0};
+  if (zmq::poll(&item, 1, std::chrono::milliseconds(timeout_ms)) <= 0) return false;
+  const auto r = impl_->sub.recv(zmq::mutable_buffer(in_.data(), in_.size()), zmq::recv_flags::dontwait);
+  if (!r) return false;
+  ++stats_.received;
+  std::uint16_t version = 0;
+  const ProtocolError e = decodeReferences(in_.data(), r->size, n_, scratch_, scratch_h_, &version);
+  if (e != ProtocolError::None) {
+    ++stats_.refused[static_cast<std::size_t>(e)];
+    if (e == ProtocolError::Version) refused_version_ = version;
+    return false;
+  }
+  if (scratch_h_.measurement_sequence < last_.measurement_sequence) return false;  // older than the last taken
+  ++stats_.accepted;
+  q_ref_ = scratch_;
+  last_ = scratch_h_;
+  last_arrival_ns_ = monotonicNanoseconds();
+  return true;
+}
+
+bool RobotServerLink::waitForReferences(std::uint64_t sequence, double timeout_s) {
+  const std::int64_t deadline = monotonicNanoseconds() + static_cast<std::int64_t>(timeout_s * 1e9);
+  for (;;) {
+    const std::int64_t left_ns = deadline - monotonicNanoseconds();
+    const bool got = receiveOne(left_ns > 0 ? static_cast<int>((left_ns + 999'999) / 1'000'000) : 0);
+    if (got && last_.measurement_sequence >= sequence) return true;
+    if (monotonicNanoseconds() >= deadline) return false;
+  }
+}
+
+bool RobotServerLink::poll() {
+  bool any = false;
+  for (int k = 0; k < 1000 && receiveOne(0); ++k) any = true;
+  return any;
+}
+
+// --- controller side -------------------------------------------------------------------------------
+struct RemoteRobot::Impl {
+  zmq::context_t ctx{1};
+  zmq::socket_t sub{ctx, zmq::socket_type::sub};
+  zmq::socket_t pub{ctx, zmq::socket_type::pub};
+};
+
+RemoteRobot::RemoteRobot(const RemoteRobotOptions& options)
+    : impl_(std::make_unique<Impl>()), options_(options), latency_(options.latency_capacity) {
+  if (options.n_joints <= 0 || options.n_joints > kMaxProtocolJoints)
+    throw std::invalid_argument(fmt::format("remote robot: joint count {} outside [1, {}]", options.n_joints, kMaxProtocolJoints));
+  if (!(options.loss_timeout_s > 0) || !(options.connect_timeout_s > 0) || !(options.period_s > 0))
+    throw std::invalid_argument("remote robot: period and timeouts must be positive");
+  const std::string ref_address = referenceAddress(options.address);
+  configureSubscriber(impl_->sub);
+  configurePublisher(impl_->pub);
+  impl_->sub.connect(options.address);
+  impl_->pub.connect(ref_address);
+  in_.resize(kMeasurementSize(options.n_joints) + 64);
+  out_.resize(kReferenceSize(options.n_joints));
+  scratch_m_.joint_positions.resize(options.n_joints);
+  scratch_m_.joint_velocities.resize(options.n_joints);
+}
+
+RemoteRobot::~RemoteRobot() = default;
+
+std::string RemoteRobot::describe() const {
+  return fmt::format("remote robot at {} (protocol v{}, {} joints)", options_.address, kRobotProtocolVersion,
+                     options_.n_joints);
+}
+
+bool RemoteRobot::read(RobotMeasurement& m) {
+  const double timeout = connected() ? options_.loss_timeout_s : options_.connect_timeout_s;
+  const std::int64_t deadline = monotonicNanoseconds() + static_cast<std::int64_t>(timeout * 1e9);
+  for (;;) {
+    const std::int64_t left_ns = deadline - monotonicNanoseconds();
+    if (left_ns <= 0) break;
+    zmq::pollitem_t item{static_cast<void*>(impl_->sub), 0, ZMQ_POLLIN, 0};
+    if (zmq::poll(&item, 1, std::chrono::milliseconds((left_ns + 999'999) / 1'000'000)) <= 0) continue;
+    const auto r = impl_->sub.recv(zmq::mutable_buffer(in_.data(), in_.size()), zmq::recv_flags::dontwait);
+    if (!r) continue;
+    ++stats_.received;
+    std::uint16_t version = 0;
+    const ProtocolError e = decodeMeasurement(in_.data(), r->size, options_.n_joints, scratch_m_, scratch_header_, &version);
+    if (e == ProtocolError::Version)
+      throw ProtocolVersionError(fmt::format("the robot at {} speaks robot protocol version {}; this controller speaks {}",
+                                             options_.address, version, kRobotProtocolVersion));
+    if (e != ProtocolError::None) {
+      ++stats_.refused[static_cast<std::size_t>(e)];
+      continue;
+    }
+    if (scratch_header_.sequence <= last_sequence_) {
+      // A restarted robot counts from 1 again: after a loss, take it as a new robot.
+      if (!lost_) continue;
+    } else if (last_sequence_ > 0 && !lost_) {
+      missed_ += static_cast<long>(scratch_header_.sequence - last_sequence_ - 1);
+    }
+    ++stats_.accepted;
+    m.time_s = scratch_m_.time_s;
+    m.joint_positions = scratch_m_.joint_positions;
+    m.joint_velocities = scratch_m_.joint_velocities;
+    m.left_foot_wrench = scratch_m_.left_foot_wrench;
+    m.right_foot_wrench = scratch_m_.right_foot_wrench;
+    m.has_ground_truth = scratch_m_.has_ground_truth;
+    m.true_X_WB = scratch_m_.true_X_WB;
+    last_header_ = scratch_header_;
+    last_sequence_ = scratch_header_.sequence;
+    last_arrival_ns_ = monotonicNanoseconds();
+    lost_ = false;
+    return true;
+  }
+  if (!lost_) ++losses_;
+  lost_ = true;
+  return false;
+}
+
+bool RemoteRobot::writePositionReferences(const Eigen::Ref<const Eigen::VectorXd>& q_ref) {
+  if (q_ref.size() != options_.n_joints || !q_ref.allFinite() || last_sequence_ == 0) return false;
+  ReferenceHeader h;
+  h.measurement_sequence = last_sequence_;
+  h.measurement_timestamp_ns = last_header_.timestamp_ns;
+  h.timestamp_ns = monotonicNanoseconds();
+  h.flags = lost_ ? kFlagHold : 0;
+  encodeReferences(q_ref, h, out_);
+  impl_->pub.send(zmq::const_buffer(out_.data(), out_.size()), zmq::send_flags::dontwait);
+  if (!lost_) latency_.add(1e-6 * static_cast<double>(h.timestamp_ns - last_arrival_ns_));
+  return true;
+}
+
+}  // namespace telewalk::io

@@ -1,0 +1,131 @@
+#pragma once
+// The two ends of the robot protocol (io/robot_protocol.hpp) over ZeroMQ:
+// - RobotServerLink, the robot's end (the Simbody plant server, or a real robot's adapter): publishes
+//   measurements, takes the newest valid references.
+// - RemoteRobot, the controller's end: an io::RobotInterface, so the walking controller runs against a
+//   robot in another process exactly as against the in-process plant.
+// Neither end blocks longer than its timeout; a lost peer is detected within `loss_timeout_s`
+// (default 0.1 s) and reported, never waited for.
+#include <Eigen/Core>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "io/robot_interface.hpp"
+#include "io/robot_protocol.hpp"
+
+namespace telewalk::io {
+
+/// A peer that speaks another protocol version: the connection cannot work, so it is an error.
+class ProtocolVersionError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Latency samples in a buffer preallocated at construction (the loop only writes), and percentiles.
+class LatencySamples {
+ public:
+  explicit LatencySamples(std::size_t capacity) { v_.reserve(capacity); }
+  void add(double x) {
+    if (v_.size() < v_.capacity()) v_.push_back(x);
+  }
+  std::size_t size() const { return v_.size(); }
+  /// p in [0, 1]; 0 when empty.
+  double percentile(double p) const;
+
+ private:
+  std::vector<double> v_;
+};
+
+class RobotServerLink {
+ public:
+  /// Binds the measurement publisher on `address` (tcp://host:P) and the reference subscriber on P+1.
+  RobotServerLink(const std::string& address, int n_joints);
+  ~RobotServerLink();
+
+  /// Publishes one measurement; `h.sequence` and `h.timestamp_ns` are set here (cycle counter, now).
+  void publish(const RobotMeasurement& m, MeasurementHeader& h);
+  /// Waits at most `timeout_s` for references answering `sequence` (or newer); drains older ones. True
+  /// when such references arrived: they are in references(), their header in lastHeader().
+  bool waitForReferences(std::uint64_t sequence, double timeout_s);
+  /// Non-blocking: takes whatever valid references are waiting. True if new ones arrived.
+  bool poll();
+  const Eigen::VectorXd& references() const { return q_ref_; }
+  const ReferenceHeader& lastHeader() const { return last_; }
+  /// Monotonic time [ns] of the last valid references (0: none yet).
+  std::int64_t lastReferenceArrivalNs() const { return last_arrival_ns_; }
+  const ProtocolStats& stats() const { return stats_; }
+  /// The version of the last peer refused for its version (0: none).
+  std::uint16_t refusedVersion() const { return refused_version_; }
+  std::string measurementEndpoint() const;
+
+ private:
+  bool receiveOne(int timeout_ms);
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  int n_;
+  std::vector<std::uint8_t> out_, in_;
+  Eigen::VectorXd q_ref_, scratch_;
+  ReferenceHeader last_{}, scratch_h_{};
+  std::uint64_t sequence_ = 0;
+  std::int64_t last_arrival_ns_ = 0;
+  ProtocolStats stats_;
+  std::uint16_t refused_version_ = 0;
+};
+
+struct RemoteRobotOptions {
+  std::string address = "tcp://127.0.0.1:6000";
+  int n_joints = 0;                ///< the robot description's controlled joints
+  double period_s = 0.01;          ///< the robot's control period (the controller's too)
+  double loss_timeout_s = 0.08;    ///< no new measurement for this long: the robot is lost
+  double connect_timeout_s = 10;   ///< the first measurement may take this long
+  std::size_t latency_capacity = 1 << 20;
+};
+
+class RemoteRobot final : public RobotInterface {
+ public:
+  explicit RemoteRobot(const RemoteRobotOptions& options);
+  ~RemoteRobot() override;
+
+  int nJoints() const override { return options_.n_joints; }
+  /// Waits for a measurement newer than the last one: up to connect_timeout_s for the first, then up to
+  /// loss_timeout_s. False if none came (lost() then says so). Throws ProtocolVersionError when the
+  /// robot speaks another protocol version.
+  bool read(RobotMeasurement& m) override;
+  /// Sends references answering the last measurement read (refused: NaN/Inf or wrong size).
+  bool writePositionReferences(const Eigen::Ref<const Eigen::VectorXd>& q_ref) override;
+  /// The robot paces the loop: read() waits for its next measurement.
+  void waitForNextCycle() override {}
+  double periodSeconds() const override { return options_.period_s; }
+  std::string describe() const override;
+
+  bool connected() const { return last_sequence_ > 0; }
+  /// The last read() found no new measurement within the timeout.
+  bool lost() const { return lost_; }
+  long losses() const { return losses_; }
+  /// Measurement sequences skipped (the robot's cycles this controller did not answer).
+  long missedCycles() const { return missed_; }
+  /// Flags of the last measurement (kFlagFallen, kFlagControllerLost, ...).
+  std::uint32_t robotFlags() const { return last_header_.flags; }
+  const MeasurementHeader& lastHeader() const { return last_header_; }
+  const ProtocolStats& stats() const { return stats_; }
+  /// Measurement arrival -> references sent [ms], this side's clock.
+  const LatencySamples& latency() const { return latency_; }
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  RemoteRobotOptions options_;
+  std::vector<std::uint8_t> in_, out_;
+  MeasurementHeader last_header_{}, scratch_header_{};
+  RobotMeasurement scratch_m_;
+  std::uint64_t last_sequence_ = 0;
+  std::int64_t last_arrival_ns_ = 0;
+  bool lost_ = false;
+  long losses_ = 0, missed_ = 0;
+  ProtocolStats stats_;
+  LatencySamples latency_;
+};
+
+}  // namespace telewalk::io

@@ -1,0 +1,86 @@
+#include "runtime/control_session.hpp"
+
+#include <fmt/format.h>
+
+#include "model/stance.hpp"
+
+namespace telewalk::runtime {
+
+ControlSession::ControlSession(SimulatedRobotConfig& cfg, const RobotConnection& connection) : robot_(cfg.robot) {
+  const int n = robot_.model.nJoints();
+  m_.joint_positions.resize(n);
+  m_.joint_velocities.resize(n);
+  model::RobotData data(robot_.model);
+  X_WB0_ = model::basePoseFromFrame(robot_.model, data, robot_.home_posture, robot_.frames.left_sole,
+                                    Eigen::Isometry3d::Identity());
+  if (connection.remote()) {
+    io::RemoteRobotOptions o;
+    o.address = connection.address;
+    o.n_joints = n;
+    o.period_s = cfg.period_s;
+    o.loss_timeout_s = connection.loss_timeout_s;
+    o.connect_timeout_s = connection.connect_timeout_s;
+    remote_ = std::make_unique<io::RemoteRobot>(o);
+    robot_if_ = remote_.get();
+    if (!remote_->read(m_))
+      throw std::runtime_error(fmt::format("no robot answered at {} within {:g} s (is `telewalk plant --serve {}` running?)",
+                                           connection.address, connection.connect_timeout_s, connection.address));
+    if (m_.has_ground_truth) X_WB0_ = m_.true_X_WB;
+  } else {
+    plant_ = std::make_unique<sim::SimbodyPlant>(robot_, cfg.sim);
+    robot_if_ = plant_.get();
+    plant_->reset(X_WB0_, robot_.home_posture);
+    plant_->read(m_);
+  }
+  controller_ = std::make_unique<control::WalkingController>(robot_, cfg.controller, std::move(cfg.solver));
+  controller_->reset(m_);
+}
+
+ControlSession::~ControlSession() = default;
+
+Eigen::Isometry3d ControlSession::trueBasePose() const {
+  if (plant_) return plant_->trueBasePose();
+  return m_.has_ground_truth ? m_.true_X_WB : X_WB0_;
+}
+
+bool ControlSession::fallen(double* time_s, std::string* reason) const {
+  if (plant_) {
+    const auto& f = plant_->fallState();
+    if (f.fallen) {
+      if (time_s) *time_s = f.time_s;
+      if (reason) *reason = f.reason;
+    }
+    return f.fallen;
+  }
+  if ((remote_->robotFlags() & io::kFlagFallen) == 0) return false;
+  if (time_s) *time_s = m_.time_s;
+  if (reason) *reason = "reported by the robot";
+  return true;
+}
+
+double ControlSession::simulatedSeconds() const { return plant_ ? plant_->time() : m_.time_s; }
+
+double ControlSession::realTimeFactor() const {
+  return plant_ && plant_->time() > 0 ? plant_->integrationWallSeconds() / plant_->time() : 0;
+}
+
+bool RobotLossGuard::lost() {
+  const std::int64_t now = io::monotonicNanoseconds();
+  if (since_ns_ == 0) since_ns_ = now;
+  if (1e-9 * static_cast<double>(now - since_ns_) < give_up_s_) return false;
+  summary_.robot_lost = true;
+  return true;
+}
+
+void reportRobotLink(ControlSession& session, WalkSummary& s) {
+  s.robot_interface = session.describeRobot();
+  io::RemoteRobot* r = session.remote();
+  s.remote = r != nullptr;
+  if (!r) return;
+  s.robot_losses = r->losses();
+  s.robot_missed_cycles = r->missedCycles();
+  s.protocol_refused = r->stats().refusedTotal();
+  s.robot_latency_ms = {r->latency().percentile(0.5), r->latency().percentile(0.99), r->latency().percentile(1.0)};
+}
+
+}  // namespace telewalk::runtime

@@ -1,0 +1,18 @@
+#pragma once
+// Where the controller's robot is: in this process (the Simbody plant) or across the robot protocol.
+#include <string>
+
+namespace telewalk::runtime {
+
+/// Where the robot is. An empty address: the in-process Simbody plant.
+struct RobotConnection {
+  std::string address;             ///< tcp://host:port of a robot server (`telewalk plant --serve`)
+  /// No new measurement for this long after asking: the robot is lost and the controller holds (no
+  /// step, no new references). With the wait for the next cycle, a loss is seen within 0.09 s at 100 Hz.
+  double loss_timeout_s = 0.08;
+  double connect_timeout_s = 10;   ///< the first measurement may take this long
+  double give_up_s = 1.0;          ///< a loss this long ends the run
+  bool remote() const { return !address.empty(); }
+};
+
+}  // namespace telewalk::runtime

@@ -1,0 +1,257 @@
+// The robot protocol: the byte layout documented in io/robot_protocol.hpp, every refusal reason, and
+// the two ends over loopback (loss detection, garbage, a peer of another version).
+#include "io/robot_protocol.hpp"
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <thread>
+#include <zmq.hpp>
+
+#include "io/crc32.hpp"
+#include "io/robot_link.hpp"
+
+namespace telewalk::io {
+namespace {
+
+constexpr int kN = 5;
+
+RobotMeasurement sample() {
+  RobotMeasurement m;
+  m.time_s = 1.25;
+  m.joint_positions = Eigen::VectorXd::LinSpaced(kN, -0.5, 0.5);
+  m.joint_velocities = Eigen::VectorXd::LinSpaced(kN, 1, 2);
+  m.left_foot_wrench << 1, 2, 300, 0.1, 0.2, 0.3;
+  m.right_foot_wrench << -1, -2, 100, -0.1, -0.2, -0.3;
+  m.has_ground_truth = true;
+  m.true_X_WB.translation() << 0.1, -0.2, 0.6;
+  m.true_X_WB.linear() = Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  return m;
+}
+
+RobotMeasurement buffer() {
+  RobotMeasurement m;
+  m.joint_positions = Eigen::VectorXd::Zero(kN);
+  m.joint_velocities = Eigen::VectorXd::Zero(kN);
+  return m;
+}
+
+void rewriteCrc(std::vector<std::uint8_t>& b) {
+  const std::uint32_t c = crc32(b.data(), b.size() - 4);
+  std::memcpy(b.data() + b.size() - 4, &c, 4);
+}
+
+TEST(RobotProtocol, MeasurementLayoutAndRoundTrip) {
+  const RobotMeasurement m = sample();
+  MeasurementHeader h;
+  h.sequence = 42;
+  h.timestamp_ns = 123456789;
+  h.flags = kFlagGroundTruth | kFlagImu;
+  h.imu.angular_velocity << 0.1, 0.2, 0.3;
+  h.imu.acceleration << 0, 0, 9.81;
+  std::vector<std::uint8_t> b;
+  encodeMeasurement(m, h, b);
+  ASSERT_EQ(b.size(), kMeasurementSize(kN));
+  EXPECT_EQ(b.size(), 284u + 16u * kN);
+  EXPECT_EQ(std::memcmp(b.data(), "TWRP", 4), 0);
+  std::uint16_t version, type;
+  std::uint32_t size, n;
+  std::memcpy(&version, b.data() + 4, 2);
+  std::memcpy(&type, b.data() + 6, 2);
+  std::memcpy(&size, b.data() + 8, 4);
+  std::memcpy(&n, b.data() + 12, 4);
+  EXPECT_EQ(version, kRobotProtocolVersion);
+  EXPECT_EQ(type, 1);
+  EXPECT_EQ(size, b.size());
+  EXPECT_EQ(n, static_cast<std::uint32_t>(kN));
+  double q0, fz_left;  // documented offsets: joint positions at 48, left wrench at 48 + 16 n
+  std::memcpy(&q0, b.data() + 48, 8);
+  std::memcpy(&fz_left, b.data() + 48 + 16 * kN + 16, 8);
+  EXPECT_EQ(q0, -0.5);
+  EXPECT_EQ(fz_left, 300);
+
+  RobotMeasurement out = buffer();
+  MeasurementHeader oh;
+  ASSERT_EQ(decodeMeasurement(b.data(), b.size(), kN, out, oh), ProtocolError::None);
+  EXPECT_EQ(oh.sequence, 42u);
+  EXPECT_EQ(oh.timestamp_ns, 123456789);
+  EXPECT_EQ(oh.flags, kFlagGroundTruth | kFlagImu);
+  EXPECT_EQ(out.time_s, 1.25);
+  EXPECT_TRUE(out.joint_positions.isApprox(m.joint_positions));
+  EXPECT_TRUE(out.joint_velocities.isApprox(m.joint_velocities));
+  EXPECT_TRUE(out.left_foot_wrench.isApprox(m.left_foot_wrench));
+  EXPECT_TRUE(out.right_foot_wrench.isApprox(m.right_foot_wrench));
+  EXPECT_TRUE(out.has_ground_truth);
+  EXPECT_TRUE(out.true_X_WB.isApprox(m.true_X_WB, 1e-12));
+  EXPECT_TRUE(oh.imu.acceleration.isApprox(h.imu.acceleration));
+}
+
+TEST(RobotProtocol, ReferencesRoundTrip) {
+  const Eigen::VectorXd q = Eigen::VectorXd::LinSpaced(kN, 0.1, 0.9);
+  ReferenceHeader h;
+  h.measurement_sequence = 7;
+  h.timestamp_ns = 99;
+  h.measurement_timestamp_ns = 55;
+  std::vector<std::uint8_t> b;
+  encodeReferences(q, h, b);
+  ASSERT_EQ(b.size(), kReferenceSize(kN));
+  Eigen::VectorXd out = Eigen::VectorXd::Zero(kN);
+  ReferenceHeader oh;
+  ASSERT_EQ(decodeReferences(b.data(), b.size(), kN, out, oh), ProtocolError::None);
+  EXPECT_TRUE(out.isApprox(q));
+  EXPECT_EQ(oh.measurement_sequence, 7u);
+  EXPECT_EQ(oh.measurement_timestamp_ns, 55);
+}
+
+TEST(RobotProtocol, EveryCorruptionIsRefusedAndLeavesTheOutputUntouched) {
+  std::vector<std::uint8_t> good;
+  encodeMeasurement(sample(), MeasurementHeader{}, good);
+  auto expect = [&](std::vector<std::uint8_t> b, ProtocolError e, int n = kN) {
+    RobotMeasurement out = buffer();
+    out.time_s = -7;
+    MeasurementHeader h;
+    EXPECT_EQ(decodeMeasurement(b.data(), b.size(), n, out, h), e) << toString(e);
+    EXPECT_EQ(out.time_s, -7);
+    EXPECT_TRUE(out.joint_positions.isZero());
+  };
+  {
+    auto b = good;
+    b[0] = 'X';
+    expect(b, ProtocolError::Magic);
+  }
+  {
+    auto b = good;
+    b[4] = 2;  // version 2
+    rewriteCrc(b);
+    expect(b, ProtocolError::Version);
+  }
+  {
+    auto b = good;
+    b[6] = 2;  // a reference message where a measurement is expected
+    rewriteCrc(b);
+    expect(b, ProtocolError::Type);
+  }
+  expect(good, ProtocolError::JointCount, kN + 1);
+  {
+    auto b = good;
+    b.resize(b.size() - 8);
+    expect(b, ProtocolError::Size);
+  }
+  expect(std::vector<std::uint8_t>(10, 0), ProtocolError::Size);
+  {
+    auto b = good;
+    b[60] ^= 0x01;  // one flipped bit in a joint position
+    expect(b, ProtocolError::Checksum);
+  }
+  {
+    auto b = good;
+    const double nan = std::nan("");
+    std::memcpy(b.data() + 48 + 8, &nan, 8);
+    rewriteCrc(b);
+    expect(b, ProtocolError::NonFinite);
+  }
+  {
+    auto b = good;
+    const double inf = INFINITY;
+    std::memcpy(b.data() + 32, &inf, 8);  // robot time
+    rewriteCrc(b);
+    expect(b, ProtocolError::NonFinite);
+  }
+}
+
+TEST(RobotProtocol, ReferenceAddressIsPortPlusOne) {
+  EXPECT_EQ(referenceAddress("tcp://127.0.0.1:6000"), "tcp://127.0.0.1:6001");
+  EXPECT_EQ(referenceAddress("tcp://robot.local:7"), "tcp://robot.local:8");
+  EXPECT_THROW(referenceAddress("ipc:///tmp/x"), std::invalid_argument);
+  EXPECT_THROW(referenceAddress("tcp://host:*"), std::invalid_argument);
+  EXPECT_THROW(referenceAddress("tcp://host:65535"), std::invalid_argument);
+}
+
+double seconds(std::chrono::steady_clock::duration d) { return std::chrono::duration<double>(d).count(); }
+
+TEST(RobotLink, ControllerAndRobotOverLoopbackAndTheRobotsLoss) {
+  const std::string address = "tcp://127.0.0.1:6231";
+  RobotServerLink server(address, kN);
+  RemoteRobotOptions o;
+  o.address = address;
+  o.n_joints = kN;
+  o.connect_timeout_s = 5;
+  RemoteRobot robot(o);
+  RobotMeasurement m = buffer();
+  // The robot publishes until the subscription is up (PUB/SUB drops what precedes it).
+  std::atomic<bool> stop{false};
+  std::thread publisher([&] {
+    RobotMeasurement s = sample();
+    MeasurementHeader h;
+    h.flags = kFlagGroundTruth;
+    for (int k = 0; k < 300 && !stop; ++k) {
+      s.time_s = 0.01 * k;
+      server.publish(s, h);
+      if (server.waitForReferences(h.sequence, 0.01)) break;
+    }
+  });
+  ASSERT_TRUE(robot.read(m));
+  EXPECT_TRUE(robot.connected());
+  EXPECT_TRUE(m.joint_positions.isApprox(sample().joint_positions));
+  const Eigen::VectorXd q = Eigen::VectorXd::Constant(kN, 0.25);
+  // Keep answering until the robot saw an answer (its subscription may lag the first ones).
+  bool answered = false;
+  for (int k = 0; k < 200 && !answered; ++k) {
+    robot.writePositionReferences(q);
+    answered = server.stats().accepted > 0;
+    if (!answered && !robot.read(m)) break;
+  }
+  stop = true;
+  publisher.join();
+  ASSERT_GT(server.stats().accepted, 0);
+  EXPECT_TRUE(server.references().isApprox(q));
+  // Refused: wrong size, NaN.
+  EXPECT_FALSE(robot.writePositionReferences(Eigen::VectorXd::Zero(kN + 1)));
+  EXPECT_FALSE(robot.writePositionReferences(Eigen::VectorXd::Constant(kN, std::nan(""))));
+  // The robot falls silent: read() gives up after loss_timeout_s, not later.
+  const auto t0 = std::chrono::steady_clock::now();
+  EXPECT_FALSE(robot.read(m));
+  const double waited = seconds(std::chrono::steady_clock::now() - t0);
+  EXPECT_TRUE(robot.lost());
+  EXPECT_EQ(robot.losses(), 1);
+  EXPECT_GE(waited, o.loss_timeout_s * 0.99);
+  EXPECT_LT(waited, 0.2);
+}
+
+TEST(RobotLink, GarbageIsCountedAndAPeerOfAnotherVersionIsAnError) {
+  const std::string address = "tcp://127.0.0.1:6233";
+  zmq::context_t ctx{1};
+  zmq::socket_t pub{ctx, zmq::socket_type::pub};
+  pub.set(zmq::sockopt::linger, 0);
+  pub.bind(address);
+  RemoteRobotOptions o;
+  o.address = address;
+  o.n_joints = kN;
+  o.connect_timeout_s = 0.5;
+  RemoteRobot robot(o);
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));  // subscription up
+  RobotMeasurement m = buffer();
+  std::vector<std::uint8_t> b;
+  encodeMeasurement(sample(), MeasurementHeader{}, b);
+  b[70] ^= 0xFF;  // CRC no longer matches
+  pub.send(zmq::const_buffer(b.data(), b.size()));
+  EXPECT_FALSE(robot.read(m));  // garbage only: no measurement, and no crash
+  EXPECT_GE(robot.stats().refused[static_cast<std::size_t>(ProtocolError::Checksum)], 1);
+  EXPECT_FALSE(robot.connected());
+
+  encodeMeasurement(sample(), MeasurementHeader{}, b);
+  b[4] = 9;  // protocol version 9
+  rewriteCrc(b);
+  pub.send(zmq::const_buffer(b.data(), b.size()));
+  try {
+    robot.read(m);
+    FAIL() << "a robot of protocol version 9 was accepted";
+  } catch (const ProtocolVersionError& e) {
+    EXPECT_NE(std::string(e.what()).find("version 9"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace telewalk::io
