@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.25)
-project(telewalk VERSION 0.1.0 LANGUAGES CXX)
+project(telewalk VERSION 0.2.0 LANGUAGES CXX)
 
 # Release by default: the controller's timing figures only mean something optimised.
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
@@ -16,6 +16,10 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 option(TELEWALK_SANITIZE "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(TELEWALK_BUILD_TESTS "Build the test suite" ON)
 option(TELEWALK_BUILD_BENCH "Build the benchmarks" ON)
+option(BUILD_SHARED_LIBS "Build the telewalk libraries as shared libraries" OFF)
+if(BUILD_SHARED_LIBS)
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+endif()
 
 add_compile_options(-Wall -Wextra -Wpedantic)
 if(TELEWALK_SANITIZE)
@@ -31,6 +35,7 @@ include(TelewalkHelpers)
 add_subdirectory(solvers)
 add_subdirectory(src)
 add_subdirectory(src/apps)
+include(TelewalkInstall)
 
 if(TELEWALK_BUILD_TESTS)
   enable_testing()

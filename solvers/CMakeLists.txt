@@ -2,7 +2,7 @@
 # backends, plus Maros-Meszaros .mat IO. Depends on Eigen, Ipopt, NLopt, Ceres and matio only.
 # The backends are registered in one table in registry.cpp (no static registration objects), so
 # linking the static library keeps every backend.
-add_library(telewalk_solvers STATIC
+add_library(telewalk_solvers
   qp_problem.cpp
   solver_settings.cpp
   qp_solver.cpp
@@ -15,7 +15,10 @@ add_library(telewalk_solvers STATIC
   maros_meszaros.cpp
   qp_recording.cpp
 )
-target_include_directories(telewalk_solvers PUBLIC ${PROJECT_SOURCE_DIR})
+add_library(telewalk::solvers ALIAS telewalk_solvers)
+set_target_properties(telewalk_solvers PROPERTIES EXPORT_NAME solvers)
+target_include_directories(telewalk_solvers PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
+                                                   $<INSTALL_INTERFACE:include/telewalk> $<INSTALL_INTERFACE:include>)
 find_package(ZLIB REQUIRED)  # the .mat reader checks compressed variables before matio reads them
 target_link_libraries(telewalk_solvers
   PUBLIC Eigen3::Eigen

@@ -8,8 +8,14 @@ function(telewalk_layer name)
   if(NOT _sources)
     return()
   endif()
-  add_library(telewalk_${name} STATIC ${_sources})
-  target_include_directories(telewalk_${name} PUBLIC ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR})
+  add_library(telewalk_${name} ${_sources})  # static, or shared with BUILD_SHARED_LIBS
+  add_library(telewalk::${name} ALIAS telewalk_${name})
+  set_target_properties(telewalk_${name} PROPERTIES EXPORT_NAME ${name} OUTPUT_NAME telewalk_${name})
+  # Built from the tree: src/ and the root (for solvers/). Installed: include/telewalk holds the same
+  # folders, so "control/walking_controller.hpp" and <telewalk/control/walking_controller.hpp> both work.
+  target_include_directories(telewalk_${name} PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/src>
+                                                     $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
+                                                     $<INSTALL_INTERFACE:include/telewalk> $<INSTALL_INTERFACE:include>)
   target_link_libraries(telewalk_${name} PUBLIC Eigen3::Eigen ${L_DEPS})
 endfunction()
 

@@ -42,7 +42,10 @@ inline CliResult runTelewalk(const std::string& args) {
 
 /// True if /usr/bin/python3 parses `json` as one JSON object.
 inline bool isJsonObject(const std::string& json) {
-  const auto p = std::filesystem::temp_directory_path() / "telewalk_cli_check.json";
+  // Per process and call: tests that run in parallel (ctest -j) must not share the file.
+  static int calls = 0;
+  const auto p = std::filesystem::temp_directory_path() /
+                 ("telewalk_cli_check_" + std::to_string(::getpid()) + "_" + std::to_string(++calls) + ".json");
   std::ofstream(p) << json;
   const std::string cmd = "/usr/bin/python3 -c 'import json,sys; d=json.load(open(sys.argv[1])); sys.exit(0 if isinstance(d, dict) else 1)' " + p.string();
   const int status = std::system(cmd.c_str());

@@ -24,6 +24,68 @@ TEST(Registry, KnowsTheFourBackends) {
   }
 }
 
+// A backend from outside the built-in table: the active-set method under another name, with a counter,
+// so the test can see that makeSolver() built this factory's object and that solve() ran through it.
+class CountingBackend final : public QpSolver {
+ public:
+  static inline int solves = 0;
+  std::string_view name() const override { return "counting"; }
+  std::string libraryVersion() const override { return inner_.libraryVersion(); }
+  void reserve(Eigen::Index n, Eigen::Index m) override { inner_.reserve(n, m); }
+  void resetWarmStart() override { inner_.resetWarmStart(); }
+  bool supportsWarmStart() const override { return false; }
+
+ protected:
+  void solveImpl(const QpProblem& p, QpResult& r) override {
+    ++solves;
+    const QpResult& in = inner_.solve(p);
+    r.status = in.status;
+    r.x = in.x;
+    r.y_A = in.y_A;
+    r.y_bounds = in.y_bounds;
+    r.iterations = in.iterations;
+    r.message = in.message;
+  }
+  const CommonOptions& common() const override { return common_; }
+
+ private:
+  ActiveSetSolver inner_;
+  CommonOptions common_;
+};
+
+TEST(Registry, ABackendFromOutsideJoinsWithoutEditingTheTable) {
+  registerSolver("counting", [](const SolverSettings& s) {
+    if (!s.empty()) throw std::invalid_argument("counting: takes no settings");
+    return std::make_unique<CountingBackend>();
+  });
+  const auto names = registeredSolvers();
+  EXPECT_EQ(names.back(), "counting");
+  EXPECT_EQ(names.front(), "active-set");
+  auto solver = makeSolver("counting");
+  ASSERT_EQ(solver->name(), "counting");
+  QpProblem p(2, 0);
+  p.H.setIdentity();
+  p.g << -1, 2;
+  p.lb << -10, 0;  // x = (1, 0): the second bound is active
+  const QpResult& r = solver->solve(p);
+  EXPECT_EQ(r.status, QpStatus::Solved) << r.message;
+  EXPECT_EQ(CountingBackend::solves, 1);
+  EXPECT_NEAR(r.x[0], 1, 1e-12);
+  EXPECT_NEAR(r.x[1], 0, 1e-12);
+  EXPECT_THROW(makeSolver("counting", {{"x", 1.0}}), std::invalid_argument);
+  // Taken names and malformed names are refused.
+  EXPECT_THROW(registerSolver("counting", [](const SolverSettings&) { return std::make_unique<CountingBackend>(); }),
+               std::invalid_argument);
+  EXPECT_THROW(registerSolver("active-set", [](const SolverSettings&) { return std::make_unique<CountingBackend>(); }),
+               std::invalid_argument);
+  EXPECT_THROW(registerSolver("bad name", [](const SolverSettings&) { return std::make_unique<CountingBackend>(); }),
+               std::invalid_argument);
+  EXPECT_THROW(registerSolver("empty", SolverFactory{}), std::invalid_argument);
+  // A factory that returns nothing is an error at makeSolver, not a null solver.
+  registerSolver("null-factory", [](const SolverSettings&) { return std::unique_ptr<QpSolver>{}; });
+  EXPECT_THROW(makeSolver("null-factory"), std::invalid_argument);
+}
+
 TEST(Registry, UnknownNameListsKnownNames) {
   try {
     makeSolver("qpoases");
