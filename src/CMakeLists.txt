@@ -33,5 +33,6 @@ endif()
 pkg_check_modules(CPPHTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 find_package(Threads REQUIRED)
 target_link_libraries(telewalk_io PRIVATE PkgConfig::CPPHTTPLIB Threads::Threads)  # the view server
-telewalk_layer(runtime DEPS telewalk_control telewalk_teleop telewalk_sim telewalk_io Threads::Threads)
-target_compile_definitions(telewalk_runtime PRIVATE TELEWALK_APPS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+telewalk_layer(runtime DEPS telewalk_control telewalk_teleop telewalk_sim telewalk_io tomlplusplus::tomlplusplus Threads::Threads)
+target_compile_definitions(telewalk_runtime PRIVATE TELEWALK_APPS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                                   TELEWALK_VERSION="${PROJECT_VERSION}")

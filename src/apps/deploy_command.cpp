@@ -10,13 +10,16 @@
 //     control, whole-body QP; the robot replaced by perfect position tracking as in
 //     bench/control/bench_controller.cpp, no simulator) over [timing].cycles cycles walking forward,
 //     with no held reference, has p99 <= (1 - margin) * period_s.
-// Only if both pass: DIR/controller.toml ([robot], [solver] name + settings, [walking] and
-// [dcm_mpc] rates) and DIR/deploy_report.md. Otherwise nothing is written and the exit code is 1,
+// Only if both pass: the deploy bundle DIR/controller.toml (runtime/deploy_bundle.hpp: the walk
+// config's controller tables, [robot] relative to DIR, [solver] name + settings, [deploy] with the
+// version, CPU, solver library and these checks), which `walk`, `robot` and the runtime accept, and
+// DIR/deploy_report.md. Otherwise nothing is written and the exit code is 1,
 // with each failed check and by how much on stderr. Bad input (file, key, solver name): exit 2.
 #include <fmt/format.h>
 
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -33,6 +36,8 @@
 #include "control/solver_config.hpp"
 #include "control/walking_controller.hpp"
 #include "io/config.hpp"
+#include "io/json_writer.hpp"
+#include "runtime/deploy_bundle.hpp"
 #include "model/robot_description.hpp"
 #include "solvers/qp_recording.hpp"
 #include "solvers/registry.hpp"
@@ -47,6 +52,7 @@ namespace fs = std::filesystem;
 
 struct DeployArgs {
   std::string solver, robot, out, config = "config/deploy.toml", problems;
+  bool json = false;
 };
 
 struct DeployConfig {
@@ -81,24 +87,6 @@ DeployConfig loadDeployConfig(const std::string& path, const std::string& solver
     if (auto s = t->optionalTable(solver)) c.settings = control::solverSettingsFromConfig(*s);
   }
   return c;
-}
-
-std::string tomlValue(const qp::SettingValue& v) {
-  if (const auto* d = std::get_if<double>(&v)) {
-    if (std::isnan(*d)) return "nan";
-    if (std::isinf(*d)) return *d > 0 ? "inf" : "-inf";
-    std::string s = fmt::format("{:.17g}", *d);
-    if (s.find_first_of(".e") == std::string::npos) s += ".0";
-    return s;
-  }
-  if (const auto* i = std::get_if<std::int64_t>(&v)) return std::to_string(*i);
-  if (const auto* b = std::get_if<bool>(&v)) return *b ? "true" : "false";
-  std::string out = "\"";
-  for (const char ch : std::get<std::string>(v)) {
-    if (ch == '"' || ch == '\\') out += '\\';
-    out += ch;
-  }
-  return out + "\"";
 }
 
 struct SolveCheck {
@@ -160,6 +148,38 @@ CycleCheck runCycleCheck(const model::RobotDescription& robot, const control::Wa
   c.p99_us = t_us[static_cast<std::size_t>(0.99 * static_cast<double>(t_us.size() - 1))];
   c.max_us = t_us.back();
   return c;
+}
+
+std::string utcNow() {
+  const std::time_t t = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buf;
+}
+
+void printJson(const DeployArgs& a, bool accepted, const std::string& bundle, const std::string& figures,
+               const std::vector<std::string>& failed) {
+  io::JsonWriter w;
+  w.beginObject();
+  w.field("accepted", accepted);
+  w.field("solver", a.solver);
+  w.field("robot", a.robot);
+  if (accepted) w.field("bundle", bundle);
+  w.field("telewalk_version", telewalkVersion());
+  w.field("cpu", cpuModel());
+  w.key("checks");
+  w.beginArray();
+  std::istringstream lines(figures);
+  for (std::string line; std::getline(lines, line);) w.value(line);
+  w.endArray();
+  w.key("failed");
+  w.beginArray();
+  for (const auto& f : failed) w.value(f);
+  w.endArray();
+  w.endObject();
+  fmt::print("{}\n", w.str());
 }
 
 int runDeploy(const DeployArgs& a) {
@@ -272,32 +292,37 @@ int runDeploy(const DeployArgs& a) {
                failed.size() == 1 ? "" : "s");
     for (const auto& f : failed) fmt::print(stderr, "  {}\n", f);
     fmt::print(stderr, "{}", figures);
+    if (a.json) printJson(a, false, "", figures, failed);
     return 1;
   }
 
-  std::error_code mkdir_error;
-  fs::create_directories(a.out, mkdir_error);
-  const fs::path out_toml = fs::path(a.out) / "controller.toml";
-  {
-    std::ofstream o(out_toml);
-    o << "# Controller configuration written by `telewalk deploy` after its checks passed on this machine:\n";
+  fs::path out_toml;
+  try {
+    BundleContents b;
+    b.walk_config = cfg.walk_config;
+    b.robot = a.robot;
+    b.solver = a.solver;
+    b.settings = cfg.settings;
+    b.info.telewalk_version = telewalkVersion();
+    b.info.solver = a.solver;
+    b.info.solver_library = probe->libraryVersion();
+    b.info.cpu = cpuModel();
+    b.info.written_utc = utcNow();
     std::istringstream lines(figures);
-    for (std::string line; std::getline(lines, line);) o << "#   " << line << "\n";
-    o << "\n[robot]\ndescription = " << tomlValue(fs::absolute(a.robot).string()) << "\n\n";
-    o << "[solver]\nname = " << tomlValue(a.solver) << "\n";
-    o << "[solver." << a.solver << "]\n";
-    for (const auto& [k, v] : cfg.settings) o << k << " = " << tomlValue(v) << "\n";
-    o << "\n[walking]\ncontrol_period_s = " << tomlValue(control_period) << "\n";
-    o << "\n[dcm_mpc]\nsampling_s = " << tomlValue(ctl_opt.layers.control.mpc.sampling_s) << "\n";
-    if (!o) {
-      fmt::print(stderr, "telewalk deploy: error: cannot write {}\n", out_toml.string());
-      return 1;
-    }
+    for (std::string line; std::getline(lines, line);) b.info.checks.push_back(line);
+    out_toml = writeDeployBundle(a.out, b);
+    std::ofstream(fs::path(a.out) / "deploy_report.md")
+        << "# Deploy " << a.solver << "\n\nProblems: `" << problems << "`; robot `" << a.robot << "`; config `"
+        << a.config << "`; telewalk " << b.info.telewalk_version << "; CPU " << b.info.cpu << "; "
+        << b.info.solver_library << ".\n\n```\n" << figures << "```\n";
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "telewalk deploy: error: {}\n", e.what());
+    return 1;
   }
-  std::ofstream(fs::path(a.out) / "deploy_report.md")
-      << "# Deploy " << a.solver << "\n\nProblems: `" << problems << "`; robot `" << a.robot << "`; config `" << a.config
-      << "`.\n\n```\n" << figures << "```\n";
-  fmt::print("telewalk deploy: ACCEPTED {}; wrote {}\n{}", a.solver, out_toml.string(), figures);
+  if (a.json)
+    printJson(a, true, out_toml.string(), figures, {});
+  else
+    fmt::print("telewalk deploy: ACCEPTED {}; wrote {}\n{}", a.solver, out_toml.string(), figures);
   return 0;
 }
 
@@ -311,6 +336,7 @@ void addDeployCommands(CLI::App& app, int& exit_code) {
   deploy->add_option("--out", args.out, "Folder for controller.toml and deploy_report.md")->required();
   deploy->add_option("--config", args.config, "Deploy thresholds TOML")->capture_default_str();
   deploy->add_option("--problems", args.problems, "Recorded QP folder (default: record the walk of walk_config now)");
+  deploy->add_flag("--json", args.json, "Print the outcome as one JSON object");
   deploy->callback([&exit_code] { exit_code = runDeploy(args); });
 }
 

@@ -8,6 +8,7 @@
 
 #include "control/solver_config.hpp"
 #include "io/config.hpp"
+#include "runtime/deploy_bundle.hpp"
 
 namespace telewalk::runtime {
 
@@ -82,6 +83,7 @@ SimulatedRobotConfig SimulatedRobotConfig::load(const io::ConfigTable& root, con
   control::WalkingControllerOptions controller = control::WalkingControllerOptions::fromConfig(root, robot);
   SimulatedRobotConfig c{std::move(robot), std::move(controller), {}, nullptr, 0.01, {}};
   c.warnings = c.robot.warnings;
+  readDeployInfo(root, &c.warnings);  // a deploy bundle: refused if incompatible, warned if checked elsewhere
   for (const std::string& w : c.controller.layers.trajectory.warnings) c.warnings.push_back(w);
   if (auto t = root.optionalTable("sim")) c.sim = sim::SimbodyPlantOptions::fromConfig(*t);
   c.period_s = c.controller.layers.trajectory.control_period_s;

@@ -28,7 +28,7 @@ namespace {
 
 const std::initializer_list<std::string_view> kTeleopTables = {
     "robot", "sim", "solver", "whole_body_qp", "walking_controller", "walking", "planner", "feet", "dcm",
-    "dcm_controller", "zmp_com_controller", "dcm_mpc", "link", "treadmill", "vr", "operator"};
+    "dcm_controller", "zmp_com_controller", "dcm_mpc", "link", "treadmill", "vr", "operator", "deploy"};
 
 struct LinkOptions {
   io::LinkLimits limits;

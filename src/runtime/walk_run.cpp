@@ -38,6 +38,14 @@ struct Scenario {
   double settle_s = 1.0;
   double max_duration_s = 60.0;
 
+  /// Stand 1 s, walk 0.5 m, stop: what `walk` does with a config that has no [scenario].
+  static Scenario standard() {
+    Scenario s;
+    s.steps = {{ScenarioStep::Kind::Walk, 0.5}, {ScenarioStep::Kind::Stop, 0}};
+    s.max_duration_s = 30;
+    return s;
+  }
+
   static Scenario fromConfig(const io::ConfigTable& t) {
     using io::Range;
     t.rejectUnknownKeys({"stand_s", "sequence", "replan_interval_s", "turn_rate_deg_s", "rehorizon_distance_m",
@@ -93,12 +101,14 @@ WalkSummary runWalk(const WalkRunOptions& options) {
   const io::ConfigFile file = io::ConfigFile::load(options.config);
   const io::ConfigTable root = file.root();
   root.rejectUnknownKeys({"robot", "sim", "solver", "whole_body_qp", "walking_controller", "walking", "planner", "feet",
-                          "dcm", "dcm_controller", "zmp_com_controller", "dcm_mpc", "scenario"});
+                          "dcm", "dcm_controller", "zmp_com_controller", "dcm_mpc", "scenario", "deploy"});
   SimulatedRobotConfig cfg = SimulatedRobotConfig::load(root, options.solver_override, options.robot);
   const model::RobotDescription& robot = cfg.robot;
   const control::WalkingControllerOptions& ctl_opt = cfg.controller;
   const double period = cfg.period_s;
-  const Scenario scenario = Scenario::fromConfig(root.table("scenario"));
+  // A config without [scenario] (a deploy bundle configures the controller only) walks the default one.
+  const auto scenario_table = root.optionalTable("scenario");
+  const Scenario scenario = scenario_table ? Scenario::fromConfig(*scenario_table) : Scenario::standard();
   WalkSummary summary;
   summary.solver = std::string(cfg.solver->name());
   summary.period_s = period;

@@ -7,6 +7,7 @@
 #include <fstream>
 
 #include "cli_support.hpp"
+#include "runtime/deploy_bundle.hpp"
 #include "control/solver_config.hpp"
 #include "io/config.hpp"
 
@@ -50,13 +51,44 @@ TEST(Deploy, AcceptsActiveSetAndRefusesStarvedSettings) {
     const auto solver = telewalk::control::makeSolverFromConfig(cfg.root().table("solver"));
     EXPECT_EQ(solver->name(), "active-set");
     EXPECT_EQ(cfg.root().table("walking").getDouble("control_period_s"), 0.01);
+    // A bundle: relative robot path, the writer's version, CPU and checks.
+    EXPECT_EQ(fs::path(cfg.root().table("robot").getString("description")).is_relative(), true);
+    EXPECT_EQ(cfg.root().table("deploy").getString("telewalk_version"), telewalk::runtime::telewalkVersion());
+    EXPECT_EQ(cfg.root().table("deploy").getStringArray("checks").size(), 2u);
+    EXPECT_FALSE(cfg.root().optionalTable("scenario"));
+  }
+  {
+    SCOPED_TRACE("walk accepts the bundle; an incompatible one is a clear error");
+    const fs::path bundle = tmp / "accepted" / "controller.toml";
+    r = runTelewalk("walk --config " + bundle.string() + " --json");
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_NE(r.out.find("\"scenario_completed\":true"), std::string::npos) << r.out;
+    const std::string text = telewalk::testing::readAll(bundle);
+    auto variant = [&](const std::string& from, const std::string& to) {
+      std::string t = text;
+      const auto at = t.find(from);
+      EXPECT_NE(at, std::string::npos) << from;
+      if (at != std::string::npos) t.replace(at, from.size(), to);
+      const fs::path p = tmp / "accepted" / "variant.toml";
+      std::ofstream(p) << t;
+      return runTelewalk("walk --config " + p.string());
+    };
+    r = variant("telewalk_version = '" + telewalk::runtime::telewalkVersion() + "'", "telewalk_version = '0.1.0'");
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_NE(r.err.find("deploy.telewalk_version"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("written by telewalk 0.1.0"), std::string::npos) << r.err;
+    r = variant("format = 1", "format = 2");
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_NE(r.err.find("bundle format 2"), std::string::npos) << r.err;
   }
   {
     SCOPED_TRACE("accepts active-set, recording the short walk on the fly, and keeps its settings");
     const fs::path out = tmp / "on_the_fly";
     const fs::path config = writeConfig("telewalk_deploy_settings.toml", "[solver.active-set]\nmax_iterations = 300\n");
-    r = runTelewalk(deployArgs("active-set", out, config, {}));
+    r = runTelewalk(deployArgs("active-set", out, config, {}) + " --json");
     EXPECT_EQ(r.exit_code, 0) << r.err << r.out;
+    EXPECT_TRUE(telewalk::testing::isJsonObject(r.out)) << r.out;
+    EXPECT_NE(r.out.find("\"accepted\":true"), std::string::npos) << r.out;
     const auto cfg = telewalk::io::ConfigFile::load(out / "controller.toml");
     EXPECT_EQ(cfg.root().table("solver").table("active-set").getInt("max_iterations"), 300);
     fs::remove(config);

@@ -1,0 +1,112 @@
+#include "runtime/deploy_bundle.hpp"
+
+#include <fmt/format.h>
+
+#include <fstream>
+#include <sstream>
+#include <toml++/toml.h>
+
+#include "io/config.hpp"
+
+namespace telewalk::runtime {
+
+namespace fs = std::filesystem;
+
+std::string telewalkVersion() { return TELEWALK_VERSION; }
+
+std::string cpuModel() {
+  std::ifstream in("/proc/cpuinfo");
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.rfind("model name", 0) == 0) {
+      const auto colon = line.find(':');
+      if (colon != std::string::npos && colon + 1 < line.size()) {
+        const auto start = line.find_first_not_of(' ', colon + 1);
+        if (start != std::string::npos) return line.substr(start);
+      }
+    }
+  }
+  return "unknown";
+}
+
+namespace {
+std::string majorMinor(const std::string& v) {
+  const auto a = v.find('.');
+  if (a == std::string::npos) return v;
+  const auto b = v.find('.', a + 1);
+  return v.substr(0, b);
+}
+}  // namespace
+
+std::optional<DeployInfo> readDeployInfo(const io::ConfigTable& root, std::vector<std::string>* warnings) {
+  const auto t = root.optionalTable("deploy");
+  if (!t) return std::nullopt;
+  t->rejectUnknownKeys({"format", "telewalk_version", "solver", "solver_library", "cpu", "written_utc", "checks"});
+  DeployInfo d;
+  d.format = static_cast<int>(t->getInt("format", 0, {1, 1000}));
+  if (d.format != kBundleFormat)
+    t->fail("format", fmt::format("deploy bundle format {}; this telewalk ({}) reads format {} (re-run `telewalk deploy`)",
+                                  d.format, telewalkVersion(), kBundleFormat));
+  d.telewalk_version = t->getString("telewalk_version");
+  if (majorMinor(d.telewalk_version) != majorMinor(telewalkVersion()))
+    t->fail("telewalk_version", fmt::format("the bundle was written by telewalk {}; this is telewalk {}, which accepts "
+                                            "bundles of {}.x only (re-run `telewalk deploy` with this version)",
+                                            d.telewalk_version, telewalkVersion(), majorMinor(telewalkVersion())));
+  d.solver = t->getString("solver");
+  d.solver_library = t->getString("solver_library", "");
+  d.cpu = t->getString("cpu", "");
+  d.written_utc = t->getString("written_utc", "");
+  d.checks = t->getStringArray("checks");
+  if (warnings && !d.cpu.empty() && d.cpu != cpuModel())
+    warnings->push_back(fmt::format("the deploy checks ran on \"{}\"; this machine is \"{}\": re-run `telewalk deploy` "
+                                    "here before trusting the timing", d.cpu, cpuModel()));
+  return d;
+}
+
+fs::path writeDeployBundle(const fs::path& dir, const BundleContents& c) {
+  toml::table tbl;
+  try {
+    tbl = toml::parse_file(c.walk_config.string());
+  } catch (const toml::parse_error& e) {
+    throw std::runtime_error(fmt::format("{}: {}", c.walk_config.string(), e.description()));
+  }
+  tbl.erase("scenario");  // a bundle configures the controller; the scenario is the user's
+  tbl.erase("deploy");
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  const fs::path abs_dir = fs::absolute(dir).lexically_normal();
+  const fs::path abs_robot = fs::absolute(c.robot).lexically_normal();
+  toml::table robot;
+  robot.insert("description", abs_robot.lexically_relative(abs_dir).string());
+  tbl.insert_or_assign("robot", std::move(robot));
+  toml::table solver;
+  solver.insert("name", c.solver);
+  toml::table settings;
+  for (const auto& [k, v] : c.settings) {
+    std::visit([&](const auto& x) { settings.insert(k, x); }, v);
+  }
+  solver.insert(c.solver, std::move(settings));
+  tbl.insert_or_assign("solver", std::move(solver));
+  toml::table deploy;
+  deploy.insert("format", c.info.format);
+  deploy.insert("telewalk_version", c.info.telewalk_version);
+  deploy.insert("solver", c.info.solver);
+  deploy.insert("solver_library", c.info.solver_library);
+  deploy.insert("cpu", c.info.cpu);
+  deploy.insert("written_utc", c.info.written_utc);
+  toml::array checks;
+  for (const auto& s : c.info.checks) checks.push_back(s);
+  deploy.insert("checks", std::move(checks));
+  tbl.insert_or_assign("deploy", std::move(deploy));
+
+  const fs::path out = dir / "controller.toml";
+  std::ofstream o(out);
+  o << "# Deploy bundle written by `telewalk deploy` (telewalk " << c.info.telewalk_version
+    << ") after its checks passed on this machine.\n# Use: telewalk walk|robot --config " << out.string()
+    << " (relative paths: this folder can be moved with its robot).\n\n"
+    << tbl << "\n";
+  if (!o) throw std::runtime_error(fmt::format("cannot write {}", out.string()));
+  return out;
+}
+
+}  // namespace telewalk::runtime
