@@ -1,7 +1,11 @@
 // telewalk plot LOG.mat --out DIR [--robot ROBOT.toml]: PNG figures from a `telewalk walk --log` file,
 // drawn by src/apps/plot/plot_log.py with Debian's /usr/bin/python3 and matplotlib (Agg backend).
 // This command checks the inputs, writes the joint limits of the robot for the script and runs it.
+#include <fcntl.h>
 #include <fmt/format.h>
+
+#include <algorithm>
+#include <chrono>
 #include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -44,13 +48,19 @@ std::string checkMatFile(const fs::path& path) {
   return {};
 }
 
-/// Runs argv[0] with argv, stdout and stderr inherited; returns its exit code (-1 if it did not run).
-int runProcess(const std::vector<std::string>& args) {
+/// Runs argv[0] with argv, stderr inherited, stdout inherited or discarded; returns its exit code (-1 if
+/// it did not run).
+int runProcess(const std::vector<std::string>& args, bool quiet_stdout = false) {
   std::vector<char*> argv;
   for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
   argv.push_back(nullptr);
   pid_t pid = 0;
-  if (posix_spawn(&pid, argv[0], nullptr, nullptr, argv.data(), environ) != 0) return -1;
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  if (quiet_stdout) posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, "/dev/null", O_WRONLY, 0);
+  const int spawned = posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  if (spawned != 0) return -1;
   int status = 0;
   if (waitpid(pid, &status, 0) < 0) return -1;
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
@@ -58,6 +68,7 @@ int runProcess(const std::vector<std::string>& args) {
 
 struct PlotOptions {
   std::string log, out, robot = "models/icub/robot.toml";
+  bool json = false;
 };
 
 int runPlot(const PlotOptions& o) {
@@ -109,12 +120,30 @@ int runPlot(const PlotOptions& o) {
   w.endObject();
   const fs::path limits = fs::temp_directory_path() / fmt::format("telewalk_plot_limits_{}.json", getpid());
   std::ofstream(limits) << w.str();
-  const int rc = runProcess({kPython, script->string(), o.log, o.out, "--limits", limits.string()});
+  const auto started = fs::file_time_type::clock::now();
+  const int rc = runProcess({kPython, script->string(), o.log, o.out, "--limits", limits.string()}, o.json);
   fs::remove(limits, ec);
   if (rc == 2) return 2;  // the script found the log unreadable or incomplete (it printed why)
   if (rc != 0) {
     fmt::print(stderr, "telewalk plot: {} failed (exit {})\n", script->string(), rc);
     return 1;
+  }
+  if (o.json) {  // the figures this run wrote
+    std::vector<std::string> pngs;
+    for (const auto& e : fs::directory_iterator(o.out, ec))
+      if (e.path().extension() == ".png" && e.last_write_time(ec) >= started - std::chrono::seconds(1))
+        pngs.push_back(e.path().string());
+    std::sort(pngs.begin(), pngs.end());
+    io::JsonWriter j;
+    j.beginObject();
+    j.field("log", o.log);
+    j.field("out", o.out);
+    j.key("figures");
+    j.beginArray();
+    for (const auto& p : pngs) j.value(p);
+    j.endArray();
+    j.endObject();
+    fmt::print("{}\n", j.str());
   }
   return 0;
 }
@@ -127,6 +156,7 @@ void addPlotCommands(CLI::App& app, int& exit_code) {
   plot->add_option("log", o.log, "The .mat log written by `telewalk walk --log`")->required();
   plot->add_option("--out", o.out, "Folder for the PNG files (created)")->required();
   plot->add_option("--robot", o.robot, "Robot TOML for the joint limits")->capture_default_str();
+  plot->add_flag("--json", o.json, "Print the figures written as one JSON object");
   plot->callback([&exit_code] {
     try {
       exit_code = runPlot(o);

@@ -69,11 +69,21 @@ void addTeleopCommands(CLI::App& app, int& exit_code) {
   opc->add_option("--server-key", op.server_key, "Robot's CURVE public key (Z85) to encrypt the link");
   opc->add_option("--duration", op.duration_s, "Stop after this many seconds of the source");
   opc->add_flag("--estop-at-end", op.emergency_stop_at_end, "Send an emergency stop when the source ends");
+  opc->add_flag("--json", json, "Print the summary as one JSON object");
   opc->callback([&exit_code] {
     exit_code = guarded("operator", [] {
       op.config = config;
       const OperatorRunSummary s = runOperator(op);
-      fmt::print(stderr, "operator: published {} commands in {:.1f} s\n", s.published, s.duration_s);
+      if (json) {
+        io::JsonWriter w;
+        w.beginObject();
+        w.field("published", s.published);
+        w.field("duration_s", s.duration_s);
+        w.endObject();
+        fmt::print("{}\n", w.str());
+      } else {
+        fmt::print(stderr, "operator: published {} commands in {:.1f} s\n", s.published, s.duration_s);
+      }
       return 0;
     });
   });

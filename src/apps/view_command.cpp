@@ -20,6 +20,7 @@
 #include "runtime/assets.hpp"
 #include "runtime/live_view.hpp"  // compiled here too, so that the live hook always builds
 #include "io/config.hpp"
+#include "io/json_writer.hpp"
 #include "io/view_server.hpp"
 #include "model/robot_description.hpp"
 
@@ -145,6 +146,7 @@ struct ViewOptions {
   int port = 8080;
   double speed = 1.0, duration = 0.0;
   bool once = false;
+  bool json = false;
 };
 
 int runView(const ViewOptions& o) {
@@ -175,8 +177,19 @@ int runView(const ViewOptions& o) {
   so.mode = "replay " + fs::path(o.replay).filename().string();
   so.solver = "from log";
   io::ViewServer server(so);
-  fmt::print("telewalk view: http://{}:{}/ (replay of {}, {} frames, {:.2f} s)\n", o.host, server.port(), o.replay,
-             frames.size(), frames.back().t - frames.front().t);
+  if (o.json) {  // one object at start: scripts need the address while the view runs
+    io::JsonWriter j;
+    j.beginObject();
+    j.field("url", fmt::format("http://{}:{}/", o.host, server.port()));
+    j.field("replay", o.replay);
+    j.field("frames", static_cast<long>(frames.size()));
+    j.field("duration_s", frames.back().t - frames.front().t);
+    j.endObject();
+    fmt::print("{}\n", j.str());
+  } else {
+    fmt::print("telewalk view: http://{}:{}/ (replay of {}, {} frames, {:.2f} s)\n", o.host, server.port(), o.replay,
+               frames.size(), frames.back().t - frames.front().t);
+  }
   std::fflush(stdout);
 
   std::signal(SIGINT, onViewSignal);
@@ -216,6 +229,7 @@ void addViewCommands(CLI::App& app, int& exit_code) {
   view->add_option("--speed", o.speed, "Replay speed factor")->capture_default_str()->check(CLI::PositiveNumber);
   view->add_option("--duration", o.duration, "Stop after this many wall seconds (0: until Ctrl-C)")->capture_default_str();
   view->add_flag("--once", o.once, "Play the log once, then exit (default: loop)");
+  view->add_flag("--json", o.json, "Print the view's address as one JSON object (at start)");
   view->callback([&exit_code] {
     try {
       exit_code = runView(o);

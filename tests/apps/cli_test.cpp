@@ -187,6 +187,15 @@ TEST(CliModelCheck, MalformedUrdfExitsWithTwo) {
   EXPECT_NE(r.err.find("malformed XML"), std::string::npos) << r.err;
 }
 
+TEST(CliUsage, EveryCommandTakesJson) {
+  for (const char* c : {"walk", "demo", "operator", "robot", "plant", "plot", "view", "deploy", "model check", "qp solve",
+                        "bench solvers", "bench budget"}) {
+    const auto r = runTelewalk(std::string(c) + " --help");
+    EXPECT_EQ(r.exit_code, 0) << c;
+    EXPECT_NE(r.out.find("--json"), std::string::npos) << c << ": no --json\n" << r.out;
+  }
+}
+
 TEST(CliUsage, UnknownCommandIsBadInput) {
   EXPECT_EQ(runTelewalk("no-such-command").exit_code, 2);
   EXPECT_EQ(runTelewalk("walk --config /nonexistent.toml").exit_code, 2);

@@ -14,6 +14,16 @@ TEST(PlotCommand, WritesEveryFigureWithItsSizeFromASyntheticLog) {
   fs::remove_all(dir);
 }
 
+TEST(PlotCommand, JsonListsTheFiguresWritten) {
+  const fs::path dir = freshDir("telewalk_plot_json");
+  makeSyntheticLog(dir / "log.mat");
+  const auto r = runTelewalk("plot " + (dir / "log.mat").string() + " --out " + (dir / "figs").string() + " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(telewalk::testing::isJsonObject(r.out)) << r.out;
+  for (const auto& [name, size] : kFigures) EXPECT_NE(r.out.find(name), std::string::npos) << name << "\n" << r.out;
+  fs::remove_all(dir);
+}
+
 TEST(PlotCommand, MissingOrInvalidLogIsBadInput) {
   const fs::path dir = freshDir("telewalk_plot_bad");
   auto r = runTelewalk("plot " + (dir / "none.mat").string() + " --out " + (dir / "figs").string());
