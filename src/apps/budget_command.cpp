@@ -6,7 +6,9 @@
 // control rate (walking.control_period_s overridden to 1/rate). Reports cycle time p50/p99/max, the
 // share of the period at p99, and deadline misses (cycles longer than the period) per 10 000 cycles.
 // "1 core": the process pinned to one CPU (sched_setaffinity) for the run; "2 cores": no pinning.
-// Everything runs on one thread: the planner is not moved to a second thread (not done).
+// --realtime on|off|both: each row also with the real-time settings of runtime/realtime.hpp on the
+// loop's thread (SCHED_FIFO 80, pinned to the first allowed CPU, mlockall), each reported as applied
+// or refused. Everything runs on one thread: the planner is not moved to a second thread (not done).
 #include <fmt/format.h>
 #include <sched.h>
 #include <unistd.h>
@@ -20,6 +22,7 @@
 #include <vector>
 
 #include "apps/commands.hpp"
+#include "runtime/realtime.hpp"
 #include "control/ideal_robot.hpp"
 #include "control/solver_config.hpp"
 #include "control/walking_controller.hpp"
@@ -33,13 +36,15 @@ namespace telewalk::apps {
 namespace {
 
 struct BudgetArgs {
-  std::string config = "config/walk.toml", solvers, rates = "100,500,1000", cores = "both";
+  std::string config = "config/walk.toml", solvers, rates = "100,500,1000", cores = "both", realtime = "off";
   int cycles = 1000;
   bool json = false;
 };
 
 struct BudgetRow {
   std::string solver, cores;
+  bool realtime = false;
+  std::string realtime_settings;  // what was applied or refused
   double rate_hz = 0;
   int cycles = 0;
   long held = 0, misses = 0;
@@ -113,8 +118,13 @@ int runBudget(const BudgetArgs& a) {
   CPU_ZERO(&original);
   sched_getaffinity(0, sizeof original, &original);
   std::vector<BudgetRow> rows;
-  const std::size_t total = names.size() * rates.size() * core_modes.size();
   const bool tty = isatty(2) != 0;
+  std::vector<bool> rt_modes;
+  if (a.realtime == "off" || a.realtime == "both") rt_modes.push_back(false);
+  if (a.realtime == "on" || a.realtime == "both") rt_modes.push_back(true);
+  const std::vector<int> original_cpus = runtime::currentAffinity();
+  const std::size_t total = names.size() * rates.size() * core_modes.size() * rt_modes.size();
+  for (const bool rt : rt_modes)
   for (const auto& cores : core_modes) {
     if (cores == "1") {
       cpu_set_t one;
@@ -128,6 +138,13 @@ int runBudget(const BudgetArgs& a) {
     } else {
       sched_setaffinity(0, sizeof original, &original);
     }
+    std::string rt_summary = "off";
+    if (rt) {
+      runtime::RealTimeRequest req;
+      req.cpu = cores == "1" && !original_cpus.empty() ? original_cpus.front() : -1;
+      rt_summary = runtime::applyRealTime(req).summary();
+      fmt::print(stderr, "bench budget: real-time settings: {}\n", rt_summary);
+    }
     for (const auto& n : names)
       for (double r : rates) {
         fmt::print(stderr, "{}bench budget [{}/{}] {} at {:.0f} Hz on {} core{}{}", tty ? "\r\033[K" : "", rows.size() + 1, total,
@@ -137,8 +154,11 @@ int runBudget(const BudgetArgs& a) {
         BudgetRow row = runLoop(*robot, options, std::move(solver), r, a.cycles);
         row.solver = n;
         row.cores = cores;
+        row.realtime = rt;
+        row.realtime_settings = rt_summary;
         rows.push_back(row);
       }
+    if (rt) runtime::revertRealTime(original_cpus);
   }
   sched_setaffinity(0, sizeof original, &original);
   if (tty) fmt::print(stderr, "\r\033[K");
@@ -153,6 +173,8 @@ int runBudget(const BudgetArgs& a) {
       w.beginObject();
       w.field("solver", r.solver);
       w.field("cores", std::stoi(r.cores));
+      w.field("realtime", r.realtime);
+      w.field("realtime_settings", r.realtime_settings);
       w.field("rate_hz", r.rate_hz);
       w.field("cycle_p50_us", r.p50_us);
       w.field("cycle_p99_us", r.p99_us);
@@ -167,12 +189,14 @@ int runBudget(const BudgetArgs& a) {
     fmt::print("{}\n", w.str());
   } else {
     fmt::print("bench budget: {} controller cycles per row, perfect tracking (no simulator), {}\n", a.cycles, a.config);
-    fmt::print("{:<12} {:>5} {:>7} {:>10} {:>10} {:>10} {:>12} {:>14} {:>6}\n", "solver", "cores", "rate Hz", "p50 us",
-               "p99 us", "max us", "p99/period", "misses/10000", "held");
+    fmt::print("{:<12} {:>5} {:>3} {:>7} {:>10} {:>10} {:>10} {:>12} {:>14} {:>6}\n", "solver", "cores", "rt", "rate Hz",
+               "p50 us", "p99 us", "max us", "p99/period", "misses/10000", "held");
     for (const auto& r : rows)
-      fmt::print("{:<12} {:>5} {:>7.0f} {:>10.1f} {:>10.1f} {:>10.1f} {:>11.1f}% {:>14.1f} {:>6}\n", r.solver, r.cores,
-                 r.rate_hz, r.p50_us, r.p99_us, r.max_us, 100 * r.p99_us * 1e-6 * r.rate_hz,
-                 1e4 * static_cast<double>(r.misses) / r.cycles, r.held);
+      fmt::print("{:<12} {:>5} {:>3} {:>7.0f} {:>10.1f} {:>10.1f} {:>10.1f} {:>11.1f}% {:>14.1f} {:>6}\n", r.solver,
+                 r.cores, r.realtime ? "on" : "off", r.rate_hz, r.p50_us, r.p99_us, r.max_us,
+                 100 * r.p99_us * 1e-6 * r.rate_hz, 1e4 * static_cast<double>(r.misses) / r.cycles, r.held);
+    for (const bool rt : rt_modes)
+      if (rt) fmt::print("real-time settings (rt on): {}\n", rows.empty() ? "" : rows.back().realtime_settings);
   }
   return 0;
 }
@@ -188,6 +212,10 @@ void addBenchBudgetCommand(CLI::App& bench, int& exit_code) {
   budget->add_option("--rates", args.rates, "Comma-separated control rates in Hz")->capture_default_str();
   budget->add_option("--cores", args.cores, "1 (pinned to one CPU), 2 (unpinned) or both")
       ->check(CLI::IsMember({"1", "2", "both"}))
+      ->capture_default_str();
+  budget->add_option("--realtime", args.realtime,
+                     "off, on (SCHED_FIFO 80, pinned, mlockall on the loop's thread; each reported) or both")
+      ->check(CLI::IsMember({"off", "on", "both"}))
       ->capture_default_str();
   budget->add_flag("--json", args.json, "Print the results as one JSON object");
   budget->callback([&exit_code] { exit_code = runBudget(args); });

@@ -29,6 +29,7 @@ void printSummary(const WalkSummary& s) {
              s.qp_time_us.p50, s.qp_time_us.p99, s.qp_time_us.max, s.qp_failures, s.qp_solves);
   fmt::print("  controller cycle     p50 {:.1f} us, p99 {:.1f} us ({:.1f} % of the {:.0f} ms period at p99)\n",
              s.cycle_time_us.p50, s.cycle_time_us.p99, 100 * s.cycle_time_us.p99 * 1e-6 / s.period_s, s.period_s * 1e3);
+  if (!s.realtime_settings.empty()) fmt::print("  real-time settings   {}\n", s.realtime_settings);
   if (s.remote) {
     fmt::print("  robot                {}\n", s.robot_interface);
     fmt::print("  robot link           {} loss(es){}, {} missed robot cycles, {} refused messages; measurement -> "

@@ -92,6 +92,8 @@ void addTeleopCommands(CLI::App& app, int& exit_code) {
   rbc->add_option("--config", config, "Teleoperation configuration TOML")->capture_default_str();
   rbc->add_flag("--sim,!--no-sim", sim, "Run on the Simbody iCub (the only robot interface in this build)");
   rbc->add_option("--address", rb.address, "ZeroMQ endpoint to bind")->capture_default_str();
+  rbc->add_flag("--realtime", rb.realtime,
+                "Real-time settings on the control loop's thread: SCHED_FIFO 80, CPU 0, mlockall (each reported)");
   rbc->add_option("--connect", rb.connection.address,
                   "Run against the robot server at this address (`telewalk plant --serve`, robot protocol) instead of "
                   "the in-process plant");

@@ -27,6 +27,8 @@ void addWalkCommands(CLI::App& app, int& exit_code) {
   walk->add_option("--record-qp", record_qp,
                    "Record every whole-body QP (Maros-Meszaros .mat files + index.csv) into this folder");
   walk->add_flag("--json", json, "Print the summary as one JSON object");
+  walk->add_flag("--realtime", options.realtime,
+                 "Real-time settings on the control loop's thread: SCHED_FIFO 80, CPU 0, mlockall (each reported)");
   walk->add_option("--connect", options.connection.address,
                    "Walk the robot server at this address (`telewalk plant --serve`, robot protocol) instead of the "
                    "in-process plant");

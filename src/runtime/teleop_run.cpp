@@ -18,6 +18,7 @@
 #include "io/json_writer.hpp"
 #include "model/kinematics.hpp"
 #include "runtime/control_session.hpp"
+#include "runtime/realtime.hpp"
 #include "teleop/operator_source.hpp"
 #include "teleop/treadmill_app.hpp"
 #include "teleop/vr_retargeting.hpp"
@@ -183,6 +184,16 @@ RobotRunSummary runRobot(const RobotRunOptions& options) {
   std::uint64_t last_used_sequence = 0, last_used_session = 0;
   const auto wall0 = std::chrono::steady_clock::now();
   RobotLossGuard loss(options.connection, summary);
+  // The loop's thread as on the robot: FIFO, pinned, memory locked (each reported), undone at the end.
+  const std::vector<int> cpus_before = currentAffinity();
+  if (options.realtime) summary.realtime_settings = applyRealTime(RealTimeRequest{}).summary();
+  struct RevertRealTime {
+    bool on;
+    const std::vector<int>& cpus;
+    ~RevertRealTime() {
+      if (on) revertRealTime(cpus);
+    }
+  } revert_realtime{options.realtime, cpus_before};
   for (int k = 0; k < max_cycles; ++k) {
     // Real time: the operator is a person on a treadmill, not a simulation.
     // In process the plant integrates at once, so the loop sleeps; a remote robot paces read().

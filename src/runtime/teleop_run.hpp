@@ -36,6 +36,7 @@ struct RobotRunOptions {
   std::filesystem::path record_qp;  ///< every whole-body QP of the run to this folder (see walk)
   int view_port = -1;               ///< >= 0: live 3D view on this port
   RobotConnection connection;       ///< empty address: the in-process Simbody plant
+  bool realtime = false;            ///< real-time settings on the loop's thread (runtime/realtime.hpp)
 };
 
 struct RobotRunSummary {

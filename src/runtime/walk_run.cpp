@@ -17,6 +17,7 @@
 #include "runtime/run_recorder.hpp"
 #include "runtime/live_view.hpp"
 #include "runtime/control_session.hpp"
+#include "runtime/realtime.hpp"
 #include "solvers/qp_recording.hpp"
 
 namespace telewalk::runtime {
@@ -154,6 +155,16 @@ WalkSummary runWalk(const WalkRunOptions& options) {
   const control::OperatorTargets home = controller.homeTargets();
 
   RobotLossGuard loss(options.connection, summary);
+  // The loop's thread as on the robot: FIFO, pinned, memory locked (each reported), undone at the end.
+  const std::vector<int> cpus_before = currentAffinity();
+  if (options.realtime) summary.realtime_settings = applyRealTime(RealTimeRequest{}).summary();
+  struct RevertRealTime {
+    bool on;
+    const std::vector<int>& cpus;
+    ~RevertRealTime() {
+      if (on) revertRealTime(cpus);
+    }
+  } revert_realtime{options.realtime, cpus_before};
   for (int k = 0; k < max_cycles; ++k) {
     if (!session.read()) {
       // The robot is silent (remote only): hold (no step, no new references) until it is back.
@@ -321,6 +332,7 @@ void writeSummaryJson(const WalkSummary& s, io::JsonWriter& w) {
   pct("cycle_time_us", s.cycle_time_us);
   w.field("real_time_factor", s.real_time_factor);
   w.field("robot_interface", s.robot_interface);
+  if (!s.realtime_settings.empty()) w.field("realtime_settings", s.realtime_settings);
   if (s.remote) {
     w.key("robot_link");
     w.beginObject();

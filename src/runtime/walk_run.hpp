@@ -28,6 +28,7 @@ struct WalkRunOptions {
   std::filesystem::path record_qp;  ///< empty: no recording; else every whole-body QP to this folder
   int view_port = -1;               ///< >= 0: serve the live 3D view on this port (0: any free port)
   RobotConnection connection;       ///< empty address: the in-process Simbody plant
+  bool realtime = false;            ///< real-time settings on the loop's thread (runtime/realtime.hpp)
 };
 
 struct Percentiles {
@@ -65,6 +66,7 @@ struct WalkSummary {
   long robot_missed_cycles = 0;      ///< robot cycles this controller did not answer
   long protocol_refused = 0;         ///< robot messages refused (size, CRC, joint count, non-finite, ...)
   Percentiles robot_latency_ms;      ///< measurement arrival -> references sent, controller's clock
+  std::string realtime_settings;     ///< empty: not requested; else what was applied or refused
 };
 
 /// Runs the scenario of `options.config`; throws io::ConfigError / model::ModelError on bad input.

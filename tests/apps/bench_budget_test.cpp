@@ -20,12 +20,24 @@ TEST(BenchBudget, ReportsEveryRateAndCoreModeAsJson) {
   EXPECT_NE(r.out.find("\"held_references\":0"), std::string::npos) << r.out;
 }
 
+TEST(BenchBudget, RealTimeRowsReportWhatWasApplied) {
+  const auto r = runTelewalk("bench budget --config " TELEWALK_SOURCE_DIR
+                             "/config/walk_short.toml --solvers active-set --cycles 50 --rates 200 --cores 1 "
+                             "--realtime both --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(telewalk::testing::isJsonObject(r.out)) << r.out;
+  EXPECT_NE(r.out.find("\"realtime\":false"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("\"realtime\":true"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("SCHED_FIFO 80"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("mlockall"), std::string::npos) << r.out;
+}
+
 TEST(BenchBudget, TextTableAndBadInput) {
   auto r = runTelewalk("bench budget --config " TELEWALK_SOURCE_DIR
                        "/config/walk_short.toml --solvers active-set --cycles 50 --rates 200 --cores 1");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("misses/10000"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("active-set       1     200"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("active-set       1 off     200"), std::string::npos) << r.out;
   r = runTelewalk("bench budget --config " TELEWALK_SOURCE_DIR "/config/walk_short.toml --solvers nope --cycles 50");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("nope"), std::string::npos) << r.err;

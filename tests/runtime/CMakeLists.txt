@@ -10,3 +10,4 @@ target_compile_definitions(runtime_robot_walk_test PRIVATE
 # Issue 16: controller and robot in separate processes (robot protocol); about 30 s.
 telewalk_add_test(NAME runtime_process_boundary_test SOURCES process_boundary_test.cpp LIBS telewalk_test_support LABELS slow)
 add_dependencies(runtime_process_boundary_test telewalk)
+telewalk_add_test(NAME runtime_realtime_test SOURCES realtime_test.cpp LIBS telewalk_runtime LABELS unit)
