@@ -9,18 +9,8 @@
 #include <cstring>
 #include <vector>
 
+#include "io/crc32.hpp"
 #include "io/operator_link.hpp"
-
-namespace {
-std::uint32_t crc32(const std::uint8_t* data, std::size_t n) {  // IEEE 802.3, as on the wire
-  std::uint32_t c = 0xFFFFFFFFu;
-  for (std::size_t i = 0; i < n; ++i) {
-    c ^= data[i];
-    for (int k = 0; k < 8; ++k) c = (c >> 1) ^ (0xEDB88320u & (0u - (c & 1u)));
-  }
-  return ~c;
-}
-}  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace telewalk::io;

@@ -9,7 +9,7 @@ cd "$(dirname "$0")/../.."
 seconds="${1:-60}"
 shift || true
 targets=("$@")
-[ ${#targets[@]} -eq 0 ] && targets=(robot_loader walk_config mat_reader link_decoder)
+[ ${#targets[@]} -eq 0 ] && targets=(robot_loader walk_config mat_reader link_decoder robot_protocol)
 build="${FUZZ_BUILD:-build-fuzz}"
 
 mkdir -p "$build"

@@ -161,6 +161,11 @@ TEST(RobotProtocol, EveryCorruptionIsRefusedAndLeavesTheOutputUntouched) {
   }
 }
 
+TEST(RobotProtocol, TheChecksumIsZlibsCrc32) {
+  const char* check = "123456789";  // the standard check value of CRC-32/IEEE
+  EXPECT_EQ(crc32(reinterpret_cast<const std::uint8_t*>(check), 9), 0xCBF43926u);
+}
+
 TEST(RobotProtocol, ReferenceAddressIsPortPlusOne) {
   EXPECT_EQ(referenceAddress("tcp://127.0.0.1:6000"), "tcp://127.0.0.1:6001");
   EXPECT_EQ(referenceAddress("tcp://robot.local:7"), "tcp://robot.local:8");
