@@ -108,6 +108,24 @@ TEST(ProcessBoundary, AKilledControllerIsSeenByThePlantWhichHolds) {
   std::filesystem::remove(walk_out);
 }
 
+TEST(ProcessBoundary, TheTeleoperatedControllerAgainstARobotServer) {
+  const std::string teleop = TELEWALK_SOURCE_DIR "/config/teleop_short.toml";
+  const auto plant_out = tmp("plant_teleop.json");
+  const pid_t plant = spawn("plant --serve tcp://127.0.0.1:6249 --config " + teleop + " --json", plant_out);
+  // No operator: the robot stands for 2 s, then ends; the link to the robot must hold throughout.
+  const auto r = testing::runTelewalk("robot --no-sim --connect tcp://127.0.0.1:6249 --config " + teleop +
+                                      " --address tcp://127.0.0.1:6251 --duration 2 --realtime --json");
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(jsonField(r.out, "walk.fell"), "false");
+  EXPECT_EQ(jsonField(r.out, "walk.robot_link.lost"), "false");
+  EXPECT_EQ(jsonField(r.out, "walk.robot_link.losses"), "0");
+  EXPECT_NE(jsonField(r.out, "walk.realtime_settings").find("mlockall"), std::string::npos) << r.out;
+  EXPECT_GT(std::stol(jsonField(r.out, "walk.cycles")), 150);
+  EXPECT_EQ(waitExit(plant), 0);
+  EXPECT_EQ(jsonField(testing::readAll(plant_out), "controller_losses"), "1");
+  std::filesystem::remove(plant_out);
+}
+
 TEST(ProcessBoundary, NoRobotAndBadAddressesAreClearErrors) {
   auto r = testing::runTelewalk("walk --config " + kShort + " --connect ipc:///tmp/nowhere");
   EXPECT_EQ(r.exit_code, 2);
