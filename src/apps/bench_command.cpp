@@ -28,6 +28,7 @@
 #include <vector>
 
 #include "apps/commands.hpp"
+#include "runtime/deploy_bundle.hpp"
 #include "apps/output_folder.hpp"
 #include "io/json_writer.hpp"
 #include "solvers/qp_recording.hpp"
@@ -235,18 +236,6 @@ struct Environment {
   std::vector<std::pair<std::string, std::string>> libraries;  // backend -> library version
 };
 
-std::string cpuModel() {
-  std::ifstream in("/proc/cpuinfo");
-  std::string line;
-  while (std::getline(in, line)) {
-    if (line.rfind("model name", 0) == 0) {
-      const auto colon = line.find(':');
-      if (colon != std::string::npos) return line.substr(line.find_first_not_of(' ', colon + 1));
-    }
-  }
-  return "unknown";
-}
-
 void printText(const BenchSet& set) {
   const auto& sums = set.sums;
   fmt::print("bench solvers: {} problems from {} ({})\n", sums.empty() ? 0 : sums.front().problems, set.folder, set.label);
@@ -421,7 +410,7 @@ std::vector<BenchSet> findSets(const std::string& folder) {
 
 int runBenchSolvers(const BenchArgs& a, const std::string& command) {
   std::vector<std::string> names = a.solvers.empty() ? qp::registeredSolvers() : splitList(a.solvers);
-  Environment env{cpuModel(), {}};
+  Environment env{runtime::cpuModel(), {}};
   for (const auto& name : names) {
     try {
       env.libraries.emplace_back(name, qp::makeSolver(name)->libraryVersion());

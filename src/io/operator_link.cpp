@@ -12,6 +12,7 @@
 #include <zmq.hpp>
 
 #include "io/crc32.hpp"
+#include "io/wire.hpp"
 
 namespace telewalk::io {
 
@@ -20,19 +21,8 @@ namespace {
 constexpr char kMagic[4] = {'T', 'W', 'O', 'P'};
 constexpr std::size_t kPayload = kMessageSize - 4;
 
-// x86-64 and the other targets we build for are little-endian; the copies below are the wire order.
-template <typename T>
-void put(std::uint8_t*& p, T v) {
-  std::memcpy(p, &v, sizeof(T));
-  p += sizeof(T);
-}
-template <typename T>
-T get(const std::uint8_t*& p) {
-  T v;
-  std::memcpy(&v, p, sizeof(T));
-  p += sizeof(T);
-  return v;
-}
+using wire::get;
+using wire::put;
 
 void putPose(std::uint8_t*& p, const Eigen::Isometry3d& X) {
   for (int i = 0; i < 3; ++i) put(p, X.translation()[i]);

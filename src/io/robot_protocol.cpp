@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "io/crc32.hpp"
+#include "io/wire.hpp"
 
 namespace telewalk::io {
 
@@ -13,19 +14,8 @@ namespace {
 
 constexpr char kMagic[4] = {'T', 'W', 'R', 'P'};
 
-// The targets we build for are little-endian; memcpy gives the wire order and no alignment traps.
-template <typename T>
-void put(std::uint8_t*& p, T v) {
-  std::memcpy(p, &v, sizeof(T));
-  p += sizeof(T);
-}
-template <typename T>
-T get(const std::uint8_t*& p) {
-  T v;
-  std::memcpy(&v, p, sizeof(T));
-  p += sizeof(T);
-  return v;
-}
+using wire::get;
+using wire::put;
 
 void putHeader(std::uint8_t*& p, RobotMessageType type, std::size_t size, int n, std::uint64_t sequence,
                std::int64_t timestamp_ns) {

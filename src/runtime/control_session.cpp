@@ -7,6 +7,11 @@
 namespace telewalk::runtime {
 
 ControlSession::ControlSession(SimulatedRobotConfig& cfg, const RobotConnection& connection) : robot_(cfg.robot) {
+  start_summary_.solver = std::string(cfg.solver->name());
+  start_summary_.period_s = cfg.period_s;
+  start_summary_.robot = robot_.name;
+  start_summary_.com_height_m = cfg.controller.layers.trajectory.dcm.com_height;
+  start_summary_.warnings = cfg.warnings;
   const int n = robot_.model.nJoints();
   m_.joint_positions.resize(n);
   m_.joint_velocities.resize(n);

@@ -18,7 +18,7 @@ namespace telewalk::runtime {
 
 class ControlSession {
  public:
-  /// Takes the config's solver. Throws std::runtime_error when a remote robot does not answer within
+  /// Takes the config's solver; `cfg` (its robot description) must outlive the session. Throws std::runtime_error when a remote robot does not answer within
   /// connect_timeout_s, io::ProtocolVersionError when it speaks another protocol version.
   ControlSession(SimulatedRobotConfig& cfg, const RobotConnection& connection = {});
   ~ControlSession();
@@ -47,6 +47,8 @@ class ControlSession {
   /// Wall seconds of integration per simulated second (in-process only, else 0).
   double realTimeFactor() const;
   std::string describeRobot() const { return robot_if_->describe(); }
+  /// A summary with what the set-up decided: solver, period, robot, CoM height, warnings.
+  WalkSummary startSummary() const { return start_summary_; }
 
  private:
   model::RobotDescription& robot_;
@@ -56,7 +58,7 @@ class ControlSession {
   std::unique_ptr<control::WalkingController> controller_;
   io::RobotMeasurement m_;
   Eigen::Isometry3d X_WB0_ = Eigen::Isometry3d::Identity();
-  double fall_time_s_ = -1;
+  WalkSummary start_summary_;
 };
 
 /// Counts a remote robot's silence in a run: lost() is true once it lasted give_up_s (and marks the

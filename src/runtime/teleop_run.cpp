@@ -137,7 +137,6 @@ RobotRunSummary runRobot(const RobotRunOptions& options) {
   root.rejectUnknownKeys(kTeleopTables);
   SimulatedRobotConfig cfg = SimulatedRobotConfig::load(root, options.solver_override);
   const model::RobotDescription& robot = cfg.robot;
-  const control::WalkingControllerOptions& ctl_opt = cfg.controller;
   const double period = cfg.period_s;
   const LinkOptions link_opt = linkOptions(root);
   teleop::TreadmillOptions tm_opt;
@@ -147,15 +146,11 @@ RobotRunSummary runRobot(const RobotRunOptions& options) {
   std::optional<io::CurveKeys> keys;
   if (!options.key_file.empty()) keys = io::CurveKeys::load(options.key_file);
 
+  ControlSession session(cfg, options.connection);
   RobotRunSummary out;
   WalkSummary& summary = out.walk;
-  summary.solver = std::string(cfg.solver->name());
-  summary.period_s = period;
+  summary = session.startSummary();
   summary.has_goal = false;
-  summary.robot = robot.name;
-  summary.com_height_m = ctl_opt.layers.trajectory.dcm.com_height;
-  summary.warnings = cfg.warnings;
-  ControlSession session(cfg, options.connection);
   control::WalkingController& controller = session.controller();
   io::RobotInterface& robot_if = session.robotInterface();
   io::RobotMeasurement& m = session.measurement();

@@ -110,14 +110,8 @@ WalkSummary runWalk(const WalkRunOptions& options) {
   // A config without [scenario] (a deploy bundle configures the controller only) walks the default one.
   const auto scenario_table = root.optionalTable("scenario");
   const Scenario scenario = scenario_table ? Scenario::fromConfig(*scenario_table) : Scenario::standard();
-  WalkSummary summary;
-  summary.solver = std::string(cfg.solver->name());
-  summary.period_s = period;
-  summary.robot = robot.name;
-  summary.com_height_m = ctl_opt.layers.trajectory.dcm.com_height;
-  summary.warnings = cfg.warnings;
-
   ControlSession session(cfg, options.connection);
+  WalkSummary summary = session.startSummary();
   control::WalkingController& controller = session.controller();
   io::RobotInterface& robot_if = session.robotInterface();
   io::RobotMeasurement& m = session.measurement();
