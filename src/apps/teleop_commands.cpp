@@ -79,10 +79,60 @@ void addTeleopCommands(CLI::App& app, int& exit_code) {
         w.beginObject();
         w.field("published", s.published);
         w.field("duration_s", s.duration_s);
+        w.key("robot");
+        w.beginObject();
+        w.field("states", s.robot_states);
+        w.field("states_refused", s.robot_states_refused);
+        w.field("received", s.robot_received);
+        w.field("accepted", s.robot_accepted);
+        w.field("dropped", s.robot_dropped);
+        w.field("safety", s.robot_safety);
+        w.key("round_trip_ms");
+        w.beginObject();
+        w.field("p50", s.round_trip_ms.p50);
+        w.field("p99", s.round_trip_ms.p99);
+        w.field("max", s.round_trip_ms.max);
+        w.endObject();
+        w.endObject();
+        w.endObject();
+        fmt::print("{}\n", w.str());
+      } else if (s.robot_states == 0) {
+        fmt::print(stderr, "operator: published {} commands in {:.1f} s; the robot never answered (wrong address or "
+                           "CURVE key, or no robot): nothing is known to have arrived\n", s.published, s.duration_s);
+      } else {
+        fmt::print(stderr, "operator: published {} commands in {:.1f} s; the robot accepted {} and dropped {} (its "
+                           "counters), safety {}; round trip p50 {:.2f} ms, p99 {:.2f} ms\n", s.published,
+                   s.duration_s, s.robot_accepted, s.robot_dropped, s.robot_safety, s.round_trip_ms.p50,
+                   s.round_trip_ms.p99);
+      }
+      return s.robot_states == 0 ? 1 : 0;
+    });
+  });
+
+  CLI::App* kg = app.add_subcommand("keygen", "Write a CURVE key pair for the operator link (robot: --key-file, operator: --server-key)");
+  static std::string key_out;
+  static bool key_force = false;
+  kg->add_option("--out", key_out, "Key pair file to write (public line, secret line; mode 0600)")->required();
+  kg->add_flag("--force", key_force, "Overwrite an existing file");
+  kg->add_flag("--json", json, "Print the public key as one JSON object");
+  kg->callback([&exit_code] {
+    exit_code = guarded("keygen", [] {
+      std::error_code ec;
+      if (std::filesystem::exists(key_out, ec) && !key_force)
+        throw std::invalid_argument(key_out + ": exists (a key pair is not overwritten without --force)");
+      const io::CurveKeys keys = io::CurveKeys::generate();
+      keys.save(key_out);
+      std::filesystem::permissions(key_out, std::filesystem::perms::owner_read | std::filesystem::perms::owner_write,
+                                   std::filesystem::perm_options::replace, ec);
+      if (json) {
+        io::JsonWriter w;
+        w.beginObject();
+        w.field("key_file", key_out);
+        w.field("public_key", keys.public_key);
         w.endObject();
         fmt::print("{}\n", w.str());
       } else {
-        fmt::print(stderr, "operator: published {} commands in {:.1f} s\n", s.published, s.duration_s);
+        fmt::print("wrote {} (mode 0600)\npublic key (give it to the operator: --server-key): {}\n", key_out, keys.public_key);
       }
       return 0;
     });

@@ -16,6 +16,7 @@
 #include "control/walking_controller.hpp"
 #include "io/config.hpp"
 #include "io/json_writer.hpp"
+#include "io/robot_state_link.hpp"
 #include "model/kinematics.hpp"
 #include "runtime/control_session.hpp"
 #include "runtime/realtime.hpp"
@@ -96,6 +97,12 @@ OperatorRunSummary runOperator(const OperatorRunOptions& options) {
   teleop::VrRetargeting vr(vr_opt);
   io::OperatorPublisher pub(options.address, options.server_key);
   OperatorRunSummary summary;
+  std::optional<io::RobotStateReceiver> robot_state;
+  try {
+    robot_state.emplace(options.address, options.server_key);
+  } catch (const std::invalid_argument&) {
+    // not tcp://host:port: no state channel; the summary then says the robot never answered
+  }
   const double dt = 1.0 / source->rateHz();
   const auto start = std::chrono::steady_clock::now();
   teleop::OperatorSample s;
@@ -117,6 +124,7 @@ OperatorRunSummary runOperator(const OperatorRunOptions& options) {
     c.head = h.neck;
     pub.publish(c);
     ++summary.published;
+    if (robot_state) robot_state->poll(io::systemClockSeconds());
   }
   if (options.emergency_stop_at_end) {
     c.type = io::OperatorMessageType::EmergencyStop;
@@ -128,6 +136,22 @@ OperatorRunSummary runOperator(const OperatorRunOptions& options) {
     }
   }
   summary.duration_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (robot_state) {
+    // The robot's last word: its final states follow within a few of its cycles.
+    for (int i = 0; i < 25; ++i) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      robot_state->poll(io::systemClockSeconds());
+    }
+    summary.robot_states = robot_state->received();
+    summary.robot_states_refused = robot_state->refused();
+    if (const auto& st = robot_state->latest()) {
+      summary.robot_received = static_cast<long>(st->received);
+      summary.robot_accepted = static_cast<long>(st->accepted);
+      summary.robot_dropped = static_cast<long>(st->dropped);
+      summary.robot_safety = io::toString(st->safety);
+    }
+    summary.round_trip_ms = percentiles(robot_state->roundTripsMs());
+  }
   return summary;
 }
 
@@ -165,6 +189,35 @@ RobotRunSummary runRobot(const RobotRunOptions& options) {
   const control::OperatorTargets home = controller.homeTargets();
   teleop::TreadmillApp treadmill(tm_opt);
   io::RobotCommandReceiver receiver(options.address, link_opt.limits, keys);
+  // The robot's state back to the operator on the command port + 1, preallocated; publishing never blocks.
+  std::unique_ptr<io::RobotStatePublisher> state_pub;
+  try {
+    state_pub = std::make_unique<io::RobotStatePublisher>(options.address, robot.model.nJoints(), keys);
+  } catch (const std::invalid_argument& e) {
+    summary.warnings.push_back(std::string("no robot state to the operator: ") + e.what());
+  }
+  io::RobotState state;
+  state.joint_positions = robot.home_posture;
+  const int state_every = std::max(1, static_cast<int>(std::lround(1.0 / (period * options.state_rate_hz))));
+  auto publishState = [&](io::RobotSafety safety) {
+    if (!state_pub) return;
+    state.safety = safety;
+    state.contact[0] = controller.telemetry().feet_contact[0];
+    state.contact[1] = controller.telemetry().feet_contact[1];
+    if (const auto& c = receiver.latest()) {
+      state.session = c->session;
+      state.sequence = c->sequence;
+      state.command_timestamp_s = c->timestamp_s;
+    }
+    state.timestamp_s = io::systemClockSeconds();
+    state.robot_time_s = m.time_s;
+    state.X_WB = session.trueBasePose();
+    state.received = static_cast<std::uint64_t>(receiver.stats().received);
+    state.accepted = static_cast<std::uint64_t>(receiver.stats().accepted);
+    state.dropped = static_cast<std::uint64_t>(receiver.stats().dropped_total());
+    state.joint_positions = m.joint_positions;
+    state_pub->publish(state);
+  };
 
   RunRecorder rec(robot, static_cast<int>(std::ceil(options.duration_s / period)), !options.log.empty());
   rec.start(X_WB0, m.joint_positions);
@@ -247,6 +300,10 @@ RobotRunSummary runRobot(const RobotRunOptions& options) {
       last_used_session = cmd->session;
     }
     rec.sample(controller.telemetry(), m, q_ref, session.trueBasePose(), true);
+    if (k % state_every == 0)
+      publishState(out.emergency_stopped ? io::RobotSafety::EmergencyStop
+                   : stopped_for_link     ? io::RobotSafety::LinkTimeout
+                                          : io::RobotSafety::Ok);
     robot_if.waitForNextCycle();
     ++summary.cycles;
     if (session.fallen(&summary.fall_time_s, &summary.fall_reason)) {
@@ -259,6 +316,15 @@ RobotRunSummary runRobot(const RobotRunOptions& options) {
       break;
     }
   }
+  // The final state a few times (PUB/SUB may drop one), so that the operator's summary has the end.
+  for (int i = 0; i < 3 && state_pub; ++i) {
+    publishState(summary.fell ? io::RobotSafety::Fallen
+                 : out.emergency_stopped ? io::RobotSafety::EmergencyStop
+                 : stopped_for_link ? io::RobotSafety::LinkTimeout
+                                    : io::RobotSafety::Ok);
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  if (state_pub) out.states_published = state_pub->published();
   summary.simulated_s = session.simulatedSeconds();
   summary.real_time_factor = session.realTimeFactor();
   rec.finish(summary);
@@ -297,6 +363,7 @@ void writeRobotSummaryJson(const RobotRunSummary& s, io::JsonWriter& w) {
   w.field("p99", s.latency_ms.p99);
   w.field("max", s.latency_ms.max);
   w.endObject();
+  w.field("states_published", s.states_published);
   w.field("link_timeouts", s.link_timeouts);
   w.field("emergency_stopped", s.emergency_stopped);
   w.field("rejected_yaw_jumps", s.rejected_yaw_jumps);

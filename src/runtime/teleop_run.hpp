@@ -21,6 +21,12 @@ struct OperatorRunOptions {
 struct OperatorRunSummary {
   long published = 0;
   double duration_s = 0;
+  // What the robot said back (io/robot_state_link.hpp); robot_states == 0: it never answered (wrong
+  // address or CURVE key, or no robot).
+  long robot_states = 0, robot_states_refused = 0;
+  long robot_received = 0, robot_accepted = 0, robot_dropped = 0;  ///< the robot's own link counters
+  std::string robot_safety = "unknown";
+  Percentiles round_trip_ms;  ///< command sent -> the robot's state confirming it, operator's clock
 };
 
 OperatorRunSummary runOperator(const OperatorRunOptions& options);
@@ -29,6 +35,7 @@ struct RobotRunOptions {
   std::filesystem::path config = "config/teleop.toml";
   std::string address = "tcp://127.0.0.1:5555";
   std::string key_file;             ///< CURVE server key pair file; empty: no encryption
+  double state_rate_hz = 30;        ///< robot -> operator state messages (on the command port + 1)
   double duration_s = 60;           ///< at most this long
   double idle_exit_s = 3.0;         ///< end once the operator was seen and then silent this long, standing
   std::string solver_override;
@@ -41,6 +48,7 @@ struct RobotRunOptions {
 
 struct RobotRunSummary {
   WalkSummary walk;
+  long states_published = 0;        ///< robot -> operator state messages
   io::LinkStats link;
   Percentiles latency_ms;           ///< operator sample -> joint reference
   long link_timeouts = 0;           ///< times the robot stopped because commands stopped

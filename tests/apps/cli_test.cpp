@@ -7,6 +7,7 @@
 
 #include "runtime/run_recorder.hpp"
 #include "cli_support.hpp"
+#include "io/operator_link.hpp"
 #include "io/config.hpp"
 
 namespace telewalk {
@@ -188,12 +189,28 @@ TEST(CliModelCheck, MalformedUrdfExitsWithTwo) {
 }
 
 TEST(CliUsage, EveryCommandTakesJson) {
-  for (const char* c : {"walk", "demo", "operator", "robot", "plant", "plot", "view", "deploy", "model check", "qp solve",
+  for (const char* c : {"walk", "demo", "operator", "robot", "plant", "keygen", "plot", "view", "deploy", "model check", "qp solve",
                         "bench solvers", "bench budget"}) {
     const auto r = runTelewalk(std::string(c) + " --help");
     EXPECT_EQ(r.exit_code, 0) << c;
     EXPECT_NE(r.out.find("--json"), std::string::npos) << c << ": no --json\n" << r.out;
   }
+}
+
+TEST(CliKeygen, WritesAPrivateKeyPairAndDoesNotOverwrite) {
+  const auto p = std::filesystem::temp_directory_path() / ("telewalk_keys_" + std::to_string(::getpid()));
+  std::filesystem::remove(p);
+  auto r = runTelewalk("keygen --out " + p.string() + " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto keys = io::CurveKeys::load(p.string());  // two lines of 40 Z85 characters, else it throws
+  EXPECT_NE(r.out.find(keys.public_key), std::string::npos) << r.out;
+  EXPECT_EQ(std::filesystem::status(p).permissions() & std::filesystem::perms::all,
+            std::filesystem::perms::owner_read | std::filesystem::perms::owner_write);
+  r = runTelewalk("keygen --out " + p.string());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--force"), std::string::npos) << r.err;
+  EXPECT_EQ(io::CurveKeys::load(p.string()).public_key, keys.public_key);  // untouched
+  std::filesystem::remove(p);
 }
 
 TEST(CliUsage, UnknownCommandIsBadInput) {

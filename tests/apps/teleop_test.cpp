@@ -3,6 +3,8 @@
 // robot stops walking and stands.
 #include <gtest/gtest.h>
 
+#include <fstream>
+
 #include "cli_support.hpp"
 
 namespace telewalk {
@@ -40,7 +42,17 @@ long number(const std::string& json, const std::string& key) {
 
 TEST(Teleop, ScriptedOperatorDrivesTheSimulatedRobot) {
   const std::string address = "tcp://127.0.0.1:56781";
-  const TwoProcessRun r = twoProcesses(address, kBin + " operator --config " + kConfig + " --address " + address);
+  const auto op_out = std::filesystem::temp_directory_path() / ("telewalk_operator_" + std::to_string(::getpid()) + ".json");
+  const TwoProcessRun r = twoProcesses(address, kBin + " operator --config " + kConfig + " --address " + address +
+                                                    " --json > " + op_out.string());
+  // The operator knows what the robot accepted (the robot -> operator state channel).
+  const std::string op = testing::readAll(op_out);
+  std::filesystem::remove(op_out);
+  ASSERT_TRUE(testing::isJsonObject(op)) << op;
+  EXPECT_GT(number(op, "states"), 100) << op;
+  EXPECT_EQ(number(op, "accepted"), number(r.json, "accepted")) << op << "\n" << r.json;
+  EXPECT_NE(op.find("\"round_trip_ms\":{\"p50\":"), std::string::npos) << op;
+  EXPECT_GT(number(r.json, "states_published"), 100) << r.json;
   EXPECT_EQ(r.robot_exit, 0) << r.json;
   ASSERT_TRUE(testing::isJsonObject(r.json)) << r.json;
   EXPECT_NE(r.json.find("\"fell\":false"), std::string::npos) << r.json;
@@ -62,6 +74,32 @@ TEST(Teleop, KillingTheOperatorMidWalkStopsTheRobot) {
   EXPECT_GE(number(r.json, "link_timeouts"), 1) << r.json;
   // It ended standing (the run ends only once the robot stands after the operator went silent).
   EXPECT_NE(r.json.find("\"scenario_completed\":true"), std::string::npos) << r.json;
+}
+
+TEST(Teleop, AnOperatorWithTheWrongKeyLearnsThatTheRobotNeverAnswered) {
+  const auto dir = std::filesystem::temp_directory_path() / ("telewalk_keys_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  ASSERT_EQ(testing::runTelewalk("keygen --out " + (dir / "robot.keys").string()).exit_code, 0);
+  ASSERT_EQ(testing::runTelewalk("keygen --out " + (dir / "other.keys").string()).exit_code, 0);
+  // Z85 keys hold shell characters ($, &, <, ...): the shell reads the wrong key from a file.
+  std::ifstream other(dir / "other.keys");
+  std::string wrong_public;
+  std::getline(other, wrong_public);
+  std::ofstream(dir / "wrong.pub") << wrong_public;
+  const std::string address = "tcp://127.0.0.1:56785";
+  const std::string script = "bash -c '" + kBin + " robot --sim --config " + kConfig + " --address " + address +
+                             " --key-file " + (dir / "robot.keys").string() + " --duration 4 --json > " +
+                             (dir / "robot.json").string() + " & R=$!; sleep 0.5; " + kBin + " operator --config " +
+                             kConfig + " --address " + address + " --server-key \"$(cat " + (dir / "wrong.pub").string() + ")\"" +
+                             " --duration 2 --json > " + (dir / "op.json").string() + "; echo $? > " +
+                             (dir / "op.rc").string() + "; wait $R'";
+  std::system(script.c_str());
+  const std::string op = testing::readAll(dir / "op.json");
+  EXPECT_EQ(testing::readAll(dir / "op.rc"), "1\n") << op;
+  EXPECT_EQ(number(op, "states"), 0) << op;
+  EXPECT_GT(number(op, "published"), 50) << op;
+  EXPECT_EQ(number(testing::readAll(dir / "robot.json"), "accepted"), 0);
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace
