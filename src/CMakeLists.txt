@@ -1,5 +1,5 @@
 # The robot side, one static library per layer. Includes point one way:
-# apps -> teleop -> control -> trajectory -> model -> io; sim is a plant behind the robot interface.
+# apps -> teleop -> control -> estimation / trajectory -> model -> io; sim is a plant behind the robot interface.
 # Include root is src/: #include "model/robot_model.hpp".
 
 function(telewalk_layer name)
@@ -16,7 +16,8 @@ endfunction()
 telewalk_layer(io DEPS tomlplusplus::tomlplusplus fmt::fmt PkgConfig::MATIO cppzmq)
 telewalk_layer(model DEPS telewalk_io urdfdom::urdfdom_model tinyxml)
 telewalk_layer(trajectory DEPS telewalk_model telewalk_io)
-telewalk_layer(control DEPS telewalk_trajectory telewalk_model telewalk_solvers telewalk_io)
+telewalk_layer(estimation DEPS telewalk_model telewalk_io)
+telewalk_layer(control DEPS telewalk_estimation telewalk_trajectory telewalk_model telewalk_solvers telewalk_io)
 telewalk_layer(teleop DEPS telewalk_io cppzmq)
 telewalk_layer(sim DEPS telewalk_model telewalk_io)
 if(TARGET telewalk_sim)

@@ -5,7 +5,7 @@ if(TELEWALK_SANITIZE)
   target_compile_definitions(telewalk_test_support PUBLIC TELEWALK_ALLOC_COUNTER_DISABLED=1)
 endif()
 
-foreach(dir support solvers io model sim trajectory control teleop apps)
+foreach(dir support solvers io model sim trajectory estimation control teleop apps)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()

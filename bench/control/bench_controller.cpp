@@ -33,7 +33,7 @@ void BM_ControllerCycle(benchmark::State& state, const char* solver) {
       bench::SampleTimer timer(state, samples);
       failures += ctl.step(ideal.measurement(), q_ref) ? 0 : 1;
     }
-    ideal.apply(q_ref);
+    ideal.apply(q_ref, ctl.telemetry().feet_contact);
     ++k;
   }
   bench::reportPercentiles(state, samples);

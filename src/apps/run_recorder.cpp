@@ -80,10 +80,11 @@ SimulatedRobotConfig SimulatedRobotConfig::load(const io::ConfigTable& root, con
   model::RobotDescription robot =
       model::RobotDescription::load(robot_override.empty() ? robot_t.getFilePath("description") : robot_override);
   control::WalkingControllerOptions controller = control::WalkingControllerOptions::fromConfig(root, robot);
-  SimulatedRobotConfig c{std::move(robot), std::move(controller), {}, nullptr, 0.01, {}};
+  SimulatedRobotConfig c{std::move(robot), std::move(controller), {}, {}, nullptr, 0.01, {}};
   c.warnings = c.robot.warnings;
   for (const std::string& w : c.controller.layers.trajectory.warnings) c.warnings.push_back(w);
   if (auto t = root.optionalTable("sim")) c.sim = sim::SimbodyPlantOptions::fromConfig(*t);
+  c.plant = sim::PlantSetup::fromConfig(root);
   c.period_s = c.controller.layers.trajectory.control_period_s;
   if (std::abs(c.sim.period_s - c.period_s) > 1e-12) {
     if (root.has("sim") && root.table("sim").has("period_s"))
@@ -135,6 +136,8 @@ RunRecorder::RunRecorder(const model::RobotDescription& robot, int max_cycles, b
   L_qps = log_.addSignal("qp_status", 1);
   L_cyc = log_.addSignal("cycle_time_s", 1);
   L_base = log_.addSignal("true_base", 6);
+  L_base_est = log_.addSignal("base_estimated", 6);
+  L_sensor_contact = log_.addSignal("feet_contact_sensed", 2);
 }
 
 Eigen::Vector2d RunRecorder::trueMidFeet(const Eigen::Isometry3d& X_WB, const Eigen::VectorXd& s) {
@@ -167,9 +170,17 @@ void RunRecorder::sample(const control::ControllerTelemetry& tm, const io::Robot
   }
   for (int f = 0; f < 2; ++f) {
     if (was_contact_[f] && !tm.feet_contact[f]) ++steps_;
+    if (was_contact_[f] != tm.feet_contact[f]) ++plan_switches_;
     was_contact_[f] = tm.feet_contact[f];
   }
-  const Eigen::Vector2d mid = trueMidFeet(X_WB_true, m.joint_positions);
+  // Both start from the same pose, so the estimate's position error is its drift.
+  // m's ground truth is the pose when the (possibly delayed) measurement was taken.
+  drift_final_ = (tm.base_estimated.translation() - (m.has_ground_truth ? m.true_X_WB : X_WB_true).translation()).norm();
+  drift_max_ = std::max(drift_max_, drift_final_);
+  sensor_switches_ = tm.sensor_contact_switches;
+  // The true mid-feet point from the truth of the measurement's time (not the noisy encoders).
+  const bool truth = m.has_ground_truth && m.true_joint_positions.size() == m.joint_positions.size();
+  const Eigen::Vector2d mid = truth ? trueMidFeet(m.true_X_WB, m.true_joint_positions) : trueMidFeet(X_WB_true, m.joint_positions);
   distance_ += (mid - last_mid_).norm();
   last_mid_ = mid;
   if (!with_log_ || !log_.beginSample()) return;
@@ -202,6 +213,9 @@ void RunRecorder::sample(const control::ControllerTelemetry& tm, const io::Robot
   Eigen::Matrix<double, 6, 1> b;
   b << X_WB_true.translation(), rpy(X_WB_true.linear());
   log_.set(L_base, b);
+  b << tm.base_estimated.translation(), rpy(tm.base_estimated.linear());
+  log_.set(L_base_est, b);
+  log_.set(L_sensor_contact, Eigen::Vector2d(tm.sensor_contact[0], tm.sensor_contact[1]));
 }
 
 void RunRecorder::finish(WalkSummary& s) const {
@@ -215,6 +229,10 @@ void RunRecorder::finish(WalkSummary& s) const {
     }
   }
   s.steps = steps_;
+  s.estimate_drift_final_m = drift_final_;
+  s.estimate_drift_max_m = drift_max_;
+  s.sensor_contact_switches = sensor_switches_;
+  s.plan_contact_switches = plan_switches_;
   s.distance_walked_m = distance_;
   s.qp_solves = solves_;
   s.qp_failures = failures_;

@@ -26,6 +26,7 @@ struct SimulatedRobotConfig {
   model::RobotDescription robot;
   control::WalkingControllerOptions controller;
   sim::SimbodyPlantOptions sim;
+  sim::PlantSetup plant;  ///< [plant]: profile, terrain, pushes
   std::unique_ptr<qp::QpSolver> solver;
   double period_s = 0.01;
   std::vector<std::string> warnings;  ///< the robot's and the config's, for the run summary
@@ -60,9 +61,11 @@ class RunRecorder {
   int steps_ = 0;
   bool was_contact_[2] = {true, true};
   double distance_ = 0;
+  double drift_final_ = 0, drift_max_ = 0;
+  long sensor_switches_ = 0, plan_switches_ = 0;
   Eigen::Vector2d last_mid_ = Eigen::Vector2d::Zero();
   int L_t, L_com, L_comd, L_dcm, L_dcmd, L_zmp, L_zmpd, L_lf, L_lfd, L_rf, L_rfd, L_contact, L_lh, L_lhd, L_rh, L_rhd,
-      L_q, L_qr, L_qpt, L_qpi, L_qps, L_cyc, L_base;
+      L_q, L_qr, L_qpt, L_qpi, L_qps, L_cyc, L_base, L_base_est, L_sensor_contact;
 };
 
 /// Median, 99th percentile and maximum.

@@ -28,7 +28,7 @@ namespace {
 
 const std::initializer_list<std::string_view> kTeleopTables = {
     "robot", "sim", "solver", "whole_body_qp", "walking_controller", "walking", "planner", "feet", "dcm",
-    "dcm_controller", "zmp_com_controller", "dcm_mpc", "link", "treadmill", "vr", "operator"};
+    "dcm_controller", "zmp_com_controller", "dcm_mpc", "link", "treadmill", "vr", "operator", "plant"};
 
 struct LinkOptions {
   io::LinkLimits limits;
@@ -154,12 +154,14 @@ RobotRunSummary runRobot(const RobotRunOptions& options) {
   summary.period_s = period;
   summary.has_goal = false;
   summary.robot = robot.name;
+  summary.plant_profile = cfg.plant.profile.name;
+  summary.base_estimator = estimation::sourceName(ctl_opt.base_estimator.source);
   summary.com_height_m = ctl_opt.layers.trajectory.dcm.com_height;
   summary.warnings = cfg.warnings;
   control::WalkingController controller(robot, ctl_opt, std::move(solver));
   std::optional<LiveView> view;
   if (options.view_port >= 0) view.emplace(options.view_port, robot, summary.solver);
-  sim::SimbodyPlant plant(robot, sim_opt);
+  sim::SimbodyPlant plant(robot, sim_opt, cfg.plant);
   model::RobotData truth(robot.model);
   const Eigen::Isometry3d X_WB0 = model::basePoseFromFrame(robot.model, truth, robot.home_posture, robot.frames.left_sole,
                                                            Eigen::Isometry3d::Identity());

@@ -94,7 +94,7 @@ WalkSummary runWalk(const WalkRunOptions& options) {
   const io::ConfigFile file = io::ConfigFile::load(options.config);
   const io::ConfigTable root = file.root();
   root.rejectUnknownKeys({"robot", "sim", "solver", "whole_body_qp", "walking_controller", "walking", "planner", "feet",
-                          "dcm", "dcm_controller", "zmp_com_controller", "dcm_mpc", "scenario"});
+                          "dcm", "dcm_controller", "zmp_com_controller", "dcm_mpc", "scenario", "plant"});
   SimulatedRobotConfig cfg = SimulatedRobotConfig::load(root, options.solver_override, options.robot);
   const model::RobotDescription& robot = cfg.robot;
   const control::WalkingControllerOptions& ctl_opt = cfg.controller;
@@ -106,13 +106,15 @@ WalkSummary runWalk(const WalkRunOptions& options) {
   summary.solver = std::string(solver->name());
   summary.period_s = period;
   summary.robot = robot.name;
+  summary.plant_profile = cfg.plant.profile.name;
+  summary.base_estimator = estimation::sourceName(ctl_opt.base_estimator.source);
   summary.com_height_m = ctl_opt.layers.trajectory.dcm.com_height;
   summary.warnings = cfg.warnings;
 
   control::WalkingController controller(robot, ctl_opt, std::move(solver));
   std::optional<LiveView> view;
   if (options.view_port >= 0) view.emplace(options.view_port, robot, summary.solver);
-  sim::SimbodyPlant plant(robot, sim_opt);
+  sim::SimbodyPlant plant(robot, sim_opt, cfg.plant);
   model::RobotData truth(robot.model);
   const Eigen::Isometry3d X_WB0 = model::basePoseFromFrame(robot.model, truth, robot.home_posture, robot.frames.left_sole,
                                                            Eigen::Isometry3d::Identity());
@@ -273,6 +275,7 @@ void printSummary(const WalkSummary& s) {
   fmt::print("walk summary ({} solver, {:.2f} s simulated, {} cycles at {:.0f} Hz)\n", s.solver, s.simulated_s, s.cycles,
              1.0 / s.period_s);
   if (!s.robot.empty()) fmt::print("  robot                {} (CoM height {:.3f} m)\n", s.robot, s.com_height_m);
+  if (!s.plant_profile.empty()) fmt::print("  plant profile        {}\n", s.plant_profile);
   for (const std::string& w : s.warnings) fmt::print("  warning              {}\n", w);
   if (s.fell)
     fmt::print("  fell                 yes, at {:.2f} s ({})\n", s.fall_time_s, s.fall_reason);
@@ -283,6 +286,10 @@ void printSummary(const WalkSummary& s) {
   if (s.has_goal)
     fmt::print("  final pose error     {:.3f} m, {:.1f} deg\n", s.final_position_error_m, s.final_yaw_error_deg);
   fmt::print("  steps                {}\n", s.steps);
+  fmt::print("  base estimate        {}: drift {:.4f} m at the end, {:.4f} m max (against ground truth)\n",
+             s.base_estimator, s.estimate_drift_final_m, s.estimate_drift_max_m);
+  fmt::print("  contact switches     {} from the foot sensors, {} in the plan\n", s.sensor_contact_switches,
+             s.plan_contact_switches);
   fmt::print("  CoM tracking RMS     {:.4f} m\n", s.com_rms_m);
   fmt::print("  feet tracking RMS    {:.4f} m\n", s.feet_rms_m);
   fmt::print("  hand tracking RMS    left {:.4f} m / {:.2f} deg, right {:.4f} m / {:.2f} deg\n", s.hand_position_rms_m[0],
@@ -310,6 +317,8 @@ void writeSummaryJson(const WalkSummary& s, io::JsonWriter& w) {
   w.field("solver", s.solver);
   w.field("robot", s.robot);
   w.field("com_height_m", s.com_height_m);
+  w.field("plant_profile", s.plant_profile);
+  w.field("base_estimator", s.base_estimator);
   w.key("warnings");
   w.beginArray();
   for (const std::string& x : s.warnings) w.value(x);
@@ -332,6 +341,10 @@ void writeSummaryJson(const WalkSummary& s, io::JsonWriter& w) {
     w.field("final_yaw_error_deg", s.final_yaw_error_deg);
   }
   w.field("steps", s.steps);
+  w.field("estimate_drift_final_m", s.estimate_drift_final_m);
+  w.field("estimate_drift_max_m", s.estimate_drift_max_m);
+  w.field("sensor_contact_switches", s.sensor_contact_switches);
+  w.field("plan_contact_switches", s.plan_contact_switches);
   w.field("com_rms_m", s.com_rms_m);
   w.field("feet_rms_m", s.feet_rms_m);
   w.field("left_hand_position_rms_m", s.hand_position_rms_m[0]);

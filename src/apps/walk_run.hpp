@@ -34,6 +34,8 @@ struct Percentiles {
 struct WalkSummary {
   std::string solver;
   std::string robot;                  ///< the robot description's name
+  std::string plant_profile;          ///< the simulated robot's [plant] profile ("realistic", "ideal")
+  std::string base_estimator;         ///< the controller's base estimator source
   double com_height_m = 0;            ///< CoM height the controller used
   std::vector<std::string> warnings;  ///< robot and config warnings (overrides, capped limits, tasks off)
   bool fell = false;
@@ -54,6 +56,11 @@ struct WalkSummary {
   int cycles = 0;
   long qp_recorded = 0, qp_record_dropped = 0;  ///< with WalkRunOptions::record_qp
   Percentiles record_copy_us;                   ///< time of the in-loop copy into the recorder
+  /// Base estimate against the simulator's ground truth: position error at the end, largest, and of
+  /// the change since the start (the start is common, so this is the estimate's drift).
+  double estimate_drift_final_m = 0, estimate_drift_max_m = 0;
+  long sensor_contact_switches = 0;  ///< touchdowns and lift-offs the contact detector saw (foot forces)
+  long plan_contact_switches = 0;    ///< the same counted on the plan's contact flags
 };
 
 /// Runs the scenario of `options.config`; throws io::ConfigError / model::ModelError on bad input.

@@ -47,7 +47,10 @@ WalkingControllerOptions WalkingControllerOptions::fromConfig(const io::ConfigTa
   o.layers = loadWalkingLayers(root, &geometry);
   if (auto t = root.optionalTable("whole_body_qp")) o.whole_body = WholeBodyQpParams::fromConfig(*t);
   if (auto t = root.optionalTable("walking_controller")) {
-    t->rejectUnknownKeys({"contact_force_threshold_n", "frame_yaw_time_constant_s"});
+    t->rejectUnknownKeys({"contact_force_threshold_n", "frame_yaw_time_constant_s", "base_estimator", "contact_detector"});
+    if (auto e = t->optionalTable("base_estimator")) o.base_estimator = estimation::BaseEstimatorOptions::fromConfig(*e);
+    if (auto c = t->optionalTable("contact_detector"))
+      o.contact_detector = estimation::ContactDetectorOptions::fromConfig(*c);
     o.contact_force_threshold_n =
         t->getDouble("contact_force_threshold_n", o.contact_force_threshold_n, io::Range::positive());
     o.frame_yaw_time_constant_s =
@@ -60,12 +63,11 @@ WalkingController::WalkingController(const model::RobotDescription& robot, const
                                      std::unique_ptr<qp::QpSolver> solver)
     : robot_(robot), options_(options), trajectory_(options.layers.trajectory),
       smc_(options.layers.control, options.layers.trajectory), wbqp_(robot, options.whole_body, std::move(solver)),
-      measured_(robot.model), ik_(robot.model), dt_(options.layers.trajectory.control_period_s) {
+      contacts_(options.contact_detector, robot.model.totalMass() * model::RobotDerived::kGravity),
+      estimator_(robot, options.base_estimator), ik_(robot.model), dt_(options.layers.trajectory.control_period_s) {
   const int n = robot.model.nJoints(), nv = robot.model.nv();
   s_ik_ = robot.home_posture;
   q_safe_ = robot.home_posture;
-  nu_meas_ = Eigen::VectorXd::Zero(nv);
-  J_stance_.resize(6, nv);
   J_com_.resize(3, nv);
   ref_.posture = robot.home_posture;
   s_lower_ = robot.model.lowerLimits();
@@ -87,10 +89,9 @@ void WalkingController::reset(const io::RobotMeasurement& m) {
   const auto& model = robot_.model;
   s_ik_ = m.joint_positions;
   q_safe_ = s_ik_;
-  stance_ = 0;
-  X_W_stance_ = Eigen::Isometry3d::Identity();
-  X_WB_ik_ = model::basePoseFromFrame(model, ik_, s_ik_, robot_.frames.left_sole, X_W_stance_);
-  X_WB_meas_ = X_WB_ik_;
+  X_WB_ik_ = model::basePoseFromFrame(model, ik_, s_ik_, robot_.frames.left_sole, Eigen::Isometry3d::Identity());
+  contacts_.reset(true, true);
+  estimator_.reset(m.joint_positions, 0, Eigen::Isometry3d::Identity());
   Eigen::Isometry3d X_WR = model::framePose(model, ik_, robot_.frames.right_sole);
   X_WR.linear() = model::yawOnly(X_WR.linear());
   X_WR.translation().z() = 0;
@@ -121,26 +122,6 @@ void WalkingController::setCommand(const trajectory::PlannerCommand& command, do
   trajectory_.setCommand(command, t_s);
 }
 
-void WalkingController::estimateBase(const io::RobotMeasurement& m) {
-  const auto& model = robot_.model;
-  // Legged odometry: the stance foot is where the plan put it. In double support the previous stance
-  // foot stays the reference until the other foot is the only one on the ground.
-  const bool in_contact[2] = {plan_ref_.left.in_contact, plan_ref_.right.in_contact};
-  int stance = stance_;
-  if (in_contact[0] != in_contact[1]) stance = in_contact[0] ? 0 : 1;
-  if (stance != stance_) stance_ = stance;
-  X_W_stance_ = toIsometry(stance_ == 0 ? plan_ref_.left : plan_ref_.right);
-  const int sole = stance_ == 0 ? robot_.frames.left_sole : robot_.frames.right_sole;
-  X_WB_meas_ = model::basePoseFromFrame(model, measured_, m.joint_positions, sole, X_W_stance_);
-  // Base velocity from the stance foot at rest: J_b nu_b + J_s s_dot = 0.
-  model::frameJacobian(model, measured_, sole, J_stance_);
-  const Eigen::Matrix<double, 6, 6> Jb = J_stance_.leftCols<6>();
-  nu_meas_.tail(model.nJoints()) = m.joint_velocities;
-  Eigen::Matrix<double, 6, 1> rhs;
-  rhs.noalias() = -J_stance_.rightCols(model.nJoints()) * m.joint_velocities;  // noalias: no temporary
-  nu_meas_.head<6>() = Jb.partialPivLu().solve(rhs);
-}
-
 bool WalkingController::step(const io::RobotMeasurement& m, Eigen::Ref<Eigen::VectorXd> q_ref) {
   const auto t0 = std::chrono::steady_clock::now();
   const auto& model = robot_.model;
@@ -156,19 +137,27 @@ bool WalkingController::step(const io::RobotMeasurement& m, Eigen::Ref<Eigen::Ve
   }
   trajectory_.advance(t);
   trajectory_.evaluate(t, plan_ref_);
-  estimateBase(m);
+  // Contacts from the foot forces; the base from the IMU and the leg kinematics (or the plan, for
+  // comparison: base_estimator.source = "plan").
+  contacts_.update(m.left_foot_wrench[2], m.right_foot_wrench[2]);
+  const bool plan_source = options_.base_estimator.source == estimation::BaseEstimatorOptions::Source::Plan;
+  const bool contact[2] = {plan_source ? plan_ref_.left.in_contact : contacts_.inContact(0),
+                           plan_source ? plan_ref_.right.in_contact : contacts_.inContact(1)};
+  const Eigen::Isometry3d plan_soles[2] = {toIsometry(plan_ref_.left), toIsometry(plan_ref_.right)};
+  estimator_.update(m, contact, plan_soles, dt_);
+  const model::RobotData& measured = estimator_.data();
 
   // Measured CoM, CoM velocity and ZMP (from the foot wrenches, weighted by vertical force).
-  const Eigen::Vector3d com = model::centerOfMass(measured_);
-  model::comJacobian(model, measured_, J_com_);
+  const Eigen::Vector3d com = model::centerOfMass(measured);
+  model::comJacobian(model, measured, J_com_);
   Eigen::Vector3d com_vel;
-  com_vel.noalias() = J_com_ * nu_meas_;
+  com_vel.noalias() = J_com_ * estimator_.velocity();
   Eigen::Vector2d zmp = Eigen::Vector2d::Zero();
   double fz_total = 0;
   const io::Wrench* w[2] = {&m.left_foot_wrench, &m.right_foot_wrench};
   const int soles[2] = {robot_.frames.left_sole, robot_.frames.right_sole};
   for (int f = 0; f < 2; ++f) {
-    telemetry_.feet_measured[f] = model::framePose(model, measured_, soles[f]);
+    telemetry_.feet_measured[f] = model::framePose(model, measured, soles[f]);
     const double fz = (*w[f])[2];
     if (fz < options_.contact_force_threshold_n) continue;
     const Eigen::Vector3d p_S(-(*w[f])[4] / fz, (*w[f])[3] / fz, 0.0);
@@ -233,8 +222,13 @@ bool WalkingController::step(const io::RobotMeasurement& m, Eigen::Ref<Eigen::Ve
   telemetry_.feet_desired[1] = ref_.right_foot;
   telemetry_.feet_contact[0] = wb.left.in_contact;
   telemetry_.feet_contact[1] = wb.right.in_contact;
-  telemetry_.hands_measured[0] = optionalFramePose(model, measured_, robot_.frames.left_hand);
-  telemetry_.hands_measured[1] = optionalFramePose(model, measured_, robot_.frames.right_hand);
+  telemetry_.hands_measured[0] = optionalFramePose(model, measured, robot_.frames.left_hand);
+  telemetry_.hands_measured[1] = optionalFramePose(model, measured, robot_.frames.right_hand);
+  telemetry_.sensor_contact[0] = contacts_.inContact(0);
+  telemetry_.sensor_contact[1] = contacts_.inContact(1);
+  telemetry_.sensor_contact_switches = contacts_.switches();
+  telemetry_.stance_switches = estimator_.stanceSwitches();
+  telemetry_.base_estimated = estimator_.basePose();
   telemetry_.hands_desired[0] = ref_.left_hand;
   telemetry_.hands_desired[1] = ref_.right_hand;
   telemetry_.qp_status = r.status;

@@ -1,6 +1,7 @@
 #pragma once
 // The robot side of the paper's architecture as one control cycle:
-//   measurements -> legged odometry (stance foot fixed where the plan put it) -> measured CoM, DCM, ZMP
+//   measurements -> contact detector (foot forces) and base estimator (IMU + leg kinematics, see
+//   estimation/) -> measured CoM, DCM, ZMP
 //   -> trajectory layer (footsteps, feet, DCM plan) -> simplified-model control (DCM + ZMP-CoM)
 //   -> whole-body QP on the integrated kinematic state -> joint position references.
 // A QP result that is not Solved never reaches the robot: the last safe references are held and the
@@ -12,6 +13,8 @@
 
 #include "control/simplified_model_controller.hpp"
 #include "control/whole_body_qp.hpp"
+#include "estimation/base_estimator.hpp"
+#include "estimation/contact_detector.hpp"
 #include "io/robot_interface.hpp"
 #include "model/kinematics.hpp"
 #include "model/robot_description.hpp"
@@ -30,6 +33,8 @@ struct WalkingControllerOptions {
   WholeBodyQpParams whole_body;
   double contact_force_threshold_n = 20.0;  ///< a foot with less vertical force takes no part in the ZMP
   double frame_yaw_time_constant_s = 0.5;   ///< smoothing of the walking frame's yaw (see OperatorTargets)
+  estimation::BaseEstimatorOptions base_estimator;      ///< [walking_controller.base_estimator]
+  estimation::ContactDetectorOptions contact_detector;  ///< [walking_controller.contact_detector]
 
   /// The robot's geometry and derived values (CoM height, soles, ZMP boxes) fill what the walk
   /// config, shared by robots, leaves out; overrides more than 5 % off land in layers.trajectory.warnings.
@@ -57,7 +62,11 @@ struct ControllerTelemetry {
   Eigen::Vector2d dcm_measured = Eigen::Vector2d::Zero(), dcm_desired = Eigen::Vector2d::Zero();
   Eigen::Vector2d zmp_measured = Eigen::Vector2d::Zero(), zmp_desired = Eigen::Vector2d::Zero();
   Eigen::Isometry3d feet_measured[2], feet_desired[2], hands_measured[2], hands_desired[2];
-  bool feet_contact[2] = {true, true};
+  bool feet_contact[2] = {true, true};         ///< the plan's
+  bool sensor_contact[2] = {true, true};       ///< the contact detector's, from the foot forces
+  long sensor_contact_switches = 0;            ///< touchdowns and lift-offs the detector saw since reset
+  long stance_switches = 0;                    ///< stance changes of the base estimator since reset
+  Eigen::Isometry3d base_estimated = Eigen::Isometry3d::Identity();  ///< the base estimator's X_WB
   qp::QpStatus qp_status = qp::QpStatus::NotSolved;
   double qp_solve_time_s = 0;
   int qp_iterations = 0;
@@ -88,6 +97,8 @@ class WalkingController {
   const WholeBodyQp& wholeBodyQp() const { return wbqp_; }
   /// The DCM MPC when the simplified-model layer uses it, else null.
   const DcmMpc* dcmMpc() const { return smc_.mpc(); }
+  const estimation::BaseEstimator& baseEstimator() const { return estimator_; }
+  const estimation::ContactDetector& contactDetector() const { return contacts_; }
   bool isStanding(double t_s) const { return trajectory_.isStanding(t_s); }
   /// Mid-feet frame of the plan at t (planar, z = 0).
   Eigen::Isometry3d midFeetFrame(double t_s) const;
@@ -98,19 +109,17 @@ class WalkingController {
   long rejectedMeasurements() const { return rejected_measurements_; }
 
  private:
-  void estimateBase(const io::RobotMeasurement& m);
-
   const model::RobotDescription& robot_;
   WalkingControllerOptions options_;
   trajectory::WalkingTrajectory trajectory_;
   SimplifiedModelController smc_;
   WholeBodyQp wbqp_;
-  model::RobotData measured_, ik_;
-  Eigen::Isometry3d X_WB_ik_ = Eigen::Isometry3d::Identity(), X_WB_meas_ = Eigen::Isometry3d::Identity();
-  Eigen::VectorXd s_ik_, q_safe_, nu_meas_, s_lower_, s_upper_;
-  Eigen::MatrixXd J_stance_, J_com_;
-  int stance_ = 0;  // 0 left, 1 right
-  Eigen::Isometry3d X_W_stance_ = Eigen::Isometry3d::Identity();
+  estimation::ContactDetector contacts_;
+  estimation::BaseEstimator estimator_;
+  model::RobotData ik_;
+  Eigen::Isometry3d X_WB_ik_ = Eigen::Isometry3d::Identity();
+  Eigen::VectorXd s_ik_, q_safe_, s_lower_, s_upper_;
+  Eigen::MatrixXd J_com_;
   WholeBodyQpReferences ref_;
   OperatorTargets targets_, home_targets_;
   Eigen::Matrix3d R_F_torso_home_ = Eigen::Matrix3d::Identity(), R_F_head_home_ = Eigen::Matrix3d::Identity();

@@ -13,16 +13,28 @@ namespace telewalk::io {
 /// about the sole frame origin. [N; N m]
 using Wrench = Eigen::Matrix<double, 6, 1>;
 
+/// An inertial measurement unit rigidly attached to the floating base, its axes those of the base frame B.
+struct Imu {
+  bool valid = false;  ///< false: the robot has no IMU, or no sample yet
+  double time_s = 0;   ///< when this sample was taken (an IMU slower than the loop repeats samples)
+  Eigen::Quaterniond orientation_WB = Eigen::Quaterniond::Identity();  ///< R_WB as the IMU's filter gives it
+  Eigen::Vector3d angular_velocity_B = Eigen::Vector3d::Zero();        ///< gyroscope [rad/s], in B
+  Eigen::Vector3d specific_force_B = Eigen::Vector3d::Zero();          ///< accelerometer: a - g [m/s^2], in B
+};
+
 struct RobotMeasurement {
   double time_s = 0;                ///< robot clock
   Eigen::VectorXd joint_positions;  ///< s [rad], controller joint order
   Eigen::VectorXd joint_velocities; ///< s_dot [rad/s]
   Wrench left_foot_wrench = Wrench::Zero();
   Wrench right_foot_wrench = Wrench::Zero();
+  Imu imu;
   /// Ground truth for evaluation only (a simulator has it, a real robot does not). The controller
   /// must not use it; it estimates the base from legged odometry.
+  /// Both are the state when the measurement was taken (a delayed measurement has delayed truth).
   bool has_ground_truth = false;
   Eigen::Isometry3d true_X_WB = Eigen::Isometry3d::Identity();
+  Eigen::VectorXd true_joint_positions;  ///< [rad], without encoder noise or quantisation (sized by the robot)
 };
 
 class RobotInterface {

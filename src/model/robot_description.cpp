@@ -156,7 +156,8 @@ void loadGroups(const io::ConfigTable& root, RobotDescription& d) {
   if (!groups) return;
   for (const std::string& name : groups->keys()) {
     const io::ConfigTable g = groups->table(name);
-    g.rejectUnknownKeys({"role", "joints", "servo_kp", "servo_kd", "posture_weight", "posture_gain"});
+    g.rejectUnknownKeys({"role", "joints", "servo_kp", "servo_kd", "posture_weight", "posture_gain", "friction_coulomb_nm",
+                        "friction_viscous_nms"});
     JointGroup jg;
     jg.name = name;
     jg.role = parseRole(g);
@@ -180,6 +181,8 @@ void loadGroups(const io::ConfigTable& root, RobotDescription& d) {
     if ((jg.servo_kp < 0) != (jg.servo_kd < 0)) g.fail(jg.servo_kp < 0 ? "servo_kp" : "servo_kd", "missing: give servo_kp and servo_kd together");
     jg.posture_weight = g.getDouble("posture_weight", -1.0, io::Range{0.0, 1e4, true, false});
     jg.posture_gain = g.getDouble("posture_gain", -1.0, io::Range{0.0, 1e3});
+    jg.friction_coulomb_nm = g.getDouble("friction_coulomb_nm", 0.0, io::Range{0.0, 100.0});
+    jg.friction_viscous_nms = g.getDouble("friction_viscous_nms", 0.0, io::Range{0.0, 100.0});
     d.groups.push_back(std::move(jg));
   }
 }

@@ -51,6 +51,9 @@ struct JointGroup {
   std::vector<int> joints;            ///< indices into the controlled joints
   double servo_kp = -1, servo_kd = -1;  ///< [N m/rad], [N m s/rad]; < 0: the default (scaled by mass)
   double posture_weight = -1, posture_gain = -1;  ///< < 0: the whole-body QP's defaults
+  /// Joint friction of the simulated robot (a plant profile with joint_friction): Coulomb [N m] and
+  /// viscous [N m s/rad]; 0 when the group sets none.
+  double friction_coulomb_nm = 0, friction_viscous_nms = 0;
 };
 
 /// Values derived from the model at the home posture (soles level, as the robot stands).

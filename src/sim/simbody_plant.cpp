@@ -5,10 +5,13 @@
 
 #include <chrono>
 #include <cmath>
+#include <random>
 
 #include "io/config.hpp"
 
 namespace telewalk::sim {
+
+constexpr double kPi = 3.14159265358979323846;
 
 SimbodyPlantOptions SimbodyPlantOptions::fromConfig(const io::ConfigTable& t) {
   using io::Range;
@@ -59,38 +62,87 @@ Eigen::Isometry3d toIsometry(const SimTK::Transform& X) {
   return out;
 }
 
+// Seeded, platform-independent random numbers: mt19937_64 is fully specified by the standard; the
+// distributions are written here (the standard's are not).
+class Rng {
+ public:
+  explicit Rng(std::uint64_t seed) : g_(seed) {}
+  double uniform() { return static_cast<double>(g_() >> 11) * 0x1.0p-53; }  // [0, 1)
+  double symmetric(double bound) { return bound * (2 * uniform() - 1); }    // [-bound, bound)
+  double gaussian(double sigma) {
+    if (sigma == 0) return 0;
+    const double u1 = 1.0 - uniform(), u2 = uniform();  // Box-Muller
+    return sigma * std::sqrt(-2 * std::log(u1)) * std::cos(2 * kPi * u2);
+  }
+
+ private:
+  std::mt19937_64 g_;
+};
+
 struct ContactPoint {
   SimTK::MobilizedBodyIndex body;
   SimTK::Vec3 station;  // in the body frame
   int foot;             // 0 left, 1 right, -1 another body
 };
 
-// Force of the ground on a point at p moving with v: a linear spring-damper along z (pushing only)
-// and regularised Coulomb friction in the plane.
-SimTK::Vec3 groundForce(const SimTK::Vec3& p, const SimTK::Vec3& v, const SimbodyPlantOptions& o) {
-  if (p[2] >= 0) return SimTK::Vec3(0);
-  const double fn = std::max(0.0, o.contact_stiffness_npm * (-p[2]) - o.contact_damping_nspm * v[2]);
-  const double vt = std::sqrt(v[0] * v[0] + v[1] * v[1]);
-  const double scale = o.friction_coefficient * fn / std::max(vt, 1e-12) * std::min(1.0, vt / o.friction_transition_mps);
-  return {-scale * v[0], -scale * v[1], fn};
-}
+// The terrain with its contact law, trigonometry done once.
+class Ground {
+ public:
+  Ground(const TerrainOptions& t, const SimbodyPlantOptions& o)
+      : t_(t), k_(t.stiffness_npm > 0 ? t.stiffness_npm : o.contact_stiffness_npm),
+        c_(t.damping_nspm >= 0 ? t.damping_nspm : o.contact_damping_nspm),
+        mu_(t.friction_coefficient >= 0 ? t.friction_coefficient : o.friction_coefficient),
+        v_transition_(o.friction_transition_mps) {}
+  double height(double x, double y) const { return t_.isFlat() ? 0.0 : t_.height(x, y); }
+
+  // Force of the ground on a point at p moving with v: a linear spring-damper along the ground normal
+  // (pushing only, on the penetration measured along the normal) and regularised Coulomb friction in
+  // the tangent plane.
+  SimTK::Vec3 force(const SimTK::Vec3& p, const SimTK::Vec3& v) const {
+    const double h = height(p[0], p[1]);
+    if (p[2] >= h) return SimTK::Vec3(0);
+    const SimTK::Vec3 n = t_.slope_deg == 0 ? SimTK::Vec3(0, 0, 1) : toVec3(t_.normal(p[0], p[1]));
+    const double depth = (h - p[2]) * n[2];
+    const double vn = ~v * n;
+    const double fn = std::max(0.0, k_ * depth - c_ * vn);
+    const SimTK::Vec3 vt = v - vn * n;
+    const double vt_norm = vt.norm();
+    const double scale = mu_ * fn / std::max(vt_norm, 1e-12) * std::min(1.0, vt_norm / v_transition_);
+    return fn * n - scale * vt;
+  }
+
+ private:
+  TerrainOptions t_;
+  double k_, c_, mu_, v_transition_;
+};
+
+struct ScheduledPush {
+  SimTK::MobilizedBodyIndex body;
+  SimTK::Vec3 station;  // the body's centre of mass
+  SimTK::Vec3 force;    // in Ground
+  double from_s, until_s;
+};
 
 class ContactForce : public SimTK::Force::Custom::Implementation {
  public:
-  ContactForce(const SimTK::SimbodyMatterSubsystem& matter, const std::vector<ContactPoint>& points,
-               const SimbodyPlantOptions& o)
-      : matter_(matter), points_(points), o_(o) {}
+  ContactForce(const SimTK::SimbodyMatterSubsystem& matter, const std::vector<ContactPoint>& points, const Ground& ground,
+               const std::vector<ScheduledPush>& pushes)
+      : matter_(matter), points_(points), ground_(ground), pushes_(pushes) {}
   void calcForce(const SimTK::State& s, SimTK::Vector_<SimTK::SpatialVec>& body_forces, SimTK::Vector_<SimTK::Vec3>&,
                  SimTK::Vector&) const override {
     for (const ContactPoint& c : points_) {
       const SimTK::MobilizedBody& mb = matter_.getMobilizedBody(c.body);
       const SimTK::Vec3 p = mb.findStationLocationInGround(s, c.station);
-      if (p[2] >= 0) continue;
+      if (p[2] >= ground_.height(p[0], p[1])) continue;
       const SimTK::Vec3 v = mb.findStationVelocityInGround(s, c.station);
-      mb.applyForceToBodyPoint(s, c.station, groundForce(p, v, o_), body_forces);
+      mb.applyForceToBodyPoint(s, c.station, ground_.force(p, v), body_forces);
     }
-    if (push_until_ > s.getTime() && push_from_ <= s.getTime())
+    const double t = s.getTime();
+    if (push_until_ > t && push_from_ <= t)
       matter_.getMobilizedBody(SimTK::MobilizedBodyIndex(1)).applyForceToBodyPoint(s, SimTK::Vec3(0), push_, body_forces);
+    for (const ScheduledPush& p : pushes_)
+      if (p.from_s <= t && t < p.until_s)
+        matter_.getMobilizedBody(p.body).applyForceToBodyPoint(s, p.station, p.force, body_forces);
   }
   SimTK::Real calcPotentialEnergy(const SimTK::State&) const override { return 0; }
   void setPush(const SimTK::Vec3& f, double from, double until) {
@@ -102,26 +154,33 @@ class ContactForce : public SimTK::Force::Custom::Implementation {
  private:
   const SimTK::SimbodyMatterSubsystem& matter_;
   const std::vector<ContactPoint>& points_;
-  const SimbodyPlantOptions& o_;
+  const Ground& ground_;
+  const std::vector<ScheduledPush>& pushes_;
   SimTK::Vec3 push_{0};
   double push_from_ = 0, push_until_ = -1;
 };
 
-// Joint position servos: tau = clamp(kp (q_ref - q) - kd q_dot, +-effort). The references live here
-// (not in the State) so that changing them does not restart the integrator.
+// Joint position servos: tau = clamp(kp (q_ref - q) - kd q_dot, +-effort) - friction(q_dot), the
+// friction Coulomb (smoothed over +-kFrictionBand_radps) plus viscous. The references live here (not in
+// the State) so that changing them does not restart the integrator; whoever changes them must
+// invalidate the State's cached forces (see SimbodyPlant::writePositionReferences).
 class ServoForce : public SimTK::Force::Custom::Implementation {
  public:
+  static constexpr double kFrictionBand_radps = 0.1;
   ServoForce(const SimTK::SimbodyMatterSubsystem& matter, const std::vector<SimTK::MobilizedBodyIndex>& joint_body,
-             Eigen::VectorXd kp, Eigen::VectorXd kd, Eigen::VectorXd effort)
+             Eigen::VectorXd kp, Eigen::VectorXd kd, Eigen::VectorXd effort, Eigen::VectorXd coulomb,
+             Eigen::VectorXd viscous)
       : matter_(matter), joint_body_(joint_body), kp_(std::move(kp)), kd_(std::move(kd)), effort_(std::move(effort)),
-        q_ref_(Eigen::VectorXd::Zero(kp_.size())) {}
+        coulomb_(std::move(coulomb)), viscous_(std::move(viscous)), q_ref_(Eigen::VectorXd::Zero(kp_.size())) {}
   void calcForce(const SimTK::State& s, SimTK::Vector_<SimTK::SpatialVec>&, SimTK::Vector_<SimTK::Vec3>&,
                  SimTK::Vector& mobility_forces) const override {
     for (std::size_t j = 0; j < joint_body_.size(); ++j) {
       const SimTK::MobilizedBody& mb = matter_.getMobilizedBody(joint_body_[j]);
       const int k = static_cast<int>(j);
-      const double tau = kp_[k] * (q_ref_[k] - mb.getOneQ(s, 0)) - kd_[k] * mb.getOneU(s, 0);
-      mb.applyOneMobilityForce(s, 0, std::clamp(tau, -effort_[k], effort_[k]), mobility_forces);
+      const double u = mb.getOneU(s, 0);
+      const double tau = kp_[k] * (q_ref_[k] - mb.getOneQ(s, 0)) - kd_[k] * u;
+      const double friction = coulomb_[k] * std::clamp(u / kFrictionBand_radps, -1.0, 1.0) + viscous_[k] * u;
+      mb.applyOneMobilityForce(s, 0, std::clamp(tau, -effort_[k], effort_[k]) - friction, mobility_forces);
     }
   }
   SimTK::Real calcPotentialEnergy(const SimTK::State&) const override { return 0; }
@@ -130,21 +189,26 @@ class ServoForce : public SimTK::Force::Custom::Implementation {
  private:
   const SimTK::SimbodyMatterSubsystem& matter_;
   const std::vector<SimTK::MobilizedBodyIndex>& joint_body_;
-  Eigen::VectorXd kp_, kd_, effort_;
+  Eigen::VectorXd kp_, kd_, effort_, coulomb_, viscous_;
   Eigen::VectorXd q_ref_;
 };
 
 }  // namespace
 
 struct SimbodyPlant::Impl {
-  const model::RobotModel& model;
+  model::RobotModel model;  // the plant's own copy; its inertial values are superseded by `mass`, `com`
+  PlantSetup setup;
   SimbodyPlantOptions options;
+  Ground ground;
   SimTK::MultibodySystem system;
   SimTK::SimbodyMatterSubsystem matter{system};
   SimTK::GeneralForceSubsystem forces{system};
   std::vector<SimTK::MobilizedBodyIndex> body_index;   // per model body
   std::vector<SimTK::MobilizedBodyIndex> joint_body;   // per model joint
+  std::vector<double> mass;                            // per model body, as simulated (perturbed)
+  std::vector<Eigen::Vector3d> com;                    // per model body, as simulated
   std::vector<ContactPoint> contacts;
+  std::vector<ScheduledPush> pushes;
   std::vector<int> non_foot_bodies;
   int foot_body[2] = {-1, -1};
   Eigen::Isometry3d X_foot_sole[2];
@@ -156,31 +220,54 @@ struct SimbodyPlant::Impl {
   double start_base_height = 0;
   double wall_s = 0;
   FallState fall;
+  // Sensors: a ring of the last latency + 1 samples (noise applied when sampled), the F/T biases, the
+  // IMU's biases and last sample.
+  Rng rng{1};
+  std::vector<io::RobotMeasurement> samples;
+  int newest = 0;
+  io::Wrench ft_bias[2];
+  Eigen::Vector3d gyro_bias = Eigen::Vector3d::Zero(), accel_bias = Eigen::Vector3d::Zero();
+  io::Imu imu_hold;
+  double next_imu_s = 0;
 
-  explicit Impl(const model::RobotModel& m, const SimbodyPlantOptions& o) : model(m), options(o) {}
+  Impl(const model::RobotModel& m, const SimbodyPlantOptions& o, const PlantSetup& s)
+      : model(m), setup(s), options(o), ground(s.terrain, o) {}
   const SimTK::State& state() const { return integrator->getState(); }
+  void sample(io::RobotMeasurement& out);
 };
 
-SimbodyPlant::SimbodyPlant(const model::RobotDescription& robot, const SimbodyPlantOptions& options)
-    : impl_(std::make_unique<Impl>(robot.model, options)) {
-  const model::RobotModel& model = robot.model;
-  const int left_sole_frame = robot.frames.left_sole, right_sole_frame = robot.frames.right_sole;
+SimbodyPlant::SimbodyPlant(const model::RobotDescription& robot, const SimbodyPlantOptions& options,
+                           const PlantSetup& setup)
+    : impl_(std::make_unique<Impl>(robot.model, options, setup)) {
   Impl& I = *impl_;
+  const model::RobotModel& model = I.model;
+  const int left_sole_frame = robot.frames.left_sole, right_sole_frame = robot.frames.right_sole;
   SimTK::Force::UniformGravity gravity(I.forces, I.matter, SimTK::Vec3(0, 0, -options.gravity_mps2));
   (void)gravity;
   I.body_index.resize(model.nBodies());
   I.joint_body.resize(model.nJoints());
+  I.mass.resize(model.nBodies());
+  I.com.resize(model.nBodies());
+  // Model mismatch: one seeded draw per body, in body order, so a seed names one plant.
+  const ModelMismatchOptions& mm = setup.profile.mismatch;
+  Rng mismatch_rng(setup.profile.seed);
   for (int b = 0; b < model.nBodies(); ++b) {
     const model::Body& body = model.body(b);
+    const double f_mass = 1 + mismatch_rng.symmetric(mm.mass_ratio);
+    const Eigen::Vector3d f_com(1 + mismatch_rng.symmetric(mm.com_ratio), 1 + mismatch_rng.symmetric(mm.com_ratio),
+                                1 + mismatch_rng.symmetric(mm.com_ratio));
+    const double f_inertia = 1 + mismatch_rng.symmetric(mm.inertia_ratio);
     // Simbody wants the inertia about the body origin; a massless body gets a token mass so that the
     // mass matrix stays regular.
-    double mass = body.mass;
-    Eigen::Matrix3d Ic = body.inertia_com_B;
+    double mass = body.mass * f_mass;
+    Eigen::Matrix3d Ic = body.inertia_com_B * f_inertia;
     if (mass < 1e-6) {
       mass = 1e-6;
       Ic = 1e-9 * Eigen::Matrix3d::Identity();
     }
-    const SimTK::Vec3 c = toVec3(body.com_B);
+    I.mass[b] = mass;
+    I.com[b] = body.com_B.cwiseProduct(f_com);
+    const SimTK::Vec3 c = toVec3(I.com[b]);
     const SimTK::Inertia I_c(SimTK::SymMat33(Ic(0, 0), Ic(1, 0), Ic(1, 1), Ic(2, 0), Ic(2, 1), Ic(2, 2)));
     const SimTK::Body::Rigid rigid(SimTK::MassProperties(mass, c, I_c.shiftFromMassCenter(c, mass)));
     if (b == 0) {
@@ -218,13 +305,29 @@ SimbodyPlant::SimbodyPlant(const model::RobotDescription& robot, const SimbodyPl
   }
   for (int b = 0; b < model.nBodies(); ++b)
     if (b != I.foot_body[0] && b != I.foot_body[1]) I.non_foot_bodies.push_back(b);
+  // Scheduled pushes: on the named link's body (the base when unnamed), at its centre of mass.
+  for (const PushOptions& p : setup.pushes) {
+    int b = 0;
+    if (!p.body.empty()) {
+      const int frame = model.findFrame(p.body);
+      if (frame < 0)
+        throw io::ConfigError("", 0, 0, "plant.pushes." + p.name + ".body",
+                              fmt::format("'{}' is not a link of robot '{}'", p.body, robot.name));
+      b = model.frame(frame).body;
+    }
+    const double a = p.direction_deg * kPi / 180;
+    const double f = p.impulse_ns / p.duration_s;
+    I.pushes.push_back({I.body_index[b], toVec3(I.com[b]), SimTK::Vec3(f * std::cos(a), f * std::sin(a), 0), p.time_s,
+                        p.time_s + p.duration_s});
+  }
 
   // Servo gains from the robot TOML's groups; a joint in no group (or a group that sets none) gets the
   // default scaled by the robot's weight moment m g h_com.
   const double kp_default = options.servo_default_stiffness * robot.derived.mass_kg * options.gravity_mps2 *
                             robot.derived.com_height_m;
-  Eigen::VectorXd kp(model.nJoints()), kd(model.nJoints()), effort(model.nJoints());
-  for (int j = 0; j < model.nJoints(); ++j) {
+  const int n = model.nJoints();
+  Eigen::VectorXd kp(n), kd(n), effort(n), coulomb = Eigen::VectorXd::Zero(n), viscous = Eigen::VectorXd::Zero(n);
+  for (int j = 0; j < n; ++j) {
     kp[j] = kp_default;
     kd[j] = options.servo_default_damping_s * kp_default;
     const int g = robot.joint_group.empty() ? -1 : robot.joint_group[j];
@@ -232,14 +335,18 @@ SimbodyPlant::SimbodyPlant(const model::RobotDescription& robot, const SimbodyPl
       kp[j] = robot.groups[g].servo_kp;
       kd[j] = robot.groups[g].servo_kd;
     }
-    effort[j] = robot.effort_limits.size() == model.nJoints() ? robot.effort_limits[j] : model.joint(j).effort_limit;
+    if (g >= 0 && setup.profile.joint_friction) {
+      coulomb[j] = robot.groups[g].friction_coulomb_nm;
+      viscous[j] = robot.groups[g].friction_viscous_nms;
+    }
+    effort[j] = robot.effort_limits.size() == n ? robot.effort_limits[j] : model.joint(j).effort_limit;
   }
   I.kp = kp;
   I.kd = kd;
-  auto* contact = new ContactForce(I.matter, I.contacts, I.options);
+  auto* contact = new ContactForce(I.matter, I.contacts, I.ground, I.pushes);
   SimTK::Force::Custom contact_force(I.forces, contact);  // the subsystem owns the implementation
   I.contact_force = contact;
-  auto* servo = new ServoForce(I.matter, I.joint_body, kp, kd, effort);
+  auto* servo = new ServoForce(I.matter, I.joint_body, kp, kd, effort, coulomb, viscous);
   SimTK::Force::Custom servo_force(I.forces, servo);
   I.servo = servo;
   I.system.realizeTopology();
@@ -250,6 +357,12 @@ SimbodyPlant::SimbodyPlant(const model::RobotDescription& robot, const SimbodyPl
   I.integrator->setAccuracy(options.accuracy);
   I.integrator->setMaximumStepSize(options.max_step_s);
   I.stepper = std::make_unique<SimTK::TimeStepper>(I.system, *I.integrator);
+  I.samples.resize(static_cast<std::size_t>(setup.profile.latency_cycles) + 1);
+  for (io::RobotMeasurement& m : I.samples) {
+    m.joint_positions = Eigen::VectorXd::Zero(n);
+    m.joint_velocities = Eigen::VectorXd::Zero(n);
+    m.true_joint_positions = Eigen::VectorXd::Zero(n);
+  }
 }
 
 SimbodyPlant::~SimbodyPlant() = default;
@@ -261,9 +374,21 @@ void SimbodyPlant::reset(const Eigen::Isometry3d& X_WB, const Eigen::VectorXd& s
   for (int j = 0; j < I.model.nJoints(); ++j) I.matter.getMobilizedBody(I.joint_body[j]).setOneQ(state, 0, s[j]);
   I.servo->reference() = s;
   I.stepper->initialize(state);
-  I.start_base_height = X_WB.translation().z();
+  I.start_base_height = X_WB.translation().z() - I.ground.height(X_WB.translation().x(), X_WB.translation().y());
   I.fall = FallState{};
   I.wall_s = 0;
+  // Sensors: the seed's stream starts again; biases first, then the samples' noise.
+  const PlantProfile& p = I.setup.profile;
+  I.rng = Rng(p.seed ^ 0x5e4504ULL);
+  for (int f = 0; f < 2; ++f)
+    for (int k = 0; k < 6; ++k) I.ft_bias[f][k] = I.rng.symmetric(k < 3 ? p.force_torque.force_bias_n : p.force_torque.torque_bias_nm);
+  for (int k = 0; k < 3; ++k) I.gyro_bias[k] = I.rng.symmetric(p.imu.gyro_bias_radps);
+  for (int k = 0; k < 3; ++k) I.accel_bias[k] = I.rng.symmetric(p.imu.accel_bias_mps2);
+  I.imu_hold = io::Imu{};
+  I.next_imu_s = state.getTime();
+  I.newest = 0;
+  I.sample(I.samples[0]);
+  for (std::size_t k = 1; k < I.samples.size(); ++k) I.samples[k] = I.samples[0];
 }
 
 int SimbodyPlant::nJoints() const { return impl_->model.nJoints(); }
@@ -276,49 +401,110 @@ const Eigen::VectorXd& SimbodyPlant::servoKp() const { return impl_->kp; }
 const Eigen::VectorXd& SimbodyPlant::servoKd() const { return impl_->kd; }
 
 std::string SimbodyPlant::describe() const {
-  return fmt::format("Simbody plant: {} bodies, {} joints, {} contact points, {} integrator, accuracy {}",
+  return fmt::format("Simbody plant: {} bodies, {} joints, {} contact points, {} integrator, accuracy {}, profile {}",
                      impl_->model.nBodies(), nJoints(), nContactPoints(), impl_->options.integrator,
-                     impl_->options.accuracy);
+                     impl_->options.accuracy, impl_->setup.profile.name);
 }
+
+Eigen::Vector3d SimbodyPlant::trueComVelocity() const {
+  impl_->system.realize(impl_->state(), SimTK::Stage::Velocity);
+  return toEigen(impl_->matter.calcSystemMassCenterVelocityInGround(impl_->state()));
+}
+long SimbodyPlant::integratorStepsAttempted() const { return impl_->integrator->getNumStepsAttempted(); }
+long SimbodyPlant::integratorStepsTaken() const { return impl_->integrator->getNumStepsTaken(); }
+double SimbodyPlant::plantMass() const { return impl_->matter.calcSystemMass(impl_->state()); }
+double SimbodyPlant::groundHeight(double x, double y) const { return impl_->ground.height(x, y); }
+const PlantSetup& SimbodyPlant::setup() const { return impl_->setup; }
 
 Eigen::Isometry3d SimbodyPlant::trueBasePose() const {
   return toIsometry(impl_->matter.getMobilizedBody(impl_->body_index[0]).getBodyTransform(impl_->state()));
 }
 
-bool SimbodyPlant::read(io::RobotMeasurement& m) {
-  const Impl& I = *impl_;
-  const SimTK::State& s = I.state();
-  I.system.realize(s, SimTK::Stage::Velocity);
+// One sensor sample of the current state, noise and bias included.
+void SimbodyPlant::Impl::sample(io::RobotMeasurement& m) {
+  const SimTK::State& s = state();
+  system.realize(s, SimTK::Stage::Acceleration);
+  const PlantProfile& p = setup.profile;
   m.time_s = s.getTime();
-  for (int j = 0; j < I.model.nJoints(); ++j) {
-    const SimTK::MobilizedBody& mb = I.matter.getMobilizedBody(I.joint_body[j]);
-    m.joint_positions[j] = mb.getOneQ(s, 0);
-    m.joint_velocities[j] = mb.getOneU(s, 0);
+  for (int j = 0; j < model.nJoints(); ++j) {
+    const SimTK::MobilizedBody& mb = matter.getMobilizedBody(joint_body[j]);
+    m.true_joint_positions[j] = mb.getOneQ(s, 0);
+    double q = mb.getOneQ(s, 0) + rng.gaussian(p.encoders.position_noise_rad);
+    if (p.encoders.resolution_rad > 0) q = std::round(q / p.encoders.resolution_rad) * p.encoders.resolution_rad;
+    m.joint_positions[j] = q;
+    m.joint_velocities[j] = mb.getOneU(s, 0) + rng.gaussian(p.encoders.velocity_noise_radps);
   }
   // Foot wrenches, as a six-axis sensor at the sole would measure them.
   io::Wrench* out[2] = {&m.left_foot_wrench, &m.right_foot_wrench};
   for (int f = 0; f < 2; ++f) {
-    const SimTK::MobilizedBody& foot = I.matter.getMobilizedBody(I.body_index[I.foot_body[f]]);
-    const Eigen::Isometry3d X_WS = toIsometry(foot.getBodyTransform(s)) * I.X_foot_sole[f];
+    const SimTK::MobilizedBody& foot = matter.getMobilizedBody(body_index[foot_body[f]]);
+    const Eigen::Isometry3d X_WS = toIsometry(foot.getBodyTransform(s)) * X_foot_sole[f];
     Eigen::Vector3d force = Eigen::Vector3d::Zero(), torque = Eigen::Vector3d::Zero();
-    for (const ContactPoint& c : I.contacts) {
+    for (const ContactPoint& c : contacts) {
       if (c.foot != f) continue;
-      const SimTK::Vec3 p = foot.findStationLocationInGround(s, c.station);
-      const Eigen::Vector3d F = toEigen(groundForce(p, foot.findStationVelocityInGround(s, c.station), I.options));
+      const SimTK::Vec3 pt = foot.findStationLocationInGround(s, c.station);
+      const Eigen::Vector3d F = toEigen(ground.force(pt, foot.findStationVelocityInGround(s, c.station)));
       force += F;
-      torque += (toEigen(p) - X_WS.translation()).cross(F);
+      torque += (toEigen(pt) - X_WS.translation()).cross(F);
     }
-    out[f]->head<3>() = X_WS.linear().transpose() * force;
-    out[f]->tail<3>() = X_WS.linear().transpose() * torque;
+    io::Wrench& w = *out[f];
+    w.head<3>() = X_WS.linear().transpose() * force;
+    w.tail<3>() = X_WS.linear().transpose() * torque;
+    for (int k = 0; k < 6; ++k) {
+      const double range = k < 3 ? p.force_torque.force_range_n : p.force_torque.torque_range_nm;
+      const double noise = rng.gaussian(k < 3 ? p.force_torque.force_noise_n : p.force_torque.torque_noise_nm);
+      w[k] = std::clamp(w[k] + ft_bias[f][k] + noise, -range, range);
+    }
   }
+  // The IMU: a new sample when its period has passed, else the last one again.
+  if (p.imu.enabled && m.time_s >= next_imu_s - 1e-9) {
+    const SimTK::MobilizedBody& base = matter.getMobilizedBody(body_index[0]);
+    const Eigen::Matrix3d R_WB = toIsometry(base.getBodyTransform(s)).linear();
+    Eigen::Vector3d noise;
+    for (int k = 0; k < 3; ++k) noise[k] = rng.gaussian(p.imu.orientation_noise_rad);
+    const Eigen::Matrix3d R_noise =
+        noise.norm() > 0 ? Eigen::AngleAxisd(noise.norm(), noise.normalized()).toRotationMatrix() : Eigen::Matrix3d::Identity();
+    imu_hold.valid = true;
+    imu_hold.time_s = m.time_s;
+    imu_hold.orientation_WB = Eigen::Quaterniond(R_WB * R_noise).normalized();
+    const Eigen::Vector3d w_W = toEigen(base.getBodyAngularVelocity(s));
+    const Eigen::Vector3d a_W = toEigen(base.getBodyOriginAcceleration(s));
+    const Eigen::Vector3d g_W(0, 0, -options.gravity_mps2);
+    for (int k = 0; k < 3; ++k) noise[k] = rng.gaussian(p.imu.gyro_noise_radps);
+    imu_hold.angular_velocity_B = R_WB.transpose() * w_W + gyro_bias + noise;
+    for (int k = 0; k < 3; ++k) noise[k] = rng.gaussian(p.imu.accel_noise_mps2);
+    imu_hold.specific_force_B = R_WB.transpose() * (a_W - g_W) + accel_bias + noise;
+    next_imu_s = p.imu.rate_hz > 0 ? std::max(next_imu_s + 1.0 / p.imu.rate_hz, m.time_s + 1e-9) : m.time_s;
+  }
+  m.imu = imu_hold;
   m.has_ground_truth = true;
-  m.true_X_WB = trueBasePose();
+  m.true_X_WB = toIsometry(matter.getMobilizedBody(body_index[0]).getBodyTransform(s));
+}
+
+bool SimbodyPlant::read(io::RobotMeasurement& m) {
+  const Impl& I = *impl_;
+  // The sample latency_cycles old (the ring holds latency + 1); the ground truth is the current state.
+  const std::size_t n = I.samples.size();
+  const io::RobotMeasurement& src = I.samples[(static_cast<std::size_t>(I.newest) + 1) % n];
+  m.time_s = src.time_s;
+  m.joint_positions = src.joint_positions;
+  m.joint_velocities = src.joint_velocities;
+  m.left_foot_wrench = src.left_foot_wrench;
+  m.right_foot_wrench = src.right_foot_wrench;
+  m.imu = src.imu;
+  m.has_ground_truth = true;
+  m.true_X_WB = src.true_X_WB;  // the truth when the sample was taken
+  m.true_joint_positions = src.true_joint_positions;  // sized once, on the first read
   return true;
 }
 
 bool SimbodyPlant::writePositionReferences(const Eigen::Ref<const Eigen::VectorXd>& q_ref) {
   if (q_ref.size() != nJoints() || !q_ref.allFinite()) return false;
   impl_->servo->reference() = q_ref;
+  // The references live outside the State, so the integrator's advanced state still caches the servo
+  // torques of the old ones, and its next step would start from those derivatives (measured in
+  // SimbodyPlant.FirstStepUsesTheNewReferences). Dropping the cached forces makes it recompute them.
+  impl_->integrator->updAdvancedState().invalidateAllCacheAtOrAbove(SimTK::Stage::Dynamics);
   return true;
 }
 
@@ -331,9 +517,12 @@ void SimbodyPlant::waitForNextCycle() {
   const auto t0 = std::chrono::steady_clock::now();
   I.stepper->stepTo(I.state().getTime() + I.options.period_s);
   I.wall_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  I.newest = (I.newest + 1) % static_cast<int>(I.samples.size());
+  I.sample(I.samples[static_cast<std::size_t>(I.newest)]);
   if (I.fall.fallen) return;
   const SimTK::State& s = I.state();
-  const double z = I.matter.getMobilizedBody(I.body_index[0]).getBodyOriginLocation(s)[2];
+  const SimTK::Vec3 base_p = I.matter.getMobilizedBody(I.body_index[0]).getBodyOriginLocation(s);
+  const double z = base_p[2] - I.ground.height(base_p[0], base_p[1]);
   if (z < I.options.fall_height_ratio * I.start_base_height) {
     I.fall = {true, s.getTime(), fmt::format("base height {:.3f} m < {:.0f}% of {:.3f} m", z,
                                              100 * I.options.fall_height_ratio, I.start_base_height)};
@@ -341,8 +530,8 @@ void SimbodyPlant::waitForNextCycle() {
   }
   for (int b : I.non_foot_bodies) {
     const SimTK::MobilizedBody& mb = I.matter.getMobilizedBody(I.body_index[b]);
-    const double zo = mb.getBodyOriginLocation(s)[2];
-    const double zc = mb.findStationLocationInGround(s, toVec3(I.model.body(b).com_B))[2];
+    const SimTK::Vec3 po = mb.getBodyOriginLocation(s), pc = mb.findStationLocationInGround(s, toVec3(I.com[b]));
+    const double zo = po[2] - I.ground.height(po[0], po[1]), zc = pc[2] - I.ground.height(pc[0], pc[1]);
     if (std::min(zo, zc) < I.options.body_ground_clearance_m) {
       I.fall = {true, s.getTime(), fmt::format("body '{}' touches the ground", I.model.body(b).name)};
       return;

@@ -1,9 +1,13 @@
 #pragma once
-// The simulated robot: a Simbody multibody system built from the merged RobotModel, with joint
-// position servos (PD, gains from the robot TOML's joint groups, torque-limited by the URDF efforts with
-// placeholders capped), compliant point contact between the corners of the robot description's sole
-// rectangles and a flat ground (z = 0 in W), and measurements like a real robot's. It implements
-// io::RobotInterface, so the controller cannot tell it from hardware. Simbody stays behind a pimpl.
+// The simulated robot: a Simbody multibody system built from its own copy of the URDF-built RobotModel
+// (inertial parameters perturbed by the plant profile's seeded model mismatch, so the controller's model
+// is not the plant's), with joint position servos (PD, gains from the robot TOML's joint groups,
+// torque-limited by the URDF efforts with placeholders capped, optional per-group joint friction),
+// compliant point contact between the corners of the robot description's sole rectangles and the
+// terrain (flat z = 0 in W by default; slope, step, soft ground), scheduled pushes, and sensors like a
+// real robot's (quantised noisy encoders, biased noisy F/T sensors at the soles, a base IMU at its own
+// rate, a latency of whole control cycles). It implements io::RobotInterface, so the controller cannot
+// tell it from hardware. Simbody stays behind a pimpl.
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <map>
@@ -12,6 +16,7 @@
 
 #include "io/robot_interface.hpp"
 #include "model/robot_description.hpp"
+#include "sim/plant_profile.hpp"
 
 namespace telewalk::io {
 class ConfigTable;
@@ -48,10 +53,13 @@ class SimbodyPlant final : public io::RobotInterface {
  public:
   /// The feet touch the ground at the corners of robot.contact's sole rectangles. Keeps a reference
   /// to robot.model (it must outlive the plant).
-  SimbodyPlant(const model::RobotDescription& robot, const SimbodyPlantOptions& options);
+  /// `setup`: profile, terrain and pushes (default: the ideal plant on flat rigid ground).
+  SimbodyPlant(const model::RobotDescription& robot, const SimbodyPlantOptions& options,
+               const PlantSetup& setup = {});
   ~SimbodyPlant() override;
 
-  /// Places the robot at base pose X_WB with joints s, at rest; servo references = s.
+  /// Places the robot at base pose X_WB with joints s, at rest; servo references = s. The sensor
+  /// pipeline restarts (latency buffer filled with the first sample, seeded noise from the start).
   void reset(const Eigen::Isometry3d& X_WB, const Eigen::VectorXd& s);
 
   int nJoints() const override;
@@ -72,9 +80,19 @@ class SimbodyPlant final : public io::RobotInterface {
   /// Checked at every cycle; latched once fallen.
   const FallState& fallState() const;
   double time() const;
+  /// Integrator steps attempted and taken since reset (attempted - taken: rejected by error control).
+  long integratorStepsAttempted() const;
+  long integratorStepsTaken() const;
   /// Wall-clock seconds spent integrating so far (for the real-time factor).
   double integrationWallSeconds() const;
   Eigen::Isometry3d trueBasePose() const;
+  /// Velocity [m/s] of the simulated robot's centre of mass, in W.
+  Eigen::Vector3d trueComVelocity() const;
+  /// Total mass [kg] of the simulated bodies (differs from the model's under a model mismatch).
+  double plantMass() const;
+  /// Ground height [m] under (x, y) in W.
+  double groundHeight(double x, double y) const;
+  const PlantSetup& setup() const;
   int nContactPoints() const;
   /// Servo gains per joint, as used.
   const Eigen::VectorXd& servoKp() const;

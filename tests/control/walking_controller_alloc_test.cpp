@@ -1,6 +1,6 @@
 // The control cycle (odometry, trajectory, simplified model, whole-body QP) allocates nothing, standing
 // and walking. The robot is replaced by perfect position tracking: the measured joints are the
-// previous references, the feet carry half the weight each.
+// previous references, the feet in contact in the plan carry the weight.
 #include <gtest/gtest.h>
 
 #include "control/walking_controller.hpp"
@@ -36,6 +36,11 @@ TEST(WalkingControllerAlloc, StepDoesNotAllocate) {
       m.time_s += dt;
       m.joint_velocities = (q_ref - m.joint_positions) / dt;
       m.joint_positions = q_ref;
+      // The feet the plan has on the ground carry the weight (the contact detector reads these).
+      const bool* on = ctl.telemetry().feet_contact;
+      const int n_on = (on[0] ? 1 : 0) + (on[1] ? 1 : 0);
+      m.left_foot_wrench[2] = on[0] ? weight / n_on : 0.0;
+      m.right_foot_wrench[2] = on[1] ? weight / n_on : 0.0;
     }
   };
   run(20);  // first solves may size the solver's workspace

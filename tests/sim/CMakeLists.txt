@@ -16,3 +16,7 @@ telewalk_add_test(NAME sim_simbody_plant_test SOURCES simbody_plant_test.cpp
                   LIBS telewalk_sim telewalk_model LABELS unit)
 add_dependencies(sim_simbody_plant_test icub_realistic_urdf)
 target_compile_definitions(sim_simbody_plant_test PRIVATE TELEWALK_REALISTIC_URDF="${_variant}")
+
+# Issue 14: the plant profile (mismatch, sensors, latency, terrain, pushes) and the first step's torques.
+telewalk_add_test(NAME sim_plant_profile_test SOURCES plant_profile_test.cpp
+                  LIBS telewalk_sim telewalk_model LABELS unit)

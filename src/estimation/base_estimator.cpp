@@ -1,0 +1,130 @@
+#include "estimation/base_estimator.hpp"
+
+#include <Eigen/LU>
+
+#include "io/config.hpp"
+#include "model/stance.hpp"
+
+namespace telewalk::estimation {
+
+namespace {
+
+Eigen::Matrix3d expSo3(const Eigen::Vector3d& w) {
+  const double a = w.norm();
+  if (a < 1e-12) return Eigen::Matrix3d::Identity() + model::skew(w);
+  return Eigen::AngleAxisd(a, w / a).toRotationMatrix();
+}
+
+Eigen::Vector3d logSo3(const Eigen::Matrix3d& R) {
+  const Eigen::AngleAxisd aa(R);
+  return aa.angle() * aa.axis();
+}
+
+}  // namespace
+
+const char* sourceName(BaseEstimatorOptions::Source s) {
+  return s == BaseEstimatorOptions::Source::Plan ? "plan" : "imu-kinematics";
+}
+
+BaseEstimatorOptions BaseEstimatorOptions::fromConfig(const io::ConfigTable& t) {
+  t.rejectUnknownKeys({"source", "orientation_gain"});
+  BaseEstimatorOptions o;
+  o.source = t.getChoice("source", "imu-kinematics", {"imu-kinematics", "plan"}) == "plan" ? Source::Plan
+                                                                                            : Source::ImuKinematics;
+  o.orientation_gain = t.getDouble("orientation_gain", o.orientation_gain, io::Range{0.0, 1e3});
+  return o;
+}
+
+BaseEstimator::BaseEstimator(const model::RobotDescription& robot, const BaseEstimatorOptions& options)
+    : robot_(robot), options_(options), data_(robot.model), nu_(Eigen::VectorXd::Zero(robot.model.nv())),
+      J_(6, robot.model.nv()) {}
+
+void BaseEstimator::reset(const Eigen::Ref<const Eigen::VectorXd>& s, int stance, const Eigen::Isometry3d& X_W_sole) {
+  stance_ = stance;
+  X_W_anchor_ = X_W_sole;
+  X_WB_ = model::basePoseFromFrame(robot_.model, data_, s, soleFrame(stance), X_W_sole);
+  nu_.setZero();
+  stance_switches_ = 0;
+  have_orientation_ = false;
+  last_imu_time_s_ = -1;
+}
+
+void BaseEstimator::update(const io::RobotMeasurement& m, const bool contact[2],
+                           const Eigen::Isometry3d X_W_plan_sole[2], double dt_s) {
+  const model::RobotModel& model = robot_.model;
+  const auto& s = m.joint_positions;
+  const int n = model.nJoints();
+  // Stance: the one foot in contact; in double (or no) support the previous stance foot stays.
+  int stance = stance_;
+  if (contact[0] != contact[1]) stance = contact[0] ? 0 : 1;
+  if (options_.source == BaseEstimatorOptions::Source::Plan) {
+    if (stance != stance_) ++stance_switches_;
+    stance_ = stance;
+  }
+  const int sole = soleFrame(stance_);
+  if (options_.source == BaseEstimatorOptions::Source::Plan) {
+    X_WB_ = model::basePoseFromFrame(model, data_, s, sole, X_W_plan_sole[stance_]);
+    model::frameJacobian(model, data_, sole, J_);
+    nu_.tail(n) = m.joint_velocities;
+    Eigen::Matrix<double, 6, 1> rhs;
+    rhs.noalias() = -J_.rightCols(n) * m.joint_velocities;
+    const Eigen::Matrix<double, 6, 6> Jb = J_.leftCols<6>();  // fixed size: the LU allocates nothing
+    nu_.head<6>() = Jb.partialPivLu().solve(rhs);
+    return;
+  }
+
+  // Orientation: integrate the gyroscope, pull towards the IMU's orientation.
+  const bool imu = m.imu.valid && m.imu.orientation_WB.coeffs().allFinite() && m.imu.angular_velocity_B.allFinite();
+  Eigen::Matrix3d R = X_WB_.linear();
+  if (imu) {
+    const Eigen::Matrix3d R_imu = m.imu.orientation_WB.normalized().toRotationMatrix();
+    if (!have_orientation_) {
+      R = R_imu;
+      have_orientation_ = true;
+    } else {
+      R = R * expSo3(m.imu.angular_velocity_B * dt_s);
+      if (m.imu.time_s != last_imu_time_s_) {
+        const double k = std::min(1.0, options_.orientation_gain * dt_s);
+        R = R * expSo3(k * logSo3(R.transpose() * R_imu));
+      }
+    }
+    last_imu_time_s_ = m.imu.time_s;
+  } else {
+    // No IMU: the stance sole keeps its orientation.
+    model::forwardKinematics(model, data_, Eigen::Isometry3d::Identity(), s);
+    R = X_W_anchor_.linear() * model::framePose(model, data_, sole).linear().transpose();
+  }
+  // Position: the stance sole at its anchor.
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.linear() = R;
+  model::forwardKinematics(model, data_, X, s);
+  X.translation() = X_W_anchor_.translation() - model::framePose(model, data_, sole).translation();
+  X_WB_ = X;
+  model::forwardKinematics(model, data_, X_WB_, s);
+
+  // Velocity: the stance sole at rest. Linear rows of its Jacobian: v_B + J_w omega + J_s s_dot = 0.
+  model::frameJacobian(model, data_, sole, J_);
+  // A stance change takes effect now: this cycle's base still stood on the old stance sole, and the new
+  // one is held where this estimate puts it.
+  if (stance != stance_) {
+    ++stance_switches_;
+    stance_ = stance;
+    X_W_anchor_ = model::framePose(model, data_, soleFrame(stance_));
+  }
+  nu_.tail(n) = m.joint_velocities;
+  if (imu) {
+    const Eigen::Vector3d omega = R * m.imu.angular_velocity_B;
+    Eigen::Vector3d v;
+    v.noalias() = -J_.block(0, 6, 3, n) * m.joint_velocities;
+    v.noalias() -= J_.block<3, 3>(0, 3) * omega;
+    nu_.head<3>() = v;
+    nu_.segment<3>(3) = omega;
+  } else {
+    Eigen::Matrix<double, 6, 1> rhs;
+    rhs.noalias() = -J_.rightCols(n) * m.joint_velocities;
+    const Eigen::Matrix<double, 6, 6> Jb = J_.leftCols<6>();  // fixed size: the LU allocates nothing
+    nu_.head<6>() = Jb.partialPivLu().solve(rhs);
+  }
+}
+
+}  // namespace telewalk::estimation

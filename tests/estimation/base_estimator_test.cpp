@@ -1,0 +1,115 @@
+// The base estimator against kinematic ground truth: it sees a foot roll the plan cannot, holds the
+// stance sole where it was at a stance change, and falls back to the kinematics without an IMU.
+#include <gtest/gtest.h>
+
+#include <limits>
+
+#include "estimation/base_estimator.hpp"
+#include "model/stance.hpp"
+
+namespace telewalk::estimation {
+namespace {
+
+struct Fixture {
+  model::RobotDescription robot = model::RobotDescription::load(TELEWALK_SOURCE_DIR "/models/icub/robot.toml");
+  model::RobotData data{robot.model};
+  Eigen::Isometry3d X_WB0;
+  io::RobotMeasurement m;
+  Eigen::Isometry3d plan[2];
+  Fixture() {
+    X_WB0 = model::basePoseFromFrame(robot.model, data, robot.home_posture, robot.frames.left_sole,
+                                     Eigen::Isometry3d::Identity());
+    plan[0] = Eigen::Isometry3d::Identity();
+    plan[1] = model::framePose(robot.model, data, robot.frames.right_sole);
+    m.joint_positions = robot.home_posture;
+    m.joint_velocities = Eigen::VectorXd::Zero(robot.model.nJoints());
+  }
+  void imuAt(const Eigen::Isometry3d& X_WB, double t) {
+    m.imu.valid = true;
+    m.imu.time_s = t;
+    m.imu.orientation_WB = Eigen::Quaterniond(X_WB.linear());
+    m.imu.angular_velocity_B.setZero();
+  }
+};
+
+TEST(BaseEstimator, SeesAFootRollThatThePlanCannot) {
+  // The whole robot rolled by 3 deg about the left sole's origin (on its edge, say).
+  Fixture f;
+  const Eigen::Isometry3d roll(Eigen::AngleAxisd(3 * M_PI / 180, Eigen::Vector3d::UnitX()));
+  const Eigen::Isometry3d X_true = roll * f.X_WB0;
+  const bool contact[2] = {true, false};
+  BaseEstimatorOptions imu_opt, plan_opt;
+  plan_opt.source = BaseEstimatorOptions::Source::Plan;
+  BaseEstimator imu(f.robot, imu_opt), plan(f.robot, plan_opt);
+  for (BaseEstimator* e : {&imu, &plan}) e->reset(f.m.joint_positions, 0, Eigen::Isometry3d::Identity());
+  for (int k = 0; k < 5; ++k) {
+    f.imuAt(X_true, 0.01 * k);
+    imu.update(f.m, contact, f.plan, 0.01);
+    plan.update(f.m, contact, f.plan, 0.01);
+  }
+  const double e_imu = (imu.basePose().translation() - X_true.translation()).norm();
+  const double e_plan = (plan.basePose().translation() - X_true.translation()).norm();
+  EXPECT_LT(e_imu, 1e-9);
+  EXPECT_LT(Eigen::AngleAxisd(imu.basePose().linear().transpose() * X_true.linear()).angle(), 1e-9);
+  EXPECT_GT(e_plan, 0.02);  // 3 deg at the pelvis height
+}
+
+TEST(BaseEstimator, HoldsTheNewStanceSoleWhereItWasAtTheSwitch) {
+  Fixture f;
+  BaseEstimator e(f.robot, {});
+  e.reset(f.m.joint_positions, 0, Eigen::Isometry3d::Identity());
+  const bool both[2] = {true, true}, right[2] = {false, true}, left[2] = {true, false};
+  f.imuAt(f.X_WB0, 0);
+  e.update(f.m, both, f.plan, 0.01);
+  EXPECT_EQ(e.stance(), 0);
+  EXPECT_LT((e.basePose().translation() - f.X_WB0.translation()).norm(), 1e-9);
+  // Left lifts: the right sole becomes the stance, anchored where the estimate has it.
+  e.update(f.m, right, f.plan, 0.01);
+  EXPECT_EQ(e.stance(), 1);
+  EXPECT_EQ(e.stanceSwitches(), 1);
+  const Eigen::Vector3d p_right = f.plan[1].translation();
+  // The left leg swings (hip pitch): the base stays, since the right sole holds it.
+  f.m.joint_positions[f.robot.model.jointIndex("l_hip_pitch")] += 0.3;
+  e.update(f.m, right, f.plan, 0.01);
+  EXPECT_LT((e.basePose().translation() - f.X_WB0.translation()).norm(), 1e-9);
+  EXPECT_LT((model::framePose(f.robot.model, e.data(), f.robot.frames.right_sole).translation() - p_right).norm(), 1e-9);
+  // Double support again: the right stays the stance foot; then the right lifts.
+  e.update(f.m, both, f.plan, 0.01);
+  EXPECT_EQ(e.stance(), 1);
+  e.update(f.m, left, f.plan, 0.01);
+  EXPECT_EQ(e.stance(), 0);
+  EXPECT_EQ(e.stanceSwitches(), 2);
+}
+
+TEST(BaseEstimator, VelocityFromTheStanceSoleAtRestAndTheGyroscope) {
+  // Joint velocities that only tilt the body over a fixed left sole: with the IMU's angular velocity
+  // consistent, the base velocity is that of the kinematics.
+  Fixture f;
+  BaseEstimator with_imu(f.robot, {}), without(f.robot, {});
+  for (BaseEstimator* e : {&with_imu, &without}) e->reset(f.m.joint_positions, 0, Eigen::Isometry3d::Identity());
+  const bool contact[2] = {true, false};
+  f.m.joint_velocities[f.robot.model.jointIndex("l_ankle_pitch")] = 0.2;
+  without.update(f.m, contact, f.plan, 0.01);  // no IMU: the 6-D kinematic solve
+  const Eigen::Vector3d omega_W = without.velocity().segment<3>(3);
+  f.imuAt(without.basePose(), 0.0);
+  f.m.imu.angular_velocity_B = without.basePose().linear().transpose() * omega_W;
+  with_imu.update(f.m, contact, f.plan, 0.01);
+  EXPECT_GT(omega_W.norm(), 0.1);
+  EXPECT_LT((with_imu.velocity().head<6>() - without.velocity().head<6>()).norm(), 1e-9);
+}
+
+TEST(BaseEstimator, NonFiniteImuFallsBackToTheKinematics) {
+  Fixture f;
+  BaseEstimator e(f.robot, {});
+  e.reset(f.m.joint_positions, 0, Eigen::Isometry3d::Identity());
+  const bool contact[2] = {true, true};
+  f.imuAt(f.X_WB0, 0);
+  f.m.imu.orientation_WB.coeffs()[0] = std::numeric_limits<double>::quiet_NaN();
+  e.update(f.m, contact, f.plan, 0.01);
+  EXPECT_TRUE(e.basePose().matrix().allFinite());
+  EXPECT_TRUE(e.velocity().allFinite());
+  EXPECT_LT((e.basePose().translation() - f.X_WB0.translation()).norm(), 1e-9);
+}
+
+}  // namespace
+}  // namespace telewalk::estimation
