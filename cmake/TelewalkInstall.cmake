@@ -6,7 +6,7 @@
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 
-set(TELEWALK_LAYERS io model trajectory control teleop sim runtime)
+set(TELEWALK_LAYERS io model trajectory estimation control teleop sim runtime)
 set(_targets telewalk_solvers)
 foreach(layer ${TELEWALK_LAYERS})
   if(TARGET telewalk_${layer})

@@ -39,7 +39,7 @@ void addPlantCommands(CLI::App& app, int& exit_code) {
         runtime::writePlantServerJson(s, w);
         fmt::print("{}\n", w.str());
       } else {
-        fmt::print("plant summary ({} at {})\n", s.robot, s.address);
+        fmt::print("plant summary ({} at {}, {} profile)\n", s.robot, s.address, s.profile);
         if (!s.controller_seen) {
           fmt::print("  no controller answered\n");
         } else {

@@ -11,6 +11,7 @@ void printSummary(const WalkSummary& s) {
   fmt::print("walk summary ({} solver, {:.2f} s simulated, {} cycles at {:.0f} Hz)\n", s.solver, s.simulated_s, s.cycles,
              1.0 / s.period_s);
   if (!s.robot.empty()) fmt::print("  robot                {} (CoM height {:.3f} m)\n", s.robot, s.com_height_m);
+  if (!s.plant_profile.empty()) fmt::print("  plant profile        {}\n", s.plant_profile);
   for (const std::string& w : s.warnings) fmt::print("  warning              {}\n", w);
   if (s.fell)
     fmt::print("  fell                 yes, at {:.2f} s ({})\n", s.fall_time_s, s.fall_reason);
@@ -21,6 +22,10 @@ void printSummary(const WalkSummary& s) {
   if (s.has_goal)
     fmt::print("  final pose error     {:.3f} m, {:.1f} deg\n", s.final_position_error_m, s.final_yaw_error_deg);
   fmt::print("  steps                {}\n", s.steps);
+  fmt::print("  base estimate        {}: drift {:.4f} m at the end, {:.4f} m max (against ground truth)\n",
+             s.base_estimator, s.estimate_drift_final_m, s.estimate_drift_max_m);
+  fmt::print("  contact switches     {} from the foot sensors, {} in the plan\n", s.sensor_contact_switches,
+             s.plan_contact_switches);
   fmt::print("  CoM tracking RMS     {:.4f} m\n", s.com_rms_m);
   fmt::print("  feet tracking RMS    {:.4f} m\n", s.feet_rms_m);
   fmt::print("  hand tracking RMS    left {:.4f} m / {:.2f} deg, right {:.4f} m / {:.2f} deg\n", s.hand_position_rms_m[0],

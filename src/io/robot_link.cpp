@@ -163,6 +163,7 @@ bool RemoteRobot::read(RobotMeasurement& m) {
     m.joint_velocities = scratch_m_.joint_velocities;
     m.left_foot_wrench = scratch_m_.left_foot_wrench;
     m.right_foot_wrench = scratch_m_.right_foot_wrench;
+    m.imu = scratch_m_.imu;
     m.has_ground_truth = scratch_m_.has_ground_truth;
     m.true_X_WB = scratch_m_.true_X_WB;
     last_header_ = scratch_header_;

@@ -90,7 +90,9 @@ void encodeMeasurement(const RobotMeasurement& m, const MeasurementHeader& h, st
   std::uint8_t* p = out.data();
   putHeader(p, RobotMessageType::Measurement, size, n, h.sequence, h.timestamp_ns);
   put<double>(p, m.time_s);
-  put<std::uint32_t>(p, h.flags);
+  const std::uint32_t flags = (h.flags & ~(kFlagGroundTruth | kFlagImu)) | (m.has_ground_truth ? kFlagGroundTruth : 0u) |
+                              (m.imu.valid ? kFlagImu : 0u);
+  put<std::uint32_t>(p, flags);
   put<std::uint32_t>(p, 0);
   for (int i = 0; i < n; ++i) put<double>(p, m.joint_positions[i]);
   for (int i = 0; i < n; ++i) put<double>(p, i < m.joint_velocities.size() ? m.joint_velocities[i] : 0.0);
@@ -102,12 +104,13 @@ void encodeMeasurement(const RobotMeasurement& m, const MeasurementHeader& h, st
   put<double>(p, q.x());
   put<double>(p, q.y());
   put<double>(p, q.z());
-  put<double>(p, h.imu.orientation.w());
-  put<double>(p, h.imu.orientation.x());
-  put<double>(p, h.imu.orientation.y());
-  put<double>(p, h.imu.orientation.z());
-  for (int i = 0; i < 3; ++i) put<double>(p, h.imu.angular_velocity[i]);
-  for (int i = 0; i < 3; ++i) put<double>(p, h.imu.acceleration[i]);
+  put<double>(p, m.imu.time_s);
+  put<double>(p, m.imu.orientation_WB.w());
+  put<double>(p, m.imu.orientation_WB.x());
+  put<double>(p, m.imu.orientation_WB.y());
+  put<double>(p, m.imu.orientation_WB.z());
+  for (int i = 0; i < 3; ++i) put<double>(p, m.imu.angular_velocity_B[i]);
+  for (int i = 0; i < 3; ++i) put<double>(p, m.imu.specific_force_B[i]);
   putCrc(out);
 }
 
@@ -154,12 +157,15 @@ ProtocolError decodeMeasurement(const std::uint8_t* data, std::size_t size, int 
     m.true_X_WB.translation() = t;
     if (q.norm() > 0.5) m.true_X_WB.linear() = q.normalized().toRotationMatrix();
   }
-  double iv[10];
+  double iv[11];
   for (double& x : iv) x = get<double>(p);
-  h.imu.orientation = Eigen::Quaterniond(iv[0], iv[1], iv[2], iv[3]);
-  if (h.imu.orientation.norm() > 0.5) h.imu.orientation.normalize();
-  h.imu.angular_velocity = Eigen::Vector3d(iv[4], iv[5], iv[6]);
-  h.imu.acceleration = Eigen::Vector3d(iv[7], iv[8], iv[9]);
+  const Eigen::Quaterniond q_imu(iv[1], iv[2], iv[3], iv[4]);
+  // An IMU sample with a degenerate orientation is not a sample.
+  m.imu.valid = (h.flags & kFlagImu) != 0 && q_imu.norm() > 0.5;
+  m.imu.time_s = iv[0];
+  m.imu.orientation_WB = m.imu.valid ? q_imu.normalized() : Eigen::Quaterniond::Identity();
+  m.imu.angular_velocity_B = Eigen::Vector3d(iv[5], iv[6], iv[7]);
+  m.imu.specific_force_B = Eigen::Vector3d(iv[8], iv[9], iv[10]);
   return ProtocolError::None;
 }
 

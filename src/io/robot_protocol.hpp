@@ -26,16 +26,17 @@
 //   40     4     flags (below)
 //   44     4     reserved, 0
 //   48     ...   body
-// Measurement body (n joints), kMeasurementSize(n) = 48 + 16 n + 96 + 56 + 80 + 4 bytes:
+// Measurement body (n joints), kMeasurementSize(n) = 48 + 16 n + 96 + 56 + 88 + 4 bytes:
 //   48           joint positions [rad], n doubles
 //   48 + 8n      joint velocities [rad/s], n doubles
 //   48 + 16n     left foot wrench (force [N], torque [N m]) by the ground on the foot, sole frame, 6 doubles
 //   96 + 16n     right foot wrench, 6 doubles
 //   144 + 16n    true base pose (evaluation only; valid with kFlagGroundTruth): position [m] x y z,
 //                orientation quaternion w x y z, 7 doubles
-//   200 + 16n    IMU (valid with kFlagImu): orientation quaternion w x y z of the base in the world,
-//                angular velocity [rad/s] (base frame), proper acceleration [m/s^2] (base frame), 10 doubles
-//   280 + 16n    CRC-32
+//   200 + 16n    IMU (valid with kFlagImu): sample time [s] (robot clock; a slower IMU repeats samples),
+//                orientation quaternion w x y z of the base in the world, angular velocity [rad/s] and
+//                specific force (a - g) [m/s^2] in the base frame, 11 doubles
+//   288 + 16n    CRC-32
 // Reference body, kReferenceSize(n) = 48 + 8 n + 4 bytes:
 //   48           joint position references [rad], n doubles
 //   48 + 8n      CRC-32
@@ -68,26 +69,20 @@ inline constexpr std::uint32_t kFlagImu = 1u << 2;
 inline constexpr std::uint32_t kFlagControllerLost = 1u << 3;
 inline constexpr std::uint32_t kFlagHold = 1u << 0;
 
-constexpr std::size_t kMeasurementSize(int n) { return kProtocolHeaderSize + 16 * static_cast<std::size_t>(n) + 96 + 56 + 80 + 4; }
+constexpr std::size_t kMeasurementSize(int n) { return kProtocolHeaderSize + 16 * static_cast<std::size_t>(n) + 96 + 56 + 88 + 4; }
 constexpr std::size_t kReferenceSize(int n) { return kProtocolHeaderSize + 8 * static_cast<std::size_t>(n) + 4; }
 
 /// Why a message was refused.
 enum class ProtocolError { None, Size, Magic, Version, Type, JointCount, Checksum, NonFinite, Count };
 const char* toString(ProtocolError e);
 
-/// The IMU part of a measurement as the protocol carries it.
-struct ProtocolImu {
-  Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();
-  Eigen::Vector3d angular_velocity = Eigen::Vector3d::Zero();
-  Eigen::Vector3d acceleration = Eigen::Vector3d::Zero();
-};
-
-/// A measurement message's header fields besides the RobotMeasurement itself.
+/// A measurement message's header fields besides the RobotMeasurement itself. The encoder sets the
+/// ground-truth and IMU bits from the measurement (has_ground_truth, imu.valid); the others are the
+/// caller's.
 struct MeasurementHeader {
   std::uint64_t sequence = 0;
   std::int64_t timestamp_ns = 0;
   std::uint32_t flags = 0;
-  ProtocolImu imu;
 };
 
 struct ReferenceHeader {

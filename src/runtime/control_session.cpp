@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include "estimation/base_estimator.hpp"
 #include "model/stance.hpp"
 
 namespace telewalk::runtime {
@@ -12,6 +13,8 @@ ControlSession::ControlSession(SimulatedRobotConfig& cfg, const RobotConnection&
   start_summary_.robot = robot_.name;
   start_summary_.com_height_m = cfg.controller.layers.trajectory.dcm.com_height;
   start_summary_.warnings = cfg.warnings;
+  start_summary_.plant_profile = connection.remote() ? std::string("remote robot") : cfg.plant.profile.name;
+  start_summary_.base_estimator = estimation::sourceName(cfg.controller.base_estimator.source);
   const int n = robot_.model.nJoints();
   m_.joint_positions.resize(n);
   m_.joint_velocities.resize(n);
@@ -32,7 +35,7 @@ ControlSession::ControlSession(SimulatedRobotConfig& cfg, const RobotConnection&
                                            connection.address, connection.connect_timeout_s, connection.address));
     if (m_.has_ground_truth) X_WB0_ = m_.true_X_WB;
   } else {
-    plant_ = std::make_unique<sim::SimbodyPlant>(robot_, cfg.sim);
+    plant_ = std::make_unique<sim::SimbodyPlant>(robot_, cfg.sim, cfg.plant);
     robot_if_ = plant_.get();
     plant_->reset(X_WB0_, robot_.home_posture);
     plant_->read(m_);

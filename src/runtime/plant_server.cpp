@@ -22,7 +22,7 @@ PlantServerSummary runPlantServer(const PlantServerOptions& options) {
   const int n = robot.model.nJoints();
   const double period = cfg.period_s;
 
-  sim::SimbodyPlant plant(robot, cfg.sim);
+  sim::SimbodyPlant plant(robot, cfg.sim, cfg.plant);
   model::RobotData data(robot.model);
   plant.reset(model::basePoseFromFrame(robot.model, data, robot.home_posture, robot.frames.left_sole,
                                        Eigen::Isometry3d::Identity()),
@@ -31,6 +31,7 @@ PlantServerSummary runPlantServer(const PlantServerOptions& options) {
   PlantServerSummary s;
   s.robot = robot.name;
   s.address = options.address;
+  s.profile = cfg.plant.profile.name;
   io::RobotMeasurement m;
   m.joint_positions.resize(n);
   m.joint_velocities.resize(n);
@@ -109,6 +110,7 @@ void writePlantServerJson(const PlantServerSummary& s, io::JsonWriter& w) {
   w.beginObject();
   w.field("robot", s.robot);
   w.field("address", s.address);
+  w.field("profile", s.profile);
   w.field("controller_seen", s.controller_seen);
   w.field("cycles", s.cycles);
   w.field("answered", s.answered);

@@ -29,7 +29,7 @@ struct PlantServerOptions {
 };
 
 struct PlantServerSummary {
-  std::string robot, address;
+  std::string robot, address, profile;  ///< profile: the plant's [plant] profile (realistic, ideal)
   long cycles = 0;                 ///< measurements published while a controller was connected
   long answered = 0;               ///< cycles whose references arrived within reference_wait_s
   long missed = 0;                 ///< cycles integrated on the previous references (controller connected)

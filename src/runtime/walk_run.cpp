@@ -102,7 +102,7 @@ WalkSummary runWalk(const WalkRunOptions& options) {
   const io::ConfigFile file = io::ConfigFile::load(options.config);
   const io::ConfigTable root = file.root();
   root.rejectUnknownKeys({"robot", "sim", "solver", "whole_body_qp", "walking_controller", "walking", "planner", "feet",
-                          "dcm", "dcm_controller", "zmp_com_controller", "dcm_mpc", "scenario", "deploy"});
+                          "dcm", "dcm_controller", "zmp_com_controller", "dcm_mpc", "scenario", "deploy", "plant"});
   SimulatedRobotConfig cfg = SimulatedRobotConfig::load(root, options.solver_override, options.robot);
   const model::RobotDescription& robot = cfg.robot;
   const control::WalkingControllerOptions& ctl_opt = cfg.controller;
@@ -292,6 +292,8 @@ void writeSummaryJson(const WalkSummary& s, io::JsonWriter& w) {
   w.field("solver", s.solver);
   w.field("robot", s.robot);
   w.field("com_height_m", s.com_height_m);
+  w.field("plant_profile", s.plant_profile);
+  w.field("base_estimator", s.base_estimator);
   w.key("warnings");
   w.beginArray();
   for (const std::string& x : s.warnings) w.value(x);
@@ -314,6 +316,10 @@ void writeSummaryJson(const WalkSummary& s, io::JsonWriter& w) {
     w.field("final_yaw_error_deg", s.final_yaw_error_deg);
   }
   w.field("steps", s.steps);
+  w.field("estimate_drift_final_m", s.estimate_drift_final_m);
+  w.field("estimate_drift_max_m", s.estimate_drift_max_m);
+  w.field("sensor_contact_switches", s.sensor_contact_switches);
+  w.field("plan_contact_switches", s.plan_contact_switches);
   w.field("com_rms_m", s.com_rms_m);
   w.field("feet_rms_m", s.feet_rms_m);
   w.field("left_hand_position_rms_m", s.hand_position_rms_m[0]);

@@ -45,8 +45,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   }
   const bool finite = std::isfinite(m.time_s) && m.joint_positions.allFinite() && m.joint_velocities.allFinite() &&
                       m.left_foot_wrench.allFinite() && m.right_foot_wrench.allFinite() &&
-                      m.true_X_WB.matrix().allFinite() && h.imu.angular_velocity.allFinite() &&
-                      h.imu.acceleration.allFinite() && h.imu.orientation.coeffs().allFinite();
+                      m.true_X_WB.matrix().allFinite() && m.imu.angular_velocity_B.allFinite() &&
+                      m.imu.specific_force_B.allFinite() && m.imu.orientation_WB.coeffs().allFinite();
   if (!finite) std::abort();
   // A ground-truth rotation, when present, is a rotation.
   if (m.has_ground_truth && (m.true_X_WB.linear() * m.true_X_WB.linear().transpose() - Eigen::Matrix3d::Identity())

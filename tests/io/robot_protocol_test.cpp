@@ -49,12 +49,15 @@ TEST(RobotProtocol, MeasurementLayoutAndRoundTrip) {
   h.sequence = 42;
   h.timestamp_ns = 123456789;
   h.flags = kFlagGroundTruth | kFlagImu;
-  h.imu.angular_velocity << 0.1, 0.2, 0.3;
-  h.imu.acceleration << 0, 0, 9.81;
+  RobotMeasurement mi = m;
+  mi.imu.valid = true;
+  mi.imu.time_s = 1.24;
+  mi.imu.angular_velocity_B << 0.1, 0.2, 0.3;
+  mi.imu.specific_force_B << 0, 0, 9.81;
   std::vector<std::uint8_t> b;
-  encodeMeasurement(m, h, b);
+  encodeMeasurement(mi, h, b);
   ASSERT_EQ(b.size(), kMeasurementSize(kN));
-  EXPECT_EQ(b.size(), 284u + 16u * kN);
+  EXPECT_EQ(b.size(), 292u + 16u * kN);
   EXPECT_EQ(std::memcmp(b.data(), "TWRP", 4), 0);
   std::uint16_t version, type;
   std::uint32_t size, n;
@@ -85,7 +88,10 @@ TEST(RobotProtocol, MeasurementLayoutAndRoundTrip) {
   EXPECT_TRUE(out.right_foot_wrench.isApprox(m.right_foot_wrench));
   EXPECT_TRUE(out.has_ground_truth);
   EXPECT_TRUE(out.true_X_WB.isApprox(m.true_X_WB, 1e-12));
-  EXPECT_TRUE(oh.imu.acceleration.isApprox(h.imu.acceleration));
+  EXPECT_TRUE(out.imu.valid);
+  EXPECT_EQ(out.imu.time_s, 1.24);
+  EXPECT_TRUE(out.imu.specific_force_B.isApprox(mi.imu.specific_force_B));
+  EXPECT_TRUE(out.imu.angular_velocity_B.isApprox(mi.imu.angular_velocity_B));
 }
 
 TEST(RobotProtocol, ReferencesRoundTrip) {
