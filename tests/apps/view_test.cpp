@@ -80,9 +80,13 @@ TEST_F(ViewReplay, PageLoadsTheUrdfAndAnimatesEveryJoint) {
   const std::string html = readAll(dom);
   const int links = countLinks(TELEWALK_SOURCE_DIR "/models/icub/icub.urdf");
   ASSERT_GT(links, 20);
-  const std::string expected = "links=" + std::to_string(links) + " joints=26 frames=30 done";
-  EXPECT_NE(html.find("<pre id=\"status\">" + expected + "</pre>"), std::string::npos) << html.substr(0, 4000);
-  EXPECT_NE(html.find("<title>telewalk view: " + expected + "</title>"), std::string::npos);
+  // support=N: the most corners of the support polygon drawn in one frame (at least the 4 of one sole;
+  // a buffer sized for the first frame's polygon could not draw a larger one later).
+  const std::regex status("<pre id=\"status\">links=" + std::to_string(links) + " joints=26 frames=30 support=([0-9]+) done</pre>");
+  std::smatch sm;
+  ASSERT_TRUE(std::regex_search(html, sm, status)) << html.substr(0, 4000);
+  EXPECT_GE(std::stoi(sm[1]), 4) << sm[0];
+  EXPECT_NE(html.find("<title>telewalk view: links="), std::string::npos);
   EXPECT_NE(html.find("closed after 30 frames"), std::string::npos);
 }
 

@@ -7,10 +7,11 @@ import URDFLoader from 'urdf-loader';
 const params = new URLSearchParams(location.search);
 const frameLimit = parseInt(params.get('frames') || '0', 10);
 const $ = (id) => document.getElementById(id);
-const state = { links: 0, joints: 0, frames: 0, jointsUpdated: new Set(), done: false };
+const state = { links: 0, joints: 0, frames: 0, supportMax: 0, jointsUpdated: new Set(), done: false };
 
 function report() {
-  const s = `links=${state.links} joints=${state.jointsUpdated.size} frames=${state.frames}` + (state.done ? ' done' : '');
+  const s = `links=${state.links} joints=${state.jointsUpdated.size} frames=${state.frames} support=${state.supportMax}` +
+            (state.done ? ' done' : '');
   $('status').textContent = s;
   document.title = `telewalk view: ${s}`;
 }
@@ -54,7 +55,15 @@ const markers = {
 };
 const comShadow = marker(0x3b82f6, 0.01, false);
 
-const support = new THREE.LineLoop(new THREE.BufferGeometry(), new THREE.LineBasicMaterial({ color: 0xffffff }));
+// The support polygon: the hull of both soles has at most 8 corners, so its buffer is sized once for 8
+// and each frame draws what the hull has (a geometry sized on the first frame, a single-support one,
+// is too small for double support).
+const SUPPORT_MAX = 8;
+const supportGeometry = new THREE.BufferGeometry();
+supportGeometry.setAttribute('position', new THREE.BufferAttribute(new Float32Array(SUPPORT_MAX * 3), 3));
+supportGeometry.setDrawRange(0, 0);
+const support = new THREE.LineLoop(supportGeometry, new THREE.LineBasicMaterial({ color: 0xffffff }));
+support.frustumCulled = false;  // its bounding sphere is not recomputed per frame
 support.renderOrder = 3;
 scene.add(support);
 const footsteps = new THREE.Group();
@@ -122,7 +131,12 @@ function applyFrame(f) {
   if (f.contact[0]) pts.push(...soleCorners(f.lfoot[0], f.lfoot[1], f.feet_yaw[0], 0));
   if (f.contact[1]) pts.push(...soleCorners(f.rfoot[0], f.rfoot[1], f.feet_yaw[1], 1));
   const hull = convexHull(pts);
-  support.geometry.setFromPoints(hull.map(([x, y]) => new THREE.Vector3(x, y, 0.003)));
+  const corners = hull.slice(0, SUPPORT_MAX);
+  const position = supportGeometry.attributes.position;
+  corners.forEach(([x, y], i) => position.setXYZ(i, x, y, 0.003));
+  position.needsUpdate = true;
+  supportGeometry.setDrawRange(0, corners.length);
+  state.supportMax = Math.max(state.supportMax, corners.length);
   // Camera: behind and to the left of the robot, looking at the CoM.
   const c = f.com && f.com[0] !== null ? f.com : f.base;
   camera.position.set(c[0] - 1.2, c[1] - 1.4, 1.1);
