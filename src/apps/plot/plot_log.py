@@ -18,6 +18,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+import matplotlib.ticker  # noqa: E402
 import numpy as np  # noqa: E402
 
 DPI = 100
@@ -229,8 +230,9 @@ def plot_joints(d, limits, out_dir):
         if j >= n:
             a.axis("off")
             continue
-        a.plot(t, qr[:, j] * deg, "--", color="tab:red", lw=0.9)
-        a.plot(t, q[:, j] * deg, color="tab:blue", lw=0.9)
+        # Measured underneath and wider, the reference dashed on top: where they agree both stay visible.
+        a.plot(t, q[:, j] * deg, color="tab:blue", lw=1.6, alpha=0.7, zorder=2, label="measured")
+        a.plot(t, qr[:, j] * deg, "--", color="tab:red", lw=0.9, zorder=3, label="reference")
         title = f"joint {j}"
         if limits and j < len(limits):
             lo, hi = limits[j]["lower"] * deg, limits[j]["upper"] * deg
@@ -242,8 +244,13 @@ def plot_joints(d, limits, out_dir):
         a.set_title(title, fontsize=9)
         a.tick_params(labelsize=7, labelbottom=True)
         a.grid(alpha=0.3)
-    fig.suptitle("Joint positions [deg]: measured (blue), reference (red dashed), limits (black)")
-    fig.tight_layout()
+        if j + ncols >= n:  # the lowest plot of its column
+            a.set_xlabel("time [s]", fontsize=8)
+    fig.suptitle("Joint positions [deg]")
+    handles = [plt.Line2D([], [], color="tab:blue", lw=1.6, alpha=0.7), plt.Line2D([], [], color="tab:red", ls="--", lw=0.9),
+               plt.Line2D([], [], color="k", lw=1.0)]
+    fig.legend(handles, ["measured", "reference", "joint limits"], loc="upper right", ncol=3, fontsize=9)
+    fig.tight_layout(rect=(0, 0, 1, 0.97))
     save(fig, out_dir, name)
 
 
@@ -257,7 +264,14 @@ def plot_solver(d, out_dir):
     failed = d["qp_status"][:, 0] != 0
     if failed.any():
         a.plot(t[failed], d["qp_solve_time_s"][failed, 0] * 1e3, "x", color="tab:red", label="QP not solved")
+    period_ms = float(np.median(np.diff(t))) * 1e3 if len(t) > 1 else float("nan")
+    if np.isfinite(period_ms):
+        a.axhline(period_ms, color="k", lw=1.0, ls="--", label=f"control period ({period_ms:.0f} ms)")
     a.set_yscale("log")
+    # Labels at 1, 2 and 5 of every decade (one label per decade said too little on a narrow range).
+    a.yaxis.set_major_locator(matplotlib.ticker.LogLocator(base=10, subs=(1.0, 2.0, 5.0)))
+    a.yaxis.set_major_formatter(matplotlib.ticker.FuncFormatter(lambda v, _: f"{v:g}"))
+    a.yaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
     a.set_ylabel("time per cycle [ms]")
     a.grid(alpha=0.3, which="both")
     a.legend(loc="upper right", fontsize=8)
