@@ -126,7 +126,10 @@ std::vector<io::ViewFrame> framesFromLog(const Log& log, int n_joints) {
     copyRow(log, "zmp_desired", k, f.zmp_desired);
     copyRow(log, "left_foot_measured", k, f.left_foot);
     copyRow(log, "right_foot_measured", k, f.right_foot);
-    f.feet_yaw = {f.base[5], f.base[5]};  // the log has no foot yaw: the base yaw stands in
+    // Foot yaw from the logged foot orientation (older logs have none: the base yaw stands in).
+    const double* lo = log.row("left_foot_rpy_measured", k, 3);
+    const double* ro = log.row("right_foot_rpy_measured", k, 3);
+    f.feet_yaw = {lo ? lo[2] : f.base[5], ro ? ro[2] : f.base[5]};
     if (const double* c = log.row("feet_contact", k, 2)) f.contact = {c[0] > 0.5, c[1] > 0.5};
     copyRow(log, "left_hand_measured", k, f.left_hand);
     copyRow(log, "right_hand_measured", k, f.right_hand);
@@ -134,7 +137,9 @@ std::vector<io::ViewFrame> framesFromLog(const Log& log, int n_joints) {
     copyRow(log, "right_hand_desired", k, f.right_hand_target);
     f.n_footsteps = static_cast<int>(steps.size());
     std::copy(steps.begin(), steps.end(), f.footsteps.begin());
-    f.command = {std::nan(""), std::nan(""), std::nan("")};
+    // The operator's treadmill command (speed [m/s], heading [rad]) when the log has one.
+    const double* cmd = log.row("operator_command", k, 2);
+    f.command = {cmd ? cmd[0] : std::nan(""), cmd ? cmd[1] : std::nan(""), std::nan("")};
     if (const double* s = log.row("qp_solve_time_s", k, 1)) f.qp_solve_time_s = s[0];
     if (const double* s = log.row("qp_status", k, 1)) f.qp_status = static_cast<int>(s[0]);
   }

@@ -33,6 +33,16 @@ void MatLog::set(int signal, double value) {
   s.data[static_cast<std::size_t>(samples_ - 1)] = value;
 }
 
+void MatLog::setText(const std::string& name, const std::string& text) {
+  for (auto& [n, t] : texts_) {
+    if (n == name) {
+      t = text;
+      return;
+    }
+  }
+  texts_.emplace_back(name, text);
+}
+
 void MatLog::write(const std::filesystem::path& path) const {
   mat_t* mat = Mat_CreateVer(path.string().c_str(), nullptr, MAT_FT_MAT5);
   if (!mat) throw std::runtime_error(fmt::format("{}: cannot create .mat file", path.string()));
@@ -49,6 +59,17 @@ void MatLog::write(const std::filesystem::path& path) const {
     if (rc != 0) {
       Mat_Close(mat);
       throw std::runtime_error(fmt::format("{}: cannot write variable '{}'", path.string(), s.name));
+    }
+  }
+  for (const auto& [name, text] : texts_) {
+    size_t dims[2] = {1, text.size()};
+    std::string copy = text;  // matio takes a non-const pointer
+    matvar_t* var = Mat_VarCreate(name.c_str(), MAT_C_CHAR, MAT_T_UINT8, 2, dims, copy.data(), 0);
+    const int rc = var ? Mat_VarWrite(mat, var, MAT_COMPRESSION_NONE) : -1;
+    if (var) Mat_VarFree(var);
+    if (rc != 0) {
+      Mat_Close(mat);
+      throw std::runtime_error(fmt::format("{}: cannot write variable '{}'", path.string(), name));
     }
   }
   Mat_Close(mat);

@@ -21,6 +21,9 @@ class MatLog {
   void set(int signal, const Eigen::Ref<const Eigen::VectorXd>& values);
   void set(int signal, double value);
   int samples() const { return samples_; }
+  /// A text variable (a 1 x N char array), e.g. metadata; a second call with the same name replaces it.
+  /// Not for the control loop (it allocates).
+  void setText(const std::string& name, const std::string& text);
 
   /// Writes every signal; throws std::runtime_error naming the file on failure.
   void write(const std::filesystem::path& path) const;
@@ -34,6 +37,7 @@ class MatLog {
   int max_samples_;
   int samples_ = 0;
   std::vector<Signal> signals_;
+  std::vector<std::pair<std::string, std::string>> texts_;
 };
 
 }  // namespace telewalk::io

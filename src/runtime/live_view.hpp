@@ -55,7 +55,10 @@ class LiveView {
   }
 
   int port() const { return server_->port(); }
-  void setOperatorCommand(double vx, double vy, double yaw_rate) noexcept { frame_.command = {vx, vy, yaw_rate}; }
+  /// The operator's treadmill command shown on the panel: speed [m/s], heading [rad]; NaN: none.
+  void setOperatorCommand(double speed_mps, double heading_rad) noexcept {
+    frame_.command = {speed_mps, heading_rad, std::nan("")};
+  }
 
   void publish(const control::WalkingController& c, const Eigen::Isometry3d& X_WB, const Eigen::VectorXd& q,
                double t) noexcept {

@@ -140,6 +140,22 @@ RunRecorder::RunRecorder(const model::RobotDescription& robot, int max_cycles, b
   L_base = log_.addSignal("true_base", 6);
   L_base_est = log_.addSignal("base_estimated", 6);
   L_sensor_contact = log_.addSignal("feet_contact_sensed", 2);
+  L_lfo = log_.addSignal("left_foot_rpy_measured", 3);
+  L_lfod = log_.addSignal("left_foot_rpy_desired", 3);
+  L_rfo = log_.addSignal("right_foot_rpy_measured", 3);
+  L_rfod = log_.addSignal("right_foot_rpy_desired", 3);
+  L_cmd = log_.addSignal("operator_command", 2);
+  // What the numbers mean, in the file itself (docs/log_schema.md has the same and more).
+  std::string names;
+  for (int j = 0; j < n; ++j) names += (j ? "," : "") + robot.model.joint(j).name;
+  log_.setText("meta_joint_names", names);
+  log_.setText("meta_robot", robot.name);
+  log_.setText("meta_units", "SI (m, s, rad, N); angles in rad; world frame W z up");
+  log_.setText("meta_euler", "*_rpy and the last three columns of hands and bases: roll, pitch, yaw [rad] with "
+                             "R = Rz(yaw) Ry(pitch) Rx(roll), in W");
+  log_.setText("meta_qp_status", "0 solved, 1 infeasible, 2 dual-infeasible, 3 iteration-limit, 4 time-limit, "
+                                 "5 numerical-failure, 6 invalid-input, 7 not-solved");
+  log_.setText("meta_schema", "docs/log_schema.md");
 }
 
 Eigen::Vector2d RunRecorder::trueMidFeet(const Eigen::Isometry3d& X_WB, const Eigen::VectorXd& s) {
@@ -218,6 +234,11 @@ void RunRecorder::sample(const control::ControllerTelemetry& tm, const io::Robot
   b << tm.base_estimated.translation(), rpy(tm.base_estimated.linear());
   log_.set(L_base_est, b);
   log_.set(L_sensor_contact, Eigen::Vector2d(tm.sensor_contact[0], tm.sensor_contact[1]));
+  log_.set(L_lfo, rpy(tm.feet_measured[0].linear()));
+  log_.set(L_lfod, rpy(tm.feet_desired[0].linear()));
+  log_.set(L_rfo, rpy(tm.feet_measured[1].linear()));
+  log_.set(L_rfod, rpy(tm.feet_desired[1].linear()));
+  log_.set(L_cmd, command_);
 }
 
 void RunRecorder::finish(WalkSummary& s) const {

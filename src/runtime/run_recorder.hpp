@@ -5,6 +5,8 @@
 // the run's maximum length, so sample() allocates nothing.
 #include <Eigen/Geometry>
 #include <filesystem>
+#include <limits>
+#include <string>
 #include <vector>
 
 #include "runtime/walk_run.hpp"
@@ -46,6 +48,10 @@ class RunRecorder {
               const Eigen::Isometry3d& X_WB_true, bool track);
   /// Fills the measured fields of `s` (RMS, steps, distance, QP and cycle statistics).
   void finish(WalkSummary& s) const;
+  /// The operator's command this cycle (treadmill speed [m/s], heading [rad]); NaN: none.
+  void setOperatorCommand(double speed_mps, double yaw_rad) { command_ << speed_mps, yaw_rad; }
+  /// Metadata written with the log (meta_* text variables): solver, config, telewalk version, ...
+  void setMetadata(const std::string& key, const std::string& value) { log_.setText("meta_" + key, value); }
   void writeLog(const std::filesystem::path& path) const { log_.write(path); }
 
  private:
@@ -65,7 +71,8 @@ class RunRecorder {
   long sensor_switches_ = 0, plan_switches_ = 0;
   Eigen::Vector2d last_mid_ = Eigen::Vector2d::Zero();
   int L_t, L_com, L_comd, L_dcm, L_dcmd, L_zmp, L_zmpd, L_lf, L_lfd, L_rf, L_rfd, L_contact, L_lh, L_lhd, L_rh, L_rhd,
-      L_q, L_qr, L_qpt, L_qpi, L_qps, L_cyc, L_base, L_base_est, L_sensor_contact;
+      L_q, L_qr, L_qpt, L_qpi, L_qps, L_cyc, L_base, L_base_est, L_sensor_contact, L_lfo, L_lfod, L_rfo, L_rfod, L_cmd;
+  Eigen::Vector2d command_ = Eigen::Vector2d::Constant(std::numeric_limits<double>::quiet_NaN());
 };
 
 /// Median, 99th percentile and maximum.

@@ -19,6 +19,7 @@
 #include "io/robot_state_link.hpp"
 #include "model/kinematics.hpp"
 #include "runtime/control_session.hpp"
+#include "runtime/deploy_bundle.hpp"
 #include "runtime/realtime.hpp"
 #include "teleop/operator_source.hpp"
 #include "teleop/treadmill_app.hpp"
@@ -263,6 +264,8 @@ RobotRunSummary runRobot(const RobotRunOptions& options) {
       if (!out.emergency_stopped) controller.setCommand(trajectory::PlannerCommand::stop(), t);
       out.emergency_stopped = true;
     } else if (fresh) {
+      rec.setOperatorCommand(cmd->user_speed_mps, cmd->user_yaw_rad);
+      if (view) view->setOperatorCommand(cmd->user_speed_mps, cmd->user_yaw_rad);
       seen_operator = true;
       link_up = true;
       stopped_for_link = false;
@@ -288,6 +291,10 @@ RobotRunSummary runRobot(const RobotRunOptions& options) {
       controller.setCommand(trajectory::PlannerCommand::stop(), t);
       stopped_for_link = true;
       ++out.link_timeouts;
+    }
+    if (!fresh) {
+      rec.setOperatorCommand(std::nan(""), std::nan(""));
+      if (view) view->setOperatorCommand(std::nan(""), std::nan(""));
     }
     controller.setOperatorTargets(targets);
     controller.step(m, q_ref);
@@ -329,7 +336,14 @@ RobotRunSummary runRobot(const RobotRunOptions& options) {
   summary.real_time_factor = session.realTimeFactor();
   rec.finish(summary);
   reportRobotLink(session, summary);
-  if (!options.log.empty()) rec.writeLog(options.log);
+  if (!options.log.empty()) {
+    rec.setMetadata("solver", summary.solver);
+    rec.setMetadata("config", std::filesystem::absolute(options.config).string());
+    rec.setMetadata("telewalk_version", telewalkVersion());
+    rec.setMetadata("plant_profile", summary.plant_profile);
+    rec.setMetadata("robot_interface", summary.robot_interface);
+    rec.writeLog(options.log);
+  }
   if (qp_recorder) {
     summary.qp_recorded = qp_recorder->recorded();
     summary.qp_record_dropped = qp_recorder->dropped();

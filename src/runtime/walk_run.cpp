@@ -17,6 +17,7 @@
 #include "runtime/run_recorder.hpp"
 #include "runtime/live_view.hpp"
 #include "runtime/control_session.hpp"
+#include "runtime/deploy_bundle.hpp"
 #include "runtime/realtime.hpp"
 #include "solvers/qp_recording.hpp"
 
@@ -269,7 +270,14 @@ WalkSummary runWalk(const WalkRunOptions& options) {
   const double ymid = yr + 0.5 * wrap(yl - yr);
   summary.final_position_error_m = (mid - X_W_goal.translation().head<2>()).norm();
   summary.final_yaw_error_deg = std::abs(wrap(ymid - yawOf(X_W_goal.linear()))) * kRadToDeg;
-  if (!options.log.empty()) rec.writeLog(options.log);
+  if (!options.log.empty()) {
+    rec.setMetadata("solver", summary.solver);
+    rec.setMetadata("config", std::filesystem::absolute(options.config).string());
+    rec.setMetadata("telewalk_version", telewalkVersion());
+    rec.setMetadata("plant_profile", summary.plant_profile);
+    rec.setMetadata("robot_interface", summary.robot_interface);
+    rec.writeLog(options.log);
+  }
   if (recorder) {
     summary.record_copy_us = percentiles(record_times);
     summary.qp_recorded = recorder->recorded();

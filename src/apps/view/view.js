@@ -143,7 +143,9 @@ function applyFrame(f) {
   camera.lookAt(c[0], c[1], 0.4);
   $('time').textContent = `${f.t.toFixed(2)} s`;
   $('qp').textContent = `${(f.qp_solve_time_s * 1e6).toFixed(1)} us` + (f.qp_status !== 0 ? ` (status ${f.qp_status})` : '');
-  $('cmd').textContent = f.command.every((x) => x === null) ? 'none' : f.command.map((x) => (x ?? 0).toFixed(2)).join(' ');
+  // The operator's treadmill command: speed [m/s] and heading [rad] (null: no fresh command).
+  $('cmd').textContent = f.command[0] === null ? 'none'
+                                               : `${f.command[0].toFixed(2)} m/s, heading ${((f.command[1] ?? 0) * 180 / Math.PI).toFixed(0)} deg`;
   $('contact').textContent = `${f.contact[0] ? 'L' : '-'} ${f.contact[1] ? 'R' : '-'}`;
   state.frames += 1;
 }
