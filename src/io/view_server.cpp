@@ -151,15 +151,18 @@ ViewServer::ViewServer(ViewServerOptions options) : options_(std::move(options))
       }
       ViewFrame frame;
       bool have = false;
-      {
-        std::unique_lock<std::mutex> lk(mutex_);
-        cv_.wait_for(lk, std::chrono::milliseconds(500),
-                     [&] { return stopping_.load() || seq_ != client->last_seq; });
-        if (seq_ != client->last_seq) {
-          frame = latest_;
-          client->last_seq = seq_;
-          have = true;
+      // Poll at 50 Hz for up to 0.5 s (then a keep-alive): the control loop never notifies anyone.
+      for (int k = 0; k < 25 && !have && !stopping_.load(); ++k) {
+        {
+          std::lock_guard<std::mutex> lk(reader_mutex_);
+          takeFresh();
+          if (seq_ != client->last_seq) {
+            frame = latest_;
+            client->last_seq = seq_;
+            have = true;
+          }
         }
+        if (!have) std::this_thread::sleep_for(std::chrono::milliseconds(20));
       }
       if (stopping_.load()) {
         sink.done();
@@ -187,19 +190,21 @@ ViewServer::~ViewServer() { stop(); }
 
 void ViewServer::stop() {
   if (stopping_.exchange(true)) return;
-  cv_.notify_all();
   impl_->server.stop();
   if (thread_.joinable()) thread_.join();
 }
 
 bool ViewServer::publish(const ViewFrame& frame) noexcept {
-  std::unique_lock<std::mutex> lk(mutex_, std::try_to_lock);
-  if (!lk.owns_lock()) return false;
-  latest_ = frame;
-  ++seq_;
-  lk.unlock();
-  cv_.notify_all();
+  slots_[back_] = frame;
+  back_ = middle_.exchange(back_ | kFresh, std::memory_order_acq_rel) & 3u;
   return true;
+}
+
+void ViewServer::takeFresh() {
+  if ((middle_.load(std::memory_order_acquire) & kFresh) == 0) return;
+  front_ = middle_.exchange(front_, std::memory_order_acq_rel) & 3u;
+  latest_ = slots_[front_];
+  ++seq_;
 }
 
 }  // namespace telewalk::io

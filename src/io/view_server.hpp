@@ -68,7 +68,9 @@ class ViewServer {
   ViewServer& operator=(const ViewServer&) = delete;
 
   int port() const { return port_; }
-  /// Non-blocking, allocation-free; false if the frame was dropped (server thread busy copying).
+  /// Wait-free and allocation-free, no system call: the frame goes into a triple buffer that the
+  /// server's threads read on their own clock (50 Hz), so a connected browser never makes the
+  /// control loop wait or wake anyone. Always true (kept for callers that count drops).
   bool publish(const ViewFrame& frame) noexcept;
   /// Frames sent to all clients so far.
   std::uint64_t framesSent() const { return frames_sent_.load(); }
@@ -79,10 +81,17 @@ class ViewServer {
   ViewServerOptions options_;
   std::unique_ptr<Impl> impl_;
   int port_ = 0;
-  std::mutex mutex_;
-  std::condition_variable cv_;
-  ViewFrame latest_;
-  std::uint64_t seq_ = 0;
+  // Triple buffer: the loop writes slots_[back_] and swaps it with the middle; the readers (under
+  // reader_mutex_, which the loop never takes) swap the middle with their front when it is fresh.
+  static constexpr unsigned kFresh = 4;
+  ViewFrame slots_[3];
+  unsigned back_ = 0, front_ = 2;
+  std::atomic<unsigned> middle_{1};
+  std::mutex reader_mutex_;
+  ViewFrame latest_;          // the readers' copy of the newest frame, under reader_mutex_
+  std::uint64_t seq_ = 0;     // frames taken from the buffer, under reader_mutex_
+  /// Takes a fresh frame from the triple buffer, if any; under reader_mutex_.
+  void takeFresh();
   std::atomic<bool> stopping_{false};
   std::atomic<std::uint64_t> frames_sent_{0};
   std::thread thread_;
