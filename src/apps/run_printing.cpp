@@ -62,6 +62,11 @@ void printRobotSummary(const RobotRunSummary& s) {
   fmt::print("), {} operator session(s)\n", s.link.sessions);
   fmt::print("  latency              operator sample -> joint reference p50 {:.2f} ms, p99 {:.2f} ms, max {:.2f} ms\n",
              s.latency_ms.p50, s.latency_ms.p99, s.latency_ms.max);
+  if (s.following_samples > 0)
+    fmt::print("  following            heading error RMS {:.1f} deg, final {:.1f} deg, max {:.1f} deg; speed error RMS "
+               "{:.3f} m/s (operator vs true base, {} samples)\n",
+               s.heading_error_rms_deg, s.heading_error_final_deg, s.heading_error_max_deg, s.speed_error_rms_mps,
+               s.following_samples);
   fmt::print("  safety               {} link timeout stop(s), emergency stop {}, {} rejected yaw jumps\n",
              s.link_timeouts, s.emergency_stopped ? "yes" : "no", s.rejected_yaw_jumps);
 }

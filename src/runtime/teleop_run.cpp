@@ -79,6 +79,7 @@ teleop::ScriptedOperatorOptions scriptedOptions(const io::ConfigTable& root) {
 }
 
 double yawOf(const Eigen::Matrix3d& R) { return std::atan2(R(1, 0), R(0, 0)); }
+double wrapAngle(double a) { return std::remainder(a, 2.0 * M_PI); }
 
 }  // namespace
 
@@ -233,6 +234,11 @@ RobotRunSummary runRobot(const RobotRunOptions& options) {
   std::uint64_t last_used_sequence = 0, last_used_session = 0;
   const auto wall0 = std::chrono::steady_clock::now();
   RobotLossGuard loss(options.connection, summary);
+  bool follow_aligned = false;
+  double user_yaw0 = 0, robot_yaw0 = 0, sq_heading = 0, sq_speed = 0;
+  long n_speed = 0;
+  std::vector<Eigen::Vector2d> base_xy(static_cast<std::size_t>(std::max(1.0, std::round(1.0 / period))),
+                                       Eigen::Vector2d::Zero());  // the last second of base positions
   // The loop's thread as on the robot: FIFO, pinned, memory locked (each reported), undone at the end.
   const std::vector<int> cpus_before = currentAffinity();
   if (options.realtime) summary.realtime_settings = applyRealTime(RealTimeRequest{}).summary();
@@ -269,6 +275,31 @@ RobotRunSummary runRobot(const RobotRunOptions& options) {
       seen_operator = true;
       link_up = true;
       stopped_for_link = false;
+      {
+        // Following: heading and speed of the robot against the operator's, from the alignment on.
+        const Eigen::Isometry3d X_true = session.trueBasePose();
+        const double robot_yaw = yawOf(X_true.linear());
+        if (!follow_aligned) {
+          follow_aligned = true;
+          user_yaw0 = cmd->user_yaw_rad;
+          robot_yaw0 = robot_yaw;
+        }
+        const double err = wrapAngle(wrapAngle(cmd->user_yaw_rad - user_yaw0) - wrapAngle(robot_yaw - robot_yaw0)) * 180.0 / M_PI;
+        sq_heading += err * err;
+        out.heading_error_final_deg = err;
+        out.heading_error_max_deg = std::max(out.heading_error_max_deg, std::abs(err));
+        const std::size_t slot = static_cast<std::size_t>(k) % base_xy.size();
+        const Eigen::Vector2d xy = X_true.translation().head<2>();
+        if (k >= static_cast<int>(base_xy.size())) {
+          const double v_robot = (xy - base_xy[slot]).norm() / (static_cast<double>(base_xy.size()) * period);
+          const double v_op = std::min(cmd->user_speed_mps < tm_opt.speed_deadzone_mps ? 0.0 : cmd->user_speed_mps,
+                                       tm_opt.max_robot_speed_mps);
+          sq_speed += (v_op - v_robot) * (v_op - v_robot);
+          ++n_speed;
+        }
+        base_xy[slot] = xy;
+        ++out.following_samples;
+      }
       if (t - last_goal_t >= 1.0 / link_opt.command_rate_hz) {
         last_goal_t = t;
         if (auto goal = treadmill.update(cmd->user_speed_mps, cmd->user_yaw_rad, yawOf(X_WM.linear()))) {
@@ -350,6 +381,8 @@ RobotRunSummary runRobot(const RobotRunOptions& options) {
     qp_recorder->write(options.record_qp.string(), summary.solver);
   }
   out.latency_ms = percentiles(latencies);
+  if (out.following_samples > 0) out.heading_error_rms_deg = std::sqrt(sq_heading / static_cast<double>(out.following_samples));
+  if (n_speed > 0) out.speed_error_rms_mps = std::sqrt(sq_speed / static_cast<double>(n_speed));
   out.link = receiver.stats();
   out.rejected_yaw_jumps = treadmill.rejectedJumps();
   return out;
@@ -381,6 +414,14 @@ void writeRobotSummaryJson(const RobotRunSummary& s, io::JsonWriter& w) {
   w.field("link_timeouts", s.link_timeouts);
   w.field("emergency_stopped", s.emergency_stopped);
   w.field("rejected_yaw_jumps", s.rejected_yaw_jumps);
+  w.key("following");
+  w.beginObject();
+  w.field("samples", s.following_samples);
+  w.field("heading_error_rms_deg", s.heading_error_rms_deg);
+  w.field("heading_error_final_deg", s.heading_error_final_deg);
+  w.field("heading_error_max_deg", s.heading_error_max_deg);
+  w.field("speed_error_rms_mps", s.speed_error_rms_mps);
+  w.endObject();
   w.endObject();
 }
 

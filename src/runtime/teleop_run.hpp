@@ -54,6 +54,12 @@ struct RobotRunSummary {
   long link_timeouts = 0;           ///< times the robot stopped because commands stopped
   bool emergency_stopped = false;
   long rejected_yaw_jumps = 0;
+  // How well the robot follows the operator (cycles with a fresh command): the operator's heading on
+  // the treadmill against the robot's true base heading, both from where they were aligned; and the
+  // operator's speed (saturated to what the robot may walk) against the robot's over the last second.
+  double heading_error_rms_deg = 0, heading_error_final_deg = 0, heading_error_max_deg = 0;
+  double speed_error_rms_mps = 0;
+  long following_samples = 0;
 };
 
 RobotRunSummary runRobot(const RobotRunOptions& options);
