@@ -166,6 +166,8 @@ RobotRunSummary runRobot(const RobotRunOptions& options) {
   const Eigen::Isometry3d X_WB0 = model::basePoseFromFrame(robot.model, truth, robot.home_posture, robot.frames.left_sole,
                                                            Eigen::Isometry3d::Identity());
   plant.reset(X_WB0, robot.home_posture);
+  summary.plant_mass_kg = plant.plantMass();
+  summary.model_mass_kg = robot.model.totalMass();
   io::RobotMeasurement m;
   m.joint_positions.resize(robot.model.nJoints());
   m.joint_velocities.resize(robot.model.nJoints());

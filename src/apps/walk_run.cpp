@@ -119,6 +119,8 @@ WalkSummary runWalk(const WalkRunOptions& options) {
   const Eigen::Isometry3d X_WB0 = model::basePoseFromFrame(robot.model, truth, robot.home_posture, robot.frames.left_sole,
                                                            Eigen::Isometry3d::Identity());
   plant.reset(X_WB0, robot.home_posture);
+  summary.plant_mass_kg = plant.plantMass();
+  summary.model_mass_kg = robot.model.totalMass();
 
   const int n = robot.model.nJoints();
   io::RobotMeasurement m;
@@ -275,7 +277,9 @@ void printSummary(const WalkSummary& s) {
   fmt::print("walk summary ({} solver, {:.2f} s simulated, {} cycles at {:.0f} Hz)\n", s.solver, s.simulated_s, s.cycles,
              1.0 / s.period_s);
   if (!s.robot.empty()) fmt::print("  robot                {} (CoM height {:.3f} m)\n", s.robot, s.com_height_m);
-  if (!s.plant_profile.empty()) fmt::print("  plant profile        {}\n", s.plant_profile);
+  if (!s.plant_profile.empty())
+    fmt::print("  plant profile        {} (simulated mass {:.3f} kg, the controller's model {:.3f} kg)\n", s.plant_profile,
+               s.plant_mass_kg, s.model_mass_kg);
   for (const std::string& w : s.warnings) fmt::print("  warning              {}\n", w);
   if (s.fell)
     fmt::print("  fell                 yes, at {:.2f} s ({})\n", s.fall_time_s, s.fall_reason);
@@ -319,6 +323,8 @@ void writeSummaryJson(const WalkSummary& s, io::JsonWriter& w) {
   w.field("com_height_m", s.com_height_m);
   w.field("plant_profile", s.plant_profile);
   w.field("base_estimator", s.base_estimator);
+  w.field("plant_mass_kg", s.plant_mass_kg);
+  w.field("model_mass_kg", s.model_mass_kg);
   w.key("warnings");
   w.beginArray();
   for (const std::string& x : s.warnings) w.value(x);

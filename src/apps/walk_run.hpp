@@ -36,6 +36,7 @@ struct WalkSummary {
   std::string robot;                  ///< the robot description's name
   std::string plant_profile;          ///< the simulated robot's [plant] profile ("realistic", "ideal")
   std::string base_estimator;         ///< the controller's base estimator source
+  double plant_mass_kg = 0, model_mass_kg = 0;  ///< the simulated robot's mass and the controller's
   double com_height_m = 0;            ///< CoM height the controller used
   std::vector<std::string> warnings;  ///< robot and config warnings (overrides, capped limits, tasks off)
   bool fell = false;

@@ -2,6 +2,8 @@
 
 #include <Eigen/LU>
 
+#include <algorithm>
+
 #include "io/config.hpp"
 #include "model/stance.hpp"
 
@@ -47,6 +49,7 @@ void BaseEstimator::reset(const Eigen::Ref<const Eigen::VectorXd>& s, int stance
   stance_switches_ = 0;
   have_orientation_ = false;
   last_imu_time_s_ = -1;
+  last_gyro_B_.setZero();
 }
 
 void BaseEstimator::update(const io::RobotMeasurement& m, const bool contact[2],
@@ -82,25 +85,37 @@ void BaseEstimator::update(const io::RobotMeasurement& m, const bool contact[2],
       R = R_imu;
       have_orientation_ = true;
     } else {
-      R = R * expSo3(m.imu.angular_velocity_B * dt_s);
+      R = R * expSo3(0.5 * (m.imu.angular_velocity_B + last_gyro_B_) * dt_s);  // trapezoidal
       if (m.imu.time_s != last_imu_time_s_) {
         const double k = std::min(1.0, options_.orientation_gain * dt_s);
         R = R * expSo3(k * logSo3(R.transpose() * R_imu));
       }
     }
     last_imu_time_s_ = m.imu.time_s;
+    last_gyro_B_ = m.imu.angular_velocity_B;
   } else {
     // No IMU: the stance sole keeps its orientation.
     model::forwardKinematics(model, data_, Eigen::Isometry3d::Identity(), s);
     R = X_W_anchor_.linear() * model::framePose(model, data_, sole).linear().transpose();
   }
-  // Position: the stance sole at its anchor.
+  // Position: the stance sole's point under its measured centre of pressure stays where the last
+  // estimate had it. A flat foot is held whatever that point; a foot rolling over its toe or heel
+  // pivots about the edge that carries the load, as it does.
+  const io::Wrench& w = stance_ == 0 ? m.left_foot_wrench : m.right_foot_wrench;
+  const model::SoleRectangle& rect = robot_.contact.sole[stance_];
+  Eigen::Vector3d p_S(0, 0, rect.z);
+  if (w.allFinite() && w[2] > 1.0) {
+    p_S.x() = std::clamp(-w[4] / w[2], rect.x_min, rect.x_max);
+    p_S.y() = std::clamp(w[3] / w[2], rect.y_min, rect.y_max);
+  }
+  const Eigen::Vector3d p_W = X_W_anchor_ * p_S;
   Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
   X.linear() = R;
   model::forwardKinematics(model, data_, X, s);
-  X.translation() = X_W_anchor_.translation() - model::framePose(model, data_, sole).translation();
+  X.translation() = p_W - model::framePose(model, data_, sole) * p_S;
   X_WB_ = X;
   model::forwardKinematics(model, data_, X_WB_, s);
+  X_W_anchor_ = model::framePose(model, data_, sole);
 
   // Velocity: the stance sole at rest. Linear rows of its Jacobian: v_B + J_w omega + J_s s_dot = 0.
   model::frameJacobian(model, data_, sole, J_);

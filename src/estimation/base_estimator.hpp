@@ -71,6 +71,7 @@ class BaseEstimator {
   long stance_switches_ = 0;
   bool have_orientation_ = false;
   double last_imu_time_s_ = -1;
+  Eigen::Vector3d last_gyro_B_ = Eigen::Vector3d::Zero();
 };
 
 }  // namespace telewalk::estimation

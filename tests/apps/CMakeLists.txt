@@ -32,3 +32,7 @@ target_compile_definitions(apps_robot_walk_test PRIVATE
 # Issue 13: bad input through the tool (exit 2, file:line:key and the accepted range).
 telewalk_add_test(NAME apps_input_guarantees_test SOURCES input_guarantees_test.cpp LIBS telewalk_apps LABELS cli)
 add_dependencies(apps_input_guarantees_test telewalk)
+# Issue 14: the short walk under the realistic plant with one disturbance each (slopes, soft ground,
+# friction, pushes, other mismatch seeds, noise and latency alone); about 8 s per walk, 2 minutes in all.
+telewalk_add_test(NAME apps_disturbance_test SOURCES disturbance_test.cpp LIBS telewalk_apps LABELS slow)
+add_dependencies(apps_disturbance_test telewalk)
