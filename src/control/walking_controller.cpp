@@ -64,7 +64,11 @@ WalkingController::WalkingController(const model::RobotDescription& robot, const
     : robot_(robot), options_(options), trajectory_(options.layers.trajectory),
       smc_(options.layers.control, options.layers.trajectory), wbqp_(robot, options.whole_body, std::move(solver)),
       contacts_(options.contact_detector, robot.model.totalMass() * model::RobotDerived::kGravity),
-      estimator_(robot, options.base_estimator), ik_(robot.model), dt_(options.layers.trajectory.control_period_s) {
+      estimator_(robot, options.base_estimator), measured_(robot.model), ik_(robot.model),
+      dt_(options.layers.trajectory.control_period_s) {
+  soles_[0] = robot.frames.left_sole;
+  soles_[1] = robot.frames.right_sole;
+  nu_ctrl_ = Eigen::VectorXd::Zero(robot.model.nv());
   const int n = robot.model.nJoints(), nv = robot.model.nv();
   s_ik_ = robot.home_posture;
   q_safe_ = robot.home_posture;
@@ -92,6 +96,8 @@ void WalkingController::reset(const io::RobotMeasurement& m) {
   X_WB_ik_ = model::basePoseFromFrame(model, ik_, s_ik_, robot_.frames.left_sole, Eigen::Isometry3d::Identity());
   contacts_.reset(true, true);
   estimator_.reset(m.joint_positions, 0, Eigen::Isometry3d::Identity());
+  shift_p_.setZero();
+  shift_yaw_ = 0;
   Eigen::Isometry3d X_WR = model::framePose(model, ik_, robot_.frames.right_sole);
   X_WR.linear() = model::yawOnly(X_WR.linear());
   X_WR.translation().z() = 0;
@@ -145,17 +151,38 @@ bool WalkingController::step(const io::RobotMeasurement& m, Eigen::Ref<Eigen::Ve
                            plan_source ? plan_ref_.right.in_contact : contacts_.inContact(1)};
   const Eigen::Isometry3d plan_soles[2] = {toIsometry(plan_ref_.left), toIsometry(plan_ref_.right)};
   estimator_.update(m, contact, plan_soles, dt_);
-  const model::RobotData& measured = estimator_.data();
+  // The controller regulates the robot against the plan, whose feet are where the plan put them: it
+  // sees the estimate moved so that the stance sole's position and heading are the planned ones.
+  // Roll and pitch (foot roll, a tilted body) stay the estimator's; the world estimate itself (and its
+  // drift) is the estimator's (telemetry base_estimated).
+  const int stance = estimator_.stance();
+  const Eigen::Isometry3d X_W_sole_est = model::framePose(model, estimator_.data(), soles_[stance]);
+  const double yaw_shift = trajectory::wrapAngle(std::atan2(plan_soles[stance].linear()(1, 0), plan_soles[stance].linear()(0, 0)) -
+                                                 std::atan2(X_W_sole_est.linear()(1, 0), X_W_sole_est.linear()(0, 0)));
+  // First-order filtered: a foot landing off its planned place moves the controller's view smoothly.
+  const double a = std::min(1.0, dt_ / kShiftTimeConstant_s);
+  shift_yaw_ += a * (yaw_shift - shift_yaw_);
+  Eigen::Isometry3d X_shift = Eigen::Isometry3d::Identity();
+  X_shift.linear() = Eigen::AngleAxisd(shift_yaw_, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  const Eigen::Vector3d p_shift = plan_soles[stance].translation() - X_shift.linear() * X_W_sole_est.translation();
+  shift_p_ += a * (p_shift - shift_p_);
+  X_shift.translation() = shift_p_;
+  if (plan_source) X_shift.setIdentity();
+  model::forwardKinematics(model, measured_, X_shift * estimator_.basePose(), m.joint_positions);
+  nu_ctrl_ = estimator_.velocity();
+  nu_ctrl_.head<3>() = X_shift.linear() * estimator_.velocity().head<3>();
+  nu_ctrl_.segment<3>(3) = X_shift.linear() * estimator_.velocity().segment<3>(3);
+  const model::RobotData& measured = measured_;
 
   // Measured CoM, CoM velocity and ZMP (from the foot wrenches, weighted by vertical force).
   const Eigen::Vector3d com = model::centerOfMass(measured);
   model::comJacobian(model, measured, J_com_);
   Eigen::Vector3d com_vel;
-  com_vel.noalias() = J_com_ * estimator_.velocity();
+  com_vel.noalias() = J_com_ * nu_ctrl_;
   Eigen::Vector2d zmp = Eigen::Vector2d::Zero();
   double fz_total = 0;
   const io::Wrench* w[2] = {&m.left_foot_wrench, &m.right_foot_wrench};
-  const int soles[2] = {robot_.frames.left_sole, robot_.frames.right_sole};
+  const int* soles = soles_;
   for (int f = 0; f < 2; ++f) {
     telemetry_.feet_measured[f] = model::framePose(model, measured, soles[f]);
     const double fz = (*w[f])[2];

@@ -116,7 +116,12 @@ class WalkingController {
   WholeBodyQp wbqp_;
   estimation::ContactDetector contacts_;
   estimation::BaseEstimator estimator_;
-  model::RobotData ik_;
+  model::RobotData measured_, ik_;  // the estimate as the controller sees it (see step()), the IK state
+  Eigen::VectorXd nu_ctrl_;
+  static constexpr double kShiftTimeConstant_s = 0.3;  // the plan alignment of the estimate (see step())
+  Eigen::Vector3d shift_p_ = Eigen::Vector3d::Zero();
+  double shift_yaw_ = 0;
+  int soles_[2] = {-1, -1};
   Eigen::Isometry3d X_WB_ik_ = Eigen::Isometry3d::Identity();
   Eigen::VectorXd s_ik_, q_safe_, s_lower_, s_upper_;
   Eigen::MatrixXd J_com_;
