@@ -4,6 +4,7 @@
 
 #include "control/walking_controller.hpp"
 #include "io/config.hpp"
+#include "model/stance.hpp"
 #include "solvers/registry.hpp"
 
 namespace telewalk::control {
@@ -64,6 +65,40 @@ TEST(WalkingController, NanMeasurementIsRejected) {
   // A good measurement afterwards is accepted again.
   s.m.time_s += 0.05;
   EXPECT_TRUE(ctl.step(s.m, q));
+}
+
+// Issue 14: with an IMU in the measurement, a broken IMU sample (NaN) is not a reason to hold the
+// references (the base estimator falls back to the leg kinematics), while NaN in the joints or the
+// wrenches is still rejected; a saturated force sensor (clipped, finite) is acted on as measured.
+TEST(WalkingController, ImuNanFallsBackSensorNanIsRejected) {
+  Standing s;
+  WalkingController ctl(s.robot, s.options, qp::makeSolver("active-set"));
+  model::RobotData d(s.robot.model);
+  const Eigen::Isometry3d X_WB = model::basePoseFromFrame(s.robot.model, d, s.robot.home_posture, s.robot.frames.left_sole,
+                                                          Eigen::Isometry3d::Identity());
+  s.m.imu.valid = true;
+  s.m.imu.orientation_WB = Eigen::Quaterniond(X_WB.linear());
+  ctl.reset(s.m);
+  Eigen::VectorXd q(s.robot.model.nJoints());
+  ASSERT_TRUE(ctl.step(s.m, q));
+  io::RobotMeasurement bad = s.m;
+  bad.time_s += 0.01;
+  bad.imu.angular_velocity_B.x() = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_TRUE(ctl.step(bad, q));
+  EXPECT_TRUE(q.allFinite());
+  EXPECT_TRUE(ctl.telemetry().base_estimated.matrix().allFinite());
+  EXPECT_LT((ctl.telemetry().base_estimated.translation() - X_WB.translation()).norm(), 1e-6);
+  bad.time_s += 0.01;
+  bad.joint_positions[2] = std::numeric_limits<double>::quiet_NaN();
+  const Eigen::VectorXd q_safe = q;
+  EXPECT_FALSE(ctl.step(bad, q));
+  EXPECT_EQ(q, q_safe);
+  EXPECT_EQ(ctl.rejectedMeasurements(), 1);
+  io::RobotMeasurement saturated = s.m;
+  saturated.time_s = bad.time_s + 0.01;
+  saturated.left_foot_wrench << 0, 0, 1500.0, 50.0, -50.0, 0;  // every axis at a 1500 N / 50 N m range
+  EXPECT_TRUE(ctl.step(saturated, q));
+  EXPECT_TRUE(q.allFinite());
 }
 
 }  // namespace

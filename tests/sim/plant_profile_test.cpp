@@ -167,6 +167,20 @@ TEST(PlantProfile, ImuHoldsItsSampleBetweenItsOwnTicks) {
   EXPECT_EQ(fresh, 10);
 }
 
+TEST(PlantProfile, ForceTorqueSensorsSaturateAtTheirRange) {
+  Robot r;
+  const io::ConfigFile f = io::ConfigFile::parse(
+      "[plant]\nprofile = \"ideal\"\n[plant.force_torque]\nforce_range_n = 100.0\ntorque_range_nm = 1.0\n", "test.toml");
+  SimbodyPlant plant(r.robot, {}, PlantSetup::fromConfig(f.root()));
+  plant.reset(r.X_WB, r.robot.home_posture);
+  for (int k = 0; k < 20; ++k) plant.waitForNextCycle();
+  io::RobotMeasurement m = sized(plant.nJoints());
+  plant.read(m);
+  EXPECT_EQ(m.left_foot_wrench[2], 100.0);  // each foot carries about 160 N
+  EXPECT_EQ(m.right_foot_wrench[2], 100.0);
+  EXPECT_LE(m.left_foot_wrench.tail<3>().cwiseAbs().maxCoeff(), 1.0);
+}
+
 TEST(PlantProfile, SoftGroundSinksByTheWeightOverTheStiffness) {
   Robot r;
   const io::ConfigFile f = io::ConfigFile::parse(
