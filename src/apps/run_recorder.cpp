@@ -178,6 +178,19 @@ void RunRecorder::sample(const control::ControllerTelemetry& tm, const io::Robot
   drift_final_ = (tm.base_estimated.translation() - (m.has_ground_truth ? m.true_X_WB : X_WB_true).translation()).norm();
   drift_max_ = std::max(drift_max_, drift_final_);
   sensor_switches_ = tm.sensor_contact_switches;
+  // Measured CoP of each loaded foot against its sole rectangle.
+  const io::Wrench* w[2] = {&m.left_foot_wrench, &m.right_foot_wrench};
+  const double weight = robot_.model.totalMass() * model::RobotDerived::kGravity;
+  for (int f = 0; f < 2; ++f) {
+    const double fz = (*w[f])[2];
+    if (!std::isfinite(fz) || fz < 0.15 * weight) continue;
+    const model::SoleRectangle& r = robot_.contact.sole[f];
+    const double x = -(*w[f])[4] / fz, y = (*w[f])[3] / fz;
+    const double margin = std::min({x - r.x_min, r.x_max - x, y - r.y_min, r.y_max - y});
+    cop_margin_min_[f] = std::min(cop_margin_min_[f], margin);
+    ++cop_loaded_[f];
+    if (margin < 0.01) ++cop_near_edge_[f];
+  }
   // The true mid-feet point from the truth of the measurement's time (not the noisy encoders).
   const bool truth = m.has_ground_truth && m.true_joint_positions.size() == m.joint_positions.size();
   const Eigen::Vector2d mid = truth ? trueMidFeet(m.true_X_WB, m.true_joint_positions) : trueMidFeet(X_WB_true, m.joint_positions);
@@ -233,6 +246,10 @@ void RunRecorder::finish(WalkSummary& s) const {
   s.estimate_drift_max_m = drift_max_;
   s.sensor_contact_switches = sensor_switches_;
   s.plan_contact_switches = plan_switches_;
+  for (int f = 0; f < 2; ++f) {
+    s.cop_margin_min_m[f] = cop_loaded_[f] > 0 ? cop_margin_min_[f] : 0.0;
+    s.cop_near_edge_share[f] = cop_loaded_[f] > 0 ? static_cast<double>(cop_near_edge_[f]) / static_cast<double>(cop_loaded_[f]) : 0.0;
+  }
   s.distance_walked_m = distance_;
   s.qp_solves = solves_;
   s.qp_failures = failures_;

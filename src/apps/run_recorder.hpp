@@ -63,6 +63,8 @@ class RunRecorder {
   double distance_ = 0;
   double drift_final_ = 0, drift_max_ = 0;
   long sensor_switches_ = 0, plan_switches_ = 0;
+  double cop_margin_min_[2] = {1e9, 1e9};
+  long cop_loaded_[2] = {0, 0}, cop_near_edge_[2] = {0, 0};
   Eigen::Vector2d last_mid_ = Eigen::Vector2d::Zero();
   int L_t, L_com, L_comd, L_dcm, L_dcmd, L_zmp, L_zmpd, L_lf, L_lfd, L_rf, L_rfd, L_contact, L_lh, L_lhd, L_rh, L_rhd,
       L_q, L_qr, L_qpt, L_qpi, L_qps, L_cyc, L_base, L_base_est, L_sensor_contact;

@@ -294,6 +294,9 @@ void printSummary(const WalkSummary& s) {
              s.base_estimator, s.estimate_drift_final_m, s.estimate_drift_max_m);
   fmt::print("  contact switches     {} from the foot sensors, {} in the plan\n", s.sensor_contact_switches,
              s.plan_contact_switches);
+  fmt::print("  CoP margin per foot  left {:.4f} m min ({:.1f} % of loaded cycles within 1 cm of an edge), right {:.4f} m "
+             "min ({:.1f} %)\n", s.cop_margin_min_m[0], 100 * s.cop_near_edge_share[0], s.cop_margin_min_m[1],
+             100 * s.cop_near_edge_share[1]);
   fmt::print("  CoM tracking RMS     {:.4f} m\n", s.com_rms_m);
   fmt::print("  feet tracking RMS    {:.4f} m\n", s.feet_rms_m);
   fmt::print("  hand tracking RMS    left {:.4f} m / {:.2f} deg, right {:.4f} m / {:.2f} deg\n", s.hand_position_rms_m[0],
@@ -351,6 +354,10 @@ void writeSummaryJson(const WalkSummary& s, io::JsonWriter& w) {
   w.field("estimate_drift_max_m", s.estimate_drift_max_m);
   w.field("sensor_contact_switches", s.sensor_contact_switches);
   w.field("plan_contact_switches", s.plan_contact_switches);
+  w.field("left_cop_margin_min_m", s.cop_margin_min_m[0]);
+  w.field("right_cop_margin_min_m", s.cop_margin_min_m[1]);
+  w.field("left_cop_near_edge_share", s.cop_near_edge_share[0]);
+  w.field("right_cop_near_edge_share", s.cop_near_edge_share[1]);
   w.field("com_rms_m", s.com_rms_m);
   w.field("feet_rms_m", s.feet_rms_m);
   w.field("left_hand_position_rms_m", s.hand_position_rms_m[0]);

@@ -62,6 +62,10 @@ struct WalkSummary {
   double estimate_drift_final_m = 0, estimate_drift_max_m = 0;
   long sensor_contact_switches = 0;  ///< touchdowns and lift-offs the contact detector saw (foot forces)
   long plan_contact_switches = 0;    ///< the same counted on the plan's contact flags
+  /// Per foot (left, right): the smallest margin [m] of the measured CoP to its sole rectangle's edges
+  /// over the cycles the foot carried at least 15 % of the weight (negative: at an edge, the sensor's CoP
+  /// outside the sole), and the share of those cycles with the CoP within 1 cm of an edge.
+  double cop_margin_min_m[2] = {0, 0}, cop_near_edge_share[2] = {0, 0};
 };
 
 /// Runs the scenario of `options.config`; throws io::ConfigError / model::ModelError on bad input.

@@ -30,6 +30,15 @@ TEST(Walk, ShortWalkCompletesWithoutFalling) {
   EXPECT_LE(s.qp_time_us.p50, s.qp_time_us.p99);
   EXPECT_LE(s.qp_time_us.p99, s.qp_time_us.max);
   EXPECT_GT(s.real_time_factor, 0.0);
+  // Issue 14: the realistic plant, the estimate against the truth, contacts and CoP from the sensors.
+  EXPECT_EQ(s.plant_profile, "realistic");
+  EXPECT_NE(s.plant_mass_kg, s.model_mass_kg);
+  EXPECT_LT(s.estimate_drift_max_m, 0.03);
+  EXPECT_GE(s.sensor_contact_switches, s.plan_contact_switches);
+  for (int f = 0; f < 2; ++f) {
+    EXPECT_GT(s.cop_margin_min_m[f], -0.01) << f;  // sensor noise and bias only outside the sole
+    EXPECT_LT(s.cop_margin_min_m[f], 0.05) << f;
+  }
   // The log opens in scipy with one row per cycle.
   ASSERT_TRUE(std::filesystem::exists(opt.log));
   const std::string cmd = "/usr/bin/python3 -c \"import scipy.io as s, sys; d = s.loadmat(sys.argv[1]); "
@@ -45,7 +54,10 @@ TEST(Walk, JsonSummaryFromTheCommandLine) {
   EXPECT_TRUE(testing::isJsonObject(r.out)) << r.out;
   for (const char* key : {"\"fell\":false", "\"distance_walked_m\"", "\"final_position_error_m\"", "\"steps\"",
                           "\"com_rms_m\"", "\"feet_rms_m\"", "\"left_hand_position_rms_m\"", "\"qp_solve_time_us\"",
-                          "\"qp_failures\":0", "\"cycle_time_us\"", "\"real_time_factor\""})
+                          "\"qp_failures\":0", "\"cycle_time_us\"", "\"real_time_factor\"",
+                          "\"plant_profile\":\"realistic\"", "\"base_estimator\":\"imu-kinematics\"",
+                          "\"estimate_drift_max_m\"", "\"sensor_contact_switches\"", "\"left_cop_margin_min_m\"",
+                          "\"right_cop_near_edge_share\""})
     EXPECT_NE(r.out.find(key), std::string::npos) << key;
 }
 
