@@ -11,7 +11,13 @@ void printSummary(const WalkSummary& s) {
   fmt::print("walk summary ({} solver, {:.2f} s simulated, {} cycles at {:.0f} Hz)\n", s.solver, s.simulated_s, s.cycles,
              1.0 / s.period_s);
   if (!s.robot.empty()) fmt::print("  robot                {} (CoM height {:.3f} m)\n", s.robot, s.com_height_m);
-  if (!s.plant_profile.empty()) fmt::print("  plant profile        {}\n", s.plant_profile);
+  if (!s.plant_profile.empty()) {
+    if (s.plant_mass_kg > 0)
+      fmt::print("  plant profile        {} (simulated mass {:.3f} kg, the controller's model {:.3f} kg)\n", s.plant_profile,
+                 s.plant_mass_kg, s.model_mass_kg);
+    else
+      fmt::print("  plant profile        {}\n", s.plant_profile);
+  }
   for (const std::string& w : s.warnings) fmt::print("  warning              {}\n", w);
   if (s.fell)
     fmt::print("  fell                 yes, at {:.2f} s ({})\n", s.fall_time_s, s.fall_reason);
@@ -26,6 +32,9 @@ void printSummary(const WalkSummary& s) {
              s.base_estimator, s.estimate_drift_final_m, s.estimate_drift_max_m);
   fmt::print("  contact switches     {} from the foot sensors, {} in the plan\n", s.sensor_contact_switches,
              s.plan_contact_switches);
+  fmt::print("  CoP margin per foot  left {:.4f} m min ({:.1f} % of loaded cycles within 1 cm of an edge), right {:.4f} m "
+             "min ({:.1f} %)\n", s.cop_margin_min_m[0], 100 * s.cop_near_edge_share[0], s.cop_margin_min_m[1],
+             100 * s.cop_near_edge_share[1]);
   fmt::print("  CoM tracking RMS     {:.4f} m\n", s.com_rms_m);
   fmt::print("  feet tracking RMS    {:.4f} m\n", s.feet_rms_m);
   fmt::print("  hand tracking RMS    left {:.4f} m / {:.2f} deg, right {:.4f} m / {:.2f} deg\n", s.hand_position_rms_m[0],

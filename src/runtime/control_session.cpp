@@ -38,6 +38,8 @@ ControlSession::ControlSession(SimulatedRobotConfig& cfg, const RobotConnection&
     plant_ = std::make_unique<sim::SimbodyPlant>(robot_, cfg.sim, cfg.plant);
     robot_if_ = plant_.get();
     plant_->reset(X_WB0_, robot_.home_posture);
+    start_summary_.plant_mass_kg = plant_->plantMass();
+    start_summary_.model_mass_kg = robot_.model.totalMass();
     plant_->read(m_);
   }
   controller_ = std::make_unique<control::WalkingController>(robot_, cfg.controller, std::move(cfg.solver));

@@ -302,6 +302,8 @@ void writeSummaryJson(const WalkSummary& s, io::JsonWriter& w) {
   w.field("com_height_m", s.com_height_m);
   w.field("plant_profile", s.plant_profile);
   w.field("base_estimator", s.base_estimator);
+  w.field("plant_mass_kg", s.plant_mass_kg);
+  w.field("model_mass_kg", s.model_mass_kg);
   w.key("warnings");
   w.beginArray();
   for (const std::string& x : s.warnings) w.value(x);
@@ -328,6 +330,10 @@ void writeSummaryJson(const WalkSummary& s, io::JsonWriter& w) {
   w.field("estimate_drift_max_m", s.estimate_drift_max_m);
   w.field("sensor_contact_switches", s.sensor_contact_switches);
   w.field("plan_contact_switches", s.plan_contact_switches);
+  w.field("left_cop_margin_min_m", s.cop_margin_min_m[0]);
+  w.field("right_cop_margin_min_m", s.cop_margin_min_m[1]);
+  w.field("left_cop_near_edge_share", s.cop_near_edge_share[0]);
+  w.field("right_cop_near_edge_share", s.cop_near_edge_share[1]);
   w.field("com_rms_m", s.com_rms_m);
   w.field("feet_rms_m", s.feet_rms_m);
   w.field("left_hand_position_rms_m", s.hand_position_rms_m[0]);

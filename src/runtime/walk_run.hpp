@@ -40,6 +40,7 @@ struct WalkSummary {
   std::string robot;                  ///< the robot description's name
   std::string plant_profile;          ///< the simulated robot's [plant] profile ("realistic", "ideal")
   std::string base_estimator;         ///< the controller's base estimator source
+  double plant_mass_kg = 0, model_mass_kg = 0;  ///< the simulated robot's mass and the controller's
   double com_height_m = 0;            ///< CoM height the controller used
   std::vector<std::string> warnings;  ///< robot and config warnings (overrides, capped limits, tasks off)
   bool fell = false;
@@ -74,6 +75,10 @@ struct WalkSummary {
   double estimate_drift_final_m = 0, estimate_drift_max_m = 0;
   long sensor_contact_switches = 0;  ///< touchdowns and lift-offs the contact detector saw (foot forces)
   long plan_contact_switches = 0;    ///< the same counted on the plan's contact flags
+  /// Per foot (left, right): the smallest margin [m] of the measured CoP to its sole rectangle's edges
+  /// over the cycles the foot carried at least 15 % of the weight (negative: at an edge, the sensor's CoP
+  /// outside the sole), and the share of those cycles with the CoP within 1 cm of an edge.
+  double cop_margin_min_m[2] = {0, 0}, cop_near_edge_share[2] = {0, 0};
 };
 
 /// Runs the scenario of `options.config`; throws io::ConfigError / model::ModelError on bad input.

@@ -11,3 +11,7 @@ target_compile_definitions(runtime_robot_walk_test PRIVATE
 telewalk_add_test(NAME runtime_process_boundary_test SOURCES process_boundary_test.cpp LIBS telewalk_test_support LABELS slow)
 add_dependencies(runtime_process_boundary_test telewalk)
 telewalk_add_test(NAME runtime_realtime_test SOURCES realtime_test.cpp LIBS telewalk_runtime LABELS unit)
+# Issue 14: the short walk under the realistic plant with one disturbance each (slopes, soft ground,
+# friction, pushes, other mismatch seeds, noise and latency alone); about 8 s per walk, 2 minutes in all.
+telewalk_add_test(NAME runtime_disturbance_test SOURCES disturbance_test.cpp LIBS telewalk_runtime telewalk_test_support LABELS slow)
+add_dependencies(runtime_disturbance_test telewalk)
