@@ -37,4 +37,24 @@ void revertRealTime(const std::vector<int>& cpus);
 /// The CPUs the calling thread may run on.
 std::vector<int> currentAffinity();
 
+/// Applies the request on construction when `on` (report in summary()), undoes it on destruction.
+class ScopedRealTime {
+ public:
+  ScopedRealTime(bool on, const RealTimeRequest& request = {}) : on_(on), cpus_(currentAffinity()) {
+    if (on_) summary_ = applyRealTime(request).summary();
+  }
+  ~ScopedRealTime() {
+    if (on_) revertRealTime(cpus_);
+  }
+  ScopedRealTime(const ScopedRealTime&) = delete;
+  ScopedRealTime& operator=(const ScopedRealTime&) = delete;
+  /// Empty when not requested.
+  const std::string& summary() const { return summary_; }
+
+ private:
+  bool on_;
+  std::vector<int> cpus_;
+  std::string summary_;
+};
+
 }  // namespace telewalk::runtime

@@ -100,6 +100,15 @@ SimulatedRobotConfig SimulatedRobotConfig::load(const io::ConfigTable& root, con
   return c;
 }
 
+void RunRecorder::writeLog(const std::filesystem::path& path, const WalkSummary& s, const std::filesystem::path& config) {
+  setMetadata("solver", s.solver);
+  setMetadata("config", std::filesystem::absolute(config).string());
+  setMetadata("telewalk_version", telewalkVersion());
+  setMetadata("plant_profile", s.plant_profile);
+  setMetadata("robot_interface", s.robot_interface);
+  writeLog(path);
+}
+
 Percentiles percentiles(std::vector<double> v) {
   Percentiles p;
   if (v.empty()) return p;

@@ -50,9 +50,11 @@ class RunRecorder {
   void finish(WalkSummary& s) const;
   /// The operator's command this cycle (treadmill speed [m/s], heading [rad]); NaN: none.
   void setOperatorCommand(double speed_mps, double yaw_rad) { command_ << speed_mps, yaw_rad; }
-  /// Metadata written with the log (meta_* text variables): solver, config, telewalk version, ...
+  /// Metadata written with the log (meta_* text variables).
   void setMetadata(const std::string& key, const std::string& value) { log_.setText("meta_" + key, value); }
   void writeLog(const std::filesystem::path& path) const { log_.write(path); }
+  /// The log with the run's metadata: solver, config, telewalk version, plant profile, robot interface.
+  void writeLog(const std::filesystem::path& path, const WalkSummary& s, const std::filesystem::path& config);
 
  private:
   Eigen::Vector2d trueMidFeet(const Eigen::Isometry3d& X_WB, const Eigen::VectorXd& s);

@@ -19,7 +19,6 @@
 #include "io/robot_state_link.hpp"
 #include "model/kinematics.hpp"
 #include "runtime/control_session.hpp"
-#include "runtime/deploy_bundle.hpp"
 #include "runtime/realtime.hpp"
 #include "teleop/operator_source.hpp"
 #include "teleop/treadmill_app.hpp"
@@ -240,15 +239,8 @@ RobotRunSummary runRobot(const RobotRunOptions& options) {
   std::vector<Eigen::Vector2d> base_xy(static_cast<std::size_t>(std::max(1.0, std::round(1.0 / period))),
                                        Eigen::Vector2d::Zero());  // the last second of base positions
   // The loop's thread as on the robot: FIFO, pinned, memory locked (each reported), undone at the end.
-  const std::vector<int> cpus_before = currentAffinity();
-  if (options.realtime) summary.realtime_settings = applyRealTime(RealTimeRequest{}).summary();
-  struct RevertRealTime {
-    bool on;
-    const std::vector<int>& cpus;
-    ~RevertRealTime() {
-      if (on) revertRealTime(cpus);
-    }
-  } revert_realtime{options.realtime, cpus_before};
+  const ScopedRealTime realtime(options.realtime);
+  summary.realtime_settings = realtime.summary();
   for (int k = 0; k < max_cycles; ++k) {
     // Real time: the operator is a person on a treadmill, not a simulation.
     // In process the plant integrates at once, so the loop sleeps; a remote robot paces read().
@@ -367,14 +359,7 @@ RobotRunSummary runRobot(const RobotRunOptions& options) {
   summary.real_time_factor = session.realTimeFactor();
   rec.finish(summary);
   reportRobotLink(session, summary);
-  if (!options.log.empty()) {
-    rec.setMetadata("solver", summary.solver);
-    rec.setMetadata("config", std::filesystem::absolute(options.config).string());
-    rec.setMetadata("telewalk_version", telewalkVersion());
-    rec.setMetadata("plant_profile", summary.plant_profile);
-    rec.setMetadata("robot_interface", summary.robot_interface);
-    rec.writeLog(options.log);
-  }
+  if (!options.log.empty()) rec.writeLog(options.log, summary, options.config);
   if (qp_recorder) {
     summary.qp_recorded = qp_recorder->recorded();
     summary.qp_record_dropped = qp_recorder->dropped();

@@ -17,7 +17,6 @@
 #include "runtime/run_recorder.hpp"
 #include "runtime/live_view.hpp"
 #include "runtime/control_session.hpp"
-#include "runtime/deploy_bundle.hpp"
 #include "runtime/realtime.hpp"
 #include "solvers/qp_recording.hpp"
 
@@ -151,15 +150,8 @@ WalkSummary runWalk(const WalkRunOptions& options) {
 
   RobotLossGuard loss(options.connection, summary);
   // The loop's thread as on the robot: FIFO, pinned, memory locked (each reported), undone at the end.
-  const std::vector<int> cpus_before = currentAffinity();
-  if (options.realtime) summary.realtime_settings = applyRealTime(RealTimeRequest{}).summary();
-  struct RevertRealTime {
-    bool on;
-    const std::vector<int>& cpus;
-    ~RevertRealTime() {
-      if (on) revertRealTime(cpus);
-    }
-  } revert_realtime{options.realtime, cpus_before};
+  const ScopedRealTime realtime(options.realtime);
+  summary.realtime_settings = realtime.summary();
   for (int k = 0; k < max_cycles; ++k) {
     if (!session.read()) {
       // The robot is silent (remote only): hold (no step, no new references) until it is back.
@@ -270,14 +262,7 @@ WalkSummary runWalk(const WalkRunOptions& options) {
   const double ymid = yr + 0.5 * wrap(yl - yr);
   summary.final_position_error_m = (mid - X_W_goal.translation().head<2>()).norm();
   summary.final_yaw_error_deg = std::abs(wrap(ymid - yawOf(X_W_goal.linear()))) * kRadToDeg;
-  if (!options.log.empty()) {
-    rec.setMetadata("solver", summary.solver);
-    rec.setMetadata("config", std::filesystem::absolute(options.config).string());
-    rec.setMetadata("telewalk_version", telewalkVersion());
-    rec.setMetadata("plant_profile", summary.plant_profile);
-    rec.setMetadata("robot_interface", summary.robot_interface);
-    rec.writeLog(options.log);
-  }
+  if (!options.log.empty()) rec.writeLog(options.log, summary, options.config);
   if (recorder) {
     summary.record_copy_us = percentiles(record_times);
     summary.qp_recorded = recorder->recorded();

@@ -43,7 +43,9 @@ TEST(RealTime, PinningAppliesToTheCallingThreadAndIsUndone) {
     sched_param p{};
     pthread_getschedparam(pthread_self(), &policy, &p);
     EXPECT_EQ(policy == SCHED_FIFO, rep.items[1].applied) << rep.summary();
-    if (!rep.items[1].applied) EXPECT_FALSE(rep.items[1].detail.empty());
+    if (!rep.items[1].applied) {
+      EXPECT_FALSE(rep.items[1].detail.empty());
+    }
     revertRealTime(before);
     EXPECT_EQ(currentAffinity(), before);
     pthread_getschedparam(pthread_self(), &policy, &p);
