@@ -1,6 +1,7 @@
 // Two processes over loopback, as on the real set-up: `telewalk operator --source scripted` drives
 // `telewalk robot --sim`. The robot follows without falling; when the operator is killed mid-walk the
 // robot stops walking and stands.
+// Each robot binds its address P and P + 1 (its state back to the operator), so the tests use odd ports.
 #include <gtest/gtest.h>
 
 #include <fstream>
@@ -64,7 +65,7 @@ TEST(Teleop, ScriptedOperatorDrivesTheSimulatedRobot) {
 }
 
 TEST(Teleop, KillingTheOperatorMidWalkStopsTheRobot) {
-  const std::string address = "tcp://127.0.0.1:56782";
+  const std::string address = "tcp://127.0.0.1:56783";
   // The scripted operator starts walking at 2 s; kill it hard at 4.5 s.
   const TwoProcessRun r = twoProcesses(address, kBin + " operator --config " + kConfig + " --address " + address +
                                           " & O=$!; sleep 4.5; kill -9 $O");
@@ -86,7 +87,7 @@ TEST(Teleop, AnOperatorWithTheWrongKeyLearnsThatTheRobotNeverAnswered) {
   std::string wrong_public;
   std::getline(other, wrong_public);
   std::ofstream(dir / "wrong.pub") << wrong_public;
-  const std::string address = "tcp://127.0.0.1:56785";
+  const std::string address = "tcp://127.0.0.1:56787";
   const std::string script = "bash -c '" + kBin + " robot --sim --config " + kConfig + " --address " + address +
                              " --key-file " + (dir / "robot.keys").string() + " --duration 4 --json > " +
                              (dir / "robot.json").string() + " & R=$!; sleep 0.5; " + kBin + " operator --config " +
