@@ -87,12 +87,7 @@ void addTeleopCommands(CLI::App& app, int& exit_code) {
         w.field("accepted", s.robot_accepted);
         w.field("dropped", s.robot_dropped);
         w.field("safety", s.robot_safety);
-        w.key("round_trip_ms");
-        w.beginObject();
-        w.field("p50", s.round_trip_ms.p50);
-        w.field("p99", s.round_trip_ms.p99);
-        w.field("max", s.round_trip_ms.max);
-        w.endObject();
+        writePercentilesJson(w, "round_trip_ms", s.round_trip_ms);
         w.endObject();
         w.endObject();
         fmt::print("{}\n", w.str());

@@ -9,15 +9,6 @@
 
 namespace telewalk::io {
 
-double LatencySamples::percentile(double p) const {
-  if (v_.empty()) return 0;
-  std::vector<double> s = v_;  // after the run, not in the loop
-  const std::size_t k = std::min(s.size() - 1, static_cast<std::size_t>(std::ceil(p * static_cast<double>(s.size()))) -
-                                                   (p > 0 ? 1 : 0));
-  std::nth_element(s.begin(), s.begin() + static_cast<std::ptrdiff_t>(k), s.end());
-  return s[k];
-}
-
 namespace {
 
 void configureSubscriber(zmq::socket_t& s) {

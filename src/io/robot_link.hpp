@@ -23,7 +23,8 @@ class ProtocolVersionError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-/// Latency samples in a buffer preallocated at construction (the loop only writes), and percentiles.
+/// Latency samples in a buffer preallocated at construction (the loop only writes; the summary takes
+/// percentiles of values() afterwards).
 class LatencySamples {
  public:
   explicit LatencySamples(std::size_t capacity) { v_.reserve(capacity); }
@@ -31,8 +32,7 @@ class LatencySamples {
     if (v_.size() < v_.capacity()) v_.push_back(x);
   }
   std::size_t size() const { return v_.size(); }
-  /// p in [0, 1]; 0 when empty.
-  double percentile(double p) const;
+  const std::vector<double>& values() const { return v_; }
 
  private:
   std::vector<double> v_;

@@ -90,7 +90,7 @@ void reportRobotLink(ControlSession& session, WalkSummary& s) {
   s.robot_losses = r->losses();
   s.robot_missed_cycles = r->missedCycles();
   s.protocol_refused = r->stats().refusedTotal();
-  s.robot_latency_ms = {r->latency().percentile(0.5), r->latency().percentile(0.99), r->latency().percentile(1.0)};
+  s.robot_latency_ms = percentiles(r->latency().values());
 }
 
 }  // namespace telewalk::runtime

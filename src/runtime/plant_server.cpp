@@ -101,7 +101,7 @@ PlantServerSummary runPlantServer(const PlantServerOptions& options) {
   s.fall_reason = plant.fallState().reason;
   s.simulated_s = plant.time();
   s.wall_s = std::chrono::duration<double>(clock::now() - start).count();
-  s.latency_ms = {latency.percentile(0.5), latency.percentile(0.99), latency.percentile(1.0)};
+  s.latency_ms = percentiles(latency.values());
   s.link = link.stats();
   return s;
 }
@@ -124,12 +124,7 @@ void writePlantServerJson(const PlantServerSummary& s, io::JsonWriter& w) {
   }
   w.field("simulated_s", s.simulated_s);
   w.field("wall_s", s.wall_s);
-  w.key("latency_ms");
-  w.beginObject();
-  w.field("p50", s.latency_ms.p50);
-  w.field("p99", s.latency_ms.p99);
-  w.field("max", s.latency_ms.max);
-  w.endObject();
+  writePercentilesJson(w, "latency_ms", s.latency_ms);
   w.key("link");
   w.beginObject();
   w.field("received", s.link.received);

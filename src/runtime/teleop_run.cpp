@@ -389,12 +389,7 @@ void writeRobotSummaryJson(const RobotRunSummary& s, io::JsonWriter& w) {
   w.endObject();
   w.field("sessions", s.link.sessions);
   w.endObject();
-  w.key("latency_ms");
-  w.beginObject();
-  w.field("p50", s.latency_ms.p50);
-  w.field("p99", s.latency_ms.p99);
-  w.field("max", s.latency_ms.max);
-  w.endObject();
+  writePercentilesJson(w, "latency_ms", s.latency_ms);
   w.field("states_published", s.states_published);
   w.field("link_timeouts", s.link_timeouts);
   w.field("emergency_stopped", s.emergency_stopped);

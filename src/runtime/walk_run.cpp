@@ -272,15 +272,16 @@ WalkSummary runWalk(const WalkRunOptions& options) {
   return summary;
 }
 
+void writePercentilesJson(io::JsonWriter& w, const char* key, const Percentiles& p) {
+  w.key(key);
+  w.beginObject();
+  w.field("p50", p.p50);
+  w.field("p99", p.p99);
+  w.field("max", p.max);
+  w.endObject();
+}
+
 void writeSummaryJson(const WalkSummary& s, io::JsonWriter& w) {
-  auto pct = [&](const char* key, const Percentiles& p) {
-    w.key(key);
-    w.beginObject();
-    w.field("p50", p.p50);
-    w.field("p99", p.p99);
-    w.field("max", p.max);
-    w.endObject();
-  };
   w.beginObject();
   w.field("solver", s.solver);
   w.field("robot", s.robot);
@@ -325,10 +326,10 @@ void writeSummaryJson(const WalkSummary& s, io::JsonWriter& w) {
   w.field("left_hand_orientation_rms_deg", s.hand_orientation_rms_deg[0]);
   w.field("right_hand_position_rms_m", s.hand_position_rms_m[1]);
   w.field("right_hand_orientation_rms_deg", s.hand_orientation_rms_deg[1]);
-  pct("qp_solve_time_us", s.qp_time_us);
+  writePercentilesJson(w, "qp_solve_time_us", s.qp_time_us);
   w.field("qp_solves", s.qp_solves);
   w.field("qp_failures", s.qp_failures);
-  pct("cycle_time_us", s.cycle_time_us);
+  writePercentilesJson(w, "cycle_time_us", s.cycle_time_us);
   w.field("real_time_factor", s.real_time_factor);
   w.field("robot_interface", s.robot_interface);
   if (!s.realtime_settings.empty()) w.field("realtime_settings", s.realtime_settings);
@@ -339,13 +340,13 @@ void writeSummaryJson(const WalkSummary& s, io::JsonWriter& w) {
     w.field("losses", s.robot_losses);
     w.field("missed_cycles", s.robot_missed_cycles);
     w.field("refused_messages", s.protocol_refused);
-    pct("measurement_to_reference_ms", s.robot_latency_ms);
+    writePercentilesJson(w, "measurement_to_reference_ms", s.robot_latency_ms);
     w.endObject();
   }
   if (s.qp_recorded > 0 || s.qp_record_dropped > 0) {
     w.field("qp_recorded", s.qp_recorded);
     w.field("qp_record_dropped", s.qp_record_dropped);
-    pct("record_copy_time_us", s.record_copy_us);
+    writePercentilesJson(w, "record_copy_time_us", s.record_copy_us);
   }
   w.endObject();
 }

@@ -85,5 +85,7 @@ struct WalkSummary {
 WalkSummary runWalk(const WalkRunOptions& options);
 
 void writeSummaryJson(const WalkSummary& s, io::JsonWriter& w);
+/// `key: {"p50": .., "p99": .., "max": ..}`, the layout of every percentile field in the summaries.
+void writePercentilesJson(io::JsonWriter& w, const char* key, const Percentiles& p);
 
 }  // namespace telewalk::runtime
