@@ -45,8 +45,6 @@ RobotServerLink::RobotServerLink(const std::string& address, int n_joints)
 
 RobotServerLink::~RobotServerLink() = default;
 
-std::string RobotServerLink::measurementEndpoint() const { return impl_->pub.get(zmq::sockopt::last_endpoint); }
-
 void RobotServerLink::publish(const RobotMeasurement& m, MeasurementHeader& h) {
   h.sequence = ++sequence_;
   h.timestamp_ns = monotonicNanoseconds();
@@ -60,11 +58,9 @@ bool RobotServerLink::receiveOne(int timeout_ms) {
   const auto r = impl_->sub.recv(zmq::mutable_buffer(in_.data(), in_.size()), zmq::recv_flags::dontwait);
   if (!r) return false;
   ++stats_.received;
-  std::uint16_t version = 0;
-  const ProtocolError e = decodeReferences(in_.data(), r->size, n_, scratch_, scratch_h_, &version);
+  const ProtocolError e = decodeReferences(in_.data(), r->size, n_, scratch_, scratch_h_);
   if (e != ProtocolError::None) {
-    ++stats_.refused[static_cast<std::size_t>(e)];
-    if (e == ProtocolError::Version) refused_version_ = version;
+    ++stats_.refused[static_cast<std::size_t>(e)];  // a controller of another version counts as "version"
     return false;
   }
   if (scratch_h_.measurement_sequence < last_.measurement_sequence) return false;  // older than the last taken
@@ -85,11 +81,6 @@ bool RobotServerLink::waitForReferences(std::uint64_t sequence, double timeout_s
   }
 }
 
-bool RobotServerLink::poll() {
-  bool any = false;
-  for (int k = 0; k < 1000 && receiveOne(0); ++k) any = true;
-  return any;
-}
 
 // --- controller side -------------------------------------------------------------------------------
 struct RemoteRobot::Impl {

@@ -49,16 +49,11 @@ class RobotServerLink {
   /// Waits at most `timeout_s` for references answering `sequence` (or newer); drains older ones. True
   /// when such references arrived: they are in references(), their header in lastHeader().
   bool waitForReferences(std::uint64_t sequence, double timeout_s);
-  /// Non-blocking: takes whatever valid references are waiting. True if new ones arrived.
-  bool poll();
   const Eigen::VectorXd& references() const { return q_ref_; }
   const ReferenceHeader& lastHeader() const { return last_; }
   /// Monotonic time [ns] of the last valid references (0: none yet).
   std::int64_t lastReferenceArrivalNs() const { return last_arrival_ns_; }
   const ProtocolStats& stats() const { return stats_; }
-  /// The version of the last peer refused for its version (0: none).
-  std::uint16_t refusedVersion() const { return refused_version_; }
-  std::string measurementEndpoint() const;
 
  private:
   bool receiveOne(int timeout_ms);
@@ -71,7 +66,6 @@ class RobotServerLink {
   std::uint64_t sequence_ = 0;
   std::int64_t last_arrival_ns_ = 0;
   ProtocolStats stats_;
-  std::uint16_t refused_version_ = 0;
 };
 
 struct RemoteRobotOptions {
