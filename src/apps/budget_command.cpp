@@ -1,5 +1,5 @@
 // telewalk bench budget --config config/walk.toml [--solvers a,b] [--cycles N] [--rates 100,500,1000]
-//                       [--cores 1|2|both] [--json]
+//                       [--cores 1|2|both] [--realtime off|on|both] [--threads 1|2|both] [--dcm config|instantaneous|mpc] [--json]
 // The whole controller cycle (legged odometry, trajectory layer, DCM/MPC + ZMP-CoM, whole-body QP)
 // in the perfect-tracking loop of bench/control/bench_controller.cpp (no simulator: it is excluded
 // from the figures by construction), walking forward with a new goal every 3 s, per solver and per
@@ -8,7 +8,11 @@
 // "1 core": the process pinned to one CPU (sched_setaffinity) for the run; "2 cores": no pinning.
 // --realtime on|off|both: each row also with the real-time settings of runtime/realtime.hpp on the
 // loop's thread (SCHED_FIFO 80, pinned to the first allowed CPU, mlockall), each reported as applied
-// or refused. Everything runs on one thread: the planner is not moved to a second thread (not done).
+// or refused.
+// --threads 1|2|both: 1, everything on the loop's thread (replanning between cycles, untimed); 2, the
+// robot computer's arrangement: replanning and the DCM MPC's QP on a worker thread (runtime/
+// control_worker.hpp) on the second CPU, the loop on the first (with --cores 1 both share one CPU).
+// --dcm config|instantaneous|mpc: the DCM controller (the MPC is what the worker takes off the loop).
 #include <fmt/format.h>
 #include <sched.h>
 #include <unistd.h>
@@ -23,7 +27,8 @@
 
 #include "apps/commands.hpp"
 #include "runtime/realtime.hpp"
-#include "control/ideal_robot.hpp"
+#include "runtime/ideal_cycles.hpp"
+#include "runtime/run_recorder.hpp"
 #include "control/solver_config.hpp"
 #include "control/walking_controller.hpp"
 #include "io/config.hpp"
@@ -36,15 +41,20 @@ namespace telewalk::apps {
 namespace {
 
 struct BudgetArgs {
-  std::string config = "config/walk.toml", solvers, rates = "100,500,1000", cores = "both", realtime = "off";
+  std::string config = "config/walk.toml", solvers, rates = "100,500,1000", cores = "both", realtime = "off",
+              threads = "1", dcm = "config";
   int cycles = 1000;
-  bool json = false;
+  bool json = false, paced = true;
 };
 
 struct BudgetRow {
   std::string solver, cores;
+  int threads = 1;
   bool realtime = false;
-  std::string realtime_settings;  // what was applied or refused
+  std::string realtime_settings;  // what was applied or refused (the loop's)
+  std::string worker_realtime;    // the worker thread's
+  control::WorkerStats worker;
+  double planned_advance_m = 0;
   double rate_hz = 0;
   int cycles = 0;
   long held = 0, misses = 0;
@@ -67,21 +77,28 @@ std::vector<T> splitAs(const std::string& s) {
 }
 
 BudgetRow runLoop(const model::RobotDescription& robot, control::WalkingControllerOptions options,
-                  std::unique_ptr<qp::QpSolver> solver, double rate_hz, int cycles) {
+                  std::unique_ptr<qp::QpSolver> solver, double rate_hz, int cycles,
+                  const std::optional<runtime::ControlWorkerOptions>& worker, bool paced) {
   const double dt = 1.0 / rate_hz;
   options.layers.trajectory.control_period_s = dt;
-  control::IdealCycleRun run = control::runIdealCycles(robot, options, std::move(solver), cycles);
-  std::vector<double>& t_us = run.cycle_us;
+  runtime::IdealCycleOptions run_options;
+  run_options.cycles = cycles;
+  run_options.worker = worker;
+  run_options.paced = paced;
+  const runtime::IdealCycleRun run = runtime::runIdealCycles(robot, options, std::move(solver), run_options);
   BudgetRow row;
   row.held = run.held;
-  for (double us : t_us)
+  for (double us : run.cycle_us)
     if (us * 1e-6 > dt) ++row.misses;
-  std::sort(t_us.begin(), t_us.end());
+  const runtime::Percentiles p = runtime::percentiles(run.cycle_us);
   row.rate_hz = rate_hz;
   row.cycles = cycles;
-  row.p50_us = t_us[t_us.size() / 2];
-  row.p99_us = t_us[static_cast<std::size_t>(0.99 * static_cast<double>(t_us.size() - 1))];
-  row.max_us = t_us.back();
+  row.p50_us = p.p50;
+  row.p99_us = p.p99;
+  row.max_us = p.max;
+  row.worker = run.worker;
+  row.worker_realtime = run.worker_realtime;
+  row.planned_advance_m = run.planned_advance_m;
   return row;
 }
 
@@ -96,6 +113,8 @@ int runBudget(const BudgetArgs& a) {
     const io::ConfigTable root = file->root();
     robot.emplace(model::RobotDescription::load(root.table("robot").getFilePath("description")));
     options = control::WalkingControllerOptions::fromConfig(root, *robot);
+    if (a.dcm == "mpc") options.layers.control.type = control::SimplifiedModelController::Type::Mpc;
+    if (a.dcm == "instantaneous") options.layers.control.type = control::SimplifiedModelController::Type::Instantaneous;
     names = a.solvers.empty() ? qp::registeredSolvers() : splitAs<std::string>(a.solvers);
     for (const auto& n : names) (void)control::makeSolverFromConfig(root.table("solver"), n);
     rates = splitAs<double>(a.rates);
@@ -123,7 +142,10 @@ int runBudget(const BudgetArgs& a) {
   if (a.realtime == "off" || a.realtime == "both") rt_modes.push_back(false);
   if (a.realtime == "on" || a.realtime == "both") rt_modes.push_back(true);
   const std::vector<int> original_cpus = runtime::currentAffinity();
-  const std::size_t total = names.size() * rates.size() * core_modes.size() * rt_modes.size();
+  std::vector<int> thread_modes;
+  if (a.threads == "1" || a.threads == "both") thread_modes.push_back(1);
+  if (a.threads == "2" || a.threads == "both") thread_modes.push_back(2);
+  const std::size_t total = names.size() * rates.size() * core_modes.size() * rt_modes.size() * thread_modes.size();
   for (const bool rt : rt_modes)
   for (const auto& cores : core_modes) {
     if (cores == "1") {
@@ -141,19 +163,30 @@ int runBudget(const BudgetArgs& a) {
     std::string rt_summary = "off";
     if (rt) {
       runtime::RealTimeRequest req;
-      req.cpu = cores == "1" && !original_cpus.empty() ? original_cpus.front() : -1;
+      // Pinned to the first CPU: with 2 cores and 2 threads the worker takes the second.
+      req.cpu = !original_cpus.empty() ? original_cpus.front() : -1;
       rt_summary = runtime::applyRealTime(req).summary();
       fmt::print(stderr, "bench budget: real-time settings: {}\n", rt_summary);
     }
+    // The worker: on the second allowed CPU with 2 cores (the loop keeps the first), else beside the loop.
+    std::optional<runtime::ControlWorkerOptions> worker_options{runtime::ControlWorkerOptions{}};
+    worker_options->apply_thread_settings = true;
+    worker_options->thread_settings.fifo = rt;
+    worker_options->thread_settings.cpu =
+        original_cpus.size() > 1 && cores == "2" ? original_cpus[1] : (original_cpus.empty() ? -1 : original_cpus.front());
+    for (const int threads : thread_modes)
     for (const auto& n : names)
       for (double r : rates) {
-        fmt::print(stderr, "{}bench budget [{}/{}] {} at {:.0f} Hz on {} core{}{}", tty ? "\r\033[K" : "", rows.size() + 1, total,
-                   n, r, cores, cores == "1" ? "" : "s", tty ? "" : "\n");
+        fmt::print(stderr, "{}bench budget [{}/{}] {} at {:.0f} Hz on {} core{}, {} thread{}{}", tty ? "\r\033[K" : "",
+                   rows.size() + 1, total, n, r, cores, cores == "1" ? "" : "s", threads, threads == 1 ? "" : "s",
+                   tty ? "" : "\n");
         std::fflush(stderr);
         auto solver = control::makeSolverFromConfig(file->root().table("solver"), n);
-        BudgetRow row = runLoop(*robot, options, std::move(solver), r, a.cycles);
+        BudgetRow row = runLoop(*robot, options, std::move(solver), r, a.cycles,
+                                threads == 2 ? worker_options : std::nullopt, a.paced);
         row.solver = n;
         row.cores = cores;
+        row.threads = threads;
         row.realtime = rt;
         row.realtime_settings = rt_summary;
         rows.push_back(row);
@@ -167,12 +200,15 @@ int runBudget(const BudgetArgs& a) {
     w.beginObject();
     w.field("config", a.config);
     w.field("cycles", a.cycles);
+    w.field("paced", a.paced);
+    w.field("dcm_controller", options.layers.control.type == control::SimplifiedModelController::Type::Mpc ? "mpc" : "instantaneous");
     w.key("results");
     w.beginArray();
     for (const auto& r : rows) {
       w.beginObject();
       w.field("solver", r.solver);
       w.field("cores", std::stoi(r.cores));
+      w.field("threads", r.threads);
       w.field("realtime", r.realtime);
       w.field("realtime_settings", r.realtime_settings);
       w.field("rate_hz", r.rate_hz);
@@ -182,21 +218,32 @@ int runBudget(const BudgetArgs& a) {
       w.field("period_share_p99", r.p99_us * 1e-6 * r.rate_hz);
       w.field("deadline_misses_per_10000", 1e4 * static_cast<double>(r.misses) / r.cycles);
       w.field("held_references", r.held);
+      w.field("planned_advance_m", r.planned_advance_m);
+      if (r.threads == 2) runtime::writeWorkerJson(w, "worker", r.worker, r.worker_realtime);
       w.endObject();
     }
     w.endArray();
     w.endObject();
     fmt::print("{}\n", w.str());
   } else {
-    fmt::print("bench budget: {} controller cycles per row, perfect tracking (no simulator), {}\n", a.cycles, a.config);
-    fmt::print("{:<12} {:>5} {:>3} {:>7} {:>10} {:>10} {:>10} {:>12} {:>14} {:>6}\n", "solver", "cores", "rt", "rate Hz",
-               "p50 us", "p99 us", "max us", "p99/period", "misses/10000", "held");
+    fmt::print("bench budget: {} controller cycles per row, perfect tracking (no simulator), {}, DCM {}\n", a.cycles,
+               a.config, options.layers.control.type == control::SimplifiedModelController::Type::Mpc ? "mpc" : "instantaneous");
+    fmt::print("{:<12} {:>5} {:>7} {:>3} {:>7} {:>10} {:>10} {:>10} {:>12} {:>14} {:>6}  {}\n", "solver", "cores", "threads",
+               "rt", "rate Hz", "p50 us", "p99 us", "max us", "p99/period", "misses/10000", "held", "worker");
     for (const auto& r : rows)
-      fmt::print("{:<12} {:>5} {:>3} {:>7.0f} {:>10.1f} {:>10.1f} {:>10.1f} {:>11.1f}% {:>14.1f} {:>6}\n", r.solver,
-                 r.cores, r.realtime ? "on" : "off", r.rate_hz, r.p50_us, r.p99_us, r.max_us,
-                 100 * r.p99_us * 1e-6 * r.rate_hz, 1e4 * static_cast<double>(r.misses) / r.cycles, r.held);
+      fmt::print("{:<12} {:>5} {:>7} {:>3} {:>7.0f} {:>10.1f} {:>10.1f} {:>10.1f} {:>11.1f}% {:>14.1f} {:>6}  {}\n", r.solver,
+                 r.cores, r.threads, r.realtime ? "on" : "off", r.rate_hz, r.p50_us, r.p99_us, r.max_us,
+                 100 * r.p99_us * 1e-6 * r.rate_hz, 1e4 * static_cast<double>(r.misses) / r.cycles, r.held,
+                 r.threads == 1 ? std::string("-") : runtime::describeWorker(r.worker));
     for (const bool rt : rt_modes)
-      if (rt) fmt::print("real-time settings (rt on): {}\n", rows.empty() ? "" : rows.back().realtime_settings);
+      if (rt) {
+        fmt::print("real-time settings (rt on): loop {}\n", rows.empty() ? "" : rows.back().realtime_settings);
+        for (const auto& r : rows)
+          if (r.realtime && r.threads == 2) {
+            fmt::print("real-time settings (rt on): worker {}\n", r.worker_realtime);
+            break;
+          }
+      }
   }
   return 0;
 }
@@ -216,6 +263,16 @@ void addBenchBudgetCommand(CLI::App& bench, int& exit_code) {
   budget->add_option("--realtime", args.realtime,
                      "off, on (SCHED_FIFO 80, pinned, mlockall on the loop's thread; each reported) or both")
       ->check(CLI::IsMember({"off", "on", "both"}))
+      ->capture_default_str();
+  budget->add_option("--threads", args.threads,
+                     "1 (all on the loop's thread), 2 (replanning and the DCM MPC on a worker thread) or both")
+      ->check(CLI::IsMember({"1", "2", "both"}))
+      ->capture_default_str();
+  budget->add_option("--dcm", args.dcm, "DCM controller: config (the file's), instantaneous or mpc")
+      ->check(CLI::IsMember({"config", "instantaneous", "mpc"}))
+      ->capture_default_str();
+  budget->add_flag("--paced,!--unpaced", args.paced,
+                   "Start each cycle at its period in wall time, as on the robot (default); --unpaced: back to back")
       ->capture_default_str();
   budget->add_flag("--json", args.json, "Print the results as one JSON object");
   budget->callback([&exit_code] { exit_code = runBudget(args); });

@@ -31,7 +31,8 @@
 
 #include "apps/commands.hpp"
 #include "apps/output_folder.hpp"
-#include "control/ideal_robot.hpp"
+#include "runtime/ideal_cycles.hpp"
+#include "runtime/run_recorder.hpp"
 #include "runtime/walk_run.hpp"
 #include "control/solver_config.hpp"
 #include "control/walking_controller.hpp"
@@ -138,15 +139,16 @@ struct CycleCheck {
 // The controller on the ideal robot (control/ideal_robot.hpp), walking forward.
 CycleCheck runCycleCheck(const model::RobotDescription& robot, const control::WalkingControllerOptions& options,
                          std::unique_ptr<qp::QpSolver> solver, int cycles) {
-  control::IdealCycleRun run = control::runIdealCycles(robot, options, std::move(solver), cycles);
-  std::vector<double>& t_us = run.cycle_us;
-  std::sort(t_us.begin(), t_us.end());
+  runtime::IdealCycleOptions run_options;
+  run_options.cycles = cycles;
+  const runtime::IdealCycleRun run = runtime::runIdealCycles(robot, options, std::move(solver), run_options);
+  const runtime::Percentiles p = runtime::percentiles(run.cycle_us);
   CycleCheck c;
   c.held = run.held;
   c.cycles = cycles;
-  c.p50_us = t_us[t_us.size() / 2];
-  c.p99_us = t_us[static_cast<std::size_t>(0.99 * static_cast<double>(t_us.size() - 1))];
-  c.max_us = t_us.back();
+  c.p50_us = p.p50;
+  c.p99_us = p.p99;
+  c.max_us = p.max;
   return c;
 }
 

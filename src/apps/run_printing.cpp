@@ -1,5 +1,7 @@
 #include "apps/run_printing.hpp"
 
+#include "runtime/control_worker.hpp"
+
 #include <fmt/format.h>
 
 namespace telewalk::apps {
@@ -44,6 +46,8 @@ void printSummary(const WalkSummary& s) {
   fmt::print("  controller cycle     p50 {:.1f} us, p99 {:.1f} us ({:.1f} % of the {:.0f} ms period at p99)\n",
              s.cycle_time_us.p50, s.cycle_time_us.p99, 100 * s.cycle_time_us.p99 * 1e-6 / s.period_s, s.period_s * 1e3);
   if (!s.realtime_settings.empty()) fmt::print("  real-time settings   {}\n", s.realtime_settings);
+  if (s.worker_thread)
+    fmt::print("  worker thread        {}; thread settings {}\n", runtime::describeWorker(s.worker), s.worker_settings);
   if (s.remote) {
     fmt::print("  robot                {}\n", s.robot_interface);
     fmt::print("  robot link           {} loss(es){}, {} missed robot cycles, {} refused messages; measurement -> "

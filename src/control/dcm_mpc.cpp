@@ -5,6 +5,7 @@
 
 #include <toml++/toml.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -60,7 +61,8 @@ DcmMpc::DcmMpc(const Options& options, double omega, const DcmController::Option
       a_(std::exp(omega * options.sampling_s)),
       b_(1.0 - a_),
       solver_(qp::makeSolver(options.solver, options.solver_settings)),
-      fallback_(fallback, control_period_s) {
+      fallback_(fallback, control_period_s),
+      fallback_period_s_(control_period_s) {
   const int N = N_;
   Phi_.setZero(N, N);
   a_pow_.resize(N);
@@ -86,6 +88,13 @@ DcmMpc::DcmMpc(const Options& options, double omega, const DcmController::Option
   tmp_x_.setZero(N);
   tmp_y_.setZero(N);
   row_key_.assign(N, std::numeric_limits<std::uint64_t>::max());
+  loop_keys_.assign(N, std::numeric_limits<std::uint64_t>::max());
+  loop_polygons_.assign(N, trajectory::SupportPolygon{});
+  sample_.ref_x.setZero(N);
+  sample_.ref_y.setZero(N);
+  sample_.polygons.assign(N, trajectory::SupportPolygon{});
+  sample_.keys.assign(N, 0);
+  solution_.u.setZero(2 * N);
   solver_->reserve(2 * N, kRowsPerSample * N);
   // One solve at construction (g = 0, rows unbounded): QpSolver::solve() sizes its result vectors
   // on the first solve at a size, which reserve() does not do; afterwards update() allocates nothing.
@@ -95,8 +104,13 @@ DcmMpc::DcmMpc(const Options& options, double omega, const DcmController::Option
 
 void DcmMpc::reset(const Eigen::Vector2d& zmp_W) {
   u_prev_ = zmp_W;
-  solver_->resetWarmStart();
-  std::fill(row_key_.begin(), row_key_.end(), std::numeric_limits<std::uint64_t>::max());
+  // The QP and its rows belong to the worker once it runs (the plan's new revision after a reset
+  // makes it rebuild every row anyway).
+  if (!on_worker_) {
+    solver_->resetWarmStart();
+    std::fill(row_key_.begin(), row_key_.end(), std::numeric_limits<std::uint64_t>::max());
+  }
+  std::fill(loop_keys_.begin(), loop_keys_.end(), std::numeric_limits<std::uint64_t>::max());
   fallback_.reset(zmp_W);
   output_ = {};
   output_.zmp_W = output_.zmp_demanded_W = zmp_W;
@@ -114,26 +128,41 @@ void DcmMpc::writeRows(int k, const trajectory::SupportPolygon& poly) {
   ++row_rebuilds_;
 }
 
-const DcmControlOutput& DcmMpc::update(const DcmControlInput& in) {
+void DcmMpc::takeSample(const DcmControlInput& in, MpcSample& sample) {
   const trajectory::WalkingTrajectory& plan = *in.plan;
   const double dT = options_.sampling_s;
-  const int N = N_;
-  // Constraint rows of every sample, rebuilt only when its contact phase changes.
-  const std::int64_t rebuilds_before = row_rebuilds_;
-  for (int k = 0; k < N; ++k) {
+  // Each sample's polygon, recomputed only when its contact phase (or plan) changes.
+  for (int k = 0; k < N_; ++k) {
     const double t = in.t_s + k * dT;
     const std::uint64_t key = (plan.revisionAt(t) << 16) ^ static_cast<std::uint64_t>(plan.contactAt(t).phase);
-    if (key != row_key_[k]) {
-      plan.supportPolygonAt(t, plan.options().feet.zmp_box, polygon_);
-      writeRows(k, polygon_);
-      row_key_[k] = key;
+    if (key != loop_keys_[k]) {
+      plan.supportPolygonAt(t, plan.options().feet.zmp_box, loop_polygons_[k]);
+      loop_keys_[k] = key;
     }
+    sample.polygons[k] = loop_polygons_[k];
+    sample.keys[k] = loop_keys_[k];
+    const Eigen::Vector2d ref = plan.dcmAt(in.t_s + (k + 1) * dT).dcm;
+    sample.ref_x[k] = ref.x();
+    sample.ref_y[k] = ref.y();
   }
+  sample.sequence = ++sequence_;
+  sample.t_s = in.t_s;
+  sample.dcm_W = in.dcm_W;
+  sample.u_prev_W = u_prev_;
+}
+
+void DcmMpc::solveSample(const MpcSample& sample, MpcSolution& solution) {
+  const int N = N_;
+  const std::int64_t rebuilds_before = row_rebuilds_;
+  for (int k = 0; k < N; ++k)
+    if (sample.keys[k] != row_key_[k]) {
+      writeRows(k, sample.polygons[k]);
+      row_key_[k] = sample.keys[k];
+    }
   // Gradient: per axis Phi' Q (a^k xi_0 - xi_ref) - R u_prev e_0.
   for (int k = 0; k < N; ++k) {
-    const Eigen::Vector2d ref = plan.dcmAt(in.t_s + (k + 1) * dT).dcm;
-    tmp_x_[k] = a_pow_[k] * in.dcm_W.x() - ref.x();
-    tmp_y_[k] = a_pow_[k] * in.dcm_W.y() - ref.y();
+    tmp_x_[k] = a_pow_[k] * sample.dcm_W.x() - sample.ref_x[k];
+    tmp_y_[k] = a_pow_[k] * sample.dcm_W.y() - sample.ref_y[k];
   }
   r_x_.noalias() = PhiTQ_ * tmp_x_;
   r_y_.noalias() = PhiTQ_ * tmp_y_;
@@ -141,21 +170,39 @@ const DcmControlOutput& DcmMpc::update(const DcmControlInput& in) {
     problem_.g[2 * k] = r_x_[k];
     problem_.g[2 * k + 1] = r_y_[k];
   }
-  problem_.g[0] -= options_.zmp_increment_weight * u_prev_.x();
-  problem_.g[1] -= options_.zmp_increment_weight * u_prev_.y();
+  problem_.g[0] -= options_.zmp_increment_weight * sample.u_prev_W.x();
+  problem_.g[1] -= options_.zmp_increment_weight * sample.u_prev_W.y();
 
   // H is fixed after construction and A changes only with a rebuilt row: say so, so the solver
   // neither compares nor copies them.
   const qp::QpDataChange change{qp::DataChange::Unchanged,
                                 row_rebuilds_ == rebuilds_before ? qp::DataChange::Unchanged : qp::DataChange::Changed};
   const qp::QpResult& res = solver_->solve(problem_, change);
-  last_dcm_ = in.dcm_W;
-  if (res.isSolutionUsable()) {
-    output_.zmp_W = res.x.head<2>();
+  last_dcm_ = sample.dcm_W;
+  solution.sequence = sample.sequence;
+  solution.t_s = sample.t_s;
+  solution.ok = res.isSolutionUsable();
+  if (solution.ok) solution.u = res.x;
+  solution.iterations = res.iterations;
+  solution.solve_time_s = res.solve_time_s;
+}
+
+void DcmMpc::applySolution(const DcmControlInput& in, const MpcSolution* solution) {
+  // The sample of the horizon that contains t (0 in the loop; usually 0 on the worker too, whose
+  // solution is one control period old and the MPC samples are 0.04 s long).
+  int k = -1;
+  if (solution && solution->ok) {
+    const double age = in.t_s - solution->t_s;
+    k = static_cast<int>(std::floor(age / options_.sampling_s + 1e-9));
+    if (age < -1e-9 || k >= N_) k = -1;
+  }
+  if (k >= 0) {
+    output_.zmp_W = solution->u.segment<2>(2 * k);
     output_.zmp_demanded_W = output_.zmp_W;
     output_.saturated = false;
     output_.solver_ok = true;
   } else {
+    const trajectory::WalkingTrajectory& plan = *in.plan;
     plan.supportPolygonAt(in.t_s, plan.options().feet.zmp_box, polygon_);
     const DcmControlOutput& f = fallback_.compute(plan.dcmAt(in.t_s), in.dcm_W, omega_, &polygon_);
     output_.zmp_W = f.zmp_W;
@@ -163,10 +210,62 @@ const DcmControlOutput& DcmMpc::update(const DcmControlInput& in) {
     output_.saturated = f.saturated;
     output_.solver_ok = false;
   }
-  output_.iterations = res.iterations;
-  output_.solve_time_s = res.solve_time_s;
+  if (solution) {
+    output_.iterations = solution->iterations;
+    output_.solve_time_s = solution->solve_time_s;
+  }
   u_prev_ = output_.zmp_W;
+}
+
+const DcmControlOutput& DcmMpc::update(const DcmControlInput& in) {
+  if (!on_worker_) {
+    takeSample(in, sample_);
+    solveSample(sample_, solution_);
+    applySolution(in, &solution_);
+    return output_;
+  }
+  takeSample(in, samples_->back());
+  samples_->publish();
+  ++worker_stats_.samples_posted;
+  if (doorbell_) {
+    doorbell_->fetch_add(1, std::memory_order_release);
+    doorbell_->notify_one();
+  }
+  solutions_->take();
+  const MpcSolution* solution = solutions_->hasFront() ? &solutions_->front() : nullptr;
+  applySolution(in, solution);
+  if (output_.solver_ok) {
+    ++worker_stats_.solutions_used;
+    const long age = std::lround((in.t_s - solution->t_s) / fallback_period_s_);
+    worker_stats_.max_age_cycles = std::max(worker_stats_.max_age_cycles, age);
+  } else {
+    ++worker_stats_.fallback_cycles;
+  }
   return output_;
+}
+
+void DcmMpc::runOnWorker(std::atomic<std::uint32_t>* doorbell) {
+  const int N = N_;
+  const auto size_sample = [N](MpcSample& s) {
+    s.ref_x.setZero(N);
+    s.ref_y.setZero(N);
+    s.polygons.assign(N, trajectory::SupportPolygon{});
+    s.keys.assign(N, 0);
+  };
+  const auto size_solution = [N](MpcSolution& s) { s.u.setZero(2 * N); };
+  samples_ = std::make_unique<io::TripleBuffer<MpcSample>>(size_sample);
+  solutions_ = std::make_unique<io::TripleBuffer<MpcSolution>>(size_solution);
+  doorbell_ = doorbell;
+  on_worker_ = true;
+  worker_stats_ = {};
+  solver_->resetWarmStart();
+}
+
+bool DcmMpc::serveWorker() {
+  if (!on_worker_ || !samples_->take()) return false;
+  solveSample(samples_->front(), solutions_->back());
+  solutions_->publish();
+  return true;
 }
 
 Eigen::Vector2d DcmMpc::predictedDcm(int k) const {

@@ -14,6 +14,13 @@
 /// saturated instantaneous law is used for that cycle (solver_ok = false). Re-solved every control
 /// cycle (the plan is analytic, so the horizon starts at the current time at any control period).
 ///
+/// On a worker thread (runOnWorker()): update() takes an MpcSample of the plan and the state (the
+/// DCM preview, each sample's support polygon) on the loop's thread and hands it over; the worker
+/// solves it (serveWorker()) and hands the ZMP sequence back, both through wait-free triple buffers.
+/// The loop applies the newest solution at its own time (u_k of the sample containing t): usually
+/// the solve of the previous cycle. Without a solution yet, a failed one, or one older than the
+/// horizon, the loop uses the saturated instantaneous law (counted).
+///
 /// Default horizon: dT = 0.04 s, N = 25 (1.0 s, n = 50, m = 200). The horizon must cover more than
 /// one step (0.8 s) so the next foot's polygon is in view, and the ZMP box constraint is imposed on
 /// all 25 samples. The public 2 s x 10 ms (n = 400) does not fit a dense QP at 100 Hz; 0.05 s x 20
@@ -24,7 +31,11 @@
 #include "solvers/qp_problem.hpp"
 #include "solvers/qp_solver.hpp"
 #include "solvers/solver_settings.hpp"
+#include "control/worker_stats.hpp"
+#include "io/triple_buffer.hpp"
+#include "trajectory/support_polygon.hpp"
 
+#include <atomic>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -35,6 +46,28 @@ class ConfigTable;
 }
 
 namespace telewalk::control {
+
+/// What one MPC solve takes from the control loop: the measured DCM, the last ZMP applied, the DCM
+/// preview and each sample's support polygon (with the plan revision and phase it came from).
+struct MpcSample {
+  std::uint64_t sequence = 0;
+  double t_s = 0.0;
+  Eigen::Vector2d dcm_W = Eigen::Vector2d::Zero();
+  Eigen::Vector2d u_prev_W = Eigen::Vector2d::Zero();
+  Eigen::VectorXd ref_x, ref_y;              ///< planned DCM at samples 1..N
+  std::vector<trajectory::SupportPolygon> polygons;  ///< ZMP-box polygon of samples 0..N-1
+  std::vector<std::uint64_t> keys;           ///< (plan revision, phase) of each polygon
+};
+
+/// One MPC solve's result: the ZMP sequence u_0..u_{N-1} (x/y interleaved) from sample time t_s.
+struct MpcSolution {
+  std::uint64_t sequence = 0;                ///< of the MpcSample solved
+  double t_s = 0.0;
+  bool ok = false;                           ///< the QP was solved
+  Eigen::VectorXd u;
+  int iterations = 0;
+  double solve_time_s = 0.0;
+};
 
 class DcmMpc final : public DcmTrackingController {
  public:
@@ -69,8 +102,20 @@ class DcmMpc final : public DcmTrackingController {
   /// Number of constraint-row rebuilds since construction (they happen on contact changes only).
   std::int64_t rowRebuilds() const { return row_rebuilds_; }
 
+  /// Moves the QP solve to a worker thread that calls serveWorker(); `doorbell` (may be null) is
+  /// incremented and notified after each sample is handed over. Call before the first update().
+  /// problem(), lastResult() and predictedDcm() then belong to the worker thread.
+  void runOnWorker(std::atomic<std::uint32_t>* doorbell);
+  bool onWorker() const { return on_worker_; }
+  /// Worker thread: solves the newest sample if one arrived since the last call. Returns true if it did.
+  bool serveWorker();
+  const MpcWorkerStats& workerStats() const { return worker_stats_; }
+
  private:
   void writeRows(int k, const trajectory::SupportPolygon& polygon);
+  void takeSample(const DcmControlInput& input, MpcSample& sample);
+  void solveSample(const MpcSample& sample, MpcSolution& solution);
+  void applySolution(const DcmControlInput& input, const MpcSolution* solution);
 
   Options options_;
   double omega_;
@@ -88,8 +133,21 @@ class DcmMpc final : public DcmTrackingController {
   Eigen::Vector2d u_prev_ = Eigen::Vector2d::Zero();
   Eigen::Vector2d last_dcm_ = Eigen::Vector2d::Zero();
   DcmController fallback_;
+  double fallback_period_s_;  // the control period
   trajectory::SupportPolygon polygon_;
   std::int64_t row_rebuilds_ = 0;
+  // The loop's side: polygon cache by key, the sample and solution of the in-loop arrangement.
+  std::vector<trajectory::SupportPolygon> loop_polygons_;
+  std::vector<std::uint64_t> loop_keys_;
+  MpcSample sample_;
+  MpcSolution solution_;
+  // The worker arrangement.
+  bool on_worker_ = false;
+  std::atomic<std::uint32_t>* doorbell_ = nullptr;
+  std::uint64_t sequence_ = 0;
+  std::unique_ptr<io::TripleBuffer<MpcSample>> samples_;
+  std::unique_ptr<io::TripleBuffer<MpcSolution>> solutions_;
+  MpcWorkerStats worker_stats_;
 };
 
 }  // namespace telewalk::control

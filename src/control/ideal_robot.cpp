@@ -24,26 +24,4 @@ void IdealRobot::apply(const Eigen::VectorXd& q_ref, const bool* feet_contact) {
   m_.joint_positions = q_ref;
 }
 
-IdealCycleRun runIdealCycles(const model::RobotDescription& robot, const WalkingControllerOptions& options,
-                             std::unique_ptr<qp::QpSolver> solver, int cycles, double goal_every_s) {
-  const double dt = options.layers.trajectory.control_period_s;
-  WalkingController ctl(robot, options, std::move(solver));
-  IdealRobot ideal(robot, dt);
-  ctl.reset(ideal.measurement());
-  Eigen::VectorXd q_ref(robot.model.nJoints());
-  IdealCycleRun run;
-  run.cycle_us.reserve(static_cast<std::size_t>(cycles));
-  const int goal_every = std::max(1, static_cast<int>(std::lround(goal_every_s / dt)));
-  for (int k = 0; k < cycles; ++k) {
-    if (k % goal_every == std::min(50, goal_every - 1))
-      ctl.setCommand(trajectory::PlannerCommand::goal(0.6, 0.0), ideal.measurement().time_s);
-    const auto t0 = std::chrono::steady_clock::now();
-    const bool ok = ctl.step(ideal.measurement(), q_ref);
-    run.cycle_us.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
-    if (!ok) ++run.held;
-    ideal.apply(q_ref, ctl.telemetry().feet_contact);
-  }
-  return run;
-}
-
 }  // namespace telewalk::control

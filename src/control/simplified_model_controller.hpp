@@ -100,6 +100,7 @@ class SimplifiedModelController {
   const DcmMpc* mpc() const {
     return options_.type == Type::Mpc ? static_cast<const DcmMpc*>(dcm_.get()) : nullptr;
   }
+  DcmMpc* mpc() { return options_.type == Type::Mpc ? static_cast<DcmMpc*>(dcm_.get()) : nullptr; }
   const ZmpComController& zmpComController() const { return zmp_com_; }
   double omega() const { return omega_; }
 

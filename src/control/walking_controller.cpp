@@ -2,6 +2,7 @@
 
 #include <Eigen/LU>
 
+#include <algorithm>
 #include <cmath>
 
 #include "io/config.hpp"
@@ -125,7 +126,77 @@ void WalkingController::reset(const io::RobotMeasurement& m) {
 }
 
 void WalkingController::setCommand(const trajectory::PlannerCommand& command, double t_s) {
-  trajectory_.setCommand(command, t_s);
+  if (!on_worker_) {
+    trajectory_.setCommand(command, t_s);
+    return;
+  }
+  queued_command_ = command;
+  has_queued_command_ = true;
+  pollPlanner(t_s);
+}
+
+void WalkingController::runOnWorker(std::atomic<std::uint32_t>* doorbell, double planning_lead_s) {
+  doorbell_ = doorbell;
+  // At least two periods: the worker gets a whole cycle, and the request is made before step().
+  planning_lead_s_ = std::max(planning_lead_s, 2 * dt_);
+  lead_s_ = planning_lead_s_;
+  if (DcmMpc* mpc = smc_.mpc()) mpc->runOnWorker(doorbell);
+  worker_stats_ = {};
+  worker_stats_.on_worker = true;
+  on_worker_ = true;
+}
+
+void WalkingController::ringDoorbell() {
+  if (!doorbell_) return;
+  doorbell_->fetch_add(1, std::memory_order_release);
+  doorbell_->notify_one();
+}
+
+void WalkingController::pollPlanner(double t_s) {
+  if (plan_job_.load(std::memory_order_acquire) == kPlanDone) {
+    worker_stats_.plan_compute_max_s = std::max(worker_stats_.plan_compute_max_s, plan_compute_s_);
+    if (trajectory_.installPlan(plan_request_, t_s)) {
+      ++worker_stats_.plans_installed;
+      lead_s_ = planning_lead_s_;
+    } else {
+      // Its merge point passed, or another plan took over meanwhile: ask again from the plan in
+      // effect, unless a newer command is already waiting, with twice the lead if it came too late
+      // (a loaded worker), up to kMaxPlanningLead_s.
+      ++worker_stats_.plans_stale;
+      if (plan_request_.start.t_start_s < t_s) lead_s_ = std::min(2 * lead_s_, std::max(kMaxPlanningLead_s, planning_lead_s_));
+      if (!has_queued_command_) {
+        queued_command_ = plan_request_.command;
+        has_queued_command_ = true;
+      }
+    }
+    plan_job_.store(kPlanIdle, std::memory_order_relaxed);
+  }
+  if (has_queued_command_ && plan_job_.load(std::memory_order_relaxed) == kPlanIdle) {
+    plan_request_ = trajectory_.prepareRequest(queued_command_, t_s, lead_s_);
+    has_queued_command_ = false;
+    ++worker_stats_.plan_requests;
+    plan_job_.store(kPlanRequested, std::memory_order_release);
+    ringDoorbell();
+  }
+}
+
+bool WalkingController::serveWorker() {
+  bool worked = false;
+  if (plan_job_.load(std::memory_order_acquire) == kPlanRequested) {
+    const auto t0 = std::chrono::steady_clock::now();
+    trajectory_.computePlan(plan_request_);
+    plan_compute_s_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    plan_job_.store(kPlanDone, std::memory_order_release);
+    worked = true;
+  }
+  if (DcmMpc* mpc = smc_.mpc()) worked = mpc->serveWorker() || worked;
+  return worked;
+}
+
+WorkerStats WalkingController::workerStats() const {
+  WorkerStats s = worker_stats_;
+  if (const DcmMpc* mpc = smc_.mpc()) s.mpc = mpc->workerStats();
+  return s;
 }
 
 bool WalkingController::step(const io::RobotMeasurement& m, Eigen::Ref<Eigen::VectorXd> q_ref) {
@@ -141,6 +212,7 @@ bool WalkingController::step(const io::RobotMeasurement& m, Eigen::Ref<Eigen::Ve
     telemetry_.held_reference = true;
     return false;
   }
+  if (on_worker_) pollPlanner(t);
   trajectory_.advance(t);
   trajectory_.evaluate(t, plan_ref_);
   // Contacts from the foot forces; the base from the IMU and the leg kinematics (or the plan, for

@@ -8,7 +8,9 @@
 // failure is counted. step() allocates nothing and does no I/O.
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <atomic>
 #include <chrono>
+#include <cstdint>
 #include <memory>
 
 #include "control/simplified_model_controller.hpp"
@@ -84,7 +86,18 @@ class WalkingController {
   void reset(const io::RobotMeasurement& m);
 
   /// A new planner command from the operator (not per cycle: replanning allocates within bounds).
+  /// On a worker (runOnWorker) it is only queued: the next step() hands it to the worker, and the plan
+  /// takes over from a merge point at least `planning_lead_s` ahead.
   void setCommand(const trajectory::PlannerCommand& command, double t_s);
+
+  /// The two-thread arrangement: replanning and the DCM MPC's QP leave step() for a worker thread that
+  /// calls serveWorker() whenever `doorbell` changes (step() and setCommand() increment and notify it).
+  /// Handovers are wait-free both ways (a request flag, triple buffers): step() never waits for the
+  /// worker. Call once, after reset(); the worker must stop before the controller is destroyed.
+  void runOnWorker(std::atomic<std::uint32_t>* doorbell, double planning_lead_s);
+  /// Worker thread: computes a requested plan and solves the newest MPC sample. True if it did work.
+  bool serveWorker();
+  WorkerStats workerStats() const;
   void setOperatorTargets(const OperatorTargets& targets) { targets_ = targets; }
   /// The home hand poses in F, the natural zero of the operator's hand commands.
   const OperatorTargets& homeTargets() const { return home_targets_; }
@@ -134,6 +147,21 @@ class WalkingController {
   ControllerTelemetry telemetry_;
   long failures_ = 0, rejected_measurements_ = 0;
   double dt_;
+  // The worker arrangement: one plan request in flight (kIdle -> kRequested by the loop -> kDone by
+  // the worker -> installed or refused by the loop -> kIdle), and the newest command waiting behind it.
+  void pollPlanner(double t_s);
+  void ringDoorbell();
+  enum PlanJob : int { kPlanIdle, kPlanRequested, kPlanDone };
+  bool on_worker_ = false;
+  double planning_lead_s_ = 0, lead_s_ = 0;  // the configured lead; the one in use (doubled after a late plan)
+  static constexpr double kMaxPlanningLead_s = 0.5;
+  std::atomic<std::uint32_t>* doorbell_ = nullptr;
+  std::atomic<int> plan_job_{kPlanIdle};
+  trajectory::PlanRequest plan_request_;
+  double plan_compute_s_ = 0;  // written by the worker before kPlanDone
+  bool has_queued_command_ = false;
+  trajectory::PlannerCommand queued_command_;
+  WorkerStats worker_stats_;
 };
 
 }  // namespace telewalk::control

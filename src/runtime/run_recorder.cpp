@@ -81,7 +81,7 @@ SimulatedRobotConfig SimulatedRobotConfig::load(const io::ConfigTable& root, con
   model::RobotDescription robot =
       model::RobotDescription::load(robot_override.empty() ? robot_t.getFilePath("description") : robot_override);
   control::WalkingControllerOptions controller = control::WalkingControllerOptions::fromConfig(root, robot);
-  SimulatedRobotConfig c{std::move(robot), std::move(controller), {}, {}, nullptr, 0.01, {}};
+  SimulatedRobotConfig c{std::move(robot), std::move(controller), {}, {}, nullptr, 0.01, false, {}, {}};
   c.warnings = c.robot.warnings;
   readDeployInfo(root, &c.warnings);  // a deploy bundle: refused if incompatible, warned if checked elsewhere
   for (const std::string& w : c.controller.layers.trajectory.warnings) c.warnings.push_back(w);
@@ -97,6 +97,12 @@ SimulatedRobotConfig SimulatedRobotConfig::load(const io::ConfigTable& root, con
   const auto sim_t = root.optionalTable("sim");
   checkServoStiffness(sim_t ? &*sim_t : nullptr, c.robot, c.sim);
   c.solver = control::makeSolverFromConfig(root.table("solver"), solver_override);
+  if (auto t = root.optionalTable("runtime")) {
+    t->rejectUnknownKeys({"worker_thread", "planning_lead_s"});
+    c.worker_thread = t->getBool("worker_thread", false);
+    // At least two control periods (the controller raises it to that); at most a step's double support.
+    c.worker.planning_lead_s = t->getDouble("planning_lead_s", c.worker.planning_lead_s, io::Range::between(0.0, 0.5));
+  }
   return c;
 }
 

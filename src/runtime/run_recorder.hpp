@@ -11,6 +11,7 @@
 
 #include "runtime/walk_run.hpp"
 #include "control/walking_controller.hpp"
+#include "runtime/control_worker.hpp"
 #include "io/mat_log.hpp"
 #include "model/kinematics.hpp"
 #include "sim/simbody_plant.hpp"
@@ -31,6 +32,9 @@ struct SimulatedRobotConfig {
   sim::PlantSetup plant;  ///< [plant]: profile, terrain, pushes
   std::unique_ptr<qp::QpSolver> solver;
   double period_s = 0.01;
+  /// [runtime] worker_thread: replanning and the DCM MPC on a second thread (runtime/control_worker.hpp).
+  bool worker_thread = false;
+  ControlWorkerOptions worker;        ///< [runtime] planning_lead_s
   std::vector<std::string> warnings;  ///< the robot's and the config's, for the run summary
 
   static SimulatedRobotConfig load(const io::ConfigTable& root, const std::string& solver_override,

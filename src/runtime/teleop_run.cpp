@@ -19,6 +19,7 @@
 #include "io/robot_state_link.hpp"
 #include "model/kinematics.hpp"
 #include "runtime/control_session.hpp"
+#include "runtime/control_worker.hpp"
 #include "runtime/realtime.hpp"
 #include "teleop/operator_source.hpp"
 #include "teleop/treadmill_app.hpp"
@@ -30,7 +31,7 @@ namespace {
 
 const std::initializer_list<std::string_view> kTeleopTables = {
     "robot", "sim", "solver", "whole_body_qp", "walking_controller", "walking", "planner", "feet", "dcm",
-    "dcm_controller", "zmp_com_controller", "dcm_mpc", "link", "treadmill", "vr", "operator", "deploy", "plant"};
+    "dcm_controller", "zmp_com_controller", "dcm_mpc", "link", "treadmill", "vr", "operator", "deploy", "plant", "runtime"};
 
 struct LinkOptions {
   io::LinkLimits limits;
@@ -241,6 +242,10 @@ RobotRunSummary runRobot(const RobotRunOptions& options) {
   // The loop's thread as on the robot: FIFO, pinned, memory locked (each reported), undone at the end.
   const ScopedRealTime realtime(options.realtime);
   summary.realtime_settings = realtime.summary();
+  // The robot computer's second core: replanning and the MPC's QP off the loop ([runtime] worker_thread).
+  std::unique_ptr<ControlWorker> worker = startControlWorker(cfg.worker_thread, cfg.worker, options.realtime, controller);
+  summary.worker_thread = worker != nullptr;
+  if (worker) summary.worker_settings = worker->realtimeSummary();
   for (int k = 0; k < max_cycles; ++k) {
     // Real time: the operator is a person on a treadmill, not a simulation.
     // In process the plant integrates at once, so the loop sleeps; a remote robot paces read().
@@ -355,6 +360,8 @@ RobotRunSummary runRobot(const RobotRunOptions& options) {
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
   if (state_pub) out.states_published = state_pub->published();
+  worker.reset();  // joined: its counters are final
+  summary.worker = controller.workerStats();
   summary.simulated_s = session.simulatedSeconds();
   summary.real_time_factor = session.realTimeFactor();
   rec.finish(summary);

@@ -17,6 +17,7 @@
 #include "runtime/run_recorder.hpp"
 #include "runtime/live_view.hpp"
 #include "runtime/control_session.hpp"
+#include "runtime/control_worker.hpp"
 #include "runtime/realtime.hpp"
 #include "solvers/qp_recording.hpp"
 
@@ -102,7 +103,7 @@ WalkSummary runWalk(const WalkRunOptions& options) {
   const io::ConfigFile file = io::ConfigFile::load(options.config);
   const io::ConfigTable root = file.root();
   root.rejectUnknownKeys({"robot", "sim", "solver", "whole_body_qp", "walking_controller", "walking", "planner", "feet",
-                          "dcm", "dcm_controller", "zmp_com_controller", "dcm_mpc", "scenario", "deploy", "plant"});
+                          "dcm", "dcm_controller", "zmp_com_controller", "dcm_mpc", "scenario", "deploy", "plant", "runtime"});
   SimulatedRobotConfig cfg = SimulatedRobotConfig::load(root, options.solver_override, options.robot);
   const model::RobotDescription& robot = cfg.robot;
   const control::WalkingControllerOptions& ctl_opt = cfg.controller;
@@ -152,6 +153,10 @@ WalkSummary runWalk(const WalkRunOptions& options) {
   // The loop's thread as on the robot: FIFO, pinned, memory locked (each reported), undone at the end.
   const ScopedRealTime realtime(options.realtime);
   summary.realtime_settings = realtime.summary();
+  // The robot computer's second core: replanning and the MPC's QP off the loop ([runtime] worker_thread).
+  std::unique_ptr<ControlWorker> worker = startControlWorker(cfg.worker_thread, cfg.worker, options.realtime, controller);
+  summary.worker_thread = worker != nullptr;
+  if (worker) summary.worker_settings = worker->realtimeSummary();
   for (int k = 0; k < max_cycles; ++k) {
     if (!session.read()) {
       // The robot is silent (remote only): hold (no step, no new references) until it is back.
@@ -248,6 +253,8 @@ WalkSummary runWalk(const WalkRunOptions& options) {
       break;
     }
   }
+  worker.reset();  // joined: its counters are final
+  summary.worker = controller.workerStats();
   summary.simulated_s = session.simulatedSeconds();
   summary.real_time_factor = session.realTimeFactor();
   rec.finish(summary);
@@ -333,6 +340,7 @@ void writeSummaryJson(const WalkSummary& s, io::JsonWriter& w) {
   w.field("real_time_factor", s.real_time_factor);
   w.field("robot_interface", s.robot_interface);
   if (!s.realtime_settings.empty()) w.field("realtime_settings", s.realtime_settings);
+  if (s.worker_thread) writeWorkerJson(w, "worker_thread", s.worker, s.worker_settings);
   if (s.remote) {
     w.key("robot_link");
     w.beginObject();

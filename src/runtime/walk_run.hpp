@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "control/worker_stats.hpp"
 #include "runtime/robot_connection.hpp"
 
 namespace telewalk::io {
@@ -70,6 +71,9 @@ struct WalkSummary {
   long protocol_refused = 0;         ///< robot messages refused (size, CRC, joint count, non-finite, ...)
   Percentiles robot_latency_ms;      ///< measurement arrival -> references sent, controller's clock
   std::string realtime_settings;     ///< empty: not requested; else what was applied or refused
+  bool worker_thread = false;        ///< [runtime] worker_thread: replanning and the MPC on a second thread
+  control::WorkerStats worker;       ///< its counters
+  std::string worker_settings;       ///< the worker thread's settings ("off": none requested)
   /// Base estimate against the simulator's ground truth: position error at the end, largest, and of
   /// the change since the start (the start is common, so this is the estimate's drift).
   double estimate_drift_final_m = 0, estimate_drift_max_m = 0;

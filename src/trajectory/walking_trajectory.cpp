@@ -4,6 +4,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -66,7 +67,7 @@ WalkingTrajectory::Options WalkingTrajectory::Options::fromConfig(const io::Conf
 }
 
 WalkingTrajectory::WalkingTrajectory(const Options& options)
-    : options_(options), planner_(options.planner), plans_{Plan(options), Plan(options)} {
+    : options_(options), planner_(options.planner), plans_{Plan(options), Plan(options), Plan(options)} {
   for (Plan& p : plans_) {
     p.feet.setPlan(&p.footsteps);  // the array copy-constructed them: point at our own storage
     p.footsteps.steps.reserve(planner_.maxSteps());
@@ -89,14 +90,25 @@ void WalkingTrajectory::reset(const PlanarPose& left, const PlanarPose& right, d
 }
 
 double WalkingTrajectory::setCommand(const PlannerCommand& command, double t_now_s) {
+  const PlanRequest request = prepareRequest(command, t_now_s);
+  computePlan(request);
+  installPlan(request, t_now_s);  // cannot be stale: nothing changed in between
+  return request.start.t_start_s;
+}
+
+PlanRequest WalkingTrajectory::prepareRequest(const PlannerCommand& command, double t_now_s, double lead_s) {
   advance(t_now_s);  // a pending plan already in effect becomes the base
   const Plan& cur = plans_[active_];
   const FootstepPlan& fp = cur.footsteps;
-  const double earliest = t_now_s + options_.control_period_s;
+  const double earliest = t_now_s + std::max(options_.control_period_s, lead_s);
   const double ratio = options_.planner.merge_point_ratio;
   const int n = static_cast<int>(fp.steps.size());
 
-  PlannerStart start;
+  PlanRequest request;
+  request.command = command;
+  request.t_requested_s = t_now_s;
+  request.base_revision = active_revision_;
+  PlannerStart& start = request.start;
   bool found = false;
   // Double support k spans [touchdown_k (t_start for k = 0), lift_{k+1} (t_end for k = n)].
   for (int k = 0; k <= n && !found; ++k) {
@@ -115,7 +127,7 @@ double WalkingTrajectory::setCommand(const PlannerCommand& command, double t_now
     }
     found = true;
   }
-  if (!found) {  // in the last double support past its merge point, or standing: start now
+  if (!found) {  // in the last double support past its merge point, or standing: start at `earliest`
     start.t_start_s = earliest;
     if (n > 0)
       start.first_swing = otherFoot(fp.steps[n - 1].foot);
@@ -125,19 +137,37 @@ double WalkingTrajectory::setCommand(const PlannerCommand& command, double t_now
   const ContactState contacts = fp.contactAt(start.t_start_s);
   start.left = contacts.left;
   start.right = contacts.right;
+  request.dcm_start = DcmTrajectory::InitialState::from(cur.dcm.evaluate(start.t_start_s));
+  // The slot neither in effect nor pending (3 slots: one is always free).
+  for (int s = 0; s < static_cast<int>(plans_.size()); ++s)
+    if (s != active_ && !(pending_ && s == pending_slot_)) {
+      request.slot = s;
+      break;
+    }
+  return request;
+}
 
-  Plan& next = plans_[1 - active_];
-  planner_.plan(start, command, next.footsteps);
-  next.dcm.compute(next.footsteps, DcmTrajectory::InitialState::from(cur.dcm.evaluate(start.t_start_s)));
+void WalkingTrajectory::computePlan(const PlanRequest& request) {
+  Plan& next = plans_[request.slot];
+  planner_.plan(request.start, request.command, next.footsteps);
+  next.dcm.compute(next.footsteps, request.dcm_start);
+}
+
+bool WalkingTrajectory::installPlan(const PlanRequest& request, double t_now_s) {
+  advance(t_now_s);
+  if (request.base_revision != active_revision_ || request.start.t_start_s < t_now_s || request.slot < 0 ||
+      request.slot == active_)
+    return false;
+  pending_slot_ = request.slot;
   pending_ = true;
-  switch_time_s_ = start.t_start_s;
+  switch_time_s_ = request.start.t_start_s;
   pending_revision_ = ++revision_;
-  return switch_time_s_;
+  return true;
 }
 
 void WalkingTrajectory::advance(double t_s) {
   if (pending_ && t_s >= switch_time_s_) {
-    active_ = 1 - active_;
+    active_ = pending_slot_;
     pending_ = false;
     active_revision_ = pending_revision_;
   }

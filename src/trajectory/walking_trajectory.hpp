@@ -11,6 +11,13 @@
 /// Allocation: the constructor reserves every buffer; setCommand() (not per cycle) reuses them and
 /// allocates nothing for plans within UnicyclePlanner::maxSteps(); advance() and the queries never
 /// allocate.
+///
+/// Replanning on another thread: setCommand() is prepareRequest() + computePlan() + installPlan().
+/// prepareRequest() and installPlan() belong to the control loop's thread (they read and switch the
+/// plans in effect); computePlan() may run on another thread at the same time as the loop's queries,
+/// because it writes only the planner and a third plan slot that is neither in effect nor pending.
+/// A request continues the plan in effect when it was made; installPlan() refuses it (stale) once
+/// another plan took effect or its start time has passed, and the caller asks again.
 #include "trajectory/dcm_trajectory.hpp"
 #include "trajectory/feet_trajectory.hpp"
 #include "trajectory/support_polygon.hpp"
@@ -48,6 +55,16 @@ struct RobotWalkingGeometry {
   Eigen::Vector2d zmp_offset = Eigen::Vector2d::Zero();
 };
 
+/// One replanning job: everything computePlan() needs, fixed on the loop's thread by prepareRequest().
+struct PlanRequest {
+  PlannerCommand command;
+  PlannerStart start;                       ///< merge point, feet and first swing of the new plan
+  DcmTrajectory::InitialState dcm_start;    ///< the plan in effect's DCM and CoM at the merge point
+  std::uint64_t base_revision = 0;          ///< revision of the plan in effect it continues
+  int slot = -1;                            ///< the plan slot computePlan() writes
+  double t_requested_s = 0.0;
+};
+
 class WalkingTrajectory {
  public:
   /// The trajectory tables of a config file: [walking], [planner], [feet], [dcm].
@@ -81,6 +98,17 @@ class WalkingTrajectory {
   /// pending plan. Returns the time at which the new plan takes over.
   double setCommand(const PlannerCommand& command, double t_now_s);
 
+  /// Loop thread: the request for `command` from the next merge point at least max(one control period,
+  /// lead_s) after t_now_s, continuing the plan in effect at t_now_s. Allocation free.
+  PlanRequest prepareRequest(const PlannerCommand& command, double t_now_s, double lead_s = 0.0);
+  /// Any one thread: computes the request's plan into its slot. Safe beside the loop's queries, not
+  /// beside another computePlan(), reset() or setCommand().
+  void computePlan(const PlanRequest& request);
+  /// Loop thread: makes the computed plan the pending one (it takes over at request.start.t_start_s).
+  /// Returns false, changing nothing, when the request is stale: the plan it continues is no longer in
+  /// effect (a pending plan took over, or reset()), or its start time is before t_now_s.
+  bool installPlan(const PlanRequest& request, double t_now_s);
+
   /// Makes a pending plan active once t_s has reached its start. Call once per control cycle.
   void advance(double t_s);
 
@@ -113,13 +141,14 @@ class WalkingTrajectory {
     DcmTrajectory dcm;
   };
   const Plan& planAt(double t_s) const {
-    return pending_ && t_s >= switch_time_s_ ? plans_[1 - active_] : plans_[active_];
+    return pending_ && t_s >= switch_time_s_ ? plans_[pending_slot_] : plans_[active_];
   }
 
   Options options_;
   UnicyclePlanner planner_;
-  std::array<Plan, 2> plans_;
-  int active_ = 0;
+  // In effect, pending, and the one a request computes into (while the other two are read).
+  std::array<Plan, 3> plans_;
+  int active_ = 0, pending_slot_ = 1;
   bool pending_ = false;
   double switch_time_s_ = 0.0;
   std::uint64_t revision_ = 0, active_revision_ = 0, pending_revision_ = 0;
