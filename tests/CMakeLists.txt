@@ -1,4 +1,5 @@
 # tests/ mirrors src/ and solvers/.
+find_package(Threads REQUIRED)  # the worker-thread tests (imported targets are directory-scoped)
 add_library(telewalk_test_support STATIC support/alloc_counter.cpp support/random_urdf.cpp)
 target_include_directories(telewalk_test_support PUBLIC ${PROJECT_SOURCE_DIR}/tests ${PROJECT_SOURCE_DIR})
 if(TELEWALK_SANITIZE)

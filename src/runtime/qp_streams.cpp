@@ -15,7 +15,10 @@ QpStreamRecorder::QpStreamRecorder(const control::WalkingController& controller,
 
 void QpStreamRecorder::record(double t_s) {
   wbqp_.record(t_s, controller_.wholeBodyQp().problem(), controller_.wholeBodyQp().result());
-  if (mpc_) mpc_->record(t_s, controller_.dcmMpc()->problem(), controller_.dcmMpc()->lastResult());
+  // On a worker thread the MPC's QP is the worker's and changes while the loop runs: its stream is
+  // not recorded then (run without [runtime] worker_thread to record it).
+  if (mpc_ && !controller_.dcmMpc()->onWorker())
+    mpc_->record(t_s, controller_.dcmMpc()->problem(), controller_.dcmMpc()->lastResult());
 }
 
 void QpStreamRecorder::write(const std::string& dir, const std::string& solver) const {

@@ -32,12 +32,31 @@ TEST(BenchBudget, RealTimeRowsReportWhatWasApplied) {
   EXPECT_NE(r.out.find("mlockall"), std::string::npos) << r.out;
 }
 
+TEST(BenchBudget, TwoThreadsPutThePlannerAndTheMpcOnTheWorker) {
+  // 150 paced cycles at 200 Hz (0.75 s): the goal at cycle 50 is planned on the worker, the MPC's QPs
+  // are solved there, and the row says so; one thread has no worker object.
+  const auto r = runTelewalk("bench budget --config " TELEWALK_SOURCE_DIR
+                             "/config/walk_short.toml --solvers active-set --cycles 150 --rates 200 --cores 2 "
+                             "--threads both --dcm mpc --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(telewalk::testing::isJsonObject(r.out)) << r.out;
+  EXPECT_NE(r.out.find("\"dcm_controller\":\"mpc\""), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("\"threads\":1"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("\"threads\":2"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("\"plan_requests\":1"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("\"plans_installed\":1"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("\"mpc_samples\":150"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("\"worker\""), r.out.rfind("\"worker\"")) << "one worker object, on the 2-thread row";
+  const auto bad = runTelewalk("bench budget --config " TELEWALK_SOURCE_DIR "/config/walk_short.toml --threads 3");
+  EXPECT_EQ(bad.exit_code, 2) << bad.err;
+}
+
 TEST(BenchBudget, TextTableAndBadInput) {
   auto r = runTelewalk("bench budget --config " TELEWALK_SOURCE_DIR
                        "/config/walk_short.toml --solvers active-set --cycles 50 --rates 200 --cores 1");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("misses/10000"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("active-set       1 off     200"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("active-set       1       1 off     200"), std::string::npos) << r.out;
   r = runTelewalk("bench budget --config " TELEWALK_SOURCE_DIR "/config/walk_short.toml --solvers nope --cycles 50");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("nope"), std::string::npos) << r.err;

@@ -20,3 +20,5 @@ telewalk_add_test(NAME control_walking_controller_test SOURCES walking_controlle
                   LIBS telewalk_control LABELS unit)
 telewalk_add_test(NAME control_robot_geometry_test SOURCES robot_geometry_test.cpp
                   LIBS telewalk_control LABELS unit)
+# Issue 16: the DCM MPC's QP on a worker (hand-over through triple buffers), driven on one thread.
+telewalk_add_test(NAME control_dcm_mpc_worker_test SOURCES dcm_mpc_worker_test.cpp LIBS telewalk_control LABELS unit)

@@ -15,3 +15,8 @@ telewalk_add_test(NAME runtime_realtime_test SOURCES realtime_test.cpp LIBS tele
 # friction, pushes, other mismatch seeds, noise and latency alone); about 8 s per walk, 2 minutes in all.
 telewalk_add_test(NAME runtime_disturbance_test SOURCES disturbance_test.cpp LIBS telewalk_runtime telewalk_test_support LABELS slow)
 add_dependencies(runtime_disturbance_test telewalk)
+# Issue 16: replanning and the DCM MPC on a worker thread beside the loop (paced ideal walk, ~5 s),
+# and neither thread allocating per cycle.
+telewalk_add_test(NAME runtime_control_worker_test SOURCES control_worker_test.cpp LIBS telewalk_runtime LABELS unit)
+telewalk_add_test(NAME runtime_control_worker_alloc_test SOURCES control_worker_alloc_test.cpp
+                  LIBS telewalk_control telewalk_test_support Threads::Threads LABELS alloc)

@@ -10,3 +10,6 @@ telewalk_add_test(NAME trajectory_alloc_test SOURCES trajectory_alloc_test.cpp
                   LIBS telewalk_trajectory telewalk_test_support LABELS alloc)
 telewalk_add_test(NAME trajectory_support_polygon_test SOURCES support_polygon_test.cpp
                   LIBS telewalk_trajectory LABELS unit)
+# Issue 16: replanning split into prepare / compute / install for a worker thread.
+telewalk_add_test(NAME trajectory_plan_handover_test SOURCES plan_handover_test.cpp
+                  LIBS telewalk_trajectory Threads::Threads LABELS unit)

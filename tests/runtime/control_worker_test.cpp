@@ -1,0 +1,81 @@
+// The robot computer's two-thread arrangement (issue 16): replanning and the DCM MPC on a
+// runtime::ControlWorker beside the loop. On the ideal robot, paced at its period as on the robot:
+// the walk happens, every plan reaches the loop, and the MPC's solutions come from the worker.
+#include "runtime/control_worker.hpp"
+#include "runtime/ideal_cycles.hpp"
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <thread>
+
+#include "io/config.hpp"
+#include "solvers/registry.hpp"
+
+namespace telewalk::runtime {
+namespace {
+
+TEST(ControlWorker, IdealWalkWithPlannerAndMpcOnTheWorker) {
+  const auto robot = model::RobotDescription::load(TELEWALK_SOURCE_DIR "/models/icub/robot.toml");
+  const auto cfg = io::ConfigFile::load(TELEWALK_SOURCE_DIR "/config/walk.toml");
+  auto options = control::WalkingControllerOptions::fromConfig(cfg.root(), robot);
+  options.layers.control.type = control::SimplifiedModelController::Type::Mpc;
+  options.layers.trajectory.control_period_s = 0.005;
+  IdealCycleOptions run_options;
+  run_options.cycles = 700;  // 3.5 s, paced
+  run_options.goal_every_s = 1.5;
+  run_options.paced = true;
+  run_options.worker = ControlWorkerOptions{};
+  const IdealCycleRun run = runIdealCycles(robot, options, qp::makeSolver("active-set"), run_options);
+  const control::WorkerStats& w = run.worker;
+  std::printf("plans %ld/%ld installed (%ld stale); MPC %ld of %ld from the worker, %ld fallback, oldest %ld cycles; "
+              "advance %.3f m; %ld late starts\n",
+              w.plans_installed, w.plan_requests, w.plans_stale, w.mpc.solutions_used, w.mpc.samples_posted,
+              w.mpc.fallback_cycles, w.mpc.max_age_cycles, run.planned_advance_m, run.late_starts);
+  EXPECT_TRUE(w.on_worker);
+  EXPECT_EQ(run.held, 0);
+  EXPECT_EQ(w.plan_requests, 3) << "goals at 0.25, 1.75 and 3.25 s";
+  // A loaded machine may delay the worker past a merge point: the request is then made again.
+  EXPECT_EQ(w.plans_installed + w.plans_stale, w.plan_requests + w.plans_stale);
+  EXPECT_GE(w.plans_installed, 2);
+  EXPECT_EQ(w.mpc.samples_posted, 700);
+  EXPECT_GE(w.mpc.solutions_used, 600) << "the worker answers within the 1 s horizon";
+  EXPECT_GT(run.planned_advance_m, 0.15) << "the plan moved: the walk happened";
+}
+
+TEST(ControlWorker, StopsCleanlyAndReportsItsSettings) {
+  const auto robot = model::RobotDescription::load(TELEWALK_SOURCE_DIR "/models/icub/robot.toml");
+  const auto cfg = io::ConfigFile::load(TELEWALK_SOURCE_DIR "/config/walk.toml");
+  const auto options = control::WalkingControllerOptions::fromConfig(cfg.root(), robot);
+  control::WalkingController ctl(robot, options, qp::makeSolver("active-set"));
+  io::RobotMeasurement m;
+  m.joint_positions = robot.home_posture;
+  m.joint_velocities = Eigen::VectorXd::Zero(robot.model.nJoints());
+  m.left_foot_wrench << 0, 0, 160, 0, 0, 0;
+  m.right_foot_wrench = m.left_foot_wrench;
+  ctl.reset(m);
+  {
+    ControlWorker idle(ctl);  // nothing to do: it sleeps on the doorbell and must still stop
+    EXPECT_EQ(idle.realtimeSummary(), "off");
+    EXPECT_EQ(idle.jobs(), 0);
+  }
+  ControlWorkerOptions pinned;
+  pinned.apply_thread_settings = true;
+  pinned.thread_settings = {false, 70, currentAffinity().front(), false};  // pinning only
+  ControlWorker worker(ctl, pinned);
+  EXPECT_NE(worker.realtimeSummary().find("CPU"), std::string::npos) << worker.realtimeSummary();
+  // A command: handed over by setCommand() at once (nothing in flight), computed by the worker.
+  ctl.setCommand(trajectory::PlannerCommand::goal(0.5, 0.0), m.time_s);
+  Eigen::VectorXd q_ref(robot.model.nJoints());
+  // The loop at a standstill in time (its clock does not move), so the merge point cannot pass
+  // however long the worker takes; step() installs the plan once it is computed.
+  for (int k = 0; k < 5000 && ctl.workerStats().plans_installed == 0; ++k) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    ctl.step(m, q_ref);
+  }
+  EXPECT_EQ(ctl.workerStats().plans_installed, 1);
+  EXPECT_GE(worker.jobs(), 1);
+}
+
+}  // namespace
+}  // namespace telewalk::runtime
