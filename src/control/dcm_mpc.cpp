@@ -62,7 +62,8 @@ DcmMpc::DcmMpc(const Options& options, double omega, const DcmController::Option
       b_(1.0 - a_),
       solver_(qp::makeSolver(options.solver, options.solver_settings)),
       fallback_(fallback, control_period_s),
-      fallback_period_s_(control_period_s) {
+      fallback_period_s_(control_period_s),
+      fallback_gain_(fallback.kp) {
   const int N = N_;
   Phi_.setZero(N, N);
   a_pow_.resize(N);
@@ -181,6 +182,7 @@ void DcmMpc::solveSample(const MpcSample& sample, MpcSolution& solution) {
   last_dcm_ = sample.dcm_W;
   solution.sequence = sample.sequence;
   solution.t_s = sample.t_s;
+  solution.dcm_W = sample.dcm_W;
   solution.ok = res.isSolutionUsable();
   if (solution.ok) solution.u = res.x;
   solution.iterations = res.iterations;
@@ -188,18 +190,37 @@ void DcmMpc::solveSample(const MpcSample& sample, MpcSolution& solution) {
 }
 
 void DcmMpc::applySolution(const DcmControlInput& in, const MpcSolution* solution) {
-  // The sample of the horizon that contains t (0 in the loop; usually 0 on the worker too, whose
-  // solution is one control period old and the MPC samples are 0.04 s long).
+  // The sample of the horizon that contains t (0 in the loop; on the worker the solution is usually
+  // one control period old, inside its first 0.04 s sample).
   int k = -1;
+  double age = 0;
   if (solution && solution->ok) {
-    const double age = in.t_s - solution->t_s;
+    age = in.t_s - solution->t_s;
     k = static_cast<int>(std::floor(age / options_.sampling_s + 1e-9));
     if (age < -1e-9 || k >= N_) k = -1;
   }
   if (k >= 0) {
-    output_.zmp_W = solution->u.segment<2>(2 * k);
-    output_.zmp_demanded_W = output_.zmp_W;
-    output_.saturated = false;
+    Eigen::Vector2d u = solution->u.segment<2>(2 * k);
+    bool projected = false;
+    if (age > 1e-9) {
+      // An older solution planned for the DCM it was given: the DCM it predicts now, and the
+      // instantaneous law's gain on the difference to the measured one, so the ZMP still reacts to
+      // what happened since (a push, a late worker). Zero when the robot did what the MPC predicted.
+      Eigen::Vector2d xi = solution->dcm_W;
+      for (int j = 0; j < k; ++j) xi = a_ * xi + b_ * solution->u.segment<2>(2 * j);
+      const double e = std::exp(omega_ * (age - k * options_.sampling_s));
+      xi = e * xi + (1.0 - e) * u;
+      u += fallback_gain_.cwiseProduct(in.dcm_W - xi);
+      const trajectory::WalkingTrajectory& plan = *in.plan;
+      plan.supportPolygonAt(in.t_s, plan.options().feet.zmp_box, polygon_);
+      if (!polygon_.contains(u)) {
+        u = polygon_.project(u);
+        projected = true;
+      }
+    }
+    output_.zmp_W = u;
+    output_.zmp_demanded_W = u;
+    output_.saturated = projected;
     output_.solver_ok = true;
   } else {
     const trajectory::WalkingTrajectory& plan = *in.plan;

@@ -18,8 +18,10 @@
 /// DCM preview, each sample's support polygon) on the loop's thread and hands it over; the worker
 /// solves it (serveWorker()) and hands the ZMP sequence back, both through wait-free triple buffers.
 /// The loop applies the newest solution at its own time (u_k of the sample containing t): usually
-/// the solve of the previous cycle. Without a solution yet, a failed one, or one older than the
-/// horizon, the loop uses the saturated instantaneous law (counted).
+/// the solve of the previous cycle, corrected by the instantaneous law's Kp times the difference of
+/// the measured DCM to the one the solution predicts for now, and kept in the support polygon.
+/// Without a solution yet, a failed one, or one older than the horizon, the loop uses the saturated
+/// instantaneous law (counted).
 ///
 /// Default horizon: dT = 0.04 s, N = 25 (1.0 s, n = 50, m = 200). The horizon must cover more than
 /// one step (0.8 s) so the next foot's polygon is in view, and the ZMP box constraint is imposed on
@@ -63,6 +65,7 @@ struct MpcSample {
 struct MpcSolution {
   std::uint64_t sequence = 0;                ///< of the MpcSample solved
   double t_s = 0.0;
+  Eigen::Vector2d dcm_W = Eigen::Vector2d::Zero();  ///< the measured DCM it started from
   bool ok = false;                           ///< the QP was solved
   Eigen::VectorXd u;
   int iterations = 0;
@@ -134,6 +137,7 @@ class DcmMpc final : public DcmTrackingController {
   Eigen::Vector2d last_dcm_ = Eigen::Vector2d::Zero();
   DcmController fallback_;
   double fallback_period_s_;  // the control period
+  Eigen::Vector2d fallback_gain_;  // the instantaneous law's Kp, on the DCM an older solution did not foresee
   trajectory::SupportPolygon polygon_;
   std::int64_t row_rebuilds_ = 0;
   // The loop's side: polygon cache by key, the sample and solution of the in-loop arrangement.
