@@ -3,10 +3,15 @@
 // the walk happens, every plan reaches the loop, and the MPC's solutions come from the worker.
 #include "runtime/control_worker.hpp"
 #include "runtime/ideal_cycles.hpp"
+#include "runtime/run_recorder.hpp"
 
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <fstream>
+#include <iterator>
+#include <tuple>
+#include <vector>
 #include <thread>
 
 #include "io/config.hpp"
@@ -75,6 +80,37 @@ TEST(ControlWorker, StopsCleanlyAndReportsItsSettings) {
   }
   EXPECT_EQ(ctl.workerStats().plans_installed, 1);
   EXPECT_GE(worker.jobs(), 1);
+}
+
+TEST(ControlWorker, RuntimeTableIsValidatedAtLoad) {
+  std::ifstream in(TELEWALK_SOURCE_DIR "/config/walk_short.toml");
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  text.replace(text.find("\"../models/icub/robot.toml\""), std::string("\"../models/icub/robot.toml\"").size(),
+               "\"" TELEWALK_SOURCE_DIR "/models/icub/robot.toml\"");
+  const auto load = [&](const std::string& from, const std::string& to) {
+    std::string t = text;
+    t.replace(t.find(from), from.size(), to);
+    const auto file = io::ConfigFile::parse(t, "walk_worker.toml");
+    return SimulatedRobotConfig::load(file.root(), "");
+  };
+  const SimulatedRobotConfig on = load("worker_thread = false", "worker_thread = true");
+  EXPECT_TRUE(on.worker_thread);
+  EXPECT_DOUBLE_EQ(on.worker.planning_lead_s, 0.02);
+  for (const auto& [from, to, key] :
+       std::vector<std::tuple<std::string, std::string, std::string>>{
+           {"planning_lead_s = 0.02", "planning_lead_s = 2.0", "planning_lead_s"},
+           {"planning_lead_s = 0.02", "planning_lead_s = -0.1", "planning_lead_s"},
+           {"worker_thread = false", "worker_thread = 1", "worker_thread"},
+           {"worker_thread = false", "worker_threads = true", "worker_threads"}}) {
+    try {
+      (void)load(from, to);
+      ADD_FAILURE() << to << " was accepted";
+    } catch (const io::ConfigError& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find("walk_worker.toml:"), std::string::npos) << what;
+      EXPECT_NE(what.find(key), std::string::npos) << what;
+    }
+  }
 }
 
 }  // namespace
