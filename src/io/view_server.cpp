@@ -9,8 +9,11 @@
 #include <httplib.h>
 // clang-format on
 
+#include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
@@ -45,9 +48,43 @@ std::string readFile(const std::filesystem::path& p) {
   return ss.str();
 }
 
+void footstepArray(JsonWriter& w, std::string_view key, const std::array<ViewFrame::Footstep, ViewFrame::kMaxFootsteps>& a,
+                   int n) {
+  w.key(key);
+  w.beginArray();
+  for (int i = 0; i < std::clamp(n, 0, ViewFrame::kMaxFootsteps); ++i) {
+    w.beginArray();
+    w.value(a[i].x);
+    w.value(a[i].y);
+    w.value(a[i].yaw);
+    w.value(a[i].side);
+    w.endArray();
+  }
+  w.endArray();
+}
+
+void badRequest(httplib::Response& res, const std::string& why) {
+  res.status = 400;
+  JsonWriter w;
+  w.beginObject();
+  w.field("error", why);
+  w.endObject();
+  res.set_content(w.str(), "application/json");
+}
+
+/// A whole-string number, finite and in [lo, hi]; false otherwise.
+bool parseNumber(const std::string& text, double lo, double hi, double& out) {
+  if (text.empty() || text.size() > 32) return false;
+  char* end = nullptr;
+  const double v = std::strtod(text.c_str(), &end);
+  if (end != text.c_str() + text.size() || !std::isfinite(v) || v < lo || v > hi) return false;
+  out = v;
+  return true;
+}
+
 }  // namespace
 
-std::string viewFrameJson(const ViewFrame& f) {
+std::string viewFrameJson(const ViewFrame& f, bool footsteps) {
   JsonWriter w;
   w.beginObject();
   w.field("t", f.t);
@@ -71,21 +108,22 @@ std::string viewFrameJson(const ViewFrame& f) {
   array(w, "rhand", f.right_hand);
   array(w, "lhand_target", f.left_hand_target);
   array(w, "rhand_target", f.right_hand_target);
-  w.key("footsteps");
-  w.beginArray();
-  for (int i = 0; i < std::min(f.n_footsteps, ViewFrame::kMaxFootsteps); ++i) {
-    const auto& s = f.footsteps[i];
-    w.beginArray();
-    w.value(s.x);
-    w.value(s.y);
-    w.value(s.yaw);
-    w.value(s.side);
-    w.endArray();
+  if (footsteps) {
+    footstepArray(w, "footsteps", f.footsteps, f.n_footsteps);
+    footstepArray(w, "executed", f.executed, f.n_executed);
   }
-  w.endArray();
   array(w, "command", f.command);
   w.field("qp_solve_time_s", f.qp_solve_time_s);
   w.field("qp_status", f.qp_status);
+  w.field("cmd_seq", static_cast<long>(f.command_sequence));
+  w.field("cmd_sent_s", f.command_sent_s);
+  w.field("published_s", f.published_s);
+  w.field("safety", f.safety);
+  w.key("link");
+  w.beginArray();
+  for (long v : f.link) w.value(v);
+  w.endArray();
+  array(w, "neck", f.neck);
   w.endObject();
   return w.str();
 }
@@ -109,6 +147,10 @@ ViewServer::ViewServer(ViewServerOptions options) : options_(std::move(options))
   info.beginArray();
   for (const auto& n : options_.joint_names) info.value(n);
   info.endArray();
+  info.key("eye_frames");
+  info.beginArray();
+  for (const auto& n : options_.eye_frames) info.value(n);
+  info.endArray();
   const std::pair<const char*, const std::array<double, 2>*> soles[] = {{"sole_x", &options_.sole_x},
                                                                          {"sole_y", &options_.sole_y},
                                                                          {"right_sole_x", &options_.right_sole_x},
@@ -124,7 +166,102 @@ ViewServer::ViewServer(ViewServerOptions options) : options_(std::move(options))
   const std::string info_json = info.str();
 
   httplib::Server& s = impl_->server;
+  s.set_payload_max_length(4096);  // the page posts a few bytes; anything bigger is refused (413)
   s.set_mount_point("/", options_.web_root.string());
+  s.Get("/time", [](const httplib::Request&, httplib::Response& res) {
+    const double now = std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+    res.set_header("Cache-Control", "no-store");
+    res.set_content(fmt::format("{{\"t\":{:.6f}}}", now), "application/json");
+  });
+  s.Post("/estop", [this](const httplib::Request& req, httplib::Response& res) {
+    // Exactly {"estop": true} (whitespace aside): a stop must not come from a stray or garbled POST.
+    std::string body;
+    for (char ch : req.body)
+      if (!std::isspace(static_cast<unsigned char>(ch))) body += ch;
+    if (body != "{\"estop\":true}") {
+      badRequest(res, "expected the body {\"estop\": true}");
+      return;
+    }
+    estop_requested_.store(true);
+    res.set_content("{\"estop\":true}", "application/json");
+  });
+  s.Post("/report", [this](const httplib::Request& req, httplib::Response& res) {
+    ViewPageReport r;
+    {
+      std::lock_guard<std::mutex> lk(report_mutex_);
+      r = report_;
+    }
+    if (req.params.empty()) {
+      badRequest(res, "expected query parameters latency_p50_ms, latency_p99_ms, latency_samples, eye_fps");
+      return;
+    }
+    for (const auto& [key, value] : req.params) {
+      double v = 0;
+      bool ok = false;
+      if (key == "latency_p50_ms") ok = parseNumber(value, 0, 1e5, r.latency_p50_ms);
+      else if (key == "latency_p99_ms") ok = parseNumber(value, 0, 1e5, r.latency_p99_ms);
+      else if (key == "eye_fps") ok = parseNumber(value, 0, 1e4, r.eye_fps);
+      else if (key == "latency_samples") {
+        ok = parseNumber(value, 0, 1e9, v) && v == std::floor(v);
+        r.latency_samples = static_cast<long>(v);
+      } else {
+        badRequest(res, fmt::format("unknown key '{}'", key.substr(0, 40)));
+        return;
+      }
+      if (!ok) {
+        badRequest(res, fmt::format("{}: expected a finite number in range, got '{}'", key, value.substr(0, 40)));
+        return;
+      }
+    }
+    ++r.reports;
+    {
+      std::lock_guard<std::mutex> lk(report_mutex_);
+      report_ = r;
+    }
+    res.set_content("{\"ok\":true}", "application/json");
+  });
+  s.Get("/replay", [this](const httplib::Request& req, httplib::Response& res) {
+    res.set_header("Cache-Control", "no-store");
+    const long total = static_cast<long>(replay_.size());
+    double from = 0, count = 500;
+    if (req.has_param("from") && !parseNumber(req.get_param_value("from"), 0, 1e9, from)) {
+      badRequest(res, "from: expected a frame index >= 0");
+      return;
+    }
+    if (req.has_param("count") && !parseNumber(req.get_param_value("count"), 1, 1e9, count)) {
+      badRequest(res, "count: expected a number of frames >= 1");
+      return;
+    }
+    if (total == 0) {
+      badRequest(res, "no replay on this server (a live view streams /events)");
+      return;
+    }
+    const long i0 = static_cast<long>(from);
+    if (i0 >= total) {
+      badRequest(res, fmt::format("from: {} is past the last frame ({})", i0, total - 1));
+      return;
+    }
+    const long n = std::min({static_cast<long>(count), total - i0, 500L});  // bounded responses
+    std::string out = fmt::format("{{\"total\":{},\"from\":{},\"t0\":{},\"t1\":{},", total, i0, replay_.front().t,
+                                  replay_.back().t);
+    // Footsteps once per response: in a replay they are those of the whole log.
+    {
+      JsonWriter w;
+      w.beginObject();
+      footstepArray(w, "footsteps", replay_.front().footsteps, replay_.front().n_footsteps);
+      footstepArray(w, "executed", replay_.front().executed, replay_.front().n_executed);
+      w.endObject();
+      const std::string fs = w.str();
+      out += fs.substr(1, fs.size() - 2);
+    }
+    out += ",\"frames\":[";
+    for (long k = i0; k < i0 + n; ++k) {
+      if (k > i0) out += ',';
+      out += viewFrameJson(replay_[static_cast<std::size_t>(k)], false);
+    }
+    out += "]}";
+    res.set_content(out, "application/json");
+  });
   s.Get("/robot.urdf", [urdf](const httplib::Request&, httplib::Response& res) {
     res.set_header("Cache-Control", "no-store");
     res.set_content(urdf, "application/xml");
@@ -198,6 +335,13 @@ bool ViewServer::publish(const ViewFrame& frame) noexcept {
   slots_[back_] = frame;
   back_ = middle_.exchange(back_ | kFresh, std::memory_order_acq_rel) & 3u;
   return true;
+}
+
+void ViewServer::setReplay(std::vector<ViewFrame> frames) { replay_ = std::move(frames); }
+
+ViewPageReport ViewServer::pageReport() const {
+  std::lock_guard<std::mutex> lk(report_mutex_);
+  return report_;
 }
 
 void ViewServer::takeFresh() {

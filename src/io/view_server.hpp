@@ -4,7 +4,17 @@
 // background thread (cpp-httplib). publish() is the only call a control loop makes: it never blocks
 // and never allocates (it copies into a preallocated frame, or drops the frame if the server thread
 // holds the lock at that instant). GET /events?frames=N closes the stream after N frames (tests).
+// Besides the stream:
+//   GET  /replay?from=I&count=N  frames I..I+N-1 of a replay (setReplay), so that each browser keeps
+//                                its own timeline (play, pause, scrub) instead of joining a shared one
+//   GET  /time                   the server's system clock [s] (the page estimates its clock offset)
+//   POST /estop                  body {"estop": true}: latches estopRequested(), which the runtime turns
+//                                into the same emergency stop as the link's
+//   POST /report?K=V&...         the page's own measurements (head-to-frame latency, eye fps), kept
+//                                for the run summary (pageReport())
+// Anything else malformed gets a 400 with a one-line reason.
 #include <array>
+#include <cmath>
 #include <atomic>
 #include <condition_variable>
 #include <cstdint>
@@ -40,6 +50,25 @@ struct ViewFrame {
   std::array<double, 3> command{};  ///< operator command (e.g. vx, vy, yaw rate); NaN if none
   double qp_solve_time_s = 0;
   int qp_status = 0;
+  /// Footsteps executed: where each sole landed (ground truth), oldest first; the last kMaxFootsteps.
+  int n_executed = 0;
+  std::array<Footstep, kMaxFootsteps> executed{};
+  /// The operator's command this cycle used: its sequence and its operator send time [s, system
+  /// clock] echoed (0: none), so that a page measures head command -> drawn frame.
+  std::uint64_t command_sequence = 0;
+  double command_sent_s = 0;
+  double published_s = 0;  ///< system clock [s] when the loop published the frame (0: replay)
+  int safety = -1;         ///< io::RobotSafety of a teleoperated robot (0 ok ... 3 fallen); -1: no link
+  std::array<long, 3> link{};  ///< received, accepted, dropped commands
+  std::array<double, 3> neck{};  ///< measured neck pitch, roll, yaw [rad] (NaN: no neck joints)
+};
+
+/// What a page posted to /report (NaN: not reported).
+struct ViewPageReport {
+  double latency_p50_ms = std::nan(""), latency_p99_ms = std::nan("");
+  long latency_samples = 0;
+  double eye_fps = std::nan("");
+  long reports = 0;  ///< accepted POSTs
 };
 
 struct ViewServerOptions {
@@ -50,13 +79,16 @@ struct ViewServerOptions {
   std::vector<std::string> joint_names;
   std::string mode = "live";         ///< "live" or "replay", shown in the panel
   std::string solver;                ///< shown in the panel
+  /// URDF links the operator page renders the robot's eyes from (one: mono, two: stereo, left first).
+  std::vector<std::string> eye_frames = {"head"};
   /// Sole rectangles (the robot description's [contact]), each in its sole frame: [back, front], [right, left].
   std::array<double, 2> sole_x{-0.068, 0.131}, sole_y{-0.045, 0.053};              ///< left foot
   std::array<double, 2> right_sole_x{-0.068, 0.131}, right_sole_y{-0.053, 0.045};  ///< right foot
 };
 
 /// JSON of one frame, as sent on /events (joint names are in /info.json).
-std::string viewFrameJson(const ViewFrame& f);
+/// With footsteps = false the planned and executed footsteps are left out (a replay sends them once).
+std::string viewFrameJson(const ViewFrame& f, bool footsteps = true);
 
 class ViewServer {
  public:
@@ -74,6 +106,12 @@ class ViewServer {
   bool publish(const ViewFrame& frame) noexcept;
   /// Frames sent to all clients so far.
   std::uint64_t framesSent() const { return frames_sent_.load(); }
+  /// A replay's frames, served by index on /replay; before any client asks (not thread-safe with it).
+  void setReplay(std::vector<ViewFrame> frames);
+  /// A POST /estop was accepted (latched). One atomic load: safe in the control loop.
+  bool estopRequested() const noexcept { return estop_requested_.load(std::memory_order_relaxed); }
+  /// The last /report a page posted (copied under a lock: not for the control loop).
+  ViewPageReport pageReport() const;
   void stop();
 
  private:
@@ -93,6 +131,10 @@ class ViewServer {
   /// Takes a fresh frame from the triple buffer, if any; under reader_mutex_.
   void takeFresh();
   std::atomic<bool> stopping_{false};
+  std::atomic<bool> estop_requested_{false};
+  std::vector<ViewFrame> replay_;
+  mutable std::mutex report_mutex_;
+  ViewPageReport report_;
   std::atomic<std::uint64_t> frames_sent_{0};
   std::thread thread_;
 };
