@@ -154,6 +154,7 @@ RunRecorder::RunRecorder(const model::RobotDescription& robot, int max_cycles, b
   L_rfo = log_.addSignal("right_foot_rpy_measured", 3);
   L_rfod = log_.addSignal("right_foot_rpy_desired", 3);
   L_cmd = log_.addSignal("operator_command", 2);
+  L_wf = log_.addSignal("walking_frame", 6);
   // What the numbers mean, in the file itself (docs/log_schema.md has the same and more).
   std::string names;
   for (int j = 0; j < n; ++j) names += (j ? "," : "") + robot.model.joint(j).name;
@@ -261,6 +262,8 @@ void RunRecorder::sample(const control::ControllerTelemetry& tm, const io::Robot
   log_.set(L_rfo, rpy(tm.feet_measured[1].linear()));
   log_.set(L_rfod, rpy(tm.feet_desired[1].linear()));
   log_.set(L_cmd, command_);
+  b << X_WF_.translation(), rpy(X_WF_.linear());
+  log_.set(L_wf, b);
 }
 
 void RunRecorder::finish(WalkSummary& s) const {

@@ -50,6 +50,8 @@ class RunRecorder {
   void finish(WalkSummary& s) const;
   /// The operator's command this cycle (treadmill speed [m/s], heading [rad]); NaN: none.
   void setOperatorCommand(double speed_mps, double yaw_rad) { command_ << speed_mps, yaw_rad; }
+  /// The walking frame F of this cycle (the controller's walkingFrame()), logged as walking_frame.
+  void setWalkingFrame(const Eigen::Isometry3d& X_WF) { X_WF_ = X_WF; }
   /// Metadata written with the log (meta_* text variables).
   void setMetadata(const std::string& key, const std::string& value) { log_.setText("meta_" + key, value); }
   void writeLog(const std::filesystem::path& path) const { log_.write(path); }
@@ -75,7 +77,8 @@ class RunRecorder {
   long cop_loaded_[2] = {0, 0}, cop_near_edge_[2] = {0, 0};
   Eigen::Vector2d last_mid_ = Eigen::Vector2d::Zero();
   int L_t, L_com, L_comd, L_dcm, L_dcmd, L_zmp, L_zmpd, L_lf, L_lfd, L_rf, L_rfd, L_contact, L_lh, L_lhd, L_rh, L_rhd,
-      L_q, L_qr, L_qpt, L_qpi, L_qps, L_cyc, L_base, L_base_est, L_sensor_contact, L_lfo, L_lfod, L_rfo, L_rfod, L_cmd;
+      L_q, L_qr, L_qpt, L_qpi, L_qps, L_cyc, L_base, L_base_est, L_sensor_contact, L_lfo, L_lfod, L_rfo, L_rfod, L_cmd, L_wf;
+  Eigen::Isometry3d X_WF_ = Eigen::Isometry3d::Identity();
   Eigen::Vector2d command_ = Eigen::Vector2d::Constant(std::numeric_limits<double>::quiet_NaN());
 };
 

@@ -240,6 +240,7 @@ WalkSummary runWalk(const WalkRunOptions& options) {
       record_times.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - r0).count());
     }
     robot_if.writePositionReferences(q_ref);
+    rec.setWalkingFrame(controller.walkingFrame());
     rec.sample(controller.telemetry(), m, q_ref, session.trueBasePose(), t >= scenario.stand_s);
     robot_if.waitForNextCycle();
     ++summary.cycles;

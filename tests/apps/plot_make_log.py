@@ -28,6 +28,7 @@ d = {
     "joints_measured": q, "joints_reference": q + 0.001,
     "qp_solve_time_s": 5e-5 + 1e-5 * np.abs(np.sin(t))[:, None], "qp_iterations": np.full((n, 1), 3.0),
     "qp_status": np.zeros((n, 1)), "cycle_time_s": np.full((n, 1), 8e-5),
+    "walking_frame": np.c_[com[:, 0], com[:, 1], np.zeros(n), np.zeros(n), np.zeros(n), 0.3 * t],
     "true_base": np.c_[com[:, 0], com[:, 1], np.full(n, 0.58), np.zeros(n), np.full(n, -0.24), np.zeros(n)],
 }
 if drop:

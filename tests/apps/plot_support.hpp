@@ -21,7 +21,7 @@ using telewalk::testing::runTelewalk;
 // Must match FIGURES in src/apps/plot/plot_log.py.
 inline const std::map<std::string, std::pair<std::uint32_t, std::uint32_t>> kFigures = {
     {"hands_pose.png", {1400, 1200}}, {"com_dcm_zmp.png", {1400, 900}}, {"footsteps_top.png", {1000, 1000}},
-    {"joints.png", {1600, 1300}},     {"solver_time.png", {1400, 700}},
+    {"joints.png", {1600, 1300}},     {"solver_time.png", {1400, 700}}, {"hands_pose_F.png", {1400, 900}},
 };
 
 struct PngInfo {

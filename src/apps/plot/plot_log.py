@@ -29,6 +29,7 @@ FIGURES = {
     "footsteps_top.png": (1000, 1000),
     "joints.png": (1600, 1300),
     "solver_time.png": (1400, 700),
+    "hands_pose_F.png": (1400, 900),  # only when the log has walking_frame
 }
 # Sole rectangles (x_min, x_max, y_min, y_max), each in its sole frame: the robot description's [contact],
 # passed in LIMITS.json "soles" by `telewalk plot`; the iCub's when absent.
@@ -68,6 +69,12 @@ def load_log(path):
     for name, a in d.items():
         if a.shape[0] != n:
             raise LogError(f"{path}: variable '{name}' has {a.shape[0]} rows, 't' has {n}")
+    # Optional (newer logs): the walking frame F, for the hands in F.
+    if "walking_frame" in raw:
+        a = np.asarray(raw["walking_frame"], dtype=float)
+        if a.ndim != 2 or a.shape != (n, 6):
+            raise LogError(f"{path}: variable 'walking_frame' has shape {a.shape}, expected {n} x 6")
+        d["walking_frame"] = a
     d["t"] = d["t"][:, 0]
     if d["joints_measured"].shape != d["joints_reference"].shape:
         raise LogError(f"{path}: joints_measured and joints_reference differ in shape")
@@ -157,6 +164,53 @@ def plot_hands(d, out_dir):
         ax[5, c].set_xlabel("time [s]")
     ax[0, 0].legend(loc="best", fontsize=8)
     fig.suptitle("Hand pose tracking: desired vs measured (paper figure 3)")
+    fig.tight_layout()
+    save(fig, out_dir, name)
+
+
+def rotation_zyx(rpy):
+    """R = Rz(yaw) Ry(pitch) Rx(roll) for each row of an (n, 3) array: (n, 3, 3)."""
+    r, p, y = rpy[:, 0], rpy[:, 1], rpy[:, 2]
+    cr, sr, cp, sp, cy, sy = np.cos(r), np.sin(r), np.cos(p), np.sin(p), np.cos(y), np.sin(y)
+    return np.stack([
+        np.stack([cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr], -1),
+        np.stack([sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr], -1),
+        np.stack([-sp, cp * sr, cp * cr], -1)], -2)
+
+
+def in_frame_f(pose_w, frame_w):
+    """Hand poses (n, 6: position, roll pitch yaw in W) expressed in F (n, 6: position in F, and the
+    hand's yaw relative to F's) from F's poses in W (n, 6)."""
+    R_WF = rotation_zyx(frame_w[:, 3:6])
+    p_F = np.einsum("nji,nj->ni", R_WF, pose_w[:, :3] - frame_w[:, :3])
+    R_FH = np.einsum("nji,njk->nik", R_WF, rotation_zyx(pose_w[:, 3:6]))
+    yaw = np.arctan2(R_FH[:, 1, 0], R_FH[:, 0, 0])
+    return p_F, yaw
+
+
+def plot_hands_in_f(d, out_dir):
+    """The hands in the walking frame F, where the operator's targets live: a target held still is a
+    flat line here even while the robot walks and turns (in W it moves with the robot)."""
+    name = "hands_pose_F.png"
+    if "walking_frame" not in d:
+        print("plot_log.py: no walking_frame in the log (an older log): hands_pose_F.png skipped", file=sys.stderr)
+        return
+    fig, ax = new_figure(name, 4, 2, sharex=True)
+    labels = ["x in F [m]", "y in F [m]", "z in F [m]", "yaw to F [deg]"]
+    t = d["t"]
+    for c, side in enumerate(("left", "right")):
+        for kind, style, color in (("desired", "--", "tab:red"), ("measured", "-", "tab:blue")):
+            p_F, yaw = in_frame_f(d[f"{side}_hand_{kind}"], d["walking_frame"])
+            series = [p_F[:, 0], p_F[:, 1], p_F[:, 2], np.degrees(np.unwrap(yaw))]
+            for r in range(4):
+                ax[r, c].plot(t, series[r], style, color=color, lw=1.2 if kind == "desired" else 1.0, label=kind)
+        for r in range(4):
+            ax[r, c].set_ylabel(labels[r])
+            ax[r, c].grid(alpha=0.3)
+        ax[0, c].set_title(f"{side} hand in the walking frame F")
+        ax[3, c].set_xlabel("time [s]")
+    ax[0, 0].legend(loc="best", fontsize=8)
+    fig.suptitle("Hand poses in F (ground under the planned CoM, yaw following the feet): desired vs measured")
     fig.tight_layout()
     save(fig, out_dir, name)
 
@@ -312,6 +366,7 @@ def main(argv):
             return 2
     os.makedirs(args.out_dir, exist_ok=True)
     plot_hands(d, args.out_dir)
+    plot_hands_in_f(d, args.out_dir)
     plot_com_dcm_zmp(d, args.out_dir)
     plot_footsteps(d, args.out_dir)
     plot_joints(d, limits, args.out_dir)
