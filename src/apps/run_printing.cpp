@@ -77,7 +77,13 @@ void printRobotSummary(const RobotRunSummary& s) {
                s.heading_error_rms_deg, s.heading_error_final_deg, s.heading_error_max_deg, s.speed_error_rms_mps,
                s.following_samples);
   fmt::print("  safety               {} link timeout stop(s), emergency stop {}, {} rejected yaw jumps\n",
-             s.link_timeouts, s.emergency_stopped ? "yes" : "no", s.rejected_yaw_jumps);
+             s.link_timeouts,
+             s.emergency_stopped ? (s.emergency_stop_source == "view" ? "yes (the view's button)" : "yes") : "no",
+             s.rejected_yaw_jumps);
+  if (s.page_reports > 0)
+    fmt::print("  operator page        head command -> eye frame drawn p50 {:.1f} ms, p99 {:.1f} ms ({} samples); eye view "
+               "{:.1f} frames/s\n",
+               s.page_latency_p50_ms, s.page_latency_p99_ms, s.page_latency_samples, s.page_eye_fps);
 }
 
 }  // namespace telewalk::apps

@@ -258,8 +258,14 @@ RobotRunSummary runRobot(const RobotRunOptions& options) {
     const bool fresh = cmd && now - receiver.latestArrival() <= link_opt.timeout_s;
     const Eigen::Isometry3d X_WM = controller.midFeetFrame(t);
     control::OperatorTargets targets = home;
-    if (receiver.emergencyStop()) {
-      if (!out.emergency_stopped) controller.setCommand(trajectory::PlannerCommand::stop(), t);
+    // The operator page's e-stop button (POST /estop on the view server) latches the same stop as the
+    // link's emergency-stop message.
+    const bool view_estop = view && view->estopRequested();
+    if (receiver.emergencyStop() || view_estop) {
+      if (!out.emergency_stopped) {
+        controller.setCommand(trajectory::PlannerCommand::stop(), t);
+        out.emergency_stop_source = receiver.emergencyStop() ? "link" : "view";
+      }
       out.emergency_stopped = true;
     } else if (fresh) {
       rec.setOperatorCommand(cmd->user_speed_mps, cmd->user_yaw_rad);
@@ -321,6 +327,14 @@ RobotRunSummary runRobot(const RobotRunOptions& options) {
     }
     controller.setOperatorTargets(targets);
     controller.step(m, q_ref);
+    if (view) {
+      const io::RobotSafety safety = out.emergency_stopped ? io::RobotSafety::EmergencyStop
+                                     : stopped_for_link    ? io::RobotSafety::LinkTimeout
+                                                           : io::RobotSafety::Ok;
+      const io::LinkStats& ls = receiver.stats();
+      view->setLink(static_cast<int>(safety), fresh ? cmd->sequence : 0, fresh ? cmd->timestamp_s : 0.0, ls.received,
+                    ls.accepted, ls.dropped_total());
+    }
     if (view) view->publish(controller, session.trueBasePose(), m.joint_positions, t);
     if (qp_recorder) qp_recorder->record(t);
     robot_if.writePositionReferences(q_ref);
@@ -329,6 +343,7 @@ RobotRunSummary runRobot(const RobotRunOptions& options) {
       last_used_sequence = cmd->sequence;
       last_used_session = cmd->session;
     }
+    rec.setWalkingFrame(controller.walkingFrame());
     rec.sample(controller.telemetry(), m, q_ref, session.trueBasePose(), true);
     if (k % state_every == 0)
       publishState(out.emergency_stopped ? io::RobotSafety::EmergencyStop
@@ -340,7 +355,7 @@ RobotRunSummary runRobot(const RobotRunOptions& options) {
       summary.fell = true;
       break;
     }
-    const bool idle = (seen_operator && !fresh) || receiver.emergencyStop();
+    const bool idle = (seen_operator && !fresh) || out.emergency_stopped;
     if (idle && controller.isStanding(t) && now - receiver.latestArrival() > options.idle_exit_s) {
       summary.scenario_completed = true;
       break;
@@ -370,6 +385,16 @@ RobotRunSummary runRobot(const RobotRunOptions& options) {
   if (n_speed > 0) out.speed_error_rms_mps = std::sqrt(sq_speed / static_cast<double>(n_speed));
   out.link = receiver.stats();
   out.rejected_yaw_jumps = treadmill.rejectedJumps();
+  if (view) {
+    const io::ViewPageReport r = view->pageReport();
+    out.page_reports = r.reports;
+    if (r.reports > 0) {
+      out.page_latency_p50_ms = r.latency_p50_ms;
+      out.page_latency_p99_ms = r.latency_p99_ms;
+      out.page_latency_samples = r.latency_samples;
+      out.page_eye_fps = r.eye_fps;
+    }
+  }
   return out;
 }
 
@@ -393,6 +418,15 @@ void writeRobotSummaryJson(const RobotRunSummary& s, io::JsonWriter& w) {
   w.field("states_published", s.states_published);
   w.field("link_timeouts", s.link_timeouts);
   w.field("emergency_stopped", s.emergency_stopped);
+  w.field("emergency_stop_source", s.emergency_stop_source);
+  w.key("operator_page");
+  w.beginObject();
+  w.field("reports", s.page_reports);
+  w.field("head_to_frame_p50_ms", s.page_latency_p50_ms);
+  w.field("head_to_frame_p99_ms", s.page_latency_p99_ms);
+  w.field("head_to_frame_samples", s.page_latency_samples);
+  w.field("eye_fps", s.page_eye_fps);
+  w.endObject();
   w.field("rejected_yaw_jumps", s.rejected_yaw_jumps);
   w.key("following");
   w.beginObject();

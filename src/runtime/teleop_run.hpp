@@ -53,7 +53,12 @@ struct RobotRunSummary {
   Percentiles latency_ms;           ///< operator sample -> joint reference
   long link_timeouts = 0;           ///< times the robot stopped because commands stopped
   bool emergency_stopped = false;
+  std::string emergency_stop_source;  ///< "link" (the operator's message) or "view" (the page's button)
   long rejected_yaw_jumps = 0;
+  /// What the operator page measured (live view only; reports == 0: no page reported): operator
+  /// head command sent -> eye frame drawn showing the state that used it, and the eye view's rate.
+  double page_latency_p50_ms = 0, page_latency_p99_ms = 0, page_eye_fps = 0;
+  long page_latency_samples = 0, page_reports = 0;
   // How well the robot follows the operator (cycles with a fresh command): the operator's heading on
   // the treadmill against the robot's true base heading, both from where they were aligned; and the
   // operator's speed (saturated to what the robot may walk) against the robot's over the last second.

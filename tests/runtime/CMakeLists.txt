@@ -15,3 +15,8 @@ telewalk_add_test(NAME runtime_realtime_test SOURCES realtime_test.cpp LIBS tele
 # friction, pushes, other mismatch seeds, noise and latency alone); about 8 s per walk, 2 minutes in all.
 telewalk_add_test(NAME runtime_disturbance_test SOURCES disturbance_test.cpp LIBS telewalk_runtime telewalk_test_support LABELS slow)
 add_dependencies(runtime_disturbance_test telewalk)
+# Issue 17: the live view's per-cycle work allocates nothing, with a client streaming (about 3 s).
+telewalk_add_test(NAME runtime_live_view_alloc_test SOURCES live_view_alloc_test.cpp
+                  LIBS telewalk_runtime telewalk_test_support LABELS alloc)
+pkg_check_modules(RUNTIME_TEST_HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)  # the test plays the browser
+target_link_libraries(runtime_live_view_alloc_test PRIVATE PkgConfig::RUNTIME_TEST_HTTPLIB)
