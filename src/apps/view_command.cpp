@@ -4,6 +4,8 @@
 #include <fmt/format.h>
 #include <matio.h>
 
+#include <Eigen/Geometry>
+
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -22,6 +24,7 @@
 #include "io/config.hpp"
 #include "io/json_writer.hpp"
 #include "io/view_server.hpp"
+#include "model/kinematics.hpp"
 #include "model/robot_description.hpp"
 
 namespace telewalk::apps {
@@ -88,27 +91,63 @@ void copyRow(const Log& log, const std::string& name, int k, std::array<double, 
   for (std::size_t i = 0; i < N; ++i) out[i] = r ? r[i] : std::nan("");
 }
 
-std::vector<io::ViewFrame> framesFromLog(const Log& log, int n_joints) {
-  // Footsteps: one per contact interval of each foot, at the middle of the interval.
-  std::vector<io::ViewFrame::Footstep> steps;
+/// The pose of an Euler row (x y z roll pitch yaw, R = Rz Ry Rx) of the log.
+Eigen::Isometry3d poseOf(const double* r) {
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.translation() << r[0], r[1], r[2];
+  X.linear() = (Eigen::AngleAxisd(r[5], Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(r[4], Eigen::Vector3d::UnitY()) *
+                Eigen::AngleAxisd(r[3], Eigen::Vector3d::UnitX()))
+                   .toRotationMatrix();
+  return X;
+}
+
+std::vector<io::ViewFrame> framesFromLog(const Log& log, const model::RobotDescription& robot) {
+  const int n_joints = robot.model.nJoints();
+  // Planned footsteps: the desired sole pose in the middle of each planned contact interval (older logs
+  // without desired feet: the measured ones). Executed: where each sole really was when the foot
+  // sensors saw it land (true base + measured joints through the kinematics).
+  std::vector<io::ViewFrame::Footstep> steps, executed;
   const bool has_contact = log.row("feet_contact", 0, 2) != nullptr;
   for (int side = 0; side < 2 && has_contact; ++side) {
-    const std::string foot = side == 0 ? "left_foot_measured" : "right_foot_measured";
+    const std::string foot = side == 0 ? "left_foot_" : "right_foot_";
+    const bool desired = log.row(foot + "desired", 0, 3) != nullptr;
+    const std::string pos = foot + (desired ? "desired" : "measured"), rpy = foot + (desired ? "rpy_desired" : "rpy_measured");
     int start = -1;
     for (int k = 0; k <= log.samples; ++k) {
       const bool c = k < log.samples && log.row("feet_contact", k, 2)[side] > 0.5;
       if (c && start < 0) start = k;
       if (!c && start >= 0) {
         const int mid = (start + k - 1) / 2;
-        const double* p = log.row(foot, mid, 3);
+        const double* p = log.row(pos, mid, 3);
+        const double* o = log.row(rpy, mid, 3);
         const double* b = log.row("true_base", mid, 6);
-        if (p) steps.push_back({p[0], p[1], b[5], side});
+        if (p) steps.push_back({p[0], p[1], o ? o[2] : b[5], side});
         start = -1;
       }
     }
   }
   std::sort(steps.begin(), steps.end(), [](const auto& a, const auto& b) { return a.x + 1e-3 * a.y < b.x + 1e-3 * b.y; });
   if (steps.size() > static_cast<std::size_t>(io::ViewFrame::kMaxFootsteps)) steps.resize(io::ViewFrame::kMaxFootsteps);
+  const char* sensed = log.row("feet_contact_sensed", 0, 2) ? "feet_contact_sensed" : "feet_contact";
+  if (has_contact && log.signals.at("joints_measured").first == n_joints) {
+    model::RobotData data(robot.model);
+    bool was[2] = {false, false};
+    for (int k = 0; k < log.samples; ++k) {
+      const double* c = log.row(sensed, k, 2);
+      for (int side = 0; side < 2; ++side) {
+        const bool now = c[side] > 0.5;
+        if (now && !was[side]) {
+          const Eigen::Map<const Eigen::VectorXd> q(log.row("joints_measured", k, n_joints), n_joints);
+          model::forwardKinematics(robot.model, data, poseOf(log.row("true_base", k, 6)), q);
+          const Eigen::Isometry3d X = model::framePose(robot.model, data, side == 0 ? robot.frames.left_sole : robot.frames.right_sole);
+          executed.push_back({X.translation().x(), X.translation().y(), std::atan2(X.linear()(1, 0), X.linear()(0, 0)), side});
+        }
+        was[side] = now;
+      }
+    }
+  }
+  if (executed.size() > static_cast<std::size_t>(io::ViewFrame::kMaxFootsteps))  // the last ones, as live
+    executed.erase(executed.begin(), executed.end() - io::ViewFrame::kMaxFootsteps);
 
   std::vector<io::ViewFrame> frames(static_cast<std::size_t>(log.samples));
   for (int k = 0; k < log.samples; ++k) {
@@ -137,6 +176,8 @@ std::vector<io::ViewFrame> framesFromLog(const Log& log, int n_joints) {
     copyRow(log, "right_hand_desired", k, f.right_hand_target);
     f.n_footsteps = static_cast<int>(steps.size());
     std::copy(steps.begin(), steps.end(), f.footsteps.begin());
+    f.n_executed = static_cast<int>(executed.size());
+    std::copy(executed.begin(), executed.end(), f.executed.begin());
     // The operator's treadmill command (speed [m/s], heading [rad]) when the log has one.
     const double* cmd = log.row("operator_command", k, 2);
     f.command = {cmd ? cmd[0] : std::nan(""), cmd ? cmd[1] : std::nan(""), std::nan("")};
@@ -170,7 +211,7 @@ int runView(const ViewOptions& o) {
     fmt::print(stderr, "telewalk view: {}\n", e.what());
     return 2;
   }
-  const std::vector<io::ViewFrame> frames = framesFromLog(log, static_cast<int>(names.size()));
+  const std::vector<io::ViewFrame> frames = framesFromLog(log, robot);
 
   io::ViewServerOptions so;
   so.host = o.host;
@@ -182,6 +223,7 @@ int runView(const ViewOptions& o) {
   so.mode = "replay " + fs::path(o.replay).filename().string();
   so.solver = "from log";
   io::ViewServer server(so);
+  server.setReplay(frames);  // each page plays its own copy (GET /replay), on its own timeline
   if (o.json) {  // one object at start: scripts need the address while the view runs
     io::JsonWriter j;
     j.beginObject();
