@@ -167,6 +167,17 @@ ViewServer::ViewServer(ViewServerOptions options) : options_(std::move(options))
 
   httplib::Server& s = impl_->server;
   s.set_payload_max_length(4096);  // the page posts a few bytes; anything bigger is refused (413)
+  // cpp-httplib serves each connection on a pool thread for as long as it lives: every /events stream
+  // holds one, and a browser keeps up to six keep-alive connections per page. The default pool (8 on
+  // this machine) starved a second page's module loads for tens of seconds; 32 threads (idle ones
+  // sleep) and a short keep-alive leave room for a few pages.
+  s.new_task_queue = [] { return new httplib::ThreadPool(32); };
+  s.set_keep_alive_timeout(1);
+  // cpp-httplib (Debian's, built with brotli) compresses text/*, application/javascript and
+  // application/json for any client that accepts br: three.js's 1.4 MB module took over 10 s to
+  // compress on a loaded machine and the page never loaded. "application/x-javascript" is still a
+  // JavaScript MIME type for module scripts, and not compressed; /replay's frames likewise use their own type.
+  s.set_file_extension_and_mimetype_mapping("js", "application/x-javascript");
   s.set_mount_point("/", options_.web_root.string());
   s.Get("/time", [](const httplib::Request&, httplib::Response& res) {
     const double now = std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
@@ -260,7 +271,7 @@ ViewServer::ViewServer(ViewServerOptions options) : options_(std::move(options))
       out += viewFrameJson(replay_[static_cast<std::size_t>(k)], false);
     }
     out += "]}";
-    res.set_content(out, "application/json");
+    res.set_content(out, "application/x-telewalk-frames+json");  // JSON, but not compressed (see above)
   });
   s.Get("/robot.urdf", [urdf](const httplib::Request&, httplib::Response& res) {
     res.set_header("Cache-Control", "no-store");
