@@ -24,3 +24,11 @@ add_dependencies(apps_view_test telewalk)
 # Issue 13: bad input through the tool (exit 2, file:line:key and the accepted range).
 telewalk_add_test(NAME apps_input_guarantees_test SOURCES input_guarantees_test.cpp LIBS telewalk_apps LABELS cli)
 add_dependencies(apps_input_guarantees_test telewalk)
+# Issue 17, end to end: a teleoperated run (robot + scripted operator processes) with the live view and
+# the operator page in headless Chromium over the DevTools protocol (python3, no extra package): eye
+# view not blank and turning with the head, >= 30 frames/s, head-to-frame latency, the e-stop button
+# stopping the robot. About 40 s; the screenshots stay in build/test_artifacts/operator_page/.
+add_test(NAME apps_operator_page_test
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/operator_page_test.py $<TARGET_FILE:telewalk>
+                 ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/test_artifacts/operator_page)
+set_tests_properties(apps_operator_page_test PROPERTIES LABELS slow TIMEOUT 120)

@@ -87,7 +87,7 @@ TEST_F(ViewReplay, PageLoadsTheUrdfAndAnimatesEveryJoint) {
   ASSERT_TRUE(std::regex_search(html, sm, status)) << html.substr(0, 4000);
   EXPECT_GE(std::stoi(sm[1]), 4) << sm[0];
   EXPECT_NE(html.find("<title>telewalk view: links="), std::string::npos);
-  EXPECT_NE(html.find("closed after 30 frames"), std::string::npos);
+  EXPECT_NE(html.find("stopped after 30 frames"), std::string::npos);  // its own timeline (/replay)
 }
 
 TEST_F(ViewReplay, ScreenshotShowsTheRobot) {
