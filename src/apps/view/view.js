@@ -163,8 +163,7 @@ async function main() {
   $('mode').textContent = world.info.mode;
   $('solver').textContent = world.info.solver;
   report();
-  const loop = (now) => {
-    if (state.replay) state.replay.step(now);
+  const loop = () => {
     controls.update();
     renderer.render(world.scene, camera);
     charts.draw();
@@ -175,6 +174,9 @@ async function main() {
   };
   if ((world.info.mode || '').startsWith('replay')) {
     startReplay(await loadReplay());
+    // The replay clock runs on a 50 Hz timer, not on animation frames: it keeps going where frames are
+    // throttled (a hidden tab, a headless dump under virtual time) and the drawing follows on rAF.
+    setInterval(() => state.replay.step(performance.now()), 20);
   } else {
     connect();
   }
