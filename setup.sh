@@ -12,7 +12,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev libmatio-dev
   libzmq3-dev cppzmq-dev
   python3-numpy python3-scipy
-  python3-matplotlib libcpp-httplib-dev chromium
+  python3-matplotlib python3-pil libcpp-httplib-dev chromium
   clang libclang-rt-14-dev
 )
 
