@@ -17,7 +17,7 @@ const state = { frames: 0, eyeDraws: 0, fps: 0, latency: { n: 0, p50: null, p99:
                 neck: null, safety: -1, estop: null, cmdSeq: 0 };
 window.telewalk = state;  // for tests and the console
 
-const renderer = new THREE.WebGLRenderer({ antialias: false, preserveDrawingBuffer: true });
+const renderer = new THREE.WebGLRenderer({ antialias: false });  // cheap: software GL must keep >= 30 frames/s
 renderer.setPixelRatio(1);
 $('eyes').appendChild(renderer.domElement);
 function resize() { renderer.setSize(window.innerWidth, window.innerHeight); }
@@ -58,6 +58,7 @@ function updatePanel(f) {
   $('safety').textContent = f.safety === undefined || f.safety < 0 ? 'no link' : SAFETY[f.safety] || `${f.safety}`;
   $('safety').style.color = f.safety === 0 ? '#86efac' : '#fca5a5';
   if (f.command && f.command[0] !== null && f.command[0] > 0.05) state.walkingSeen = true;
+  state.executed = f.executed ? f.executed.length : 0;
   $('cmd').textContent = !f.command || f.command[0] === null ? 'none'
     : `${f.command[0].toFixed(2)} m/s, heading ${((f.command[1] ?? 0) * 180 / Math.PI).toFixed(0)} deg`;
   if (f.link) $('link').textContent = `received ${f.link[0]}, accepted ${f.link[1]}, dropped ${f.link[2]}`;
@@ -143,7 +144,7 @@ function addSurroundings(scene) {
   for (let i = 0; i < 12; ++i) {
     const a = (i / 12) * 2 * Math.PI, r = 2.2 + (i % 3) * 0.6;
     const box = new THREE.Mesh(new THREE.BoxGeometry(0.3, 0.3, 0.4 + 0.3 * (i % 4)),
-      new THREE.MeshStandardMaterial({ color: colours[i % colours.length], roughness: 0.6 }));
+      new THREE.MeshLambertMaterial({ color: colours[i % colours.length] }));
     box.position.set(r * Math.cos(a), r * Math.sin(a), box.geometry.parameters.depth / 2);
     scene.add(box);
   }

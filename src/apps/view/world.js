@@ -22,7 +22,7 @@ export async function loadWorld() {
   grid.rotation.x = Math.PI / 2;
   scene.add(grid);
   const robot = new URDFLoader().parse(text);
-  robot.traverse((o) => { if (o.isMesh) o.material = new THREE.MeshStandardMaterial({ color: o.material.color || 0x999999, roughness: 0.7 }); });
+  robot.traverse((o) => { if (o.isMesh) o.material = new THREE.MeshLambertMaterial({ color: o.material.color || 0x999999 }); });
   scene.add(robot);
   return new World(info, scene, robot);
 }
