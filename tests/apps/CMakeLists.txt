@@ -31,4 +31,5 @@ add_dependencies(apps_input_guarantees_test telewalk)
 add_test(NAME apps_operator_page_test
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/operator_page_test.py $<TARGET_FILE:telewalk>
                  ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/test_artifacts/operator_page)
-set_tests_properties(apps_operator_page_test PROPERTIES LABELS slow TIMEOUT 120)
+# RUN_SERIAL: it measures the eye view's frame rate, which a Simbody walk beside it on two cores halves.
+set_tests_properties(apps_operator_page_test PROPERTIES LABELS slow TIMEOUT 120 RUN_SERIAL TRUE)

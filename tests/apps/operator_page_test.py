@@ -76,6 +76,10 @@ def main():
     cfg_text = open(os.path.join(source, "config/teleop.toml")).read()
     cfg_text = cfg_text.replace('description = "../models/icub/robot.toml"',
                                 f'description = "{os.path.join(source, "models/icub/robot.toml")}"')
+    # The ideal plant: a quarter less simulation CPU on a 2-core machine where the page's frame rate is
+    # measured (the e-stop and the view do not depend on the plant's profile).
+    cfg_text, n = re.subn(r'^profile = "realistic"', 'profile = "ideal"', cfg_text, flags=re.M)
+    check(n == 1, "config: the ideal plant")
     for key, value in {"stand_s": "10.0", "walk_s": "10.0", "head_turn_deg": "30.0", "head_period_s": "4.0"}.items():
         cfg_text, n = re.subn(rf"^{key} = [0-9.]+", f"{key} = {value}", cfg_text, flags=re.M)
         check(n == 1, f"config key {key} set")
@@ -111,7 +115,7 @@ def main():
         browser.close_page(live)
         op = browser.open(f"{base}/operator.html")
         op.wait_for("window.telewalk && window.telewalk.frames > 5 && window.telewalk.eyeDraws > 5", 40, "operator page frames")
-        operator = subprocess.Popen([binary, "operator", "--config", cfg, "--address", address, "--duration", "16"],
+        operator = subprocess.Popen([binary, "operator", "--config", cfg, "--address", address, "--duration", "22"],
                                     stdout=subprocess.DEVNULL, stderr=open(os.path.join(work, "operator.err"), "w"))
         t_op = time.time()
         op.wait_for("window.telewalk.latency.n >= 20", 8, "head-to-frame latency samples")
@@ -138,11 +142,17 @@ def main():
         print(f"eye view: {colours_a} / {colours_b} colours, {100 * changed:.1f} % of the pixels changed")
         check(colours_a > 30 and colours_b > 30, "the eye view is not blank")
         check(changed > 0.02, "the eye view changes when the head turns")
-        fps = op.eval("window.telewalk.fps")
-        check(fps >= 30, f"eye view at {fps:.1f} frames/s (>= 30)")
+        # The page's rate over its last second, read five times: the median (one reading can catch a
+        # burst of load from elsewhere on the machine).
+        readings = []
+        for _ in range(5):
+            readings.append(op.eval("window.telewalk.fps"))
+            time.sleep(0.6)
+        fps = sorted(readings)[2]
+        check(fps >= 30, f"eye view at {fps:.1f} frames/s (median of {', '.join(f'{r:.1f}' for r in readings)}; >= 30)")
         # Walking (from 10 s): the e-stop button.
         op.wait_for("window.telewalk.walkingSeen", 8, "the robot walking (a command with speed)")
-        time.sleep(1.0)
+        op.wait_for("window.telewalk.executed >= 4", 10, "two steps landed (executed footsteps beyond the start)")
         op.wait_for("window.telewalk.safety === 0", 2, "robot ok before the e-stop")
         op.click("#estop")
         t_click = time.time()
