@@ -20,3 +20,8 @@ add_dependencies(runtime_disturbance_test telewalk)
 telewalk_add_test(NAME runtime_control_worker_test SOURCES control_worker_test.cpp LIBS telewalk_runtime LABELS unit)
 telewalk_add_test(NAME runtime_control_worker_alloc_test SOURCES control_worker_alloc_test.cpp
                   LIBS telewalk_control telewalk_test_support Threads::Threads LABELS alloc)
+# Issue 17: the live view's per-cycle work allocates nothing, with a client streaming (about 3 s).
+telewalk_add_test(NAME runtime_live_view_alloc_test SOURCES live_view_alloc_test.cpp
+                  LIBS telewalk_runtime telewalk_test_support LABELS alloc)
+pkg_check_modules(RUNTIME_TEST_HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)  # the test plays the browser
+target_link_libraries(runtime_live_view_alloc_test PRIVATE PkgConfig::RUNTIME_TEST_HTTPLIB)
