@@ -98,11 +98,24 @@ double wrap(double a) { return std::remainder(a, 2 * kPi); }
 
 }  // namespace
 
+namespace {
+void rejectUnknownWalkTables(const io::ConfigTable& root) {
+  root.rejectUnknownKeys({"robot", "sim", "solver", "whole_body_qp", "walking_controller", "walking", "planner", "feet",
+                          "dcm", "dcm_controller", "zmp_com_controller", "dcm_mpc", "scenario", "deploy", "plant"});
+}
+}  // namespace
+
+void validateWalkConfig(const io::ConfigTable& root, const std::string& solver_override,
+                        const std::filesystem::path& robot) {
+  rejectUnknownWalkTables(root);
+  (void)SimulatedRobotConfig::load(root, solver_override, robot);
+  if (const auto t = root.optionalTable("scenario")) (void)Scenario::fromConfig(*t);
+}
+
 WalkSummary runWalk(const WalkRunOptions& options) {
   const io::ConfigFile file = io::ConfigFile::load(options.config);
   const io::ConfigTable root = file.root();
-  root.rejectUnknownKeys({"robot", "sim", "solver", "whole_body_qp", "walking_controller", "walking", "planner", "feet",
-                          "dcm", "dcm_controller", "zmp_com_controller", "dcm_mpc", "scenario", "deploy", "plant"});
+  rejectUnknownWalkTables(root);
   SimulatedRobotConfig cfg = SimulatedRobotConfig::load(root, options.solver_override, options.robot);
   const model::RobotDescription& robot = cfg.robot;
   const control::WalkingControllerOptions& ctl_opt = cfg.controller;
@@ -251,6 +264,8 @@ WalkSummary runWalk(const WalkRunOptions& options) {
   summary.simulated_s = session.simulatedSeconds();
   summary.real_time_factor = session.realTimeFactor();
   rec.finish(summary);
+  if (session.plant())
+    for (const auto& p : session.plant()->appliedPushes()) summary.pushes_applied.emplace_back(p.name, p.time_s);
   reportRobotLink(session, summary);
   // Final pose error of the true robot's mid-feet frame against the sequence's goal.
   if (session.plant()) robot_if.read(m);
@@ -320,6 +335,15 @@ void writeSummaryJson(const WalkSummary& s, io::JsonWriter& w) {
   w.field("right_cop_margin_min_m", s.cop_margin_min_m[1]);
   w.field("left_cop_near_edge_share", s.cop_near_edge_share[0]);
   w.field("right_cop_near_edge_share", s.cop_near_edge_share[1]);
+  w.key("pushes_applied");
+  w.beginArray();
+  for (const auto& [name, time_s] : s.pushes_applied) {
+    w.beginObject();
+    w.field("name", name);
+    w.field("time_s", time_s);
+    w.endObject();
+  }
+  w.endArray();
   w.field("com_rms_m", s.com_rms_m);
   w.field("feet_rms_m", s.feet_rms_m);
   w.field("left_hand_position_rms_m", s.hand_position_rms_m[0]);

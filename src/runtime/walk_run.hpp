@@ -5,12 +5,14 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "runtime/robot_connection.hpp"
 
 namespace telewalk::io {
 class JsonWriter;
+class ConfigTable;
 }
 
 namespace telewalk::runtime {
@@ -79,10 +81,16 @@ struct WalkSummary {
   /// over the cycles the foot carried at least 15 % of the weight (negative: at an edge, the sensor's CoP
   /// outside the sole), and the share of those cycles with the CoP within 1 cm of an edge.
   double cop_margin_min_m[2] = {0, 0}, cop_near_edge_share[2] = {0, 0};
+  /// The [plant.pushes.*] that started during the run (name, start time [s]); in-process plant only.
+  std::vector<std::pair<std::string, double>> pushes_applied;
 };
 
 /// Runs the scenario of `options.config`; throws io::ConfigError / model::ModelError on bad input.
 WalkSummary runWalk(const WalkRunOptions& options);
+/// Everything runWalk checks before it starts (tables, robot, controller, plant, scenario), without
+/// running: throws io::ConfigError / model::ModelError as runWalk would.
+void validateWalkConfig(const io::ConfigTable& root, const std::string& solver_override = {},
+                        const std::filesystem::path& robot = {});
 
 void writeSummaryJson(const WalkSummary& s, io::JsonWriter& w);
 /// `key: {"p50": .., "p99": .., "max": ..}`, the layout of every percentile field in the summaries.

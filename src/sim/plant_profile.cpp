@@ -120,7 +120,7 @@ TerrainOptions TerrainOptions::fromConfig(const io::ConfigTable& t) {
 
 PushOptions PushOptions::fromConfig(const io::ConfigTable& t, const std::string& name) {
   using io::Range;
-  t.rejectUnknownKeys({"time_s", "impulse_ns", "duration_s", "direction_deg", "body"});
+  t.rejectUnknownKeys({"time_s", "impulse_ns", "duration_s", "direction_deg", "body", "at_phase"});
   PushOptions p;
   p.name = name;
   p.time_s = t.getDouble("time_s", Range{0, 3600});
@@ -128,6 +128,10 @@ PushOptions PushOptions::fromConfig(const io::ConfigTable& t, const std::string&
   p.duration_s = t.getDouble("duration_s", p.duration_s, Range{1e-3, 5});
   p.direction_deg = t.getDouble("direction_deg", p.direction_deg, Range{-360, 360});
   p.body = t.getString("body", "");
+  const std::string phase = t.getChoice("at_phase", "any", {"any", "single", "double"});
+  p.at_phase = phase == "single" ? PushOptions::Phase::Single
+               : phase == "double" ? PushOptions::Phase::Double
+                                   : PushOptions::Phase::Any;
   return p;
 }
 

@@ -96,9 +96,15 @@ struct TerrainOptions {
 
 /// A push: a constant force of impulse / duration [N] on a body's centre of mass, horizontal along
 /// `direction_deg` (yaw in W: 0 forward +x, 90 left +y), from `time_s` for `duration_s`.
+/// With `at_phase`, the push starts at the first control cycle at or after `time_s` in which the
+/// simulated robot is in that support phase (from the true contact forces, not the plan): `single`
+/// when one foot carries no load at all, `double` when each foot carries at least 15 % of the weight.
+/// A push whose phase never comes is not applied (SimbodyPlant::appliedPushes says when each was).
 struct PushOptions {
+  enum class Phase { Any, Single, Double };
   std::string name;
   double time_s = 0;
+  Phase at_phase = Phase::Any;
   double impulse_ns = 0;
   double duration_s = 0.1;
   double direction_deg = 0;

@@ -5,6 +5,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <random>
 
 #include "io/config.hpp"
@@ -121,6 +122,10 @@ struct ScheduledPush {
   SimTK::Vec3 station;  // the body's centre of mass
   SimTK::Vec3 force;    // in Ground
   double from_s, until_s;
+  // Phase-triggered pushes wait (from_s = until_s = inf) until their phase comes after `armed_s`.
+  PushOptions::Phase phase = PushOptions::Phase::Any;
+  double armed_s = 0, duration_s = 0;
+  std::string name;
 };
 
 class ContactForce : public SimTK::Force::Custom::Implementation {
@@ -229,12 +234,33 @@ struct SimbodyPlant::Impl {
   Eigen::Vector3d gyro_bias = Eigen::Vector3d::Zero(), accel_bias = Eigen::Vector3d::Zero();
   io::Imu imu_hold;
   double next_imu_s = 0;
+  double true_normal_force_n[2] = {0, 0};  // per foot, from the contact model (for phase-triggered pushes)
 
   Impl(const model::RobotModel& m, const SimbodyPlantOptions& o, const PlantSetup& s)
       : model(m), setup(s), options(o), ground(s.terrain, o) {}
   const SimTK::State& state() const { return integrator->getState(); }
   void sample(io::RobotMeasurement& out);
+  void triggerPhasePushes();
 };
+
+void SimbodyPlant::Impl::triggerPhasePushes() {
+  const double t = state().getTime();
+  const double weight = matter.calcSystemMass(state()) * options.gravity_mps2;
+  const double l = true_normal_force_n[0], r = true_normal_force_n[1];
+  const bool single = (l <= 0) != (r <= 0);
+  const bool both = l >= 0.15 * weight && r >= 0.15 * weight;
+  bool changed = false;
+  for (ScheduledPush& p : pushes) {
+    if (p.phase == PushOptions::Phase::Any || std::isfinite(p.from_s) || t < p.armed_s - 1e-9) continue;
+    if ((p.phase == PushOptions::Phase::Single && single) || (p.phase == PushOptions::Phase::Double && both)) {
+      p.from_s = t;
+      p.until_s = t + p.duration_s;
+      changed = true;
+    }
+  }
+  // The push force lives outside the State, like the servo references (see writePositionReferences).
+  if (changed) integrator->updAdvancedState().invalidateAllCacheAtOrAbove(SimTK::Stage::Dynamics);
+}
 
 SimbodyPlant::SimbodyPlant(const model::RobotDescription& robot, const SimbodyPlantOptions& options,
                            const PlantSetup& setup)
@@ -317,8 +343,11 @@ SimbodyPlant::SimbodyPlant(const model::RobotDescription& robot, const SimbodyPl
     }
     const double a = p.direction_deg * kPi / 180;
     const double f = p.impulse_ns / p.duration_s;
-    I.pushes.push_back({I.body_index[b], toVec3(I.com[b]), SimTK::Vec3(f * std::cos(a), f * std::sin(a), 0), p.time_s,
-                        p.time_s + p.duration_s});
+    const bool by_phase = p.at_phase != PushOptions::Phase::Any;
+    const double never = std::numeric_limits<double>::infinity();
+    I.pushes.push_back({I.body_index[b], toVec3(I.com[b]), SimTK::Vec3(f * std::cos(a), f * std::sin(a), 0),
+                        by_phase ? never : p.time_s, by_phase ? never : p.time_s + p.duration_s, p.at_phase, p.time_s,
+                        p.duration_s, p.name});
   }
 
   // Servo gains from the robot TOML's groups; a joint in no group (or a group that sets none) gets the
@@ -387,6 +416,8 @@ void SimbodyPlant::reset(const Eigen::Isometry3d& X_WB, const Eigen::VectorXd& s
   I.imu_hold = io::Imu{};
   I.next_imu_s = state.getTime();
   I.newest = 0;
+  for (ScheduledPush& p : I.pushes)
+    if (p.phase != PushOptions::Phase::Any) p.from_s = p.until_s = std::numeric_limits<double>::infinity();
   I.sample(I.samples[0]);
   for (std::size_t k = 1; k < I.samples.size(); ++k) I.samples[k] = I.samples[0];
 }
@@ -447,6 +478,7 @@ void SimbodyPlant::Impl::sample(io::RobotMeasurement& m) {
       force += F;
       torque += (toEigen(pt) - X_WS.translation()).cross(F);
     }
+    true_normal_force_n[f] = force.z();
     io::Wrench& w = *out[f];
     w.head<3>() = X_WS.linear().transpose() * force;
     w.tail<3>() = X_WS.linear().transpose() * torque;
@@ -508,6 +540,13 @@ bool SimbodyPlant::writePositionReferences(const Eigen::Ref<const Eigen::VectorX
   return true;
 }
 
+std::vector<SimbodyPlant::AppliedPush> SimbodyPlant::appliedPushes() const {
+  std::vector<AppliedPush> out;
+  for (const ScheduledPush& p : impl_->pushes)
+    if (std::isfinite(p.from_s) && p.from_s <= time() + 1e-9) out.push_back({p.name, p.from_s});
+  return out;
+}
+
 void SimbodyPlant::push(const Eigen::Vector3d& force_W, double duration_s) {
   impl_->contact_force->setPush(toVec3(force_W), time(), time() + duration_s);
 }
@@ -519,6 +558,7 @@ void SimbodyPlant::waitForNextCycle() {
   I.wall_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   I.newest = (I.newest + 1) % static_cast<int>(I.samples.size());
   I.sample(I.samples[static_cast<std::size_t>(I.newest)]);
+  I.triggerPhasePushes();
   if (I.fall.fallen) return;
   const SimTK::State& s = I.state();
   const SimTK::Vec3 base_p = I.matter.getMobilizedBody(I.body_index[0]).getBodyOriginLocation(s);

@@ -72,6 +72,14 @@ class SimbodyPlant final : public io::RobotInterface {
   /// External force [N] on the base origin, expressed in W, for the next `duration_s` (a push).
   void push(const Eigen::Vector3d& force_W, double duration_s);
 
+  /// The scheduled pushes of the setup that have started so far, with their start time [s] (a
+  /// phase-triggered push starts when its phase first comes after its `time_s`).
+  struct AppliedPush {
+    std::string name;
+    double time_s = 0;
+  };
+  std::vector<AppliedPush> appliedPushes() const;
+
   struct FallState {
     bool fallen = false;
     double time_s = 0;

@@ -97,6 +97,25 @@ TEST(Disturbance, ForwardPushWhileWalking) {
   expectSurvived(walk("push_forward", "[plant.pushes.forward]\ntime_s = 2.5\nimpulse_ns = 6.0\nduration_s = 0.1\n"));
 }
 
+// Issue 15: pushes triggered by the support phase the plant's contact forces show (the campaign's
+// single / double support bisection). The plan has double support from the start of walking (1.0 s)
+// and the first single support from about 1.7 s to 2.0 s (above).
+TEST(Disturbance, PhasePushesStartInTheirSupportPhase) {
+  const WalkSummary s = walk("push_phases",
+                             "[plant.pushes.ss]\ntime_s = 1.2\nimpulse_ns = 1.0\nat_phase = \"single\"\n"
+                             "[plant.pushes.ds]\ntime_s = 1.2\nimpulse_ns = 1.0\nat_phase = \"double\"\n");
+  expectSurvived(s);
+  ASSERT_EQ(s.pushes_applied.size(), 2u);
+  for (const auto& [name, t] : s.pushes_applied) {
+    std::printf("push %s at %.3f s\n", name.c_str(), t);
+    if (name == "ds") EXPECT_NEAR(t, 1.2, 0.011);
+    if (name == "ss") {
+      EXPECT_GT(t, 1.6);
+      EXPECT_LT(t, 2.0);
+    }
+  }
+}
+
 TEST(Disturbance, AMuchLargerPushIsAFall) {
   // The pass criteria above can fail: five times the sideways push throws the robot over.
   const WalkSummary s = walk("push_side_x5", "[plant.pushes.side]\ntime_s = 1.75\nimpulse_ns = 20.0\nduration_s = 0.1\ndirection_deg = -90.0\n");

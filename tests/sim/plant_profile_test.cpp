@@ -242,6 +242,33 @@ TEST(PlantProfile, ScheduledPushGivesTheImpulse) {
   EXPECT_NEAR(v.x(), 0.0, 1e-3);
 }
 
+TEST(PlantProfile, PhaseTriggeredPushWaitsForItsSupportPhase) {
+  // Standing on both feet: a `double` push starts at the first cycle at or after its time; a `single`
+  // push never does (no foot is ever unloaded); an unphased one at its time, as before.
+  Robot r;
+  const io::ConfigFile f = io::ConfigFile::parse(
+      "[plant]\nprofile = \"ideal\"\n[plant.pushes.ds]\ntime_s = 0.105\nimpulse_ns = 0.5\nat_phase = \"double\"\n"
+      "[plant.pushes.ss]\ntime_s = 0.05\nimpulse_ns = 0.5\nat_phase = \"single\"\n"
+      "[plant.pushes.timed]\ntime_s = 0.2\nimpulse_ns = 0.5\n",
+      "test.toml");
+  SimbodyPlant plant(r.robot, {}, PlantSetup::fromConfig(f.root()));
+  plant.reset(r.X_WB, r.robot.home_posture);
+  for (int k = 0; k < 15; ++k) plant.waitForNextCycle();
+  auto applied = plant.appliedPushes();
+  ASSERT_EQ(applied.size(), 1u);
+  EXPECT_EQ(applied[0].name, "ds");
+  EXPECT_NEAR(applied[0].time_s, 0.11, 1e-9);  // the first 10 ms cycle after 0.105 s
+  for (int k = 0; k < 15; ++k) plant.waitForNextCycle();
+  applied = plant.appliedPushes();
+  ASSERT_EQ(applied.size(), 2u);
+  EXPECT_EQ(applied[1].name, "timed");
+  EXPECT_NEAR(applied[1].time_s, 0.2, 1e-9);
+  // Re-armed by reset.
+  plant.reset(r.X_WB, r.robot.home_posture);
+  EXPECT_TRUE(plant.appliedPushes().empty());
+  EXPECT_FALSE(plant.fallState().fallen);
+}
+
 TEST(PlantProfile, BadValuesNameFileLineAndKey) {
   for (const auto& [text, key] :
        {std::pair{"[plant]\nprofile = \"perfect\"\n", "plant.profile"},
@@ -250,6 +277,7 @@ TEST(PlantProfile, BadValuesNameFileLineAndKey) {
         std::pair{"[plant]\n[plant.imu]\nrate_hz = \"fast\"\n", "plant.imu.rate_hz"},
         std::pair{"[plant]\n[plant.terrain]\nslope_deg = 40.0\n", "plant.terrain.slope_deg"},
         std::pair{"[plant]\n[plant.pushes.a]\nimpulse_ns = 4.0\n", "plant.pushes.a.time_s"},
+        std::pair{"[plant]\n[plant.pushes.a]\ntime_s = 1.0\nimpulse_ns = 4.0\nat_phase = \"swing\"\n", "plant.pushes.a.at_phase"},
         std::pair{"[plant]\nnoise = 1.0\n", "plant.noise"}}) {
     const io::ConfigFile f = io::ConfigFile::parse(text, "bad.toml");
     try {
