@@ -14,6 +14,7 @@ PACKAGES=(
   python3-numpy python3-scipy
   python3-matplotlib libcpp-httplib-dev chromium
   clang libclang-rt-14-dev
+  slurm-wlm munge
 )
 
 missing=()

@@ -14,5 +14,6 @@ void addTeleopCommands(CLI::App& app, int& exit_code);
 void addPlotCommands(CLI::App& app, int& exit_code);
 void addViewCommands(CLI::App& app, int& exit_code);
 void addPlantCommands(CLI::App& app, int& exit_code);
+void addCampaignCommands(CLI::App& app, int& exit_code);
 
 }  // namespace telewalk::apps

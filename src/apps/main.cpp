@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
   telewalk::apps::addPlotCommands(app, exit_code);
   telewalk::apps::addViewCommands(app, exit_code);
   telewalk::apps::addPlantCommands(app, exit_code);
+  telewalk::apps::addCampaignCommands(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

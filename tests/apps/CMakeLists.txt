@@ -24,3 +24,12 @@ add_dependencies(apps_view_test telewalk)
 # Issue 13: bad input through the tool (exit 2, file:line:key and the accepted range).
 telewalk_add_test(NAME apps_input_guarantees_test SOURCES input_guarantees_test.cpp LIBS telewalk_apps LABELS cli)
 add_dependencies(apps_input_guarantees_test telewalk)
+# Issue 15: `telewalk campaign` with real short walks: bad input, a timed-out job reported, Ctrl-C and
+# resume without rerunning finished jobs, the report's files (about 40 s).
+telewalk_add_test(NAME apps_campaign_test SOURCES campaign_test.cpp LIBS telewalk_apps LABELS slow)
+add_dependencies(apps_campaign_test telewalk)
+# Issue 15: a one-node Slurm cluster (munged, slurmctld, slurmd) brought up in a temp folder, a 4-job
+# campaign through it, torn down (about 30 s). Fails, naming the package, when slurm-wlm is missing.
+add_test(NAME apps_campaign_slurm_test
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/campaign_slurm_test.sh ${PROJECT_BINARY_DIR}/bin/telewalk ${PROJECT_SOURCE_DIR})
+set_tests_properties(apps_campaign_slurm_test PROPERTIES LABELS slow TIMEOUT 300)

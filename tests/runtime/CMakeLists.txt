@@ -15,3 +15,6 @@ telewalk_add_test(NAME runtime_realtime_test SOURCES realtime_test.cpp LIBS tele
 # friction, pushes, other mismatch seeds, noise and latency alone); about 8 s per walk, 2 minutes in all.
 telewalk_add_test(NAME runtime_disturbance_test SOURCES disturbance_test.cpp LIBS telewalk_runtime telewalk_test_support LABELS slow)
 add_dependencies(runtime_disturbance_test telewalk)
+# Issue 15: the campaign's machinery without the robot (campaign TOML validation, job expansion, the
+# bisection on a fake oracle, the store, the scheduler driving a fake telewalk script); a few seconds.
+telewalk_add_test(NAME runtime_campaign_test SOURCES campaign_test.cpp LIBS telewalk_runtime LABELS unit)

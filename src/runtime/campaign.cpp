@@ -1,0 +1,1125 @@
+#include "runtime/campaign.hpp"
+
+#include <fcntl.h>
+#include <fmt/format.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <set>
+#include <sstream>
+#include <thread>
+#include <toml++/toml.h>
+
+#include "io/config.hpp"
+#include "io/json_reader.hpp"
+#include "io/json_writer.hpp"
+#include "model/robot_model.hpp"
+#include "runtime/run_recorder.hpp"
+#include "runtime/walk_run.hpp"
+#include "solvers/registry.hpp"
+
+extern char** environ;
+
+namespace telewalk::runtime::campaign {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+std::string readFile(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::string hash8(const std::string& text) {
+  std::uint64_t h = 1469598103934665603ULL;  // FNV-1a 64
+  for (unsigned char c : text) {
+    h ^= c;
+    h *= 1099511628211ULL;
+  }
+  return fmt::format("{:08x}", static_cast<std::uint32_t>(h ^ (h >> 32)));
+}
+
+std::string serialize(const toml::table& t) {
+  std::ostringstream os;
+  os << t;
+  return os.str() + "\n";
+}
+
+/// Deep merge: tables of `over` merge into tables of `base`, every other value replaces.
+void mergeInto(toml::table& base, const toml::table& over) {
+  for (auto&& [k, v] : over) {
+    if (const toml::table* sub = v.as_table()) {
+      toml::table* dest = base[k].as_table();
+      if (!dest) {
+        base.insert_or_assign(k, toml::table{});
+        dest = base[k].as_table();
+      }
+      mergeInto(*dest, *sub);
+    } else {
+      base.insert_or_assign(k, v);
+    }
+  }
+}
+
+// The walk and teleop configs name one file: [robot] description. The job's copy lives elsewhere, so
+// it gets the absolute path (resolved against the file that set it).
+void absolutizeRobot(toml::table& merged, const toml::table& overrides, const fs::path& base_dir,
+                     const fs::path& campaign_dir, const fs::path& robot_override) {
+  toml::table* robot = merged["robot"].as_table();
+  if (!robot) return;
+  if (!robot_override.empty()) {
+    robot->insert_or_assign("description", fs::absolute(robot_override).lexically_normal().string());
+    return;
+  }
+  const auto* d = (*robot)["description"].as_string();
+  if (!d) return;
+  const bool from_override = overrides["robot"]["description"].as_string() != nullptr;
+  const fs::path p = (from_override ? campaign_dir : base_dir) / d->get();
+  robot->insert_or_assign("description", fs::absolute(p).lexically_normal().string());
+}
+
+// Validates a merged config the way its command would load it.
+void validateMerged(const std::string& kind, const std::string& text, const fs::path& base) {
+  const io::ConfigFile f = io::ConfigFile::parse(text, base.string());
+  if (kind == "walk") {
+    validateWalkConfig(f.root());
+  } else {
+    (void)SimulatedRobotConfig::load(f.root(), "");
+  }
+}
+
+/// A ConfigError in a merged config, mapped to the override that caused it when there is one.
+[[noreturn]] void rethrowInCampaign(const io::ConfigError& e, const io::ConfigTable& owner, const std::string& what) {
+  // The deepest prefix of the failing key that the overrides set.
+  std::string key = e.key();
+  while (!key.empty()) {
+    const toml::node* n = owner.raw().at_path(key).node();
+    if (n) {
+      const auto& b = n->source().begin;
+      throw io::ConfigError(owner.fileName(), static_cast<int>(b.line), static_cast<int>(b.column),
+                            owner.keyPath(key), e.reason());
+    }
+    const auto dot = key.find_last_of('.');
+    key = dot == std::string::npos ? std::string() : key.substr(0, dot);
+  }
+  owner.fail("", fmt::format("{} (in {} with this table's overrides)", e.what(), what));
+}
+
+struct Merged {
+  std::string text;
+};
+
+/// base config + the override tables of `owner` (every key not in `own_keys`, each a table).
+Merged mergeConfig(const io::ConfigTable& owner, const std::vector<std::string>& own_keys, const fs::path& base,
+                   const std::string& kind, const fs::path& robot_override) {
+  toml::table overrides;
+  for (const std::string& k : owner.keys()) {
+    if (std::find(own_keys.begin(), own_keys.end(), k) != own_keys.end()) continue;
+    const toml::node* n = owner.raw().get(k);
+    if (!n->is_table())
+      owner.fail(k, fmt::format("unknown key; expected one of {} or a table of overrides of the base config "
+                                "(e.g. [{}.plant])",
+                                fmt::join(own_keys, ", "), owner.path()));
+    overrides.insert_or_assign(k, *n->as_table());
+  }
+  // The base on its own first: its errors then name its own lines.
+  {
+    const io::ConfigFile f = io::ConfigFile::load(base);
+    if (kind == "walk") validateWalkConfig(f.root(), "", robot_override);
+    else (void)SimulatedRobotConfig::load(f.root(), "", robot_override);
+  }
+  toml::table merged = toml::parse_file(base.string());
+  mergeInto(merged, overrides);
+  absolutizeRobot(merged, overrides, base.parent_path(), fs::path(owner.fileName()).parent_path(), robot_override);
+  Merged m{serialize(merged)};
+  try {
+    validateMerged(kind, m.text, base);
+  } catch (const io::ConfigError& e) {
+    rethrowInCampaign(e, owner, base.string());
+  }
+  return m;
+}
+
+toml::table parseText(const std::string& text) { return toml::parse(text); }
+
+std::string withSeed(const std::string& text, std::int64_t seed) {
+  toml::table t = parseText(text);
+  if (toml::table* plant = t["plant"].as_table()) plant->insert_or_assign("seed", seed);
+  return serialize(t);
+}
+
+const std::vector<std::string> kDirections = {"forward", "backward", "left", "right"};
+
+std::string tail(const std::string& s, std::size_t n) { return s.size() > n ? s.substr(s.size() - n) : s; }
+
+}  // namespace
+
+double directionDeg(const std::string& d) {
+  if (d == "forward") return 0;
+  if (d == "left") return 90;
+  if (d == "backward") return 180;
+  if (d == "right") return -90;
+  throw std::invalid_argument("unknown push direction '" + d + "'");
+}
+
+CampaignSpec CampaignSpec::load(const fs::path& file, const fs::path& robot_override) {
+  using io::Range;
+  const io::ConfigFile f = io::ConfigFile::load(file);
+  const io::ConfigTable root = f.root();
+  root.rejectUnknownKeys({"campaign", "push_bisection", "scenarios"});
+  CampaignSpec spec;
+  spec.file = file;
+  const io::ConfigTable c = root.table("campaign");
+  c.rejectUnknownKeys({"solvers", "seeds", "timeout_s", "success_final_error_m"});
+  spec.solvers = c.getStringArray("solvers");
+  const auto known = qp::registeredSolvers();
+  for (const auto& s : spec.solvers)
+    if (std::find(known.begin(), known.end(), s) == known.end())
+      c.fail("solvers", fmt::format("unknown solver '{}'; registered: {}", s, fmt::join(known, ", ")));
+  if (spec.solvers.empty()) c.fail("solvers", "expected at least one solver");
+  for (double s : c.getDoubleArray("seeds", -1, Range{0, 9.0e15})) {
+    if (s != std::floor(s)) c.fail("seeds", fmt::format("expected whole numbers, got {}", s));
+    spec.seeds.push_back(static_cast<std::int64_t>(s));
+  }
+  if (spec.seeds.empty()) c.fail("seeds", "expected at least one seed");
+  spec.timeout_s = c.getDouble("timeout_s", spec.timeout_s, Range{1, 86400});
+  spec.success_final_error_m = c.getDouble("success_final_error_m", spec.success_final_error_m, Range{0, 10});
+
+  const io::ConfigTable scenarios = root.table("scenarios");
+  // In the order of the file (the TOML table itself is sorted by name): the table's rows follow it.
+  std::vector<std::string> names = scenarios.keys();
+  std::stable_sort(names.begin(), names.end(),
+                   [&](const std::string& x, const std::string& y) { return scenarios.lineOf(x) < scenarios.lineOf(y); });
+  for (const std::string& name : names) {
+    const io::ConfigTable t = scenarios.table(name);
+    Scenario s;
+    s.name = name;
+    s.description = t.getString("description", "");
+    s.kind = t.getChoice("kind", "walk", {"walk", "teleop"});
+    s.base_config = t.getFilePath("config");
+    s.seeded = t.getBool("seeded", true);
+    s.config_text = mergeConfig(t, {"description", "kind", "config", "seeded"}, s.base_config, s.kind, robot_override).text;
+    if (s.seeded && !parseText(s.config_text)["plant"].is_table())
+      t.fail("seeded", "a seeded scenario needs a [plant] table (the seed is [plant] seed); set seeded = false");
+    spec.scenarios.push_back(std::move(s));
+  }
+  if (spec.scenarios.empty()) scenarios.fail("", "expected at least one scenario table");
+
+  if (const auto b = root.optionalTable("push_bisection")) {
+    BisectionSpec& p = spec.bisection;
+    const std::vector<std::string> own = {"enabled", "config", "directions", "phases", "max_impulse_ns",
+                                          "tolerance_ns", "max_probes", "earliest_s", "duration_s", "seed"};
+    p.enabled = b->getBool("enabled", true);
+    p.base_config = b->getFilePath("config");
+    p.directions = b->getStringArray("directions");
+    for (const auto& d : p.directions)
+      if (std::find(kDirections.begin(), kDirections.end(), d) == kDirections.end())
+        b->fail("directions", fmt::format("unknown direction '{}'; expected forward, backward, left or right", d));
+    p.phases = b->getStringArray("phases");
+    for (const auto& ph : p.phases)
+      if (ph != "single" && ph != "double") b->fail("phases", fmt::format("unknown phase '{}'; expected single or double", ph));
+    p.max_impulse_ns = b->getDouble("max_impulse_ns", p.max_impulse_ns, Range{0, 100, true, false});
+    p.tolerance_ns = b->getDouble("tolerance_ns", p.tolerance_ns, Range{1e-3, 100});
+    if (p.tolerance_ns >= p.max_impulse_ns) b->fail("tolerance_ns", "expected less than max_impulse_ns");
+    p.max_probes = static_cast<int>(b->getInt("max_probes", p.max_probes, Range{1, 30}));
+    p.earliest_s = b->getDouble("earliest_s", p.earliest_s, Range{0, 3600});
+    p.duration_s = b->getDouble("duration_s", p.duration_s, Range{1e-3, 5});
+    p.seed = b->getInt("seed", p.seed, Range{0, 9.0e15});
+    p.config_text = mergeConfig(*b, own, p.base_config, "walk", robot_override).text;
+    if (!parseText(p.config_text)["plant"].is_table())
+      b->fail("config", "the bisection's config needs a [plant] table (pushes are [plant.pushes.*])");
+  } else {
+    spec.bisection.enabled = false;
+  }
+  return spec;
+}
+
+// ---- jobs ----
+
+namespace {
+
+Job finishJob(Job j) {
+  std::string key = j.config_text;
+  for (const auto& a : j.args) key += "\x1f" + a;
+  j.id += "-" + hash8(key);
+  return j;
+}
+
+std::vector<std::string> commandArgs(const std::string& kind, const std::string& solver) {
+  if (kind == "teleop")
+    return {"demo", "--config", "{CONFIG}", "--solver", solver, "--address", "tcp://127.0.0.1:{PORT}", "--log",
+            "{DIR}/{ID}.mat", "--json"};
+  return {"walk", "--config", "{CONFIG}", "--solver", solver, "--json"};
+}
+
+}  // namespace
+
+std::vector<Job> expandScenarioJobs(const CampaignSpec& spec, const std::vector<std::string>& solvers,
+                                    const fs::path&) {
+  std::vector<Job> jobs;
+  for (const Scenario& s : spec.scenarios)
+    for (const std::string& solver : solvers) {
+      const std::vector<std::int64_t> seeds = s.seeded ? spec.seeds : std::vector<std::int64_t>{spec.seeds.front()};
+      for (std::int64_t seed : seeds) {
+        Job j;
+        j.scenario = s.name;
+        j.solver = solver;
+        j.kind = s.kind;
+        j.seed = seed;
+        j.id = s.seeded ? fmt::format("{}.{}.s{}", s.name, solver, seed) : fmt::format("{}.{}", s.name, solver);
+        j.config_text = s.seeded ? withSeed(s.config_text, seed) : s.config_text;
+        j.args = commandArgs(s.kind, solver);
+        j.timeout_s = spec.timeout_s;
+        jobs.push_back(finishJob(std::move(j)));
+      }
+    }
+  return jobs;
+}
+
+Job makeProbeJob(const CampaignSpec& spec, const PushChain& chain, double impulse_ns, const fs::path&) {
+  const BisectionSpec& b = spec.bisection;
+  toml::table t = parseText(b.config_text);
+  toml::table* plant = t["plant"].as_table();
+  plant->insert_or_assign("seed", b.seed);
+  if (!(*plant)["pushes"].is_table()) plant->insert_or_assign("pushes", toml::table{});
+  toml::table push;
+  push.insert_or_assign("time_s", b.earliest_s);
+  push.insert_or_assign("impulse_ns", impulse_ns);
+  push.insert_or_assign("duration_s", b.duration_s);
+  push.insert_or_assign("direction_deg", directionDeg(chain.direction));
+  push.insert_or_assign("at_phase", chain.phase);
+  (*plant)["pushes"].as_table()->insert_or_assign("campaign_probe", std::move(push));
+  Job j;
+  j.scenario = "push";
+  j.solver = chain.solver;
+  j.direction = chain.direction;
+  j.phase = chain.phase;
+  j.impulse_ns = impulse_ns;
+  j.seed = b.seed;
+  j.id = fmt::format("push.{}.{}.{}.{:.3f}", chain.solver, chain.direction, chain.phase, impulse_ns);
+  j.config_text = serialize(t);
+  j.args = commandArgs("walk", chain.solver);
+  j.timeout_s = spec.timeout_s;
+  return finishJob(std::move(j));
+}
+
+// ---- bisection ----
+
+PushBisection::PushBisection(double max_ns, double tolerance_ns, int max_probes)
+    : max_(max_ns), tol_(tolerance_ns), max_probes_(max_probes), hi_(max_ns) {}
+
+std::optional<double> PushBisection::next() const {
+  if (probes_ >= max_probes_) return std::nullopt;
+  if (!max_tested_) return max_;  // first the largest: a robot that survives it needs no bisection
+  if (max_survived_ || hi_ - lo_ <= tol_) return std::nullopt;
+  // Rounded to the millinewton second so that the probe's id (and its stored result) is stable.
+  return std::round(0.5 * (lo_ + hi_) * 1000.0) / 1000.0;
+}
+
+void PushBisection::record(double impulse_ns, bool ok) {
+  ++probes_;
+  if (!max_tested_ && std::abs(impulse_ns - max_) < 1e-9) {
+    max_tested_ = true;
+    max_survived_ = ok;
+    if (ok) lo_ = max_;
+    return;
+  }
+  if (ok) lo_ = std::max(lo_, impulse_ns);
+  else hi_ = std::min(hi_, impulse_ns);
+}
+
+std::vector<PushChain> makeChains(const CampaignSpec& spec, const std::vector<std::string>& solvers) {
+  std::vector<PushChain> chains;
+  if (!spec.bisection.enabled) return chains;
+  const BisectionSpec& b = spec.bisection;
+  for (const auto& solver : solvers)
+    for (const auto& phase : b.phases)
+      for (const auto& dir : b.directions)
+        chains.push_back({solver, dir, phase, PushBisection(b.max_impulse_ns, b.tolerance_ns, b.max_probes), false, {}});
+  return chains;
+}
+
+std::string chainKey(const PushChain& c) { return c.solver + "/" + c.direction + "/" + c.phase; }
+
+// ---- results ----
+
+bool succeeded(const JobResult& r, double success_final_error_m) {
+  if (!r.completed || r.fell || !r.scenario_completed) return false;
+  return !r.has_final_error || r.final_error_m <= success_final_error_m;
+}
+
+bool survived(const JobResult& r) { return r.completed && !r.fell && r.pushes_applied > 0; }
+
+namespace {
+
+// `prefix`: where the child's summary sits in `j` ("" for the child's own output, "summary." in a result file).
+void fillFromSummary(JobResult& r, const io::FlatJson& j, const std::string& prefix) {
+  // demo: the robot's summary has the walk's inside, under "walk".
+  const std::string p = j.has(prefix + "walk.solver") ? prefix + "walk." : prefix;
+  if (!j.has(p + "solver")) throw io::JsonParseError("not a walk summary (no \"solver\")");
+  r.solver_reported = j.string(p + "solver");
+  r.fell = j.boolean(p + "fell").value_or(false);
+  r.fall_time_s = j.number(p + "fall_time_s", 0);
+  r.scenario_completed = j.boolean(p + "scenario_completed").value_or(false);
+  if (const auto e = j.number(p + "final_position_error_m")) {
+    r.has_final_error = true;
+    r.final_error_m = *e;
+  }
+  r.qp_solves = static_cast<long>(j.number(p + "qp_solves", 0));
+  r.qp_failures = static_cast<long>(j.number(p + "qp_failures", 0));
+  r.qp_p50_us = j.number(p + "qp_solve_time_us.p50", 0);
+  r.qp_p99_us = j.number(p + "qp_solve_time_us.p99", 0);
+  r.cycle_p50_us = j.number(p + "cycle_time_us.p50", 0);
+  r.cycle_p99_us = j.number(p + "cycle_time_us.p99", 0);
+  r.simulated_s = j.number(p + "simulated_s", 0);
+  r.pushes_applied = j.arraySize(p + "pushes_applied");
+  if (r.pushes_applied > 0) r.push_time_s = j.number(p + "pushes_applied[0].time_s", -1);
+}
+
+std::string resultJson(const JobResult& r, const std::string& summary_json) {
+  io::JsonWriter w;
+  w.beginObject();
+  w.field("id", r.id);
+  w.field("completed", r.completed);
+  w.field("reason", r.reason);
+  w.field("exit_code", r.exit_code);
+  w.field("signal", r.signal);
+  w.field("timed_out", r.timed_out);
+  w.field("wall_s", r.wall_s);
+  w.field("stderr_tail", r.stderr_tail);
+  std::string out = w.str();
+  // The child's own summary, verbatim (it is JSON already).
+  if (r.completed && !summary_json.empty()) {
+    std::string s = summary_json;
+    while (!s.empty() && (s.back() == '\n' || s.back() == ' ')) s.pop_back();
+    out += ",\"summary\":" + s;
+  }
+  return out + "}\n";
+}
+
+}  // namespace
+
+void writeFileAtomically(const fs::path& path, const std::string& text) {
+  const fs::path tmp = path.string() + ".tmp." + std::to_string(::getpid());
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  if (fd < 0) throw std::runtime_error(tmp.string() + ": cannot create");
+  std::size_t off = 0;
+  while (off < text.size()) {
+    const ssize_t n = ::write(fd, text.data() + off, text.size() - off);
+    if (n <= 0) {
+      ::close(fd);
+      throw std::runtime_error(tmp.string() + ": cannot write");
+    }
+    off += static_cast<std::size_t>(n);
+  }
+  ::fsync(fd);  // the rename must not publish an empty file after a crash
+  ::close(fd);
+  fs::rename(tmp, path);
+}
+
+ResultStore::ResultStore(fs::path dir) : dir_(std::move(dir)) { fs::create_directories(jobsDir()); }
+
+std::optional<JobResult> ResultStore::load(const std::string& id) const {
+  const fs::path p = jobsDir() / (id + ".json");
+  std::error_code ec;
+  if (!fs::is_regular_file(p, ec)) return std::nullopt;
+  JobResult r;
+  try {
+    const std::string text = readFile(p);
+    const io::FlatJson j = io::FlatJson::parse(text);
+    r.id = j.string("id", id);
+    r.completed = j.boolean("completed").value_or(false);
+    r.reason = j.string("reason");
+    r.exit_code = static_cast<int>(j.number("exit_code", -1));
+    r.signal = static_cast<int>(j.number("signal", 0));
+    r.timed_out = j.boolean("timed_out").value_or(false);
+    r.wall_s = j.number("wall_s", 0);
+    r.stderr_tail = j.string("stderr_tail");
+    if (r.completed) fillFromSummary(r, j, "summary.");
+  } catch (const io::JsonParseError&) {
+    return std::nullopt;  // a damaged file: the job runs again
+  }
+  return r;
+}
+
+void ResultStore::save(const JobResult& r, const std::string& summary_json) const {
+  writeFileAtomically(jobsDir() / (r.id + ".json"), resultJson(r, summary_json));
+}
+
+void ResultStore::forget(const std::string& id) const {
+  std::error_code ec;
+  fs::remove(jobsDir() / (id + ".json"), ec);
+}
+
+// ---- child processes ----
+
+namespace {
+
+std::string substitute(std::string s, const std::map<std::string, std::string>& vars) {
+  for (const auto& [k, v] : vars) {
+    for (std::size_t at = s.find(k); at != std::string::npos; at = s.find(k, at + v.size())) s.replace(at, k.size(), v);
+  }
+  return s;
+}
+
+struct Child {
+  Job job;
+  pid_t pid = -1;
+  Clock::time_point start;
+  int port = 0;
+  fs::path out, err;
+};
+
+bool startChild(const Job& job, const fs::path& exe, const ResultStore& store, int port, Child& c) {
+  c.job = job;
+  c.port = port;
+  const fs::path dir = store.jobsDir();
+  const fs::path config = dir / (job.id + ".toml");
+  if (!job.config_text.empty()) writeFileAtomically(config, job.config_text);
+  c.out = dir / (job.id + ".out");
+  c.err = dir / (job.id + ".err");
+  const std::map<std::string, std::string> vars = {
+      {"{CONFIG}", config.string()}, {"{PORT}", std::to_string(port)}, {"{DIR}", dir.string()}, {"{ID}", job.id}};
+  std::vector<std::string> args = {exe.string()};
+  for (const auto& a : job.args) args.push_back(substitute(a, vars));
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
+  posix_spawn_file_actions_addopen(&fa, STDOUT_FILENO, c.out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_addopen(&fa, STDERR_FILENO, c.err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawnattr_t attr;
+  posix_spawnattr_init(&attr);
+  // Its own process group: a timeout or Ctrl-C kills the job and whatever it started (demo's operator),
+  // and a Ctrl-C on the terminal reaches the campaign only, which then stops its children itself.
+  posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETPGROUP);
+  posix_spawnattr_setpgroup(&attr, 0);
+  c.start = Clock::now();
+  const int rc = posix_spawn(&c.pid, argv[0], &fa, &attr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&fa);
+  posix_spawnattr_destroy(&attr);
+  return rc == 0;
+}
+
+void killChild(const Child& c) {
+  ::kill(-c.pid, SIGKILL);
+  int status = 0;
+  ::waitpid(c.pid, &status, 0);
+}
+
+JobResult finishChild(const Child& c, int status, bool timed_out, const ResultStore& store) {
+  JobResult r;
+  r.id = c.job.id;
+  r.wall_s = std::chrono::duration<double>(Clock::now() - c.start).count();
+  r.timed_out = timed_out;
+  if (WIFEXITED(status)) r.exit_code = WEXITSTATUS(status);
+  if (WIFSIGNALED(status)) r.signal = WTERMSIG(status);
+  r.stderr_tail = tail(readFile(c.err), 2000);
+  const std::string out = readFile(c.out);
+  // walk/demo exit 1 when the robot fell: a completed run. Anything else without a summary failed.
+  if (timed_out) {
+    r.reason = fmt::format("timeout after {:.0f} s", c.job.timeout_s);
+  } else if (r.signal != 0) {
+    r.reason = fmt::format("killed by signal {}", r.signal);
+  } else if (r.exit_code != 0 && r.exit_code != 1) {
+    r.reason = fmt::format("exit {}", r.exit_code);
+  } else {
+    try {
+      // The summary is the last line that starts an object (warnings may precede it).
+      const auto at = out.rfind("\n{");
+      const std::string json = at == std::string::npos ? out : out.substr(at + 1);
+      fillFromSummary(r, io::FlatJson::parse(json), "");
+      r.completed = true;
+      store.save(r, json);
+    } catch (const io::JsonParseError& e) {
+      r.reason = fmt::format("exit {}, no summary ({})", r.exit_code, e.what());
+    }
+  }
+  if (!r.completed) store.save(r, "");
+  std::error_code ec;
+  fs::remove(c.out, ec);
+  fs::remove(store.jobsDir() / (c.job.id + ".mat"), ec);  // teleop jobs' logs: not needed for the table
+  return r;
+}
+
+}  // namespace
+
+std::optional<JobResult> runJob(const Job& job, const fs::path& exe, const ResultStore& store, int port,
+                                const std::function<bool()>& cancel) {
+  Child c;
+  if (!startChild(job, exe, store, port, c)) {
+    JobResult r;
+    r.id = job.id;
+    r.reason = "could not start " + exe.string();
+    store.save(r, "");
+    return r;
+  }
+  while (true) {
+    int status = 0;
+    const pid_t w = ::waitpid(c.pid, &status, WNOHANG);
+    if (w == c.pid) {
+      ::kill(-c.pid, SIGKILL);  // leftovers of the group (none normally)
+      return finishChild(c, status, false, store);
+    }
+    if (cancel && cancel()) {
+      killChild(c);
+      return std::nullopt;
+    }
+    if (std::chrono::duration<double>(Clock::now() - c.start).count() > job.timeout_s) {
+      ::kill(-c.pid, SIGKILL);
+      ::waitpid(c.pid, &status, 0);
+      return finishChild(c, status, true, store);
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+}
+
+// ---- the local scheduler ----
+
+namespace {
+
+/// Replays a chain from the store: records stored probes until one is missing; returns the missing
+/// probe's job (nullopt: the chain is done or broken).
+std::optional<Job> advanceChain(const CampaignSpec& spec, PushChain& chain, const ResultStore& store,
+                                CampaignResults& res, bool retry_failed, const fs::path& robot_override,
+                                int& reused) {
+  while (!chain.broken) {
+    const auto imp = chain.bisection.next();
+    if (!imp) return std::nullopt;
+    Job j = makeProbeJob(spec, chain, *imp, robot_override);
+    std::optional<JobResult> r = store.load(j.id);
+    if (r && !r->completed && retry_failed) r.reset();
+    if (!r) return j;
+    ++reused;
+    res.results[j.id] = *r;
+    res.chain_probes[chainKey(chain)].emplace_back(*imp, j.id);
+    if (!r->completed) {
+      chain.broken = true;
+      chain.broken_reason = fmt::format("probe {:.3f} N s failed: {}", *imp, r->reason);
+      return std::nullopt;
+    }
+    chain.bisection.record(*imp, survived(*r));
+  }
+  return std::nullopt;
+}
+
+int expectedProbes(const BisectionSpec& b) {
+  const int bisect = static_cast<int>(std::ceil(std::log2(std::max(1.0, b.max_impulse_ns / b.tolerance_ns))));
+  return std::min(b.max_probes, 1 + bisect);
+}
+
+}  // namespace
+
+CampaignResults runLocal(const CampaignSpec& spec, const std::vector<std::string>& solvers, const ResultStore& store,
+                         const RunOptions& o) {
+  CampaignResults res;
+  res.scenario_jobs = expandScenarioJobs(spec, solvers, o.robot_override);
+  res.chains = makeChains(spec, solvers);
+  const fs::path exe = o.executable.empty() ? fs::read_symlink("/proc/self/exe") : o.executable;
+
+  std::vector<const Job*> queue;
+  for (const Job& j : res.scenario_jobs) {
+    std::optional<JobResult> r = store.load(j.id);
+    if (r && !r->completed && o.retry_failed) r.reset();
+    if (r) {
+      res.results[j.id] = *r;
+      ++res.jobs_reused;
+    } else {
+      queue.push_back(&j);
+    }
+  }
+  std::vector<std::optional<Job>> pending(res.chains.size());
+  for (std::size_t k = 0; k < res.chains.size(); ++k)
+    pending[k] = advanceChain(spec, res.chains[k], store, res, o.retry_failed, o.robot_override, res.jobs_reused);
+
+  std::size_t next_queue = 0;
+  const int per_chain = expectedProbes(spec.bisection);
+  auto remaining = [&] {
+    int n = static_cast<int>(queue.size() - next_queue);
+    for (std::size_t k = 0; k < res.chains.size(); ++k)
+      if (pending[k]) n += std::max(1, per_chain - res.chains[k].bisection.probes());
+    return n;
+  };
+  const int reused = res.jobs_reused;
+  int done = 0, failed = 0;
+  double wall_sum = 0;
+  std::vector<Child> running;
+  std::vector<int> running_chain;  // chain index, or -1 for scenario jobs
+  std::vector<bool> chain_busy(res.chains.size(), false);
+  int port_counter = 0;
+  const int jobs = std::max(1, o.jobs);
+  const auto t0 = Clock::now();
+
+  auto report = [&](const Job* job, const JobResult* r) {
+    if (!o.progress) return;
+    ProgressEvent e;
+    e.job = job;
+    e.result = r;
+    e.done = done;
+    e.failed = failed;
+    e.skipped = reused;
+    const int left = remaining() + static_cast<int>(running.size());
+    e.total = done + left;
+    // Mean wall time of the jobs finished so far, spread over the slots.
+    if (done > 0) e.eta_s = wall_sum / done * left / std::min(jobs, std::max(1, left));
+    (void)t0;
+    o.progress(e);
+  };
+  report(nullptr, nullptr);
+
+  while (true) {
+    // Fill the slots: waiting chain probes first (each chain is a sequential critical path).
+    while (static_cast<int>(running.size()) < jobs) {
+      int pick_chain = -1;
+      for (std::size_t k = 0; k < res.chains.size(); ++k)
+        if (pending[k] && !chain_busy[k]) {
+          pick_chain = static_cast<int>(k);
+          break;
+        }
+      const Job* job = nullptr;
+      if (pick_chain >= 0) job = &*pending[static_cast<std::size_t>(pick_chain)];
+      else if (next_queue < queue.size()) job = queue[next_queue++];
+      if (!job) break;
+      Child c;
+      // Teleop jobs bind a port pair; four apart per job started keeps concurrent ones apart.
+      const int port = 24000 + 4 * (port_counter++ % 2000);
+      if (!startChild(*job, exe, store, port, c)) {
+        JobResult r;
+        r.id = job->id;
+        r.reason = "could not start " + exe.string();
+        store.save(r, "");
+        res.results[r.id] = r;
+        continue;
+      }
+      running.push_back(std::move(c));
+      running_chain.push_back(pick_chain);
+      if (pick_chain >= 0) chain_busy[static_cast<std::size_t>(pick_chain)] = true;
+    }
+    if (running.empty()) break;
+    if (o.cancel && o.cancel()) {
+      for (const Child& c : running) killChild(c);
+      res.cancelled = true;
+      break;
+    }
+    bool any = false;
+    for (std::size_t i = 0; i < running.size(); ++i) {
+      Child& c = running[i];
+      int status = 0;
+      const pid_t w = ::waitpid(c.pid, &status, WNOHANG);
+      const bool timed_out = w == 0 && std::chrono::duration<double>(Clock::now() - c.start).count() > c.job.timeout_s;
+      if (w == 0 && !timed_out) continue;
+      ::kill(-c.pid, SIGKILL);
+      if (timed_out) ::waitpid(c.pid, &status, 0);
+      const JobResult r = finishChild(c, status, timed_out, store);
+      res.results[r.id] = r;
+      ++res.jobs_run;
+      ++done;
+      wall_sum += r.wall_s;
+      if (!r.completed) ++failed;
+      const int k = running_chain[i];
+      const Job job = c.job;
+      if (k >= 0) {
+        PushChain& chain = res.chains[static_cast<std::size_t>(k)];
+        res.chain_probes[chainKey(chain)].emplace_back(job.impulse_ns, job.id);
+        if (!r.completed) {
+          chain.broken = true;
+          chain.broken_reason = fmt::format("probe {:.3f} N s failed: {}", job.impulse_ns, r.reason);
+          pending[static_cast<std::size_t>(k)].reset();
+        } else {
+          chain.bisection.record(job.impulse_ns, survived(r));
+          pending[static_cast<std::size_t>(k)] =
+              advanceChain(spec, chain, store, res, o.retry_failed, o.robot_override, res.jobs_reused);
+        }
+        chain_busy[static_cast<std::size_t>(k)] = false;
+      }
+      running.erase(running.begin() + static_cast<std::ptrdiff_t>(i));
+      running_chain.erase(running_chain.begin() + static_cast<std::ptrdiff_t>(i));
+      report(&job, &res.results[job.id]);
+      any = true;
+      break;  // indices changed; poll again
+    }
+    if (!any) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  return res;
+}
+
+CampaignResults collect(const CampaignSpec& spec, const std::vector<std::string>& solvers, const ResultStore& store,
+                        const fs::path& robot_override) {
+  CampaignResults res;
+  res.scenario_jobs = expandScenarioJobs(spec, solvers, robot_override);
+  res.chains = makeChains(spec, solvers);
+  for (const Job& j : res.scenario_jobs)
+    if (auto r = store.load(j.id)) {
+      res.results[j.id] = *r;
+      ++res.jobs_reused;
+    }
+  for (PushChain& c : res.chains) (void)advanceChain(spec, c, store, res, false, robot_override, res.jobs_reused);
+  return res;
+}
+
+// ---- the table ----
+
+namespace {
+
+double median(std::vector<double> v) {
+  if (v.empty()) return -1;
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+}  // namespace
+
+CampaignTable aggregate(const CampaignSpec& spec, const CampaignResults& res) {
+  CampaignTable t;
+  t.jobs_run = res.jobs_run;
+  t.jobs_reused = res.jobs_reused;
+  std::map<std::pair<std::string, std::string>, std::size_t> index;
+  std::vector<std::vector<double>> p50s, cp50s;
+  for (const Job& j : res.scenario_jobs) {
+    ++t.jobs_total;
+    const auto key = std::make_pair(j.solver, j.scenario);
+    if (!index.count(key)) {
+      index[key] = t.rows.size();
+      ScenarioRow row;
+      row.solver = j.solver;
+      row.scenario = j.scenario;
+      row.kind = j.kind;
+      t.rows.push_back(row);
+      p50s.emplace_back();
+      cp50s.emplace_back();
+    }
+    const std::size_t k = index[key];
+    ScenarioRow& row = t.rows[k];
+    ++row.runs;
+    const auto it = res.results.find(j.id);
+    if (it == res.results.end()) {
+      ++row.missing;
+      continue;
+    }
+    const JobResult& r = it->second;
+    if (!r.completed) {
+      ++row.failed_jobs;
+      t.failed.push_back({r.id, r.reason, r.stderr_tail, r.exit_code});
+      continue;
+    }
+    if (succeeded(r, spec.success_final_error_m)) ++row.succeeded;
+    if (r.fell) ++row.falls;
+    row.qp_solves += r.qp_solves;
+    row.qp_failures += r.qp_failures;
+    if (r.has_final_error && !r.fell) {
+      const double n = static_cast<double>(row.runs - row.missing - row.failed_jobs - row.falls);
+      row.final_error_mean_m = row.final_error_mean_m < 0 ? r.final_error_m
+                                                          : row.final_error_mean_m + (r.final_error_m - row.final_error_mean_m) / n;
+      row.final_error_max_m = std::max(row.final_error_max_m, r.final_error_m);
+    }
+    p50s[k].push_back(r.qp_p50_us);
+    cp50s[k].push_back(r.cycle_p50_us);
+    row.qp_p99_us = std::max(row.qp_p99_us, r.qp_p99_us);
+    row.cycle_p99_us = std::max(row.cycle_p99_us, r.cycle_p99_us);
+  }
+  for (std::size_t k = 0; k < t.rows.size(); ++k) {
+    t.rows[k].qp_p50_us = median(p50s[k]);
+    t.rows[k].cycle_p50_us = median(cp50s[k]);
+  }
+  for (const PushChain& c : res.chains) {
+    PushRow p;
+    p.solver = c.solver;
+    p.direction = c.direction;
+    p.phase = c.phase;
+    p.limit_ns = c.bisection.limit();
+    p.first_fall_ns = c.bisection.firstFailure();
+    p.at_max = c.bisection.survivedMax();
+    p.complete = !c.broken && c.bisection.done();
+    p.probes = c.bisection.probes();
+    p.broken_reason = c.broken_reason;
+    t.pushes.push_back(p);
+    const auto it = res.chain_probes.find(chainKey(c));
+    if (it != res.chain_probes.end())
+      for (const auto& [imp, id] : it->second) {
+        ++t.jobs_total;
+        const auto r = res.results.find(id);
+        if (r != res.results.end() && !r->second.completed)
+          t.failed.push_back({id, r->second.reason, r->second.stderr_tail, r->second.exit_code});
+      }
+  }
+  return t;
+}
+
+namespace {
+
+std::string num(double v, const char* f = "{:.1f}") { return v < 0 ? std::string("-") : fmt::format(fmt::runtime(f), v); }
+
+}  // namespace
+
+std::string markdownTable(const CampaignTable& t) {
+  std::string s;
+  s += "| solver | scenario | success | falls | failed jobs | final error mean / max [m] | QP failures | QP p50 / p99 [us] | cycle p50 / p99 [us] |\n";
+  s += "|---|---|---|---|---|---|---|---|---|\n";
+  for (const ScenarioRow& r : t.rows) {
+    const int measured = r.runs - r.missing;
+    s += fmt::format("| {} | {} | {}/{}{} | {} | {} | {} / {} | {} in {} | {} / {} | {} / {} |\n", r.solver, r.scenario,
+                     r.succeeded, measured, r.missing ? fmt::format(" ({} not run)", r.missing) : "", r.falls,
+                     r.failed_jobs, num(r.final_error_mean_m, "{:.3f}"), num(r.final_error_max_m, "{:.3f}"),
+                     r.qp_failures, r.qp_solves, num(r.qp_p50_us), num(r.qp_p99_us), num(r.cycle_p50_us),
+                     num(r.cycle_p99_us));
+  }
+  if (!t.pushes.empty()) {
+    s += "\nLargest push survived [N s] (bisection; `>=`: survived the largest impulse tried; `?`: unfinished):\n\n";
+    std::vector<std::string> cols;
+    for (const PushRow& p : t.pushes) {
+      const std::string c = p.direction + " " + p.phase;
+      if (std::find(cols.begin(), cols.end(), c) == cols.end()) cols.push_back(c);
+    }
+    s += "| solver |";
+    for (const auto& c : cols) s += " " + c + " |";
+    s += "\n|---|";
+    for (std::size_t k = 0; k < cols.size(); ++k) s += "---|";
+    s += "\n";
+    std::vector<std::string> solvers;
+    for (const PushRow& p : t.pushes)
+      if (std::find(solvers.begin(), solvers.end(), p.solver) == solvers.end()) solvers.push_back(p.solver);
+    for (const auto& solver : solvers) {
+      s += "| " + solver + " |";
+      for (const auto& c : cols) {
+        std::string cell = " ";
+        for (const PushRow& p : t.pushes)
+          if (p.solver == solver && p.direction + " " + p.phase == c) {
+            if (!p.broken_reason.empty()) cell = " failed job";
+            else if (p.at_max) cell = fmt::format(" >= {:.1f}", p.limit_ns);
+            else cell = fmt::format(" {:.1f}{}", p.limit_ns, p.complete ? "" : " ?");
+          }
+        s += cell + " |";
+      }
+      s += "\n";
+    }
+  }
+  if (!t.failed.empty()) {
+    s += fmt::format("\nFailed jobs ({}):\n\n", t.failed.size());
+    for (const FailedJob& f : t.failed) s += fmt::format("- `{}`: {}\n", f.id, f.reason);
+  }
+  return s;
+}
+
+void writeJson(const CampaignTable& t, const ReportContext& ctx, io::JsonWriter& w) {
+  w.beginObject();
+  w.field("command", ctx.command);
+  w.field("engine", ctx.engine);
+  w.field("jobs", ctx.jobs);
+  w.field("cpu", ctx.cpu);
+  w.key("libraries");
+  w.beginObject();
+  for (const auto& [k, v] : ctx.libraries) w.field(k, v);
+  w.endObject();
+  w.field("wall_s", ctx.wall_s);
+  w.field("jobs_total", t.jobs_total);
+  w.field("jobs_run", t.jobs_run);
+  w.field("jobs_reused", t.jobs_reused);
+  auto opt = [&w](const char* k, double v) {
+    if (v < 0) {
+      w.key(k);
+      w.null();
+    } else {
+      w.field(k, v);
+    }
+  };
+  w.key("results");
+  w.beginArray();
+  for (const ScenarioRow& r : t.rows) {
+    w.beginObject();
+    w.field("solver", r.solver);
+    w.field("scenario", r.scenario);
+    w.field("kind", r.kind);
+    w.field("runs", r.runs);
+    w.field("succeeded", r.succeeded);
+    w.field("success_rate", r.successRate());
+    w.field("falls", r.falls);
+    w.field("failed_jobs", r.failed_jobs);
+    w.field("not_run", r.missing);
+    opt("final_error_mean_m", r.final_error_mean_m);
+    opt("final_error_max_m", r.final_error_max_m);
+    w.field("qp_solves", r.qp_solves);
+    w.field("qp_failures", r.qp_failures);
+    opt("qp_p50_us", r.qp_p50_us);
+    opt("qp_p99_us", r.qp_p99_us);
+    opt("cycle_p50_us", r.cycle_p50_us);
+    opt("cycle_p99_us", r.cycle_p99_us);
+    w.endObject();
+  }
+  w.endArray();
+  w.key("push_limits");
+  w.beginArray();
+  for (const PushRow& p : t.pushes) {
+    w.beginObject();
+    w.field("solver", p.solver);
+    w.field("direction", p.direction);
+    w.field("phase", p.phase);
+    w.field("limit_ns", p.limit_ns);
+    w.field("first_fall_ns", p.first_fall_ns);
+    w.field("survived_max", p.at_max);
+    w.field("complete", p.complete);
+    w.field("probes", p.probes);
+    if (!p.broken_reason.empty()) w.field("failed", p.broken_reason);
+    w.endObject();
+  }
+  w.endArray();
+  w.key("failed_jobs");
+  w.beginArray();
+  for (const FailedJob& f : t.failed) {
+    w.beginObject();
+    w.field("id", f.id);
+    w.field("reason", f.reason);
+    w.field("exit_code", f.exit_code);
+    w.field("stderr_tail", f.stderr_tail);
+    w.endObject();
+  }
+  w.endArray();
+  w.endObject();
+}
+
+namespace {
+
+constexpr const char* kPlotScript = R"PY(# Written by `telewalk campaign --report`: the campaign's figures from its CSV files.
+import csv, math, sys
+import matplotlib
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+d = sys.argv[1]
+rows = list(csv.DictReader(open(d + "/results.csv")))
+solvers = list(dict.fromkeys(r["solver"] for r in rows))
+scenarios = list(dict.fromkeys(r["scenario"] for r in rows))
+rate = {(r["solver"], r["scenario"]): float(r["success_rate"]) for r in rows}
+fig, ax = plt.subplots(figsize=(1.1 * len(scenarios) + 2.5, 0.6 * len(solvers) + 2))
+grid = [[rate.get((s, c), float("nan")) for c in scenarios] for s in solvers]
+im = ax.imshow(grid, vmin=0, vmax=1, cmap="RdYlGn", aspect="auto")
+for i, s in enumerate(solvers):
+    for j, c in enumerate(scenarios):
+        v = rate.get((s, c))
+        if v is not None:
+            ax.text(j, i, "%.0f%%" % (100 * v), ha="center", va="center", fontsize=8)
+ax.set_xticks(range(len(scenarios)))
+ax.set_xticklabels(scenarios, rotation=35, ha="right")
+ax.set_yticks(range(len(solvers)))
+ax.set_yticklabels(solvers)
+ax.set_title("success rate over seeds")
+fig.colorbar(im, ax=ax)
+fig.tight_layout()
+fig.savefig(d + "/success.png", dpi=110)
+
+pushes = list(csv.DictReader(open(d + "/push_limits.csv")))
+if pushes:
+    phases = list(dict.fromkeys(p["phase"] for p in pushes))
+    fig, axes = plt.subplots(1, len(phases), subplot_kw={"projection": "polar"}, figsize=(5 * len(phases), 5))
+    if len(phases) == 1:
+        axes = [axes]
+    for ax, ph in zip(axes, phases):
+        for s in dict.fromkeys(p["solver"] for p in pushes):
+            pts = sorted((float(p["direction_deg"]), float(p["limit_ns"])) for p in pushes
+                         if p["phase"] == ph and p["solver"] == s)
+            th = [math.radians(a) for a, _ in pts]
+            r = [v for _, v in pts]
+            if len(pts) > 2:
+                th.append(th[0]); r.append(r[0])
+            ax.plot(th, r, marker="o", label=s)
+        ax.set_theta_zero_location("N")  # forward up, left to the left
+        ax.set_title("largest push survived [N s], %s support" % ph)
+        ax.legend(fontsize=7, loc="lower left", bbox_to_anchor=(-0.1, -0.15))
+    fig.tight_layout()
+    fig.savefig(d + "/push_limits.png", dpi=110)
+
+runs = list(csv.DictReader(open(d + "/runs.csv")))
+fig, ax = plt.subplots(figsize=(9, 4.5))
+data, labels = [], []
+for s in solvers:
+    for key, name in (("qp_p50_us", "p50"), ("qp_p99_us", "p99")):
+        v = [float(r[key]) for r in runs if r["solver"] == s and r[key] not in ("", "nan") and float(r[key]) > 0]
+        if v:
+            data.append(v)
+            labels.append("%s %s" % (s, name))
+if data:
+    ax.boxplot(data, vert=False, showfliers=True)
+    ax.set_yticks(range(1, len(labels) + 1))
+    ax.set_yticklabels(labels)
+    ax.set_xscale("log")
+ax.set_xlabel("whole-body QP solve time per run [us] (each run's p50 and p99; box over runs)")
+ax.set_title("QP time distribution per solver")
+fig.tight_layout()
+fig.savefig(d + "/qp_time.png", dpi=110)
+)PY";
+
+}  // namespace
+
+bool writeReport(const fs::path& dir, const CampaignTable& t, const CampaignResults& res, const ReportContext& ctx) {
+  fs::create_directories(dir);
+  {
+    std::ofstream csv(dir / "results.csv");
+    csv << "solver,scenario,kind,runs,succeeded,success_rate,falls,failed_jobs,final_error_mean_m,final_error_max_m,"
+           "qp_solves,qp_failures,qp_p50_us,qp_p99_us,cycle_p50_us,cycle_p99_us\n";
+    for (const ScenarioRow& r : t.rows)
+      csv << fmt::format("{},{},{},{},{},{:.4f},{},{},{},{},{},{},{},{},{},{}\n", r.solver, r.scenario, r.kind, r.runs,
+                         r.succeeded, r.successRate(), r.falls, r.failed_jobs, r.final_error_mean_m, r.final_error_max_m,
+                         r.qp_solves, r.qp_failures, r.qp_p50_us, r.qp_p99_us, r.cycle_p50_us, r.cycle_p99_us);
+  }
+  {
+    std::ofstream csv(dir / "push_limits.csv");
+    csv << "solver,direction,direction_deg,phase,limit_ns,first_fall_ns,survived_max,complete,probes\n";
+    for (const PushRow& p : t.pushes)
+      csv << fmt::format("{},{},{},{},{},{},{},{},{}\n", p.solver, p.direction, directionDeg(p.direction), p.phase,
+                         p.limit_ns, p.first_fall_ns, p.at_max ? 1 : 0, p.complete ? 1 : 0, p.probes);
+  }
+  {
+    std::ofstream csv(dir / "runs.csv");
+    csv << "id,solver,scenario,seed,direction,phase,impulse_ns,completed,fell,final_error_m,qp_p50_us,qp_p99_us,"
+           "cycle_p50_us,cycle_p99_us,wall_s\n";
+    auto line = [&](const Job& j, const JobResult& r) {
+      csv << fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{:.1f}\n", j.id, j.solver, j.scenario, j.seed,
+                         j.direction, j.phase, j.impulse_ns, r.completed ? 1 : 0, r.fell ? 1 : 0,
+                         r.has_final_error ? r.final_error_m : -1.0, r.qp_p50_us, r.qp_p99_us, r.cycle_p50_us,
+                         r.cycle_p99_us, r.wall_s);
+    };
+    for (const Job& j : res.scenario_jobs)
+      if (auto it = res.results.find(j.id); it != res.results.end()) line(j, it->second);
+  }
+  std::ofstream(dir / "plot.py") << kPlotScript;
+  const std::string cmd = fmt::format("/usr/bin/python3 '{}' '{}' > '{}' 2>&1", (dir / "plot.py").string(),
+                                      dir.string(), (dir / "plot.log").string());
+  const bool plotted = std::system(cmd.c_str()) == 0;
+
+  std::ofstream md(dir / "report.md");
+  md << "# Robustness campaign\n\n";
+  md << fmt::format("Command: `{}`\n\nEngine: {} ({} parallel jobs); wall time {:.0f} s; {} jobs ({} run now, {} "
+                    "from earlier runs of the same campaign)\n\nCPU: {}\n\nLibraries: ",
+                    ctx.command, ctx.engine, ctx.jobs, ctx.wall_s, t.jobs_total, t.jobs_run, t.jobs_reused, ctx.cpu);
+  for (std::size_t k = 0; k < ctx.libraries.size(); ++k)
+    md << (k ? ", " : "") << ctx.libraries[k].first << " = " << ctx.libraries[k].second;
+  md << "\n\nA run succeeds when it completes its scenario without a fall (and, for scripted walks, ends within the "
+        "campaign's `success_final_error_m` of the goal). Final error: the true mid-feet frame against the goal, over "
+        "the runs that did not fall. QP and cycle times: the median of the runs' p50 and the worst of their p99. A "
+        "failed job crashed, timed out or printed no summary; it is listed, not counted as a fall.\n\n";
+  md << markdownTable(t) << "\n";
+  if (plotted) {
+    md << "![success rate per solver and scenario](success.png)\n\n";
+    if (!t.pushes.empty()) md << "![push limits](push_limits.png)\n\n";
+    md << "![QP time distribution](qp_time.png)\n\n";
+  } else {
+    md << "Plots not made (see plot.log; needs /usr/bin/python3 with matplotlib).\n\n";
+  }
+  md << "Data: `results.csv`, `push_limits.csv`, `runs.csv`; every job's summary in the campaign folder's `jobs/`.\n";
+  md.flush();
+  if (!md) throw std::runtime_error((dir / "report.md").string() + ": cannot write");
+  return plotted;
+}
+
+}  // namespace telewalk::runtime::campaign

@@ -1,0 +1,270 @@
+#pragma once
+// The robustness campaign (`telewalk campaign`, issue 15): which solver does the robot survive with.
+//
+// A campaign is a job list: scenarios x solvers x seeds, each a `telewalk walk --json` (or `telewalk
+// demo --json`) child process on a generated config, plus push-bisection chains (solver x direction x
+// support phase) whose probes are jobs too. Every finished job leaves DIR/jobs/<id>.json (written
+// atomically: temp file + rename), so a campaign that is interrupted continues where it stopped, and a
+// job that crashed or timed out is recorded as failed (exit code, signal, stderr tail), not lost.
+// The jobs run locally (`runLocal`, N at a time) or as Slurm job arrays (campaign_slurm.hpp); either
+// way the results are the same files and `aggregate` turns them into the table.
+//
+// config/campaign.toml (see its comments) defines the scenarios as a base walk config plus overrides of
+// its tables; the campaign config holds no robot number (the robot is the base config's, or --robot).
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace telewalk::io {
+class JsonWriter;
+}
+
+namespace telewalk::runtime::campaign {
+
+namespace fs = std::filesystem;
+
+/// One scenario: `kind` walk (telewalk walk) or teleop (telewalk demo: the scripted operator over the
+/// link), its base config, and the merged config text (base + the scenario's override tables).
+struct Scenario {
+  std::string name;
+  std::string description;
+  std::string kind = "walk";  ///< "walk" or "teleop"
+  fs::path base_config;
+  bool seeded = true;          ///< false: deterministic (the ideal plant), run once, not per seed
+  std::string config_text;     ///< the job's TOML without the seed (paths made absolute)
+};
+
+/// Push bisection: for each solver, direction and support phase, the largest impulse [N s] survived,
+/// by bisection over [0, max_impulse_ns] to `tolerance_ns`, at most `max_probes` runs per chain.
+struct BisectionSpec {
+  bool enabled = true;
+  fs::path base_config;
+  std::string config_text;                 ///< base + overrides, without the push
+  std::vector<std::string> directions;     ///< "forward", "backward", "left", "right"
+  std::vector<std::string> phases;         ///< "single", "double"
+  double max_impulse_ns = 16;
+  double tolerance_ns = 1;
+  int max_probes = 6;
+  double earliest_s = 2.0;                 ///< the push starts at the first instant of its phase after this
+  double duration_s = 0.1;
+  std::int64_t seed = 1;                   ///< the plant seed of every probe
+};
+
+struct CampaignSpec {
+  fs::path file;
+  std::vector<std::string> solvers;
+  std::vector<std::int64_t> seeds;
+  double timeout_s = 900;              ///< per job; then it is killed and recorded as failed
+  double success_final_error_m = 0.1;  ///< a walk succeeds if it completes, does not fall, and ends this close
+  std::vector<Scenario> scenarios;
+  BisectionSpec bisection;
+
+  /// Loads and validates a campaign TOML: every scenario's merged config is loaded as the walk would
+  /// load it, and an error in an override names the campaign file, the override's line and key.
+  /// `robot_override`: a robot TOML to validate the configs with (as `walk --robot`). Throws io::ConfigError.
+  static CampaignSpec load(const fs::path& file, const fs::path& robot_override = {});
+};
+
+/// Direction of a push in degrees (yaw in W): forward 0, left 90, backward 180, right -90.
+double directionDeg(const std::string& direction);
+
+/// One child process of the campaign.
+struct Job {
+  std::string id;          ///< readable and content-addressed: "<scenario>.<solver>.s<seed>-<hash>"
+  std::string scenario;    ///< scenario name, or "push" for bisection probes
+  std::string solver;
+  std::string kind = "walk";
+  std::int64_t seed = 0;
+  // Push probes.
+  std::string direction, phase;
+  double impulse_ns = 0;
+  std::string config_text;        ///< written to DIR/jobs/<id>.toml before the job runs
+  std::vector<std::string> args;  ///< after the executable; "{CONFIG}", "{PORT}", "{DIR}" substituted at run time
+  double timeout_s = 900;
+};
+
+/// A finished job. `completed`: the child printed a parseable summary (the robot may still have
+/// fallen); otherwise the job failed (crash, timeout, bad config) and `reason` says how.
+struct JobResult {
+  std::string id;
+  bool completed = false;
+  std::string reason;  ///< failures: "exit 2", "signal 9", "timeout after 900 s", "no summary"
+  int exit_code = -1, signal = 0;
+  bool timed_out = false;
+  double wall_s = 0;
+  std::string stderr_tail;
+  // From the summary.
+  bool fell = false, scenario_completed = false;
+  double fall_time_s = 0;
+  bool has_final_error = false;
+  double final_error_m = 0;
+  long qp_solves = 0, qp_failures = 0;
+  double qp_p50_us = 0, qp_p99_us = 0, cycle_p50_us = 0, cycle_p99_us = 0;
+  double simulated_s = 0;
+  int pushes_applied = 0;
+  double push_time_s = -1;
+  std::string solver_reported;
+};
+
+/// Success of a run: completed, the scenario ran to its end, no fall, and (walks) the final error in bound.
+bool succeeded(const JobResult& r, double success_final_error_m);
+/// Survival of a push probe: completed, no fall, and the push was applied.
+bool survived(const JobResult& r);
+
+/// The results on disk: DIR/jobs/<id>.json.
+class ResultStore {
+ public:
+  explicit ResultStore(fs::path dir);
+  const fs::path& dir() const { return dir_; }
+  fs::path jobsDir() const { return dir_ / "jobs"; }
+  std::optional<JobResult> load(const std::string& id) const;
+  /// Atomic: written to a temporary file in the same folder, then renamed over the final name.
+  void save(const JobResult& r, const std::string& summary_json) const;
+  void forget(const std::string& id) const;
+
+ private:
+  fs::path dir_;
+};
+
+/// Writes `text` to `path` atomically (temp file + fsync + rename).
+void writeFileAtomically(const fs::path& path, const std::string& text);
+
+/// The scenario jobs (scenarios x solvers x seeds; an unseeded scenario once per solver).
+std::vector<Job> expandScenarioJobs(const CampaignSpec& spec, const std::vector<std::string>& solvers,
+                                    const fs::path& robot_override = {});
+
+/// Bisection on a survival oracle, one probe at a time, resumable from recorded probes (the sequence
+/// of probes is a function of the outcomes only, so replaying stored outcomes gives the same chain).
+/// Invariant: `lo` survived (0 is assumed survivable), `hi` did not (or is the untested maximum).
+class PushBisection {
+ public:
+  PushBisection(double max_ns, double tolerance_ns, int max_probes);
+  /// The next impulse to probe, or nullopt when done.
+  std::optional<double> next() const;
+  void record(double impulse_ns, bool survived);
+  bool done() const { return !next().has_value(); }
+  double limit() const { return lo_; }        ///< largest impulse known survived
+  double firstFailure() const { return hi_; }  ///< smallest impulse known to fail (max if none)
+  bool survivedMax() const { return max_survived_; }
+  int probes() const { return probes_; }
+
+ private:
+  double max_, tol_;
+  int max_probes_;
+  double lo_ = 0, hi_;
+  bool max_tested_ = false, max_survived_ = false;
+  int probes_ = 0;
+};
+
+/// One bisection chain: a solver, a direction, a phase.
+struct PushChain {
+  std::string solver, direction, phase;
+  PushBisection bisection;
+  bool broken = false;  ///< a probe failed as a job (crash, timeout): the chain stops, reported
+  std::string broken_reason;
+};
+
+std::vector<PushChain> makeChains(const CampaignSpec& spec, const std::vector<std::string>& solvers);
+Job makeProbeJob(const CampaignSpec& spec, const PushChain& chain, double impulse_ns,
+                 const fs::path& robot_override = {});
+
+/// Runs one job as a child process of `executable` (stdout captured, stderr kept, its own process
+/// group, killed after its timeout) and stores its result. `port` substitutes "{PORT}" (teleop jobs).
+/// Returns the result (also saved). `cancel` is polled; when it returns true the child is killed and
+/// nothing is stored (the job runs again on resume).
+std::optional<JobResult> runJob(const Job& job, const fs::path& executable, const ResultStore& store, int port,
+                                const std::function<bool()>& cancel = {});
+
+struct ProgressEvent {
+  const Job* job = nullptr;
+  const JobResult* result = nullptr;
+  int done = 0, total = 0, failed = 0, skipped = 0;
+  double eta_s = -1;
+};
+
+struct RunOptions {
+  int jobs = 1;                ///< parallel child processes
+  fs::path executable;         ///< the telewalk binary (default: /proc/self/exe)
+  fs::path robot_override;
+  bool retry_failed = false;   ///< rerun jobs recorded as failed (else they are reported as they are)
+  std::function<void(const ProgressEvent&)> progress;
+  std::function<bool()> cancel;  ///< e.g. set by SIGINT: running children are killed, the store stays
+};
+
+/// Everything the table is made from: results by job id, chains replayed.
+struct CampaignResults {
+  std::vector<Job> scenario_jobs;
+  std::map<std::string, JobResult> results;  ///< by job id (scenario jobs and probes)
+  std::vector<PushChain> chains;
+  std::map<std::string, std::vector<std::pair<double, std::string>>> chain_probes;  ///< chain key -> (impulse, job id)
+  int jobs_run = 0, jobs_reused = 0;
+  bool cancelled = false;
+};
+
+std::string chainKey(const PushChain& c);
+
+/// Runs what is not in the store yet, `options.jobs` at a time (bisection probes are sequential per
+/// chain, chains run in parallel with the scenario jobs), and returns everything.
+CampaignResults runLocal(const CampaignSpec& spec, const std::vector<std::string>& solvers, const ResultStore& store,
+                         const RunOptions& options);
+
+/// Replays the store without running anything (a Slurm gather, or a report of a finished campaign).
+CampaignResults collect(const CampaignSpec& spec, const std::vector<std::string>& solvers, const ResultStore& store,
+                        const fs::path& robot_override = {});
+
+/// One row of the table: a solver on a scenario over its seeds.
+struct ScenarioRow {
+  std::string solver, scenario, kind;
+  int runs = 0, succeeded = 0, falls = 0, failed_jobs = 0, missing = 0;
+  double final_error_mean_m = -1, final_error_max_m = -1;  ///< over completed walks (-1: none)
+  long qp_solves = 0, qp_failures = 0;
+  double qp_p50_us = -1, qp_p99_us = -1, cycle_p50_us = -1, cycle_p99_us = -1;  ///< median p50, worst p99
+  double successRate() const { return runs > 0 ? static_cast<double>(succeeded) / runs : 0; }
+};
+
+struct PushRow {
+  std::string solver, direction, phase;
+  double limit_ns = 0;        ///< largest survived impulse
+  double first_fall_ns = 0;   ///< smallest impulse that made it fall
+  bool at_max = false;        ///< survived the largest impulse tried (the limit is a lower bound)
+  bool complete = false;      ///< bisection finished
+  int probes = 0;
+  std::string broken_reason;  ///< a probe failed as a job
+};
+
+struct FailedJob {
+  std::string id, reason, stderr_tail;
+  int exit_code = -1;
+};
+
+struct CampaignTable {
+  std::vector<ScenarioRow> rows;
+  std::vector<PushRow> pushes;
+  std::vector<FailedJob> failed;
+  int jobs_total = 0, jobs_run = 0, jobs_reused = 0;
+};
+
+CampaignTable aggregate(const CampaignSpec& spec, const CampaignResults& results);
+
+/// The run's context for the report and the JSON: CPU, library versions, command, wall time.
+struct ReportContext {
+  std::string command;
+  std::string cpu;
+  std::vector<std::pair<std::string, std::string>> libraries;
+  double wall_s = 0;
+  int jobs = 1;
+  std::string engine = "local";  ///< "local" or "slurm"
+};
+
+std::string markdownTable(const CampaignTable& t);
+void writeJson(const CampaignTable& t, const ReportContext& ctx, io::JsonWriter& w);
+/// DIR/report.md, results.csv, push_limits.csv, runs.csv, plot.py and its PNGs (success.png,
+/// push_limits.png, qp_time.png); returns false if the plots could not be drawn (the report says so).
+bool writeReport(const fs::path& dir, const CampaignTable& t, const CampaignResults& results,
+                 const ReportContext& ctx);
+
+}  // namespace telewalk::runtime::campaign
