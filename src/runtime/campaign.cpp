@@ -659,6 +659,7 @@ CampaignResults runLocal(const CampaignSpec& spec, const std::vector<std::string
   std::vector<int> running_chain;  // chain index, or -1 for scenario jobs
   std::vector<bool> chain_busy(res.chains.size(), false);
   int port_counter = 0;
+  bool prefer_chain = true;
   const int jobs = std::max(1, o.jobs);
   const auto t0 = Clock::now();
 
@@ -680,7 +681,9 @@ CampaignResults runLocal(const CampaignSpec& spec, const std::vector<std::string
   report(nullptr, nullptr);
 
   while (true) {
-    // Fill the slots: waiting chain probes first (each chain is a sequential critical path).
+    // Fill the slots, alternating between chain probes and scenario jobs: both tables fill up as the
+    // campaign goes (an interrupted campaign has some of each), and with many slots the chains, which
+    // are sequential, start early.
     while (static_cast<int>(running.size()) < jobs) {
       int pick_chain = -1;
       for (std::size_t k = 0; k < res.chains.size(); ++k)
@@ -688,10 +691,13 @@ CampaignResults runLocal(const CampaignSpec& spec, const std::vector<std::string
           pick_chain = static_cast<int>(k);
           break;
         }
+      const bool have_scenario = next_queue < queue.size();
+      if (pick_chain >= 0 && have_scenario && !prefer_chain) pick_chain = -1;
       const Job* job = nullptr;
       if (pick_chain >= 0) job = &*pending[static_cast<std::size_t>(pick_chain)];
-      else if (next_queue < queue.size()) job = queue[next_queue++];
+      else if (have_scenario) job = queue[next_queue++];
       if (!job) break;
+      prefer_chain = pick_chain < 0;
       Child c;
       // Teleop jobs bind a port pair; four apart per job started keeps concurrent ones apart.
       const int port = 24000 + 4 * (port_counter++ % 2000);
