@@ -26,7 +26,7 @@ teardown() {
   set +e
   # slurmd last started, first stopped; before it, let the job steps leave its spool folder.
   for _ in $(seq 100); do
-    ls "$tmp/spool" 2> /dev/null | grep -q '\.[0-9]*$\|_' || break
+    [ -n "$(find "$tmp/spool" -type s 2> /dev/null)" ] || break  # the steps' sockets (NODE_JOB.STEP)
     sleep 0.1
   done
   for ((i = ${#pids[@]} - 1; i >= 0; i--)); do
@@ -39,6 +39,7 @@ teardown() {
     for f in "$tmp"/log/*.log; do echo "---- $f"; tail -20 "$f"; done >&2
   fi
   rm -rf "$tmp"
+  echo "torn down; $SECONDS s in all"
   exit "$rc"
 }
 trap teardown EXIT
@@ -102,7 +103,7 @@ wait_for 20 UP scontrol ping
 slurmd -D -N "$node" -f "$SLURM_CONF" &
 pids+=($!)
 wait_for 20 idle sinfo -h -n "$node" -o %T
-echo "cluster up: slurmctld :$ctl_port, slurmd :$node_port"
+echo "cluster up in $SECONDS s: slurmctld :$ctl_port, slurmd :$node_port"
 
 walk="$src/config/walk_short.toml"
 short='sequence = ["walk 0.2", "stop"]
