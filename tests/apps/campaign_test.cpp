@@ -105,7 +105,7 @@ TEST(CampaignCli, InterruptedCampaignResumesWithoutRerunningAndReports) {
   for (const auto& e : fs::directory_iterator(store / "jobs"))
     if (e.path().extension() == ".json") before[e.path().string()] = readAll(e.path());
   // No walk of the interrupted run is left behind (the children are killed with their group).
-  EXPECT_NE(std::system("pgrep -f 'telewalk_campaign_cli_resume_.*jobs/' > /dev/null"), 0);
+  EXPECT_NE(std::system("pgrep -f 'telewalk_campaign_cli_resu[m]e_.*jobs/' > /dev/null"), 0);
 
   const fs::path report = d / "report";
   const CliResult r = runTelewalk("campaign --config " + (d / "c.toml").string() + " --dir " + store.string() +
