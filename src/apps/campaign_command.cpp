@@ -52,7 +52,7 @@ struct CampaignArgs {
   std::string slurm_args;
   int jobs = 1, slurm_parallel = 0;
   double timeout_s = 0;
-  bool json = false, slurm = false, no_bisection = false, retry_failed = false;
+  bool json = false, slurm = false, no_bisection = false, retry_failed = false, report_only = false;
 };
 
 /// Progress on stderr: a bar redrawn in place on a terminal, one line per finished job otherwise (CI logs).
@@ -160,7 +160,9 @@ int runCampaign(const CampaignArgs& a, const std::string& command) {
   ::sigaction(SIGTERM, &sa, nullptr);
   cp::CampaignResults results;
   try {
-    if (a.slurm) {
+    if (a.report_only) {
+      results = cp::collect(spec, solvers, store, robot);
+    } else if (a.slurm) {
       cp::SlurmOptions so;
       so.sbatch_args = a.slurm_args;
       so.max_parallel = a.slurm_parallel;
@@ -230,6 +232,8 @@ void addCampaignCommands(CLI::App& app, int& exit_code) {
   c->add_option("--timeout", a.timeout_s, "Per-job timeout in seconds (default: [campaign] timeout_s)");
   c->add_flag("--no-bisection", a.no_bisection, "Skip the push bisection");
   c->add_flag("--retry-failed", a.retry_failed, "Run jobs recorded as failed again (else they are reported as they are)");
+  c->add_flag("--report-only", a.report_only,
+              "Run nothing: the table (and --report) from the jobs already in --dir; the others count as not run");
   c->add_flag("--slurm", a.slurm, "Submit the jobs as Slurm job arrays (sbatch) instead of running them here");
   c->add_option("--slurm-args", a.slurm_args, "Extra sbatch arguments, e.g. \"--partition=compute --time=00:30:00\"");
   c->add_option("--slurm-parallel", a.slurm_parallel, "Array tasks running at once (%K; 0: Slurm decides)");
@@ -240,6 +244,7 @@ void addCampaignCommands(CLI::App& app, int& exit_code) {
     if (!a.scenarios.empty()) command += " --scenarios " + a.scenarios;
     if (!a.seeds.empty()) command += " --seeds " + a.seeds;
     if (a.no_bisection) command += " --no-bisection";
+    if (a.report_only) command += " --report-only";
     if (a.slurm) command += " --slurm";
     else command += " --jobs " + std::to_string(a.jobs);
     exit_code = runCampaign(a, command);

@@ -904,6 +904,7 @@ std::string markdownTable(const CampaignTable& t) {
         for (const PushRow& p : t.pushes)
           if (p.solver == solver && p.direction + " " + p.phase == c) {
             if (!p.broken_reason.empty()) cell = " failed job";
+            else if (p.probes == 0) cell = " not run";
             else if (p.at_max) cell = fmt::format(" >= {:.1f}", p.limit_ns);
             else cell = fmt::format(" {:.1f}{}", p.limit_ns, p.complete ? "" : " ?");
           }

@@ -18,8 +18,12 @@ using Clock = std::chrono::steady_clock;
 
 std::string quote(const std::string& s) {
   std::string r = "'";
-  for (char c : s) r += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return r + "'";
+  for (char c : s) {
+    if (c == '\'') r.append("'\\''");
+    else r.push_back(c);
+  }
+  r.push_back('\'');
+  return r;
 }
 
 /// Runs a shell command, returns (exit code, stdout + stderr).
@@ -51,7 +55,10 @@ int slurmTaskPort(int index) { return 26000 + 4 * (index % 1500); }
 
 std::string jobListLine(const Job& job) {
   std::string s = job.id + "\t" + fmt::format("{}", job.timeout_s);
-  for (const auto& a : job.args) s += "\t" + a;
+  for (const auto& a : job.args) {
+    s += '\t';
+    s += a;
+  }
   return s;
 }
 
@@ -132,8 +139,8 @@ CampaignResults runSlurm(const CampaignSpec& spec, const std::vector<std::string
       writeFileAtomically(script, sh);
     }
     std::string cmd = "sbatch --parsable";
-    if (!o.sbatch_args.empty()) cmd += " " + o.sbatch_args;
-    cmd += " " + quote(script.string());
+    if (!o.sbatch_args.empty()) cmd.append(" ").append(o.sbatch_args);
+    cmd.append(" ").append(quote(script.string()));
     const auto [rc, out] = capture(cmd);
     if (rc != 0) throw std::runtime_error(fmt::format("`{}` failed (exit {}): {}", cmd, rc, trim(out)));
     const std::string id = trim(out.substr(0, out.find(';')));  // "ID" or "ID;cluster"
@@ -168,15 +175,15 @@ CampaignResults runSlurm(const CampaignSpec& spec, const std::vector<std::string
       poll_results();
       if (seen.size() == r.jobs.size() && queue_empty) break;
       if (o.cancel && o.cancel()) {
-        capture("scancel " + id);
-        log("cancelled: scancel " + id);
+        capture(fmt::format("scancel {}", id));
+        log(fmt::format("cancelled: scancel {}", id));
         CampaignResults c = collect(spec, solvers, store, o.robot_override);
         c.cancelled = true;
         c.jobs_run = done;
         return c;
       }
       if (!queue_empty) {
-        const auto [qrc, q] = capture("squeue -h -j " + id + " -o %i");
+        const auto [qrc, q] = capture(fmt::format("squeue -h -j {} -o %i", id));
         // Once the controller has purged the job, squeue says "Invalid job id": gone as well.
         if ((qrc == 0 && trim(q).empty()) || q.find("Invalid job id") != std::string::npos) {
           queue_empty = true;
