@@ -1023,7 +1023,7 @@ ax.set_yticklabels(solvers)
 ax.set_title("success rate over seeds")
 fig.colorbar(im, ax=ax)
 fig.tight_layout()
-fig.savefig(d + "/success.png", dpi=110)
+fig.savefig(d + "/success.png", dpi=110, bbox_inches="tight")
 
 pushes = list(csv.DictReader(open(d + "/push_limits.csv")))
 if pushes:
@@ -1032,19 +1032,20 @@ if pushes:
     if len(phases) == 1:
         axes = [axes]
     for ax, ph in zip(axes, phases):
-        for s in dict.fromkeys(p["solver"] for p in pushes):
+        for i, s in enumerate(dict.fromkeys(p["solver"] for p in pushes)):
             pts = sorted((float(p["direction_deg"]), float(p["limit_ns"])) for p in pushes
                          if p["phase"] == ph and p["solver"] == s)
             th = [math.radians(a) for a, _ in pts]
             r = [v for _, v in pts]
             if len(pts) > 2:
                 th.append(th[0]); r.append(r[0])
-            ax.plot(th, r, marker="o", label=s)
+            # Thinner lines for later solvers: identical limits stay visible on top of each other.
+            ax.plot(th, r, marker="o", lw=max(0.8, 5 - 1.3 * i), ms=max(3, 9 - 2 * i), label=s)
         ax.set_theta_zero_location("N")  # forward up, left to the left
-        ax.set_title("largest push survived [N s], %s support" % ph)
-        ax.legend(fontsize=7, loc="lower left", bbox_to_anchor=(-0.1, -0.15))
+        ax.set_title("largest push survived [N s], %s support\n(0 deg forward, 90 deg left)" % ph, pad=20)
+        ax.legend(fontsize=7, loc="lower left", bbox_to_anchor=(-0.15, -0.2))
     fig.tight_layout()
-    fig.savefig(d + "/push_limits.png", dpi=110)
+    fig.savefig(d + "/push_limits.png", dpi=110, bbox_inches="tight")
 
 runs = list(csv.DictReader(open(d + "/runs.csv")))
 fig, ax = plt.subplots(figsize=(9, 4.5))
@@ -1063,7 +1064,7 @@ if data:
 ax.set_xlabel("whole-body QP solve time per run [us] (each run's p50 and p99; box over runs)")
 ax.set_title("QP time distribution per solver")
 fig.tight_layout()
-fig.savefig(d + "/qp_time.png", dpi=110)
+fig.savefig(d + "/qp_time.png", dpi=110, bbox_inches="tight")
 )PY";
 
 }  // namespace
