@@ -108,8 +108,10 @@ TEST(Disturbance, PhasePushesStartInTheirSupportPhase) {
   ASSERT_EQ(s.pushes_applied.size(), 2u);
   for (const auto& [name, t] : s.pushes_applied) {
     std::printf("push %s at %.3f s\n", name.c_str(), t);
-    if (name == "ds") EXPECT_NEAR(t, 1.2, 0.011);
-    if (name == "ss") {
+    if (name == "ds") {
+      EXPECT_NEAR(t, 1.2, 0.011);
+    } else {
+      EXPECT_EQ(name, "ss");
       EXPECT_GT(t, 1.6);
       EXPECT_LT(t, 2.0);
     }
