@@ -25,3 +25,6 @@ telewalk_add_test(NAME runtime_live_view_alloc_test SOURCES live_view_alloc_test
                   LIBS telewalk_runtime telewalk_test_support LABELS alloc)
 pkg_check_modules(RUNTIME_TEST_HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)  # the test plays the browser
 target_link_libraries(runtime_live_view_alloc_test PRIVATE PkgConfig::RUNTIME_TEST_HTTPLIB)
+# Issue 15: the campaign's machinery without the robot (campaign TOML validation, job expansion, the
+# bisection on a fake oracle, the store, the scheduler driving a fake telewalk script); a few seconds.
+telewalk_add_test(NAME runtime_campaign_test SOURCES campaign_test.cpp LIBS telewalk_runtime LABELS unit)
