@@ -63,7 +63,7 @@ TEST(Walk, ShortWalkWithThePlannerAndTheMpcOnAWorkerThread) {
   };
   replace("\"../models/icub/robot.toml\"", "\"" TELEWALK_SOURCE_DIR "/models/icub/robot.toml\"");
   replace("type = \"instantaneous\"", "type = \"mpc\"");
-  text += "\n[runtime]\nworker_thread = true\n";
+  replace("worker_thread = false", "worker_thread = true");
   WalkRunOptions opt;
   opt.config = std::filesystem::temp_directory_path() / "telewalk_walk_worker_test.toml";
   std::ofstream(opt.config) << text;
