@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <stdexcept>
 
 namespace telewalk::qp {
@@ -92,8 +93,9 @@ std::string ActiveSetSolver::libraryVersion() const {
 double ActiveSetSolver::workspaceBytes(Eigen::Index n, Eigen::Index m) {
   const double dn = static_cast<double>(n);
   const double dm = static_cast<double>(m);
-  // H_cache_, L_, V_, J_, R_ and the eigen solver's n x n, A' and A's copy, vectors and index arrays.
-  return 8.0 * (6.0 * dn * dn + 2.0 * dn * dm) + 64.0 * (dn + dm);
+  // H_cache_, L_, V_, J_, R_ and the eigen solver's n x n, A' and A's copy, the rows' nonzero
+  // column indices (int), vectors and index arrays.
+  return 8.0 * (6.0 * dn * dn + 2.0 * dn * dm) + 4.0 * dn * dm + 64.0 * (dn + dm);
 }
 
 void ActiveSetSolver::reserve(Eigen::Index n, Eigen::Index m) {
@@ -130,6 +132,9 @@ void ActiveSetSolver::reserve(Eigen::Index n, Eigen::Index m) {
   skipped_.clear();
   skipped_.reserve(static_cast<std::size_t>(2 * (n + m)));
   row_changed_.assign(static_cast<std::size_t>(m), 1);
+  row_nnz_.assign(static_cast<std::size_t>(m), 0);
+  row_cols_.assign(static_cast<std::size_t>(n * m), 0);
+  nnz_total_ = 0;
   in_active_.assign(static_cast<std::size_t>(2 * (n + m)), 0);
   zero_row_.assign(static_cast<std::size_t>(m), 0);
   q_ = 0;
@@ -150,6 +155,19 @@ void ActiveSetSolver::resetWarmStart() {
 
 bool ActiveSetSolver::pastDeadline() const { return deadline_ < kNoDeadline && nowSeconds() > deadline_; }
 
+namespace {
+// y -= a x over len entries (no aliasing: a plain loop the compiler vectorizes without the
+// alignment peeling and size dispatch of an Eigen expression, which dominate at lengths ~ 10-50).
+inline void subtractScaled(double* __restrict y, const double* __restrict x, double a, Eigen::Index len) {
+  for (Eigen::Index i = 0; i < len; ++i) y[i] -= a * x[i];
+}
+
+// Bitwise equal (implies ==; the callers fall back to == when it says no).
+bool sameBits(const double* a, const double* b, Eigen::Index size) {
+  return size == 0 || std::memcmp(a, b, static_cast<std::size_t>(size) * sizeof(double)) == 0;
+}
+}  // namespace
+
 // ---------------------------------------------------------------------------------------------
 // Factorization of H: L L' = H (or H + rho I when H is only semidefinite).
 
@@ -159,14 +177,29 @@ bool ActiveSetSolver::factorHessian(const QpProblem& p, QpResult& result) {
   double max_diag = 1.0;
   for (Eigen::Index i = 0; i < n; ++i) max_diag = std::max(max_diag, std::abs(p.H(i, i)));
 
+  // Unblocked right-looking Cholesky in place on the lower triangle of L_ (column-major: every
+  // update is a contiguous axpy). For the sizes this solver is for (n up to a few hundred) it does
+  // fewer instructions than Eigen's blocked LLT, whose packing and kernels dominate at n = 26-50.
+  // A pivot^2 <= pd_tolerance * max(1, max H_ii) (or not finite) stops it: not positive definite.
   auto cholesky = [&](double shift) {
     L_ = p.H;
     if (shift != 0.0) L_.diagonal().array() += shift;
-    Eigen::LLT<Eigen::Ref<Eigen::MatrixXd>> llt(L_);  // in place: L_ holds L in its lower triangle
-    if (llt.info() != Eigen::Success) return false;
+    double* a = L_.data();
+    const Eigen::Index ld = L_.outerStride();
+    const double threshold = options_.pd_tolerance * max_diag;
     for (Eigen::Index j = 0; j < n; ++j) {
-      const double pivot = L_(j, j) * L_(j, j);
-      if (!(pivot > options_.pd_tolerance * max_diag) || !std::isfinite(pivot)) return false;
+      double* cj = a + j * ld;
+      const double pivot = cj[j];
+      if (!(pivot > threshold) || !std::isfinite(pivot)) return false;
+      const double ljj = std::sqrt(pivot);
+      cj[j] = ljj;
+      const double inv = 1.0 / ljj;
+      for (Eigen::Index i = j + 1; i < n; ++i) cj[i] *= inv;
+      for (Eigen::Index k = j + 1; k < n; ++k) {
+        const double f = cj[k];
+        if (f == 0.0) continue;
+        subtractScaled(a + k * ld + k, cj + k, f, n - k);
+      }
     }
     return true;
   };
@@ -206,36 +239,50 @@ bool ActiveSetSolver::factorHessian(const QpProblem& p, QpResult& result) {
   return true;
 }
 
-// Copies A' into AT_ (compared row by row unless the caller vouched for it), with row norms and
-// zero rows. Returns true if any row changed.
+
+// Copies the rows of A that changed into AT_ (and A_copy_), with their norms and nonzero columns,
+// and marks zero rows. With `compare`, a row changed if any entry differs from A_copy_ (columns that
+// are bitwise equal are skipped with one memcmp each: the MPC rewrites the rows of one sample, which
+// touch two columns); without, every row counts as changed. Returns true if any row changed.
 bool ActiveSetSolver::copyRows(const QpProblem& p, bool compare) {
   const Eigen::Index m = m_;
   const Eigen::Index n = n_;
-  // Fast path: A identical to the last solve (contiguous column compares, as the MPC's A mostly is).
-  if (compare && A_copy_ == p.A) {
+  if (compare) {
     std::fill(row_changed_.begin(), row_changed_.end(), 0);
-    return false;
+    for (Eigen::Index j = 0; j < n; ++j) {
+      const double* a = p.A.col(j).data();
+      const double* c = A_copy_.col(j).data();
+      if (sameBits(a, c, m)) continue;
+      for (Eigen::Index i = 0; i < m; ++i) {
+        if (!(a[i] == c[i])) row_changed_[static_cast<std::size_t>(i)] = 1;
+      }
+    }
+  } else {
+    std::fill(row_changed_.begin(), row_changed_.end(), 1);
   }
-  if (m > 0) A_copy_ = p.A;
   bool any = false;
-  double max_norm = 0.0;
   for (Eigen::Index i = 0; i < m; ++i) {
-    bool changed = !compare;
+    if (!row_changed_[static_cast<std::size_t>(i)]) continue;
+    any = true;
     double sq = 0.0;
+    int nnz = 0;
+    int* cols = row_cols_.data() + i * n;
     for (Eigen::Index j = 0; j < n; ++j) {
       const double a = p.A(i, j);
-      if (a != AT_(j, i)) changed = true;
+      A_copy_(i, j) = a;
       AT_(j, i) = a;
       sq += a * a;
+      if (a != 0.0) cols[nnz++] = static_cast<int>(j);
     }
-    row_changed_[static_cast<std::size_t>(i)] = changed ? 1 : 0;
-    any = any || changed;
+    nnz_total_ += nnz - row_nnz_[static_cast<std::size_t>(i)];
+    row_nnz_[static_cast<std::size_t>(i)] = nnz;
     rownorm_(i) = std::sqrt(sq);
-    max_norm = std::max(max_norm, rownorm_(i));
   }
+  if (!any) return false;
+  const double max_norm = m > 0 ? rownorm_.maxCoeff() : 0.0;
   const double zero_level = 1e-14 * std::max(1.0, max_norm);
   for (Eigen::Index i = 0; i < m; ++i) zero_row_[static_cast<std::size_t>(i)] = rownorm_(i) <= zero_level ? 1 : 0;
-  return any;
+  return true;
 }
 
 // A zero row is harmless when 0 is within its bounds; else the problem is infeasible, and the row
@@ -295,7 +342,14 @@ double ActiveSetSolver::normalDotX(int id) const {
 double ActiveSetSolver::normalAbsDotX(int id) const {
   const auto m2 = static_cast<int>(2 * m_);
   if (id >= m2) return std::abs(x_((id - m2) >> 1));
-  return AT_.col(id >> 1).cwiseProduct(x_).cwiseAbs().sum();
+  const int i = id >> 1;
+  if (sparseRow(i)) {
+    const int* cols = row_cols_.data() + static_cast<Eigen::Index>(i) * n_;
+    double sum = 0.0;
+    for (int k = 0; k < row_nnz_[static_cast<std::size_t>(i)]; ++k) sum += std::abs(AT_(cols[k], i) * x_(cols[k]));
+    return sum;
+  }
+  return AT_.col(i).cwiseProduct(x_).cwiseAbs().sum();
 }
 
 // c = L^-1 n_id (for a bound only the rows from j on are nonzero).
@@ -304,7 +358,7 @@ void ActiveSetSolver::applyInverseFactor(int id, Eigen::Ref<Eigen::VectorXd> c) 
   const double sign = (id & 1) ? -1.0 : 1.0;
   if (id < m2) {
     c = sign * AT_.col(id >> 1);
-    L_.triangularView<Eigen::Lower>().solveInPlace(c);
+    forwardSubstitute(c);  // skips the leading zeros of a sparse row
     return;
   }
   const Eigen::Index j = (id - m2) >> 1;
@@ -313,6 +367,25 @@ void ActiveSetSolver::applyInverseFactor(int id, Eigen::Ref<Eigen::VectorXd> c) 
   c.tail(k).setZero();
   c(j) = sign;
   L_.bottomRightCorner(k, k).triangularView<Eigen::Lower>().solveInPlace(c.tail(k));
+}
+
+// M = L^-1 M in place, column-oriented forward substitution (contiguous axpys with the columns of
+// L; an exactly zero entry, as the leading part of a bound's unit column, skips its update).
+void ActiveSetSolver::forwardSubstitute(Eigen::Ref<Eigen::MatrixXd> M) const {
+  const Eigen::Index n = n_;
+  const double* l = L_.data();
+  const Eigen::Index ld = L_.outerStride();
+  for (Eigen::Index c = 0; c < M.cols(); ++c) {
+    double* x = M.col(c).data();
+    for (Eigen::Index j = 0; j < n; ++j) {
+      if (x[j] == 0.0) continue;
+      const double* lj = l + j * ld;
+      const double xj = x[j] / lj[j];
+      x[j] = xj;
+      const Eigen::Index len = n - j - 1;
+      subtractScaled(x + j + 1, lj + j + 1, xj, len);
+    }
+  }
 }
 
 // Householder QR of M = L^-1 A_eq' (all columns by one triangular solve), right-looking: each new
@@ -339,7 +412,7 @@ void ActiveSetSolver::factorEqualities(const QpProblem&) {
       M((id - m2) >> 1, c) = sign;
     }
   }
-  if (ne > 0) L_.triangularView<Eigen::Lower>().solveInPlace(M);
+  if (ne > 0) forwardSubstitute(M);
   auto addColumn = [&](int id, Eigen::Ref<Eigen::VectorXd> col, double full, Eigen::Index next, Eigen::Index last) {
     const Eigen::Index free = n - q_;
     const double part = free > 0 ? col.tail(free).norm() : 0.0;
@@ -355,10 +428,10 @@ void ActiveSetSolver::factorEqualities(const QpProblem&) {
     beta_(q_) = vv > 0.0 ? 2.0 / vv : 0.0;
     R_.col(q_).head(q_) = col.head(q_);
     R_(q_, q_) = alpha;
-    if (last > next) {  // the reflection on the columns still to come
-      auto rest = M.block(q_, next, free, last - next);
-      w_.head(last - next).noalias() = rest.transpose() * v;
-      rest.noalias() -= (beta_(q_) * v) * w_.head(last - next).transpose();
+    for (Eigen::Index c = next; c < last; ++c) {  // the reflection on the columns still to come
+      auto rest = M.col(c).tail(free);
+      const double f = beta_(q_) * v.dot(rest);
+      if (f != 0.0) rest -= f * v;
     }
     active_[static_cast<std::size_t>(q_)] = id;
     is_eq_[static_cast<std::size_t>(q_)] = 1;
@@ -392,7 +465,7 @@ void ActiveSetSolver::equalityPoint(const QpProblem& p) {
   const int q = q_eq_;
   auto t = w_.head(n);
   t = g_eff_;
-  L_.triangularView<Eigen::Lower>().solveInPlace(t);
+  forwardSubstitute(t);
   for (int k = 0; k < q; ++k) {
     auto tk = t.tail(n - k);
     tk -= (beta_(k) * V_.col(k).tail(n - k).dot(tk)) * V_.col(k).tail(n - k);
@@ -412,7 +485,15 @@ void ActiveSetSolver::equalityPoint(const QpProblem& p) {
     auto zk = z.tail(n - k);
     zk -= (beta_(k) * V_.col(k).tail(n - k).dot(zk)) * V_.col(k).tail(n - k);
   }
-  L_.triangularView<Eigen::Lower>().transpose().solveInPlace(z);
+  // x = L^-T z: back substitution with dot products over the contiguous columns of L.
+  const double* l = L_.data();
+  const Eigen::Index ld = L_.outerStride();
+  for (Eigen::Index j = n - 1; j >= 0; --j) {
+    const double* lj = l + j * ld;
+    double sum = z(j);
+    for (Eigen::Index i = j + 1; i < n; ++i) sum -= lj[i] * z(i);
+    z(j) = sum / lj[j];
+  }
   x_ = z;
 }
 
@@ -441,7 +522,17 @@ void ActiveSetSolver::formExplicitFactorization() {
 void ActiveSetSolver::computeD(int id) {
   const auto m2 = static_cast<int>(2 * m_);
   if (id < m2) {
-    d_.noalias() = J_.transpose() * AT_.col(id >> 1);
+    const int i = id >> 1;
+    if (sparseRow(i)) {
+      // J' a over the nonzeros of a: rows of J (strided), a few instead of n.
+      const int* cols = row_cols_.data() + static_cast<Eigen::Index>(i) * n_;
+      d_.setZero();
+      for (int k = 0; k < row_nnz_[static_cast<std::size_t>(i)]; ++k) {
+        d_.noalias() += AT_(cols[k], i) * J_.row(cols[k]).transpose();
+      }
+    } else {
+      d_.noalias() = J_.transpose() * AT_.col(i);
+    }
     if (id & 1) d_ = -d_;
   } else {
     const int j = (id - m2) >> 1;
@@ -620,8 +711,19 @@ void ActiveSetSolver::dropChangedInequalities(const QpProblem& p, bool rows_chan
   }
 }
 
+// A x, over the nonzeros only when A is sparse (under a quarter full: the MPC's rows have 2 of 50).
 void ActiveSetSolver::updateAx() {
-  if (m_ > 0) Ax_.noalias() = AT_.transpose() * x_;
+  if (m_ <= 0) return;
+  if (4 * nnz_total_ > m_ * n_) {
+    Ax_.noalias() = AT_.transpose() * x_;
+    return;
+  }
+  for (Eigen::Index i = 0; i < m_; ++i) {
+    const int* cols = row_cols_.data() + i * n_;
+    double sum = 0.0;
+    for (int k = 0; k < row_nnz_[static_cast<std::size_t>(i)]; ++k) sum += AT_(cols[k], i) * x_(cols[k]);
+    Ax_(i) = sum;
+  }
 }
 
 // Step 1 of GI: the most violated constraint not in the working set (row slack scaled by the
@@ -930,7 +1032,8 @@ void ActiveSetSolver::solveImpl(const QpProblem& p, const QpDataChange& change, 
   // 1. Hessian factorization, reused while H is bit-identical (or the caller says so).
   const bool h_same = level_ >= Level::Hessian &&
                       (change.hessian == DataChange::Unchanged ||
-                       (change.hessian == DataChange::Unknown && p.H == H_cache_));
+                       (change.hessian == DataChange::Unknown &&
+                        (sameBits(p.H.data(), H_cache_.data(), p.H.size()) || p.H == H_cache_)));
   if (!h_same && !factorHessian(p, result)) {
     summary.warm_start = "cold";
     finish(QpStatus::InvalidInput, "H not positive semidefinite");

@@ -123,6 +123,7 @@ class ActiveSetSolver final : public QpSolver {
   double normalDotX(int id) const;       // uses Ax_ / x_
   double normalAbsDotX(int id) const;    // sum |a_j x_j|, the roundoff scale of a'x
   void applyInverseFactor(int id, Eigen::Ref<Eigen::VectorXd> c) const;  // c = L^-1 n_id
+  void forwardSubstitute(Eigen::Ref<Eigen::MatrixXd> M) const;            // M = L^-1 M
   void computeD(int id);                 // d_ = J' n_id
   bool dependentD() const;               // uses d_, q_
   void addConstraint(int id, bool equality, double multiplier);  // uses d_
@@ -155,6 +156,10 @@ class ActiveSetSolver final : public QpSolver {
   std::unique_ptr<Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>> eigen_;
   std::vector<int> active_, eq_ids_, new_eq_ids_, dep_eq_ids_, prev_ids_, skipped_;
   std::vector<unsigned char> is_eq_, zero_row_, row_changed_, in_active_;
+  // Nonzero columns of row i: row_cols_[i n .. i n + row_nnz_[i]) (kept with AT_ by copyRows).
+  std::vector<int> row_nnz_, row_cols_;
+  Eigen::Index nnz_total_ = 0;
+  bool sparseRow(int i) const { return 4 * row_nnz_[static_cast<std::size_t>(i)] <= n_; }
   int q_ = 0, q_eq_ = 0;
   int added_ = 0, dropped_ = 0, proximal_rounds_ = 0;
   Level level_ = Level::Nothing;

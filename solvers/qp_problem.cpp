@@ -41,9 +41,27 @@ std::string num(double v) {
   return buffer;
 }
 
+// True if every entry is finite: x * 0 is 0 for a finite x and NaN for NaN or +-Inf, so the sum is
+// 0 exactly when all are finite (no overflow possible). One vectorizable pass, no early exit needed.
+bool allFiniteFast(const double* p, Eigen::Index size) {
+  double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
+  Eigen::Index i = 0;
+  for (; i + 4 <= size; i += 4) {
+    s0 += p[i] * 0.0;
+    s1 += p[i + 1] * 0.0;
+    s2 += p[i + 2] * 0.0;
+    s3 += p[i + 3] * 0.0;
+  }
+  for (; i < size; ++i) s0 += p[i] * 0.0;
+  return (s0 + s1) + (s2 + s3) == 0.0;
+}
+
+bool allFiniteFast(const Eigen::MatrixXd& m) { return allFiniteFast(m.data(), m.size()); }
+bool allFiniteFast(const Eigen::VectorXd& v) { return allFiniteFast(v.data(), v.size()); }
+
 }  // namespace
 
-std::string QpProblem::validate() const {
+std::string QpProblem::validate(bool check_hessian, bool check_constraint_matrix) const {
   const Eigen::Index n = g.size();
   const Eigen::Index m = A.rows();
   if (H.rows() != n || H.cols() != n) return sizeError("H", n, n, H.rows(), H.cols());
@@ -53,7 +71,7 @@ std::string QpProblem::validate() const {
   if (lb.size() != n) return sizeError("lb", n, 1, lb.size(), 1);
   if (ub.size() != n) return sizeError("ub", n, 1, ub.size(), 1);
   // Vectorized checks first (this runs on every solve); the element is located only on failure.
-  if (!g.allFinite() || !H.allFinite()) {
+  if (!allFiniteFast(g) || (check_hessian && !allFiniteFast(H))) {
     for (Eigen::Index j = 0; j < n; ++j) {
       if (!std::isfinite(g(j))) return at("g", j) + " is not finite (" + num(g(j)) + ")";
       for (Eigen::Index i = 0; i < n; ++i) {
@@ -61,7 +79,7 @@ std::string QpProblem::validate() const {
       }
     }
   }
-  if (!A.allFinite()) {
+  if (check_constraint_matrix && !allFiniteFast(A)) {
     for (Eigen::Index j = 0; j < n; ++j) {
       for (Eigen::Index i = 0; i < m; ++i) {
         if (!std::isfinite(A(i, j))) return at("A", i, j) + " is not finite (" + num(A(i, j)) + ")";
@@ -82,7 +100,7 @@ std::string QpProblem::validate() const {
     if (lb(j) >= kInfinity) return at("lb", j) + " = +inf: the bound can never hold";
     if (ub(j) <= -kInfinity) return at("ub", j) + " = -inf: the bound can never hold";
   }
-  for (Eigen::Index j = 0; j < n; ++j) {
+  for (Eigen::Index j = 0; j < n && check_hessian; ++j) {
     for (Eigen::Index i = j + 1; i < n; ++i) {
       if (H(i, j) == H(j, i)) continue;  // the common case: exactly symmetric
       const double scale = 1.0 + std::max(std::abs(H(i, j)), std::abs(H(j, i)));
@@ -140,7 +158,7 @@ void computeResiduals(const QpProblem& p, const Eigen::Ref<const Eigen::VectorXd
                       const Eigen::Ref<const Eigen::VectorXd>& y_A,
                       const Eigen::Ref<const Eigen::VectorXd>& y_bounds, QpResiduals& absolute,
                       QpResiduals& relative, double& objective, Eigen::VectorXd* ax_ws,
-                      Eigen::VectorXd* ax_abs_ws) {
+                      Eigen::VectorXd* aty_ws) {
   const Eigen::Index n = x.size();
   const Eigen::Index m = p.A.rows();
   const double inf = std::numeric_limits<double>::infinity();
@@ -152,35 +170,31 @@ void computeResiduals(const QpProblem& p, const Eigen::Ref<const Eigen::VectorXd
   }
   double primal = 0.0, primal_rel = 0.0, dual = 0.0, quad = 0.0, support = 0.0;
   double dual_scale = 0.0, support_scale = 0.0, sign_violation = 0.0;
-  // A violation relative to its own row: the bound it violates and the roundoff scale of a'x.
-  auto check = [&](double v, double lo, double hi, double roundoff_scale) {
+  // A violation relative to its own row: the bound it violates and the roundoff scale of a'x (asked
+  // for only when there is a violation).
+  auto check = [&](double v, double lo, double hi, auto&& roundoff_scale) {
     double viol = 0.0, bound = 0.0;
     if (!isInfiniteBound(lo) && lo - v > viol) { viol = lo - v; bound = lo; }
     if (!isInfiniteBound(hi) && v - hi > viol) { viol = v - hi; bound = hi; }
     if (viol > 0.0) {
       primal = std::max(primal, viol);
-      primal_rel = std::max(primal_rel, viol / std::max({1.0, std::abs(bound), roundoff_scale}));
+      primal_rel = std::max(primal_rel, viol / std::max({1.0, std::abs(bound), roundoff_scale()}));
     }
   };
-  const bool sweep = ax_ws != nullptr && ax_abs_ws != nullptr && ax_ws->size() == m && ax_abs_ws->size() == m;
-  if (sweep && m > 0) {
-    ax_ws->noalias() = p.A * x;
-    ax_abs_ws->setZero();
-    for (Eigen::Index j = 0; j < n; ++j) ax_abs_ws->noalias() += p.A.col(j).cwiseAbs() * std::abs(x(j));
+  const bool sweep = ax_ws != nullptr && ax_ws->size() == m;
+  if (sweep && m > 0) ax_ws->noalias() = p.A * x;
+  // A'y over the rows with a nonzero multiplier (exact: the others add zeros).
+  const bool sparse_aty = aty_ws != nullptr && aty_ws->size() == n;
+  if (sparse_aty) {
+    aty_ws->setZero();
+    for (Eigen::Index i = 0; i < m; ++i) {
+      const double y = y_A(i);
+      if (y != 0.0) aty_ws->noalias() += y * p.A.row(i).transpose();
+    }
   }
   for (Eigen::Index i = 0; i < m; ++i) {
-    double ax = 0.0, ax_abs = 0.0;
-    if (sweep) {
-      ax = (*ax_ws)(i);
-      ax_abs = (*ax_abs_ws)(i);
-    } else {
-      for (Eigen::Index j = 0; j < n; ++j) {
-        const double t = p.A(i, j) * x(j);
-        ax += t;
-        ax_abs += std::abs(t);
-      }
-    }
-    check(ax, p.lbA(i), p.ubA(i), ax_abs);
+    const double ax = sweep ? (*ax_ws)(i) : p.A.row(i).dot(x);
+    check(ax, p.lbA(i), p.ubA(i), [&] { return p.A.row(i).cwiseProduct(x.transpose()).cwiseAbs().sum(); });
     const double wrong = wrongSide(y_A(i), p.lbA(i), p.ubA(i));
     sign_violation = std::max(sign_violation, std::abs(wrong));
     const double t = supportTerm(y_A(i) - wrong, p.lbA(i), p.ubA(i));
@@ -188,7 +202,7 @@ void computeResiduals(const QpProblem& p, const Eigen::Ref<const Eigen::VectorXd
     support_scale += std::abs(t);
   }
   for (Eigen::Index j = 0; j < n; ++j) {
-    check(x(j), p.lb(j), p.ub(j), 0.0);
+    check(x(j), p.lb(j), p.ub(j), [] { return 0.0; });
     const double wrong = wrongSide(y_bounds(j), p.lb(j), p.ub(j));
     sign_violation = std::max(sign_violation, std::abs(wrong));
     const double t = supportTerm(y_bounds(j) - wrong, p.lb(j), p.ub(j));
@@ -197,7 +211,7 @@ void computeResiduals(const QpProblem& p, const Eigen::Ref<const Eigen::VectorXd
     // Row j of H x + g + A'y + y_b (H symmetric: row j == column j).
     const double hx = p.H.col(j).dot(x);
     quad += x(j) * hx;
-    const double aty = m > 0 ? p.A.col(j).dot(y_A) : 0.0;
+    const double aty = sparse_aty ? (*aty_ws)(j) : (m > 0 ? p.A.col(j).dot(y_A) : 0.0);
     dual = std::max(dual, std::abs(hx + p.g(j) + aty + y_bounds(j)));
     dual_scale = std::max({dual_scale, std::abs(hx), std::abs(p.g(j)), std::abs(aty), std::abs(y_bounds(j))});
   }

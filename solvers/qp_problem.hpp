@@ -52,7 +52,11 @@ struct QpProblem {
   /// Empty string if the problem is well formed, else the first reason found: size mismatch, NaN or
   /// Inf in H, g or A, NaN in a bound, lb > ub, lbA > ubA, or H not symmetric (|H-H'| > 1e-9*(1+|H|)).
   /// Does not allocate when the problem is valid.
-  std::string validate() const;
+  std::string validate() const { return validate(true, true); }
+  /// The same, with the checks of H (finite, symmetric) and of A (finite) optional: a caller that
+  /// knows H or A is bit-identical to data that already passed (QpSolver::solve() with a
+  /// DataChange::Unchanged hint after a valid solve) skips them. Sizes and bounds are always checked.
+  std::string validate(bool check_hessian, bool check_constraint_matrix) const;
 
   /// 1/2 x'Hx + g'x (without any constant). @pre x.size() == n.
   double objective(const Eigen::Ref<const Eigen::VectorXd>& x) const;
@@ -95,13 +99,15 @@ struct QpResiduals {
 ///            divided by max(1, |x'Hx|, |g'x|, sum of |bound * multiplier|).
 /// A NaN or Inf anywhere in x, y_A or y_bounds makes every residual +inf. Also gives the objective
 /// 1/2 x'Hx + g'x. Does not allocate. @pre sizes match the problem (x n, y_A m, y_bounds n).
-/// `ax` and `ax_abs` (size m, optional) are scratch for A x and |A| |x|: with them the row pass is
-/// two column-major sweeps instead of m strided dot products.
+/// `ax` (size m) and `aty` (size n), optional, are scratch: with them A x is one column-major sweep
+/// and A'y_A is summed over the rows with y_i != 0 only (the inactive rows, most of them, cost
+/// nothing); without them each row and column is a strided dot product. |A| |x| (the roundoff scale
+/// of a row) is computed only for the rows that are violated.
 void computeResiduals(const QpProblem& problem, const Eigen::Ref<const Eigen::VectorXd>& x,
                       const Eigen::Ref<const Eigen::VectorXd>& y_A,
                       const Eigen::Ref<const Eigen::VectorXd>& y_bounds, QpResiduals& absolute,
                       QpResiduals& relative, double& objective, Eigen::VectorXd* ax = nullptr,
-                      Eigen::VectorXd* ax_abs = nullptr);
+                      Eigen::VectorXd* aty = nullptr);
 
 /// The absolute residuals only (see above).
 QpResiduals computeResiduals(const QpProblem& problem, const Eigen::Ref<const Eigen::VectorXd>& x,

@@ -19,7 +19,13 @@ const QpResult& QpSolver::solve(const QpProblem& problem, const QpDataChange& ch
   QpResult& r = result_;
   r.has_certificate = false;
   r.summary = QpSolveSummary{};
-  std::string reason = problem.validate();
+  // H and A the caller vouches for (bit-identical to the previous solve's, which passed) are not
+  // checked again; everything else is, on every solve.
+  const bool same_size = problem.numVariables() == valid_n_ && problem.numConstraints() == valid_m_;
+  const bool skip_h = same_size && change.hessian == DataChange::Unchanged;
+  const bool skip_a = same_size && change.constraint_matrix == DataChange::Unchanged;
+  std::string reason = problem.validate(!skip_h, !skip_a);
+  valid_n_ = valid_m_ = -1;
   if (!reason.empty()) {
     r.status = QpStatus::InvalidInput;
     r.message = "invalid input: " + reason;
@@ -34,10 +40,10 @@ const QpResult& QpSolver::solve(const QpProblem& problem, const QpDataChange& ch
   if (r.x.size() != n) r.x.setZero(n);
   if (r.y_A.size() != m) r.y_A.setZero(m);
   if (r.y_bounds.size() != n) r.y_bounds.setZero(n);
-  if (residual_ax_.size() != m) {
-    residual_ax_.setZero(m);
-    residual_ax_abs_.setZero(m);
-  }
+  valid_n_ = n;
+  valid_m_ = m;
+  if (residual_ax_.size() != m) residual_ax_.setZero(m);
+  if (residual_aty_.size() != n) residual_aty_.setZero(n);
   if (r.message.capacity() < 256) r.message.reserve(256);
   r.iterations = 0;
   solveImpl(problem, change, r);
@@ -56,7 +62,7 @@ const QpResult& QpSolver::solve(const QpProblem& problem, const QpDataChange& ch
     }
   }
   computeResiduals(problem, r.x, r.y_A, r.y_bounds, r.residuals, r.relative_residuals, r.objective, &residual_ax_,
-                   &residual_ax_abs_);
+                   &residual_aty_);
   if (r.status == QpStatus::Solved) {
     const QpResiduals& rel = r.relative_residuals;
     if (!(rel.primal <= o.primal_tolerance && rel.dual <= o.dual_tolerance && rel.gap <= o.gap_tolerance)) {

@@ -51,7 +51,8 @@ void readCommonOptions(SettingsReader& reader, BackendOptions& o, int min_iterat
 /// What the caller knows about the data of this solve compared with the previous solve() on the same
 /// solver object. Unknown: the backend compares (safe). Changed: no comparison, refactorize.
 /// Unchanged: a promise that the data are bit-identical to the previous solve (skips the comparison
-/// and the copy; a broken promise gives wrong results).
+/// and the copy, and solve() does not check that H or A is finite and H symmetric again when the
+/// previous solve's problem passed validation; a broken promise gives wrong results).
 enum class DataChange { Unknown, Changed, Unchanged };
 struct QpDataChange {
   DataChange hessian = DataChange::Unknown;            ///< H
@@ -105,7 +106,10 @@ class QpSolver {
   QpResult result_;
 
  private:
-  Eigen::VectorXd residual_ax_, residual_ax_abs_;  // scratch of the residual pass (size m)
+  Eigen::VectorXd residual_ax_, residual_aty_;  // scratch of the residual pass (sizes m, n)
+  // Sizes of the last solve whose problem passed validation (-1: none): only then may an Unchanged
+  // hint skip the checks of H and A.
+  Eigen::Index valid_n_ = -1, valid_m_ = -1;
 };
 
 }  // namespace telewalk::qp
