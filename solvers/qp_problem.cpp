@@ -42,18 +42,9 @@ std::string num(double v) {
 }
 
 // True if every entry is finite: x * 0 is 0 for a finite x and NaN for NaN or +-Inf, so the sum is
-// 0 exactly when all are finite (no overflow possible). One vectorizable pass, no early exit needed.
+// 0 exactly when all are finite (no overflow possible). One vectorized pass (Eigen's packet sum).
 bool allFiniteFast(const double* p, Eigen::Index size) {
-  double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
-  Eigen::Index i = 0;
-  for (; i + 4 <= size; i += 4) {
-    s0 += p[i] * 0.0;
-    s1 += p[i + 1] * 0.0;
-    s2 += p[i + 2] * 0.0;
-    s3 += p[i + 3] * 0.0;
-  }
-  for (; i < size; ++i) s0 += p[i] * 0.0;
-  return (s0 + s1) + (s2 + s3) == 0.0;
+  return size == 0 || (Eigen::Map<const Eigen::ArrayXd>(p, size) * 0.0).sum() == 0.0;
 }
 
 bool allFiniteFast(const Eigen::MatrixXd& m) { return allFiniteFast(m.data(), m.size()); }
