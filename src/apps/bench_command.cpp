@@ -12,6 +12,11 @@
 // (shift 10 us) over all problems, an unsuccessful solve (default profile) counting as 1 s. A
 // `--record-qp` folder with wbqp/ and mpc/ streams is benchmarked stream by stream. The report
 // names the CPU model and each backend's library version.
+// The warm pass passes the change hints a controller passes (qp::QpDataChange): H and A each
+// Unchanged when bit-identical to the previous file's (the DCM MPC's constant H; its A between contact
+// changes), else H Changed and A Unknown (the backend compares A row by row and keeps the working-set
+// rows that did not change, as after the MPC's row rebuilds). The equality is decided from the files
+// before the timed solves. --no-hints replays without them (Unknown: the backend compares).
 // Exit code 0 when every file was read (whatever the statuses), 2 on bad input.
 #include <fmt/format.h>
 #include <unistd.h>
@@ -133,6 +138,7 @@ std::string us(double v) { return std::isfinite(v) ? fmt::format("{:.1f}", v) : 
 struct BenchArgs {
   std::string problems, solvers, report;
   bool json = false;
+  bool no_hints = false;
   long limit = 0;
 };
 
@@ -447,6 +453,17 @@ int runBenchSolvers(const BenchArgs& a, const std::string& command) {
   }
   for (std::size_t s = 0; s < sets.size(); ++s) {
     BenchSet& set = sets[s];
+    // The hints of the warm pass, from the data (see the file comment).
+    std::vector<qp::QpDataChange> hints(problems[s].size());
+    for (std::size_t k = 1; k < problems[s].size() && !a.no_hints; ++k) {
+      const qp::QpProblem& now = problems[s][k].problem;
+      const qp::QpProblem& before = problems[s][k - 1].problem;
+      auto same = [](const Eigen::MatrixXd& x, const Eigen::MatrixXd& y) {
+        return x.rows() == y.rows() && x.cols() == y.cols() && x == y;
+      };
+      hints[k].hessian = same(now.H, before.H) ? qp::DataChange::Unchanged : qp::DataChange::Changed;
+      hints[k].constraint_matrix = same(now.A, before.A) ? qp::DataChange::Unchanged : qp::DataChange::Unknown;
+    }
     for (const auto& name : names) {
       for (const char* mode : {"cold", "warm"}) {
         const bool warm = std::string(mode) == "warm";
@@ -456,7 +473,7 @@ int runBenchSolvers(const BenchArgs& a, const std::string& command) {
         Progress progress(name + " " + mode + (sets.size() > 1 ? " (" + set.label + ")" : ""), problems[s].size());
         for (std::size_t k = 0; k < problems[s].size(); ++k) {
           if (!warm || k == 0) solver->resetWarmStart();
-          const qp::QpResult& r = solver->solve(problems[s][k].problem);
+          const qp::QpResult& r = solver->solve(problems[s][k].problem, warm && k > 0 ? hints[k] : qp::QpDataChange{});
           pass.solves.push_back({r.status, r.residuals, r.relative_residuals, r.objective, r.solve_time_s, r.iterations});
           progress.update(k + 1);
         }
@@ -513,10 +530,13 @@ void addBenchCommands(CLI::App& app, int& exit_code) {
           },
           "N >= 0", "limit"));
   solvers->add_flag("--json", args.json, "Print the results as one JSON object");
+  solvers->add_flag("--no-hints", args.no_hints,
+                    "Warm pass without the controllers' change hints (H/A unchanged or changed)");
   solvers->callback([&exit_code] {
     std::string command = "telewalk bench solvers --problems " + args.problems;
     if (!args.solvers.empty()) command += " --solvers " + args.solvers;
     if (args.limit > 0) command += " --limit " + std::to_string(args.limit);
+    if (args.no_hints) command += " --no-hints";
     exit_code = runBenchSolvers(args, command);
   });
   addBenchBudgetCommand(*bench, exit_code);

@@ -145,9 +145,10 @@ const DcmControlOutput& DcmMpc::update(const DcmControlInput& in) {
   problem_.g[1] -= options_.zmp_increment_weight * u_prev_.y();
 
   // H is fixed after construction and A changes only with a rebuilt row: say so, so the solver
-  // neither compares nor copies them.
+  // neither compares nor copies them. After a rebuild (the rows of one or a few samples) the solver
+  // compares, so that it keeps the working-set rows that did not change ("Changed" would drop them all).
   const qp::QpDataChange change{qp::DataChange::Unchanged,
-                                row_rebuilds_ == rebuilds_before ? qp::DataChange::Unchanged : qp::DataChange::Changed};
+                                row_rebuilds_ == rebuilds_before ? qp::DataChange::Unchanged : qp::DataChange::Unknown};
   const qp::QpResult& res = solver_->solve(problem_, change);
   last_dcm_ = in.dcm_W;
   if (res.isSolutionUsable()) {

@@ -230,7 +230,7 @@ bool WalkingController::step(const io::RobotMeasurement& m, Eigen::Ref<Eigen::Ve
   const qp::QpResult& r = wbqp_.solve(ik_, s_ik_, ref_, dt_);
   const bool ok = r.isSolutionUsable();
   if (ok) {
-    model::integrateConfiguration(X_WB_ik_, s_ik_, r.x, dt_);
+    model::integrateConfiguration(X_WB_ik_, s_ik_, wbqp_.velocity(), dt_);
     s_ik_ = s_ik_.cwiseMax(s_lower_).cwiseMin(s_upper_);
     q_safe_ = s_ik_;
   } else {

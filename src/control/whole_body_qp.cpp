@@ -30,7 +30,7 @@ WholeBodyQpParams WholeBodyQpParams::fromConfig(const io::ConfigTable& t) {
                        "hand_weight_standing", "hand_weight_walking", "hand_blend_time_s", "torso_weight",
                        "torso_kw", "neck_weight", "neck_kw", "posture_weight", "posture_gain",
                        "regularization", "joint_position_limits", "limit_margin_rad", "velocity_limit_scale",
-                       "integral_limit"});
+                       "integral_limit", "eliminate_base"});
   WholeBodyQpParams p;
   // Gains are inverse time constants of first-order error dynamics: they must be positive, and a
   // gain above 1/dt would overshoot in one period (checked against the period where it is known).
@@ -56,6 +56,7 @@ WholeBodyQpParams WholeBodyQpParams::fromConfig(const io::ConfigTable& t) {
   p.limit_margin_rad = t.getDouble("limit_margin_rad", p.limit_margin_rad, Range{0, 0.2});
   p.velocity_limit_scale = t.getDouble("velocity_limit_scale", p.velocity_limit_scale, Range{0.01, 1.0});
   p.integral_limit = t.getDouble("integral_limit", p.integral_limit, Range::nonNegative());
+  p.eliminate_base = t.getBool("eliminate_base", p.eliminate_base);
   return p;
 }
 
@@ -68,12 +69,15 @@ Eigen::Vector3d orientationError(const Eigen::Matrix3d& R, const Eigen::Matrix3d
 WholeBodyQp::WholeBodyQp(const model::RobotDescription& robot, const WholeBodyQpParams& params,
                          std::unique_ptr<qp::QpSolver> solver)
     : model_(robot.model), frames_(robot.frames), params_(params), solver_(std::move(solver)),
-      n_(robot.model.nJoints()), nv_(robot.model.nv()) {
+      n_(robot.model.nJoints()), nv_(robot.model.nv()), nx_(params.eliminate_base ? n_ : nv_) {
   if (!solver_) throw std::invalid_argument("WholeBodyQp: no solver");
-  qp_.resize(nv_, kEqualities);
-  solver_->reserve(nv_, kEqualities);
+  qp_.resize(nx_, numEqualities());
+  solver_->reserve(nx_, numEqualities());
   J6_.resize(6, nv_);
-  WJ_.resize(6, nv_);
+  WJ_.resize(6, nx_);
+  Jr_.resize(6, nx_);
+  K_.setZero(6, n_);
+  nu_.setZero(nv_);
   J_com_.resize(3, nv_);
   posture_weight_.resize(n_);
   posture_gain_.resize(n_);
@@ -105,12 +109,27 @@ void WholeBodyQp::reset() {
   solver_->resetWarmStart();
 }
 
+void WholeBodyQp::reduceRows(const Eigen::Ref<const Eigen::MatrixXd>& J, const Eigen::Ref<const Eigen::VectorXd>& v) {
+  const Eigen::Index r = J.rows();
+  if (!params_.eliminate_base) {
+    Jr_.topRows(r) = J;
+    vr_.head(r) = v;
+    return;
+  }
+  // J nu = J_b (K s_dot + t) + J_s s_dot.
+  Jr_.topRows(r) = J.rightCols(n_);
+  Jr_.topRows(r).noalias() += J.leftCols<6>() * K_;
+  vr_.head(r) = v;
+  vr_.head(r).noalias() -= J.leftCols<6>() * t_;
+}
+
 void WholeBodyQp::addSoftTask(const Eigen::Ref<const Eigen::MatrixXd>& J, const Eigen::Ref<const Eigen::VectorXd>& v_star,
                               const Eigen::Ref<const Eigen::VectorXd>& weight) {
   const Eigen::Index r = J.rows();
-  WJ_.topRows(r).noalias() = weight.asDiagonal() * J;
-  qp_.H.noalias() += J.transpose() * WJ_.topRows(r);
-  qp_.g.noalias() -= WJ_.topRows(r).transpose() * v_star;
+  reduceRows(J, v_star);
+  WJ_.topRows(r).noalias() = weight.asDiagonal() * Jr_.topRows(r);
+  qp_.H.noalias() += Jr_.topRows(r).transpose() * WJ_.topRows(r);
+  qp_.g.noalias() -= WJ_.topRows(r).transpose() * vr_.head(r);
 }
 
 const qp::QpResult& WholeBodyQp::solve(const model::RobotData& data, const Eigen::Ref<const Eigen::VectorXd>& s,
@@ -119,23 +138,10 @@ const qp::QpResult& WholeBodyQp::solve(const model::RobotData& data, const Eigen
   auto integrate = [&](Eigen::Vector3d& acc, const Eigen::Vector3d& e) {
     acc = (acc + e * dt_s).cwiseMax(-ilim).cwiseMin(ilim);
   };
+  const bool elim = params_.eliminate_base;
+  const int js = elim ? 0 : 6;  // first joint column of the QP
 
-  qp_.H.setZero();
-  qp_.g.setZero();
-  // Postural task and regularisation on the joint block.
-  qp_.H.diagonal().setConstant(params_.regularization);
-  qp_.H.diagonal().tail(n_) += posture_weight_;
-  // s_dot* = -Ks (s - s_d): the cost -(s_dot*)' Lambda s_dot contributes g = -Lambda s_dot*.
-  qp_.g.tail(n_) = (posture_weight_.array() * posture_gain_.array() * (s - ref.posture).array()).matrix();
-
-  // Hard equalities: CoM (rows 0-2), left foot (3-8), right foot (9-14).
-  Eigen::Vector3d e_com = model::centerOfMass(data) - ref.com_position;
-  integrate(int_com_, e_com);
-  model::comJacobian(model_, data, J_com_);
-  qp_.A.topRows(3) = J_com_;
-  Eigen::Vector3d v_com = ref.com_velocity - params_.com_kp * e_com - params_.com_ki * int_com_;
-  qp_.lbA.head<3>() = v_com;
-  qp_.ubA.head<3>() = v_com;
+  // Feet first: with elimination the left foot's rows define v_B = K s_dot + t.
   const Eigen::Isometry3d* foot_ref[2] = {&ref.left_foot, &ref.right_foot};
   const Vector6d* foot_vel[2] = {&ref.left_foot_velocity, &ref.right_foot_velocity};
   const int foot_frame[2] = {frames_.left_sole, frames_.right_sole};
@@ -150,13 +156,48 @@ const qp::QpResult& WholeBodyQp::solve(const model::RobotData& data, const Eigen
     v.tail<3>() = v_ff.tail<3>() - kw * orientationError(X.linear(), X_ref.linear());
     return v;
   };
+  Vector6d v_foot[2];
   for (int f = 0; f < 2; ++f) {
-    const Vector6d v = poseTaskVelocity(foot_frame[f], *foot_ref[f], *foot_vel[f], params_.foot_kp, params_.foot_ki,
-                                        params_.foot_kw, int_foot_[f]);
+    v_foot[f] = poseTaskVelocity(foot_frame[f], *foot_ref[f], *foot_vel[f], params_.foot_kp, params_.foot_ki,
+                                 params_.foot_kw, int_foot_[f]);
+  }
+
+  qp_.H.setZero();
+  qp_.g.setZero();
+  if (elim) {
+    model::frameJacobian(model_, data, foot_frame[0], J6_);
+    base_lu_.compute(J6_.leftCols<6>());
+    K_ = base_lu_.solve(J6_.rightCols(n_));
+    K_ = -K_;
+    t_ = base_lu_.solve(v_foot[0]);
+    // eps/2 |nu|^2 = eps/2 (|K s_dot + t|^2 + |s_dot|^2).
+    qp_.H.noalias() = params_.regularization * K_.transpose() * K_;
+    qp_.H.diagonal().array() += params_.regularization;
+    qp_.g.noalias() = params_.regularization * K_.transpose() * t_;
+  } else {
+    qp_.H.diagonal().setConstant(params_.regularization);
+  }
+  // Postural task on the joint block. s_dot* = -Ks (s - s_d): the cost -(s_dot*)' Lambda s_dot
+  // contributes g = -Lambda s_dot*.
+  qp_.H.diagonal().segment(js, n_) += posture_weight_;
+  qp_.g.segment(js, n_) += (posture_weight_.array() * posture_gain_.array() * (s - ref.posture).array()).matrix();
+
+  // Hard equalities: CoM (rows 0-2), then the feet (3-8 left, 9-14 right; with elimination only
+  // the right foot, rows 3-8).
+  Eigen::Vector3d e_com = model::centerOfMass(data) - ref.com_position;
+  integrate(int_com_, e_com);
+  model::comJacobian(model_, data, J_com_);
+  Eigen::Vector3d v_com = ref.com_velocity - params_.com_kp * e_com - params_.com_ki * int_com_;
+  reduceRows(J_com_, v_com);
+  qp_.A.topRows(3) = Jr_.topRows(3);
+  qp_.lbA.head<3>() = vr_.head<3>();
+  qp_.ubA.head<3>() = vr_.head<3>();
+  for (int f = elim ? 1 : 0, row = 3; f < 2; ++f, row += 6) {
     model::frameJacobian(model_, data, foot_frame[f], J6_);
-    qp_.A.middleRows(3 + 6 * f, 6) = J6_;
-    qp_.lbA.segment<6>(3 + 6 * f) = v;
-    qp_.ubA.segment<6>(3 + 6 * f) = v;
+    reduceRows(J6_, v_foot[f]);
+    qp_.A.middleRows(row, 6) = Jr_;
+    qp_.lbA.segment<6>(row) = vr_;
+    qp_.ubA.segment<6>(row) = vr_;
   }
 
   // Soft tasks.
@@ -185,9 +226,12 @@ const qp::QpResult& WholeBodyQp::solve(const model::RobotData& data, const Eigen
     addSoftTask(J6_.bottomRows(3), w_star, weight);
   }
 
-  // Bounds: base free; joints within velocity limits and, over one period, within their range.
-  qp_.lb.head<6>().setConstant(-kInf);
-  qp_.ub.head<6>().setConstant(kInf);
+  // Bounds: base free (when it is a variable); joints within velocity limits and, over one period,
+  // within their range.
+  if (!elim) {
+    qp_.lb.head<6>().setConstant(-kInf);
+    qp_.ub.head<6>().setConstant(kInf);
+  }
   for (int j = 0; j < n_; ++j) {
     double lo = -v_max_[j], hi = v_max_[j];
     if (params_.joint_position_limits) {
@@ -196,10 +240,19 @@ const qp::QpResult& WholeBodyQp::solve(const model::RobotData& data, const Eigen
       // Far outside the range (more than v_max * dt): return towards it at the velocity limit.
       if (lo > hi) (s[j] > s_hi_[j] ? hi : lo) = (s[j] > s_hi_[j] ? lo : hi);
     }
-    qp_.lb[6 + j] = lo;
-    qp_.ub[6 + j] = hi;
+    qp_.lb[js + j] = lo;
+    qp_.ub[js + j] = hi;
   }
-  return solver_->solve(qp_);
+  // H and A are rebuilt every cycle: say so, so that the backend neither compares nor caches them.
+  const qp::QpResult& r = solver_->solve(qp_, {qp::DataChange::Changed, qp::DataChange::Changed});
+  if (elim) {
+    nu_.tail(n_) = r.x;
+    nu_.head<6>() = t_;
+    nu_.head<6>().noalias() += K_ * r.x;
+  } else {
+    nu_ = r.x;
+  }
+  return r;
 }
 
 }  // namespace telewalk::control

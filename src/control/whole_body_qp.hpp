@@ -11,10 +11,20 @@
 // s_dot* = -Ks (s - s_d). Task velocities follow the paper: v* = feed-forward - [Kp e_p + Ki int e_p;
 // K_w sk(R R*')^vee] with e_p = p - p*, sk(A) = (A - A')/2.
 //
+// Base elimination (eliminate_base, the default): the left-sole rows J_Fl = [B S] (B the 6 x 6 base
+// block, [I -[p_F - p_B]x; 0 I] in the mixed representation, so always invertible) give
+// v_B = K s_dot + t with K = -B^-1 S, t = B^-1 v*_Fl. Substituted into every task, the QP is over
+// s_dot alone: n = nJoints (26 for the iCub) instead of nv = 32, and 9 equalities (CoM, right foot)
+// instead of 15. It has the same minimizer (the left-foot rows are hard equalities either way; in
+// double support or single support alike, the right foot's 6 rows stay as equalities on s_dot), and
+// velocity() returns the full nu. The dense solver's work goes as n^3 and n q^2, so this is ~2x.
+// With eliminate_base = false the QP is the one above over nu (for comparisons and other backends).
+//
 // The problem is built in place in a preallocated qp::QpProblem each cycle and solved by whichever
 // backend the solver object is; nothing allocates per cycle (with the active-set backend).
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <Eigen/LU>
 #include <memory>
 
 #include "model/kinematics.hpp"
@@ -46,6 +56,8 @@ struct WholeBodyQpParams {
   double limit_margin_rad = 0.01;      ///< keep this far inside the URDF limits
   double velocity_limit_scale = 0.9;   ///< share of the URDF velocity limits allowed
   double integral_limit = 0.05;        ///< anti-windup: |integral of e_p| per axis [m s]
+  /// Eliminate the 6 base velocities with the left-foot equality (QP over s_dot; same solution).
+  bool eliminate_base = true;
 
   static WholeBodyQpParams fromConfig(const io::ConfigTable& table);
 };
@@ -66,15 +78,20 @@ struct WholeBodyQpReferences {
 
 class WholeBodyQp {
  public:
-  /// @param solver backend; reserved here for (nv, 15).
+  /// @param solver backend; reserved here for (numVariables(), numEqualities()).
   WholeBodyQp(const model::RobotDescription& robot, const WholeBodyQpParams& params,
               std::unique_ptr<qp::QpSolver> solver);
 
   /// Builds and solves the QP at the kinematics in `data` (forwardKinematics already called at the
-  /// IK state, base pose included, joints s) for one period dt_s. Returns the solver's result; the
-  /// solution nu is in result().x only if result().isSolutionUsable(). Does not allocate.
+  /// IK state, base pose included, joints s) for one period dt_s. Returns the solver's result of
+  /// problem() (with eliminate_base its x is s_dot only); the velocity nu (size nv) is velocity(),
+  /// usable only if result().isSolutionUsable(). Does not allocate.
   const qp::QpResult& solve(const model::RobotData& data, const Eigen::Ref<const Eigen::VectorXd>& s,
                             const WholeBodyQpReferences& ref, double dt_s);
+
+  /// nu = (v_B, omega_B, s_dot) of the last solve (size nv): result().x, with the base part
+  /// recovered from the left-foot equality when the base was eliminated.
+  const Eigen::VectorXd& velocity() const { return nu_; }
 
   /// Resets integral terms, hand-weight blending and the solver's warm start.
   void reset();
@@ -84,7 +101,11 @@ class WholeBodyQp {
   qp::QpSolver& solver() { return *solver_; }
   const WholeBodyQpParams& params() const { return params_; }
   int nv() const { return nv_; }
-  static constexpr int kEqualities = 15;  ///< CoM 3 + feet 6 + 6
+  static constexpr int kEqualities = 15;         ///< over nu: CoM 3 + feet 6 + 6
+  static constexpr int kReducedEqualities = 9;   ///< base eliminated: CoM 3 + right foot 6
+  /// QP size: nJoints and 9 with eliminate_base, else nv and 15.
+  int numVariables() const { return nx_; }
+  int numEqualities() const { return params_.eliminate_base ? kReducedEqualities : kEqualities; }
   double handBlend() const { return hand_blend_; }
   /// Which soft tasks exist for this robot: a task needs its frame and a joint group of its role
   /// (hands: "arm", head: "neck", torso: "torso").
@@ -97,14 +118,22 @@ class WholeBodyQp {
  private:
   void addSoftTask(const Eigen::Ref<const Eigen::MatrixXd>& J, const Eigen::Ref<const Eigen::VectorXd>& v_star,
                    const Eigen::Ref<const Eigen::VectorXd>& weight);
+  // Rows J (r x nv) nu = v as rows over the QP variables: Jr_ (r x nx), vr_ (r).
+  void reduceRows(const Eigen::Ref<const Eigen::MatrixXd>& J, const Eigen::Ref<const Eigen::VectorXd>& v);
 
   const model::RobotModel& model_;
   model::RobotFrames frames_;
   WholeBodyQpParams params_;
   std::unique_ptr<qp::QpSolver> solver_;
-  int n_, nv_;
+  int n_, nv_, nx_;                         // joints, velocities, QP variables
   qp::QpProblem qp_;
-  Eigen::MatrixXd J6_, WJ_;                 // 6 x nv scratch
+  Eigen::MatrixXd J6_;                      // 6 x nv scratch
+  Eigen::MatrixXd WJ_, Jr_;                 // 6 x nx scratch
+  Eigen::Matrix<double, 6, 1> vr_;
+  Eigen::MatrixXd K_;                       // 6 x n: v_B = K s_dot + t (eliminated base)
+  Vector6d t_ = Vector6d::Zero();
+  Eigen::PartialPivLU<Eigen::Matrix<double, 6, 6>> base_lu_;
+  Eigen::VectorXd nu_;                      // nv
   Eigen::MatrixXd J_com_;                   // 3 x nv
   Eigen::VectorXd posture_weight_, posture_gain_, s_lo_, s_hi_, v_max_;
   Eigen::Vector3d int_com_ = Eigen::Vector3d::Zero();

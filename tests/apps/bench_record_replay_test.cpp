@@ -61,9 +61,10 @@ void filesRoundTripExactlyAndResolveToTheRecordedSolution() {
     const qp::RecordedQp q = qp::readQpFile(files[k]);
     SCOPED_TRACE(files[k]);
     ASSERT_EQ(q.problem.validate(), "");
-    EXPECT_EQ(q.problem.numVariables(), 32);
-    EXPECT_EQ(q.problem.numConstraints(), 15);  // no general row came back as a bound
-    EXPECT_EQ(q.recorded_general_rows, 15);
+    // The whole-body QP with the base eliminated: 26 joint velocities, CoM 3 + right foot 6 rows.
+    EXPECT_EQ(q.problem.numVariables(), 26);
+    EXPECT_EQ(q.problem.numConstraints(), 9);  // no general row came back as a bound
+    EXPECT_EQ(q.recorded_general_rows, 9);
     EXPECT_TRUE(sameValues(q.problem.H, Eigen::MatrixXd(q.problem.H.transpose())));  // exactly symmetric: read as is
     ASSERT_TRUE(q.has_solution);
     EXPECT_EQ(q.status, qp::QpStatus::Solved);

@@ -31,7 +31,7 @@ struct Fixture {
       model::forwardKinematics(robot.model, data, X_WB, s);
       const auto& r = qp.solve(data, s, ref, dt);
       if (!r.isSolutionUsable()) return false;
-      model::integrateConfiguration(X_WB, s, r.x, dt);
+      model::integrateConfiguration(X_WB, s, qp.velocity(), dt);
     }
     model::forwardKinematics(robot.model, data, X_WB, s);
     return true;

@@ -16,10 +16,42 @@ TEST(WholeBodyQp, AtRestTheSolutionIsZero) {
   model::forwardKinematics(f.robot.model, f.data, f.X_WB, f.s);
   const auto& r = qp.solve(f.data, f.s, f.ref, 0.01);
   ASSERT_TRUE(r.isSolutionUsable()) << r.message;
-  EXPECT_LT(r.x.cwiseAbs().maxCoeff(), 1e-9);
+  EXPECT_LT(qp.velocity().cwiseAbs().maxCoeff(), 1e-9);
+  EXPECT_EQ(qp.velocity().size(), 32);
   EXPECT_LT(r.residuals.primal, 1e-9);
-  EXPECT_EQ(qp.problem().numConstraints(), 15);
-  EXPECT_EQ(qp.problem().numVariables(), 32);
+  // The base is eliminated with the left-foot rows: the QP is over the 26 joint velocities.
+  EXPECT_EQ(qp.problem().numConstraints(), 9);
+  EXPECT_EQ(qp.problem().numVariables(), 26);
+}
+
+// The QP over s_dot (base eliminated) and the QP over nu give the same nu, to 1e-8, along a motion
+// that moves the CoM, drives a hand into the joint limits (active bounds) and walks a foot.
+TEST(WholeBodyQp, EliminatedBaseGivesTheSameVelocitiesAsTheFullQp) {
+  Fixture f;
+  WholeBodyQpParams full_params;
+  full_params.eliminate_base = false;
+  WholeBodyQp reduced(f.robot, {}, qp::makeSolver("active-set"));
+  WholeBodyQp full(f.robot, full_params, qp::makeSolver("active-set"));
+  EXPECT_EQ(full.problem().numVariables(), 32);
+  EXPECT_EQ(full.problem().numConstraints(), 15);
+  f.ref.com_position += Eigen::Vector3d(0.03, -0.02, -0.01);
+  f.ref.right_hand.translation() += Eigen::Vector3d(0.0, -1.0, 0.3);  // unreachable: arm into its limits
+  f.ref.left_foot_velocity << 0.05, 0.0, 0.02, 0.0, 0.1, 0.0;         // a moving left foot
+  f.ref.walking = true;
+  int with_active_bounds = 0;
+  for (int k = 0; k < 150; ++k) {
+    SCOPED_TRACE(k);
+    model::forwardKinematics(f.robot.model, f.data, f.X_WB, f.s);
+    const auto& rr = reduced.solve(f.data, f.s, f.ref, 0.01);
+    const auto& rf = full.solve(f.data, f.s, f.ref, 0.01);
+    ASSERT_TRUE(rr.isSolutionUsable()) << rr.message;
+    ASSERT_TRUE(rf.isSolutionUsable()) << rf.message;
+    const double scale = std::max(1.0, full.velocity().cwiseAbs().maxCoeff());
+    ASSERT_LT((reduced.velocity() - full.velocity()).cwiseAbs().maxCoeff(), 1e-8 * scale);
+    if (rr.summary.active_constraints > reduced.numEqualities()) ++with_active_bounds;
+    model::integrateConfiguration(f.X_WB, f.s, full.velocity(), 0.01);
+  }
+  EXPECT_GT(with_active_bounds, 20);  // the comparison covered solves with active joint bounds
 }
 
 TEST(WholeBodyQp, CoMMovesFeetStayHandsFollow) {
