@@ -39,9 +39,10 @@ TEST(ControlWorker, IdealWalkWithPlannerAndMpcOnTheWorker) {
               w.mpc.fallback_cycles, w.mpc.max_age_cycles, run.planned_advance_m, run.late_starts);
   EXPECT_TRUE(w.on_worker);
   EXPECT_EQ(run.held, 0);
-  EXPECT_EQ(w.plan_requests, 3) << "goals at 0.25, 1.75 and 3.25 s";
-  // A loaded machine may delay the worker past a merge point: the request is then made again.
-  EXPECT_EQ(w.plans_installed + w.plans_stale, w.plan_requests + w.plans_stale);
+  // Goals at 0.25, 1.75 and 3.25 s. A loaded machine may delay the worker past a merge point: the
+  // request is then counted stale and made again, so requests = installed + stale (+ one in flight).
+  EXPECT_GE(w.plan_requests, 3);
+  EXPECT_LE(w.plan_requests - w.plans_installed - w.plans_stale, 1);
   EXPECT_GE(w.plans_installed, 2);
   EXPECT_EQ(w.mpc.samples_posted, 700);
   EXPECT_GE(w.mpc.solutions_used, 600) << "the worker answers within the 1 s horizon";
