@@ -52,7 +52,9 @@ TEST(RobotGeometry, CoMHeightOverrideFarFromTheModelWarns) {
     EXPECT_NEAR(o.layers.trajectory.dcm.com_height, h, 1e-6);  // the config wins
     const bool far = std::abs(h - robot.derived.com_height_m) > 0.05 * robot.derived.com_height_m;
     ASSERT_EQ(o.layers.trajectory.warnings.size(), far ? 1u : 0u) << h;
-    if (far) EXPECT_NE(o.layers.trajectory.warnings[0].find("[dcm] com_height = 0.513 m overrides"), std::string::npos);
+    if (far) {
+      EXPECT_NE(o.layers.trajectory.warnings[0].find("[dcm] com_height = 0.513 m overrides"), std::string::npos);
+    }
   }
 }
 
