@@ -140,8 +140,12 @@ void DcmMpc::takeSample(const DcmControlInput& in, MpcSample& sample) {
       plan.supportPolygonAt(t, plan.options().feet.zmp_box, loop_polygons_[k]);
       loop_keys_[k] = key;
     }
-    sample.polygons[k] = loop_polygons_[k];
-    sample.keys[k] = loop_keys_[k];
+    // A sample slot keeps its polygons between uses (the loop's own sample, or a triple-buffer slot):
+    // copied only when the slot's key for k is not the current one.
+    if (sample.keys[k] != loop_keys_[k]) {
+      sample.polygons[k] = loop_polygons_[k];
+      sample.keys[k] = loop_keys_[k];
+    }
     const Eigen::Vector2d ref = plan.dcmAt(in.t_s + (k + 1) * dT).dcm;
     sample.ref_x[k] = ref.x();
     sample.ref_y[k] = ref.y();
