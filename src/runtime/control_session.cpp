@@ -7,7 +7,8 @@
 
 namespace telewalk::runtime {
 
-ControlSession::ControlSession(SimulatedRobotConfig& cfg, const RobotConnection& connection) : robot_(cfg.robot) {
+ControlSession::ControlSession(SimulatedRobotConfig& cfg, const RobotConnection& connection)
+    : robot_(cfg.robot), worker_thread_(cfg.worker_thread), worker_options_(cfg.worker) {
   start_summary_.solver = std::string(cfg.solver->name());
   start_summary_.period_s = cfg.period_s;
   start_summary_.robot = robot_.name;
@@ -47,6 +48,21 @@ ControlSession::ControlSession(SimulatedRobotConfig& cfg, const RobotConnection&
 }
 
 ControlSession::~ControlSession() = default;
+
+void ControlSession::startThreads(bool realtime, WalkSummary& summary) {
+  // The loop's thread as on the robot: FIFO, pinned, memory locked (each reported).
+  realtime_ = std::make_unique<ScopedRealTime>(realtime);
+  summary.realtime_settings = realtime_->summary();
+  // The robot computer's second core: replanning and the MPC's QP off the loop.
+  worker_ = startControlWorker(worker_thread_, worker_options_, realtime, *controller_);
+  summary.worker_thread = worker_ != nullptr;
+  if (worker_) summary.worker_settings = worker_->realtimeSummary();
+}
+
+void ControlSession::stopWorker(WalkSummary& summary) {
+  worker_.reset();  // joined: its counters are final
+  summary.worker = controller_->workerStats();
+}
 
 Eigen::Isometry3d ControlSession::trueBasePose() const {
   if (plant_) return plant_->trueBasePose();

@@ -10,6 +10,8 @@
 #include "control/walking_controller.hpp"
 #include "io/robot_interface.hpp"
 #include "io/robot_link.hpp"
+#include "runtime/control_worker.hpp"
+#include "runtime/realtime.hpp"
 #include "runtime/robot_connection.hpp"
 #include "runtime/run_recorder.hpp"
 #include "sim/simbody_plant.hpp"
@@ -50,6 +52,14 @@ class ControlSession {
   /// A summary with what the set-up decided: solver, period, robot, CoM height, warnings.
   WalkSummary startSummary() const { return start_summary_; }
 
+  /// The robot computer's arrangement for the run, from the calling (loop) thread: its real-time
+  /// settings when `realtime` (runtime/realtime.hpp), and the worker thread when the config asks for
+  /// one ([runtime] worker_thread); what was applied goes into `summary`. The settings are undone
+  /// when the session ends.
+  void startThreads(bool realtime, WalkSummary& summary);
+  /// Joins the worker, if any, and puts its final counters into `summary`.
+  void stopWorker(WalkSummary& summary);
+
  private:
   model::RobotDescription& robot_;
   std::unique_ptr<sim::SimbodyPlant> plant_;
@@ -59,6 +69,10 @@ class ControlSession {
   io::RobotMeasurement m_;
   Eigen::Isometry3d X_WB0_ = Eigen::Isometry3d::Identity();
   WalkSummary start_summary_;
+  bool worker_thread_ = false;
+  ControlWorkerOptions worker_options_;
+  std::unique_ptr<ScopedRealTime> realtime_;  // before worker_: the worker stops first
+  std::unique_ptr<ControlWorker> worker_;
 };
 
 /// Counts a remote robot's silence in a run: lost() is true once it lasted give_up_s (and marks the

@@ -19,8 +19,6 @@
 #include "io/robot_state_link.hpp"
 #include "model/kinematics.hpp"
 #include "runtime/control_session.hpp"
-#include "runtime/control_worker.hpp"
-#include "runtime/realtime.hpp"
 #include "teleop/operator_source.hpp"
 #include "teleop/treadmill_app.hpp"
 #include "teleop/vr_retargeting.hpp"
@@ -239,13 +237,8 @@ RobotRunSummary runRobot(const RobotRunOptions& options) {
   long n_speed = 0;
   std::vector<Eigen::Vector2d> base_xy(static_cast<std::size_t>(std::max(1.0, std::round(1.0 / period))),
                                        Eigen::Vector2d::Zero());  // the last second of base positions
-  // The loop's thread as on the robot: FIFO, pinned, memory locked (each reported), undone at the end.
-  const ScopedRealTime realtime(options.realtime);
-  summary.realtime_settings = realtime.summary();
-  // The robot computer's second core: replanning and the MPC's QP off the loop ([runtime] worker_thread).
-  std::unique_ptr<ControlWorker> worker = startControlWorker(cfg.worker_thread, cfg.worker, options.realtime, controller);
-  summary.worker_thread = worker != nullptr;
-  if (worker) summary.worker_settings = worker->realtimeSummary();
+  // The loop's real-time settings and the worker thread, as configured (undone with the session).
+  session.startThreads(options.realtime, summary);
   for (int k = 0; k < max_cycles; ++k) {
     // Real time: the operator is a person on a treadmill, not a simulation.
     // In process the plant integrates at once, so the loop sleeps; a remote robot paces read().
@@ -375,8 +368,7 @@ RobotRunSummary runRobot(const RobotRunOptions& options) {
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
   if (state_pub) out.states_published = state_pub->published();
-  worker.reset();  // joined: its counters are final
-  summary.worker = controller.workerStats();
+  session.stopWorker(summary);
   summary.simulated_s = session.simulatedSeconds();
   summary.real_time_factor = session.realTimeFactor();
   rec.finish(summary);

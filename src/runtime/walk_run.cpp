@@ -17,8 +17,6 @@
 #include "runtime/run_recorder.hpp"
 #include "runtime/live_view.hpp"
 #include "runtime/control_session.hpp"
-#include "runtime/control_worker.hpp"
-#include "runtime/realtime.hpp"
 #include "solvers/qp_recording.hpp"
 
 namespace telewalk::runtime {
@@ -163,13 +161,8 @@ WalkSummary runWalk(const WalkRunOptions& options) {
   const control::OperatorTargets home = controller.homeTargets();
 
   RobotLossGuard loss(options.connection, summary);
-  // The loop's thread as on the robot: FIFO, pinned, memory locked (each reported), undone at the end.
-  const ScopedRealTime realtime(options.realtime);
-  summary.realtime_settings = realtime.summary();
-  // The robot computer's second core: replanning and the MPC's QP off the loop ([runtime] worker_thread).
-  std::unique_ptr<ControlWorker> worker = startControlWorker(cfg.worker_thread, cfg.worker, options.realtime, controller);
-  summary.worker_thread = worker != nullptr;
-  if (worker) summary.worker_settings = worker->realtimeSummary();
+  // The loop's real-time settings and the worker thread, as configured (undone with the session).
+  session.startThreads(options.realtime, summary);
   for (int k = 0; k < max_cycles; ++k) {
     if (!session.read()) {
       // The robot is silent (remote only): hold (no step, no new references) until it is back.
@@ -267,8 +260,7 @@ WalkSummary runWalk(const WalkRunOptions& options) {
       break;
     }
   }
-  worker.reset();  // joined: its counters are final
-  summary.worker = controller.workerStats();
+  session.stopWorker(summary);
   summary.simulated_s = session.simulatedSeconds();
   summary.real_time_factor = session.realTimeFactor();
   rec.finish(summary);
