@@ -50,11 +50,13 @@ ControlSession::ControlSession(SimulatedRobotConfig& cfg, const RobotConnection&
 ControlSession::~ControlSession() = default;
 
 void ControlSession::startThreads(bool realtime, WalkSummary& summary) {
+  // The CPUs before the loop's thread is pinned to the first: the worker takes the second.
+  const std::vector<int> cpus = currentAffinity();
   // The loop's thread as on the robot: FIFO, pinned, memory locked (each reported).
   realtime_ = std::make_unique<ScopedRealTime>(realtime);
   summary.realtime_settings = realtime_->summary();
   // The robot computer's second core: replanning and the MPC's QP off the loop.
-  worker_ = startControlWorker(worker_thread_, worker_options_, realtime, *controller_);
+  worker_ = startControlWorker(worker_thread_, worker_options_, realtime, cpus, *controller_);
   summary.worker_thread = worker_ != nullptr;
   if (worker_) summary.worker_settings = worker_->realtimeSummary();
 }

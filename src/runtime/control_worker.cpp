@@ -34,10 +34,9 @@ void ControlWorker::run(ControlWorkerOptions options) {
 }
 
 std::unique_ptr<ControlWorker> startControlWorker(bool on, ControlWorkerOptions options, bool realtime,
-                                                  control::WalkingController& controller) {
+                                                  const std::vector<int>& cpus, control::WalkingController& controller) {
   if (!on) return nullptr;
   if (realtime) {
-    const std::vector<int> cpus = currentAffinity();
     options.apply_thread_settings = true;
     options.thread_settings.fifo = true;
     options.thread_settings.cpu = cpus.size() > 1 ? cpus[1] : (cpus.empty() ? -1 : cpus.front());

@@ -9,6 +9,7 @@
 #include <string>
 #include <memory>
 #include <thread>
+#include <vector>
 
 #include "control/walking_controller.hpp"
 #include "io/json_writer.hpp"
@@ -50,9 +51,10 @@ class ControlWorker {
 };
 
 /// The runners' worker (`[runtime] worker_thread`): null when `on` is false. With `realtime` (the
-/// loop pinned to its first CPU at FIFO 80), the worker goes to the next allowed CPU at FIFO 70.
+/// loop pinned to the first of `cpus` at FIFO 80), the worker goes to the second at FIFO 70. `cpus`:
+/// the CPUs the process may use, read before the loop's thread was pinned.
 std::unique_ptr<ControlWorker> startControlWorker(bool on, ControlWorkerOptions options, bool realtime,
-                                                  control::WalkingController& controller);
+                                                  const std::vector<int>& cpus, control::WalkingController& controller);
 
 /// "plans 5/5 installed (0 stale, longest 51 us); MPC 1499 of 1500 cycles from the worker, 1 on the
 /// fallback, oldest 3 cycles".

@@ -83,6 +83,28 @@ TEST(ControlWorker, StopsCleanlyAndReportsItsSettings) {
   EXPECT_GE(worker.jobs(), 1);
 }
 
+TEST(ControlWorker, WithRealTimeTheWorkerTakesTheSecondCpuOfTheProcess) {
+  // The runners read the process's CPUs before pinning the loop's thread to the first one; the
+  // worker must not land on the loop's CPU (at FIFO 70 under the loop's 80 it would starve there).
+  const auto robot = model::RobotDescription::load(TELEWALK_SOURCE_DIR "/models/icub/robot.toml");
+  const auto cfg = io::ConfigFile::load(TELEWALK_SOURCE_DIR "/config/walk.toml");
+  control::WalkingController ctl(robot, control::WalkingControllerOptions::fromConfig(cfg.root(), robot),
+                                 qp::makeSolver("active-set"));
+  io::RobotMeasurement m;
+  m.joint_positions = robot.home_posture;
+  m.joint_velocities = Eigen::VectorXd::Zero(robot.model.nJoints());
+  m.left_foot_wrench << 0, 0, 160, 0, 0, 0;
+  m.right_foot_wrench = m.left_foot_wrench;
+  ctl.reset(m);
+  const std::vector<int> cpus = currentAffinity();
+  ASSERT_GE(cpus.size(), 2u) << "this machine has 2 cores";
+  const auto worker = startControlWorker(true, {}, true, cpus, ctl);
+  ASSERT_NE(worker, nullptr);
+  EXPECT_NE(worker->realtimeSummary().find("CPU " + std::to_string(cpus[1])), std::string::npos)
+      << worker->realtimeSummary();
+  EXPECT_EQ(startControlWorker(false, {}, true, cpus, ctl), nullptr);
+}
+
 TEST(ControlWorker, RuntimeTableIsValidatedAtLoad) {
   std::ifstream in(TELEWALK_SOURCE_DIR "/config/walk_short.toml");
   std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
