@@ -14,7 +14,7 @@ endfunction()
 # (unit: fast, also run under the sanitizers; cli: runs the telewalk binary; slow; alloc: counts heap
 # allocations, not under ASan).
 function(telewalk_add_test)
-  cmake_parse_arguments(T "SIMBODY" "NAME" "SOURCES;LIBS;LABELS" ${ARGN})
+  cmake_parse_arguments(T "SIMBODY;SERIAL" "NAME" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${T_NAME} ${T_SOURCES})
   target_link_libraries(${T_NAME} PRIVATE ${T_LIBS} GTest::gtest_main GTest::gmock)
   target_compile_definitions(${T_NAME} PRIVATE TELEWALK_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
@@ -31,6 +31,10 @@ function(telewalk_add_test)
   if("unit" IN_LIST T_LABELS)
     set_property(GLOBAL APPEND PROPERTY TELEWALK_UNIT_TESTS ${T_NAME})
   endif()
+  set(_serial FALSE)
+  if(T_SERIAL)
+    set(_serial TRUE)  # nothing else runs beside it (a closed loop whose outcome depends on load)
+  endif()
   gtest_discover_tests(${T_NAME} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
-                       PROPERTIES LABELS "${T_LABELS}" DISCOVERY_TIMEOUT 60)
+                       PROPERTIES LABELS "${T_LABELS}" RUN_SERIAL ${_serial} DISCOVERY_TIMEOUT 60)
 endfunction()

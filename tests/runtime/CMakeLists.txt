@@ -1,6 +1,8 @@
 # The runtime as a library: scripted walks on the simulated robots.
 telewalk_add_test(NAME runtime_walk_test SOURCES walk_test.cpp LIBS telewalk_runtime telewalk_test_support LABELS slow)
 add_dependencies(runtime_walk_test telewalk)
+# Issue 16: the short walk with the planner and the MPC on a worker thread (about 10 s, serial).
+telewalk_add_test(NAME runtime_worker_walk_test SOURCES worker_walk_test.cpp LIBS telewalk_runtime LABELS slow SERIAL)
 # Issue 11: the same walk configs on the realistic (mesh-only) iCub, the ergoCub-class robot and the
 # iCub, full scripted walks included (about 3-4 minutes in all).
 telewalk_add_test(NAME runtime_robot_walk_test SOURCES robot_walk_test.cpp LIBS telewalk_runtime telewalk_test_support LABELS slow)
