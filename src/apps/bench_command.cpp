@@ -17,6 +17,12 @@
 // changes), else H Changed and A Unknown (the backend compares A row by row and keeps the working-set
 // rows that did not change, as after the MPC's row rebuilds). The equality is decided from the files
 // before the timed solves. --no-hints replays without them (Unknown: the backend compares).
+// --repeat R solves every problem R times and keeps the fastest time: R solver objects in lockstep, each
+// given the same sequence, so each of the R solves of a problem starts from the same warm-start state
+// (checked: their statuses, iterations and objectives must agree). The spread it removes is the
+// machine's, not the solver's: before the passes the bench measures how often the CPU it runs on is taken
+// away (gaps in a spinning clock read), printed as "machine interruptions", and the single-shot
+// percentiles are reported beside the fastest-of-R ones.
 // Exit code 0 when every file was read (whatever the statuses), 2 on bad input.
 #include <fmt/format.h>
 #include <unistd.h>
@@ -28,6 +34,7 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <memory>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -46,13 +53,15 @@ namespace {
 struct SolveRecord {
   qp::QpStatus status = qp::QpStatus::NotSolved;
   qp::QpResiduals residuals, relative;
-  double objective = 0, time_s = 0;
+  double objective = 0, time_s = 0;  // time_s: the fastest of --repeat solves
+  double first_time_s = 0;            // the first solve's time (single shot)
   int iterations = 0;
 };
 
 struct Pass {
   std::string solver, mode;  // mode: "cold" or "warm"
   std::vector<SolveRecord> solves;
+  long repeat_mismatches = 0;  // problems whose --repeat solves disagreed (status, iterations, objective)
 };
 
 struct Stat {
@@ -79,6 +88,7 @@ struct PassSummary {
   Stat primal, dual, gap, objective_error;
   double iterations_median = 0, iterations_max = 0;
   double p50_us = 0, p90_us = 0, p99_us = 0, max_us = 0;
+  double single_p50_us = 0, single_p99_us = 0;  // of the first solve of each problem
   long success_default = 0, success_high = 0;  // profiles 1e-6 and 1e-9
   double sgm_us = 0;                           // shifted geometric mean, shift 10 us
   std::vector<std::pair<std::string, long>> failures;  // status -> count
@@ -140,7 +150,51 @@ struct BenchArgs {
   bool json = false;
   bool no_hints = false;
   long limit = 0;
+  int repeat = 1;
 };
+
+// How often the OS takes the CPU away from this thread: spin on the clock for `duration_s` and count
+// the gaps between consecutive reads longer than `threshold_us` (a timer interrupt, a hypervisor exit,
+// another process). A solve of d us is hit with a probability of about rate * d.
+struct MachineInterruptions {
+  double seconds = 0, threshold_us = 5;
+  long count = 0;
+  double per_s = 0, median_us = 0, p99_us = 0, stolen_fraction = 0;
+};
+
+MachineInterruptions measureInterruptions(double duration_s, double threshold_us = 5.0) {
+  using Clock = std::chrono::steady_clock;
+  MachineInterruptions m;
+  m.threshold_us = threshold_us;
+  std::vector<double> gaps;
+  gaps.reserve(200000);
+  const auto t0 = Clock::now();
+  auto prev = t0;
+  double stolen_us = 0;
+  for (;;) {
+    const auto t = Clock::now();
+    const double d = std::chrono::duration<double, std::micro>(t - prev).count();
+    prev = t;
+    if (d > threshold_us) {
+      if (gaps.size() < gaps.capacity()) gaps.push_back(d);
+      stolen_us += d;
+    }
+    if (std::chrono::duration<double>(t - t0).count() >= duration_s) break;
+  }
+  m.seconds = std::chrono::duration<double>(prev - t0).count();
+  m.count = static_cast<long>(gaps.size());
+  m.per_s = m.seconds > 0 ? static_cast<double>(m.count) / m.seconds : 0;
+  m.median_us = gaps.empty() ? 0 : quantile(gaps, 0.5);
+  m.p99_us = gaps.empty() ? 0 : quantile(gaps, 0.99);
+  m.stolen_fraction = m.seconds > 0 ? stolen_us * 1e-6 / m.seconds : 0;
+  return m;
+}
+
+std::string interruptionsText(const MachineInterruptions& m) {
+  return fmt::format("{:.0f} per s of {:.0f} us median (p99 {:.0f} us), {:.1f} % of the CPU; a gap > {:.0f} us in a "
+                     "spinning clock read, {:.1f} s measured on this thread",
+                     m.per_s, m.median_us, m.p99_us, 100.0 * m.stolen_fraction, m.threshold_us, m.seconds);
+}
 
 double accuracy(const SolveRecord& r) {
   return std::max({r.residuals.primal, r.residuals.dual, r.residuals.gap});
@@ -165,9 +219,10 @@ std::vector<PassSummary> summarize(const std::vector<Pass>& passes, std::size_t 
     s.solver = p.solver;
     s.mode = p.mode;
     s.problems = static_cast<long>(n_problems);
-    std::vector<double> pr, du, ga, oe, it, t;
+    std::vector<double> pr, du, ga, oe, it, t, t1;
     for (std::size_t k = 0; k < n_problems; ++k) {
       const auto& r = p.solves[k];
+      t1.push_back(r.first_time_s * 1e6);
       pr.push_back(r.residuals.primal);
       du.push_back(r.residuals.dual);
       ga.push_back(r.residuals.gap);
@@ -199,6 +254,8 @@ std::vector<PassSummary> summarize(const std::vector<Pass>& passes, std::size_t 
     s.p90_us = quantile(t, 0.9);
     s.p99_us = quantile(t, 0.99);
     s.max_us = t.empty() ? 0 : *std::max_element(t.begin(), t.end());
+    s.single_p50_us = quantile(t1, 0.5);
+    s.single_p99_us = quantile(t1, 0.99);
     s.sgm_us = n_problems > 0 ? std::exp(s.sgm_us / static_cast<double>(n_problems)) - kSgmShiftUs : 0.0;
     out.push_back(std::move(s));
   }
@@ -240,9 +297,18 @@ struct BenchSet {
 struct Environment {
   std::string cpu;
   std::vector<std::pair<std::string, std::string>> libraries;  // backend -> library version
+  int repeat = 1;
+  MachineInterruptions interruptions;
 };
 
-void printText(const BenchSet& set) {
+std::string timesText(const Environment& env) {
+  return env.repeat > 1 ? fmt::format("solve times: the fastest of {} lockstep solves of each problem (single-shot "
+                                      "percentiles on the line below each table)",
+                                      env.repeat)
+                        : std::string("solve times: one solve of each problem (single shot)");
+}
+
+void printText(const BenchSet& set, const Environment& env) {
   const auto& sums = set.sums;
   fmt::print("bench solvers: {} problems from {} ({})\n", sums.empty() ? 0 : sums.front().problems, set.folder, set.label);
   fmt::print("{:<12} {:<5} {:>9} {:>13} {:>8} {:>17} {:>17} {:>17} {:>17} {:>9} {:>9} {:>9} {:>9} {:>9}  {}\n",
@@ -255,6 +321,12 @@ void printText(const BenchSet& set) {
                sci(s.dual.worst) + "/" + sci(s.dual.median), sci(s.gap.worst) + "/" + sci(s.gap.median),
                sci(s.objective_error.worst) + "/" + sci(s.objective_error.median), s.iterations_median, us(s.p50_us),
                us(s.p90_us), us(s.p99_us), us(s.max_us), failuresText(s));
+  }
+  if (env.repeat > 1) {
+    for (std::size_t k = 0; k < sums.size(); ++k)
+      fmt::print("  {} {}: single shot p50 {} us, p99 {} us; the {} solves of a problem disagreed on {} of {}\n",
+                 sums[k].solver, sums[k].mode, us(sums[k].single_p50_us), us(sums[k].single_p99_us), env.repeat,
+                 set.passes[k].repeat_mismatches, sums[k].problems);
   }
 }
 
@@ -269,6 +341,16 @@ void writeJson(const std::vector<BenchSet>& sets, const Environment& env) {
   };
   w.beginObject();
   w.field("cpu", env.cpu);
+  w.field("repeat", static_cast<long>(env.repeat));
+  w.key("machine_interruptions");
+  w.beginObject();
+  w.field("measured_s", env.interruptions.seconds);
+  w.field("threshold_us", env.interruptions.threshold_us);
+  w.field("per_s", env.interruptions.per_s);
+  w.field("median_us", env.interruptions.median_us);
+  w.field("p99_us", env.interruptions.p99_us);
+  w.field("stolen_fraction", env.interruptions.stolen_fraction);
+  w.endObject();
   w.key("libraries");
   w.beginObject();
   for (const auto& [name, version] : env.libraries) w.field(name, version);
@@ -283,7 +365,8 @@ void writeJson(const std::vector<BenchSet>& sets, const Environment& env) {
   w.field("problems", sums.empty() ? 0L : sums.front().problems);
   w.key("results");
   w.beginArray();
-  for (const auto& s : sums) {
+  for (std::size_t ks = 0; ks < sums.size(); ++ks) {
+    const PassSummary& s = sums[ks];
     w.beginObject();
     w.field("solver", s.solver);
     w.field("mode", s.mode);
@@ -308,6 +391,12 @@ void writeJson(const std::vector<BenchSet>& sets, const Environment& env) {
     w.field("p99", s.p99_us);
     w.field("max", s.max_us);
     w.endObject();
+    w.key("single_shot_time_us");
+    w.beginObject();
+    w.field("p50", s.single_p50_us);
+    w.field("p99", s.single_p99_us);
+    w.endObject();
+    w.field("repeat_mismatches", set.passes[ks].repeat_mismatches);
     w.key("failures");
     w.beginObject();
     for (const auto& [name, count] : s.failures) w.field(name, count);
@@ -369,18 +458,20 @@ void writeReport(const std::string& dir, const std::vector<BenchSet>& sets, cons
         "Shifted geometric mean of the solve time: shift 10 us, an unsuccessful solve counts as 1 s. Objective error "
         "is relative to the most accurate solved result of any run on the same problem (|f - f_ref| / max(1, "
         "|f_ref|)). Times are `QpResult::solve_time_s` of one run on this machine.\n\n";
+  md << fmt::format("{}.\n\nMachine interruptions (measured before the passes): {}.\n\n", timesText(env),
+                    interruptionsText(env.interruptions));
   for (const BenchSet& set : sets) {
     const fs::path sub = sets.size() > 1 ? fs::path(dir) / set.label : fs::path(dir);
     fs::create_directories(sub);
     {
       std::ofstream csv(sub / "solve_times.csv");
-      csv << "solver,mode,seq,file,status,iterations,time_us,primal,dual,gap,objective\n";
+      csv << "solver,mode,seq,file,status,iterations,time_us,single_shot_us,primal,dual,gap,objective\n";
       for (const auto& p : set.passes)
         for (std::size_t k = 0; k < p.solves.size(); ++k) {
           const auto& r = p.solves[k];
-          csv << fmt::format("{},{},{},{},{},{},{:.3f},{:.3e},{:.3e},{:.3e},{:.17g}\n", p.solver, p.mode, k,
+          csv << fmt::format("{},{},{},{},{},{},{:.3f},{:.3f},{:.3e},{:.3e},{:.3e},{:.17g}\n", p.solver, p.mode, k,
                              fs::path(set.files[k]).filename().string(), qp::toString(r.status), r.iterations,
-                             r.time_s * 1e6, r.residuals.primal, r.residuals.dual, r.residuals.gap, r.objective);
+                             r.time_s * 1e6, r.first_time_s * 1e6, r.residuals.primal, r.residuals.dual, r.residuals.gap, r.objective);
         }
     }
     std::ofstream(sub / "plot.py") << kPlotScript;
@@ -390,6 +481,13 @@ void writeReport(const std::string& dir, const std::vector<BenchSet>& sets, cons
     const std::string rel = sets.size() > 1 ? set.label + "/" : "";
     md << fmt::format("## {} ({} problems from `{}`)\n\n", set.label, set.files.size(), set.folder);
     md << markdownTable(set.sums) << "\n";
+    if (env.repeat > 1) {
+      for (std::size_t k = 0; k < set.sums.size(); ++k)
+        md << fmt::format("- {} {}: single shot p50 {} us, p99 {} us; the {} solves of a problem disagreed on {} of {}\n",
+                          set.sums[k].solver, set.sums[k].mode, us(set.sums[k].single_p50_us),
+                          us(set.sums[k].single_p99_us), env.repeat, set.passes[k].repeat_mismatches, set.sums[k].problems);
+      md << "\n";
+    }
     if (plotted) {
       md << fmt::format("![solve time distribution]({0}solve_time_distribution.png)\n\n"
                         "![solve time over the run]({0}solve_time_over_run.png)\n\n", rel);
@@ -416,7 +514,7 @@ std::vector<BenchSet> findSets(const std::string& folder) {
 
 int runBenchSolvers(const BenchArgs& a, const std::string& command) {
   std::vector<std::string> names = a.solvers.empty() ? qp::registeredSolvers() : splitList(a.solvers);
-  Environment env{runtime::cpuModel(), {}};
+  Environment env{runtime::cpuModel(), {}, a.repeat, {}};
   for (const auto& name : names) {
     try {
       env.libraries.emplace_back(name, qp::makeSolver(name)->libraryVersion());
@@ -451,6 +549,7 @@ int runBenchSolvers(const BenchArgs& a, const std::string& command) {
     fmt::print(stderr, "telewalk bench solvers: error: {}\n", e.what());
     return 2;
   }
+  env.interruptions = measureInterruptions(0.5);
   for (std::size_t s = 0; s < sets.size(); ++s) {
     BenchSet& set = sets[s];
     // The hints of the warm pass, from the data (see the file comment).
@@ -467,14 +566,31 @@ int runBenchSolvers(const BenchArgs& a, const std::string& command) {
     for (const auto& name : names) {
       for (const char* mode : {"cold", "warm"}) {
         const bool warm = std::string(mode) == "warm";
-        auto solver = qp::makeSolver(name);
-        Pass pass{name, mode, {}};
+        // R copies in lockstep: copy i's k-th solve starts from the state its first k-1 solves left, the same
+        // for every i (deterministic backends), so the fastest of the R times is the solver's own.
+        std::vector<std::unique_ptr<qp::QpSolver>> copies;
+        for (int i = 0; i < a.repeat; ++i) copies.push_back(qp::makeSolver(name));
+        Pass pass{name, mode, {}, 0};
         pass.solves.reserve(problems[s].size());
         Progress progress(name + " " + mode + (sets.size() > 1 ? " (" + set.label + ")" : ""), problems[s].size());
         for (std::size_t k = 0; k < problems[s].size(); ++k) {
-          if (!warm || k == 0) solver->resetWarmStart();
-          const qp::QpResult& r = solver->solve(problems[s][k].problem, warm && k > 0 ? hints[k] : qp::QpDataChange{});
-          pass.solves.push_back({r.status, r.residuals, r.relative_residuals, r.objective, r.solve_time_s, r.iterations});
+          SolveRecord rec;
+          bool agreed = true;
+          for (int i = 0; i < a.repeat; ++i) {
+            qp::QpSolver& solver = *copies[static_cast<std::size_t>(i)];
+            if (!warm || k == 0) solver.resetWarmStart();
+            const qp::QpResult& r = solver.solve(problems[s][k].problem, warm && k > 0 ? hints[k] : qp::QpDataChange{});
+            if (i == 0) {
+              rec = {r.status, r.residuals, r.relative_residuals, r.objective, r.solve_time_s, r.solve_time_s, r.iterations};
+            } else {
+              rec.time_s = std::min(rec.time_s, r.solve_time_s);
+              const bool same_objective = r.objective == rec.objective ||
+                                          std::abs(r.objective - rec.objective) <= 1e-12 * std::max(1.0, std::abs(rec.objective));
+              agreed = agreed && r.status == rec.status && r.iterations == rec.iterations && same_objective;
+            }
+          }
+          pass.repeat_mismatches += agreed ? 0 : 1;
+          pass.solves.push_back(rec);
           progress.update(k + 1);
         }
         progress.finish();
@@ -488,8 +604,8 @@ int runBenchSolvers(const BenchArgs& a, const std::string& command) {
   } else {
     fmt::print("CPU: {}\nlibraries:", env.cpu);
     for (const auto& [name, version] : env.libraries) fmt::print(" {} = {};", name, version);
-    fmt::print("\n");
-    for (const BenchSet& set : sets) printText(set);
+    fmt::print("\n{}\nmachine interruptions: {}\n", timesText(env), interruptionsText(env.interruptions));
+    for (const BenchSet& set : sets) printText(set, env);
   }
   if (!a.report.empty()) {
     try {
@@ -529,6 +645,9 @@ void addBenchCommands(CLI::App& app, int& exit_code) {
             return used == v.size() && n >= 0 ? std::string() : "expected a whole number >= 0 (0: all), got " + v;
           },
           "N >= 0", "limit"));
+  solvers->add_option("--repeat", args.repeat,
+                      "Solve each problem R times from the same warm-start state and keep the fastest time (1: single shot)")
+      ->check(CLI::Range(1, 20));
   solvers->add_flag("--json", args.json, "Print the results as one JSON object");
   solvers->add_flag("--no-hints", args.no_hints,
                     "Warm pass without the controllers' change hints (H/A unchanged or changed)");
@@ -537,6 +656,7 @@ void addBenchCommands(CLI::App& app, int& exit_code) {
     if (!args.solvers.empty()) command += " --solvers " + args.solvers;
     if (args.limit > 0) command += " --limit " + std::to_string(args.limit);
     if (args.no_hints) command += " --no-hints";
+    if (args.repeat > 1) command += " --repeat " + std::to_string(args.repeat);
     exit_code = runBenchSolvers(args, command);
   });
   addBenchBudgetCommand(*bench, exit_code);

@@ -6,6 +6,7 @@
 #include <fstream>
 
 #include "cli_support.hpp"
+#include "io/json_reader.hpp"
 #include "solvers/qp_recording.hpp"
 #include "solvers/registry.hpp"
 
@@ -151,6 +152,33 @@ void benchSolversReplaysTheRecording() {
   fs::remove_all(report);
 }
 
+// --repeat R: R solver objects in lockstep, the fastest time of each problem kept. Their solves of a
+// problem start from the same state, so they agree; per problem the fastest of R is at most the first
+// solve, so every percentile is at most the single-shot one.
+void benchSolversRepeatsEachSolveFromTheSameState() {
+  auto r = telewalk::testing::runTelewalk("bench solvers --problems " + recordedDir().string() +
+                                          " --solvers active-set --limit 200 --repeat 3 --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = telewalk::io::FlatJson::parse(r.out);
+  EXPECT_EQ(j.number("repeat", 0), 3);
+  EXPECT_GT(j.number("machine_interruptions.measured_s", 0), 0.4);
+  EXPECT_GE(j.number("machine_interruptions.per_s", -1), 0);
+  ASSERT_EQ(j.arraySize("sets[0].results"), 2);
+  for (int k = 0; k < 2; ++k) {
+    const std::string p = "sets[0].results[" + std::to_string(k) + "].";
+    SCOPED_TRACE(j.string(p + "mode"));
+    EXPECT_EQ(j.number(p + "solved", 0), 200);
+    EXPECT_EQ(j.number(p + "repeat_mismatches", -1), 0);
+    const double p50 = j.number(p + "solve_time_us.p50", 1e9), p99 = j.number(p + "solve_time_us.p99", 1e9);
+    EXPECT_GT(p50, 0);
+    EXPECT_LE(p50, j.number(p + "single_shot_time_us.p50", 0));
+    EXPECT_LE(p99, j.number(p + "single_shot_time_us.p99", 0));
+  }
+  r = telewalk::testing::runTelewalk("bench solvers --problems " + recordedDir().string() + " --repeat 0");
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.err.find("--repeat"), std::string::npos) << r.err;
+}
+
 // One test (one process): ctest runs each TEST in its own process, and the walk takes ~10 s.
 TEST(RecordQp, ShortWalkIsRecordedRoundTripsAndReplays) {
   {
@@ -168,6 +196,10 @@ TEST(RecordQp, ShortWalkIsRecordedRoundTripsAndReplays) {
   {
     SCOPED_TRACE("bench solvers replays the recording through every backend");
     benchSolversReplaysTheRecording();
+  }
+  {
+    SCOPED_TRACE("bench solvers --repeat");
+    benchSolversRepeatsEachSolveFromTheSameState();
   }
 }
 
