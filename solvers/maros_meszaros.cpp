@@ -295,7 +295,7 @@ void silentLog(int, char*) {}
 
 }  // namespace
 
-MarosMeszarosProblem readMarosMeszaros(const std::string& path, const MatReadLimits& limits) {
+MarosMeszarosProblem readMarosMeszaros(const std::string& path, const MatReadLimits& limits, Eigen::Index general_rows) {
   namespace fs = std::filesystem;
   std::error_code ec;
   if (fs::is_directory(path, ec)) fail(path, "is a folder, expected a .mat file");
@@ -371,6 +371,8 @@ MarosMeszarosProblem readMarosMeszaros(const std::string& path, const MatReadLim
       H = 0.5 * (P + P.transpose());
     }
   }
+  if (general_rows < 0 || general_rows > m_all)
+    fail(path, "m_general = " + std::to_string(general_rows) + " general rows, but A has " + std::to_string(m_all) + " rows");
   // Split A into general rows and single-nonzero rows (bounds).
   std::vector<Eigen::Index> general;
   Eigen::VectorXd lb = Eigen::VectorXd::Constant(n, -std::numeric_limits<double>::infinity());
@@ -384,7 +386,7 @@ MarosMeszarosProblem readMarosMeszaros(const std::string& path, const MatReadLim
         col = j;
       }
     }
-    if (nnz != 1) {
+    if (nnz != 1 || i < general_rows) {
       general.push_back(i);
       continue;
     }

@@ -41,7 +41,11 @@ struct MatReadLimits {
 ///         or is larger than the limit, a field is missing or unreadable (truncated file), of the
 ///         wrong class (only real double, dense or sparse), of inconsistent size, holds NaN (or a
 ///         non-finite P, A, q, r), or the problem is too large for a dense solver.
-MarosMeszarosProblem readMarosMeszaros(const std::string& path, const MatReadLimits& limits = {});
+/// `general_rows`: the first rows of A that stay general rows whatever their nonzeros (a telewalk
+/// recording's m_general, so a recorded single-nonzero row is replayed as the row the controller
+/// solved); the split above applies to the rest. 0: every row is split. More than A's rows: an error.
+MarosMeszarosProblem readMarosMeszaros(const std::string& path, const MatReadLimits& limits = {},
+                                       Eigen::Index general_rows = 0);
 
 /// @throws std::runtime_error("<path>: <reason>") if the file cannot be written.
 /// @pre problem.validate() is empty.

@@ -139,13 +139,24 @@ void QpRecorder::write(const std::string& dir, const std::string& solver) const 
 
 RecordedQp readQpFile(const std::string& path) {
   RecordedQp out;
+  // The checks and the size limits come first (readMarosMeszaros throws on a bad file); m_general is
+  // read only from a file that passed them.
   MarosMeszarosProblem mm = readMarosMeszaros(path);
-  out.problem = std::move(mm.problem);
-  out.file = path;
   Mat_LogInitFunc("telewalk", &silentLog);
   MatPtr mat(Mat_Open(path.c_str(), MAT_ACC_RDONLY));
   if (!mat) throw std::runtime_error(path + ": cannot open as a MATLAB .mat file");
   bool has_x = false, has_yA = false, has_yb = false, present = false;
+  auto scalar = [&](const char* name, double fallback) {
+    const Eigen::VectorXd v = readOptional(mat.get(), name, present);
+    return present && v.size() == 1 ? v(0) : fallback;
+  };
+  out.recorded_general_rows = static_cast<Eigen::Index>(scalar("m_general", -1));
+  // A recorded general row with one nonzero (the DCM MPC's ZMP row of a support-polygon edge parallel
+  // to an axis) is read back as the row it was, not as a bound, so the replay solves what the
+  // controller solved.
+  if (out.recorded_general_rows > mm.problem.numConstraints()) mm = readMarosMeszaros(path, {}, out.recorded_general_rows);
+  out.problem = std::move(mm.problem);
+  out.file = path;
   Eigen::VectorXd x = readOptional(mat.get(), "x", has_x);
   Eigen::VectorXd yA = readOptional(mat.get(), "y_A", has_yA);
   Eigen::VectorXd yb = readOptional(mat.get(), "y_bounds", has_yb);
@@ -156,11 +167,6 @@ RecordedQp readQpFile(const std::string& path) {
     out.y_bounds = std::move(yb);
     out.has_solution = true;
   }
-  auto scalar = [&](const char* name, double fallback) {
-    const Eigen::VectorXd v = readOptional(mat.get(), name, present);
-    return present && v.size() == 1 ? v(0) : fallback;
-  };
-  out.recorded_general_rows = static_cast<Eigen::Index>(scalar("m_general", -1));
   out.seq = static_cast<long>(scalar("seq", 0));
   out.time_s = scalar("time_s", 0);
   out.status = statusFromCode(static_cast<int>(scalar("status", static_cast<double>(static_cast<int>(QpStatus::NotSolved)))));

@@ -110,6 +110,40 @@ TEST(QpRecording, RecordsWritesAndReadsBackExactly) {
   fs::remove_all(dir);
 }
 
+// A general row with a single nonzero (the DCM MPC's row of a polygon edge parallel to an axis) comes
+// back as that row, with its multiplier, not as a variable bound: the replay solves the recorded QP.
+TEST(QpRecording, SingleNonzeroGeneralRowsStayRows) {
+  QpProblem p(3, 2);
+  p.H = Eigen::Matrix3d::Identity();
+  p.g << -1, -2, -3;
+  p.A << 0, 2, 0,   // x1 <= 0.5: one nonzero, active at the solution
+      1, 1, 1;
+  p.lbA << -kInfinity, -kInfinity;
+  p.ubA << 1.0, 10.0;
+  p.lb = Eigen::Vector3d::Constant(-5);
+  p.ub = Eigen::Vector3d::Constant(5);
+  auto solver = makeSolver("active-set");
+  const QpResult r = solver->solve(p);
+  ASSERT_EQ(r.status, QpStatus::Solved);
+  ASSERT_NEAR(r.x(1), 0.5, 1e-12);
+  QpRecorder rec(1, 3, 2);
+  ASSERT_TRUE(rec.record(0, p, r));
+  const fs::path dir = freshDir("telewalk_qp_recording_single");
+  rec.write(dir.string(), "active-set");
+  const RecordedQp q = readQpFile(listQpFiles(dir.string()).at(0));
+  ASSERT_EQ(q.problem.numConstraints(), 2);
+  EXPECT_TRUE(sameValues(q.problem.A, p.A));
+  EXPECT_TRUE(sameValues(q.problem.ubA, p.ubA));
+  EXPECT_TRUE(sameValues(q.problem.ub, p.ub));
+  ASSERT_TRUE(q.has_solution);
+  EXPECT_TRUE(sameValues(q.y_A, r.y_A));
+  EXPECT_GT(std::abs(q.y_A(0)), 0.1);
+  // A plain reader still turns the row into a bound, and a bad m_general is refused.
+  EXPECT_EQ(readMarosMeszaros(listQpFiles(dir.string()).at(0)).problem.numConstraints(), 1);
+  EXPECT_THROW(readMarosMeszaros(listQpFiles(dir.string()).at(0), {}, 99), std::runtime_error);
+  fs::remove_all(dir);
+}
+
 TEST(QpRecording, PlainMarosMeszarosFileHasNoSolution) {
   std::mt19937 rng(3);
   const auto kq = telewalk::qp::testing::makeKnownQp(rng, specs()[0]);
