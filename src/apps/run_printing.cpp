@@ -43,6 +43,8 @@ void printSummary(const WalkSummary& s) {
              s.hand_orientation_rms_deg[0], s.hand_position_rms_m[1], s.hand_orientation_rms_deg[1]);
   fmt::print("  QP solve time        p50 {:.1f} us, p99 {:.1f} us, max {:.1f} us; {} failures in {} solves\n",
              s.qp_time_us.p50, s.qp_time_us.p99, s.qp_time_us.max, s.qp_failures, s.qp_solves);
+  fmt::print("  QP inequalities      {} solves ended with a joint limit active, at most {} at once\n",
+             s.qp_with_active_inequalities, s.qp_max_active_inequalities);
   fmt::print("  controller cycle     p50 {:.1f} us, p99 {:.1f} us ({:.1f} % of the {:.0f} ms period at p99)\n",
              s.cycle_time_us.p50, s.cycle_time_us.p99, 100 * s.cycle_time_us.p99 * 1e-6 / s.period_s, s.period_s * 1e3);
   if (!s.realtime_settings.empty()) fmt::print("  real-time settings   {}\n", s.realtime_settings);

@@ -333,6 +333,7 @@ bool WalkingController::step(const io::RobotMeasurement& m, Eigen::Ref<Eigen::Ve
   telemetry_.qp_status = r.status;
   telemetry_.qp_solve_time_s = r.solve_time_s;
   telemetry_.qp_iterations = r.iterations;
+  telemetry_.qp_active_inequalities = std::max(0, r.summary.active_constraints - wbqp_.numEqualities());
   telemetry_.walking = ref_.walking;
   telemetry_.held_reference = !ok;
   telemetry_.cycle_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

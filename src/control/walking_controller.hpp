@@ -72,6 +72,7 @@ struct ControllerTelemetry {
   qp::QpStatus qp_status = qp::QpStatus::NotSolved;
   double qp_solve_time_s = 0;
   int qp_iterations = 0;
+  int qp_active_inequalities = 0;  ///< inequalities in the QP's final working set (joint limits), when the backend says
   double cycle_time_s = 0;
   bool walking = false;
   bool held_reference = false;  ///< the QP failed or the measurement was rejected: references kept

@@ -192,6 +192,8 @@ void RunRecorder::sample(const control::ControllerTelemetry& tm, const io::Robot
   cycle_times_us_.push_back(tm.cycle_time_s * 1e6);
   ++solves_;
   if (tm.held_reference) ++failures_;
+  if (tm.qp_active_inequalities > 0) ++with_inequalities_;
+  max_inequalities_ = std::max(max_inequalities_, tm.qp_active_inequalities);
   if (track) {
     sq_com_ += (tm.com_measured - tm.com_desired).squaredNorm();
     sq_feet_ += 0.5 * ((tm.feet_measured[0].translation() - tm.feet_desired[0].translation()).squaredNorm() +
@@ -294,6 +296,8 @@ void RunRecorder::finish(WalkSummary& s) const {
   s.distance_walked_m = distance_;
   s.qp_solves = solves_;
   s.qp_failures = failures_;
+  s.qp_with_active_inequalities = with_inequalities_;
+  s.qp_max_active_inequalities = max_inequalities_;
   s.qp_time_us = percentiles(qp_times_us_);
   s.cycle_time_us = percentiles(cycle_times_us_);
 }

@@ -71,7 +71,8 @@ class RunRecorder {
   bool with_log_;
   std::vector<double> qp_times_us_, cycle_times_us_;
   double sq_com_ = 0, sq_feet_ = 0, sq_hand_p_[2] = {0, 0}, sq_hand_r_[2] = {0, 0};
-  long n_track_ = 0, solves_ = 0, failures_ = 0;
+  long n_track_ = 0, solves_ = 0, failures_ = 0, with_inequalities_ = 0;
+  int max_inequalities_ = 0;
   int steps_ = 0;
   bool was_contact_[2] = {true, true};
   double distance_ = 0;

@@ -353,6 +353,8 @@ void writeSummaryJson(const WalkSummary& s, io::JsonWriter& w) {
   writePercentilesJson(w, "qp_solve_time_us", s.qp_time_us);
   w.field("qp_solves", s.qp_solves);
   w.field("qp_failures", s.qp_failures);
+  w.field("qp_with_active_inequalities", s.qp_with_active_inequalities);
+  w.field("qp_max_active_inequalities", static_cast<long>(s.qp_max_active_inequalities));
   writePercentilesJson(w, "cycle_time_us", s.cycle_time_us);
   w.field("real_time_factor", s.real_time_factor);
   w.field("robot_interface", s.robot_interface);

@@ -58,6 +58,8 @@ struct WalkSummary {
   double hand_position_rms_m[2] = {0, 0}, hand_orientation_rms_deg[2] = {0, 0};
   Percentiles qp_time_us, cycle_time_us;
   long qp_solves = 0, qp_failures = 0;
+  long qp_with_active_inequalities = 0;  ///< solves that ended with an inequality (a joint limit) in the working set
+  int qp_max_active_inequalities = 0;    ///< the most at once
   double period_s = 0;
   double real_time_factor = 0;  ///< wall seconds of integration per simulated second
   bool scenario_completed = false;

@@ -23,6 +23,12 @@ TEST(Walk, ShortWalkCompletesWithoutFalling) {
   EXPECT_LT(s.final_yaw_error_deg, 10.0);
   EXPECT_EQ(s.qp_failures, 0);
   EXPECT_EQ(s.qp_solves, s.cycles);
+  // The scripted reaching takes an arm joint to its limit now and then (9 of 834 solves when added):
+  // the QP's inequality work is counted from the solver's working set.
+  EXPECT_GT(s.qp_with_active_inequalities, 0);
+  EXPECT_LT(s.qp_with_active_inequalities, s.qp_solves / 2);
+  EXPECT_GE(s.qp_max_active_inequalities, 1);
+  EXPECT_LE(s.qp_max_active_inequalities, 26);
   EXPECT_LT(s.com_rms_m, 0.02);
   EXPECT_LT(s.feet_rms_m, 0.02);
   EXPECT_GT(s.hand_position_rms_m[0], 0.0);
@@ -57,7 +63,8 @@ TEST(Walk, JsonSummaryFromTheCommandLine) {
                           "\"qp_failures\":0", "\"cycle_time_us\"", "\"real_time_factor\"",
                           "\"plant_profile\":\"realistic\"", "\"base_estimator\":\"imu-kinematics\"",
                           "\"estimate_drift_max_m\"", "\"sensor_contact_switches\"", "\"left_cop_margin_min_m\"",
-                          "\"right_cop_near_edge_share\""})
+                          "\"right_cop_near_edge_share\"", "\"qp_with_active_inequalities\"",
+                          "\"qp_max_active_inequalities\""})
     EXPECT_NE(r.out.find(key), std::string::npos) << key;
 }
 
