@@ -41,6 +41,7 @@
 
 #include "apps/commands.hpp"
 #include "runtime/deploy_bundle.hpp"
+#include "apps/machine_interruptions.hpp"
 #include "apps/output_folder.hpp"
 #include "io/json_writer.hpp"
 #include "solvers/qp_recording.hpp"
@@ -153,48 +154,6 @@ struct BenchArgs {
   int repeat = 1;
 };
 
-// How often the OS takes the CPU away from this thread: spin on the clock for `duration_s` and count
-// the gaps between consecutive reads longer than `threshold_us` (a timer interrupt, a hypervisor exit,
-// another process). A solve of d us is hit with a probability of about rate * d.
-struct MachineInterruptions {
-  double seconds = 0, threshold_us = 5;
-  long count = 0;
-  double per_s = 0, median_us = 0, p99_us = 0, stolen_fraction = 0;
-};
-
-MachineInterruptions measureInterruptions(double duration_s, double threshold_us = 5.0) {
-  using Clock = std::chrono::steady_clock;
-  MachineInterruptions m;
-  m.threshold_us = threshold_us;
-  std::vector<double> gaps;
-  gaps.reserve(200000);
-  const auto t0 = Clock::now();
-  auto prev = t0;
-  double stolen_us = 0;
-  for (;;) {
-    const auto t = Clock::now();
-    const double d = std::chrono::duration<double, std::micro>(t - prev).count();
-    prev = t;
-    if (d > threshold_us) {
-      if (gaps.size() < gaps.capacity()) gaps.push_back(d);
-      stolen_us += d;
-    }
-    if (std::chrono::duration<double>(t - t0).count() >= duration_s) break;
-  }
-  m.seconds = std::chrono::duration<double>(prev - t0).count();
-  m.count = static_cast<long>(gaps.size());
-  m.per_s = m.seconds > 0 ? static_cast<double>(m.count) / m.seconds : 0;
-  m.median_us = gaps.empty() ? 0 : quantile(gaps, 0.5);
-  m.p99_us = gaps.empty() ? 0 : quantile(gaps, 0.99);
-  m.stolen_fraction = m.seconds > 0 ? stolen_us * 1e-6 / m.seconds : 0;
-  return m;
-}
-
-std::string interruptionsText(const MachineInterruptions& m) {
-  return fmt::format("{:.0f} per s of {:.0f} us median (p99 {:.0f} us), {:.1f} % of the CPU; a gap > {:.0f} us in a "
-                     "spinning clock read, {:.1f} s measured on this thread",
-                     m.per_s, m.median_us, m.p99_us, 100.0 * m.stolen_fraction, m.threshold_us, m.seconds);
-}
 
 double accuracy(const SolveRecord& r) {
   return std::max({r.residuals.primal, r.residuals.dual, r.residuals.gap});
@@ -459,7 +418,7 @@ void writeReport(const std::string& dir, const std::vector<BenchSet>& sets, cons
         "is relative to the most accurate solved result of any run on the same problem (|f - f_ref| / max(1, "
         "|f_ref|)). Times are `QpResult::solve_time_s` of one run on this machine.\n\n";
   md << fmt::format("{}.\n\nMachine interruptions (measured before the passes): {}.\n\n", timesText(env),
-                    interruptionsText(env.interruptions));
+                    describe(env.interruptions));
   for (const BenchSet& set : sets) {
     const fs::path sub = sets.size() > 1 ? fs::path(dir) / set.label : fs::path(dir);
     fs::create_directories(sub);
@@ -604,7 +563,7 @@ int runBenchSolvers(const BenchArgs& a, const std::string& command) {
   } else {
     fmt::print("CPU: {}\nlibraries:", env.cpu);
     for (const auto& [name, version] : env.libraries) fmt::print(" {} = {};", name, version);
-    fmt::print("\n{}\nmachine interruptions: {}\n", timesText(env), interruptionsText(env.interruptions));
+    fmt::print("\n{}\nmachine interruptions: {}\n", timesText(env), describe(env.interruptions));
     for (const BenchSet& set : sets) printText(set, env);
   }
   if (!a.report.empty()) {

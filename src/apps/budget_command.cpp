@@ -25,6 +25,7 @@
 #include <string>
 #include <vector>
 
+#include "apps/machine_interruptions.hpp"
 #include "apps/commands.hpp"
 #include "runtime/realtime.hpp"
 #include "runtime/ideal_cycles.hpp"
@@ -145,6 +146,16 @@ int runBudget(const BudgetArgs& a) {
   std::vector<int> thread_modes;
   if (a.threads == "1" || a.threads == "both") thread_modes.push_back(1);
   if (a.threads == "2" || a.threads == "both") thread_modes.push_back(2);
+  // The loop's CPU (the first allowed one): how often the OS takes it away, for reading the p99s below.
+  MachineInterruptions interruptions;
+  {
+    cpu_set_t one;
+    CPU_ZERO(&one);
+    if (!original_cpus.empty()) CPU_SET(original_cpus.front(), &one);
+    if (!original_cpus.empty()) sched_setaffinity(0, sizeof one, &one);
+    interruptions = measureInterruptions(0.5);
+    sched_setaffinity(0, sizeof original, &original);
+  }
   const std::size_t total = names.size() * rates.size() * core_modes.size() * rt_modes.size() * thread_modes.size();
   for (const bool rt : rt_modes)
   for (const auto& cores : core_modes) {
@@ -202,6 +213,14 @@ int runBudget(const BudgetArgs& a) {
     w.field("cycles", a.cycles);
     w.field("paced", a.paced);
     w.field("dcm_controller", options.layers.control.type == control::SimplifiedModelController::Type::Mpc ? "mpc" : "instantaneous");
+    w.key("machine_interruptions");
+    w.beginObject();
+    w.field("measured_s", interruptions.seconds);
+    w.field("per_s", interruptions.per_s);
+    w.field("median_us", interruptions.median_us);
+    w.field("p99_us", interruptions.p99_us);
+    w.field("stolen_fraction", interruptions.stolen_fraction);
+    w.endObject();
     w.key("results");
     w.beginArray();
     for (const auto& r : rows) {
@@ -228,6 +247,7 @@ int runBudget(const BudgetArgs& a) {
   } else {
     fmt::print("bench budget: {} controller cycles per row, perfect tracking (no simulator), {}, DCM {}\n", a.cycles,
                a.config, options.layers.control.type == control::SimplifiedModelController::Type::Mpc ? "mpc" : "instantaneous");
+    fmt::print("machine interruptions on the loop's CPU: {}\n", describe(interruptions));
     fmt::print("{:<12} {:>5} {:>7} {:>3} {:>7} {:>10} {:>10} {:>10} {:>12} {:>14} {:>6}  {}\n", "solver", "cores", "threads",
                "rt", "rate Hz", "p50 us", "p99 us", "max us", "p99/period", "misses/10000", "held", "worker");
     for (const auto& r : rows)

@@ -1,6 +1,7 @@
 // telewalk bench budget: output structure and bad input (timing figures come from runs, not tests).
 #include <gtest/gtest.h>
 
+#include "apps/machine_interruptions.hpp"
 #include "cli_support.hpp"
 
 namespace {
@@ -18,6 +19,24 @@ TEST(BenchBudget, ReportsEveryRateAndCoreModeAsJson) {
   EXPECT_NE(r.out.find("\"cores\":2"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("\"deadline_misses_per_10000\""), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("\"held_references\":0"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("\"machine_interruptions\":{\"measured_s\":"), std::string::npos) << r.out;
+}
+
+// The interruption count of the benchmark reports: with a 0 us threshold every clock read is a "gap"
+// (nearly all the time counted), with a 1 s threshold none is.
+TEST(MachineInterruptions, CountsGapsAboveTheThreshold) {
+  const auto all = telewalk::apps::measureInterruptions(0.05, 0.0);
+  EXPECT_GE(all.seconds, 0.05);
+  EXPECT_LT(all.seconds, 0.5);
+  EXPECT_GT(all.count, 1000);
+  EXPECT_NEAR(all.per_s, static_cast<double>(all.count) / all.seconds, 1e-9 * all.per_s);
+  EXPECT_GT(all.stolen_fraction, 0.5);
+  EXPECT_LE(all.stolen_fraction, 1.0 + 1e-9);
+  EXPECT_LE(all.median_us, all.p99_us);
+  const auto none = telewalk::apps::measureInterruptions(0.05, 1e6);
+  EXPECT_EQ(none.count, 0);
+  EXPECT_EQ(none.stolen_fraction, 0.0);
+  EXPECT_NE(telewalk::apps::describe(none).find("0 per s"), std::string::npos) << telewalk::apps::describe(none);
 }
 
 TEST(BenchBudget, RealTimeRowsReportWhatWasApplied) {
