@@ -154,7 +154,6 @@ struct BenchArgs {
   int repeat = 1;
 };
 
-
 double accuracy(const SolveRecord& r) {
   return std::max({r.residuals.primal, r.residuals.dual, r.residuals.gap});
 }
@@ -301,15 +300,7 @@ void writeJson(const std::vector<BenchSet>& sets, const Environment& env) {
   w.beginObject();
   w.field("cpu", env.cpu);
   w.field("repeat", static_cast<long>(env.repeat));
-  w.key("machine_interruptions");
-  w.beginObject();
-  w.field("measured_s", env.interruptions.seconds);
-  w.field("threshold_us", env.interruptions.threshold_us);
-  w.field("per_s", env.interruptions.per_s);
-  w.field("median_us", env.interruptions.median_us);
-  w.field("p99_us", env.interruptions.p99_us);
-  w.field("stolen_fraction", env.interruptions.stolen_fraction);
-  w.endObject();
+  writeJson(w, env.interruptions);
   w.key("libraries");
   w.beginObject();
   for (const auto& [name, version] : env.libraries) w.field(name, version);

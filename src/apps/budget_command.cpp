@@ -213,14 +213,7 @@ int runBudget(const BudgetArgs& a) {
     w.field("cycles", a.cycles);
     w.field("paced", a.paced);
     w.field("dcm_controller", options.layers.control.type == control::SimplifiedModelController::Type::Mpc ? "mpc" : "instantaneous");
-    w.key("machine_interruptions");
-    w.beginObject();
-    w.field("measured_s", interruptions.seconds);
-    w.field("per_s", interruptions.per_s);
-    w.field("median_us", interruptions.median_us);
-    w.field("p99_us", interruptions.p99_us);
-    w.field("stolen_fraction", interruptions.stolen_fraction);
-    w.endObject();
+    writeJson(w, interruptions);
     w.key("results");
     w.beginArray();
     for (const auto& r : rows) {

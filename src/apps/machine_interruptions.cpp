@@ -6,6 +6,8 @@
 #include <chrono>
 #include <vector>
 
+#include "io/json_writer.hpp"
+
 namespace telewalk::apps {
 
 MachineInterruptions measureInterruptions(double duration_s, double threshold_us) {
@@ -43,6 +45,18 @@ std::string describe(const MachineInterruptions& m) {
   return fmt::format("{:.0f} per s of {:.0f} us median (p99 {:.0f} us), {:.1f} % of the CPU (a gap > {:.0f} us between "
                      "two clock reads of a spinning thread, {:.1f} s measured)",
                      m.per_s, m.median_us, m.p99_us, 100.0 * m.stolen_fraction, m.threshold_us, m.seconds);
+}
+
+void writeJson(io::JsonWriter& w, const MachineInterruptions& m) {
+  w.key("machine_interruptions");
+  w.beginObject();
+  w.field("measured_s", m.seconds);
+  w.field("threshold_us", m.threshold_us);
+  w.field("per_s", m.per_s);
+  w.field("median_us", m.median_us);
+  w.field("p99_us", m.p99_us);
+  w.field("stolen_fraction", m.stolen_fraction);
+  w.endObject();
 }
 
 }  // namespace telewalk::apps

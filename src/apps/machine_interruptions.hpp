@@ -5,6 +5,10 @@
 // interrupt), which alone sets the single-shot p99 of an 8 us QP solve.
 #include <string>
 
+namespace telewalk::io {
+class JsonWriter;
+}
+
 namespace telewalk::apps {
 
 struct MachineInterruptions {
@@ -20,5 +24,8 @@ MachineInterruptions measureInterruptions(double duration_s, double threshold_us
 
 /// One line: "1375 per s of 21 us median (p99 60 us), 3.4 % of the CPU; ...".
 std::string describe(const MachineInterruptions& m);
+
+/// The object "machine_interruptions": {measured_s, threshold_us, per_s, median_us, p99_us, stolen_fraction}.
+void writeJson(io::JsonWriter& w, const MachineInterruptions& m);
 
 }  // namespace telewalk::apps
