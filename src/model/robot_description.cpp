@@ -157,7 +157,7 @@ void loadGroups(const io::ConfigTable& root, RobotDescription& d) {
   for (const std::string& name : groups->keys()) {
     const io::ConfigTable g = groups->table(name);
     g.rejectUnknownKeys({"role", "joints", "servo_kp", "servo_kd", "posture_weight", "posture_gain", "friction_coulomb_nm",
-                        "friction_viscous_nms"});
+                        "friction_viscous_nms", "reflected_inertia_kgm2"});
     JointGroup jg;
     jg.name = name;
     jg.role = parseRole(g);
@@ -183,6 +183,7 @@ void loadGroups(const io::ConfigTable& root, RobotDescription& d) {
     jg.posture_gain = g.getDouble("posture_gain", -1.0, io::Range{0.0, 1e3});
     jg.friction_coulomb_nm = g.getDouble("friction_coulomb_nm", 0.0, io::Range{0.0, 100.0});
     jg.friction_viscous_nms = g.getDouble("friction_viscous_nms", 0.0, io::Range{0.0, 100.0});
+    jg.reflected_inertia_kgm2 = g.getDouble("reflected_inertia_kgm2", 0.0, io::Range{0.0, 10.0});
     d.groups.push_back(std::move(jg));
   }
 }

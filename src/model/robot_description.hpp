@@ -54,6 +54,9 @@ struct JointGroup {
   /// Joint friction of the simulated robot (a plant profile with joint_friction): Coulomb [N m] and
   /// viscous [N m s/rad]; 0 when the group sets none.
   double friction_coulomb_nm = 0, friction_viscous_nms = 0;
+  /// Motor reflected inertia of the simulated robot (a plant profile with reflected_inertia) [kg m^2]:
+  /// rotor inertia x gear ratio^2, added to each of the group's joints' diagonal of the mass matrix; 0 when unset.
+  double reflected_inertia_kgm2 = 0;
 };
 
 /// Values derived from the model at the home posture (soles level, as the robot stands).

@@ -42,11 +42,17 @@ std::vector<double> subtreeAxisInertias(const model::RobotDescription& robot) {
 // above that bound they shrink their step without end (servo_kp = 1e300 never finished). So each
 // controlled joint's servo stiffness (its [joint_groups.*] servo_kp in the robot TOML, else
 // [sim] servo_default_stiffness * m g h_com, as the plant resolves them) must stay below 4 I / h^2, with
-// I what the joint drives about its axis (its subtree in the home posture) and h = max_step_s.
+// I what the joint drives about its axis (its subtree in the home posture, plus the motor's reflected
+// inertia when the plant simulates it) and h = max_step_s (fixed_step_s when set).
 void checkServoStiffness(const io::ConfigTable* sim, const model::RobotDescription& robot,
-                         const sim::SimbodyPlantOptions& options) {
-  const std::vector<double> inertia = subtreeAxisInertias(robot);
-  const double h = options.max_step_s;
+                         const sim::SimbodyPlantOptions& options, bool reflected_inertia) {
+  std::vector<double> inertia = subtreeAxisInertias(robot);
+  const double h = options.fixed_step_s > 0 ? options.fixed_step_s : options.max_step_s;
+  if (reflected_inertia)
+    for (int j = 0; j < robot.model.nJoints(); ++j) {
+      const int g = robot.joint_group.empty() ? -1 : robot.joint_group[static_cast<std::size_t>(j)];
+      if (g >= 0) inertia[static_cast<std::size_t>(j)] += robot.groups[static_cast<std::size_t>(g)].reflected_inertia_kgm2;
+    }
   const double kp_default =
       options.servo_default_stiffness * robot.derived.mass_kg * options.gravity_mps2 * robot.derived.com_height_m;
   for (int j = 0; j < robot.model.nJoints(); ++j) {
@@ -93,9 +99,11 @@ SimulatedRobotConfig SimulatedRobotConfig::load(const io::ConfigTable& root, con
       root.table("sim").fail("period_s", fmt::format("must equal walking.control_period_s = {}", c.period_s));
     c.sim.period_s = c.period_s;
     c.sim.max_step_s = std::min(c.sim.max_step_s, c.period_s);
+    // A fixed step must divide the period: the largest one not above the configured step.
+    if (c.sim.fixed_step_s > 0) c.sim.fixed_step_s = c.period_s / std::ceil(c.period_s / c.sim.fixed_step_s - 1e-9);
   }
   const auto sim_t = root.optionalTable("sim");
-  checkServoStiffness(sim_t ? &*sim_t : nullptr, c.robot, c.sim);
+  checkServoStiffness(sim_t ? &*sim_t : nullptr, c.robot, c.sim, c.plant.profile.reflected_inertia);
   c.solver = control::makeSolverFromConfig(root.table("solver"), solver_override);
   if (auto t = root.optionalTable("runtime")) {
     t->rejectUnknownKeys({"worker_thread", "planning_lead_s"});

@@ -264,8 +264,12 @@ WalkSummary runWalk(const WalkRunOptions& options) {
   summary.simulated_s = session.simulatedSeconds();
   summary.real_time_factor = session.realTimeFactor();
   rec.finish(summary);
-  if (session.plant())
+  if (session.plant()) {
     for (const auto& p : session.plant()->appliedPushes()) summary.pushes_applied.emplace_back(p.name, p.time_s);
+    const sim::SimbodyPlant::FootSlip& slip = session.plant()->footSlip();
+    summary.foot_slip_path_m = slip.path_m[0] + slip.path_m[1];
+    summary.foot_slip_net_m = (slip.net_W[0] + slip.net_W[1]).norm();
+  }
   reportRobotLink(session, summary);
   // Final pose error of the true robot's mid-feet frame against the sequence's goal.
   if (session.plant()) robot_if.read(m);
@@ -329,6 +333,8 @@ void writeSummaryJson(const WalkSummary& s, io::JsonWriter& w) {
   w.field("steps", s.steps);
   w.field("estimate_drift_final_m", s.estimate_drift_final_m);
   w.field("estimate_drift_max_m", s.estimate_drift_max_m);
+  w.field("foot_slip_path_m", s.foot_slip_path_m);
+  w.field("foot_slip_net_m", s.foot_slip_net_m);
   w.field("sensor_contact_switches", s.sensor_contact_switches);
   w.field("plan_contact_switches", s.plan_contact_switches);
   w.field("left_cop_margin_min_m", s.cop_margin_min_m[0]);

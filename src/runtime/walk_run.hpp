@@ -79,6 +79,10 @@ struct WalkSummary {
   /// Base estimate against the simulator's ground truth: position error at the end, largest, and of
   /// the change since the start (the start is common, so this is the estimate's drift).
   double estimate_drift_final_m = 0, estimate_drift_max_m = 0;
+  /// Ground-truth slip of the loaded feet (in-process plant only, sim::SimbodyPlant::footSlip): both
+  /// feet's path length [m] and the norm of their summed net displacement [m], the part of the drift
+  /// that leg odometry cannot see.
+  double foot_slip_path_m = 0, foot_slip_net_m = 0;
   long sensor_contact_switches = 0;  ///< touchdowns and lift-offs the contact detector saw (foot forces)
   long plan_contact_switches = 0;    ///< the same counted on the plan's contact flags
   /// Per foot (left, right): the smallest margin [m] of the measured CoP to its sole rectangle's edges

@@ -70,6 +70,7 @@ struct PlantProfile {
   ImuOptions imu;
   int latency_cycles = 0;       ///< measurements are this many control cycles old (0..2)
   bool joint_friction = false;  ///< simulate the robot TOML's per-group Coulomb + viscous friction
+  bool reflected_inertia = false;  ///< simulate the robot TOML's per-group motor reflected inertia
 
   /// Reads one profile table (all keys optional; absent values are the ideal's).
   static PlantProfile fromConfig(const io::ConfigTable& table, const std::string& name);

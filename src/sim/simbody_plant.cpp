@@ -1,6 +1,7 @@
 #include "sim/simbody_plant.hpp"
 
 #include <Simbody.h>
+#include <Eigen/LU>
 #include <fmt/format.h>
 
 #include <chrono>
@@ -20,25 +21,38 @@ SimbodyPlantOptions SimbodyPlantOptions::fromConfig(const io::ConfigTable& t) {
     if (t.has(k))
       t.fail(k, "servo gains belong to the robot: remove them here and set servo_kp / servo_kd in the robot TOML's "
                 "[joint_groups.*] tables (joints in no group get servo_default_stiffness * m g h_com)");
-  t.rejectUnknownKeys({"period_s", "integrator", "accuracy", "max_step_s", "gravity_mps2", "contact_stiffness_npm",
-                       "contact_damping_nspm", "friction_coefficient", "friction_transition_mps",
+  t.rejectUnknownKeys({"period_s", "integrator", "accuracy", "max_step_s", "fixed_step_s", "gravity_mps2", "contact_stiffness_npm",
+                       "contact_damping_nspm", "friction_coefficient", "friction_transition_mps", "friction_model",
+                       "friction_stiffness_npm", "friction_damping_nspm",
                        "servo_default_stiffness", "servo_default_damping_s", "fall_height_ratio",
                        "body_ground_clearance_m"});
   SimbodyPlantOptions o;
   o.period_s = t.getDouble("period_s", o.period_s, Range{1e-4, 0.1});
-  o.integrator = t.getChoice("integrator", o.integrator, {"semi-explicit-euler2", "runge-kutta-merson"});
+  o.integrator =
+      t.getChoice("integrator", o.integrator, {"semi-explicit-euler2", "runge-kutta-merson", "semi-explicit-euler"});
   o.accuracy = t.getDouble("accuracy", o.accuracy, Range{1e-8, 0.1});
   o.max_step_s = t.getDouble("max_step_s", o.max_step_s, Range{1e-6, 0.01});
+  o.fixed_step_s = t.getDouble("fixed_step_s", o.fixed_step_s, Range{0, 0.01});
   o.gravity_mps2 = t.getDouble("gravity_mps2", o.gravity_mps2, Range{0, 30});
   o.contact_stiffness_npm = t.getDouble("contact_stiffness_npm", o.contact_stiffness_npm, Range{1e2, 1e8});
   o.contact_damping_nspm = t.getDouble("contact_damping_nspm", o.contact_damping_nspm, Range::nonNegative());
   o.friction_coefficient = t.getDouble("friction_coefficient", o.friction_coefficient, Range{0, 5});
   o.friction_transition_mps = t.getDouble("friction_transition_mps", o.friction_transition_mps, Range{1e-4, 1});
+  o.friction_model = t.getChoice("friction_model", o.friction_model, {"regularised", "bristle"});
+  o.friction_stiffness_npm = t.getDouble("friction_stiffness_npm", o.friction_stiffness_npm, Range{1e2, 1e8});
+  o.friction_damping_nspm = t.getDouble("friction_damping_nspm", o.friction_damping_nspm, Range{0, 1e6});
   o.servo_default_stiffness = t.getDouble("servo_default_stiffness", o.servo_default_stiffness, Range{0.0, 1e3, true, false});
   o.servo_default_damping_s = t.getDouble("servo_default_damping_s", o.servo_default_damping_s, Range{0.0, 1.0});
   o.fall_height_ratio = t.getDouble("fall_height_ratio", o.fall_height_ratio, Range::open(0, 1));
   o.body_ground_clearance_m = t.getDouble("body_ground_clearance_m", o.body_ground_clearance_m, Range{0, 0.5});
   if (o.max_step_s > o.period_s) t.fail("max_step_s", "must not exceed period_s");
+  if (o.fixed_step_s > 0) {
+    const double steps = o.period_s / o.fixed_step_s;
+    if (std::abs(steps - std::round(steps)) > 1e-6)
+      t.fail("fixed_step_s", fmt::format("period_s ({}) must be a whole multiple of it, got {} steps per period", o.period_s, steps));
+  } else if (o.integrator == "semi-explicit-euler") {
+    t.fail("integrator", "semi-explicit-euler has no error estimate: set fixed_step_s > 0");
+  }
   return o;
 }
 
@@ -93,8 +107,47 @@ class Ground {
       : t_(t), k_(t.stiffness_npm > 0 ? t.stiffness_npm : o.contact_stiffness_npm),
         c_(t.damping_nspm >= 0 ? t.damping_nspm : o.contact_damping_nspm),
         mu_(t.friction_coefficient >= 0 ? t.friction_coefficient : o.friction_coefficient),
-        v_transition_(o.friction_transition_mps) {}
+        v_transition_(o.friction_transition_mps), bristle_(o.friction_model == "bristle"),
+        k_t_(o.friction_stiffness_npm), c_t_(o.friction_damping_nspm) {}
   double height(double x, double y) const { return t_.isFlat() ? 0.0 : t_.height(x, y); }
+  bool bristle() const { return bristle_; }
+
+  // The bristle model's friction (friction_model = "bristle"): each contact point carries the tangential
+  // deflection z [m] of an elastic bristle (a state), the force is -k_t z - c_t v_t capped at mu fn. While
+  // it sticks the bristle follows the point (z_dot = v_t), so a loaded foot under a tangential load below
+  // mu fn does not creep as it does under the regularised law (which slides at v_transition * F_t / (mu fn)).
+  // At the cap the bristle stops growing (slip), and relaxes to the cap over kRelax_s when the cap shrinks;
+  // out of contact it relaxes to zero. Every rate is bounded by |v_t| or 1 / kRelax_s: no stiffness beyond
+  // the normal contact's.
+  static constexpr double kRelax_s = 0.005;
+  SimTK::Vec3 force(const SimTK::Vec3& p, const SimTK::Vec3& v, const SimTK::Vec3& z, SimTK::Vec3& z_dot) const {
+    const double h = height(p[0], p[1]);
+    if (p[2] >= h) {
+      z_dot = -z / kRelax_s;
+      return SimTK::Vec3(0);
+    }
+    const SimTK::Vec3 n = t_.slope_deg == 0 ? SimTK::Vec3(0, 0, 1) : toVec3(t_.normal(p[0], p[1]));
+    const double depth = (h - p[2]) * n[2];
+    const double vn = ~v * n;
+    const double fn = std::max(0.0, k_ * depth - c_ * vn);
+    const SimTK::Vec3 vt = v - vn * n;
+    const SimTK::Vec3 zt = z - (~z * n) * n;
+    const double cap = mu_ * fn;
+    SimTK::Vec3 ft = -k_t_ * zt - c_t_ * vt;
+    z_dot = vt - (~z * n) * n / kRelax_s;  // the bristle stays in the tangent plane
+    const double ft_norm = ft.norm();
+    if (ft_norm > cap) {
+      ft *= cap / ft_norm;
+      const double zt_norm = zt.norm(), z_cap = cap / k_t_;
+      if (zt_norm > 1e-15) {
+        const SimTK::Vec3 e = zt / zt_norm;
+        const double outward = ~vt * e;
+        if (outward > 0) z_dot -= outward * e;                        // slipping: the bristle stops growing
+        if (zt_norm > z_cap) z_dot -= (zt_norm - z_cap) / kRelax_s * e;  // a smaller cap: shorten it
+      }
+    }
+    return fn * n + ft;
+  }
 
   // Force of the ground on a point at p moving with v: a linear spring-damper along the ground normal
   // (pushing only, on the penetration measured along the normal) and regularised Coulomb friction in
@@ -115,6 +168,8 @@ class Ground {
  private:
   TerrainOptions t_;
   double k_, c_, mu_, v_transition_;
+  bool bristle_;
+  double k_t_, c_t_;
 };
 
 struct ScheduledPush {
@@ -128,19 +183,32 @@ struct ScheduledPush {
   std::string name;
 };
 
-class ContactForce : public SimTK::Force::Custom::Implementation {
+class ContactForce {
  public:
   ContactForce(const SimTK::SimbodyMatterSubsystem& matter, const std::vector<ContactPoint>& points, const Ground& ground,
                const std::vector<ScheduledPush>& pushes)
       : matter_(matter), points_(points), ground_(ground), pushes_(pushes) {}
   void calcForce(const SimTK::State& s, SimTK::Vector_<SimTK::SpatialVec>& body_forces, SimTK::Vector_<SimTK::Vec3>&,
-                 SimTK::Vector&) const override {
-    for (const ContactPoint& c : points_) {
-      const SimTK::MobilizedBody& mb = matter_.getMobilizedBody(c.body);
-      const SimTK::Vec3 p = mb.findStationLocationInGround(s, c.station);
-      if (p[2] >= ground_.height(p[0], p[1])) continue;
-      const SimTK::Vec3 v = mb.findStationVelocityInGround(s, c.station);
-      mb.applyForceToBodyPoint(s, c.station, ground_.force(p, v), body_forces);
+                 SimTK::Vector&) const {
+    if (ground_.bristle()) {
+      // The bristle deflections are states: their derivatives are written with the forces.
+      SimTK::Vector& z_dot = z_subsystem_->updZDot(s);
+      for (std::size_t i = 0; i < points_.size(); ++i) {
+        const ContactPoint& c = points_[i];
+        const SimTK::MobilizedBody& mb = matter_.getMobilizedBody(c.body);
+        SimTK::Vec3 zd;
+        const SimTK::Vec3 f = pointForce(s, i, &zd);
+        for (int k = 0; k < 3; ++k) z_dot[z_first_ + static_cast<int>(3 * i) + k] = zd[k];
+        if (f != SimTK::Vec3(0)) mb.applyForceToBodyPoint(s, c.station, f, body_forces);
+      }
+    } else {
+      for (const ContactPoint& c : points_) {
+        const SimTK::MobilizedBody& mb = matter_.getMobilizedBody(c.body);
+        const SimTK::Vec3 p = mb.findStationLocationInGround(s, c.station);
+        if (p[2] >= ground_.height(p[0], p[1])) continue;
+        const SimTK::Vec3 v = mb.findStationVelocityInGround(s, c.station);
+        mb.applyForceToBodyPoint(s, c.station, ground_.force(p, v), body_forces);
+      }
     }
     const double t = s.getTime();
     if (push_until_ > t && push_from_ <= t)
@@ -149,7 +217,26 @@ class ContactForce : public SimTK::Force::Custom::Implementation {
       if (p.from_s <= t && t < p.until_s)
         matter_.getMobilizedBody(p.body).applyForceToBodyPoint(s, p.station, p.force, body_forces);
   }
-  SimTK::Real calcPotentialEnergy(const SimTK::State&) const override { return 0; }
+  // Force of the ground on contact point i in state s (and the bristle's rate, if asked).
+  SimTK::Vec3 pointForce(const SimTK::State& s, std::size_t i, SimTK::Vec3* z_dot = nullptr) const {
+    const ContactPoint& c = points_[i];
+    const SimTK::MobilizedBody& mb = matter_.getMobilizedBody(c.body);
+    const SimTK::Vec3 p = mb.findStationLocationInGround(s, c.station);
+    const SimTK::Vec3 v = mb.findStationVelocityInGround(s, c.station);
+    if (!ground_.bristle()) return ground_.force(p, v);
+    const SimTK::Vector& z = z_subsystem_->getZ(s);
+    const int k = z_first_ + static_cast<int>(3 * i);
+    SimTK::Vec3 zd;
+    const SimTK::Vec3 f = ground_.force(p, v, SimTK::Vec3(z[k], z[k + 1], z[k + 2]), zd);
+    if (z_dot) *z_dot = zd;
+    return f;
+  }
+  // Allocates the bristle states (3 per contact point) in the force subsystem's z.
+  void allocateStates(const SimTK::Subsystem& subsystem, SimTK::State& s) const {
+    if (!ground_.bristle()) return;
+    z_subsystem_ = &subsystem;
+    z_first_ = subsystem.allocateZ(s, SimTK::Vector(static_cast<int>(3 * points_.size()), 0.0));
+  }
   void setPush(const SimTK::Vec3& f, double from, double until) {
     push_ = f;
     push_from_ = from;
@@ -161,6 +248,8 @@ class ContactForce : public SimTK::Force::Custom::Implementation {
   const std::vector<ContactPoint>& points_;
   const Ground& ground_;
   const std::vector<ScheduledPush>& pushes_;
+  mutable const SimTK::Subsystem* z_subsystem_ = nullptr;
+  mutable int z_first_ = 0;
   SimTK::Vec3 push_{0};
   double push_from_ = 0, push_until_ = -1;
 };
@@ -169,33 +258,129 @@ class ContactForce : public SimTK::Force::Custom::Implementation {
 // friction Coulomb (smoothed over +-kFrictionBand_radps) plus viscous. The references live here (not in
 // the State) so that changing them does not restart the integrator; whoever changes them must
 // invalidate the State's cached forces (see SimbodyPlant::writePositionReferences).
-class ServoForce : public SimTK::Force::Custom::Implementation {
+class ServoForce {
  public:
   static constexpr double kFrictionBand_radps = 0.1;
-  ServoForce(const SimTK::SimbodyMatterSubsystem& matter, const std::vector<SimTK::MobilizedBodyIndex>& joint_body,
+  ServoForce(const SimTK::SimbodyMatterSubsystem& matter, const std::vector<int>& joint_q, const std::vector<int>& joint_u,
              Eigen::VectorXd kp, Eigen::VectorXd kd, Eigen::VectorXd effort, Eigen::VectorXd coulomb,
              Eigen::VectorXd viscous)
-      : matter_(matter), joint_body_(joint_body), kp_(std::move(kp)), kd_(std::move(kd)), effort_(std::move(effort)),
-        coulomb_(std::move(coulomb)), viscous_(std::move(viscous)), q_ref_(Eigen::VectorXd::Zero(kp_.size())) {}
-  void calcForce(const SimTK::State& s, SimTK::Vector_<SimTK::SpatialVec>&, SimTK::Vector_<SimTK::Vec3>&,
-                 SimTK::Vector& mobility_forces) const override {
-    for (std::size_t j = 0; j < joint_body_.size(); ++j) {
-      const SimTK::MobilizedBody& mb = matter_.getMobilizedBody(joint_body_[j]);
+      : matter_(matter), joint_q_(joint_q), joint_u_(joint_u), kp_(std::move(kp)), kd_(std::move(kd)),
+        effort_(std::move(effort)), coulomb_(std::move(coulomb)), viscous_(std::move(viscous)),
+        q_ref_(Eigen::VectorXd::Zero(kp_.size())) {}
+  // The joints' coordinates are read by index (see SimbodyPlant::reset) rather than per mobilizer:
+  // four State look-ups per joint and evaluation were measurable.
+  void add(const SimTK::State& s, SimTK::Vector& mobility_forces) const {
+    const SimTK::Vector& q = matter_.getQ(s);
+    const SimTK::Vector& v = matter_.getU(s);
+    for (std::size_t j = 0; j < joint_u_.size(); ++j) {
       const int k = static_cast<int>(j);
-      const double u = mb.getOneU(s, 0);
-      const double tau = kp_[k] * (q_ref_[k] - mb.getOneQ(s, 0)) - kd_[k] * u;
+      const double u = v[joint_u_[j]];
+      const double tau = kp_[k] * (q_ref_[k] - q[joint_q_[j]]) - kd_[k] * u;
       const double friction = coulomb_[k] * std::clamp(u / kFrictionBand_radps, -1.0, 1.0) + viscous_[k] * u;
-      mb.applyOneMobilityForce(s, 0, std::clamp(tau, -effort_[k], effort_[k]) - friction, mobility_forces);
+      mobility_forces[joint_u_[j]] += std::clamp(tau, -effort_[k], effort_[k]) - friction;
     }
   }
-  SimTK::Real calcPotentialEnergy(const SimTK::State&) const override { return 0; }
   Eigen::VectorXd& reference() { return q_ref_; }
 
  private:
   const SimTK::SimbodyMatterSubsystem& matter_;
-  const std::vector<SimTK::MobilizedBodyIndex>& joint_body_;
+  const std::vector<int>& joint_q_;
+  const std::vector<int>& joint_u_;
   Eigen::VectorXd kp_, kd_, effort_, coulomb_, viscous_;
   Eigen::VectorXd q_ref_;
+};
+
+// Motor reflected inertia J (rotor inertia x gear ratio^2) on the joints' diagonal of the mass matrix,
+// as a force: Simbody 3.7 has no mobilizer armature. With a0 the accelerations under every other force
+// and Lambda the joint block of M^-1, the accelerations of (M + J) udot = f - C are those of M under
+// the extra joint torque tau = -J udot_joints = -(I + J Lambda)^-1 J a0_joints. Lambda is taken once
+// per control cycle (the configuration moves by millidegrees in 10 ms); a0 is exact at every evaluation.
+class RotorInertia {
+ public:
+  RotorInertia(const SimTK::SimbodyMatterSubsystem& matter, const std::vector<int>& joint_u, Eigen::VectorXd J)
+      : matter_(matter), joint_u_(joint_u), J_(std::move(J)), K_(Eigen::MatrixXd::Zero(J_.size(), J_.size())),
+        A_(K_), J_diag_(K_), lu_(static_cast<int>(J_.size())), a0_(Eigen::VectorXd::Zero(J_.size())),
+        tau_(Eigen::VectorXd::Zero(J_.size())) {
+    J_diag_.diagonal() = J_;
+  }
+  // K = (I + J Lambda)^-1 J at the state's configuration (realized to Position at least).
+  void update(const SimTK::State& s) {
+    matter_.calcMInv(s, minv_);
+    const int n = static_cast<int>(J_.size());
+    for (int r = 0; r < n; ++r)
+      for (int c = 0; c < n; ++c) A_(r, c) = (r == c ? 1.0 : 0.0) + J_[r] * minv_(joint_u_[r], joint_u_[c]);
+    lu_.compute(A_);
+    K_.noalias() = lu_.solve(J_diag_);
+  }
+  // Adds tau to mobility_forces, given all the other applied forces.
+  void add(const SimTK::State& s, const SimTK::Vector_<SimTK::SpatialVec>& body_forces,
+           SimTK::Vector& mobility_forces) const {
+    matter_.calcResidualForceIgnoringConstraints(s, mobility_forces, body_forces, SimTK::Vector(), residual_);
+    residual_ *= -1;  // f_applied - f_inertial
+    matter_.multiplyByMInv(s, residual_, udot0_);
+    for (std::size_t j = 0; j < joint_u_.size(); ++j) a0_[static_cast<int>(j)] = udot0_[joint_u_[j]];
+    tau_.noalias() = -K_ * a0_;
+    for (std::size_t j = 0; j < joint_u_.size(); ++j) mobility_forces[joint_u_[j]] += tau_[static_cast<int>(j)];
+  }
+
+ private:
+  const SimTK::SimbodyMatterSubsystem& matter_;
+  const std::vector<int>& joint_u_;
+  Eigen::VectorXd J_;
+  Eigen::MatrixXd K_, A_, J_diag_;
+  Eigen::PartialPivLU<Eigen::MatrixXd> lu_;
+  SimTK::Matrix minv_;
+  mutable SimTK::Vector residual_, udot0_;
+  mutable Eigen::VectorXd a0_, tau_;
+};
+
+// Every force on the robot in one element, so that the reflected inertia sees all the others: gravity
+// (here rather than Simbody's element, whose share another element cannot read), contact and pushes,
+// servos.
+class PlantForces : public SimTK::Force::Custom::Implementation {
+ public:
+  struct Weight {
+    SimTK::MobilizedBodyIndex body;
+    SimTK::Vec3 com;    // in the body frame
+    SimTK::Vec3 force;  // m g, in Ground
+  };
+  PlantForces(const SimTK::SimbodyMatterSubsystem& matter, const SimTK::Subsystem& forces, std::vector<Weight> weights,
+              const ContactForce& contact, const ServoForce& servo, const RotorInertia* rotor)
+      : matter_(matter), forces_(forces), weights_(std::move(weights)), contact_(contact), servo_(servo),
+        rotor_(rotor) {}
+  void realizeTopology(SimTK::State& s) const override { contact_.allocateStates(forces_, s); }
+  void calcForce(const SimTK::State& s, SimTK::Vector_<SimTK::SpatialVec>& body_forces, SimTK::Vector_<SimTK::Vec3>& p,
+                 SimTK::Vector& mobility_forces) const override {
+    if (!rotor_) {
+      addAll(s, body_forces, p, mobility_forces);
+      return;
+    }
+    body_.resize(body_forces.size());
+    mobility_.resize(mobility_forces.size());
+    body_.setToZero();
+    mobility_.setToZero();
+    addAll(s, body_, p, mobility_);
+    rotor_->add(s, body_, mobility_);
+    body_forces += body_;
+    mobility_forces += mobility_;
+  }
+  SimTK::Real calcPotentialEnergy(const SimTK::State&) const override { return 0; }
+
+ private:
+  void addAll(const SimTK::State& s, SimTK::Vector_<SimTK::SpatialVec>& body_forces, SimTK::Vector_<SimTK::Vec3>& p,
+              SimTK::Vector& mobility_forces) const {
+    for (const Weight& w : weights_) matter_.getMobilizedBody(w.body).applyForceToBodyPoint(s, w.com, w.force, body_forces);
+    contact_.calcForce(s, body_forces, p, mobility_forces);
+    servo_.add(s, mobility_forces);
+  }
+  const SimTK::SimbodyMatterSubsystem& matter_;
+  const SimTK::Subsystem& forces_;
+  std::vector<Weight> weights_;
+  const ContactForce& contact_;
+  const ServoForce& servo_;
+  const RotorInertia* rotor_;
+  mutable SimTK::Vector_<SimTK::SpatialVec> body_;
+  mutable SimTK::Vector mobility_;
 };
 
 }  // namespace
@@ -217,8 +402,11 @@ struct SimbodyPlant::Impl {
   std::vector<int> non_foot_bodies;
   int foot_body[2] = {-1, -1};
   Eigen::Isometry3d X_foot_sole[2];
-  ContactForce* contact_force = nullptr;
-  ServoForce* servo = nullptr;
+  std::vector<int> joint_q, joint_u;                   // per model joint: its q and u index in the matter subsystem
+  std::unique_ptr<ContactForce> contact_force;
+  std::unique_ptr<ServoForce> servo;
+  std::unique_ptr<RotorInertia> rotor;                 // null without reflected inertia
+  Eigen::VectorXd reflected_inertia;                   // per joint [kg m^2]
   std::unique_ptr<SimTK::Integrator> integrator;
   std::unique_ptr<SimTK::TimeStepper> stepper;
   Eigen::VectorXd kp, kd;
@@ -235,6 +423,10 @@ struct SimbodyPlant::Impl {
   io::Imu imu_hold;
   double next_imu_s = 0;
   double true_normal_force_n[2] = {0, 0};  // per foot, from the contact model (for phase-triggered pushes)
+  FootSlip slip;
+  Eigen::Vector2d sole_xy[2] = {Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero()};  // at the last cycle
+  bool loaded[2] = {false, false};                                                  // at the last cycle
+  void trackSlip();
 
   Impl(const model::RobotModel& m, const SimbodyPlantOptions& o, const PlantSetup& s)
       : model(m), setup(s), options(o), ground(s.terrain, o) {}
@@ -242,6 +434,21 @@ struct SimbodyPlant::Impl {
   void sample(io::RobotMeasurement& out);
   void triggerPhasePushes();
 };
+
+void SimbodyPlant::Impl::trackSlip() {
+  const double weight = matter.calcSystemMass(state()) * options.gravity_mps2;
+  for (int f = 0; f < 2; ++f) {
+    const Eigen::Isometry3d X_WS = toIsometry(matter.getMobilizedBody(body_index[foot_body[f]]).getBodyTransform(state())) * X_foot_sole[f];
+    const Eigen::Vector2d xy = X_WS.translation().head<2>();
+    const bool loaded_now = true_normal_force_n[f] >= 0.15 * weight;
+    if (loaded_now && loaded[f]) {
+      slip.path_m[f] += (xy - sole_xy[f]).norm();
+      slip.net_W[f] += xy - sole_xy[f];
+    }
+    loaded[f] = loaded_now;
+    sole_xy[f] = xy;
+  }
+}
 
 void SimbodyPlant::Impl::triggerPhasePushes() {
   const double t = state().getTime();
@@ -268,8 +475,6 @@ SimbodyPlant::SimbodyPlant(const model::RobotDescription& robot, const SimbodyPl
   Impl& I = *impl_;
   const model::RobotModel& model = I.model;
   const int left_sole_frame = robot.frames.left_sole, right_sole_frame = robot.frames.right_sole;
-  SimTK::Force::UniformGravity gravity(I.forces, I.matter, SimTK::Vec3(0, 0, -options.gravity_mps2));
-  (void)gravity;
   I.body_index.resize(model.nBodies());
   I.joint_body.resize(model.nJoints());
   I.mass.resize(model.nBodies());
@@ -356,6 +561,7 @@ SimbodyPlant::SimbodyPlant(const model::RobotDescription& robot, const SimbodyPl
                             robot.derived.com_height_m;
   const int n = model.nJoints();
   Eigen::VectorXd kp(n), kd(n), effort(n), coulomb = Eigen::VectorXd::Zero(n), viscous = Eigen::VectorXd::Zero(n);
+  I.reflected_inertia = Eigen::VectorXd::Zero(n);
   for (int j = 0; j < n; ++j) {
     kp[j] = kp_default;
     kd[j] = options.servo_default_damping_s * kp_default;
@@ -368,23 +574,43 @@ SimbodyPlant::SimbodyPlant(const model::RobotDescription& robot, const SimbodyPl
       coulomb[j] = robot.groups[g].friction_coulomb_nm;
       viscous[j] = robot.groups[g].friction_viscous_nms;
     }
+    if (g >= 0 && setup.profile.reflected_inertia) I.reflected_inertia[j] = robot.groups[g].reflected_inertia_kgm2;
     effort[j] = robot.effort_limits.size() == n ? robot.effort_limits[j] : model.joint(j).effort_limit;
   }
   I.kp = kp;
   I.kd = kd;
-  auto* contact = new ContactForce(I.matter, I.contacts, I.ground, I.pushes);
-  SimTK::Force::Custom contact_force(I.forces, contact);  // the subsystem owns the implementation
-  I.contact_force = contact;
-  auto* servo = new ServoForce(I.matter, I.joint_body, kp, kd, effort, coulomb, viscous);
-  SimTK::Force::Custom servo_force(I.forces, servo);
-  I.servo = servo;
+  I.contact_force = std::make_unique<ContactForce>(I.matter, I.contacts, I.ground, I.pushes);
+  I.servo = std::make_unique<ServoForce>(I.matter, I.joint_q, I.joint_u, kp, kd, effort, coulomb, viscous);
+  if (n > 0 && I.reflected_inertia.maxCoeff() > 0)
+    I.rotor = std::make_unique<RotorInertia>(I.matter, I.joint_u, I.reflected_inertia);
+  std::vector<PlantForces::Weight> weights;
+  for (int b = 0; b < model.nBodies(); ++b)
+    weights.push_back({I.body_index[b], toVec3(I.com[b]), SimTK::Vec3(0, 0, -I.mass[b] * options.gravity_mps2)});
+  // The subsystem owns the implementation; contact, servo and rotor stay in Impl.
+  SimTK::Force::Custom plant_forces(
+      I.forces, new PlantForces(I.matter, I.forces, std::move(weights), *I.contact_force, *I.servo, I.rotor.get()));
+  (void)plant_forces;
   I.system.realizeTopology();
+  {
+    SimTK::State s = I.system.getDefaultState();
+    I.system.realizeModel(s);
+    I.joint_q.resize(n);
+    I.joint_u.resize(n);
+    for (int j = 0; j < n; ++j) {
+      const SimTK::MobilizedBody& mb = I.matter.getMobilizedBody(I.joint_body[j]);
+      I.joint_q[j] = mb.getFirstQIndex(s);
+      I.joint_u[j] = mb.getFirstUIndex(s);
+    }
+  }
   if (options.integrator == "runge-kutta-merson")
     I.integrator = std::make_unique<SimTK::RungeKuttaMersonIntegrator>(I.system);
+  else if (options.integrator == "semi-explicit-euler")
+    I.integrator = std::make_unique<SimTK::SemiExplicitEulerIntegrator>(I.system, options.fixed_step_s);
   else
     I.integrator = std::make_unique<SimTK::SemiExplicitEuler2Integrator>(I.system);
   I.integrator->setAccuracy(options.accuracy);
   I.integrator->setMaximumStepSize(options.max_step_s);
+  if (options.fixed_step_s > 0) I.integrator->setFixedStepSize(options.fixed_step_s);
   I.stepper = std::make_unique<SimTK::TimeStepper>(I.system, *I.integrator);
   I.samples.resize(static_cast<std::size_t>(setup.profile.latency_cycles) + 1);
   for (io::RobotMeasurement& m : I.samples) {
@@ -403,6 +629,11 @@ void SimbodyPlant::reset(const Eigen::Isometry3d& X_WB, const Eigen::VectorXd& s
   for (int j = 0; j < I.model.nJoints(); ++j) I.matter.getMobilizedBody(I.joint_body[j]).setOneQ(state, 0, s[j]);
   I.servo->reference() = s;
   I.stepper->initialize(state);
+  if (I.rotor) {
+    I.system.realize(I.state(), SimTK::Stage::Position);
+    I.rotor->update(I.state());
+    I.integrator->updAdvancedState().invalidateAllCacheAtOrAbove(SimTK::Stage::Dynamics);
+  }
   I.start_base_height = X_WB.translation().z() - I.ground.height(X_WB.translation().x(), X_WB.translation().y());
   I.fall = FallState{};
   I.wall_s = 0;
@@ -420,6 +651,9 @@ void SimbodyPlant::reset(const Eigen::Isometry3d& X_WB, const Eigen::VectorXd& s
     if (p.phase != PushOptions::Phase::Any) p.from_s = p.until_s = std::numeric_limits<double>::infinity();
   I.sample(I.samples[0]);
   for (std::size_t k = 1; k < I.samples.size(); ++k) I.samples[k] = I.samples[0];
+  I.slip = FootSlip{};
+  I.loaded[0] = I.loaded[1] = false;
+  I.trackSlip();
 }
 
 int SimbodyPlant::nJoints() const { return impl_->model.nJoints(); }
@@ -432,9 +666,11 @@ const Eigen::VectorXd& SimbodyPlant::servoKp() const { return impl_->kp; }
 const Eigen::VectorXd& SimbodyPlant::servoKd() const { return impl_->kd; }
 
 std::string SimbodyPlant::describe() const {
-  return fmt::format("Simbody plant: {} bodies, {} joints, {} contact points, {} integrator, accuracy {}, profile {}",
+  return fmt::format("Simbody plant: {} bodies, {} joints, {} contact points, {} integrator, {}, profile {}",
                      impl_->model.nBodies(), nJoints(), nContactPoints(), impl_->options.integrator,
-                     impl_->options.accuracy, impl_->setup.profile.name);
+                     impl_->options.fixed_step_s > 0 ? fmt::format("fixed step {} s", impl_->options.fixed_step_s)
+                                                     : fmt::format("accuracy {}", impl_->options.accuracy),
+                     impl_->setup.profile.name);
 }
 
 Eigen::Vector3d SimbodyPlant::trueComVelocity() const {
@@ -443,6 +679,17 @@ Eigen::Vector3d SimbodyPlant::trueComVelocity() const {
 }
 long SimbodyPlant::integratorStepsAttempted() const { return impl_->integrator->getNumStepsAttempted(); }
 long SimbodyPlant::integratorStepsTaken() const { return impl_->integrator->getNumStepsTaken(); }
+const SimbodyPlant::FootSlip& SimbodyPlant::footSlip() const { return impl_->slip; }
+long SimbodyPlant::integratorRealizations() const { return impl_->integrator->getNumRealizations(); }
+const Eigen::VectorXd& SimbodyPlant::reflectedInertia() const { return impl_->reflected_inertia; }
+Eigen::VectorXd SimbodyPlant::trueJointAccelerations() const {
+  const Impl& I = *impl_;
+  I.system.realize(I.state(), SimTK::Stage::Acceleration);
+  const SimTK::Vector& udot = I.matter.getUDot(I.state());
+  Eigen::VectorXd a(nJoints());
+  for (int j = 0; j < nJoints(); ++j) a[j] = udot[I.joint_u[j]];
+  return a;
+}
 double SimbodyPlant::plantMass() const { return impl_->matter.calcSystemMass(impl_->state()); }
 double SimbodyPlant::groundHeight(double x, double y) const { return impl_->ground.height(x, y); }
 const PlantSetup& SimbodyPlant::setup() const { return impl_->setup; }
@@ -471,10 +718,11 @@ void SimbodyPlant::Impl::sample(io::RobotMeasurement& m) {
     const SimTK::MobilizedBody& foot = matter.getMobilizedBody(body_index[foot_body[f]]);
     const Eigen::Isometry3d X_WS = toIsometry(foot.getBodyTransform(s)) * X_foot_sole[f];
     Eigen::Vector3d force = Eigen::Vector3d::Zero(), torque = Eigen::Vector3d::Zero();
-    for (const ContactPoint& c : contacts) {
+    for (std::size_t i = 0; i < contacts.size(); ++i) {
+      const ContactPoint& c = contacts[i];
       if (c.foot != f) continue;
       const SimTK::Vec3 pt = foot.findStationLocationInGround(s, c.station);
-      const Eigen::Vector3d F = toEigen(ground.force(pt, foot.findStationVelocityInGround(s, c.station)));
+      const Eigen::Vector3d F = toEigen(contact_force->pointForce(s, i));
       force += F;
       torque += (toEigen(pt) - X_WS.translation()).cross(F);
     }
@@ -554,10 +802,15 @@ void SimbodyPlant::push(const Eigen::Vector3d& force_W, double duration_s) {
 void SimbodyPlant::waitForNextCycle() {
   Impl& I = *impl_;
   const auto t0 = std::chrono::steady_clock::now();
+  if (I.rotor) {
+    I.rotor->update(I.state());  // realized to Acceleration by the last step or sample
+    I.integrator->updAdvancedState().invalidateAllCacheAtOrAbove(SimTK::Stage::Dynamics);
+  }
   I.stepper->stepTo(I.state().getTime() + I.options.period_s);
   I.wall_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   I.newest = (I.newest + 1) % static_cast<int>(I.samples.size());
   I.sample(I.samples[static_cast<std::size_t>(I.newest)]);
+  I.trackSlip();
   I.triggerPhasePushes();
   if (I.fall.fallen) return;
   const SimTK::State& s = I.state();

@@ -28,15 +28,26 @@ namespace telewalk::sim {
 /// well below 1 on one core (see README).
 struct SimbodyPlantOptions {
   double period_s = 0.01;                 ///< controller period; the plant integrates this long per cycle
-  std::string integrator = "semi-explicit-euler2";  ///< or "runge-kutta-merson"
-  double accuracy = 1e-3;                 ///< integrator relative accuracy
-  double max_step_s = 2e-3;               ///< largest integrator step
+  /// "semi-explicit-euler2" (second order, error estimate), "runge-kutta-merson" (fourth order), or
+  /// "semi-explicit-euler" (first order, one force evaluation per step, fixed step only).
+  std::string integrator = "semi-explicit-euler2";
+  double accuracy = 1e-3;                 ///< integrator relative accuracy (error-controlled steps)
+  double max_step_s = 2e-3;               ///< largest integrator step (error-controlled steps)
+  /// > 0: every step this long, without error control (period_s must be a whole multiple of it);
+  /// 0: steps chosen by the integrator's error control from accuracy and max_step_s.
+  double fixed_step_s = 0;
   double gravity_mps2 = 9.81;
   double contact_stiffness_npm = 1.5e5;   ///< per contact point [N/m]
   double contact_damping_nspm = 1.5e3;    ///< per contact point [N s/m]
   double friction_coefficient = 1.0;
   double friction_transition_mps = 0.05;  ///< regularised Coulomb friction: full friction above this slip
                                           ///< (the main cost driver: 0.01 doubles the integration time)
+  /// "regularised": Coulomb friction as a steep viscous law below friction_transition_mps (a loaded foot
+  /// creeps under any tangential load); "bristle": an elastic bristle per contact point (a state) that
+  /// sticks below mu fn and slips at it, friction_transition_mps then unused.
+  std::string friction_model = "regularised";
+  double friction_stiffness_npm = 1.5e5;  ///< bristle stiffness per contact point [N/m]
+  double friction_damping_nspm = 1.5e3;   ///< bristle damping per contact point [N s/m]
   /// Servo gains of a joint whose robot-TOML group sets none, scaled by the robot:
   /// kp = servo_default_stiffness * m g h_com [N m/rad] (m: mass, h_com: CoM height at home),
   /// kd = servo_default_damping_s * kp.
@@ -91,6 +102,21 @@ class SimbodyPlant final : public io::RobotInterface {
   /// Integrator steps attempted and taken since reset (attempted - taken: rejected by error control).
   long integratorStepsAttempted() const;
   long integratorStepsTaken() const;
+  /// Ground-truth slip of the feet while they carry load (true normal force >= 15 % of the weight at both
+  /// ends of a control cycle): per foot, the horizontal path length of its sole origin [m] and its net
+  /// displacement in W [m], summed since reset. The leg odometry assumes a loaded foot at rest, so this
+  /// is the share of the estimate's drift that the kinematics cannot see.
+  struct FootSlip {
+    double path_m[2] = {0, 0};
+    Eigen::Vector2d net_W[2] = {Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero()};
+  };
+  const FootSlip& footSlip() const;
+  /// Force and acceleration evaluations (system realizations) since reset: the cost driver.
+  long integratorRealizations() const;
+  /// Reflected inertia [kg m^2] added per joint (0: none; the profile's reflected_inertia off).
+  const Eigen::VectorXd& reflectedInertia() const;
+  /// Accelerations [rad/s^2] of the joints at the current state (forward dynamics, all forces).
+  Eigen::VectorXd trueJointAccelerations() const;
   /// Wall-clock seconds spent integrating so far (for the real-time factor).
   double integrationWallSeconds() const;
   Eigen::Isometry3d trueBasePose() const;

@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 
 #include "io/config.hpp"
 #include "model/robot_description.hpp"
@@ -289,6 +291,99 @@ TEST(PlantProfile, BadValuesNameFileLineAndKey) {
       EXPECT_GT(e.line(), 0) << e.what();
     }
   }
+}
+
+// Reflected inertia on one joint only: with Lambda = (M^-1)_jj measured on the plant without it (the
+// acceleration per unit of servo torque), the armature identity (M + J e_j e_j^T) udot = f - C gives
+// udot_j = a_j / (1 + J Lambda), a_j the acceleration without it. The plant's force element must match.
+TEST(PlantProfile, ReflectedInertiaSlowsTheJointAsTheArmatureIdentitySays) {
+  Robot r;
+  const int elbow = r.robot.model.jointIndex("l_elbow");
+  const double J = 0.02;
+  model::RobotDescription robot = r.robot;
+  for (model::JointGroup& g : robot.groups) g.reflected_inertia_kgm2 = 0;
+  model::JointGroup probe = robot.groups[static_cast<std::size_t>(robot.joint_group[static_cast<std::size_t>(elbow)])];
+  probe.name = "probe";
+  probe.joints = {elbow};
+  probe.reflected_inertia_kgm2 = J;
+  robot.groups.push_back(probe);
+  robot.joint_group[static_cast<std::size_t>(elbow)] = static_cast<int>(robot.groups.size()) - 1;
+  PlantSetup with, without;
+  with.profile.reflected_inertia = true;
+  SimbodyPlantOptions opt;
+  SimbodyPlant a(robot, opt, with), b(robot, opt, without);
+  ASSERT_DOUBLE_EQ(a.reflectedInertia()[elbow], J);
+  ASSERT_EQ(b.reflectedInertia().maxCoeff(), 0.0);
+  ASSERT_EQ(a.reflectedInertia().sum(), J);
+  Eigen::Isometry3d X = r.X_WB;
+  X.translation().z() += 1.0;  // in the air: no contact force
+  const double kp = b.servoKp()[elbow];
+  double accel_without[2], accel_with = 0;
+  for (int k = 0; k < 2; ++k) {
+    Eigen::VectorXd ref = r.robot.home_posture;
+    ref[elbow] += 0.01 * (k + 1);  // servo torques kp * 0.01 and kp * 0.02, inside the effort limit
+    b.reset(X, r.robot.home_posture);
+    ASSERT_TRUE(b.writePositionReferences(ref));
+    accel_without[k] = b.trueJointAccelerations()[elbow];
+    if (k == 1) {
+      a.reset(X, r.robot.home_posture);
+      ASSERT_TRUE(a.writePositionReferences(ref));
+      accel_with = a.trueJointAccelerations()[elbow];
+    }
+  }
+  const double lambda = (accel_without[1] - accel_without[0]) / (kp * 0.01);
+  ASSERT_GT(lambda, 0);
+  const double expected = accel_without[1] / (1 + J * lambda);
+  std::printf("elbow: Lambda %.2f 1/(kg m^2), udot without %.2f, with %.2f (identity %.2f) rad/s^2\n", lambda,
+              accel_without[1], accel_with, expected);
+  EXPECT_LT(accel_with, 0.8 * accel_without[1]);  // it does change the response
+  EXPECT_NEAR(accel_with, expected, 1e-3 * std::abs(expected));
+  // The other joints move as the coupled dynamics say, not as without: at least one differs.
+  EXPECT_GT((a.trueJointAccelerations() - b.trueJointAccelerations()).norm(), 1e-3);
+}
+
+TEST(PlantProfile, ReflectedInertiaIsReadFromTheRobotAndValidated) {
+  Robot r;
+  for (const model::JointGroup& g : r.robot.groups) EXPECT_GT(g.reflected_inertia_kgm2, 0) << g.name;
+  std::ifstream in(TELEWALK_SOURCE_DIR "/models/icub/robot.toml");
+  std::string t(std::istreambuf_iterator<char>(in), {});
+  const std::string key = "reflected_inertia_kgm2 = 0.05";
+  t.replace(t.find(key), key.size(), "reflected_inertia_kgm2 = -0.05");
+  t.replace(t.find("urdf = \"icub.urdf\""), 18, "urdf = \"" TELEWALK_SOURCE_DIR "/models/icub/icub.urdf\"");
+  const auto path = std::filesystem::temp_directory_path() / "telewalk_bad_reflected_inertia.toml";
+  std::ofstream(path) << t;
+  try {
+    model::RobotDescription::load(path);
+    ADD_FAILURE() << "accepted a negative reflected inertia";
+  } catch (const io::ConfigError& e) {
+    EXPECT_EQ(e.key(), "joint_groups.legs.reflected_inertia_kgm2") << e.what();
+    EXPECT_GT(e.line(), 0) << e.what();
+  }
+  std::filesystem::remove(path);
+  // The realistic profile simulates it, the ideal does not; [plant] can switch it.
+  const io::ConfigFile f = io::ConfigFile::parse("[plant]\nprofile = \"realistic\"\nreflected_inertia = false\n", "p.toml");
+  EXPECT_FALSE(PlantSetup::fromConfig(f.root()).profile.reflected_inertia);
+  const io::ConfigFile g = io::ConfigFile::parse("[plant]\nprofile = \"realistic\"\n", "p.toml");
+  EXPECT_TRUE(PlantSetup::fromConfig(g.root()).profile.reflected_inertia);
+}
+
+TEST(PlantProfile, SimIntegratorSettingsAreValidated) {
+  for (const auto& [text, key] :
+       {std::pair{"[sim]\nfixed_step_s = 0.003\n", "sim.fixed_step_s"},
+        std::pair{"[sim]\nfixed_step_s = -0.001\n", "sim.fixed_step_s"},
+        std::pair{"[sim]\nintegrator = \"semi-explicit-euler\"\n", "sim.integrator"},
+        std::pair{"[sim]\nintegrator = \"verlet\"\n", "sim.integrator"}}) {
+    const io::ConfigFile f = io::ConfigFile::parse(text, "bad.toml");
+    try {
+      SimbodyPlantOptions::fromConfig(f.root().table("sim"));
+      ADD_FAILURE() << "accepted: " << text;
+    } catch (const io::ConfigError& e) {
+      EXPECT_EQ(e.key(), key) << e.what();
+      EXPECT_GT(e.line(), 0) << e.what();
+    }
+  }
+  const io::ConfigFile ok = io::ConfigFile::parse("[sim]\nintegrator = \"semi-explicit-euler\"\nfixed_step_s = 0.001\n", "ok.toml");
+  EXPECT_EQ(SimbodyPlantOptions::fromConfig(ok.root().table("sim")).fixed_step_s, 0.001);
 }
 
 }  // namespace
