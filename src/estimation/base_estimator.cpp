@@ -3,6 +3,7 @@
 #include <Eigen/LU>
 
 #include <algorithm>
+#include <cmath>
 
 #include "io/config.hpp"
 #include "model/stance.hpp"
@@ -29,11 +30,13 @@ const char* sourceName(BaseEstimatorOptions::Source s) {
 }
 
 BaseEstimatorOptions BaseEstimatorOptions::fromConfig(const io::ConfigTable& t) {
-  t.rejectUnknownKeys({"source", "orientation_gain"});
+  t.rejectUnknownKeys({"source", "orientation_gain", "anchor_load_share"});
   BaseEstimatorOptions o;
   o.source = t.getChoice("source", "imu-kinematics", {"imu-kinematics", "plan"}) == "plan" ? Source::Plan
                                                                                             : Source::ImuKinematics;
   o.orientation_gain = t.getDouble("orientation_gain", o.orientation_gain, io::Range{0.0, 1e3});
+  // Below 0.5, so that the new anchor does not hand the anchor straight back.
+  o.anchor_load_share = t.getDouble("anchor_load_share", o.anchor_load_share, io::Range{0.0, 0.5, false, true});
   return o;
 }
 
@@ -43,6 +46,7 @@ BaseEstimator::BaseEstimator(const model::RobotDescription& robot, const BaseEst
 
 void BaseEstimator::reset(const Eigen::Ref<const Eigen::VectorXd>& s, int stance, const Eigen::Isometry3d& X_W_sole) {
   stance_ = stance;
+  anchor_ = stance;
   X_W_anchor_ = X_W_sole;
   X_WB_ = model::basePoseFromFrame(robot_.model, data_, s, soleFrame(stance), X_W_sole);
   nu_.setZero();
@@ -65,6 +69,19 @@ void BaseEstimator::update(const io::RobotMeasurement& m, const bool contact[2],
     stance_ = stance;
   }
   const int sole = soleFrame(stance_);
+  // The anchor: the one foot down, or in double support the other foot once the anchor's share of the
+  // load falls below anchor_load_share.
+  int anchor = anchor_;
+  if (contact[0] != contact[1]) {
+    anchor = contact[0] ? 0 : 1;
+  } else if (contact[0] && options_.anchor_load_share > 0) {
+    const double f_anchor = (anchor_ == 0 ? m.left_foot_wrench : m.right_foot_wrench)[2];
+    const double f_other = (anchor_ == 0 ? m.right_foot_wrench : m.left_foot_wrench)[2];
+    if (std::isfinite(f_anchor) && std::isfinite(f_other) && f_anchor + f_other > 0 &&
+        f_anchor < options_.anchor_load_share * (f_anchor + f_other))
+      anchor = 1 - anchor_;
+  }
+  const int anchor_sole = soleFrame(anchor_);
   if (options_.source == BaseEstimatorOptions::Source::Plan) {
     X_WB_ = model::basePoseFromFrame(model, data_, s, sole, X_W_plan_sole[stance_]);
     model::frameJacobian(model, data_, sole, J_);
@@ -96,13 +113,13 @@ void BaseEstimator::update(const io::RobotMeasurement& m, const bool contact[2],
   } else {
     // No IMU: the stance sole keeps its orientation.
     model::forwardKinematics(model, data_, Eigen::Isometry3d::Identity(), s);
-    R = X_W_anchor_.linear() * model::framePose(model, data_, sole).linear().transpose();
+    R = X_W_anchor_.linear() * model::framePose(model, data_, anchor_sole).linear().transpose();
   }
-  // Position: the stance sole's point under its measured centre of pressure stays where the last
+  // Position: the anchor sole's point under its measured centre of pressure stays where the last
   // estimate had it. A flat foot is held whatever that point; a foot rolling over its toe or heel
   // pivots about the edge that carries the load, as it does.
-  const io::Wrench& w = stance_ == 0 ? m.left_foot_wrench : m.right_foot_wrench;
-  const model::SoleRectangle& rect = robot_.contact.sole[stance_];
+  const io::Wrench& w = anchor_ == 0 ? m.left_foot_wrench : m.right_foot_wrench;
+  const model::SoleRectangle& rect = robot_.contact.sole[anchor_];
   Eigen::Vector3d p_S(0, 0, rect.z);
   if (w.allFinite() && w[2] > 1.0) {
     p_S.x() = std::clamp(-w[4] / w[2], rect.x_min, rect.x_max);
@@ -112,10 +129,15 @@ void BaseEstimator::update(const io::RobotMeasurement& m, const bool contact[2],
   Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
   X.linear() = R;
   model::forwardKinematics(model, data_, X, s);
-  X.translation() = p_W - model::framePose(model, data_, sole) * p_S;
+  X.translation() = p_W - model::framePose(model, data_, anchor_sole) * p_S;
   X_WB_ = X;
   model::forwardKinematics(model, data_, X_WB_, s);
-  X_W_anchor_ = model::framePose(model, data_, sole);
+  X_W_anchor_ = model::framePose(model, data_, anchor_sole);
+  // A new anchor takes effect now, held where this estimate puts it.
+  if (anchor != anchor_) {
+    anchor_ = anchor;
+    X_W_anchor_ = model::framePose(model, data_, soleFrame(anchor_));
+  }
 
   // Velocity: the stance sole at rest. Linear rows of its Jacobian: v_B + J_w omega + J_s s_dot = 0.
   model::frameJacobian(model, data_, sole, J_);
@@ -124,7 +146,6 @@ void BaseEstimator::update(const io::RobotMeasurement& m, const bool contact[2],
   if (stance != stance_) {
     ++stance_switches_;
     stance_ = stance;
-    X_W_anchor_ = model::framePose(model, data_, soleFrame(stance_));
   }
   nu_.tail(n) = m.joint_velocities;
   if (imu) {

@@ -3,10 +3,14 @@
 //  - orientation: a complementary filter, the gyroscope integrated and pulled towards the IMU's
 //    orientation with gain `orientation_gain` [1/s] (without an IMU sample: the stance sole assumed at
 //    the orientation it had when it became the stance foot);
-//  - position: leg odometry, the stance sole held where it was when it became the stance foot; the
-//    stance foot changes when the contact detector sees exactly one foot on the ground, and the new
-//    stance sole is placed where the current estimate puts it (so foot slip and roll at touchdown
-//    enter the estimate only through the kinematics, never through the plan);
+//  - position: leg odometry, the anchor foot's sole held where it was when it became the anchor; the
+//    anchor is the one foot on the ground, and in double support passes to the other foot once the
+//    anchor carries less than `anchor_load_share` of the feet's normal force (so the foot rolling off
+//    its toe with little load, where feet slip, does not carry the estimate to the end of double
+//    support); the new anchor is placed where the current estimate puts it (so foot slip and roll at
+//    touchdown enter the estimate only through the kinematics, never through the plan). The stance
+//    foot that stance() reports (the controller's reference foot) changes only when the contact
+//    detector sees exactly one foot on the ground;
 //  - velocity: the stance sole at rest, with the gyroscope's angular velocity (else the kinematic one).
 // source = "plan" keeps the earlier odometry for comparison: stance from the plan's contact flags and
 // the stance sole pinned at its planned pose.
@@ -30,6 +34,9 @@ struct BaseEstimatorOptions {
   enum class Source { ImuKinematics, Plan };
   Source source = Source::ImuKinematics;
   double orientation_gain = 20.0;  ///< [1/s]: the IMU orientation's pull on the integrated gyroscope
+  /// In double support the anchor passes to the other foot when it carries less than this share of the
+  /// feet's summed normal force (0: only when it leaves the ground).
+  double anchor_load_share = 0.3;
   static BaseEstimatorOptions fromConfig(const io::ConfigTable& table);
 };
 const char* sourceName(BaseEstimatorOptions::Source s);
@@ -64,7 +71,8 @@ class BaseEstimator {
   BaseEstimatorOptions options_;
   model::RobotData data_;
   Eigen::Isometry3d X_WB_ = Eigen::Isometry3d::Identity();
-  Eigen::Isometry3d X_W_anchor_ = Eigen::Isometry3d::Identity();  // the stance sole, held
+  Eigen::Isometry3d X_W_anchor_ = Eigen::Isometry3d::Identity();  // the anchor foot's sole, held
+  int anchor_ = 0;  // the foot that holds the position estimate
   Eigen::VectorXd nu_;
   Eigen::MatrixXd J_;
   int stance_ = 0;

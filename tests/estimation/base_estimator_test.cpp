@@ -81,6 +81,47 @@ TEST(BaseEstimator, HoldsTheNewStanceSoleWhereItWasAtTheSwitch) {
   EXPECT_EQ(e.stanceSwitches(), 2);
 }
 
+TEST(BaseEstimator, InDoubleSupportTheLoadedFootHoldsTheBase) {
+  // Both feet down. The left carries 300 N, the right 100 N: the left holds the base, so a right-leg
+  // motion (a right foot sliding, as the kinematics see it) leaves the base where it was. Then the load
+  // passes to the right (50 N / 350 N, below anchor_load_share on the left): the right holds it, a
+  // left-leg motion leaves it. With anchor_load_share = 0 the left foot holds it throughout (and the
+  // base moves with the left leg). The
+  // controller's stance foot stays the left in both (neither foot left the ground).
+  Fixture f;
+  BaseEstimatorOptions share, none;
+  none.anchor_load_share = 0;
+  BaseEstimator e(f.robot, share), e0(f.robot, none);
+  const bool both[2] = {true, true};
+  f.m.left_foot_wrench.setZero();
+  f.m.right_foot_wrench.setZero();
+  f.m.left_foot_wrench[2] = 300;
+  f.m.right_foot_wrench[2] = 100;
+  f.imuAt(f.X_WB0, 0);
+  for (BaseEstimator* x : {&e, &e0}) {
+    x->reset(f.m.joint_positions, 0, Eigen::Isometry3d::Identity());
+    x->update(f.m, both, f.plan, 0.01);
+  }
+  f.m.joint_positions[f.robot.model.jointIndex("r_hip_roll")] += 0.02;
+  f.imuAt(f.X_WB0, 0.01);
+  for (BaseEstimator* x : {&e, &e0}) x->update(f.m, both, f.plan, 0.01);
+  EXPECT_LT((e.basePose().translation() - f.X_WB0.translation()).norm(), 1e-9);
+  const Eigen::Vector3d p_right = model::framePose(f.robot.model, e.data(), f.robot.frames.right_sole).translation();
+  f.m.left_foot_wrench[2] = 50;
+  f.m.right_foot_wrench[2] = 350;
+  f.imuAt(f.X_WB0, 0.02);
+  for (BaseEstimator* x : {&e, &e0}) x->update(f.m, both, f.plan, 0.01);  // the anchor passes to the right
+  f.m.joint_positions[f.robot.model.jointIndex("l_hip_roll")] += 0.02;
+  f.imuAt(f.X_WB0, 0.03);
+  for (BaseEstimator* x : {&e, &e0}) x->update(f.m, both, f.plan, 0.01);
+  EXPECT_LT((model::framePose(f.robot.model, e.data(), f.robot.frames.right_sole).translation() - p_right).norm(), 1e-9);
+  EXPECT_LT((e.basePose().translation() - f.X_WB0.translation()).norm(), 1e-9);  // the left leg moved, not the right
+  EXPECT_GT((e0.basePose().translation() - f.X_WB0.translation()).norm(), 1e-3);  // held by the left, it moved
+  EXPECT_LT((model::framePose(f.robot.model, e0.data(), f.robot.frames.left_sole).translation()).norm(), 1e-9);
+  EXPECT_EQ(e.stance(), 0);
+  EXPECT_EQ(e.stanceSwitches(), 0);
+}
+
 TEST(BaseEstimator, VelocityFromTheStanceSoleAtRestAndTheGyroscope) {
   // Joint velocities that only tilt the body over a fixed left sole: with the IMU's angular velocity
   // consistent, the base velocity is that of the kinematics.
