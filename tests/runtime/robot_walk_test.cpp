@@ -111,7 +111,15 @@ TEST(AnyRobot, ErgoCubWalksTheFullScriptedWalk) {
   expectWalked(s, 25);
 }
 
-TEST(AnyRobot, IcubWalksTheFullScriptedWalk) { expectWalked(walk(kFull, kIcub), 25); }
+TEST(AnyRobot, IcubWalksTheFullScriptedWalk) {
+  const WalkSummary s = walk(kFull, kIcub);
+  expectWalked(s, 25);
+  // Issue 14's target for the full walk under the realistic profile (measured 1.2 cm max; 5.6 cm before
+  // the estimator's load anchor).
+  EXPECT_EQ(s.plant_profile, "realistic");
+  EXPECT_LT(s.estimate_drift_max_m, 0.03);
+  EXPECT_GT(s.foot_slip_path_m, 0.0);  // ground truth reported
+}
 
 }  // namespace
 }  // namespace telewalk::runtime

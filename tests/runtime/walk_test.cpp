@@ -56,7 +56,7 @@ TEST(Walk, JsonSummaryFromTheCommandLine) {
                           "\"com_rms_m\"", "\"feet_rms_m\"", "\"left_hand_position_rms_m\"", "\"qp_solve_time_us\"",
                           "\"qp_failures\":0", "\"cycle_time_us\"", "\"real_time_factor\"",
                           "\"plant_profile\":\"realistic\"", "\"base_estimator\":\"imu-kinematics\"",
-                          "\"estimate_drift_max_m\"", "\"sensor_contact_switches\"", "\"left_cop_margin_min_m\"",
+                          "\"estimate_drift_max_m\"", "\"foot_slip_path_m\"", "\"sensor_contact_switches\"", "\"left_cop_margin_min_m\"",
                           "\"right_cop_near_edge_share\""})
     EXPECT_NE(r.out.find(key), std::string::npos) << key;
 }
