@@ -342,6 +342,36 @@ TEST(PlantProfile, ReflectedInertiaSlowsTheJointAsTheArmatureIdentitySays) {
   EXPECT_GT((a.trueJointAccelerations() - b.trueJointAccelerations()).norm(), 1e-3);
 }
 
+// A steady sideways push of 20 N on the standing robot: under the regularised law the loaded feet
+// creep at about friction_transition * F_t / (mu fn) (0.05 m/s * 20 / 330 = 3 mm/s); the bristle model
+// holds them (deflection F_t / (8 k_t) = 0.02 mm), as real feet do.
+TEST(PlantProfile, BristleFrictionHoldsLoadedFeetThatTheRegularisedLawLetsCreep) {
+  Robot r;
+  double path[2] = {0, 0};
+  for (int model = 0; model < 2; ++model) {
+    SimbodyPlantOptions opt;
+    opt.friction_model = model == 0 ? "regularised" : "bristle";
+    PlantSetup setup;
+    PushOptions push;
+    push.name = "steady";
+    push.time_s = 0.2;
+    push.duration_s = 1.0;
+    push.impulse_ns = 20.0;  // 20 N for 1 s
+    push.direction_deg = 90;
+    setup.pushes.push_back(push);
+    SimbodyPlant plant(r.robot, opt, setup);
+    plant.reset(r.X_WB, r.robot.home_posture);
+    for (int k = 0; k < 120; ++k) plant.waitForNextCycle();
+    ASSERT_FALSE(plant.fallState().fallen) << plant.fallState().reason;
+    path[model] = plant.footSlip().path_m[0] + plant.footSlip().path_m[1];
+  }
+  std::printf("loaded feet slip under 20 N for 1 s: regularised %.2f mm, bristle %.3f mm\n", 1e3 * path[0], 1e3 * path[1]);
+  // Measured 7.2 mm against 0.38 mm (the sole origins' path also counts the feet rocking as the push
+  // starts): bounds well apart from both.
+  EXPECT_GT(path[0], 2e-3);
+  EXPECT_LT(path[1], 0.1 * path[0]);
+}
+
 TEST(PlantProfile, ReflectedInertiaIsReadFromTheRobotAndValidated) {
   Robot r;
   for (const model::JointGroup& g : r.robot.groups) EXPECT_GT(g.reflected_inertia_kgm2, 0) << g.name;
