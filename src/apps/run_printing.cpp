@@ -37,6 +37,11 @@ void printSummary(const WalkSummary& s) {
   fmt::print("  CoP margin per foot  left {:.4f} m min ({:.1f} % of loaded cycles within 1 cm of an edge), right {:.4f} m "
              "min ({:.1f} %)\n", s.cop_margin_min_m[0], 100 * s.cop_near_edge_share[0], s.cop_margin_min_m[1],
              100 * s.cop_near_edge_share[1]);
+  fmt::print("  foot stabilizer      CoP error RMS left {:.4f} m, right {:.4f} m; largest height offset {:.4f} / {:.4f} m, "
+             "tilt {:.2f} / {:.2f} deg; {} early, {} late touchdowns\n",
+             s.stabilizer_cop_error_rms_m[0], s.stabilizer_cop_error_rms_m[1], s.stabilizer_max_height_offset_m[0],
+             s.stabilizer_max_height_offset_m[1], s.stabilizer_max_tilt_deg[0], s.stabilizer_max_tilt_deg[1],
+             s.early_touchdowns, s.late_touchdowns);
   fmt::print("  CoM tracking RMS     {:.4f} m\n", s.com_rms_m);
   fmt::print("  feet tracking RMS    {:.4f} m\n", s.feet_rms_m);
   fmt::print("  hand tracking RMS    left {:.4f} m / {:.2f} deg, right {:.4f} m / {:.2f} deg\n", s.hand_position_rms_m[0],

@@ -48,7 +48,8 @@ WalkingControllerOptions WalkingControllerOptions::fromConfig(const io::ConfigTa
   o.layers = loadWalkingLayers(root, &geometry);
   if (auto t = root.optionalTable("whole_body_qp")) o.whole_body = WholeBodyQpParams::fromConfig(*t);
   if (auto t = root.optionalTable("walking_controller")) {
-    t->rejectUnknownKeys({"contact_force_threshold_n", "frame_yaw_time_constant_s", "base_estimator", "contact_detector"});
+    t->rejectUnknownKeys({"contact_force_threshold_n", "frame_yaw_time_constant_s", "base_estimator", "contact_detector",
+                          "foot_stabilizer"});
     if (auto e = t->optionalTable("base_estimator")) o.base_estimator = estimation::BaseEstimatorOptions::fromConfig(*e);
     if (auto c = t->optionalTable("contact_detector"))
       o.contact_detector = estimation::ContactDetectorOptions::fromConfig(*c);
@@ -56,6 +57,12 @@ WalkingControllerOptions WalkingControllerOptions::fromConfig(const io::ConfigTa
         t->getDouble("contact_force_threshold_n", o.contact_force_threshold_n, io::Range::positive());
     o.frame_yaw_time_constant_s =
         t->getDouble("frame_yaw_time_constant_s", o.frame_yaw_time_constant_s, io::Range{0, 10});
+    o.foot_stabilizer.min_force_n = o.contact_force_threshold_n;
+    if (auto f = t->optionalTable("foot_stabilizer")) {
+      const double min_force_n = o.foot_stabilizer.min_force_n;
+      o.foot_stabilizer = FootStabilizerOptions::fromConfig(*f);
+      if (!f->has("min_force_n")) o.foot_stabilizer.min_force_n = min_force_n;
+    }
   }
   return o;
 }
@@ -65,7 +72,10 @@ WalkingController::WalkingController(const model::RobotDescription& robot, const
     : robot_(robot), options_(options), trajectory_(options.layers.trajectory),
       smc_(options.layers.control, options.layers.trajectory), wbqp_(robot, options.whole_body, std::move(solver)),
       contacts_(options.contact_detector, robot.model.totalMass() * model::RobotDerived::kGravity),
-      estimator_(robot, options.base_estimator), measured_(robot.model), ik_(robot.model),
+      estimator_(robot, options.base_estimator),
+      stabilizer_(options.foot_stabilizer, options.layers.trajectory.feet.zmp_box,
+                  robot.model.totalMass() * model::RobotDerived::kGravity),
+      measured_(robot.model), ik_(robot.model),
       dt_(options.layers.trajectory.control_period_s) {
   soles_[0] = robot.frames.left_sole;
   soles_[1] = robot.frames.right_sole;
@@ -96,6 +106,7 @@ void WalkingController::reset(const io::RobotMeasurement& m) {
   q_safe_ = s_ik_;
   X_WB_ik_ = model::basePoseFromFrame(model, ik_, s_ik_, robot_.frames.left_sole, Eigen::Isometry3d::Identity());
   contacts_.reset(true, true);
+  stabilizer_.reset();
   estimator_.reset(m.joint_positions, 0, Eigen::Isometry3d::Identity());
   shift_p_.setZero();
   shift_yaw_ = 0;
@@ -270,13 +281,23 @@ bool WalkingController::step(const io::RobotMeasurement& m, Eigen::Ref<Eigen::Ve
   sm.zmp_W = zmp;
   const WholeBodyReference& wb = smc_.update(t, trajectory_, sm);
 
+  // Foot-level stabilisation: the planned soles corrected from the foot sensors.
+  const SoleReference* planned[2] = {&wb.left, &wb.right};
+  for (int f = 0; f < 2; ++f) {
+    stabilizer_in_.wrench[f] = w[f];
+    stabilizer_in_.planned[f] = {planned[f]->X_WSole, planned[f]->V_WSole, planned[f]->in_contact};
+    stabilizer_in_.sensed_contact[f] = contacts_.inContact(f);
+  }
+  stabilizer_in_.zmp_desired_W = wb.zmp_W;
+  stabilizer_.update(stabilizer_in_, dt_, stabilized_);
+
   // Whole-body references in W.
   ref_.com_position = wb.com_position_W;
   ref_.com_velocity = wb.com_velocity_W;
-  ref_.left_foot = wb.left.X_WSole;
-  ref_.right_foot = wb.right.X_WSole;
-  ref_.left_foot_velocity = wb.left.V_WSole;
-  ref_.right_foot_velocity = wb.right.V_WSole;
+  ref_.left_foot = stabilized_[0].X_WSole;
+  ref_.right_foot = stabilized_[1].X_WSole;
+  ref_.left_foot_velocity = stabilized_[0].V_WSole;
+  ref_.right_foot_velocity = stabilized_[1].V_WSole;
   // The walking frame F: under the planned CoM, yaw filtered from the mid-feet yaw.
   const trajectory::PlanarPose mid = trajectory::midFeetFrame(plan_ref_.left.pose, plan_ref_.right.pose);
   const double tau = options_.frame_yaw_time_constant_s;
@@ -317,8 +338,14 @@ bool WalkingController::step(const io::RobotMeasurement& m, Eigen::Ref<Eigen::Ve
   telemetry_.dcm_desired = wb.dcm_reference_W;
   telemetry_.zmp_measured = zmp;
   telemetry_.zmp_desired = wb.zmp_W;
-  telemetry_.feet_desired[0] = ref_.left_foot;
-  telemetry_.feet_desired[1] = ref_.right_foot;
+  // The plan's soles (the measured ones are aligned to the plan, see above); the stabilizer's
+  // corrections are reported apart.
+  telemetry_.feet_desired[0] = wb.left.X_WSole;
+  telemetry_.feet_desired[1] = wb.right.X_WSole;
+  for (int f = 0; f < 2; ++f) telemetry_.stabilizer[f] = stabilizer_.foot(f);
+  telemetry_.stabilizer_alpha = stabilizer_.alpha();
+  telemetry_.early_touchdowns = stabilizer_.earlyTouchdowns();
+  telemetry_.late_touchdowns = stabilizer_.lateTouchdowns();
   telemetry_.feet_contact[0] = wb.left.in_contact;
   telemetry_.feet_contact[1] = wb.right.in_contact;
   telemetry_.hands_measured[0] = optionalFramePose(model, measured, robot_.frames.left_hand);

@@ -13,6 +13,7 @@
 #include <cstdint>
 #include <memory>
 
+#include "control/foot_stabilizer.hpp"
 #include "control/simplified_model_controller.hpp"
 #include "control/whole_body_qp.hpp"
 #include "estimation/base_estimator.hpp"
@@ -37,6 +38,8 @@ struct WalkingControllerOptions {
   double frame_yaw_time_constant_s = 0.5;   ///< smoothing of the walking frame's yaw (see OperatorTargets)
   estimation::BaseEstimatorOptions base_estimator;      ///< [walking_controller.base_estimator]
   estimation::ContactDetectorOptions contact_detector;  ///< [walking_controller.contact_detector]
+  /// [walking_controller.foot_stabilizer]; its min_force_n defaults to contact_force_threshold_n.
+  FootStabilizerOptions foot_stabilizer;
 
   /// The robot's geometry and derived values (CoM height, soles, ZMP boxes) fill what the walk
   /// config, shared by robots, leaves out; overrides more than 5 % off land in layers.trajectory.warnings.
@@ -75,6 +78,10 @@ struct ControllerTelemetry {
   double cycle_time_s = 0;
   bool walking = false;
   bool held_reference = false;  ///< the QP failed or the measurement was rejected: references kept
+  /// The foot stabilizer (left, right): desired and measured CoP and force, its corrections.
+  FootStabilizerFootState stabilizer[2];
+  double stabilizer_alpha = 0.5;  ///< the right foot's desired share of the vertical force
+  long early_touchdowns = 0, late_touchdowns = 0;  ///< since reset
 };
 
 class WalkingController {
@@ -112,6 +119,7 @@ class WalkingController {
   const DcmMpc* dcmMpc() const { return smc_.mpc(); }
   const estimation::BaseEstimator& baseEstimator() const { return estimator_; }
   const estimation::ContactDetector& contactDetector() const { return contacts_; }
+  const FootStabilizer& footStabilizer() const { return stabilizer_; }
   bool isStanding(double t_s) const { return trajectory_.isStanding(t_s); }
   /// Mid-feet frame of the plan at t (planar, z = 0).
   Eigen::Isometry3d midFeetFrame(double t_s) const;
@@ -129,6 +137,9 @@ class WalkingController {
   WholeBodyQp wbqp_;
   estimation::ContactDetector contacts_;
   estimation::BaseEstimator estimator_;
+  FootStabilizer stabilizer_;
+  FootStabilizerInput stabilizer_in_;
+  SoleTarget stabilized_[2];
   model::RobotData measured_, ik_;  // the estimate as the controller sees it (see step()), the IK state
   Eigen::VectorXd nu_ctrl_;
   static constexpr double kShiftTimeConstant_s = 0.3;  // the plan alignment of the estimate (see step())

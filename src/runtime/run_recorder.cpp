@@ -161,6 +161,10 @@ RunRecorder::RunRecorder(const model::RobotDescription& robot, int max_cycles, b
   L_rfod = log_.addSignal("right_foot_rpy_desired", 3);
   L_cmd = log_.addSignal("operator_command", 2);
   L_wf = log_.addSignal("walking_frame", 6);
+  L_lw = log_.addSignal("left_foot_wrench", 6);
+  L_rw = log_.addSignal("right_foot_wrench", 6);
+  L_stab = log_.addSignal("foot_stabilizer_offsets", 6);
+  L_cop = log_.addSignal("foot_stabilizer_cop", 10);
   // What the numbers mean, in the file itself (docs/log_schema.md has the same and more).
   std::string names;
   for (int j = 0; j < n; ++j) names += (j ? "," : "") + robot.model.joint(j).name;
@@ -225,6 +229,17 @@ void RunRecorder::sample(const control::ControllerTelemetry& tm, const io::Robot
     ++cop_loaded_[f];
     if (margin < 0.01) ++cop_near_edge_[f];
   }
+  for (int f = 0; f < 2; ++f) {
+    const control::FootStabilizerFootState& st = tm.stabilizer[f];
+    if (st.regulated) {
+      sq_cop_err_[f] += (st.cop_measured_S - st.cop_desired_S).squaredNorm();
+      ++n_regulated_[f];
+    }
+    max_height_offset_[f] = std::max(max_height_offset_[f], std::abs(st.height_offset_m));
+    max_tilt_[f] = std::max(max_tilt_[f], st.tilt_rad.cwiseAbs().maxCoeff());
+  }
+  early_touchdowns_ = tm.early_touchdowns;
+  late_touchdowns_ = tm.late_touchdowns;
   // The true mid-feet point from the truth of the measurement's time (not the noisy encoders).
   const bool truth = m.has_ground_truth && m.true_joint_positions.size() == m.joint_positions.size();
   const Eigen::Vector2d mid = truth ? trueMidFeet(m.true_X_WB, m.true_joint_positions) : trueMidFeet(X_WB_true, m.joint_positions);
@@ -270,6 +285,15 @@ void RunRecorder::sample(const control::ControllerTelemetry& tm, const io::Robot
   log_.set(L_cmd, command_);
   b << X_WF_.translation(), rpy(X_WF_.linear());
   log_.set(L_wf, b);
+  log_.set(L_lw, m.left_foot_wrench);
+  log_.set(L_rw, m.right_foot_wrench);
+  b << tm.stabilizer[0].height_offset_m, tm.stabilizer[0].tilt_rad, tm.stabilizer[1].height_offset_m,
+      tm.stabilizer[1].tilt_rad;
+  log_.set(L_stab, b);
+  Eigen::Matrix<double, 10, 1> c;
+  c << tm.stabilizer[0].cop_desired_S, tm.stabilizer[0].cop_measured_S, tm.stabilizer[1].cop_desired_S,
+      tm.stabilizer[1].cop_measured_S, tm.stabilizer[0].fz_desired_n, tm.stabilizer[1].fz_desired_n;
+  log_.set(L_cop, c);
 }
 
 void RunRecorder::finish(WalkSummary& s) const {
@@ -291,6 +315,13 @@ void RunRecorder::finish(WalkSummary& s) const {
     s.cop_margin_min_m[f] = cop_loaded_[f] > 0 ? cop_margin_min_[f] : 0.0;
     s.cop_near_edge_share[f] = cop_loaded_[f] > 0 ? static_cast<double>(cop_near_edge_[f]) / static_cast<double>(cop_loaded_[f]) : 0.0;
   }
+  for (int f = 0; f < 2; ++f) {
+    s.stabilizer_cop_error_rms_m[f] = n_regulated_[f] > 0 ? std::sqrt(sq_cop_err_[f] / static_cast<double>(n_regulated_[f])) : 0.0;
+    s.stabilizer_max_height_offset_m[f] = max_height_offset_[f];
+    s.stabilizer_max_tilt_deg[f] = max_tilt_[f] * 180.0 / M_PI;
+  }
+  s.early_touchdowns = early_touchdowns_;
+  s.late_touchdowns = late_touchdowns_;
   s.distance_walked_m = distance_;
   s.qp_solves = solves_;
   s.qp_failures = failures_;

@@ -79,9 +79,13 @@ class RunRecorder {
   long sensor_switches_ = 0, plan_switches_ = 0;
   double cop_margin_min_[2] = {1e9, 1e9};
   long cop_loaded_[2] = {0, 0}, cop_near_edge_[2] = {0, 0};
+  // The foot stabilizer: CoP error over regulated cycles, largest corrections, touchdowns.
+  double sq_cop_err_[2] = {0, 0}, max_height_offset_[2] = {0, 0}, max_tilt_[2] = {0, 0};
+  long n_regulated_[2] = {0, 0}, early_touchdowns_ = 0, late_touchdowns_ = 0;
   Eigen::Vector2d last_mid_ = Eigen::Vector2d::Zero();
   int L_t, L_com, L_comd, L_dcm, L_dcmd, L_zmp, L_zmpd, L_lf, L_lfd, L_rf, L_rfd, L_contact, L_lh, L_lhd, L_rh, L_rhd,
-      L_q, L_qr, L_qpt, L_qpi, L_qps, L_cyc, L_base, L_base_est, L_sensor_contact, L_lfo, L_lfod, L_rfo, L_rfod, L_cmd, L_wf;
+      L_q, L_qr, L_qpt, L_qpi, L_qps, L_cyc, L_base, L_base_est, L_sensor_contact, L_lfo, L_lfod, L_rfo, L_rfod, L_cmd, L_wf,
+      L_lw, L_rw, L_stab, L_cop;
   Eigen::Isometry3d X_WF_ = Eigen::Isometry3d::Identity();
   Eigen::Vector2d command_ = Eigen::Vector2d::Constant(std::numeric_limits<double>::quiet_NaN());
 };

@@ -335,6 +335,14 @@ void writeSummaryJson(const WalkSummary& s, io::JsonWriter& w) {
   w.field("right_cop_margin_min_m", s.cop_margin_min_m[1]);
   w.field("left_cop_near_edge_share", s.cop_near_edge_share[0]);
   w.field("right_cop_near_edge_share", s.cop_near_edge_share[1]);
+  w.field("left_stabilizer_cop_error_rms_m", s.stabilizer_cop_error_rms_m[0]);
+  w.field("right_stabilizer_cop_error_rms_m", s.stabilizer_cop_error_rms_m[1]);
+  w.field("left_stabilizer_max_height_offset_m", s.stabilizer_max_height_offset_m[0]);
+  w.field("right_stabilizer_max_height_offset_m", s.stabilizer_max_height_offset_m[1]);
+  w.field("left_stabilizer_max_tilt_deg", s.stabilizer_max_tilt_deg[0]);
+  w.field("right_stabilizer_max_tilt_deg", s.stabilizer_max_tilt_deg[1]);
+  w.field("early_touchdowns", s.early_touchdowns);
+  w.field("late_touchdowns", s.late_touchdowns);
   w.key("pushes_applied");
   w.beginArray();
   for (const auto& [name, time_s] : s.pushes_applied) {

@@ -85,6 +85,12 @@ struct WalkSummary {
   /// over the cycles the foot carried at least 15 % of the weight (negative: at an edge, the sensor's CoP
   /// outside the sole), and the share of those cycles with the CoP within 1 cm of an edge.
   double cop_margin_min_m[2] = {0, 0}, cop_near_edge_share[2] = {0, 0};
+  /// The foot stabilizer, per foot (left, right): RMS of the measured CoP's distance to the desired one
+  /// over the cycles it regulated the foot (planned contact, loaded), the largest height offset and
+  /// tilt it commanded; and the early / late touchdowns it handled.
+  double stabilizer_cop_error_rms_m[2] = {0, 0}, stabilizer_max_height_offset_m[2] = {0, 0},
+         stabilizer_max_tilt_deg[2] = {0, 0};
+  long early_touchdowns = 0, late_touchdowns = 0;
   /// The [plant.pushes.*] that started during the run (name, start time [s]); in-process plant only.
   std::vector<std::pair<std::string, double>> pushes_applied;
 };

@@ -22,3 +22,5 @@ telewalk_add_test(NAME control_robot_geometry_test SOURCES robot_geometry_test.c
                   LIBS telewalk_control LABELS unit)
 # Issue 16: the DCM MPC's QP on a worker (hand-over through triple buffers), driven on one thread.
 telewalk_add_test(NAME control_dcm_mpc_worker_test SOURCES dcm_mpc_worker_test.cpp LIBS telewalk_control LABELS unit)
+# Issue 14: foot-level stabilisation (wrench distribution, ankle admittance, force difference, touchdowns).
+telewalk_add_test(NAME control_foot_stabilizer_test SOURCES foot_stabilizer_test.cpp LIBS telewalk_control LABELS unit)

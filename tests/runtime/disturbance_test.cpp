@@ -2,7 +2,8 @@
 // plant profile (+-10 % inertial mismatch, sensor noise and bias, one cycle of latency, joint friction)
 // with one disturbance each, from [plant.terrain] / [plant.pushes.*]: the robot must not fall, must
 // finish the scenario near its goal, and the base estimate must stay within 4 cm of the truth. Each
-// disturbance is strong enough to fail: a push several times larger does fall (checked last).
+// disturbance is strong enough to fail: a push several times larger does fall, and the step up does
+// without the foot stabilizer (checked last).
 #include <gtest/gtest.h>
 
 #include <fstream>
@@ -116,6 +117,31 @@ TEST(Disturbance, PhasePushesStartInTheirSupportPhase) {
       EXPECT_LT(t, 2.0);
     }
   }
+}
+
+// A 1.5 cm step up and down at 0.25 m (the campaign's step_up): the feet land early on the step up and
+// late on the step down, and the feet straddle the edge on the way (heel on one level, toe on the
+// other). The foot stabilizer ([walking_controller.foot_stabilizer]) must see and handle touchdowns.
+TEST(Disturbance, StepUpOneAndAHalfCentimetres) {
+  const WalkSummary s = walk("step_up", "[plant.terrain]\nstep_height_m = 0.015\nstep_distance_m = 0.25\n");
+  expectSurvived(s);
+  EXPECT_GT(s.early_touchdowns, 0);
+}
+
+TEST(Disturbance, StepDownOneAndAHalfCentimetres) {
+  const WalkSummary s = walk("step_down", "[plant.terrain]\nstep_height_m = -0.015\nstep_distance_m = 0.25\n");
+  expectSurvived(s);
+  EXPECT_GT(s.late_touchdowns, 0);
+}
+
+TEST(Disturbance, StepUpIsAFallWithoutFootStabilisation) {
+  // The step tests above can fail: with the stabilizer off (the feet follow the plan rigidly) the
+  // robot falls on the same step.
+  const WalkSummary s = walk("step_up_unstabilized", "[plant.terrain]\nstep_height_m = 0.015\nstep_distance_m = 0.25\n",
+                             "[walking_controller.foot_stabilizer]  # foot-level stabilisation (src/control/foot_stabilizer.hpp); gains per share of m g\nenabled = true",
+                             "[walking_controller.foot_stabilizer]\nenabled = false");
+  EXPECT_TRUE(s.fell);
+  EXPECT_EQ(s.early_touchdowns, 0);
 }
 
 TEST(Disturbance, AMuchLargerPushIsAFall) {
