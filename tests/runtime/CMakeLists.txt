@@ -4,7 +4,7 @@ add_dependencies(runtime_walk_test telewalk)
 # Issue 16: the short walk with the planner and the MPC on a worker thread (about 10 s, serial).
 telewalk_add_test(NAME runtime_worker_walk_test SOURCES worker_walk_test.cpp LIBS telewalk_runtime LABELS slow SERIAL)
 # Issue 11: the same walk configs on the realistic (mesh-only) iCub, the ergoCub-class robot and the
-# iCub, full scripted walks included (about 3-4 minutes in all).
+# iCub, full scripted walks included (the ergoCub's on the ideal and on the realistic plant; about 5 minutes in all).
 telewalk_add_test(NAME runtime_robot_walk_test SOURCES robot_walk_test.cpp LIBS telewalk_runtime telewalk_test_support LABELS slow)
 add_dependencies(runtime_robot_walk_test telewalk icub_realistic_urdf)
 target_compile_definitions(runtime_robot_walk_test PRIVATE
@@ -14,7 +14,8 @@ telewalk_add_test(NAME runtime_process_boundary_test SOURCES process_boundary_te
 add_dependencies(runtime_process_boundary_test telewalk)
 telewalk_add_test(NAME runtime_realtime_test SOURCES realtime_test.cpp LIBS telewalk_runtime LABELS unit)
 # Issue 14: the short walk under the realistic plant with one disturbance each (slopes, soft ground,
-# friction, pushes, other mismatch seeds, noise and latency alone); about 8 s per walk, 2 minutes in all.
+# friction, pushes, other mismatch seeds, noise and latency alone, the 1.5 cm step up and down, the step up
+# without the foot stabilizer); about 8-15 s per walk, 3 minutes in all.
 telewalk_add_test(NAME runtime_disturbance_test SOURCES disturbance_test.cpp LIBS telewalk_runtime telewalk_test_support LABELS slow)
 add_dependencies(runtime_disturbance_test telewalk)
 # Issue 16: replanning and the DCM MPC on a worker thread beside the loop (paced ideal walk, ~5 s),
