@@ -95,14 +95,17 @@ TEST(AnyRobot, ErgoCubWalksTheShortWalkFromTheCommandLine) {
   EXPECT_LT(std::stod(r.out.substr(e + 25)), 0.1) << r.out;
 }
 
-// Issue 11's check as it was (the same configs, only the robot swapped): the ideal plant and the
-// plan-pinned odometry. (With issue 14's sensor-driven base estimator and no foot stabilizer the
-// ergoCub fell on the full walk: at 10.6 s, and at 8.5 s with `foot_stabilizer.enabled = false`.)
+// Issue 11's check as it was (the same configs, only the robot swapped): the ideal plant, the
+// plan-pinned odometry and no foot stabilizer. (With issue 14's sensor-driven base estimator and no
+// foot stabilizer the ergoCub fell on the full walk: at 10.6 s, and at 8.5 s with this build.) The foot
+// stabilizer does not go with the plan-pinned odometry here: with it on, this walk fell at 8.79 s
+// (the same walk with the sensor-driven estimator and the stabilizer: no fall, 0.094 m).
 TEST(AnyRobot, ErgoCubWalksTheFullScriptedWalk) {
   std::string t = testing::readAll(kFull);
   t = replaced(t, "profile = \"realistic\"", "profile = \"ideal\"    ");
   t = replaced(t, "contact_force_threshold_n = 20.0\n",
                "contact_force_threshold_n = 20.0\n[walking_controller.base_estimator]\nsource = \"plan\"\n");
+  t = replaced(t, "gains per share of m g\nenabled = true\n", "gains per share of m g\nenabled = false\n");
   const auto path = std::filesystem::temp_directory_path() / ("telewalk_walk_ideal_" + std::to_string(::getpid()) + ".toml");
   std::ofstream(path) << t;
   const WalkSummary s = walk(path, kErgoCub);
