@@ -3,6 +3,7 @@
 //   measurements -> contact detector (foot forces) and base estimator (IMU + leg kinematics, see
 //   estimation/) -> measured CoM, DCM, ZMP
 //   -> trajectory layer (footsteps, feet, DCM plan) -> simplified-model control (DCM + ZMP-CoM)
+//   -> foot stabilizer (the planned soles corrected from the foot F/T sensors, see foot_stabilizer.hpp)
 //   -> whole-body QP on the integrated kinematic state -> joint position references.
 // A QP result that is not Solved never reaches the robot: the last safe references are held and the
 // failure is counted. step() allocates nothing and does no I/O.

@@ -12,7 +12,13 @@ namespace telewalk::runtime {
 IdealCycleRun runIdealCycles(const model::RobotDescription& robot, const control::WalkingControllerOptions& options,
                              std::unique_ptr<qp::QpSolver> solver, const IdealCycleOptions& o) {
   const double dt = options.layers.trajectory.control_period_s;
-  control::WalkingController ctl(robot, options, std::move(solver));
+  // The ideal robot has no ground: its foot wrenches are made up (the weight split evenly between the
+  // plan's contact feet), so the foot stabilizer would chase errors no robot has; with it on, the IK
+  // drifted into unsolvable references (23 of 2000 cycles held in the deploy check). It is off here,
+  // so these cycle times leave its update out.
+  control::WalkingControllerOptions ideal_options = options;
+  ideal_options.foot_stabilizer.enabled = false;
+  control::WalkingController ctl(robot, ideal_options, std::move(solver));
   control::IdealRobot ideal(robot, dt);
   ctl.reset(ideal.measurement());
   const Eigen::Vector3d start = ctl.midFeetFrame(ideal.measurement().time_s).translation();
