@@ -43,6 +43,14 @@ void printSummary(const WalkSummary& s) {
              s.hand_orientation_rms_deg[0], s.hand_position_rms_m[1], s.hand_orientation_rms_deg[1]);
   fmt::print("  QP solve time        p50 {:.1f} us, p99 {:.1f} us, max {:.1f} us; {} failures in {} solves\n",
              s.qp_time_us.p50, s.qp_time_us.p99, s.qp_time_us.max, s.qp_failures, s.qp_solves);
+  fmt::print("  desired ZMP          {} DCM controller: clipped into the support polygon in {} of {} cycles (max {:.4f} m), "
+             "outside it by {:.4f} m max; change per cycle within a support phase RMS {:.4f} m, max {:.4f} m "
+             "(at {:.2f} s), {:.4f} m max at switches\n",
+             s.dcm_controller, s.zmp.clipped_cycles, s.zmp.cycles, s.zmp.max_clip_m, s.zmp.max_violation_m,
+             s.zmp.rms_step_m, s.zmp.max_step_m, s.zmp.t_max_step_s, s.zmp.max_step_switch_m);
+  if (s.mpc_solves > 0)
+    fmt::print("  DCM MPC QP           p50 {:.1f} us, p99 {:.1f} us, max {:.1f} us; {} failures in {} solves\n",
+               s.mpc_qp_time_us.p50, s.mpc_qp_time_us.p99, s.mpc_qp_time_us.max, s.mpc_failures, s.mpc_solves);
   fmt::print("  controller cycle     p50 {:.1f} us, p99 {:.1f} us ({:.1f} % of the {:.0f} ms period at p99)\n",
              s.cycle_time_us.p50, s.cycle_time_us.p99, 100 * s.cycle_time_us.p99 * 1e-6 / s.period_s, s.period_s * 1e3);
   if (!s.realtime_settings.empty()) fmt::print("  real-time settings   {}\n", s.realtime_settings);

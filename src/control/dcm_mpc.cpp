@@ -15,6 +15,7 @@ namespace telewalk::control {
 namespace {
 constexpr int kRowsPerSample = trajectory::SupportPolygon::kMaxVertices;
 constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kProjectionTolerance_m = 1e-9;  // QP constraint residuals stay far below
 
 qp::SolverSettings readSettings(const io::ConfigTable& t) {
   qp::SolverSettings s;
@@ -36,13 +37,14 @@ qp::SolverSettings readSettings(const io::ConfigTable& t) {
 }  // namespace
 
 DcmMpc::Options DcmMpc::Options::fromConfig(const io::ConfigTable& t) {
-  t.rejectUnknownKeys({"sampling_s", "horizon_samples", "dcm_weight", "terminal_dcm_weight", "zmp_increment_weight",
-                       "solver", "solver_settings"});
+  t.rejectUnknownKeys({"sampling_s", "horizon_samples", "dcm_weight", "terminal_dcm_weight", "zmp_weight",
+                       "zmp_increment_weight", "solver", "solver_settings"});
   Options o;
   o.sampling_s = t.getDouble("sampling_s", o.sampling_s, io::Range{0.0, 0.5, true, false});
   o.horizon_samples = static_cast<int>(t.getInt("horizon_samples", o.horizon_samples, io::Range::between(1, 400)));
   o.dcm_weight = t.getDouble("dcm_weight", o.dcm_weight, io::Range::positive());
   o.terminal_dcm_weight = t.getDouble("terminal_dcm_weight", o.terminal_dcm_weight, io::Range::nonNegative());
+  o.zmp_weight = t.getDouble("zmp_weight", o.zmp_weight, io::Range::nonNegative());
   o.zmp_increment_weight = t.getDouble("zmp_increment_weight", o.zmp_increment_weight, io::Range::positive());
   if (t.has("solver")) o.solver = t.getString("solver");
   if (auto s = t.optionalTable("solver_settings")) o.solver_settings = readSettings(*s);
@@ -74,10 +76,11 @@ DcmMpc::DcmMpc(const Options& options, double omega, const DcmController::Option
     for (int j = 0; j <= k; ++j) Phi_(k, j) = std::pow(a_, k - j) * b_;
   }
   PhiTQ_ = Phi_.transpose() * q_.asDiagonal();
-  // Per axis: H = Phi' Q Phi + R D'D, D the first-difference matrix (D u)_k = u_k - u_{k-1}.
+  // Per axis: H = Phi' Q Phi + W I + R D'D, D the first-difference matrix (D u)_k = u_k - u_{k-1}.
   Eigen::MatrixXd D = Eigen::MatrixXd::Identity(N, N);
   for (int k = 1; k < N; ++k) D(k, k - 1) = -1.0;
-  const Eigen::MatrixXd Haxis = PhiTQ_ * Phi_ + options.zmp_increment_weight * D.transpose() * D;
+  const Eigen::MatrixXd Haxis = PhiTQ_ * Phi_ + options.zmp_weight * Eigen::MatrixXd::Identity(N, N) +
+                                options.zmp_increment_weight * D.transpose() * D;
   problem_.resize(2 * N, kRowsPerSample * N);
   for (int i = 0; i < N; ++i)
     for (int j = 0; j < N; ++j) {
@@ -93,6 +96,8 @@ DcmMpc::DcmMpc(const Options& options, double omega, const DcmController::Option
   loop_polygons_.assign(N, trajectory::SupportPolygon{});
   sample_.ref_x.setZero(N);
   sample_.ref_y.setZero(N);
+  sample_.zmp_ref_x.setZero(N);
+  sample_.zmp_ref_y.setZero(N);
   sample_.polygons.assign(N, trajectory::SupportPolygon{});
   sample_.keys.assign(N, 0);
   solution_.u.setZero(2 * N);
@@ -129,12 +134,23 @@ void DcmMpc::writeRows(int k, const trajectory::SupportPolygon& poly) {
   ++row_rebuilds_;
 }
 
+double DcmMpc::supportTime(const trajectory::WalkingTrajectory& plan, double t0) const {
+  // The contacts at the sample's end (just before it: the next sample owns t0 + dT). Contact sets
+  // only shrink to one foot or grow back to two, so the end with fewer feet bounds the whole sample.
+  const double t1 = t0 + options_.sampling_s * (1.0 - 1e-6);
+  const trajectory::ContactState c0 = plan.contactAt(t0), c1 = plan.contactAt(t1);
+  const int n0 = int(c0.left_in_contact) + int(c0.right_in_contact);
+  const int n1 = int(c1.left_in_contact) + int(c1.right_in_contact);
+  return n1 < n0 ? t1 : t0;
+}
+
 void DcmMpc::takeSample(const DcmControlInput& in, MpcSample& sample) {
   const trajectory::WalkingTrajectory& plan = *in.plan;
   const double dT = options_.sampling_s;
-  // Each sample's polygon, recomputed only when its contact phase (or plan) changes.
+  Eigen::Vector2d ref_prev = plan.dcmAt(in.t_s).dcm;
+  // Each sample's polygon, recomputed only when the contact phase (or plan) it comes from changes.
   for (int k = 0; k < N_; ++k) {
-    const double t = in.t_s + k * dT;
+    const double t = supportTime(plan, in.t_s + k * dT);
     const std::uint64_t key = (plan.revisionAt(t) << 16) ^ static_cast<std::uint64_t>(plan.contactAt(t).phase);
     if (key != loop_keys_[k]) {
       plan.supportPolygonAt(t, plan.options().feet.zmp_box, loop_polygons_[k]);
@@ -149,6 +165,10 @@ void DcmMpc::takeSample(const DcmControlInput& in, MpcSample& sample) {
     const Eigen::Vector2d ref = plan.dcmAt(in.t_s + (k + 1) * dT).dcm;
     sample.ref_x[k] = ref.x();
     sample.ref_y[k] = ref.y();
+    const Eigen::Vector2d zmp_ref = (ref - a_ * ref_prev) / b_;
+    sample.zmp_ref_x[k] = zmp_ref.x();
+    sample.zmp_ref_y[k] = zmp_ref.y();
+    ref_prev = ref;
   }
   sample.sequence = ++sequence_;
   sample.t_s = in.t_s;
@@ -164,7 +184,7 @@ void DcmMpc::solveSample(const MpcSample& sample, MpcSolution& solution) {
       writeRows(k, sample.polygons[k]);
       row_key_[k] = sample.keys[k];
     }
-  // Gradient: per axis Phi' Q (a^k xi_0 - xi_ref) - R u_prev e_0.
+  // Gradient: per axis Phi' Q (a^k xi_0 - xi_ref) - W u_ref - R u_prev e_0.
   for (int k = 0; k < N; ++k) {
     tmp_x_[k] = a_pow_[k] * sample.dcm_W.x() - sample.ref_x[k];
     tmp_y_[k] = a_pow_[k] * sample.dcm_W.y() - sample.ref_y[k];
@@ -172,8 +192,8 @@ void DcmMpc::solveSample(const MpcSample& sample, MpcSolution& solution) {
   r_x_.noalias() = PhiTQ_ * tmp_x_;
   r_y_.noalias() = PhiTQ_ * tmp_y_;
   for (int k = 0; k < N; ++k) {
-    problem_.g[2 * k] = r_x_[k];
-    problem_.g[2 * k + 1] = r_y_[k];
+    problem_.g[2 * k] = r_x_[k] - options_.zmp_weight * sample.zmp_ref_x[k];
+    problem_.g[2 * k + 1] = r_y_[k] - options_.zmp_weight * sample.zmp_ref_y[k];
   }
   problem_.g[0] -= options_.zmp_increment_weight * sample.u_prev_W.x();
   problem_.g[1] -= options_.zmp_increment_weight * sample.u_prev_W.y();
@@ -216,15 +236,17 @@ void DcmMpc::applySolution(const DcmControlInput& in, const MpcSolution* solutio
       const double e = std::exp(omega_ * (age - k * options_.sampling_s));
       xi = e * xi + (1.0 - e) * u;
       u += fallback_gain_.cwiseProduct(in.dcm_W - xi);
-      const trajectory::WalkingTrajectory& plan = *in.plan;
-      plan.supportPolygonAt(in.t_s, plan.options().feet.zmp_box, polygon_);
-      if (!polygon_.contains(u)) {
-        u = polygon_.project(u);
-        projected = true;
-      }
+    }
+    // The QP kept u_k in its sample's polygon, which is inside the polygon at t unless the plan
+    // changed since (the worker) or the correction above pushed it out: then it is projected.
+    output_.zmp_demanded_W = u;
+    const trajectory::WalkingTrajectory& plan = *in.plan;
+    plan.supportPolygonAt(in.t_s, plan.options().feet.zmp_box, polygon_);
+    if (!polygon_.contains(u, kProjectionTolerance_m)) {
+      u = polygon_.project(u);
+      projected = true;
     }
     output_.zmp_W = u;
-    output_.zmp_demanded_W = u;
     output_.saturated = projected;
     output_.solver_ok = true;
   } else {
@@ -275,6 +297,8 @@ void DcmMpc::runOnWorker(std::atomic<std::uint32_t>* doorbell) {
   const auto size_sample = [N](MpcSample& s) {
     s.ref_x.setZero(N);
     s.ref_y.setZero(N);
+    s.zmp_ref_x.setZero(N);
+    s.zmp_ref_y.setZero(N);
     s.polygons.assign(N, trajectory::SupportPolygon{});
     s.keys.assign(N, 0);
   };

@@ -2,17 +2,37 @@
 /// @file dcm_mpc.hpp
 /// DCM model-predictive controller: a receding-horizon QP on the discrete DCM dynamics
 ///   xi_{k+1} = a xi_k + (1 - a) u_k,  a = e^(omega dT),  k = 0..N-1, xi_0 the measured DCM,
-/// over the ZMPs u_0..u_{N-1} (n = 2N variables, x/y interleaved: u_k = (x_{2k}, x_{2k+1})):
-///   min  sum_k Q_k |xi_k - xi_ref(t + k dT)|^2 + R sum_k |u_k - u_{k-1}|^2   (u_{-1}: the last output)
-///   s.t. u_k inside the support polygon of the contacts planned at t + k dT, for EVERY k
+/// over the ZMPs u_0..u_{N-1} (n = 2N variables, x/y interleaved: u_k = (x_{2k}, x_{2k+1})), u_k held
+/// over sample k = [t + k dT, t + (k+1) dT):
+///   min  sum_k Q_k |xi_k - xi_ref(t + k dT)|^2 + W sum_k |u_k - u_ref,k|^2 + R sum_k |u_k - u_{k-1}|^2
+///   s.t. u_k inside the support polygon valid over ALL of sample k, for every k
 ///        (each polygon as <= 8 half planes: m = 8N rows, unused rows have infinite bounds),
-/// Q_k = dcm_weight (+ terminal_dcm_weight at k = N). The DCM states are condensed out, so H is
-/// dense, constant (omega, dT, N and the weights only) and built once in the constructor. Each
-/// cycle writes g in place from the measured DCM and the planned DCM preview; the constraint rows
-/// of sample k are rewritten in place only when the contact phase (or plan) at t + k dT changes.
-/// Solved by the backend named in [dcm_mpc] solver through qp::makeSolver; if it fails, the
-/// saturated instantaneous law is used for that cycle (solver_ok = false). Re-solved every control
-/// cycle (the plan is analytic, so the horizon starts at the current time at any control period).
+/// Q_k = dcm_weight (+ terminal_dcm_weight at k = N), u_{-1} the ZMP applied last cycle, and
+/// u_ref,k = (xi_ref,k+1 - a xi_ref,k) / (1 - a) the constant ZMP that takes the planned DCM from
+/// sample k to k+1 (a weighted mean of the plan's ZMP over the sample): on the plan, the QP's answer
+/// is the plan. The polygon of a sample is that of its start or of its end, whichever has fewer feet
+/// in contact (the stance foot when the sample reaches into a single support), so a u_k held over the
+/// whole sample never sits under a foot that lifts or has not landed (a phase shorter than dT inside
+/// one sample is not seen: the planner's phases are >= 0.25 s).
+///
+/// Why W (zmp_weight): without it the QP nearly meets the DCM reference one sample ahead, a gain
+/// du_0/dxi_0 of 5.9 (a / (a - 1) = 6.3 is the one-sample deadbeat; the DCM error closes at ~21/s),
+/// re-solved every control cycle. Against a servo and a measured DCM that lag, that loop rang at
+/// 50 Hz: u_0 alternated by 2-5 cm from one 10 ms cycle to the next (the simplified-model chain test,
+/// R = 0.001), and the CoM acceleration it commanded implied ZMPs up to 0.19 m outside the feet. A
+/// larger R alone (0.01) stopped that ringing but not on the Simbody robot (walk_short: RMS change per
+/// cycle 17 mm, against 7.4 mm for the instantaneous law). W = 1 lowers the gain to 2.15 (closing at
+/// ~5/s, near the instantaneous law's omega (Kp - 1) = 3.4/s): 6.2 mm max in the chain test, 8.6 mm
+/// RMS on the Simbody robot (dcm_mpc_test, simplified_model_test, mpc_walk_test).
+///
+/// The DCM states are condensed out, so H is dense, constant (omega, dT, N and the weights only) and
+/// built once in the constructor. Each cycle writes g in place from the measured DCM and the planned
+/// DCM preview; the constraint rows of sample k are rewritten in place only when the contact phase
+/// (or plan) of its polygon changes. Solved by the backend named in [dcm_mpc] solver through
+/// qp::makeSolver; if it fails, the saturated instantaneous law is used for that cycle
+/// (solver_ok = false). Re-solved every control cycle (the plan is analytic, so the horizon starts
+/// at the current time at any control period). The ZMP applied is checked against the support
+/// polygon at t and projected onto it if outside (zmp_demanded_W keeps the unprojected one).
 ///
 /// On a worker thread (runOnWorker()): update() takes an MpcSample of the plan and the state (the
 /// DCM preview, each sample's support polygon) on the loop's thread and hands it over; the worker
@@ -57,6 +77,7 @@ struct MpcSample {
   Eigen::Vector2d dcm_W = Eigen::Vector2d::Zero();
   Eigen::Vector2d u_prev_W = Eigen::Vector2d::Zero();
   Eigen::VectorXd ref_x, ref_y;              ///< planned DCM at samples 1..N
+  Eigen::VectorXd zmp_ref_x, zmp_ref_y;      ///< u_ref of samples 0..N-1 (the plan's ZMP over each sample)
   std::vector<trajectory::SupportPolygon> polygons;  ///< ZMP-box polygon of samples 0..N-1
   std::vector<std::uint64_t> keys;           ///< (plan revision, phase) of each polygon
 };
@@ -80,6 +101,7 @@ class DcmMpc final : public DcmTrackingController {
     int horizon_samples = 25;           ///< N: horizon N dT = 1 s
     double dcm_weight = 1.0;            ///< Q, 1/m^2
     double terminal_dcm_weight = 10.0;  ///< added to Q on the last sample, 1/m^2
+    double zmp_weight = 1.0;            ///< W on the ZMP's distance to the plan's, 1/m^2 (0: none)
     double zmp_increment_weight = 0.001; ///< R, 1/m^2
     std::string solver = "active-set";  ///< a qp::makeSolver name
     qp::SolverSettings solver_settings; ///< backend options
@@ -116,6 +138,8 @@ class DcmMpc final : public DcmTrackingController {
 
  private:
   void writeRows(int k, const trajectory::SupportPolygon& polygon);
+  /// The time of [t0, t0 + dT) whose contacts bound the ZMP over all of it (see the file comment).
+  double supportTime(const trajectory::WalkingTrajectory& plan, double t0) const;
   void takeSample(const DcmControlInput& input, MpcSample& sample);
   void solveSample(const MpcSample& sample, MpcSolution& solution);
   void applySolution(const DcmControlInput& input, const MpcSolution* solution);

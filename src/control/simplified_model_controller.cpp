@@ -2,6 +2,7 @@
 
 #include "io/config.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -62,6 +63,7 @@ void SimplifiedModelController::reset(const SimplifiedModelMeasurement& m) {
   dcm_->reset(m.zmp_W);
   com_star_ = m.com_W;
   zmp_filtered_ = m.zmp_W;
+  has_last_zmp_ = false;
 }
 
 const WholeBodyReference& SimplifiedModelController::update(double t_s, const trajectory::WalkingTrajectory& plan,
@@ -73,6 +75,30 @@ const WholeBodyReference& SimplifiedModelController::update(double t_s, const tr
   const Eigen::Vector2d v = zmp_com_.computeComVelocity(u.zmp_W, zmp_filtered_, reference_.dcm.com,
                                                         reference_.dcm.com_velocity, m.com_W);
   com_star_ += v * dt_;
+  // The statistics compare with the previous cycle's output_, so before fillFeet() overwrites it.
+  plan.supportPolygonAt(t_s, plan.options().feet.zmp_box, zmp_polygon_);
+  ZmpStats& st = zmp_stats_;
+  ++st.cycles;
+  const double clip = (u.zmp_demanded_W - u.zmp_W).norm();
+  if (clip > 0.0) ++st.clipped_cycles;
+  st.max_clip_m = std::max(st.max_clip_m, clip);
+  st.max_violation_m = std::max(st.max_violation_m, zmp_polygon_.violation(u.zmp_W));
+  if (has_last_zmp_) {
+    const double step = (u.zmp_W - output_.zmp_W).norm();
+    if (reference_.left.in_contact == output_.left.in_contact && reference_.right.in_contact == output_.right.in_contact) {
+      // Running mean of the squares (no storage), kept as its root.
+      ++st.step_cycles;
+      const double n = static_cast<double>(st.step_cycles);
+      st.rms_step_m = std::sqrt(st.rms_step_m * st.rms_step_m + (step * step - st.rms_step_m * st.rms_step_m) / n);
+      if (step > st.max_step_m) {
+        st.max_step_m = step;
+        st.t_max_step_s = t_s;
+      }
+    } else {
+      st.max_step_switch_m = std::max(st.max_step_switch_m, step);
+    }
+  }
+  has_last_zmp_ = true;
   fillFeet(reference_, output_);
   output_.com_position_W = {com_star_.x(), com_star_.y(), reference_.com_height};
   output_.com_velocity_W = {v.x(), v.y(), 0.0};

@@ -14,6 +14,7 @@
 #include "control/dcm_mpc.hpp"
 #include "control/dcm_tracking_controller.hpp"
 #include "control/zmp_com_controller.hpp"
+#include "control/zmp_stats.hpp"
 #include "trajectory/walking_trajectory.hpp"
 
 #include <Eigen/Geometry>
@@ -101,7 +102,9 @@ class SimplifiedModelController {
     return options_.type == Type::Mpc ? static_cast<const DcmMpc*>(dcm_.get()) : nullptr;
   }
   DcmMpc* mpc() { return options_.type == Type::Mpc ? static_cast<DcmMpc*>(dcm_.get()) : nullptr; }
+  const DcmTrackingController& dcmController() const { return *dcm_; }
   const ZmpComController& zmpComController() const { return zmp_com_; }
+  const ZmpStats& zmpStats() const { return zmp_stats_; }
   double omega() const { return omega_; }
 
  private:
@@ -114,6 +117,9 @@ class SimplifiedModelController {
   double zmp_alpha_ = 1.0;  // filter gain per cycle (1: no filter)
   trajectory::WalkingReference reference_;
   WholeBodyReference output_;
+  ZmpStats zmp_stats_;
+  trajectory::SupportPolygon zmp_polygon_;  // the ZMP-box polygon at t, for zmp_stats_
+  bool has_last_zmp_ = false;               // false after reset(): no step to the previous cycle
 };
 
 struct WalkingLayersOptions {

@@ -110,6 +110,7 @@ class WalkingController {
   const WholeBodyQp& wholeBodyQp() const { return wbqp_; }
   /// The DCM MPC when the simplified-model layer uses it, else null.
   const DcmMpc* dcmMpc() const { return smc_.mpc(); }
+  const SimplifiedModelController& simplifiedModel() const { return smc_; }
   const estimation::BaseEstimator& baseEstimator() const { return estimator_; }
   const estimation::ContactDetector& contactDetector() const { return contacts_; }
   bool isStanding(double t_s) const { return trajectory_.isStanding(t_s); }

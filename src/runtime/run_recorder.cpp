@@ -129,6 +129,7 @@ RunRecorder::RunRecorder(const model::RobotDescription& robot, int max_cycles, b
     : robot_(robot), truth_(robot.model), log_(with_log ? max_cycles : 0), with_log_(with_log) {
   qp_times_us_.reserve(max_cycles);
   cycle_times_us_.reserve(max_cycles);
+  mpc_times_us_.reserve(max_cycles);
   const int n = robot.model.nJoints();
   L_t = log_.addSignal("t", 1);
   L_com = log_.addSignal("com_measured", 3);
@@ -192,6 +193,12 @@ void RunRecorder::sample(const control::ControllerTelemetry& tm, const io::Robot
   cycle_times_us_.push_back(tm.cycle_time_s * 1e6);
   ++solves_;
   if (tm.held_reference) ++failures_;
+  if (const control::DcmMpc* mpc = controller_ ? controller_->dcmMpc() : nullptr; mpc && !mpc->onWorker()) {
+    if (mpc->output().solver_ok)
+      mpc_times_us_.push_back(mpc->output().solve_time_s * 1e6);
+    else
+      ++mpc_failures_;
+  }
   if (track) {
     sq_com_ += (tm.com_measured - tm.com_desired).squaredNorm();
     sq_feet_ += 0.5 * ((tm.feet_measured[0].translation() - tm.feet_desired[0].translation()).squaredNorm() +
@@ -296,6 +303,13 @@ void RunRecorder::finish(WalkSummary& s) const {
   s.qp_failures = failures_;
   s.qp_time_us = percentiles(qp_times_us_);
   s.cycle_time_us = percentiles(cycle_times_us_);
+  if (controller_) {
+    s.dcm_controller = std::string(controller_->simplifiedModel().dcmController().name());
+    s.zmp = controller_->simplifiedModel().zmpStats();
+  }
+  s.mpc_solves = static_cast<long>(mpc_times_us_.size()) + mpc_failures_;
+  s.mpc_failures = mpc_failures_;
+  if (!mpc_times_us_.empty()) s.mpc_qp_time_us = percentiles(mpc_times_us_);
 }
 
 }  // namespace telewalk::runtime

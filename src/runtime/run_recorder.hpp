@@ -50,6 +50,8 @@ class RunRecorder {
   /// One cycle, after the controller's step. `track`: count this cycle in the tracking RMS.
   void sample(const control::ControllerTelemetry& tm, const io::RobotMeasurement& m, const Eigen::VectorXd& q_ref,
               const Eigen::Isometry3d& X_WB_true, bool track);
+  /// The controller whose DCM layer the summary reports (ZMP statistics, the MPC's QP times); null: none.
+  void setController(const control::WalkingController* controller) { controller_ = controller; }
   /// Fills the measured fields of `s` (RMS, steps, distance, QP and cycle statistics).
   void finish(WalkSummary& s) const;
   /// The operator's command this cycle (treadmill speed [m/s], heading [rad]); NaN: none.
@@ -69,7 +71,9 @@ class RunRecorder {
   model::RobotData truth_;
   io::MatLog log_;
   bool with_log_;
-  std::vector<double> qp_times_us_, cycle_times_us_;
+  std::vector<double> qp_times_us_, cycle_times_us_, mpc_times_us_;
+  const control::WalkingController* controller_ = nullptr;
+  long mpc_failures_ = 0;
   double sq_com_ = 0, sq_feet_ = 0, sq_hand_p_[2] = {0, 0}, sq_hand_r_[2] = {0, 0};
   long n_track_ = 0, solves_ = 0, failures_ = 0;
   int steps_ = 0;

@@ -221,6 +221,7 @@ RobotRunSummary runRobot(const RobotRunOptions& options) {
 
   RunRecorder rec(robot, static_cast<int>(std::ceil(options.duration_s / period)), !options.log.empty());
   rec.start(X_WB0, m.joint_positions);
+  rec.setController(&controller);
   Eigen::VectorXd q_ref = robot.home_posture;
   const int max_cycles = static_cast<int>(std::ceil(options.duration_s / period));
   std::vector<double> latencies;

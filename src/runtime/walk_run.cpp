@@ -143,6 +143,7 @@ WalkSummary runWalk(const WalkRunOptions& options) {
   }
   RunRecorder rec(robot, max_cycles, !options.log.empty());
   rec.start(X_WB0, m.joint_positions);
+  rec.setController(&controller);
 
   // The goal of the whole sequence, composed from the start mid-feet frame.
   const Eigen::Isometry3d X_W_start = controller.midFeetFrame(m.time_s);
@@ -354,6 +355,23 @@ void writeSummaryJson(const WalkSummary& s, io::JsonWriter& w) {
   w.field("qp_solves", s.qp_solves);
   w.field("qp_failures", s.qp_failures);
   writePercentilesJson(w, "cycle_time_us", s.cycle_time_us);
+  w.field("dcm_controller", s.dcm_controller);
+  w.key("zmp");
+  w.beginObject();
+  w.field("cycles", s.zmp.cycles);
+  w.field("clipped_cycles", s.zmp.clipped_cycles);
+  w.field("max_clip_m", s.zmp.max_clip_m);
+  w.field("max_violation_m", s.zmp.max_violation_m);
+  w.field("max_step_m", s.zmp.max_step_m);
+  w.field("t_max_step_s", s.zmp.t_max_step_s);
+  w.field("rms_step_m", s.zmp.rms_step_m);
+  w.field("max_step_switch_m", s.zmp.max_step_switch_m);
+  w.endObject();
+  if (s.mpc_solves > 0) {
+    writePercentilesJson(w, "mpc_qp_solve_time_us", s.mpc_qp_time_us);
+    w.field("mpc_qp_solves", s.mpc_solves);
+    w.field("mpc_qp_failures", s.mpc_failures);
+  }
   w.field("real_time_factor", s.real_time_factor);
   w.field("robot_interface", s.robot_interface);
   if (!s.realtime_settings.empty()) w.field("realtime_settings", s.realtime_settings);

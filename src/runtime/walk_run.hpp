@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "control/worker_stats.hpp"
+#include "control/zmp_stats.hpp"
 #include "runtime/robot_connection.hpp"
 
 namespace telewalk::io {
@@ -85,6 +86,10 @@ struct WalkSummary {
   /// over the cycles the foot carried at least 15 % of the weight (negative: at an edge, the sensor's CoP
   /// outside the sole), and the share of those cycles with the CoP within 1 cm of an edge.
   double cop_margin_min_m[2] = {0, 0}, cop_near_edge_share[2] = {0, 0};
+  std::string dcm_controller;         ///< "instantaneous" or "mpc" ([dcm_controller] type)
+  control::ZmpStats zmp;             ///< the desired ZMP against the support polygon, and its chatter
+  Percentiles mpc_qp_time_us;        ///< the DCM MPC's QP when solved in the loop (not on a worker)
+  long mpc_solves = 0, mpc_failures = 0;  ///< the same; failures: cycles on the instantaneous fallback
   /// The [plant.pushes.*] that started during the run (name, start time [s]); in-process plant only.
   std::vector<std::pair<std::string, double>> pushes_applied;
 };

@@ -20,5 +20,7 @@ telewalk_add_test(NAME control_walking_controller_test SOURCES walking_controlle
                   LIBS telewalk_control LABELS unit)
 telewalk_add_test(NAME control_robot_geometry_test SOURCES robot_geometry_test.cpp
                   LIBS telewalk_control LABELS unit)
+# Issue 14: every sample's ZMP inside the polygon of its whole sample, the plan's ZMP on the plan, the gain.
+telewalk_add_test(NAME control_dcm_mpc_test SOURCES dcm_mpc_test.cpp LIBS telewalk_control LABELS unit)
 # Issue 16: the DCM MPC's QP on a worker (hand-over through triple buffers), driven on one thread.
 telewalk_add_test(NAME control_dcm_mpc_worker_test SOURCES dcm_mpc_worker_test.cpp LIBS telewalk_control LABELS unit)

@@ -19,6 +19,10 @@ struct ChainStats {
   double final_com_error = 0.0;
   double max_clip = 0.0;     ///< largest distance the plant had to move the servo's ZMP into the feet
   double t_max_error = 0.0;
+  double max_box_violation = -1.0;  ///< desired ZMP against the ZMP boxes of the planned contacts
+  double max_zmp_step = 0.0;        ///< largest |u(t) - u(t - period)| with the same planned contacts (chatter)
+  double max_zmp_step_switch = 0.0; ///< the same across a support switch
+  ZmpStats controller_stats;        ///< what the controller measured of the same
 };
 
 ChainStats runChain(SimplifiedModelController::Type type, double period, double servo_bandwidth, double push,
@@ -40,6 +44,9 @@ ChainStats runChain(SimplifiedModelController::Type type, double period, double 
   walk.setCommand(trajectory::PlannerCommand::velocity(0.1, 0.0, 3.0), 0.0);
   trajectory::SupportPolygon feet;
   ChainStats st;
+  trajectory::SupportPolygon boxes;
+  Eigen::Vector2d u_last = Eigen::Vector2d::Zero();
+  bool contact_last[2] = {true, true};
   const int n = static_cast<int>(std::lround(7.0 / period));
   for (int k = 0; k <= n; ++k) {
     const double t = k * period;
@@ -60,6 +67,16 @@ ChainStats runChain(SimplifiedModelController::Type type, double period, double 
     }
     walk.supportPolygonAt(t, o.trajectory.feet.sole, feet);
     st.max_zmp_violation = std::max(st.max_zmp_violation, feet.violation(out.zmp_W));
+    walk.supportPolygonAt(t, o.trajectory.feet.zmp_box, boxes);
+    st.max_box_violation = std::max(st.max_box_violation, boxes.violation(out.zmp_W));
+    const double step = (out.zmp_W - u_last).norm();
+    if (k > 0 && ref.left.in_contact == contact_last[0] && ref.right.in_contact == contact_last[1])
+      st.max_zmp_step = std::max(st.max_zmp_step, step);
+    else if (k > 0)
+      st.max_zmp_step_switch = std::max(st.max_zmp_step_switch, step);
+    u_last = out.zmp_W;
+    contact_last[0] = ref.left.in_contact;
+    contact_last[1] = ref.right.in_contact;
     // Robot: critically damped PD servo of the CoM on (x*, x_d*), ZMP clipped to the feet.
     const double kp = servo_bandwidth * servo_bandwidth, kd = 2.0 * servo_bandwidth;
     const int sub = 10;
@@ -73,9 +90,11 @@ ChainStats runChain(SimplifiedModelController::Type type, double period, double 
     }
   }
   st.final_com_error = (x - walk.dcmAt(n * period).com).norm();
-  std::printf("chain %s dt %.3f servo %.0f rad/s push %.2f: max DCM error %.4f m at %.2f s, desired ZMP outside the feet by %.4f m, plant clipped %.4f m, final CoM error %.4f m\n",
+  st.controller_stats = ctrl.zmpStats();
+  std::printf("chain %s dt %.3f servo %.0f rad/s push %.2f: max DCM error %.4f m at %.2f s, desired ZMP outside the feet by %.4f m, plant clipped %.4f m, final CoM error %.4f m; ZMP to the ZMP boxes %.4f m, change per cycle %.4f m (%.4f m at switches)\n",
               type == SimplifiedModelController::Type::Mpc ? "mpc" : "instantaneous", period, servo_bandwidth, push,
-              st.max_dcm_error, st.t_max_error, st.max_zmp_violation, st.max_clip, st.final_com_error);
+              st.max_dcm_error, st.t_max_error, st.max_zmp_violation, st.max_clip, st.final_com_error,
+              st.max_box_violation, st.max_zmp_step, st.max_zmp_step_switch);
   (void)servo_bandwidth;
   return st;
 }
@@ -84,12 +103,25 @@ TEST(SimplifiedModel, BothControllersWalkTheChainToRest) {
   for (auto type : {SimplifiedModelController::Type::Instantaneous, SimplifiedModelController::Type::Mpc}) {
     const ChainStats st = runChain(type, 0.01, 20.0, 0.0);
     EXPECT_LT(st.max_dcm_error, 0.01);
-    // Instantaneous: the servo never asks the feet for an impossible ZMP. MPC: its effective DCM
-    // gain (~a / (a - 1) = 6 at R = 0.001) leaves a cycle-to-cycle ripple on this stiff servo that
-    // the plant clips (measured up to ~0.2 m) while the DCM error stays under 1 cm. Open item.
-    EXPECT_LT(st.max_clip, type == SimplifiedModelController::Type::Mpc ? 0.3 : 1e-9);
+    // Neither law asks the servo for a CoM acceleration the feet cannot carry. The MPC without its
+    // ZMP weight (dcm_mpc.hpp: a near-deadbeat gain of 5.8) rang at 50 Hz here: its ZMP changed by up
+    // to 5.2 cm from one cycle to the next and the plant clipped 0.19 m; now 6.2 mm and 0, as the
+    // instantaneous law (6.3 mm).
+    EXPECT_LE(st.max_clip, 1e-9);
     EXPECT_LE(st.max_zmp_violation, 1e-9) << "desired ZMP within the feet";
+    EXPECT_LE(st.max_box_violation, 1e-9) << "desired ZMP within the ZMP boxes";
+    EXPECT_LT(st.max_zmp_step, 0.01) << "chatter within a support phase";
+    EXPECT_LT(st.max_zmp_step_switch, 0.01);
     EXPECT_LT(st.final_com_error, 0.005);
+    // The controller's own statistics see the same.
+    const ZmpStats& c = st.controller_stats;
+    EXPECT_EQ(c.cycles, std::lround(7.0 / 0.01) + 1);
+    EXPECT_NEAR(c.max_step_m, st.max_zmp_step, 1e-12);
+    EXPECT_NEAR(c.max_step_switch_m, st.max_zmp_step_switch, 1e-12);
+    EXPECT_NEAR(c.max_violation_m, std::max(0.0, st.max_box_violation), 1e-12);
+    EXPECT_GT(c.rms_step_m, 0.0);
+    EXPECT_LE(c.rms_step_m, c.max_step_m);
+    EXPECT_EQ(c.clipped_cycles, 0);
   }
 }
 

@@ -61,6 +61,7 @@ TEST(WalkingLayersConfig, ShippedFileLoadsWithTheDefaults) {
   EXPECT_EQ(o.control.mpc.horizon_samples, d_ctrl.mpc.horizon_samples);
   EXPECT_EQ(o.control.mpc.sampling_s, d_ctrl.mpc.sampling_s);
   EXPECT_EQ(o.control.mpc.zmp_increment_weight, d_ctrl.mpc.zmp_increment_weight);
+  EXPECT_EQ(o.control.mpc.zmp_weight, d_ctrl.mpc.zmp_weight);
   EXPECT_EQ(o.control.mpc.solver, d_ctrl.mpc.solver);
 }
 
@@ -122,6 +123,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"dcm_mpc", "horizon_samples", "0", "dcm_mpc.horizon_samples"},
         BadCase{"dcm_mpc", "sampling_s", "\"fast\"", "dcm_mpc.sampling_s"},
         BadCase{"dcm_mpc", "zmp_increment_weight", "0.0", "dcm_mpc.zmp_increment_weight"},
+        BadCase{"dcm_mpc", "zmp_weight", "-1.0", "dcm_mpc.zmp_weight"},
         BadCase{"dcm_mpc", "solver_settings", "{ max_iterations = -3 }", "dcm_mpc.solver_settings"}));
 
 }  // namespace
