@@ -17,6 +17,9 @@ telewalk_add_test(NAME runtime_realtime_test SOURCES realtime_test.cpp LIBS tele
 # friction, pushes, other mismatch seeds, noise and latency alone); about 8 s per walk, 2 minutes in all.
 telewalk_add_test(NAME runtime_disturbance_test SOURCES disturbance_test.cpp LIBS telewalk_runtime telewalk_test_support LABELS slow)
 add_dependencies(runtime_disturbance_test telewalk)
+# Issue 14: the short walk with the DCM MPC in the loop and with the instantaneous law, realistic plant:
+# no fall, no ZMP clipping, chatter bounds (about 20 s).
+telewalk_add_test(NAME runtime_mpc_walk_test SOURCES mpc_walk_test.cpp LIBS telewalk_runtime telewalk_test_support LABELS slow)
 # Issue 16: replanning and the DCM MPC on a worker thread beside the loop (paced ideal walk, ~5 s),
 # and neither thread allocating per cycle.
 telewalk_add_test(NAME runtime_control_worker_test SOURCES control_worker_test.cpp LIBS telewalk_runtime LABELS unit)
