@@ -236,6 +236,12 @@ void DcmMpc::applySolution(const DcmControlInput& in, const MpcSolution* solutio
       const double e = std::exp(omega_ * (age - k * options_.sampling_s));
       xi = e * xi + (1.0 - e) * u;
       u += fallback_gain_.cwiseProduct(in.dcm_W - xi);
+    } else if (options_.zmp_weight > 0.0) {
+      // u_0 is held for one control period, not for the sample's dT: its feed-forward part u_ref,0 (the
+      // plan's mean ZMP over dT, ahead of the plan by ~v dT / 2) becomes the plan's ZMP now, and the
+      // feedback part u_0 - u_ref,0 stays. Without this the LIPM walk tracked with a 6 mm offset.
+      const Eigen::Vector2d zmp_ref0(sample_.zmp_ref_x[0], sample_.zmp_ref_y[0]);
+      u += in.plan->dcmAt(in.t_s).zmp - zmp_ref0;
     }
     // The QP kept u_k in its sample's polygon, which is inside the polygon at t unless the plan
     // changed since (the worker) or the correction above pushed it out: then it is projected.

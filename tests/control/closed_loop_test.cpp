@@ -136,9 +136,18 @@ TEST(ClosedLoop, MpcRecoversWithComHeightErrorStanding) {
 // 20 % CoM-height error while walking: the MPC meets 5 mm; the instantaneous law keeps a periodic
 // tracking error of ~7-10 mm (the model error forces it every step; an integral does not help),
 // so its bound here is the measured figure with margin, not 5 mm.
-TEST(ClosedLoop, MpcRecoversWithComHeightErrorWhileWalking) {
-  expectRecovers({true, 1.2});
-  expectRecovers({true, 0.8});
+TEST(ClosedLoop, MpcWithComHeightErrorWhileWalkingStaysBounded) {
+  // With a wrong omega the plan's ZMP is off and the feedback gain sets the remaining error. The MPC's
+  // near-deadbeat gain before issue 14 (5.9) kept it under 5 mm; at the gain of its ZMP weight (2.15,
+  // dcm_mpc.hpp) it is 6.1 / 6.7 mm, under the instantaneous law's (Kp 1.8: 7.6 / 8.4 mm).
+  for (double ratio : {1.2, 0.8}) {
+    const Stats mpc = run({true, ratio}), inst = run({false, ratio});
+    EXPECT_GT(mpc.max_error, 0.025) << "the push happened";
+    EXPECT_LT(mpc.error_after, 0.008);
+    EXPECT_LT(mpc.error_after, inst.error_after);
+    EXPECT_LE(mpc.feet_violation, 1e-9);
+    EXPECT_EQ(mpc.solver_failures, 0);
+  }
 }
 TEST(ClosedLoop, InstantaneousWithComHeightErrorWhileWalkingStaysBounded) {
   for (double ratio : {1.2, 0.8}) {

@@ -101,8 +101,8 @@ TEST(DcmMpc, EverySampleZmpIsInsideThePolygonOfItsWholeSample) {
 
 TEST(DcmMpc, OnThePlanItAppliesThePlansZmp) {
   // The measured DCM is the planned one every cycle: u_ref,k is consistent with the DCM reference, so
-  // the cost is zero at u = u_ref where the polygons allow it, and the applied ZMP is the plan's
-  // (the weighted mean of the plan's ZMP over the first sample, close to its value at t).
+  // the cost is zero at u = u_ref where the polygons allow it; u_0 is applied for one control period,
+  // so with the plan's ZMP at t in place of u_ref,0 the applied ZMP is the plan's.
   const Loaded l = load();
   const WalkingLayersOptions& o = l.o;
   const double dt = o.trajectory.control_period_s;
@@ -116,11 +116,11 @@ TEST(DcmMpc, OnThePlanItAppliesThePlansZmp) {
     const double t = i * dt;
     walk.advance(t);
     const DcmControlOutput& out = mpc.update({t, walk.dcmAt(t).dcm, &walk});
-    max_gap = std::max(max_gap, (out.zmp_W - walk.dcmAt(t + 0.5 * o.control.mpc.sampling_s).zmp).norm());
+    max_gap = std::max(max_gap, (out.zmp_W - walk.dcmAt(t).zmp).norm());
     EXPECT_NEAR((mpc.predictedDcm(1) - walk.dcmAt(t + o.control.mpc.sampling_s).dcm).norm(), 0.0, 2e-3) << t;
   }
-  std::printf("applied ZMP to the plan's at the middle of the first sample: %.4f m max\n", max_gap);
-  EXPECT_LT(max_gap, 0.01);
+  std::printf("applied ZMP to the plan's: %.2e m max\n", max_gap);
+  EXPECT_LT(max_gap, 1e-3);
 }
 
 TEST(DcmMpc, ZmpWeightSetsAModerateDcmGain) {
