@@ -22,7 +22,7 @@
 /// R = 0.001), and the CoM acceleration it commanded implied ZMPs up to 0.19 m outside the feet. A
 /// larger R alone (0.01) stopped that ringing but not on the Simbody robot (walk_short: RMS change per
 /// cycle 17 mm, against 7.4 mm for the instantaneous law). W = 1 lowers the gain to 2.15 (closing at
-/// ~5/s, near the instantaneous law's omega (Kp - 1) = 3.4/s): 6.2 mm max in the chain test, 8.6 mm
+/// ~5/s, near the instantaneous law's omega (Kp - 1) = 3.4/s): 6.3 mm max in the chain test, 8.8 mm
 /// RMS on the Simbody robot (dcm_mpc_test, simplified_model_test, mpc_walk_test).
 ///
 /// The DCM states are condensed out, so H is dense, constant (omega, dT, N and the weights only) and
@@ -31,8 +31,11 @@
 /// (or plan) of its polygon changes. Solved by the backend named in [dcm_mpc] solver through
 /// qp::makeSolver; if it fails, the saturated instantaneous law is used for that cycle
 /// (solver_ok = false). Re-solved every control cycle (the plan is analytic, so the horizon starts
-/// at the current time at any control period). The ZMP applied is checked against the support
-/// polygon at t and projected onto it if outside (zmp_demanded_W keeps the unprojected one).
+/// at the current time at any control period). In the loop u_0 is held for one control period, not
+/// dT, so the loop applies the plan's ZMP at t + (u_0 - u_ref,0): the QP's feedback on the plan's ZMP
+/// now (u_ref,0 is the plan's mean over dT, ~v dT / 2 ahead; applied as is, the LIPM walk tracked with a
+/// 6 mm offset, now 2.0 mm). The ZMP applied is checked against the support polygon at t and projected
+/// onto it if outside (zmp_demanded_W keeps the unprojected one).
 ///
 /// On a worker thread (runOnWorker()): update() takes an MpcSample of the plan and the state (the
 /// DCM preview, each sample's support polygon) on the loop's thread and hands it over; the worker

@@ -105,7 +105,7 @@ TEST(SimplifiedModel, BothControllersWalkTheChainToRest) {
     EXPECT_LT(st.max_dcm_error, 0.01);
     // Neither law asks the servo for a CoM acceleration the feet cannot carry. The MPC without its
     // ZMP weight (dcm_mpc.hpp: a near-deadbeat gain of 5.8) rang at 50 Hz here: its ZMP changed by up
-    // to 5.2 cm from one cycle to the next and the plant clipped 0.19 m; now 6.2 mm and 0, as the
+    // to 5.2 cm from one cycle to the next and the plant clipped 0.19 m; now 6.3 mm and 0, as the
     // instantaneous law (6.3 mm).
     EXPECT_LE(st.max_clip, 1e-9);
     EXPECT_LE(st.max_zmp_violation, 1e-9) << "desired ZMP within the feet";

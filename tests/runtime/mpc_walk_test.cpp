@@ -63,8 +63,8 @@ TEST(MpcWalk, ShortWalkWithTheMpcUnderTheRealisticPlant) {
   EXPECT_LE(mpc.zmp.max_clip_m, 1e-9);
   EXPECT_LE(mpc.zmp.max_violation_m, 1e-9);
   EXPECT_LE(inst.zmp.max_violation_m, 1e-9);
-  // Chatter: measured 8.6 mm RMS against 7.4 mm (21.2 mm before the ZMP weight). The largest single
-  // change (6.6 / 5.6 cm at 3.29 s) comes from the measured DCM, the same cycle for both laws.
+  // Chatter: measured 8.8 mm RMS against 7.4 mm (21.2 mm before the ZMP weight). The largest single
+  // changes (6.1 cm at 4.87 s, the instantaneous law's 5.6 cm at 3.29 s) follow the measured DCM.
   EXPECT_GT(mpc.zmp.step_cycles, mpc.cycles / 2);
   EXPECT_LT(mpc.zmp.rms_step_m, 0.012);
   EXPECT_LT(mpc.zmp.rms_step_m, 1.5 * inst.zmp.rms_step_m);
