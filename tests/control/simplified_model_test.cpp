@@ -104,7 +104,7 @@ TEST(SimplifiedModel, BothControllersWalkTheChainToRest) {
     const ChainStats st = runChain(type, 0.01, 20.0, 0.0);
     EXPECT_LT(st.max_dcm_error, 0.01);
     // Neither law asks the servo for a CoM acceleration the feet cannot carry. The MPC without its
-    // ZMP weight (dcm_mpc.hpp: a near-deadbeat gain of 5.8) rang at 50 Hz here: its ZMP changed by up
+    // ZMP weight (dcm_mpc.hpp: a near-deadbeat gain of 5.9) rang at 50 Hz here: its ZMP changed by up
     // to 5.2 cm from one cycle to the next and the plant clipped 0.19 m; now 6.3 mm and 0, as the
     // instantaneous law (6.3 mm).
     EXPECT_LE(st.max_clip, 1e-9);
