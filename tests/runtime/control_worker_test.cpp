@@ -20,6 +20,16 @@
 namespace telewalk::runtime {
 namespace {
 
+// The robot at its home posture, half its weight on each foot.
+io::RobotMeasurement standingAtHome(const model::RobotDescription& robot) {
+  io::RobotMeasurement m;
+  m.joint_positions = robot.home_posture;
+  m.joint_velocities = Eigen::VectorXd::Zero(robot.model.nJoints());
+  m.left_foot_wrench << 0, 0, 160, 0, 0, 0;
+  m.right_foot_wrench = m.left_foot_wrench;
+  return m;
+}
+
 TEST(ControlWorker, IdealWalkWithPlannerAndMpcOnTheWorker) {
   const auto robot = model::RobotDescription::load(TELEWALK_SOURCE_DIR "/models/icub/robot.toml");
   const auto cfg = io::ConfigFile::load(TELEWALK_SOURCE_DIR "/config/walk.toml");
@@ -54,11 +64,7 @@ TEST(ControlWorker, StopsCleanlyAndReportsItsSettings) {
   const auto cfg = io::ConfigFile::load(TELEWALK_SOURCE_DIR "/config/walk.toml");
   const auto options = control::WalkingControllerOptions::fromConfig(cfg.root(), robot);
   control::WalkingController ctl(robot, options, qp::makeSolver("active-set"));
-  io::RobotMeasurement m;
-  m.joint_positions = robot.home_posture;
-  m.joint_velocities = Eigen::VectorXd::Zero(robot.model.nJoints());
-  m.left_foot_wrench << 0, 0, 160, 0, 0, 0;
-  m.right_foot_wrench = m.left_foot_wrench;
+  const io::RobotMeasurement m = standingAtHome(robot);
   ctl.reset(m);
   {
     ControlWorker idle(ctl);  // nothing to do: it sleeps on the doorbell and must still stop
@@ -90,11 +96,7 @@ TEST(ControlWorker, WithRealTimeTheWorkerTakesTheSecondCpuOfTheProcess) {
   const auto cfg = io::ConfigFile::load(TELEWALK_SOURCE_DIR "/config/walk.toml");
   control::WalkingController ctl(robot, control::WalkingControllerOptions::fromConfig(cfg.root(), robot),
                                  qp::makeSolver("active-set"));
-  io::RobotMeasurement m;
-  m.joint_positions = robot.home_posture;
-  m.joint_velocities = Eigen::VectorXd::Zero(robot.model.nJoints());
-  m.left_foot_wrench << 0, 0, 160, 0, 0, 0;
-  m.right_foot_wrench = m.left_foot_wrench;
+  const io::RobotMeasurement m = standingAtHome(robot);
   ctl.reset(m);
   const std::vector<int> cpus = currentAffinity();
   ASSERT_GE(cpus.size(), 2u) << "this machine has 2 cores";
