@@ -1,5 +1,6 @@
 // telewalk bench budget --config config/walk.toml [--solvers a,b] [--cycles N] [--rates 100,500,1000]
 //                       [--cores 1|2|both] [--realtime off|on|both] [--threads 1|2|both] [--dcm config|instantaneous|mpc] [--json]
+//                       [--write-profile FILE]   (cycle-time profiles for [sim] timing = "profile", issue 30)
 // The whole controller cycle (legged odometry, trajectory layer, DCM/MPC + ZMP-CoM, whole-body QP)
 // in the perfect-tracking loop of bench/control/bench_controller.cpp (no simulator: it is excluded
 // from the figures by construction), walking forward with a new goal every 3 s, per solver and per
@@ -20,6 +21,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <filesystem>
 #include <optional>
 #include <sstream>
 #include <string>
@@ -35,6 +37,7 @@
 #include "io/config.hpp"
 #include "io/json_writer.hpp"
 #include "model/robot_description.hpp"
+#include "sim/cycle_timing.hpp"
 #include "solvers/registry.hpp"
 
 namespace telewalk::apps {
@@ -46,6 +49,7 @@ struct BudgetArgs {
               threads = "1", dcm = "config";
   int cycles = 1000;
   bool json = false, paced = true;
+  std::string write_profile;  // a cycle-time profile file per row ([sim] timing = "profile")
 };
 
 struct BudgetRow {
@@ -60,6 +64,7 @@ struct BudgetRow {
   int cycles = 0;
   long held = 0, misses = 0;
   double p50_us = 0, p99_us = 0, max_us = 0;
+  std::vector<double> cycle_s;  // per cycle, for --write-profile
 };
 
 template <class T>
@@ -100,6 +105,8 @@ BudgetRow runLoop(const model::RobotDescription& robot, control::WalkingControll
   row.worker = run.worker;
   row.worker_realtime = run.worker_realtime;
   row.planned_advance_m = run.planned_advance_m;
+  row.cycle_s.reserve(run.cycle_us.size());
+  for (double us : run.cycle_us) row.cycle_s.push_back(1e-6 * us);
   return row;
 }
 
@@ -206,6 +213,34 @@ int runBudget(const BudgetArgs& a) {
   }
   sched_setaffinity(0, sizeof original, &original);
   if (tty) fmt::print(stderr, "\r\033[K");
+  if (!a.write_profile.empty()) {
+    // One file per row: FILE itself for a single row, else FILE's stem + -solver-RATEhz[-...] per row.
+    const std::filesystem::path base(a.write_profile);
+    for (const auto& r : rows) {
+      std::filesystem::path out = base;
+      if (rows.size() > 1) {
+        std::string stem = fmt::format("{}-{}-{:.0f}hz", base.stem().string(), r.solver, r.rate_hz);
+        if (core_modes.size() > 1) stem += "-" + r.cores + "core";
+        if (thread_modes.size() > 1) stem += fmt::format("-{}thread", r.threads);
+        if (rt_modes.size() > 1) stem += r.realtime ? "-rt" : "";
+        out = base.parent_path() / (stem + base.extension().string());
+      }
+      sim::CycleTimeProfile p;
+      p.solver = r.solver;
+      p.period_s = 1.0 / r.rate_hz;
+      p.source = fmt::format("telewalk bench budget, {} cycles, {} core(s), {} thread(s), realtime {}, {}", r.cycles,
+                             r.cores, r.threads, r.realtime ? "on" : "off", a.paced ? "paced" : "unpaced");
+      p.cycle_times_s = r.cycle_s;
+      try {
+        p.write(out);
+      } catch (const std::exception& e) {
+        fmt::print(stderr, "telewalk bench budget: {}\n", e.what());
+        return 2;
+      }
+      fmt::print(stderr, "bench budget: cycle-time profile of {} at {:.0f} Hz written to {}\n", r.solver, r.rate_hz,
+                 out.string());
+    }
+  }
   if (a.json) {
     io::JsonWriter w;
     w.beginObject();
@@ -288,6 +323,9 @@ void addBenchBudgetCommand(CLI::App& bench, int& exit_code) {
                    "Start each cycle at its period in wall time, as on the robot (default); --unpaced: back to back")
       ->capture_default_str();
   budget->add_flag("--json", args.json, "Print the results as one JSON object");
+  budget->add_option("--write-profile", args.write_profile,
+                     "Write each row's cycle times as a cycle-time profile for [sim] timing = \"profile\" (one row: "
+                     "this file; several: FILE's stem + -SOLVER-RATEhz per row)");
   budget->callback([&exit_code] { exit_code = runBudget(args); });
 }
 

@@ -62,6 +62,19 @@ void printSummary(const WalkSummary& s) {
                s.mpc_qp_time_us.p50, s.mpc_qp_time_us.p99, s.mpc_qp_time_us.max, s.mpc_failures, s.mpc_solves);
   fmt::print("  controller cycle     p50 {:.1f} us, p99 {:.1f} us ({:.1f} % of the {:.0f} ms period at p99)\n",
              s.cycle_time_us.p50, s.cycle_time_us.p99, 100 * s.cycle_time_us.p99 * 1e-6 / s.period_s, s.period_s * 1e3);
+  if (s.timing.mode == "measured" || s.timing.mode == "profile")
+    fmt::print("  time-true            {} computation times{}: {} deadline misses in {} cycles ({} boundaries on held "
+               "references, {} late references dropped, policy {}); computation p50 {:.3f} ms, p99 {:.3f} ms, max "
+               "{:.3f} ms; measurement -> references applied p50 {:.3f} ms, p99 {:.3f} ms, max {:.3f} ms\n",
+               s.timing.mode, s.timing.cpu_scale != 1.0 ? fmt::format(" x {:g} (cpu_scale)", s.timing.cpu_scale) : "",
+               s.timing.deadline_misses, s.timing.cycles, s.timing.missed_boundaries, s.timing.dropped_references,
+               s.timing.deadline_policy, s.timing.computation_ms.p50, s.timing.computation_ms.p99,
+               s.timing.computation_ms.max, s.timing.delay_ms.p50, s.timing.delay_ms.p99, s.timing.delay_ms.max);
+  if (s.timing.paced_to_wall_clock)
+    fmt::print("  time-true pacing     simulated time held to the wall clock (worker thread: its solutions' age is "
+               "real); {} cycles started more than a period late\n", s.timing.behind_wall_clock);
+  else if (s.timing.mode == "ideal")
+    fmt::print("  time-true            no ([sim] timing = \"ideal\"): the simulated robot waited for every computation\n");
   if (!s.realtime_settings.empty()) fmt::print("  real-time settings   {}\n", s.realtime_settings);
   if (s.worker_thread)
     fmt::print("  worker thread        {}; thread settings {}\n", runtime::describeWorker(s.worker), s.worker_settings);
@@ -71,6 +84,11 @@ void printSummary(const WalkSummary& s) {
                "references p50 {:.3f} ms, p99 {:.3f} ms\n",
                s.robot_losses, s.robot_lost ? " (run ended: robot silent)" : "", s.robot_missed_cycles,
                s.protocol_refused, s.robot_latency_ms.p50, s.robot_latency_ms.p99);
+    if (s.robot_late_cycles >= 0)
+      fmt::print("  late references      {} robot cycles ran on the previous references (late or missing), as the robot "
+                 "counted them\n", s.robot_late_cycles);
+    else
+      fmt::print("  late references      not reported by this robot\n");
   } else {
     fmt::print("  simulation           {:.2f} wall s per simulated s\n", s.real_time_factor);
   }

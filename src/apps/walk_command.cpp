@@ -27,6 +27,12 @@ void addWalkCommands(CLI::App& app, int& exit_code) {
   walk->add_option("--record-qp", record_qp,
                    "Record every whole-body QP (Maros-Meszaros .mat files + index.csv) into this folder");
   walk->add_flag("--json", json, "Print the summary as one JSON object");
+  walk->add_option("--timing", options.timing_override,
+                   "Time-true simulation over the config's [sim] timing: ideal (the robot waits for the controller), "
+                   "measured (this machine's cycle times delay the references) or profile (a recorded profile)");
+  static std::string timing_profile_out;
+  walk->add_option("--write-timing-profile", timing_profile_out,
+                   "Write the run's measured cycle times as a cycle-time profile ([sim] timing_profile) to this file");
   walk->add_flag("--realtime", options.realtime,
                  "Real-time settings on the control loop's thread: SCHED_FIFO 80, CPU 0, mlockall (each reported)");
   walk->add_option("--connect", options.connection.address,
@@ -39,6 +45,7 @@ void addWalkCommands(CLI::App& app, int& exit_code) {
     options.solver_override = solver;
     options.record_qp = record_qp;
     options.view_port = view_port;
+    options.write_timing_profile = timing_profile_out;
     try {
       const WalkSummary s = runWalk(options);
       if (json) {

@@ -93,7 +93,7 @@ void encodeMeasurement(const RobotMeasurement& m, const MeasurementHeader& h, st
   const std::uint32_t flags = (h.flags & ~(kFlagGroundTruth | kFlagImu)) | (m.has_ground_truth ? kFlagGroundTruth : 0u) |
                               (m.imu.valid ? kFlagImu : 0u);
   put<std::uint32_t>(p, flags);
-  put<std::uint32_t>(p, 0);
+  put<std::uint32_t>(p, h.late_references);
   for (int i = 0; i < n; ++i) put<double>(p, m.joint_positions[i]);
   for (int i = 0; i < n; ++i) put<double>(p, i < m.joint_velocities.size() ? m.joint_velocities[i] : 0.0);
   for (int i = 0; i < 6; ++i) put<double>(p, m.left_foot_wrench[i]);
@@ -141,7 +141,7 @@ ProtocolError decodeMeasurement(const std::uint8_t* data, std::size_t size, int 
   h.timestamp_ns = get<std::int64_t>(p);
   m.time_s = get<double>(p);
   h.flags = get<std::uint32_t>(p);
-  p += 4;
+  h.late_references = get<std::uint32_t>(p);
   for (int i = 0; i < n; ++i) m.joint_positions[i] = get<double>(p);
   for (int i = 0; i < n; ++i) m.joint_velocities[i] = get<double>(p);
   for (int i = 0; i < 6; ++i) m.left_foot_wrench[i] = get<double>(p);

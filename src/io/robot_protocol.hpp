@@ -24,7 +24,9 @@
 //   32     8     measurement: robot time [s]; references: the measurement's timestamp [ns] (echoed, so the
 //                robot measures measurement-to-reference latency on its own clock)
 //   40     4     flags (below)
-//   44     4     reserved, 0
+//   44     4     measurement: late references, the robot's count of cycles it integrated on the previous
+//                references because the answer to its measurement came late or not at all (uint32,
+//                saturating; since protocol version 2); references: reserved, 0
 //   48     ...   body
 // Measurement body (n joints), kMeasurementSize(n) = 48 + 16 n + 96 + 56 + 88 + 4 bytes:
 //   48           joint positions [rad], n doubles
@@ -57,7 +59,7 @@
 
 namespace telewalk::io {
 
-inline constexpr std::uint16_t kRobotProtocolVersion = 1;
+inline constexpr std::uint16_t kRobotProtocolVersion = 2;  // 2: offset 44 of measurements counts late references
 inline constexpr std::size_t kProtocolHeaderSize = 48;
 inline constexpr int kMaxProtocolJoints = 256;
 
@@ -83,6 +85,7 @@ struct MeasurementHeader {
   std::uint64_t sequence = 0;
   std::int64_t timestamp_ns = 0;
   std::uint32_t flags = 0;
+  std::uint32_t late_references = 0;  ///< cycles the robot ran on the previous references (offset 44)
 };
 
 struct ReferenceHeader {

@@ -7,8 +7,9 @@
 
 namespace telewalk::runtime {
 
-ControlSession::ControlSession(SimulatedRobotConfig& cfg, const RobotConnection& connection)
-    : robot_(cfg.robot), worker_thread_(cfg.worker_thread), worker_options_(cfg.worker) {
+ControlSession::ControlSession(SimulatedRobotConfig& cfg, const RobotConnection& connection, int max_cycles)
+    : robot_(cfg.robot), timing_profile_(cfg.timing_profile), timing_(cfg.timing), worker_thread_(cfg.worker_thread),
+      worker_options_(cfg.worker) {
   start_summary_.solver = std::string(cfg.solver->name());
   start_summary_.period_s = cfg.period_s;
   start_summary_.robot = robot_.name;
@@ -36,12 +37,27 @@ ControlSession::ControlSession(SimulatedRobotConfig& cfg, const RobotConnection&
                                            connection.address, connection.connect_timeout_s, connection.address));
     if (m_.has_ground_truth) X_WB0_ = m_.true_X_WB;
   } else {
-    plant_ = std::make_unique<sim::SimbodyPlant>(robot_, cfg.sim, cfg.plant);
+    sim::SimbodyPlantOptions sim_options = cfg.sim;
+    sim_options.exact_reference_times = timing_.mode != sim::TimingMode::Ideal;
+    plant_ = std::make_unique<sim::SimbodyPlant>(robot_, sim_options, cfg.plant);
     robot_if_ = plant_.get();
     plant_->reset(X_WB0_, robot_.home_posture);
     start_summary_.plant_mass_kg = plant_->plantMass();
     start_summary_.model_mass_kg = robot_.model.totalMass();
     plant_->read(m_);
+    // Time-true: the plant no longer waits for the controller (sim/cycle_timing.hpp).
+    if (timing_.mode != sim::TimingMode::Ideal) {
+      // With a worker thread, simulated time follows the wall clock so that its solutions' age is real.
+      timing_.pace_to_wall_clock = worker_thread_;
+      time_true_ = std::make_unique<sim::TimeTrueRobot>(*plant_, timing_, timing_profile_.get(), std::max(max_cycles, 0));
+      robot_if_ = time_true_.get();
+    }
+  }
+  start_summary_.timing.mode = connection.remote() ? std::string("remote robot") : sim::toString(timing_.mode);
+  if (time_true_) {
+    start_summary_.timing.paced_to_wall_clock = timing_.pace_to_wall_clock;
+    start_summary_.timing.deadline_policy = sim::toString(timing_.deadline_policy);
+    start_summary_.timing.cpu_scale = timing_.cpu_scale;
   }
   controller_ = std::make_unique<control::WalkingController>(robot_, cfg.controller, std::move(cfg.solver));
   controller_->reset(m_);
@@ -100,6 +116,37 @@ bool RobotLossGuard::lost() {
   return true;
 }
 
+void reportTiming(ControlSession& session, WalkSummary& s, const std::filesystem::path& profile_path) {
+  const sim::TimeTrueRobot* tt = session.timeTrue();
+  if (!tt) {
+    if (!profile_path.empty())
+      throw std::runtime_error("--write-timing-profile needs a measured run on the in-process robot ([sim] timing = \"measured\")");
+    return;
+  }
+  const sim::CycleTimingCounters& c = tt->counters();
+  s.timing.cycles = c.cycles;
+  s.timing.deadline_misses = c.deadline_misses;
+  s.timing.missed_boundaries = c.missed_boundaries;
+  s.timing.dropped_references = c.dropped_references;
+  s.timing.behind_wall_clock = c.behind_wall_clock;
+  std::vector<double> ms(tt->computationTimes());
+  for (double& x : ms) x *= 1e3;
+  s.timing.computation_ms = percentiles(std::move(ms));
+  ms = tt->measurementToReferenceDelays();
+  for (double& x : ms) x *= 1e3;
+  s.timing.delay_ms = percentiles(std::move(ms));
+  if (!profile_path.empty()) {
+    if (tt->options().mode != sim::TimingMode::Measured)
+      throw std::runtime_error("--write-timing-profile needs a measured run ([sim] timing = \"measured\")");
+    sim::CycleTimeProfile p;
+    p.solver = s.solver;
+    p.period_s = s.period_s;
+    p.source = fmt::format("telewalk walk, measured on the control thread, {} cycles", tt->measuredWallTimes().size());
+    p.cycle_times_s = tt->measuredWallTimes();
+    p.write(profile_path);
+  }
+}
+
 void reportRobotLink(ControlSession& session, WalkSummary& s) {
   s.robot_interface = session.describeRobot();
   io::RemoteRobot* r = session.remote();
@@ -107,6 +154,7 @@ void reportRobotLink(ControlSession& session, WalkSummary& s) {
   if (!r) return;
   s.robot_losses = r->losses();
   s.robot_missed_cycles = r->missedCycles();
+  s.robot_late_cycles = static_cast<long>(r->lastHeader().late_references);
   s.protocol_refused = r->stats().refusedTotal();
   s.robot_latency_ms = percentiles(r->latency().values());
 }

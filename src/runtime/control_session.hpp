@@ -14,6 +14,7 @@
 #include "runtime/realtime.hpp"
 #include "runtime/robot_connection.hpp"
 #include "runtime/run_recorder.hpp"
+#include "sim/cycle_timing.hpp"
 #include "sim/simbody_plant.hpp"
 
 namespace telewalk::runtime {
@@ -22,7 +23,8 @@ class ControlSession {
  public:
   /// Takes the config's solver; `cfg` (its robot description) must outlive the session. Throws std::runtime_error when a remote robot does not answer within
   /// connect_timeout_s, io::ProtocolVersionError when it speaks another protocol version.
-  ControlSession(SimulatedRobotConfig& cfg, const RobotConnection& connection = {});
+  /// `max_cycles`: the run's length, for the time-true robot's preallocated distributions.
+  ControlSession(SimulatedRobotConfig& cfg, const RobotConnection& connection = {}, int max_cycles = 0);
   ~ControlSession();
   ControlSession(const ControlSession&) = delete;
   ControlSession& operator=(const ControlSession&) = delete;
@@ -33,6 +35,8 @@ class ControlSession {
   /// The in-process plant, or nullptr for a remote robot.
   sim::SimbodyPlant* plant() { return plant_.get(); }
   io::RemoteRobot* remote() { return remote_.get(); }
+  /// The time-true wrapper of the in-process plant ([sim] timing other than "ideal"), else nullptr.
+  sim::TimeTrueRobot* timeTrue() { return time_true_.get(); }
   /// The measurement buffer (preallocated), filled by read().
   io::RobotMeasurement& measurement() { return m_; }
   /// The true base pose at the start (ground truth, or the home posture on the left sole if the robot
@@ -63,6 +67,9 @@ class ControlSession {
  private:
   model::RobotDescription& robot_;
   std::unique_ptr<sim::SimbodyPlant> plant_;
+  std::unique_ptr<sim::TimeTrueRobot> time_true_;
+  std::shared_ptr<const sim::CycleTimeProfile> timing_profile_;
+  sim::CycleTimingOptions timing_;
   std::unique_ptr<io::RemoteRobot> remote_;
   io::RobotInterface* robot_if_ = nullptr;
   std::unique_ptr<control::WalkingController> controller_;
@@ -74,6 +81,10 @@ class ControlSession {
   std::unique_ptr<ScopedRealTime> realtime_;  // before worker_: the worker stops first
   std::unique_ptr<ControlWorker> worker_;
 };
+
+/// The time-true robot's counters and distributions into `s.timing` (the mode alone in ideal mode);
+/// writes the measured cycle times as a profile to `profile_path` when it is not empty.
+void reportTiming(ControlSession& session, WalkSummary& s, const std::filesystem::path& profile_path = {});
 
 /// Counts a remote robot's silence in a run: lost() is true once it lasted give_up_s (and marks the
 /// summary), back() when measurements return.

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <thread>
@@ -69,6 +70,8 @@ PlantServerSummary runPlantServer(const PlantServerOptions& options) {
     plant.read(m);
     h.flags = io::kFlagGroundTruth | (plant.fallState().fallen ? io::kFlagFallen : 0u) |
               (controller_lost ? io::kFlagControllerLost : 0u);
+    // The controller's summary reports what this robot counted (protocol v2, offset 44).
+    h.late_references = static_cast<std::uint32_t>(std::min<long>(s.missed, 0xFFFFFFFFL));
     link.publish(m, h);
     ++s.cycles;
     if (link.waitForReferences(h.sequence, options.reference_wait_s)) {

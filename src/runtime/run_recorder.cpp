@@ -87,11 +87,14 @@ SimulatedRobotConfig SimulatedRobotConfig::load(const io::ConfigTable& root, con
   model::RobotDescription robot =
       model::RobotDescription::load(robot_override.empty() ? robot_t.getFilePath("description") : robot_override);
   control::WalkingControllerOptions controller = control::WalkingControllerOptions::fromConfig(root, robot);
-  SimulatedRobotConfig c{std::move(robot), std::move(controller), {}, {}, nullptr, 0.01, false, {}, {}};
+  SimulatedRobotConfig c{std::move(robot), std::move(controller), {}, {}, {}, nullptr, nullptr, 0.01, false, {}, {}};
   c.warnings = c.robot.warnings;
   readDeployInfo(root, &c.warnings);  // a deploy bundle: refused if incompatible, warned if checked elsewhere
   for (const std::string& w : c.controller.layers.trajectory.warnings) c.warnings.push_back(w);
-  if (auto t = root.optionalTable("sim")) c.sim = sim::SimbodyPlantOptions::fromConfig(*t);
+  if (auto t = root.optionalTable("sim")) {
+    c.sim = sim::SimbodyPlantOptions::fromConfig(*t);
+    c.timing = sim::CycleTimingOptions::fromConfig(*t);
+  }
   c.plant = sim::PlantSetup::fromConfig(root);
   c.period_s = c.controller.layers.trajectory.control_period_s;
   if (std::abs(c.sim.period_s - c.period_s) > 1e-12) {
@@ -101,6 +104,18 @@ SimulatedRobotConfig SimulatedRobotConfig::load(const io::ConfigTable& root, con
     c.sim.max_step_s = std::min(c.sim.max_step_s, c.period_s);
     // A fixed step must divide the period: the largest one not above the configured step.
     if (c.sim.fixed_step_s > 0) c.sim.fixed_step_s = c.period_s / std::ceil(c.period_s / c.sim.fixed_step_s - 1e-9);
+  }
+  if (c.timing.mode == sim::TimingMode::Profile && !c.timing.profile.empty()) {
+    c.timing_profile = std::make_shared<sim::CycleTimeProfile>(sim::CycleTimeProfile::load(c.timing.profile));
+    const sim::CycleTimeProfile& p = *c.timing_profile;
+    // A profile of another rate or solver emulates another computer: allowed, and said.
+    if (std::abs(p.period_s - c.period_s) > 1e-12)
+      c.warnings.push_back(fmt::format("timing profile {} was recorded at {:g} Hz, this run is at {:g} Hz",
+                                       c.timing.profile.string(), 1.0 / p.period_s, 1.0 / c.period_s));
+    const std::string solver = solver_override.empty() ? root.table("solver").getString("name", "") : solver_override;
+    if (!p.solver.empty() && !solver.empty() && p.solver != solver)
+      c.warnings.push_back(fmt::format("timing profile {} was recorded with solver {}, this run uses {}",
+                                       c.timing.profile.string(), p.solver, solver));
   }
   const auto sim_t = root.optionalTable("sim");
   checkServoStiffness(sim_t ? &*sim_t : nullptr, c.robot, c.sim, c.plant.profile.reflected_inertia);
@@ -112,6 +127,20 @@ SimulatedRobotConfig SimulatedRobotConfig::load(const io::ConfigTable& root, con
     c.worker.planning_lead_s = t->getDouble("planning_lead_s", c.worker.planning_lead_s, io::Range::between(0.0, 0.5));
   }
   return c;
+}
+
+void SimulatedRobotConfig::overrideTiming(const std::string& mode) {
+  if (mode.empty()) return;
+  if (mode == "ideal") timing.mode = sim::TimingMode::Ideal;
+  else if (mode == "measured") timing.mode = sim::TimingMode::Measured;
+  else if (mode == "profile") {
+    if (!timing_profile && !(timing.constant_cycle_time_s > 0))
+      throw io::ConfigError("", 0, 0, "--timing",
+                            "profile needs [sim] timing_profile or constant_cycle_time_s in the config");
+    timing.mode = sim::TimingMode::Profile;
+  } else {
+    throw io::ConfigError("", 0, 0, "--timing", fmt::format("expected ideal, measured or profile, got '{}'", mode));
+  }
 }
 
 void RunRecorder::writeLog(const std::filesystem::path& path, const WalkSummary& s, const std::filesystem::path& config) {

@@ -6,6 +6,7 @@
 #include <Eigen/Geometry>
 #include <filesystem>
 #include <limits>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -14,6 +15,7 @@
 #include "runtime/control_worker.hpp"
 #include "io/mat_log.hpp"
 #include "model/kinematics.hpp"
+#include "sim/cycle_timing.hpp"
 #include "sim/simbody_plant.hpp"
 
 namespace telewalk::io {
@@ -30,6 +32,8 @@ struct SimulatedRobotConfig {
   control::WalkingControllerOptions controller;
   sim::SimbodyPlantOptions sim;
   sim::PlantSetup plant;  ///< [plant]: profile, terrain, pushes
+  sim::CycleTimingOptions timing;  ///< [sim] timing: whether the simulated robot waits for the controller
+  std::shared_ptr<const sim::CycleTimeProfile> timing_profile;  ///< [sim] timing_profile, loaded
   std::unique_ptr<qp::QpSolver> solver;
   double period_s = 0.01;
   /// [runtime] worker_thread: replanning and the DCM MPC on a second thread (runtime/control_worker.hpp).
@@ -39,6 +43,9 @@ struct SimulatedRobotConfig {
 
   static SimulatedRobotConfig load(const io::ConfigTable& root, const std::string& solver_override,
                                    const std::filesystem::path& robot_override = {});
+  /// A command line's `--timing MODE` over the config's [sim] timing (empty: none); throws
+  /// io::ConfigError for an unknown mode, or "profile" without a profile in the config.
+  void overrideTiming(const std::string& mode);
 };
 
 class RunRecorder {

@@ -170,7 +170,8 @@ RobotRunSummary runRobot(const RobotRunOptions& options) {
   std::optional<io::CurveKeys> keys;
   if (!options.key_file.empty()) keys = io::CurveKeys::load(options.key_file);
 
-  ControlSession session(cfg, options.connection);
+  cfg.overrideTiming(options.timing_override);
+  ControlSession session(cfg, options.connection, static_cast<int>(std::ceil(options.duration_s / period)));
   RobotRunSummary out;
   WalkSummary& summary = out.walk;
   summary = session.startSummary();
@@ -374,6 +375,7 @@ RobotRunSummary runRobot(const RobotRunOptions& options) {
   summary.real_time_factor = session.realTimeFactor();
   rec.finish(summary);
   reportRobotLink(session, summary);
+  reportTiming(session, summary);
   if (!options.log.empty()) rec.writeLog(options.log, summary, options.config);
   if (qp_recorder) {
     summary.qp_recorded = qp_recorder->recorded();

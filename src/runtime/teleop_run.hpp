@@ -44,6 +44,7 @@ struct RobotRunOptions {
   int view_port = -1;               ///< >= 0: live 3D view on this port
   RobotConnection connection;       ///< empty address: the in-process Simbody plant
   bool realtime = false;            ///< real-time settings on the loop's thread (runtime/realtime.hpp)
+  std::string timing_override;      ///< empty: the config's [sim] timing; else "ideal", "measured", "profile"
 };
 
 struct RobotRunSummary {

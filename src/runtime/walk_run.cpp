@@ -122,7 +122,12 @@ WalkSummary runWalk(const WalkRunOptions& options) {
   // A config without [scenario] (a deploy bundle configures the controller only) walks the default one.
   const auto scenario_table = root.optionalTable("scenario");
   const Scenario scenario = scenario_table ? Scenario::fromConfig(*scenario_table) : Scenario::standard();
-  ControlSession session(cfg, options.connection);
+  cfg.overrideTiming(options.timing_override);
+  if (!options.write_timing_profile.empty() && (options.connection.remote() || cfg.timing.mode != sim::TimingMode::Measured))
+    throw std::invalid_argument("--write-timing-profile needs a measured run on the in-process robot ([sim] timing = "
+                                "\"measured\", no --connect)");
+  const int max_cycles = static_cast<int>(std::ceil(scenario.max_duration_s / period));
+  ControlSession session(cfg, options.connection, max_cycles);
   WalkSummary summary = session.startSummary();
   control::WalkingController& controller = session.controller();
   io::RobotInterface& robot_if = session.robotInterface();
@@ -133,7 +138,6 @@ WalkSummary runWalk(const WalkRunOptions& options) {
   const Eigen::Isometry3d X_WB0 = session.startBasePose();
   Eigen::VectorXd q_ref = robot.home_posture;
 
-  const int max_cycles = static_cast<int>(std::ceil(scenario.max_duration_s / period));
   std::vector<double> record_times;
   // --record-qp: slots for every cycle preallocated here; the loop only copies, files come after.
   std::unique_ptr<QpStreamRecorder> recorder;
@@ -272,6 +276,7 @@ WalkSummary runWalk(const WalkRunOptions& options) {
     summary.foot_slip_net_m = (slip.net_W[0] + slip.net_W[1]).norm();
   }
   reportRobotLink(session, summary);
+  reportTiming(session, summary, options.write_timing_profile);
   // Final pose error of the true robot's mid-feet frame against the sequence's goal.
   if (session.plant()) robot_if.read(m);
   model::forwardKinematics(robot.model, truth, session.trueBasePose(), m.joint_positions);
@@ -371,6 +376,20 @@ void writeSummaryJson(const WalkSummary& s, io::JsonWriter& w) {
   w.field("qp_with_active_inequalities", s.qp_with_active_inequalities);
   w.field("qp_max_active_inequalities", static_cast<long>(s.qp_max_active_inequalities));
   writePercentilesJson(w, "cycle_time_us", s.cycle_time_us);
+  w.key("timing");
+  w.beginObject();
+  w.field("mode", s.timing.mode);
+  w.field("deadline_policy", s.timing.deadline_policy);
+  w.field("cpu_scale", s.timing.cpu_scale);
+  w.field("cycles", s.timing.cycles);
+  w.field("deadline_misses", s.timing.deadline_misses);
+  w.field("missed_boundaries", s.timing.missed_boundaries);
+  w.field("dropped_references", s.timing.dropped_references);
+  w.field("paced_to_wall_clock", s.timing.paced_to_wall_clock);
+  if (s.timing.paced_to_wall_clock) w.field("behind_wall_clock", s.timing.behind_wall_clock);
+  writePercentilesJson(w, "computation_ms", s.timing.computation_ms);
+  writePercentilesJson(w, "measurement_to_reference_ms", s.timing.delay_ms);
+  w.endObject();
   w.field("dcm_controller", s.dcm_controller);
   w.key("zmp");
   w.beginObject();
@@ -398,6 +417,11 @@ void writeSummaryJson(const WalkSummary& s, io::JsonWriter& w) {
     w.field("lost", s.robot_lost);
     w.field("losses", s.robot_losses);
     w.field("missed_cycles", s.robot_missed_cycles);
+    if (s.robot_late_cycles >= 0) w.field("robot_late_cycles", s.robot_late_cycles);
+    else {
+      w.key("robot_late_cycles");
+      w.null();
+    }
     w.field("refused_messages", s.protocol_refused);
     writePercentilesJson(w, "measurement_to_reference_ms", s.robot_latency_ms);
     w.endObject();

@@ -33,10 +33,28 @@ struct WalkRunOptions {
   int view_port = -1;               ///< >= 0: serve the live 3D view on this port (0: any free port)
   RobotConnection connection;       ///< empty address: the in-process Simbody plant
   bool realtime = false;            ///< real-time settings on the loop's thread (runtime/realtime.hpp)
+  std::string timing_override;      ///< empty: the config's [sim] timing; else "ideal", "measured", "profile"
+  std::filesystem::path write_timing_profile;  ///< non-empty: the run's measured cycle times to this file
 };
 
 struct Percentiles {
   double p50 = 0, p99 = 0, max = 0;
+};
+
+/// Time-true simulation ([sim] timing, sim/cycle_timing.hpp): what the controller's computation time did
+/// to the robot. In ideal mode only `mode` is set.
+struct CycleTimingSummary {
+  std::string mode = "ideal";          ///< "ideal", "measured" or "profile"
+  std::string deadline_policy = "hold";
+  double cpu_scale = 1.0;
+  long cycles = 0;                     ///< cycles timed
+  long deadline_misses = 0;            ///< computations longer than the period
+  long missed_boundaries = 0;          ///< period boundaries passed on held references
+  long dropped_references = 0;         ///< late references discarded (skip-next)
+  bool paced_to_wall_clock = false;    ///< simulated time held to the wall clock (a worker thread)
+  long behind_wall_clock = 0;          ///< paced: cycles that started more than a period late in wall time
+  Percentiles computation_ms;          ///< the computation time as simulated (scaled)
+  Percentiles delay_ms;                ///< measurement time (sensor latency included) -> references applied
 };
 
 struct WalkSummary {
@@ -58,6 +76,7 @@ struct WalkSummary {
   double com_rms_m = 0, feet_rms_m = 0;
   double hand_position_rms_m[2] = {0, 0}, hand_orientation_rms_deg[2] = {0, 0};
   Percentiles qp_time_us, cycle_time_us;
+  CycleTimingSummary timing;         ///< [sim] timing
   long qp_solves = 0, qp_failures = 0;
   long qp_with_active_inequalities = 0;  ///< solves that ended with an inequality (a joint limit) in the working set
   int qp_max_active_inequalities = 0;    ///< the most at once
@@ -73,6 +92,9 @@ struct WalkSummary {
   bool robot_lost = false;           ///< the run ended because the robot fell silent (RobotConnection::give_up_s)
   long robot_losses = 0;             ///< times no measurement came within loss_timeout_s
   long robot_missed_cycles = 0;      ///< robot cycles this controller did not answer
+  /// Cycles the robot integrated on the previous references because this controller's came late or
+  /// not at all, as the robot counts them (robot protocol v2); -1: the robot does not report it.
+  long robot_late_cycles = -1;
   long protocol_refused = 0;         ///< robot messages refused (size, CRC, joint count, non-finite, ...)
   Percentiles robot_latency_ms;      ///< measurement arrival -> references sent, controller's clock
   std::string realtime_settings;     ///< empty: not requested; else what was applied or refused

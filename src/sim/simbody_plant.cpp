@@ -1,4 +1,5 @@
 #include "sim/simbody_plant.hpp"
+#include "sim/cycle_timing.hpp"
 
 #include <Simbody.h>
 #include <Eigen/LU>
@@ -21,11 +22,14 @@ SimbodyPlantOptions SimbodyPlantOptions::fromConfig(const io::ConfigTable& t) {
     if (t.has(k))
       t.fail(k, "servo gains belong to the robot: remove them here and set servo_kp / servo_kd in the robot TOML's "
                 "[joint_groups.*] tables (joints in no group get servo_default_stiffness * m g h_com)");
-  t.rejectUnknownKeys({"period_s", "integrator", "accuracy", "max_step_s", "fixed_step_s", "gravity_mps2", "contact_stiffness_npm",
-                       "contact_damping_nspm", "friction_coefficient", "friction_transition_mps", "friction_model",
-                       "friction_stiffness_npm", "friction_damping_nspm",
-                       "servo_default_stiffness", "servo_default_damping_s", "fall_height_ratio",
-                       "body_ground_clearance_m"});
+  std::vector<std::string> known{"period_s", "integrator", "accuracy", "max_step_s", "fixed_step_s", "gravity_mps2",
+                                 "contact_stiffness_npm", "contact_damping_nspm", "friction_coefficient",
+                                 "friction_transition_mps", "friction_model", "friction_stiffness_npm",
+                                 "friction_damping_nspm", "servo_default_stiffness", "servo_default_damping_s",
+                                 "fall_height_ratio", "body_ground_clearance_m"};
+  // The table's time-true keys are read by CycleTimingOptions::fromConfig (sim/cycle_timing.hpp).
+  for (const std::string& k : CycleTimingOptions::configKeys()) known.push_back(k);
+  t.rejectUnknownKeys(known);
   SimbodyPlantOptions o;
   o.period_s = t.getDouble("period_s", o.period_s, Range{1e-4, 0.1});
   o.integrator =
@@ -412,6 +416,8 @@ struct SimbodyPlant::Impl {
   Eigen::VectorXd kp, kd;
   double start_base_height = 0;
   double wall_s = 0;
+  double cycle_start_s = 0;    // simulated time of the last period boundary
+  bool rotor_updated = false;  // the armature matrix refreshed for the current period
   FallState fall;
   // Sensors: a ring of the last latency + 1 samples (noise applied when sampled), the F/T biases, the
   // IMU's biases and last sample.
@@ -432,6 +438,7 @@ struct SimbodyPlant::Impl {
       : model(m), setup(s), options(o), ground(s.terrain, o) {}
   const SimTK::State& state() const { return integrator->getState(); }
   void sample(io::RobotMeasurement& out);
+  void startCycleIntegration();  // once per period, before its first integration step
   void triggerPhasePushes();
 };
 
@@ -611,6 +618,9 @@ SimbodyPlant::SimbodyPlant(const model::RobotDescription& robot, const SimbodyPl
   I.integrator->setAccuracy(options.accuracy);
   I.integrator->setMaximumStepSize(options.max_step_s);
   if (options.fixed_step_s > 0) I.integrator->setFixedStepSize(options.fixed_step_s);
+  // Simbody's integrators otherwise may step past a report time and return an interpolated state there,
+  // their advanced state (where the next step starts, with the references then written) being later.
+  if (options.exact_reference_times) I.integrator->setAllowInterpolation(false);
   I.stepper = std::make_unique<SimTK::TimeStepper>(I.system, *I.integrator);
   I.samples.resize(static_cast<std::size_t>(setup.profile.latency_cycles) + 1);
   for (io::RobotMeasurement& m : I.samples) {
@@ -637,6 +647,8 @@ void SimbodyPlant::reset(const Eigen::Isometry3d& X_WB, const Eigen::VectorXd& s
   I.start_base_height = X_WB.translation().z() - I.ground.height(X_WB.translation().x(), X_WB.translation().y());
   I.fall = FallState{};
   I.wall_s = 0;
+  I.cycle_start_s = state.getTime();
+  I.rotor_updated = false;
   // Sensors: the seed's stream starts again; biases first, then the samples' noise.
   const PlantProfile& p = I.setup.profile;
   I.rng = Rng(p.seed ^ 0x5e4504ULL);
@@ -799,14 +811,38 @@ void SimbodyPlant::push(const Eigen::Vector3d& force_W, double duration_s) {
   impl_->contact_force->setPush(toVec3(force_W), time(), time() + duration_s);
 }
 
+void SimbodyPlant::Impl::startCycleIntegration() {
+  if (rotor_updated) return;
+  rotor_updated = true;
+  if (rotor) {
+    rotor->update(state());  // realized to Acceleration by the last step or sample
+    integrator->updAdvancedState().invalidateAllCacheAtOrAbove(SimTK::Stage::Dynamics);
+  }
+}
+
+double SimbodyPlant::cycleStartTime() const { return impl_->cycle_start_s; }
+bool SimbodyPlant::hasFallen() const { return impl_->fall.fallen; }
+
+void SimbodyPlant::integrateWithinPeriod(double t_s) {
+  Impl& I = *impl_;
+  // Never past the period's end: the boundary and its sensor sample belong to waitForNextCycle().
+  const double t = std::min(t_s, I.cycle_start_s + I.options.period_s);
+  if (!(t > I.state().getTime())) return;
+  const auto t0 = std::chrono::steady_clock::now();
+  I.startCycleIntegration();
+  I.stepper->stepTo(t);
+  I.wall_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
 void SimbodyPlant::waitForNextCycle() {
   Impl& I = *impl_;
   const auto t0 = std::chrono::steady_clock::now();
-  if (I.rotor) {
-    I.rotor->update(I.state());  // realized to Acceleration by the last step or sample
-    I.integrator->updAdvancedState().invalidateAllCacheAtOrAbove(SimTK::Stage::Dynamics);
-  }
-  I.stepper->stepTo(I.state().getTime() + I.options.period_s);
+  I.startCycleIntegration();
+  // The period's end from its start (not from the state's time: integrateWithinPeriod may have moved it).
+  const double t_end = I.cycle_start_s + I.options.period_s;
+  if (t_end > I.state().getTime()) I.stepper->stepTo(t_end);
+  I.cycle_start_s = I.state().getTime();
+  I.rotor_updated = false;
   I.wall_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   I.newest = (I.newest + 1) % static_cast<int>(I.samples.size());
   I.sample(I.samples[static_cast<std::size_t>(I.newest)]);

@@ -15,6 +15,7 @@
 #include <string>
 
 #include "io/robot_interface.hpp"
+#include "sim/simulated_robot.hpp"
 #include "model/robot_description.hpp"
 #include "sim/plant_profile.hpp"
 
@@ -53,6 +54,11 @@ struct SimbodyPlantOptions {
   /// kd = servo_default_damping_s * kp.
   double servo_default_stiffness = 2.0;
   double servo_default_damping_s = 0.01;
+  /// The integrator lands on every report time (period boundaries, a time-true cycle's reference
+  /// arrival) instead of stepping past it and interpolating the state there: references written then act
+  /// from that very instant. Off in ideal timing (bit-for-bit the runs of before); the time-true robot
+  /// turns it on (runtime::ControlSession), since there the instant is what is simulated.
+  bool exact_reference_times = false;
   double fall_height_ratio = 0.7;         ///< fallen if the base drops below this share of its start height
   double body_ground_clearance_m = 0.03;  ///< fallen if a non-foot body origin/CoM gets this close to the ground
 
@@ -60,7 +66,7 @@ struct SimbodyPlantOptions {
   static SimbodyPlantOptions fromConfig(const io::ConfigTable& table);
 };
 
-class SimbodyPlant final : public io::RobotInterface {
+class SimbodyPlant final : public SimulatedRobot {
  public:
   /// The feet touch the ground at the corners of robot.contact's sole rectangles. Keeps a reference
   /// to robot.model (it must outlive the plant).
@@ -79,6 +85,9 @@ class SimbodyPlant final : public io::RobotInterface {
   void waitForNextCycle() override;
   double periodSeconds() const override;
   std::string describe() const override;
+  void integrateWithinPeriod(double t_s) override;
+  double cycleStartTime() const override;
+  bool hasFallen() const override;
 
   /// External force [N] on the base origin, expressed in W, for the next `duration_s` (a push).
   void push(const Eigen::Vector3d& force_W, double duration_s);

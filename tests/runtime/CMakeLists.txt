@@ -34,3 +34,7 @@ target_link_libraries(runtime_live_view_alloc_test PRIVATE PkgConfig::RUNTIME_TE
 # Issue 15: the campaign's machinery without the robot (campaign TOML validation, job expansion, the
 # bisection on a fake oracle, the store, the scheduler driving a fake telewalk script); a few seconds.
 telewalk_add_test(NAME runtime_campaign_test SOURCES campaign_test.cpp LIBS telewalk_runtime LABELS unit)
+# Issue 30: the short walk on a robot that does not wait for the controller (profile mode with
+# synthetic cycle times: deterministic; a measured run's profile replayed); about a minute.
+telewalk_add_test(NAME runtime_time_true_walk_test SOURCES time_true_walk_test.cpp LIBS telewalk_runtime telewalk_test_support LABELS slow)
+add_dependencies(runtime_time_true_walk_test telewalk)

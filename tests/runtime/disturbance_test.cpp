@@ -37,6 +37,9 @@ std::filesystem::path shortWalkWith(const std::string& name, const std::string& 
 WalkSummary walk(const std::string& name, const std::string& plant_tables, const std::string& from = "",
                  const std::string& to = "") {
   WalkRunOptions opt;
+  // The bounds below were measured with the robot waiting for the controller; time-true runs are
+  // tested in time_true_walk_test.cpp (issue 30).
+  opt.timing_override = "ideal";
   opt.config = shortWalkWith(name, plant_tables, from, to);
   const WalkSummary s = runWalk(opt);
   std::filesystem::remove(opt.config);

@@ -25,6 +25,9 @@ WalkSummary shortWalk(const std::string& dcm_controller) {
   replace("\"../models/icub/robot.toml\"", "\"" TELEWALK_SOURCE_DIR "/models/icub/robot.toml\"");
   replace("type = \"instantaneous\"", "type = \"" + dcm_controller + "\"");
   WalkRunOptions opt;
+  // The bounds below were measured with the robot waiting for the controller; time-true runs are
+  // tested in time_true_walk_test.cpp (issue 30).
+  opt.timing_override = "ideal";
   opt.config = std::filesystem::temp_directory_path() /
                ("telewalk_mpc_walk_" + dcm_controller + "_" + std::to_string(::getpid()) + ".toml");
   std::ofstream(opt.config) << t;

@@ -19,6 +19,9 @@ const std::filesystem::path kFull = TELEWALK_SOURCE_DIR "/config/walk.toml";
 
 WalkSummary walk(const std::filesystem::path& config, const std::filesystem::path& robot) {
   WalkRunOptions opt;
+  // The bounds below were measured with the robot waiting for the controller; time-true runs are
+  // tested in time_true_walk_test.cpp (issue 30).
+  opt.timing_override = "ideal";
   opt.config = config;
   opt.robot = robot;
   const WalkSummary s = runWalk(opt);

@@ -10,6 +10,9 @@ namespace {
 
 TEST(Walk, ShortWalkCompletesWithoutFalling) {
   WalkRunOptions opt;
+  // The bounds below were measured with the robot waiting for the controller; time-true runs are
+  // tested in time_true_walk_test.cpp (issue 30).
+  opt.timing_override = "ideal";
   opt.config = TELEWALK_SOURCE_DIR "/config/walk_short.toml";
   opt.log = std::filesystem::temp_directory_path() / "telewalk_walk_test.mat";
   const WalkSummary s = runWalk(opt);

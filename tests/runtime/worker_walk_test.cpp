@@ -25,6 +25,9 @@ TEST(WorkerWalk, ShortWalkWithThePlannerAndTheMpcOnAWorkerThread) {
   replace("type = \"instantaneous\"", "type = \"mpc\"");
   replace("worker_thread = false", "worker_thread = true");
   WalkRunOptions opt;
+  // The bounds below were measured with the robot waiting for the controller; time-true runs are
+  // tested in time_true_walk_test.cpp (issue 30).
+  opt.timing_override = "ideal";
   opt.config = std::filesystem::temp_directory_path() / "telewalk_walk_worker_test.toml";
   std::ofstream(opt.config) << text;
   const WalkSummary s = runWalk(opt);

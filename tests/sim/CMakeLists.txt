@@ -20,3 +20,8 @@ target_compile_definitions(sim_simbody_plant_test PRIVATE TELEWALK_REALISTIC_URD
 # Issue 14: the plant profile (mismatch, sensors, latency, terrain, pushes) and the first step's torques.
 telewalk_add_test(NAME sim_plant_profile_test SOURCES plant_profile_test.cpp
                   LIBS telewalk_sim telewalk_model LABELS unit)
+
+# Issue 30: time-true simulation (the time-true robot's timeline, overruns, profiles, its config, the
+# plant's integration within a period, no allocation per cycle).
+telewalk_add_test(NAME sim_cycle_timing_test SOURCES cycle_timing_test.cpp
+                  LIBS telewalk_sim telewalk_model telewalk_test_support LABELS unit)
