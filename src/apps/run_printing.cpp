@@ -28,7 +28,8 @@ void printSummary(const WalkSummary& s) {
   fmt::print("  {:<20} {}\n", s.has_goal ? "scenario completed" : "ended standing", s.scenario_completed ? "yes" : "no");
   fmt::print("  distance walked      {:.3f} m (path of the true mid-feet point)\n", s.distance_walked_m);
   if (s.has_goal)
-    fmt::print("  final pose error     {:.3f} m, {:.1f} deg\n", s.final_position_error_m, s.final_yaw_error_deg);
+    fmt::print("  final pose error     {:.3f} m, {:.1f} deg (the true robot {:.3f} m from its plan's end)\n",
+               s.final_position_error_m, s.final_yaw_error_deg, s.plan_final_error_m);
   fmt::print("  steps                {}\n", s.steps);
   fmt::print("  base estimate        {}: drift {:.4f} m at the end, {:.4f} m max (against ground truth)\n",
              s.base_estimator, s.estimate_drift_final_m, s.estimate_drift_max_m);

@@ -37,6 +37,9 @@ struct Scenario {
   double hand_period_s = 4.0;
   double settle_s = 1.0;
   double max_duration_s = 60.0;
+  /// The script ran to its end but the true robot ended farther than this from its plan: the controller
+  /// did not make it walk (e.g. a solver far slower than the period), so the run is not completed.
+  double max_plan_error_m = 0.1;
 
   /// Stand 1 s, walk 0.5 m, stop: what `walk` does with a config that has no [scenario].
   static Scenario standard() {
@@ -49,7 +52,7 @@ struct Scenario {
   static Scenario fromConfig(const io::ConfigTable& t) {
     using io::Range;
     t.rejectUnknownKeys({"stand_s", "sequence", "replan_interval_s", "turn_rate_deg_s", "rehorizon_distance_m",
-                         "turn_tolerance_deg", "hand_amplitude_m", "hand_period_s", "settle_s", "max_duration_s"});
+                         "turn_tolerance_deg", "hand_amplitude_m", "hand_period_s", "settle_s", "max_duration_s", "max_plan_error_m"});
     Scenario s;
     s.stand_s = t.getDouble("stand_s", s.stand_s, Range{0, 60});
     const auto seq = t.getStringArray("sequence");
@@ -80,6 +83,7 @@ struct Scenario {
     s.hand_period_s = t.getDouble("hand_period_s", s.hand_period_s, Range{0.2, 60});
     s.settle_s = t.getDouble("settle_s", s.settle_s, Range{0, 60});
     s.max_duration_s = t.getDouble("max_duration_s", s.max_duration_s, Range{0.1, 3600});
+    s.max_plan_error_m = t.getDouble("max_plan_error_m", s.max_plan_error_m, Range{0.01, 10});
     return s;
   }
 };
@@ -287,6 +291,14 @@ WalkSummary runWalk(const WalkRunOptions& options) {
   const double ymid = yr + 0.5 * wrap(yl - yr);
   summary.final_position_error_m = (mid - X_W_goal.translation().head<2>()).norm();
   summary.final_yaw_error_deg = std::abs(wrap(ymid - yawOf(X_W_goal.linear()))) * kRadToDeg;
+  // The script's end is the plan's: the true robot must have followed it for the run to count.
+  summary.plan_final_error_m = (mid - controller.midFeetFrame(m.time_s).translation().head<2>()).norm();
+  if (summary.scenario_completed && summary.plan_final_error_m > scenario.max_plan_error_m) {
+    summary.scenario_completed = false;
+    summary.warnings.push_back(fmt::format("not completed: the script ended but the robot is {:.3f} m from its plan "
+                                           "(more than [scenario] max_plan_error_m = {:g} m): the controller did not "
+                                           "make it walk", summary.plan_final_error_m, scenario.max_plan_error_m));
+  }
   if (!options.log.empty()) rec.writeLog(options.log, summary, options.config);
   if (recorder) {
     summary.record_copy_us = percentiles(record_times);
@@ -335,6 +347,7 @@ void writeSummaryJson(const WalkSummary& s, io::JsonWriter& w) {
   if (s.has_goal) {
     w.field("final_position_error_m", s.final_position_error_m);
     w.field("final_yaw_error_deg", s.final_yaw_error_deg);
+    w.field("plan_final_error_m", s.plan_final_error_m);
   }
   w.field("steps", s.steps);
   w.field("estimate_drift_final_m", s.estimate_drift_final_m);

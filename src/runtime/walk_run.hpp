@@ -72,6 +72,7 @@ struct WalkSummary {
   double distance_walked_m = 0;
   bool has_goal = true;  ///< false for teleoperation: no scripted goal, no final pose error
   double final_position_error_m = 0, final_yaw_error_deg = 0;
+  double plan_final_error_m = 0;  ///< the true mid-feet point from the plan's at the end [m]
   int steps = 0;
   double com_rms_m = 0, feet_rms_m = 0;
   double hand_position_rms_m[2] = {0, 0}, hand_orientation_rms_deg[2] = {0, 0};

@@ -49,6 +49,7 @@ TEST(RobotProtocol, MeasurementLayoutAndRoundTrip) {
   h.sequence = 42;
   h.timestamp_ns = 123456789;
   h.flags = kFlagGroundTruth | kFlagImu;
+  h.late_references = 77;
   RobotMeasurement mi = m;
   mi.imu.valid = true;
   mi.imu.time_s = 1.24;
@@ -74,6 +75,9 @@ TEST(RobotProtocol, MeasurementLayoutAndRoundTrip) {
   std::memcpy(&fz_left, b.data() + 48 + 16 * kN + 16, 8);
   EXPECT_EQ(q0, -0.5);
   EXPECT_EQ(fz_left, 300);
+  std::uint32_t late = 0;  // version 2: the robot's late-reference count at offset 44
+  std::memcpy(&late, b.data() + 44, 4);
+  EXPECT_EQ(late, 77u);
 
   RobotMeasurement out = buffer();
   MeasurementHeader oh;
@@ -81,6 +85,7 @@ TEST(RobotProtocol, MeasurementLayoutAndRoundTrip) {
   EXPECT_EQ(oh.sequence, 42u);
   EXPECT_EQ(oh.timestamp_ns, 123456789);
   EXPECT_EQ(oh.flags, kFlagGroundTruth | kFlagImu);
+  EXPECT_EQ(oh.late_references, 77u);
   EXPECT_EQ(out.time_s, 1.25);
   EXPECT_TRUE(out.joint_positions.isApprox(m.joint_positions));
   EXPECT_TRUE(out.joint_velocities.isApprox(m.joint_velocities));
@@ -129,7 +134,7 @@ TEST(RobotProtocol, EveryCorruptionIsRefusedAndLeavesTheOutputUntouched) {
   }
   {
     auto b = good;
-    b[4] = 2;  // version 2
+    b[4] = static_cast<std::uint8_t>(kRobotProtocolVersion + 1);  // a version this build does not speak
     rewriteCrc(b);
     expect(b, ProtocolError::Version);
   }
