@@ -155,6 +155,7 @@ WalkSummary runWalk(const WalkRunOptions& options) {
 
   // The goal of the whole sequence, composed from the start mid-feet frame.
   const Eigen::Isometry3d X_W_start = controller.midFeetFrame(m.time_s);
+  const double start_time_s = m.time_s;
   Eigen::Isometry3d X_W_goal = X_W_start;
   for (const auto& st : scenario.steps) {
     if (st.kind == ScenarioStep::Kind::Walk) X_W_goal = X_W_goal * planar(st.amount, 0, 0);
@@ -180,6 +181,8 @@ WalkSummary runWalk(const WalkRunOptions& options) {
     }
     loss.back();
     const double t = m.time_s;
+    // Time-true overruns make a cycle span several periods: the scenario's length is simulated time.
+    if (t - start_time_s >= scenario.max_duration_s) break;
     // Scenario: one phase at a time, re-sending walk goals as the plan's horizon runs out.
     if (t >= scenario.stand_s && phase < scenario.steps.size()) {
       const ScenarioStep& st = scenario.steps[phase];

@@ -25,6 +25,12 @@ std::filesystem::path shortWalkTimed(const std::string& name, const std::string&
   const auto p = t.find(line);
   EXPECT_NE(p, std::string::npos);
   t.replace(p, line.size(), timing_lines);
+  for (const std::string key : {"\ndeadline_policy = \"hold\"", "\ncpu_scale = 1.0"}) {  // the shipped ones
+    const auto k = t.find(key);
+    EXPECT_NE(k, std::string::npos) << key;
+    t.erase(k, key.size());
+    t.insert(k, "\n#");
+  }
   const auto path = std::filesystem::temp_directory_path() /
                     ("telewalk_time_true_" + name + "_" + std::to_string(::getpid()) + ".toml");
   std::ofstream(path) << t;
