@@ -39,7 +39,7 @@ struct Scenario {
   double max_duration_s = 60.0;
   /// The script ran to its end but the true robot ended farther than this from its plan: the controller
   /// did not make it walk (e.g. a solver far slower than the period), so the run is not completed.
-  double max_plan_error_m = 0.1;
+  double max_plan_error_m = 0.25;  // walk.toml ends 0.085 m from its plan (slip, turn); a robot that stood still ~ the walk
 
   /// Stand 1 s, walk 0.5 m, stop: what `walk` does with a config that has no [scenario].
   static Scenario standard() {

@@ -82,6 +82,13 @@ TEST(TimeTrueWalk, FastAndSlowControllersInProfileMode) {
   EXPECT_EQ(skip.timing.dropped_references, skip.timing.cycles);
   EXPECT_FALSE(skip.scenario_completed);
   EXPECT_LT(skip.distance_walked_m, 0.05);
+  // Its script (the plan) ran to the end: it is refused as completed because the robot stayed 0.5 m
+  // behind its plan.
+  EXPECT_GT(skip.plan_final_error_m, 0.25);
+  bool said = false;
+  for (const std::string& w : skip.warnings) said = said || w.find("not completed") != std::string::npos;
+  EXPECT_TRUE(said);
+  EXPECT_LT(fast.plan_final_error_m, 0.05);
 }
 
 TEST(TimeTrueWalk, MeasuredRunWritesAProfileThatAnotherRunReplays) {
