@@ -29,15 +29,13 @@ TEST(DcmMpcBackends, SameSolutionAsTheActiveSetSolver) {
 
   DcmMpc::Options ref_opts = o.control.mpc;
   ref_opts.solver = "active-set";
+  int compared = 0;
   for (const std::string& name : qp::registeredSolvers()) {
     if (name == "active-set") continue;
     DcmMpc::Options opts = o.control.mpc;
     opts.solver = name;
-    // Ceres is a penalty method (solvers/ceres_solver.hpp). On this QP (n 50, m 200, H condition
-    // ~1e6) it does not reach the residual tolerances even with 5000 iterations (1.5 s per solve,
-    // dual residual ~0.04-0.14): it does not support the MPC. It is run on one snapshot so the
-    // report stays current; if it ever says Solved, its answer must agree.
-    const bool unsupported = name == "ceres";
+    // Every backend, Ceres included (a penalty method that once did not reach the tolerances here,
+    // and solves this QP since: issue 29), must say Solved on every snapshot and agree.
     std::unique_ptr<DcmMpc> mpc;
     try {
       mpc = std::make_unique<DcmMpc>(opts, w, o.control.dcm, o.trajectory.control_period_s);
@@ -49,7 +47,6 @@ TEST(DcmMpcBackends, SameSolutionAsTheActiveSetSolver) {
     double worst_x = 0.0, worst_u0 = 0.0;
     int active = 0;
     for (const Snapshot& s : snaps) {
-      if (unsupported && &s != &snaps[1]) continue;
       const Eigen::Vector2d dcm = walk.dcmAt(s.t).dcm + s.dcm_offset;
       ref.reset(walk.dcmAt(s.t).zmp);
       mpc->reset(walk.dcmAt(s.t).zmp);
@@ -59,10 +56,6 @@ TEST(DcmMpcBackends, SameSolutionAsTheActiveSetSolver) {
                   std::string(qp::toString(mpc->lastResult().status)).c_str(), mpc->lastResult().iterations,
                   1e6 * mpc->lastResult().solve_time_s);
       ASSERT_TRUE(a.solver_ok);
-      if (unsupported && !b.solver_ok) {
-        std::printf("  %s does not support the DCM MPC: %s\n", name.c_str(), mpc->lastResult().message.c_str());
-        continue;
-      }
       EXPECT_TRUE(b.solver_ok) << name << " at t = " << s.t << ": " << mpc->lastResult().message
                                << " (primal residual " << mpc->lastResult().residuals.primal << ", dual "
                                << mpc->lastResult().residuals.dual << ", " << mpc->lastResult().iterations
@@ -76,12 +69,12 @@ TEST(DcmMpcBackends, SameSolutionAsTheActiveSetSolver) {
     }
     std::printf("dcm_mpc backend %-12s max |x - x_active_set| %.3e m, max |u0 diff| %.3e m\n", name.c_str(), worst_x,
                 worst_u0);
-    if (!unsupported) {
-      EXPECT_GT(active, 0) << "the snapshots must exercise active ZMP constraints";
-    }
+    EXPECT_GT(active, 0) << "the snapshots must exercise active ZMP constraints";
+    ++compared;
     // 0.1 mm on the ZMP: far below what a foot can resolve, and above each backend's stopping tolerance.
     EXPECT_LT(worst_x, 1e-4) << name;
   }
+  EXPECT_EQ(compared, 3) << "ipopt, nlopt-slsqp and ceres each compared on every snapshot";
 }
 
 }  // namespace
