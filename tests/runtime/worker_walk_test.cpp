@@ -3,8 +3,10 @@
 // (ctest -j2) the robot fell once at 3.7 s where alone it walked in every run.
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <fstream>
 #include <iterator>
+#include <unistd.h>
 
 #include "runtime/walk_run.hpp"
 
@@ -25,18 +27,27 @@ TEST(WorkerWalk, ShortWalkWithThePlannerAndTheMpcOnAWorkerThread) {
   replace("type = \"instantaneous\"", "type = \"mpc\"");
   replace("worker_thread = false", "worker_thread = true");
   WalkRunOptions opt;
-  // The bounds below were measured with the robot waiting for the controller; time-true runs are
-  // tested in time_true_walk_test.cpp (issue 30).
-  opt.timing_override = "ideal";
-  opt.config = std::filesystem::temp_directory_path() / "telewalk_walk_worker_test.toml";
+  // Time-true, measured: with a worker the simulation is held to the wall clock, so a solution is as old
+  // as its real computation. With ideal timing the simulation ran several times faster than real time
+  // and the worker's solutions arrived that many times older; beside other simulations the robot fell.
+  opt.timing_override = "measured";
+  opt.config = std::filesystem::temp_directory_path() /
+               ("telewalk_walk_worker_test_" + std::to_string(::getpid()) + ".toml");
   std::ofstream(opt.config) << text;
   const WalkSummary s = runWalk(opt);
   std::filesystem::remove(opt.config);
+  std::printf("worker walk: final error %.4f m, oldest MPC solution %ld cycles, %ld fallback cycles, %ld of %ld "
+              "cycles behind the wall clock, %ld deadline misses\n",
+              s.final_position_error_m, s.worker.mpc.max_age_cycles, s.worker.mpc.fallback_cycles,
+              s.timing.behind_wall_clock, s.timing.cycles, s.timing.deadline_misses);
+  EXPECT_TRUE(s.timing.paced_to_wall_clock);
   EXPECT_FALSE(s.fell) << s.fall_reason << " at " << s.fall_time_s;
   EXPECT_TRUE(s.scenario_completed);
-  // Less exact than the MPC in the loop (0.024 m): 0.05-0.14 m in five runs here, from the one-cycle
-  // delay of the worker's ZMP plan on the realistic plant (see README "Two threads").
-  EXPECT_LT(s.final_position_error_m, 0.2);
+  // Measured 2026-12-18, time-true (paced), load average about 3: 0.0179-0.0181 m in three runs, the
+  // oldest solution applied 1 cycle old. With ideal timing it was 0.018-0.029 m, and 0.05-0.14 m before
+  // issue 14's fixes: the bound had been raised from 0.1 to 0.2 m for those; 0.05 m is 2.8 x the measured.
+  EXPECT_LT(s.final_position_error_m, 0.05);
+  EXPECT_LT(s.worker.mpc.max_age_cycles, 50) << "a solution half the MPC's horizon old";
   EXPECT_EQ(s.qp_failures, 0);
   ASSERT_TRUE(s.worker_thread);
   EXPECT_GE(s.worker.plan_requests, 2);
