@@ -7,6 +7,7 @@
 #include <fstream>
 
 #include "cli_support.hpp"
+#include "../support/free_port.hpp"
 
 namespace telewalk {
 namespace {
@@ -41,8 +42,14 @@ long number(const std::string& json, const std::string& key) {
   return std::stol(json.substr(p + key.size() + 3));
 }
 
+double decimal(const std::string& json, const std::string& key) {
+  const auto p = json.find("\"" + key + "\":");
+  if (p == std::string::npos) return -1;
+  return std::stod(json.substr(p + key.size() + 3));
+}
+
 TEST(Teleop, ScriptedOperatorDrivesTheSimulatedRobot) {
-  const std::string address = "tcp://127.0.0.1:56781";
+  const std::string address = testing::freeLoopbackAddress();  // P and P + 1 (robot state), free now
   const auto op_out = std::filesystem::temp_directory_path() / ("telewalk_operator_" + std::to_string(::getpid()) + ".json");
   const TwoProcessRun r = twoProcesses(address, kBin + " operator --config " + kConfig + " --address " + address +
                                                     " --json > " + op_out.string());
@@ -65,7 +72,7 @@ TEST(Teleop, ScriptedOperatorDrivesTheSimulatedRobot) {
 }
 
 TEST(Teleop, KillingTheOperatorMidWalkStopsTheRobot) {
-  const std::string address = "tcp://127.0.0.1:56783";
+  const std::string address = testing::freeLoopbackAddress();  // P and P + 1 (robot state), free now
   // The scripted operator starts walking at 2 s; kill it hard at 4.5 s.
   const TwoProcessRun r = twoProcesses(address, kBin + " operator --config " + kConfig + " --address " + address +
                                           " & O=$!; sleep 4.5; kill -9 $O");
@@ -73,6 +80,10 @@ TEST(Teleop, KillingTheOperatorMidWalkStopsTheRobot) {
   ASSERT_TRUE(testing::isJsonObject(r.json)) << r.json;
   EXPECT_NE(r.json.find("\"fell\":false"), std::string::npos) << r.json;
   EXPECT_GE(number(r.json, "link_timeouts"), 1) << r.json;
+  // It was walking when the operator died (the script walks from 2 s, killed at 4.5 s): steps taken
+  // and ground covered, else "stops the robot" would hold for a robot that never moved.
+  EXPECT_GE(number(r.json, "steps"), 2) << r.json;
+  EXPECT_GT(decimal(r.json, "distance_walked_m"), 0.05) << r.json;
   // It ended standing (the run ends only once the robot stands after the operator went silent).
   EXPECT_NE(r.json.find("\"scenario_completed\":true"), std::string::npos) << r.json;
 }
@@ -87,7 +98,7 @@ TEST(Teleop, AnOperatorWithTheWrongKeyLearnsThatTheRobotNeverAnswered) {
   std::string wrong_public;
   std::getline(other, wrong_public);
   std::ofstream(dir / "wrong.pub") << wrong_public;
-  const std::string address = "tcp://127.0.0.1:56787";
+  const std::string address = testing::freeLoopbackAddress();  // P and P + 1 (robot state), free now
   const std::string script = "bash -c '" + kBin + " robot --sim --config " + kConfig + " --address " + address +
                              " --key-file " + (dir / "robot.keys").string() + " --duration 4 --json > " +
                              (dir / "robot.json").string() + " & R=$!; sleep 0.5; " + kBin + " operator --config " +

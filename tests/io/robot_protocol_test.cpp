@@ -12,6 +12,7 @@
 
 #include "io/crc32.hpp"
 #include "io/robot_link.hpp"
+#include "../support/free_port.hpp"
 
 namespace telewalk::io {
 namespace {
@@ -188,7 +189,7 @@ TEST(RobotProtocol, ReferenceAddressIsPortPlusOne) {
 double seconds(std::chrono::steady_clock::duration d) { return std::chrono::duration<double>(d).count(); }
 
 TEST(RobotLink, ControllerAndRobotOverLoopbackAndTheRobotsLoss) {
-  const std::string address = "tcp://127.0.0.1:6231";
+  const std::string address = testing::freeLoopbackAddress();  // P and P + 1, free now
   RobotServerLink server(address, kN);
   RemoteRobotOptions o;
   o.address = address;
@@ -237,7 +238,7 @@ TEST(RobotLink, ControllerAndRobotOverLoopbackAndTheRobotsLoss) {
 }
 
 TEST(RobotLink, GarbageIsCountedAndAPeerOfAnotherVersionIsAnError) {
-  const std::string address = "tcp://127.0.0.1:6233";
+  const std::string address = testing::freeLoopbackAddress();  // P and P + 1, free now
   zmq::context_t ctx{1};
   zmq::socket_t pub{ctx, zmq::socket_type::pub};
   pub.set(zmq::sockopt::linger, 0);

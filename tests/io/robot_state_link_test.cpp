@@ -9,6 +9,7 @@
 #include <thread>
 
 #include "io/crc32.hpp"
+#include "../support/free_port.hpp"
 
 namespace telewalk::io {
 namespace {
@@ -79,7 +80,7 @@ TEST(RobotStateLink, CorruptMessagesAreRefused) {
 }
 
 TEST(RobotStateLink, TheOperatorHearsTheRobotAndMeasuresTheRoundTrip) {
-  const std::string address = "tcp://127.0.0.1:6261";
+  const std::string address = testing::freeLoopbackAddress();  // P and P + 1, free now
   RobotStatePublisher pub(address, 3);
   RobotStateReceiver rx(address);
   RobotState s = sample(3);

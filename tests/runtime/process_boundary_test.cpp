@@ -9,6 +9,7 @@
 #include <thread>
 
 #include "apps/cli_support.hpp"
+#include "../support/free_port.hpp"
 
 namespace telewalk::runtime {
 namespace {
@@ -56,9 +57,10 @@ std::filesystem::path tmp(const std::string& name) {
 }
 
 TEST(ProcessBoundary, TheShortWalkAcrossTheRobotProtocol) {
+  const std::string robot_address = testing::freeLoopbackAddress();  // P and P + 1, free now
   const auto plant_out = tmp("plant_ok.json");
-  const pid_t plant = spawn("plant --serve tcp://127.0.0.1:6241 --config " + kShort + " --json", plant_out);
-  const auto r = testing::runTelewalk("walk --config " + kShort + " --connect tcp://127.0.0.1:6241 --json");
+  const pid_t plant = spawn("plant --serve " + robot_address + " --config " + kShort + " --json", plant_out);
+  const auto r = testing::runTelewalk("walk --config " + kShort + " --connect " + robot_address + " --json");
   EXPECT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(jsonField(r.out, "fell"), "false");
   EXPECT_EQ(jsonField(r.out, "scenario_completed"), "true");
@@ -75,15 +77,22 @@ TEST(ProcessBoundary, TheShortWalkAcrossTheRobotProtocol) {
   // 0.08 s (reported, not a failure: the run goes on).
   EXPECT_GE(std::stol(jsonField(p, "controller_losses")), 1);
   EXPECT_GT(std::stol(jsonField(p, "answered")), std::stol(jsonField(p, "cycles")) / 2);
+  // The robot's late-reference count travels with each measurement (protocol v2): the controller saw
+  // it up to its last measurement; the plant counted on until it saw the controller gone (0.08 s).
+  const long late_seen = std::stol(jsonField(r.out, "robot_link.robot_late_cycles"));
+  const long late_counted = std::stol(jsonField(p, "missed"));
+  EXPECT_LE(late_seen, late_counted);
+  EXPECT_LE(late_counted - late_seen, 30) << "seen " << late_seen << ", counted " << late_counted;
   std::filesystem::remove(plant_out);
 }
 
 TEST(ProcessBoundary, ARobotThatDisappearsIsLostAndTheRunEnds) {
+  const std::string robot_address = testing::freeLoopbackAddress();  // P and P + 1, free now
   const auto plant_out = tmp("plant_gone.json");
   // The robot serves for 3 s of wall time, then its process ends mid-walk.
-  const pid_t plant = spawn("plant --serve tcp://127.0.0.1:6243 --config " + kShort + " --duration 3 --json", plant_out);
+  const pid_t plant = spawn("plant --serve " + robot_address + " --config " + kShort + " --duration 3 --json", plant_out);
   const auto t0 = std::chrono::steady_clock::now();
-  const auto r = testing::runTelewalk("walk --config " + kShort + " --connect tcp://127.0.0.1:6243 --json");
+  const auto r = testing::runTelewalk("walk --config " + kShort + " --connect " + robot_address + " --json");
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   EXPECT_EQ(r.exit_code, 1) << r.err;
   EXPECT_EQ(jsonField(r.out, "robot_link.lost"), "true");
@@ -95,9 +104,10 @@ TEST(ProcessBoundary, ARobotThatDisappearsIsLostAndTheRunEnds) {
 }
 
 TEST(ProcessBoundary, AKilledControllerIsSeenByThePlantWhichHolds) {
+  const std::string robot_address = testing::freeLoopbackAddress();  // P and P + 1, free now
   const auto plant_out = tmp("plant_orphan.json"), walk_out = tmp("walk_killed.json");
-  const pid_t plant = spawn("plant --serve tcp://127.0.0.1:6245 --config " + kShort + " --json", plant_out);
-  const pid_t walk = spawn("walk --config " + kShort + " --connect tcp://127.0.0.1:6245 --json", walk_out);
+  const pid_t plant = spawn("plant --serve " + robot_address + " --config " + kShort + " --json", plant_out);
+  const pid_t walk = spawn("walk --config " + kShort + " --connect " + robot_address + " --json", walk_out);
   std::this_thread::sleep_for(std::chrono::milliseconds(2500));
   ::kill(walk, SIGKILL);
   waitExit(walk);
@@ -111,12 +121,14 @@ TEST(ProcessBoundary, AKilledControllerIsSeenByThePlantWhichHolds) {
 }
 
 TEST(ProcessBoundary, TheTeleoperatedControllerAgainstARobotServer) {
+  const std::string operator_address = testing::freeLoopbackAddress();
+  const std::string robot_address = testing::freeLoopbackAddress();  // P and P + 1, free now
   const std::string teleop = TELEWALK_SOURCE_DIR "/config/teleop_short.toml";
   const auto plant_out = tmp("plant_teleop.json");
-  const pid_t plant = spawn("plant --serve tcp://127.0.0.1:6249 --config " + teleop + " --json", plant_out);
+  const pid_t plant = spawn("plant --serve " + robot_address + " --config " + teleop + " --json", plant_out);
   // No operator: the robot stands for 2 s, then ends; the link to the robot must hold throughout.
-  const auto r = testing::runTelewalk("robot --no-sim --connect tcp://127.0.0.1:6249 --config " + teleop +
-                                      " --address tcp://127.0.0.1:6251 --duration 2 --realtime --json");
+  const auto r = testing::runTelewalk("robot --no-sim --connect " + robot_address + " --config " + teleop +
+                                      " --address " + operator_address + " --duration 2 --realtime --json");
   EXPECT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(jsonField(r.out, "walk.fell"), "false");
   EXPECT_EQ(jsonField(r.out, "walk.robot_link.lost"), "false");  // it never had to give up
@@ -128,10 +140,11 @@ TEST(ProcessBoundary, TheTeleoperatedControllerAgainstARobotServer) {
 }
 
 TEST(ProcessBoundary, NoRobotAndBadAddressesAreClearErrors) {
+  const std::string robot_address = testing::freeLoopbackAddress();  // P and P + 1, free now
   auto r = testing::runTelewalk("walk --config " + kShort + " --connect ipc:///tmp/nowhere");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("tcp://host:port"), std::string::npos) << r.err;
-  r = testing::runTelewalk("plant --serve tcp://127.0.0.1:6247 --config " + kShort + " --wait 0.3 --json");
+  r = testing::runTelewalk("plant --serve " + robot_address + " --config " + kShort + " --wait 0.3 --json");
   EXPECT_EQ(r.exit_code, 3);
   EXPECT_EQ(jsonField(r.out, "controller_seen"), "false");
 }
