@@ -1,6 +1,7 @@
 // telewalk walk --record-qp on the short walk: every whole-body QP is written, reads back exactly,
 // and the active-set solver reproduces the recorded solutions (cold, and warm in sequence).
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -17,7 +18,7 @@ namespace fs = std::filesystem;
 
 const fs::path& recordedDir() {
   static const fs::path dir = [] {
-    const fs::path d = fs::temp_directory_path() / "telewalk_bench_record_replay";
+    const fs::path d = fs::temp_directory_path() / ("telewalk_bench_record_replay_" + std::to_string(::getpid()) + "");
     fs::remove_all(d);
     const auto r = telewalk::testing::runTelewalk("walk --config " TELEWALK_SOURCE_DIR "/config/walk_short.toml --record-qp " +
                                         d.string() + " --json");
@@ -56,7 +57,7 @@ void filesRoundTripExactlyAndResolveToTheRecordedSolution() {
   const auto files = qp::listQpFiles(recordedDir().string());
   ASSERT_GT(files.size(), 300u);
   auto cold = qp::makeSolver("active-set");
-  const fs::path again = fs::temp_directory_path() / "telewalk_bench_record_again";
+  const fs::path again = fs::temp_directory_path() / ("telewalk_bench_record_again_" + std::to_string(::getpid()) + "");
   fs::remove_all(again);
   for (const std::size_t k : {std::size_t{0}, std::size_t{1}, files.size() / 3, files.size() / 2, files.size() - 1}) {
     const qp::RecordedQp q = qp::readQpFile(files[k]);
@@ -114,7 +115,7 @@ void warmReplayInSequenceReproducesTheRun() {
 }
 
 void benchSolversReplaysTheRecording() {
-  const fs::path report = fs::temp_directory_path() / "telewalk_bench_report";
+  const fs::path report = fs::temp_directory_path() / ("telewalk_bench_report_" + std::to_string(::getpid()) + "");
   fs::remove_all(report);
   // Every backend, a prefix of the recording (the reference backends take ms per solve).
   auto r = telewalk::testing::runTelewalk("bench solvers --problems " + recordedDir().string() + " --limit 40 --json --report " +
@@ -132,7 +133,7 @@ void benchSolversReplaysTheRecording() {
   EXPECT_NE(md.find("| active-set | warm | 40/40 (100.0 %)"), std::string::npos) << md;
   EXPECT_TRUE(fs::exists(report / "solve_times.csv"));
   // Text output, and any folder of Maros-Meszaros files (no index: sorted by name).
-  const fs::path plain = fs::temp_directory_path() / "telewalk_bench_plain";
+  const fs::path plain = fs::temp_directory_path() / ("telewalk_bench_plain_" + std::to_string(::getpid()) + "");
   fs::remove_all(plain);
   fs::create_directories(plain);
   for (const char* f : {"qp_000010.mat", "qp_000011.mat", "qp_000012.mat"}) fs::copy_file(recordedDir() / f, plain / f);

@@ -2,6 +2,7 @@
 // writes a loadable controller configuration; refuses a starved solver, a too-tight accuracy and an
 // impossible period, naming the failed check, and then writes nothing.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -32,7 +33,7 @@ std::string deployArgs(const std::string& solver, const fs::path& out, const fs:
 
 // One test (one process): the recording walks take ~10 s each.
 TEST(Deploy, AcceptsActiveSetAndRefusesStarvedSettings) {
-  const fs::path tmp = fs::temp_directory_path() / "telewalk_deploy_test";
+  const fs::path tmp = fs::temp_directory_path() / ("telewalk_deploy_test_" + std::to_string(::getpid()) + "");
   fs::remove_all(tmp);
   fs::create_directories(tmp);
   const fs::path recorded = tmp / "qps";

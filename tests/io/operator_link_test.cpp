@@ -2,6 +2,7 @@
 // latest valid command is kept; a restarted operator is accepted; an emergency stop latches; with CURVE
 // keys a publisher without the robot's public key is not heard. Loopback only, bounded in time.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <chrono>
 #include <cstring>
@@ -230,7 +231,7 @@ TEST(OperatorLinkLoopback, CurveKeysKeepOutAPublisherWithoutTheServerKey) {
 
 TEST(CurveKeys, SaveAndLoad) {
   const CurveKeys k = CurveKeys::generate();
-  const auto path = std::filesystem::temp_directory_path() / "telewalk_curve_test.key";
+  const auto path = std::filesystem::temp_directory_path() / ("telewalk_curve_test_" + std::to_string(::getpid()) + ".key");
   k.save(path.string());
   const CurveKeys r = CurveKeys::load(path.string());
   EXPECT_EQ(r.public_key, k.public_key);

@@ -1,6 +1,7 @@
 // robot.toml loading: the shipped file loads; every kind of bad input gives one ConfigError that
 // names the file, the line and the key.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -140,7 +141,7 @@ TEST(ErgoCubToml, AFingerLeftAtZeroIsOutsideItsRange) {
   std::string t(std::istreambuf_iterator<char>(in), {});
   t.replace(t.find("l_index_mid = 10.0\n"), 19, "");
   t.replace(t.find("urdf = \"ergocub.urdf\""), 21, "urdf = \"" TELEWALK_SOURCE_DIR "/models/ergocub/ergocub.urdf\"");
-  const auto path = std::filesystem::temp_directory_path() / "telewalk_ergocub_finger.toml";
+  const auto path = std::filesystem::temp_directory_path() / ("telewalk_ergocub_finger_" + std::to_string(::getpid()) + ".toml");
   std::ofstream(path) << t;
   try {
     RobotDescription::load(path);

@@ -44,7 +44,7 @@ TEST(AnyRobot, MeshOnlyIcubWalksOnItsDeclaredSoles) {
   // The realistic variant has no primitive collision at all: without [contact] it cannot stand.
   std::string t = testing::readAll(kIcub);
   t.replace(t.find("urdf = \"icub.urdf\""), 18, "urdf = \"" TELEWALK_REALISTIC_URDF "\"");
-  const auto path = std::filesystem::temp_directory_path() / "telewalk_realistic_icub_robot.toml";
+  const auto path = std::filesystem::temp_directory_path() / ("telewalk_realistic_icub_robot_" + std::to_string(::getpid()) + ".toml");
   std::ofstream(path) << t;
   const WalkSummary s = walk(kShort, path);
   expectWalked(s, 4);
@@ -72,7 +72,7 @@ TEST(AnyRobot, OptionalChainsNoNeckFewerArmJointsWalk) {
     t = replaced(t, std::string("\n") + home, "\n");  // their home entries
   t = replaced(t, "[joints.locked_deg]\n", "[joints.locked_deg]\nl_elbow = 30.0\nr_elbow = 30.0\nneck_pitch = 0.0\nneck_roll = 0.0\nneck_yaw = 0.0\n");
   t.erase(t.find("[joint_groups.elbows]"));          // the elbow and neck groups are the last two
-  const auto path = std::filesystem::temp_directory_path() / "telewalk_icub_no_neck_robot.toml";
+  const auto path = std::filesystem::temp_directory_path() / ("telewalk_icub_no_neck_robot_" + std::to_string(::getpid()) + ".toml");
   std::ofstream(path) << t;
   const auto check = testing::runTelewalk("model check " + path.string());
   ASSERT_EQ(check.exit_code, 0) << check.err;

@@ -1,6 +1,7 @@
 // A shortened scripted walk (about six steps) on the Simbody iCub: it does not fall, completes the
 // scenario, ends near its goal, and the summary's fields are filled and consistent.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <chrono>
 #include <cmath>
@@ -17,7 +18,7 @@ TEST(Walk, ShortWalkCompletesWithoutFalling) {
   // tested in time_true_walk_test.cpp (issue 30).
   opt.timing_override = "ideal";
   opt.config = TELEWALK_SOURCE_DIR "/config/walk_short.toml";
-  opt.log = std::filesystem::temp_directory_path() / "telewalk_walk_test.mat";
+  opt.log = std::filesystem::temp_directory_path() / ("telewalk_walk_test_" + std::to_string(::getpid()) + ".mat");
   const auto wall0 = std::chrono::steady_clock::now();
   const WalkSummary s = runWalk(opt);
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();

@@ -2,6 +2,7 @@
 // integrator step, the sensor models (quantisation, noise, bias, IMU, latency), the terrain, the
 // scheduled pushes and the TOML that selects them.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
@@ -380,7 +381,7 @@ TEST(PlantProfile, ReflectedInertiaIsReadFromTheRobotAndValidated) {
   const std::string key = "reflected_inertia_kgm2 = 0.05";
   t.replace(t.find(key), key.size(), "reflected_inertia_kgm2 = -0.05");
   t.replace(t.find("urdf = \"icub.urdf\""), 18, "urdf = \"" TELEWALK_SOURCE_DIR "/models/icub/icub.urdf\"");
-  const auto path = std::filesystem::temp_directory_path() / "telewalk_bad_reflected_inertia.toml";
+  const auto path = std::filesystem::temp_directory_path() / ("telewalk_bad_reflected_inertia_" + std::to_string(::getpid()) + ".toml");
   std::ofstream(path) << t;
   try {
     model::RobotDescription::load(path);

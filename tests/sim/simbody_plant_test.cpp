@@ -1,6 +1,7 @@
 // The Simbody plant holds the iCub standing in its home posture: no fall, the contact forces carry
 // the weight, the measurements are consistent, and bad references are rejected.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -75,7 +76,7 @@ TEST(SimbodyPlant, MeshOnlyRobotStandsOnItsDeclaredSoles) {
   std::ifstream in(TELEWALK_SOURCE_DIR "/models/icub/robot.toml");
   std::string t(std::istreambuf_iterator<char>(in), {});
   t.replace(t.find("urdf = \"icub.urdf\""), 18, "urdf = \"" TELEWALK_REALISTIC_URDF "\"");
-  const auto path = std::filesystem::temp_directory_path() / "telewalk_plant_realistic.toml";
+  const auto path = std::filesystem::temp_directory_path() / ("telewalk_plant_realistic_" + std::to_string(::getpid()) + ".toml");
   std::ofstream(path) << t;
   Standing st(path);
   ASSERT_EQ(st.robot.model.collisionShapes().size(), 0u);

@@ -1,5 +1,6 @@
 // The treadmill and VR applications and the operator sources.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <chrono>
 #include <thread>
@@ -135,7 +136,7 @@ TEST(OperatorSources, ScriptedIsDeterministicAndRecordedRoundTrips) {
   for (const auto& s : samples) vmax = std::max(vmax, s.user_speed_mps);
   EXPECT_GT(vmax, 0.1);
   EXPECT_NEAR(samples.back().user_yaw_rad, M_PI / 2, 0.01);
-  const auto path = std::filesystem::temp_directory_path() / "telewalk_session_test.csv";
+  const auto path = std::filesystem::temp_directory_path() / ("telewalk_session_test_" + std::to_string(::getpid()) + ".csv");
   RecordedSession::write(path, samples);
   RecordedSession r(path);
   OperatorSample s;
