@@ -1,5 +1,7 @@
 // telewalk campaign --config config/campaign.toml [--solvers a,b] [--jobs N] [--json] [--report DIR] [--dir DIR]
-//                   [--scenarios a,b] [--seeds 1,2] [--no-bisection] [--slurm [--slurm-args "..."]] [--retry-failed]
+//                   [--scenarios a,b] [--seeds 1,2] [--rates 100,1000] [--no-bisection] [--slurm [--slurm-args "..."]]
+//                   [--retry-failed]
+// Writes DIR/verdict.json (the deploy candidates per rate), which `telewalk deploy --campaign DIR` reads.
 // telewalk campaign-job --dir DIR --list FILE --index I   (one Slurm array task; not for users)
 //
 // Parsing and printing only: the job list, the runners, the store and the table are runtime/campaign*.
@@ -9,6 +11,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <set>
 #include <sstream>
 
@@ -48,7 +51,7 @@ std::string duration(double s) {
 }
 
 struct CampaignArgs {
-  std::string config = "config/campaign.toml", solvers, scenarios, seeds, report, dir = "campaign", robot;
+  std::string config = "config/campaign.toml", solvers, scenarios, seeds, rates, report, dir = "campaign", robot;
   std::string slurm_args;
   int jobs = 1, slurm_parallel = 0;
   double timeout_s = 0;
@@ -132,6 +135,27 @@ int runCampaign(const CampaignArgs& a, const std::string& command) {
       }
     }
   }
+  if (!a.rates.empty()) {
+    spec.rates_hz.clear();
+    for (const auto& s : splitComma(a.rates)) {
+      try {
+        std::size_t used = 0;
+        const double v = std::stod(s, &used);
+        // The range of [walking] control_period_s: 1e-4 to 0.1 s.
+        if (used != s.size() || !std::isfinite(v) || v < 10 || v > 10000) throw std::invalid_argument(s);
+        for (double r : spec.rates_hz)
+          if (cp::rateLabel(r) == cp::rateLabel(v)) throw std::invalid_argument(s);
+        spec.rates_hz.push_back(v);
+      } catch (const std::exception&) {
+        fmt::print(stderr, "telewalk campaign: --rates: expected distinct rates in [10, 10000] Hz, got '{}'\n", s);
+        return 2;
+      }
+    }
+    if (spec.rates_hz.empty()) {
+      fmt::print(stderr, "telewalk campaign: --rates: expected at least one rate\n");
+      return 2;
+    }
+  }
   if (a.no_bisection) spec.bisection.enabled = false;
   if (a.timeout_s > 0) spec.timeout_s = a.timeout_s;
   if (!a.report.empty()) {
@@ -194,6 +218,13 @@ int runCampaign(const CampaignArgs& a, const std::string& command) {
   }
   ctx.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const cp::CampaignTable table = cp::aggregate(spec, results);
+  try {
+    // What deploy --campaign reads; rewritten by every run (and --report-only) of the campaign.
+    cp::writeFileAtomically(store.dir() / "verdict.json", cp::verdictJson(table, spec.file.string()));
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "telewalk campaign: error: writing the verdict: {}\n", e.what());
+    return 1;
+  }
   if (a.json) {
     io::JsonWriter w;
     cp::writeJson(table, ctx, w);
@@ -225,6 +256,7 @@ void addCampaignCommands(CLI::App& app, int& exit_code) {
   c->add_option("--solvers", a.solvers, "Comma-separated backends (default: the campaign's [campaign] solvers)");
   c->add_option("--scenarios", a.scenarios, "Comma-separated scenario names (default: all of the campaign file)");
   c->add_option("--seeds", a.seeds, "Comma-separated plant seeds (default: [campaign] seeds)");
+  c->add_option("--rates", a.rates, "Comma-separated control rates in Hz (default: [campaign] rates_hz)");
   c->add_option("--jobs", a.jobs, "Jobs run at once on this machine")->check(CLI::Range(1, 256))->capture_default_str();
   c->add_option("--dir", a.dir, "Results store (DIR/jobs/<id>.json); rerun with the same DIR to resume")->capture_default_str();
   c->add_option("--report", a.report, "Write report.md, CSV files and PNG plots to this folder");
@@ -243,6 +275,7 @@ void addCampaignCommands(CLI::App& app, int& exit_code) {
     if (!a.solvers.empty()) command += " --solvers " + a.solvers;
     if (!a.scenarios.empty()) command += " --scenarios " + a.scenarios;
     if (!a.seeds.empty()) command += " --seeds " + a.seeds;
+    if (!a.rates.empty()) command += " --rates " + a.rates;
     if (a.no_bisection) command += " --no-bisection";
     if (a.report_only) command += " --report-only";
     if (a.slurm) command += " --slurm";

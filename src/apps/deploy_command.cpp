@@ -13,7 +13,9 @@
 // Only if both pass: the deploy bundle DIR/controller.toml (runtime/deploy_bundle.hpp: the walk
 // config's controller tables, [robot] relative to DIR, [solver] name + settings, [deploy] with the
 // version, CPU, solver library and these checks), which `walk`, `robot` and the runtime accept, and
-// DIR/deploy_report.md. Otherwise nothing is written and the exit code is 1,
+// DIR/deploy_report.md. With --campaign DIR first: the campaign's verdict (DIR/verdict.json) must list the
+// solver as a deploy candidate at the deploy's rate (else exit 2, nothing run), and its figures go into
+// the bundle's [deploy] table. Otherwise nothing is written and the exit code is 1,
 // with each failed check and by how much on stderr. Bad input (file, key, solver name): exit 2.
 #include <fmt/format.h>
 
@@ -38,6 +40,7 @@
 #include "control/walking_controller.hpp"
 #include "io/config.hpp"
 #include "io/json_writer.hpp"
+#include "runtime/campaign.hpp"
 #include "runtime/deploy_bundle.hpp"
 #include "model/robot_description.hpp"
 #include "solvers/qp_recording.hpp"
@@ -52,7 +55,7 @@ namespace {
 namespace fs = std::filesystem;
 
 struct DeployArgs {
-  std::string solver, robot, out, config = "config/deploy.toml", problems;
+  std::string solver, robot, out, config = "config/deploy.toml", problems, campaign;
   bool json = false;
 };
 
@@ -214,6 +217,54 @@ int runDeploy(const DeployArgs& a) {
   const double period = cfg.period_s > 0 ? cfg.period_s : control_period;
   const double budget = (1.0 - cfg.margin) * period;
 
+  // 0. The campaign (before the checks, which take minutes): the solver must be one of its deploy
+  // candidates at this rate, i.e. it survived every scenario there without a deadline miss.
+  std::optional<DeployInfo::Campaign> campaign;
+  if (!a.campaign.empty()) {
+    std::vector<runtime::campaign::RateVerdict> verdict;
+    try {
+      verdict = runtime::campaign::readVerdict(a.campaign);
+    } catch (const std::exception& e) {
+      fmt::print(stderr, "telewalk deploy: --campaign: {}\n", e.what());
+      return 2;
+    }
+    const double rate_hz = 1.0 / period;
+    const auto v = std::find_if(verdict.begin(), verdict.end(), [&](const runtime::campaign::RateVerdict& r) {
+      return std::abs(r.rate_hz - rate_hz) <= 1e-6 * rate_hz;
+    });
+    if (v == verdict.end()) {
+      std::vector<std::string> rates;
+      for (const auto& r : verdict) rates.push_back(runtime::campaign::rateLabel(r.rate_hz) + " Hz");
+      fmt::print(stderr, "telewalk deploy: REFUSED {}: the campaign in {} did not run the deploy's rate, {} Hz "
+                         "(period {} s); it ran {}\n", a.solver, a.campaign, runtime::campaign::rateLabel(rate_hz),
+                 period, rates.empty() ? "none" : fmt::format("{}", fmt::join(rates, ", ")));
+      return 2;
+    }
+    const auto c = std::find_if(v->candidates.begin(), v->candidates.end(),
+                                [&](const runtime::campaign::RateVerdict::Candidate& x) { return x.solver == a.solver; });
+    if (c == v->candidates.end()) {
+      const auto r = std::find_if(v->rejected.begin(), v->rejected.end(), [&](const auto& x) { return x.first == a.solver; });
+      std::vector<std::string> names;
+      for (const auto& x : v->candidates) names.push_back(x.solver);
+      fmt::print(stderr, "telewalk deploy: REFUSED {}: not a deploy candidate of the campaign in {} at {} Hz: {}; "
+                         "candidates there: {}\n", a.solver, a.campaign, runtime::campaign::rateLabel(v->rate_hz),
+                 r != v->rejected.end() ? fmt::format("{}", fmt::join(r->second, "; ")) : "the campaign did not run it",
+                 names.empty() ? "none" : fmt::format("{}", fmt::join(names, ", ")));
+      return 2;
+    }
+    DeployInfo::Campaign info;
+    info.dir = fs::absolute(a.campaign).lexically_normal().string();
+    info.rate_hz = v->rate_hz;
+    info.timing = v->timing;
+    info.scenarios_survived = c->scenarios;
+    info.cycle_p99_us = c->cycle_p99_us;
+    info.deadline_misses = c->deadline_misses;
+    campaign = info;
+    fmt::print(stderr, "telewalk deploy: the campaign in {} lists {} as a deploy candidate at {} Hz ({} scenarios "
+                       "survived, cycle p99 {:.1f} us, {} deadline misses, timing {})\n", a.campaign, a.solver,
+               runtime::campaign::rateLabel(v->rate_hz), c->scenarios, c->cycle_p99_us, c->deadline_misses, v->timing);
+  }
+
   // 1. The recorded problems.
   std::string problems = a.problems;
   if (problems.empty()) {
@@ -310,6 +361,7 @@ int runDeploy(const DeployArgs& a) {
     b.info.solver_library = probe->libraryVersion();
     b.info.cpu = cpuModel();
     b.info.written_utc = utcNow();
+    b.info.campaign = campaign;
     std::istringstream lines(figures);
     for (std::string line; std::getline(lines, line);) b.info.checks.push_back(line);
     out_toml = writeDeployBundle(a.out, b);
@@ -338,6 +390,9 @@ void addDeployCommands(CLI::App& app, int& exit_code) {
   deploy->add_option("--out", args.out, "Folder for controller.toml and deploy_report.md")->required();
   deploy->add_option("--config", args.config, "Deploy thresholds TOML")->capture_default_str();
   deploy->add_option("--problems", args.problems, "Recorded QP folder (default: record the walk of walk_config now)");
+  deploy->add_option("--campaign", args.campaign,
+                     "A campaign's results folder (its --dir): refuse a solver it did not list as a deploy candidate at "
+                     "this rate, and write its figures into the bundle");
   deploy->add_flag("--json", args.json, "Print the outcome as one JSON object");
   deploy->callback([&exit_code] { exit_code = runDeploy(args); });
 }

@@ -173,16 +173,23 @@ void addTeleopCommands(CLI::App& app, int& exit_code) {
   demo->add_flag("--plant-process", three_processes,
                  "Three processes: operator, controller and the simulated robot (`plant --serve`), over the robot protocol");
   demo->add_option("--plant-address", plant_address, "The robot server's address with --plant-process")->capture_default_str();
+  demo->add_option("--operator-clock", rb.operator_clock,
+                   "\"wall\": the operator is its own process, in real time; \"sim\": the scripted operator runs in "
+                   "the robot's process on simulated time, so the whole script is covered however slow the machine "
+                   "(the campaign's teleop jobs)")
+      ->check(CLI::IsMember({"wall", "sim"}))
+      ->capture_default_str();
   demo->callback([&exit_code] {
     exit_code = guarded("demo", [] {
       rb.config = config;
       rb.log = demo_log;
-      // The operator is its own process, as on the operator's machine: this executable, re-run.
+      // The operator is its own process, as on the operator's machine: this executable, re-run (with
+      // the operator on simulated time it runs inside runRobot instead).
       const std::string self = std::filesystem::read_symlink("/proc/self/exe").string();
       std::fflush(stdout);
-      const pid_t pid = fork();
+      const pid_t pid = rb.operator_clock == "sim" ? 0 : fork();
       if (pid < 0) throw std::runtime_error("fork failed");
-      if (pid == 0) {
+      if (pid == 0 && rb.operator_clock != "sim") {
         usleep(300000);  // let the robot bind first (PUB/SUB drops what is sent before connecting)
         execl(self.c_str(), self.c_str(), "operator", "--config", config.c_str(), "--address", rb.address.c_str(),
               static_cast<char*>(nullptr));
@@ -202,7 +209,7 @@ void addTeleopCommands(CLI::App& app, int& exit_code) {
       }
       const RobotRunSummary s = runRobot(rb);
       int status = 0;
-      waitpid(pid, &status, 0);
+      if (pid > 0) waitpid(pid, &status, 0);
       if (plant_pid > 0) waitpid(plant_pid, &status, 0);  // it ends on its own once the controller is gone
       const int code = printRobot(s, json);
       // The paper's plots from the log, by `telewalk plot` (matplotlib), into <log stem>_plots/.

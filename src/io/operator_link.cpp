@@ -218,25 +218,29 @@ bool RobotCommandReceiver::poll(double now_s) {
   for (int k = 0; k < 10000; ++k) {  // bounded: a flood cannot keep the control loop here
     const auto r = impl_->socket.recv(zmq::mutable_buffer(impl_->buf.data(), impl_->buf.size()), zmq::recv_flags::dontwait);
     if (!r) break;
-    ++stats_.received;
-    OperatorCommand c;
     // A truncated read (message larger than the buffer) reports the true size: it fails the size check.
-    auto reason = decode(impl_->buf.data(), r->size, limits_, now_s, c);
-    if (!reason && latest_ && c.session < latest_->session) reason = DropReason::OldSession;
-    if (!reason && latest_ && c.session == latest_->session && c.sequence <= latest_->sequence)
-      reason = DropReason::OutOfOrder;
-    if (reason) {
-      ++stats_.dropped[static_cast<std::size_t>(*reason)];
-      continue;
-    }
-    if (!latest_ || c.session > latest_->session) ++stats_.sessions;
-    if (c.type == OperatorMessageType::EmergencyStop) estop_ = true;
-    latest_ = c;
-    latest_arrival_s_ = now_s;
-    ++stats_.accepted;
-    fresh = true;
+    fresh = accept(impl_->buf.data(), r->size, now_s) || fresh;
   }
   return fresh;
+}
+
+bool RobotCommandReceiver::accept(const std::uint8_t* data, std::size_t size, double now_s) {
+  ++stats_.received;
+  OperatorCommand c;
+  auto reason = decode(data, size, limits_, now_s, c);
+  if (!reason && latest_ && c.session < latest_->session) reason = DropReason::OldSession;
+  if (!reason && latest_ && c.session == latest_->session && c.sequence <= latest_->sequence)
+    reason = DropReason::OutOfOrder;
+  if (reason) {
+    ++stats_.dropped[static_cast<std::size_t>(*reason)];
+    return false;
+  }
+  if (!latest_ || c.session > latest_->session) ++stats_.sessions;
+  if (c.type == OperatorMessageType::EmergencyStop) estop_ = true;
+  latest_ = c;
+  latest_arrival_s_ = now_s;
+  ++stats_.accepted;
+  return true;
 }
 
 }  // namespace telewalk::io

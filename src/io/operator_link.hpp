@@ -126,8 +126,11 @@ class RobotCommandReceiver {
   /// Drains every message waiting on the socket (non-blocking). Returns true if a new valid command
   /// was accepted.
   bool poll(double now_s);
+  /// One message delivered in process instead of by the socket (an operator in the robot's process,
+  /// on simulated time: `now_s` is then that clock): the same checks as poll(). True if accepted.
+  bool accept(const std::uint8_t* data, std::size_t size, double now_s);
   const std::optional<OperatorCommand>& latest() const { return latest_; }
-  /// Local time (system clock) at which the latest valid command was accepted.
+  /// Local time (system clock, or the `now_s` given to accept()) at which the latest valid command was accepted.
   double latestArrival() const { return latest_arrival_s_; }
   bool emergencyStop() const { return estop_; }
   const LinkStats& stats() const { return stats_; }

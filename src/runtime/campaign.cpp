@@ -160,6 +160,44 @@ std::string withSeed(const std::string& text, std::int64_t seed) {
 
 const std::vector<std::string> kDirections = {"forward", "backward", "left", "right"};
 
+}  // namespace
+
+std::string rateLabel(double rate_hz) { return fmt::format("{:g}", rate_hz); }
+
+std::string withRate(const CampaignSpec& spec, const std::string& text, double rate_hz) {
+  toml::table t = parseText(text);
+  const double period_s = 1.0 / rate_hz;
+  if (!t["walking"].is_table()) t.insert_or_assign("walking", toml::table{});
+  t["walking"].as_table()->insert_or_assign("control_period_s", period_s);
+  if (!t["sim"].is_table()) t.insert_or_assign("sim", toml::table{});
+  toml::table& sim = *t["sim"].as_table();
+  // The plant's integration step may not exceed the period (it integrates to each period boundary).
+  const double max_step_s = sim["max_step_s"].value_or(period_s);
+  sim.insert_or_assign("max_step_s", std::min(max_step_s, period_s));
+  // The campaign's timing replaces the base config's: every job of a campaign runs the same mode.
+  sim.insert_or_assign("timing", spec.timing);
+  if (!spec.deadline_policy.empty()) sim.insert_or_assign("deadline_policy", spec.deadline_policy);
+  if (spec.cpu_scale > 0) sim.insert_or_assign("cpu_scale", spec.cpu_scale);
+  if (!spec.timing_profile.empty()) sim.insert_or_assign("timing_profile", spec.timing_profile.string());
+  if (spec.constant_cycle_time_s > 0) sim.insert_or_assign("constant_cycle_time_s", spec.constant_cycle_time_s);
+  return serialize(t);
+}
+
+namespace {
+
+/// The config of `kind` at `rate_hz`, validated as its command would load it; an error is reported at
+/// the campaign's [campaign] table (the rate and timing come from there) with the scenario named.
+void validateAtRate(const CampaignSpec& spec, const io::ConfigTable& campaign, const std::string& kind,
+                    const std::string& text, const fs::path& base, double rate_hz, const std::string& what) {
+  try {
+    validateMerged(kind, withRate(spec, text, rate_hz), base);
+  } catch (const io::ConfigError& e) {
+    const char* key = campaign.has("rates_hz") ? "rates_hz" : campaign.has("rate_hz") ? "rate_hz" : "";
+    campaign.fail(key,
+                  fmt::format("{} at {} Hz with timing \"{}\": {}", what, rateLabel(rate_hz), spec.timing, e.what()));
+  }
+}
+
 std::string tail(const std::string& s, std::size_t n) { return s.size() > n ? s.substr(s.size() - n) : s; }
 
 }  // namespace
@@ -180,7 +218,8 @@ CampaignSpec CampaignSpec::load(const fs::path& file, const fs::path& robot_over
   CampaignSpec spec;
   spec.file = file;
   const io::ConfigTable c = root.table("campaign");
-  c.rejectUnknownKeys({"solvers", "seeds", "timeout_s", "success_final_error_m"});
+  c.rejectUnknownKeys({"solvers", "seeds", "timeout_s", "success_final_error_m", "rates_hz", "timing", "deadline_policy",
+                       "cpu_scale", "timing_profile", "constant_cycle_time_s"});
   spec.solvers = c.getStringArray("solvers");
   const auto known = qp::registeredSolvers();
   for (const auto& s : spec.solvers)
@@ -194,6 +233,26 @@ CampaignSpec CampaignSpec::load(const fs::path& file, const fs::path& robot_over
   if (spec.seeds.empty()) c.fail("seeds", "expected at least one seed");
   spec.timeout_s = c.getDouble("timeout_s", spec.timeout_s, Range{1, 86400});
   spec.success_final_error_m = c.getDouble("success_final_error_m", spec.success_final_error_m, Range{0, 10});
+  // [walking] control_period_s accepts [1e-4, 0.1] s: rates of 10 Hz to 10 kHz.
+  if (c.has("rates_hz")) {
+    spec.rates_hz = c.getDoubleArray("rates_hz", -1, Range{10, 10000});
+    if (spec.rates_hz.empty()) c.fail("rates_hz", "expected at least one rate");
+    for (std::size_t i = 0; i < spec.rates_hz.size(); ++i)
+      for (std::size_t k = 0; k < i; ++k)
+        if (rateLabel(spec.rates_hz[i]) == rateLabel(spec.rates_hz[k]))
+          c.fail("rates_hz", fmt::format("rate {} Hz listed twice", rateLabel(spec.rates_hz[i])));
+  }
+  spec.timing = c.getChoice("timing", spec.timing, {"ideal", "measured", "profile"});
+  if (c.has("deadline_policy")) spec.deadline_policy = c.getChoice("deadline_policy", {"hold", "skip-next"});
+  if (c.has("cpu_scale")) spec.cpu_scale = c.getDouble("cpu_scale", 1.0, Range{0.01, 100});
+  if (c.has("timing_profile")) spec.timing_profile = fs::absolute(c.getFilePath("timing_profile")).lexically_normal();
+  if (c.has("constant_cycle_time_s"))
+    spec.constant_cycle_time_s = c.getDouble("constant_cycle_time_s", 0.0, Range{0, 10, true, false});
+  if (spec.timing == "profile" && spec.timing_profile.empty() && spec.constant_cycle_time_s <= 0)
+    c.fail("timing", "timing = \"profile\" needs timing_profile = \"FILE\" or constant_cycle_time_s");
+  if (spec.timing != "profile" && (!spec.timing_profile.empty() || spec.constant_cycle_time_s > 0))
+    c.fail(spec.timing_profile.empty() ? "constant_cycle_time_s" : "timing_profile",
+           fmt::format("only with timing = \"profile\" (timing is \"{}\")", spec.timing));
 
   const io::ConfigTable scenarios = root.table("scenarios");
   // In the order of the file (the TOML table itself is sorted by name): the table's rows follow it.
@@ -211,14 +270,16 @@ CampaignSpec CampaignSpec::load(const fs::path& file, const fs::path& robot_over
     s.config_text = mergeConfig(t, {"description", "kind", "config", "seeded"}, s.base_config, s.kind, robot_override).text;
     if (s.seeded && !parseText(s.config_text)["plant"].is_table())
       t.fail("seeded", "a seeded scenario needs a [plant] table (the seed is [plant] seed); set seeded = false");
+    // Each rate's job config as its command will load it (the period, the timing keys).
+    for (double rate : spec.rates_hz) validateAtRate(spec, c, s.kind, s.config_text, s.base_config, rate, name);
     spec.scenarios.push_back(std::move(s));
   }
   if (spec.scenarios.empty()) scenarios.fail("", "expected at least one scenario table");
 
   if (const auto b = root.optionalTable("push_bisection")) {
     BisectionSpec& p = spec.bisection;
-    const std::vector<std::string> own = {"enabled", "config", "directions", "phases", "max_impulse_ns",
-                                          "tolerance_ns", "max_probes", "earliest_s", "duration_s", "seed"};
+    const std::vector<std::string> own = {"enabled", "config", "directions", "phases", "first_probe_ns", "ceiling_ns",
+                                          "tolerance_ns", "max_probes", "earliest_s", "duration_s", "seed", "rate_hz"};
     p.enabled = b->getBool("enabled", true);
     p.base_config = b->getFilePath("config");
     p.directions = b->getStringArray("directions");
@@ -228,16 +289,20 @@ CampaignSpec CampaignSpec::load(const fs::path& file, const fs::path& robot_over
     p.phases = b->getStringArray("phases");
     for (const auto& ph : p.phases)
       if (ph != "single" && ph != "double") b->fail("phases", fmt::format("unknown phase '{}'; expected single or double", ph));
-    p.max_impulse_ns = b->getDouble("max_impulse_ns", p.max_impulse_ns, Range{0, 100, true, false});
+    p.ceiling_ns = b->getDouble("ceiling_ns", p.ceiling_ns, Range{0, 2000, true, false});
+    p.first_probe_ns = b->getDouble("first_probe_ns", p.first_probe_ns, Range{0, 2000, true, false});
+    if (p.first_probe_ns > p.ceiling_ns) b->fail("first_probe_ns", fmt::format("expected at most ceiling_ns = {}", p.ceiling_ns));
     p.tolerance_ns = b->getDouble("tolerance_ns", p.tolerance_ns, Range{1e-3, 100});
-    if (p.tolerance_ns >= p.max_impulse_ns) b->fail("tolerance_ns", "expected less than max_impulse_ns");
-    p.max_probes = static_cast<int>(b->getInt("max_probes", p.max_probes, Range{1, 30}));
+    if (p.tolerance_ns >= p.first_probe_ns) b->fail("tolerance_ns", "expected less than first_probe_ns");
+    p.max_probes = static_cast<int>(b->getInt("max_probes", p.max_probes, Range{1, 60}));
+    p.rate_hz = b->getDouble("rate_hz", p.rate_hz, Range{10, 10000});
     p.earliest_s = b->getDouble("earliest_s", p.earliest_s, Range{0, 3600});
     p.duration_s = b->getDouble("duration_s", p.duration_s, Range{1e-3, 5});
     p.seed = b->getInt("seed", p.seed, Range{0, 9.0e15});
     p.config_text = mergeConfig(*b, own, p.base_config, "walk", robot_override).text;
     if (!parseText(p.config_text)["plant"].is_table())
       b->fail("config", "the bisection's config needs a [plant] table (pushes are [plant.pushes.*])");
+    validateAtRate(spec, *b, "walk", p.config_text, p.base_config, p.rate_hz, "push_bisection");
   } else {
     spec.bisection.enabled = false;
   }
@@ -256,9 +321,11 @@ Job finishJob(Job j) {
 }
 
 std::vector<std::string> commandArgs(const std::string& kind, const std::string& solver) {
+  // The teleop job's scripted operator runs in the robot's process on simulated time: the whole script
+  // is covered whatever the machine's speed (in real time a slow plant saw only its first part).
   if (kind == "teleop")
     return {"demo", "--config", "{CONFIG}", "--solver", solver, "--address", "tcp://127.0.0.1:{PORT}", "--log",
-            "{DIR}/{ID}.mat", "--json"};
+            "{DIR}/{ID}.mat", "--operator-clock", "sim", "--json"};
   return {"walk", "--config", "{CONFIG}", "--solver", solver, "--json"};
 }
 
@@ -267,22 +334,25 @@ std::vector<std::string> commandArgs(const std::string& kind, const std::string&
 std::vector<Job> expandScenarioJobs(const CampaignSpec& spec, const std::vector<std::string>& solvers,
                                     const fs::path&) {
   std::vector<Job> jobs;
-  for (const Scenario& s : spec.scenarios)
-    for (const std::string& solver : solvers) {
-      const std::vector<std::int64_t> seeds = s.seeded ? spec.seeds : std::vector<std::int64_t>{spec.seeds.front()};
-      for (std::int64_t seed : seeds) {
-        Job j;
-        j.scenario = s.name;
-        j.solver = solver;
-        j.kind = s.kind;
-        j.seed = seed;
-        j.id = s.seeded ? fmt::format("{}.{}.s{}", s.name, solver, seed) : fmt::format("{}.{}", s.name, solver);
-        j.config_text = s.seeded ? withSeed(s.config_text, seed) : s.config_text;
-        j.args = commandArgs(s.kind, solver);
-        j.timeout_s = spec.timeout_s;
-        jobs.push_back(finishJob(std::move(j)));
+  for (double rate : spec.rates_hz)
+    for (const Scenario& s : spec.scenarios)
+      for (const std::string& solver : solvers) {
+        const std::vector<std::int64_t> seeds = s.seeded ? spec.seeds : std::vector<std::int64_t>{spec.seeds.front()};
+        for (std::int64_t seed : seeds) {
+          Job j;
+          j.scenario = s.name;
+          j.solver = solver;
+          j.kind = s.kind;
+          j.seed = seed;
+          j.rate_hz = rate;
+          const std::string r = rateLabel(rate);
+          j.id = s.seeded ? fmt::format("{}.{}.{}hz.s{}", s.name, solver, r, seed) : fmt::format("{}.{}.{}hz", s.name, solver, r);
+          j.config_text = withRate(spec, s.seeded ? withSeed(s.config_text, seed) : s.config_text, rate);
+          j.args = commandArgs(s.kind, solver);
+          j.timeout_s = spec.timeout_s;
+          jobs.push_back(finishJob(std::move(j)));
+        }
       }
-    }
   return jobs;
 }
 
@@ -306,8 +376,10 @@ Job makeProbeJob(const CampaignSpec& spec, const PushChain& chain, double impuls
   j.phase = chain.phase;
   j.impulse_ns = impulse_ns;
   j.seed = b.seed;
-  j.id = fmt::format("push.{}.{}.{}.{:.3f}", chain.solver, chain.direction, chain.phase, impulse_ns);
-  j.config_text = serialize(t);
+  j.rate_hz = chain.rate_hz;
+  j.id = fmt::format("push.{}.{}hz.{}.{}.{:.3f}", chain.solver, rateLabel(chain.rate_hz), chain.direction, chain.phase,
+                     impulse_ns);
+  j.config_text = withRate(spec, serialize(t), chain.rate_hz);
   j.args = commandArgs("walk", chain.solver);
   j.timeout_s = spec.timeout_s;
   return finishJob(std::move(j));
@@ -315,27 +387,29 @@ Job makeProbeJob(const CampaignSpec& spec, const PushChain& chain, double impuls
 
 // ---- bisection ----
 
-PushBisection::PushBisection(double max_ns, double tolerance_ns, int max_probes)
-    : max_(max_ns), tol_(tolerance_ns), max_probes_(max_probes), hi_(max_ns) {}
+PushBisection::PushBisection(double first_ns, double ceiling_ns, double tolerance_ns, int max_probes)
+    : first_(std::min(first_ns, ceiling_ns)), ceiling_(ceiling_ns), tol_(tolerance_ns), max_probes_(max_probes) {}
 
 std::optional<double> PushBisection::next() const {
-  if (probes_ >= max_probes_) return std::nullopt;
-  if (!max_tested_) return max_;  // first the largest: a robot that survives it needs no bisection
-  if (max_survived_ || hi_ - lo_ <= tol_) return std::nullopt;
+  if (probes_ >= max_probes_ || converged()) return std::nullopt;
   // Rounded to the millinewton second so that the probe's id (and its stored result) is stable.
-  return std::round(0.5 * (lo_ + hi_) * 1000.0) / 1000.0;
+  auto rounded = [](double v) { return std::round(v * 1000.0) / 1000.0; };
+  if (!fell_) {
+    // Bracketing: no fall yet. The first probe, then twice the largest survived, never past the ceiling.
+    if (probes_ == 0) return rounded(first_);
+    return rounded(std::min(2.0 * lo_, ceiling_));
+  }
+  return rounded(0.5 * (lo_ + hi_));
 }
 
 void PushBisection::record(double impulse_ns, bool ok) {
   ++probes_;
-  if (!max_tested_ && std::abs(impulse_ns - max_) < 1e-9) {
-    max_tested_ = true;
-    max_survived_ = ok;
-    if (ok) lo_ = max_;
-    return;
+  if (ok) {
+    lo_ = std::max(lo_, impulse_ns);
+  } else if (!fell_ || impulse_ns < hi_) {
+    hi_ = impulse_ns;
+    fell_ = true;
   }
-  if (ok) lo_ = std::max(lo_, impulse_ns);
-  else hi_ = std::min(hi_, impulse_ns);
 }
 
 std::vector<PushChain> makeChains(const CampaignSpec& spec, const std::vector<std::string>& solvers) {
@@ -345,11 +419,14 @@ std::vector<PushChain> makeChains(const CampaignSpec& spec, const std::vector<st
   for (const auto& solver : solvers)
     for (const auto& phase : b.phases)
       for (const auto& dir : b.directions)
-        chains.push_back({solver, dir, phase, PushBisection(b.max_impulse_ns, b.tolerance_ns, b.max_probes), false, {}});
+        chains.push_back({solver, dir, phase, b.rate_hz,
+                          PushBisection(b.first_probe_ns, b.ceiling_ns, b.tolerance_ns, b.max_probes), false, {}});
   return chains;
 }
 
-std::string chainKey(const PushChain& c) { return c.solver + "/" + c.direction + "/" + c.phase; }
+std::string chainKey(const PushChain& c) {
+  return c.solver + "/" + rateLabel(c.rate_hz) + "/" + c.direction + "/" + c.phase;
+}
 
 // ---- results ----
 
@@ -382,6 +459,15 @@ void fillFromSummary(JobResult& r, const io::FlatJson& j, const std::string& pre
   r.cycle_p50_us = j.number(p + "cycle_time_us.p50", 0);
   r.cycle_p99_us = j.number(p + "cycle_time_us.p99", 0);
   r.simulated_s = j.number(p + "simulated_s", 0);
+  r.has_timing = j.has(p + "timing.mode");
+  if (r.has_timing) {
+    r.timing_mode = j.string(p + "timing.mode");
+    r.timing_cycles = static_cast<long>(j.number(p + "timing.cycles", 0));
+    r.deadline_misses = static_cast<long>(j.number(p + "timing.deadline_misses", 0));
+    r.dropped_references = static_cast<long>(j.number(p + "timing.dropped_references", 0));
+    r.computation_p99_ms = j.number(p + "timing.computation_ms.p99", 0);
+    r.delay_p99_ms = j.number(p + "timing.measurement_to_reference_ms.p99", 0);
+  }
   r.pushes_applied = j.arraySize(p + "pushes_applied");
   if (r.pushes_applied > 0) r.push_time_s = j.number(p + "pushes_applied[0].time_s", -1);
 }
@@ -615,9 +701,10 @@ std::optional<Job> advanceChain(const CampaignSpec& spec, PushChain& chain, cons
   return std::nullopt;
 }
 
+// A guess for the ETA: two doublings past the first probe, then halving an interval of the first probe's size.
 int expectedProbes(const BisectionSpec& b) {
-  const int bisect = static_cast<int>(std::ceil(std::log2(std::max(1.0, b.max_impulse_ns / b.tolerance_ns))));
-  return std::min(b.max_probes, 1 + bisect);
+  const int bisect = static_cast<int>(std::ceil(std::log2(std::max(1.0, 2.0 * b.first_probe_ns / b.tolerance_ns))));
+  return std::min(b.max_probes, 3 + bisect);
 }
 
 }  // namespace
@@ -788,21 +875,97 @@ double median(std::vector<double> v) {
 
 }  // namespace
 
+std::vector<RateRow> perRate(const std::vector<ScenarioRow>& rows) {
+  // In the order of the rows (rate, then solver).
+  std::vector<RateRow> out;
+  std::map<std::pair<std::string, std::string>, std::size_t> index;
+  for (const ScenarioRow& row : rows) {
+    const auto key = std::make_pair(rateLabel(row.rate_hz), row.solver);
+    if (!index.count(key)) {
+      index[key] = out.size();
+      RateRow rr;
+      rr.solver = row.solver;
+      rr.rate_hz = row.rate_hz;
+      out.push_back(rr);
+    }
+    RateRow& rr = out[index[key]];
+    ++rr.scenarios;
+    if (row.missing == 0 && row.failed_jobs == 0 && row.runs > 0 && row.succeeded == row.runs &&
+        row.deadline_misses == 0)
+      ++rr.scenarios_survived;
+    rr.runs += row.runs;
+    rr.succeeded += row.succeeded;
+    rr.falls += row.falls;
+    rr.failed_jobs += row.failed_jobs;
+    rr.missing += row.missing;
+    rr.deadline_misses += row.deadline_misses;
+    rr.runs_with_misses += row.runs_with_misses;
+    rr.runs_timed += row.runs_timed;
+    rr.cycle_p99_us = std::max(rr.cycle_p99_us, row.cycle_p99_us);
+  }
+  return out;
+}
+
+std::vector<RateVerdict> decideVerdict(const std::vector<ScenarioRow>& rows, const std::string& timing) {
+  std::vector<RateVerdict> out;
+  for (const RateRow& rr : perRate(rows)) {
+    auto it = std::find_if(out.begin(), out.end(),
+                           [&](const RateVerdict& v) { return rateLabel(v.rate_hz) == rateLabel(rr.rate_hz); });
+    if (it == out.end()) {
+      RateVerdict v;
+      v.rate_hz = rr.rate_hz;
+      v.timing = timing;
+      out.push_back(v);
+      it = out.end() - 1;
+    }
+    // Exactly why, scenario by scenario: what fell, what did not succeed, what missed deadlines.
+    std::vector<std::string> reasons;
+    for (const ScenarioRow& row : rows) {
+      if (row.solver != rr.solver || rateLabel(row.rate_hz) != rateLabel(rr.rate_hz)) continue;
+      const int measured = row.runs - row.missing - row.failed_jobs;
+      if (row.falls > 0) {
+        reasons.push_back(fmt::format("fell on {} ({} of {} runs)", row.scenario, row.falls, measured));
+      } else if (row.succeeded < measured) {
+        reasons.push_back(fmt::format("did not succeed on {} ({} of {} runs: scenario not completed or final error "
+                                      "out of bound)", row.scenario, measured - row.succeeded, measured));
+      }
+      if (row.deadline_misses > 0)
+        reasons.push_back(fmt::format("{} deadline misses on {} ({} of {} runs with misses)", row.deadline_misses,
+                                      row.scenario, row.runs_with_misses, row.runs_timed));
+      if (row.failed_jobs > 0) reasons.push_back(fmt::format("{} failed job(s) on {}", row.failed_jobs, row.scenario));
+      if (row.missing > 0) reasons.push_back(fmt::format("{} run(s) of {} not run yet", row.missing, row.scenario));
+    }
+    // The cycle against the period: with time-true timing an overrun is a miss already; in ideal
+    // mode this is the only sign of a solver too slow for the rate.
+    if (rr.cycle_p99_us > rr.periodUs())
+      reasons.push_back(fmt::format("cycle p99 {:.1f} us over the {:.0f} us period ({:.0f} %)", rr.cycle_p99_us,
+                                    rr.periodUs(), 100 * rr.cycle_p99_us / rr.periodUs()));
+    if (reasons.empty() && rr.runs == 0) reasons.push_back("no runs");
+    if (reasons.empty())
+      it->candidates.push_back({rr.solver, rr.scenarios, rr.cycle_p99_us, rr.deadline_misses});
+    else
+      it->rejected.emplace_back(rr.solver, std::move(reasons));
+  }
+  return out;
+}
+
 CampaignTable aggregate(const CampaignSpec& spec, const CampaignResults& res) {
   CampaignTable t;
   t.jobs_run = res.jobs_run;
   t.jobs_reused = res.jobs_reused;
-  std::map<std::pair<std::string, std::string>, std::size_t> index;
+  t.timing = spec.timing;
+  std::map<std::tuple<std::string, std::string, std::string>, std::size_t> index;
   std::vector<std::vector<double>> p50s, cp50s;
   for (const Job& j : res.scenario_jobs) {
     ++t.jobs_total;
-    const auto key = std::make_pair(j.solver, j.scenario);
+    const auto key = std::make_tuple(rateLabel(j.rate_hz), j.solver, j.scenario);
     if (!index.count(key)) {
       index[key] = t.rows.size();
       ScenarioRow row;
       row.solver = j.solver;
       row.scenario = j.scenario;
       row.kind = j.kind;
+      row.rate_hz = j.rate_hz;
       t.rows.push_back(row);
       p50s.emplace_back();
       cp50s.emplace_back();
@@ -823,6 +986,11 @@ CampaignTable aggregate(const CampaignSpec& spec, const CampaignResults& res) {
     }
     if (succeeded(r, spec.success_final_error_m)) ++row.succeeded;
     if (r.fell) ++row.falls;
+    if (r.has_timing) {
+      ++row.runs_timed;
+      row.deadline_misses += r.deadline_misses;
+      if (r.deadline_misses > 0) ++row.runs_with_misses;
+    }
     row.qp_solves += r.qp_solves;
     row.qp_failures += r.qp_failures;
     if (r.has_final_error && !r.fell) {
@@ -840,15 +1008,20 @@ CampaignTable aggregate(const CampaignSpec& spec, const CampaignResults& res) {
     t.rows[k].qp_p50_us = median(p50s[k]);
     t.rows[k].cycle_p50_us = median(cp50s[k]);
   }
+  t.by_rate = perRate(t.rows);
+  t.verdict = decideVerdict(t.rows, spec.timing);
   for (const PushChain& c : res.chains) {
     PushRow p;
     p.solver = c.solver;
     p.direction = c.direction;
     p.phase = c.phase;
+    p.rate_hz = c.rate_hz;
     p.limit_ns = c.bisection.limit();
-    p.first_fall_ns = c.bisection.firstFailure();
-    p.at_max = c.bisection.survivedMax();
-    p.complete = !c.broken && c.bisection.done();
+    p.fell = c.bisection.fellOnce();
+    p.first_fall_ns = c.bisection.fellOnce() ? c.bisection.firstFailure() : 0;
+    p.at_ceiling = c.bisection.survivedCeiling();
+    p.ceiling_ns = c.bisection.ceiling();
+    p.complete = !c.broken && c.bisection.converged();
     p.probes = c.bisection.probes();
     p.broken_reason = c.broken_reason;
     t.pushes.push_back(p);
@@ -870,42 +1043,98 @@ std::string num(double v, const char* f = "{:.1f}") { return v < 0 ? std::string
 
 }  // namespace
 
+namespace {
+
+// "3 (2 runs)", or "-" when no run reported time-true timing (ideal mode: misses are not simulated).
+std::string missesCell(long misses, int runs_with, int runs_timed) {
+  if (runs_timed == 0) return "-";
+  return fmt::format("{} ({} run{})", misses, runs_with, runs_with == 1 ? "" : "s");
+}
+
+std::string p99AgainstPeriod(double p99_us, double rate_hz) {
+  if (p99_us < 0) return "-";
+  const double period_us = 1e6 / rate_hz;
+  return fmt::format("{:.1f} / {:.0f} ({:.0f} %)", p99_us, period_us, 100 * p99_us / period_us);
+}
+
+}  // namespace
+
+std::string markdownVerdict(const CampaignTable& t) {
+  std::string s;
+  s += fmt::format("Verdict, per rate (timing \"{}\"): the deploy candidates survived every scenario (every run "
+                   "succeeded) with no deadline miss and a cycle p99 within the period.\n\n",
+                   t.timing);
+  for (const RateVerdict& v : t.verdict) {
+    s += fmt::format("- **{} Hz** (period {:.0f} us): ", rateLabel(v.rate_hz), 1e6 / v.rate_hz);
+    if (v.candidates.empty()) {
+      s += "no deploy candidate\n";
+    } else {
+      s += "deploy candidates ";
+      for (std::size_t k = 0; k < v.candidates.size(); ++k) {
+        const auto& c = v.candidates[k];
+        s += fmt::format("{}{} (cycle p99 {})", k ? ", " : "", c.solver, p99AgainstPeriod(c.cycle_p99_us, v.rate_hz));
+      }
+      s += "\n";
+    }
+    for (const auto& [solver, reasons] : v.rejected)
+      s += fmt::format("  - {}: not a candidate: {}\n", solver, fmt::join(reasons, "; "));
+  }
+  return s;
+}
+
 std::string markdownTable(const CampaignTable& t) {
   std::string s;
-  s += "| solver | scenario | success | falls | failed jobs | final error mean / max [m] | QP failures | QP p50 / p99 [us] | cycle p50 / p99 [us] |\n";
-  s += "|---|---|---|---|---|---|---|---|---|\n";
+  s += "| rate [Hz] | solver | scenario | success | falls | failed jobs | deadline misses (runs) | final error mean / max [m] | QP failures | QP p50 / p99 [us] | cycle p50 / p99 [us] |\n";
+  s += "|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const ScenarioRow& r : t.rows) {
     const int measured = r.runs - r.missing;
-    s += fmt::format("| {} | {} | {}/{}{} | {} | {} | {} / {} | {} in {} | {} / {} | {} / {} |\n", r.solver, r.scenario,
-                     r.succeeded, measured, r.missing ? fmt::format(" ({} not run)", r.missing) : "", r.falls,
-                     r.failed_jobs, num(r.final_error_mean_m, "{:.3f}"), num(r.final_error_max_m, "{:.3f}"),
-                     r.qp_failures, r.qp_solves, num(r.qp_p50_us), num(r.qp_p99_us), num(r.cycle_p50_us),
-                     num(r.cycle_p99_us));
+    s += fmt::format("| {} | {} | {} | {}/{}{} | {} | {} | {} | {} / {} | {} in {} | {} / {} | {} / {} |\n",
+                     rateLabel(r.rate_hz), r.solver, r.scenario, r.succeeded, measured,
+                     r.missing ? fmt::format(" ({} not run)", r.missing) : "", r.falls, r.failed_jobs,
+                     missesCell(r.deadline_misses, r.runs_with_misses, r.runs_timed),
+                     num(r.final_error_mean_m, "{:.3f}"), num(r.final_error_max_m, "{:.3f}"), r.qp_failures,
+                     r.qp_solves, num(r.qp_p50_us), num(r.qp_p99_us), num(r.cycle_p50_us), num(r.cycle_p99_us));
+  }
+  if (!t.by_rate.empty()) {
+    s += "\nPer solver and rate, over the scenarios (survived: every run of the scenario succeeded with no deadline "
+         "miss; cycle p99: the worst run's, against the period):\n\n";
+    s += "| rate [Hz] | solver | scenarios survived | runs survived | fell | deadline misses (runs) | cycle p99 / period [us] |\n";
+    s += "|---|---|---|---|---|---|---|\n";
+    for (const RateRow& r : t.by_rate)
+      s += fmt::format("| {} | {} | {}/{} | {}/{}{} | {} | {} | {} |\n", rateLabel(r.rate_hz), r.solver,
+                       r.scenarios_survived, r.scenarios, r.succeeded, r.runs - r.missing,
+                       r.missing ? fmt::format(" ({} not run)", r.missing) : "", r.falls,
+                       missesCell(r.deadline_misses, r.runs_with_misses, r.runs_timed),
+                       p99AgainstPeriod(r.cycle_p99_us, r.rate_hz));
   }
   if (!t.pushes.empty()) {
-    s += "\nLargest push survived [N s] (bisection; `>=`: survived the largest impulse tried; `?`: unfinished):\n\n";
+    s += "\nLargest push survived [N s] (from the first probe the impulse doubles until a fall, then bisection; "
+         "`>= C (ceiling, not found)`: survived the ceiling C, no limit below it; `?`: unfinished):\n\n";
     std::vector<std::string> cols;
     for (const PushRow& p : t.pushes) {
       const std::string c = p.direction + " " + p.phase;
       if (std::find(cols.begin(), cols.end(), c) == cols.end()) cols.push_back(c);
     }
-    s += "| solver |";
+    s += "| solver | rate [Hz] |";
     for (const auto& c : cols) s += " " + c + " |";
-    s += "\n|---|";
+    s += "\n|---|---|";
     for (std::size_t k = 0; k < cols.size(); ++k) s += "---|";
     s += "\n";
-    std::vector<std::string> solvers;
-    for (const PushRow& p : t.pushes)
-      if (std::find(solvers.begin(), solvers.end(), p.solver) == solvers.end()) solvers.push_back(p.solver);
-    for (const auto& solver : solvers) {
-      s += "| " + solver + " |";
+    std::vector<std::pair<std::string, std::string>> solvers;  // (solver, rate)
+    for (const PushRow& p : t.pushes) {
+      const auto key = std::make_pair(p.solver, rateLabel(p.rate_hz));
+      if (std::find(solvers.begin(), solvers.end(), key) == solvers.end()) solvers.push_back(key);
+    }
+    for (const auto& [solver, rate] : solvers) {
+      s += "| " + solver + " | " + rate + " |";
       for (const auto& c : cols) {
         std::string cell = " ";
         for (const PushRow& p : t.pushes)
-          if (p.solver == solver && p.direction + " " + p.phase == c) {
+          if (p.solver == solver && rateLabel(p.rate_hz) == rate && p.direction + " " + p.phase == c) {
             if (!p.broken_reason.empty()) cell = " failed job";
             else if (p.probes == 0) cell = " not run";
-            else if (p.at_max) cell = fmt::format(" >= {:.1f}", p.limit_ns);
+            else if (p.at_ceiling) cell = fmt::format(" >= {:.1f} (ceiling, not found)", p.ceiling_ns);
+            else if (!p.fell) cell = fmt::format(" >= {:.1f} ? (no fall yet)", p.limit_ns);
             else cell = fmt::format(" {:.1f}{}", p.limit_ns, p.complete ? "" : " ?");
           }
         s += cell + " |";
@@ -913,11 +1142,102 @@ std::string markdownTable(const CampaignTable& t) {
       s += "\n";
     }
   }
+  if (!t.verdict.empty()) s += "\n" + markdownVerdict(t);
   if (!t.failed.empty()) {
     s += fmt::format("\nFailed jobs ({}):\n\n", t.failed.size());
     for (const FailedJob& f : t.failed) s += fmt::format("- `{}`: {}\n", f.id, f.reason);
   }
   return s;
+}
+
+namespace {
+
+void writeVerdictArray(const std::vector<RateVerdict>& verdict, io::JsonWriter& w) {
+  w.beginArray();
+  for (const RateVerdict& v : verdict) {
+    w.beginObject();
+    w.field("rate_hz", v.rate_hz);
+    w.field("period_us", 1e6 / v.rate_hz);
+    w.field("timing", v.timing);
+    w.key("candidates");
+    w.beginArray();
+    for (const auto& c : v.candidates) {
+      w.beginObject();
+      w.field("solver", c.solver);
+      w.field("scenarios_survived", c.scenarios);
+      w.field("cycle_p99_us", c.cycle_p99_us);
+      w.field("deadline_misses", c.deadline_misses);
+      w.endObject();
+    }
+    w.endArray();
+    w.key("rejected");
+    w.beginArray();
+    for (const auto& [solver, reasons] : v.rejected) {
+      w.beginObject();
+      w.field("solver", solver);
+      w.key("reasons");
+      w.beginArray();
+      for (const auto& r : reasons) w.value(r);
+      w.endArray();
+      w.endObject();
+    }
+    w.endArray();
+    w.endObject();
+  }
+  w.endArray();
+}
+
+}  // namespace
+
+std::string verdictJson(const CampaignTable& t, const std::string& campaign_file) {
+  io::JsonWriter w;
+  w.beginObject();
+  w.field("format", 1);
+  w.field("campaign", campaign_file);
+  w.field("timing", t.timing);
+  w.field("jobs_total", t.jobs_total);
+  w.key("verdict");
+  writeVerdictArray(t.verdict, w);
+  w.endObject();
+  return w.str() + "\n";
+}
+
+std::vector<RateVerdict> readVerdict(const fs::path& dir) {
+  const fs::path p = dir / "verdict.json";
+  std::error_code ec;
+  if (!fs::is_regular_file(p, ec))
+    throw std::runtime_error(p.string() + ": no campaign verdict here (run `telewalk campaign --dir " + dir.string() +
+                             "` first; it writes verdict.json)");
+  std::vector<RateVerdict> out;
+  try {
+    const io::FlatJson j = io::FlatJson::parse(readFile(p));
+    if (j.number("format", 0) != 1) throw io::JsonParseError("format is not 1");
+    const int n = j.arraySize("verdict");
+    for (int k = 0; k < n; ++k) {
+      const std::string v = fmt::format("verdict[{}].", k);
+      RateVerdict rv;
+      rv.rate_hz = j.number(v + "rate_hz", 0);
+      rv.timing = j.string(v + "timing");
+      for (int c = 0, nc = j.arraySize(v + "candidates"); c < nc; ++c) {
+        const std::string cp = fmt::format("{}candidates[{}].", v, c);
+        rv.candidates.push_back({j.string(cp + "solver"), static_cast<int>(j.number(cp + "scenarios_survived", 0)),
+                                 j.number(cp + "cycle_p99_us", -1),
+                                 static_cast<long>(j.number(cp + "deadline_misses", 0))});
+      }
+      for (int c = 0, nc = j.arraySize(v + "rejected"); c < nc; ++c) {
+        const std::string rp = fmt::format("{}rejected[{}].", v, c);
+        std::vector<std::string> reasons;
+        for (int r = 0, nr = j.arraySize(rp + "reasons"); r < nr; ++r)
+          reasons.push_back(j.string(fmt::format("{}reasons[{}]", rp, r)));
+        rv.rejected.emplace_back(j.string(rp + "solver"), std::move(reasons));
+      }
+      if (!(rv.rate_hz > 0)) throw io::JsonParseError(fmt::format("verdict[{}]: no rate_hz", k));
+      out.push_back(std::move(rv));
+    }
+  } catch (const io::JsonParseError& e) {
+    throw std::runtime_error(p.string() + ": not a campaign verdict: " + e.what());
+  }
+  return out;
 }
 
 void writeJson(const CampaignTable& t, const ReportContext& ctx, io::JsonWriter& w) {
@@ -963,9 +1283,38 @@ void writeJson(const CampaignTable& t, const ReportContext& ctx, io::JsonWriter&
     opt("qp_p99_us", r.qp_p99_us);
     opt("cycle_p50_us", r.cycle_p50_us);
     opt("cycle_p99_us", r.cycle_p99_us);
+    w.field("rate_hz", r.rate_hz);
+    w.field("period_us", 1e6 / r.rate_hz);
+    w.field("runs_timed", r.runs_timed);
+    w.field("deadline_misses", r.deadline_misses);
+    w.field("runs_with_misses", r.runs_with_misses);
     w.endObject();
   }
   w.endArray();
+  w.field("timing", t.timing);
+  w.key("by_rate");
+  w.beginArray();
+  for (const RateRow& r : t.by_rate) {
+    w.beginObject();
+    w.field("rate_hz", r.rate_hz);
+    w.field("solver", r.solver);
+    w.field("scenarios", r.scenarios);
+    w.field("scenarios_survived", r.scenarios_survived);
+    w.field("runs", r.runs);
+    w.field("succeeded", r.succeeded);
+    w.field("falls", r.falls);
+    w.field("failed_jobs", r.failed_jobs);
+    w.field("not_run", r.missing);
+    w.field("runs_timed", r.runs_timed);
+    w.field("deadline_misses", r.deadline_misses);
+    w.field("runs_with_misses", r.runs_with_misses);
+    opt("cycle_p99_us", r.cycle_p99_us);
+    w.field("period_us", r.periodUs());
+    w.endObject();
+  }
+  w.endArray();
+  w.key("verdict");
+  writeVerdictArray(t.verdict, w);
   w.key("push_limits");
   w.beginArray();
   for (const PushRow& p : t.pushes) {
@@ -973,9 +1322,21 @@ void writeJson(const CampaignTable& t, const ReportContext& ctx, io::JsonWriter&
     w.field("solver", p.solver);
     w.field("direction", p.direction);
     w.field("phase", p.phase);
-    w.field("limit_ns", p.limit_ns);
-    w.field("first_fall_ns", p.first_fall_ns);
-    w.field("survived_max", p.at_max);
+    w.field("rate_hz", p.rate_hz);
+    // A limit is a measurement only when a fall bracketed it: at the ceiling it is a lower bound.
+    if (p.fell) w.field("limit_ns", p.limit_ns);
+    else {
+      w.key("limit_ns");
+      w.null();
+    }
+    w.field("survived_ns", p.limit_ns);
+    if (p.fell) w.field("first_fall_ns", p.first_fall_ns);
+    else {
+      w.key("first_fall_ns");
+      w.null();
+    }
+    w.field("at_ceiling", p.at_ceiling);
+    w.field("ceiling_ns", p.ceiling_ns);
     w.field("complete", p.complete);
     w.field("probes", p.probes);
     if (!p.broken_reason.empty()) w.field("failed", p.broken_reason);
@@ -1005,6 +1366,9 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 d = sys.argv[1]
 rows = list(csv.DictReader(open(d + "/results.csv")))
+# One line per solver and control rate ("active-set 1000 Hz").
+for r in rows:
+    r["solver"] = "%s %s Hz" % (r["solver"], r["rate_hz"])
 solvers = list(dict.fromkeys(r["solver"] for r in rows))
 scenarios = list(dict.fromkeys(r["scenario"] for r in rows))
 rate = {(r["solver"], r["scenario"]): float(r["success_rate"]) for r in rows}
@@ -1026,6 +1390,9 @@ fig.tight_layout()
 fig.savefig(d + "/success.png", dpi=110, bbox_inches="tight")
 
 pushes = list(csv.DictReader(open(d + "/push_limits.csv")))
+for p in pushes:
+    p["solver"] = "%s %s Hz" % (p["solver"], p["rate_hz"])
+    p["limit_ns"] = p["survived_ns"]  # at the ceiling: drawn at the ceiling (a lower bound, see the table)
 if pushes:
     phases = list(dict.fromkeys(p["phase"] for p in pushes))
     fig, axes = plt.subplots(1, len(phases), subplot_kw={"projection": "polar"}, figsize=(5 * len(phases), 5))
@@ -1048,6 +1415,8 @@ if pushes:
     fig.savefig(d + "/push_limits.png", dpi=110, bbox_inches="tight")
 
 runs = list(csv.DictReader(open(d + "/runs.csv")))
+for r in runs:
+    r["solver"] = "%s %s Hz" % (r["solver"], r["rate_hz"])
 fig, ax = plt.subplots(figsize=(9, 4.5))
 data, labels = [], []
 for s in solvers:
@@ -1074,28 +1443,34 @@ bool writeReport(const fs::path& dir, const CampaignTable& t, const CampaignResu
   {
     std::ofstream csv(dir / "results.csv");
     csv << "solver,scenario,kind,runs,succeeded,success_rate,falls,failed_jobs,final_error_mean_m,final_error_max_m,"
-           "qp_solves,qp_failures,qp_p50_us,qp_p99_us,cycle_p50_us,cycle_p99_us\n";
+           "qp_solves,qp_failures,qp_p50_us,qp_p99_us,cycle_p50_us,cycle_p99_us,rate_hz,deadline_misses,runs_with_misses\n";
     for (const ScenarioRow& r : t.rows)
-      csv << fmt::format("{},{},{},{},{},{:.4f},{},{},{},{},{},{},{},{},{},{}\n", r.solver, r.scenario, r.kind, r.runs,
-                         r.succeeded, r.successRate(), r.falls, r.failed_jobs, r.final_error_mean_m, r.final_error_max_m,
-                         r.qp_solves, r.qp_failures, r.qp_p50_us, r.qp_p99_us, r.cycle_p50_us, r.cycle_p99_us);
+      csv << fmt::format("{},{},{},{},{},{:.4f},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", r.solver, r.scenario, r.kind,
+                         r.runs, r.succeeded, r.successRate(), r.falls, r.failed_jobs, r.final_error_mean_m,
+                         r.final_error_max_m, r.qp_solves, r.qp_failures, r.qp_p50_us, r.qp_p99_us, r.cycle_p50_us,
+                         r.cycle_p99_us, rateLabel(r.rate_hz), r.deadline_misses, r.runs_with_misses);
   }
   {
     std::ofstream csv(dir / "push_limits.csv");
-    csv << "solver,direction,direction_deg,phase,limit_ns,first_fall_ns,survived_max,complete,probes\n";
+    // limit_ns is empty when no fall bracketed it (at the ceiling: survived_ns is a lower bound).
+    csv << "solver,rate_hz,direction,direction_deg,phase,limit_ns,survived_ns,first_fall_ns,at_ceiling,ceiling_ns,"
+           "complete,probes\n";
     for (const PushRow& p : t.pushes)
-      csv << fmt::format("{},{},{},{},{},{},{},{},{}\n", p.solver, p.direction, directionDeg(p.direction), p.phase,
-                         p.limit_ns, p.first_fall_ns, p.at_max ? 1 : 0, p.complete ? 1 : 0, p.probes);
+      csv << fmt::format("{},{},{},{},{},{},{},{},{},{},{},{}\n", p.solver, rateLabel(p.rate_hz), p.direction,
+                         directionDeg(p.direction), p.phase, p.fell ? fmt::format("{}", p.limit_ns) : "", p.limit_ns,
+                         p.fell ? fmt::format("{}", p.first_fall_ns) : "", p.at_ceiling ? 1 : 0, p.ceiling_ns,
+                         p.complete ? 1 : 0, p.probes);
   }
   {
     std::ofstream csv(dir / "runs.csv");
     csv << "id,solver,scenario,seed,direction,phase,impulse_ns,completed,fell,final_error_m,qp_p50_us,qp_p99_us,"
-           "cycle_p50_us,cycle_p99_us,wall_s\n";
+           "cycle_p50_us,cycle_p99_us,wall_s,rate_hz,timing,deadline_misses,computation_p99_ms,delay_p99_ms\n";
     auto line = [&](const Job& j, const JobResult& r) {
-      csv << fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{:.1f}\n", j.id, j.solver, j.scenario, j.seed,
-                         j.direction, j.phase, j.impulse_ns, r.completed ? 1 : 0, r.fell ? 1 : 0,
+      csv << fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{:.1f},{},{},{},{},{}\n", j.id, j.solver, j.scenario,
+                         j.seed, j.direction, j.phase, j.impulse_ns, r.completed ? 1 : 0, r.fell ? 1 : 0,
                          r.has_final_error ? r.final_error_m : -1.0, r.qp_p50_us, r.qp_p99_us, r.cycle_p50_us,
-                         r.cycle_p99_us, r.wall_s);
+                         r.cycle_p99_us, r.wall_s, rateLabel(j.rate_hz), r.has_timing ? r.timing_mode : "ideal",
+                         r.deadline_misses, r.computation_p99_ms, r.delay_p99_ms);
     };
     for (const Job& j : res.scenario_jobs)
       if (auto it = res.results.find(j.id); it != res.results.end()) line(j, it->second);
@@ -1116,6 +1491,9 @@ bool writeReport(const fs::path& dir, const CampaignTable& t, const CampaignResu
         "campaign's `success_final_error_m` of the goal). Final error: the true mid-feet frame against the goal, over "
         "the runs that did not fall. QP and cycle times: the median of the runs' p50 and the worst of their p99. A "
         "failed job crashed, timed out or printed no summary; it is listed, not counted as a fall.\n\n";
+  md << "Control rates: each job's `[walking] control_period_s` is 1 / rate; `[sim] timing = \"" << t.timing
+     << "\"` (time-true unless \"ideal\": a cycle's references reach the servos only when its computation ends, and "
+        "a computation longer than the period is a deadline miss).\n\n";
   md << markdownTable(t) << "\n";
   if (plotted) {
     md << "![success rate per solver and scenario](success.png)\n\n";

@@ -1,9 +1,13 @@
 #pragma once
 // The robustness campaign (`telewalk campaign`, issue 15): which solver does the robot survive with.
 //
-// A campaign is a job list: scenarios x solvers x seeds, each a `telewalk walk --json` (or `telewalk
-// demo --json`) child process on a generated config, plus push-bisection chains (solver x direction x
-// support phase) whose probes are jobs too. Every finished job leaves DIR/jobs/<id>.json (written
+// A campaign is a job list: scenarios x solvers x seeds x control rates, each a `telewalk walk --json`
+// (or `telewalk demo --json`) child process on a generated config (the rate's [walking]
+// control_period_s, the campaign's [sim] timing: time-true by default, so a solver too slow for a
+// rate misses deadlines and the robot feels it), plus push-bisection chains (solver x direction x
+// support phase, at one rate) whose probes are jobs too. The table ends with a verdict per rate: the
+// solvers that survived every scenario without a deadline miss ("deploy candidates"), and why each
+// other one is not; `telewalk deploy --campaign DIR` reads it (DIR/verdict.json). Every finished job leaves DIR/jobs/<id>.json (written
 // atomically: temp file + rename), so a campaign that is interrupted continues where it stopped, and a
 // job that crashed or timed out is recorded as failed (exit code, signal, stderr tail), not lost.
 // The jobs run locally (`runLocal`, N at a time) or as Slurm job arrays (campaign_slurm.hpp); either
@@ -38,17 +42,21 @@ struct Scenario {
   std::string config_text;     ///< the job's TOML without the seed (paths made absolute)
 };
 
-/// Push bisection: for each solver, direction and support phase, the largest impulse [N s] survived,
-/// by bisection over [0, max_impulse_ns] to `tolerance_ns`, at most `max_probes` runs per chain.
+/// Push bisection: for each solver, direction and support phase, the largest impulse [N s] survived:
+/// from `first_probe_ns` the impulse doubles until the robot falls (at most `ceiling_ns`), then the
+/// interval [survived, fell] is halved down to `tolerance_ns`; at most `max_probes` runs per chain.
+/// Surviving the ceiling is reported as a lower bound, never as a measured limit.
 struct BisectionSpec {
   bool enabled = true;
   fs::path base_config;
   std::string config_text;                 ///< base + overrides, without the push
   std::vector<std::string> directions;     ///< "forward", "backward", "left", "right"
   std::vector<std::string> phases;         ///< "single", "double"
-  double max_impulse_ns = 16;
-  double tolerance_ns = 1;
-  int max_probes = 6;
+  double first_probe_ns = 8;
+  double ceiling_ns = 200;
+  double tolerance_ns = 0.5;
+  int max_probes = 16;
+  double rate_hz = 100;                    ///< the control rate of every probe
   double earliest_s = 2.0;                 ///< the push starts at the first instant of its phase after this
   double duration_s = 0.1;
   std::int64_t seed = 1;                   ///< the plant seed of every probe
@@ -60,6 +68,13 @@ struct CampaignSpec {
   std::vector<std::int64_t> seeds;
   double timeout_s = 900;              ///< per job; then it is killed and recorded as failed
   double success_final_error_m = 0.1;  ///< a walk succeeds if it completes, does not fall, and ends this close
+  std::vector<double> rates_hz = {100};  ///< control rates: each job's [walking] control_period_s = 1 / rate
+  /// [sim] timing keys every job gets (sim::CycleTimingOptions): "ideal" | "measured" | "profile".
+  std::string timing = "measured";
+  std::string deadline_policy;         ///< "" : the base config's (default "hold")
+  double cpu_scale = 0;                ///< 0: the base config's (default 1)
+  fs::path timing_profile;             ///< profile mode: the profile file
+  double constant_cycle_time_s = 0;    ///< profile mode without a file
   std::vector<Scenario> scenarios;
   BisectionSpec bisection;
 
@@ -72,13 +87,20 @@ struct CampaignSpec {
 /// Direction of a push in degrees (yaw in W): forward 0, left 90, backward 180, right -90.
 double directionDeg(const std::string& direction);
 
+/// The job config of `text` at `rate_hz` with the campaign's timing: [walking] control_period_s,
+/// [sim] max_step_s (at most the period) and the [sim] timing keys.
+std::string withRate(const CampaignSpec& spec, const std::string& text, double rate_hz);
+/// "100", "500", "1000" (rates in ids and tables).
+std::string rateLabel(double rate_hz);
+
 /// One child process of the campaign.
 struct Job {
-  std::string id;          ///< readable and content-addressed: "<scenario>.<solver>.s<seed>-<hash>"
+  std::string id;          ///< readable and content-addressed: "<scenario>.<solver>.<rate>hz.s<seed>-<hash>"
   std::string scenario;    ///< scenario name, or "push" for bisection probes
   std::string solver;
   std::string kind = "walk";
   std::int64_t seed = 0;
+  double rate_hz = 100;
   // Push probes.
   std::string direction, phase;
   double impulse_ns = 0;
@@ -105,6 +127,11 @@ struct JobResult {
   long qp_solves = 0, qp_failures = 0;
   double qp_p50_us = 0, qp_p99_us = 0, cycle_p50_us = 0, cycle_p99_us = 0;
   double simulated_s = 0;
+  // Time-true simulation (the summary's "timing"; absent: an ideal run of a telewalk without it).
+  bool has_timing = false;
+  std::string timing_mode;
+  long timing_cycles = 0, deadline_misses = 0, dropped_references = 0;
+  double computation_p99_ms = 0, delay_p99_ms = 0;
   int pushes_applied = 0;
   double push_time_s = -1;
   std::string solver_reported;
@@ -133,36 +160,44 @@ class ResultStore {
 /// Writes `text` to `path` atomically (temp file + fsync + rename).
 void writeFileAtomically(const fs::path& path, const std::string& text);
 
-/// The scenario jobs (scenarios x solvers x seeds; an unseeded scenario once per solver).
+/// The scenario jobs (scenarios x solvers x seeds x rates; an unseeded scenario once per solver and rate).
 std::vector<Job> expandScenarioJobs(const CampaignSpec& spec, const std::vector<std::string>& solvers,
                                     const fs::path& robot_override = {});
 
 /// Bisection on a survival oracle, one probe at a time, resumable from recorded probes (the sequence
 /// of probes is a function of the outcomes only, so replaying stored outcomes gives the same chain).
-/// Invariant: `lo` survived (0 is assumed survivable), `hi` did not (or is the untested maximum).
+/// First the bracket: `first_ns`, then doubling after each survival (the last step clipped to the
+/// ceiling) until a fall; then halving [lo, hi] down to the tolerance.
+/// Invariant: `lo` survived (0 is assumed survivable); `hi`, once a fall was seen, did not.
 class PushBisection {
  public:
-  PushBisection(double max_ns, double tolerance_ns, int max_probes);
-  /// The next impulse to probe, or nullopt when done.
+  PushBisection(double first_ns, double ceiling_ns, double tolerance_ns, int max_probes);
+  /// The next impulse to probe, or nullopt when done (or out of probes).
   std::optional<double> next() const;
   void record(double impulse_ns, bool survived);
   bool done() const { return !next().has_value(); }
-  double limit() const { return lo_; }        ///< largest impulse known survived
-  double firstFailure() const { return hi_; }  ///< smallest impulse known to fail (max if none)
-  bool survivedMax() const { return max_survived_; }
+  double limit() const { return lo_; }          ///< largest impulse known survived
+  bool fellOnce() const { return fell_; }       ///< a fall was seen: the limit is bracketed
+  double firstFailure() const { return hi_; }   ///< smallest impulse known to fail (meaningful if fellOnce())
+  /// Survived the ceiling: no limit found below it (the limit is ">= ceiling", not a measurement).
+  bool survivedCeiling() const { return !fell_ && lo_ >= ceiling_ - 1e-9; }
+  /// The bracket [limit, firstFailure] is within the tolerance (or the ceiling survived).
+  bool converged() const { return survivedCeiling() || (fell_ && hi_ - lo_ <= tol_ + 1e-9); }
+  double ceiling() const { return ceiling_; }
   int probes() const { return probes_; }
 
  private:
-  double max_, tol_;
+  double first_, ceiling_, tol_;
   int max_probes_;
-  double lo_ = 0, hi_;
-  bool max_tested_ = false, max_survived_ = false;
+  double lo_ = 0, hi_ = 0;
+  bool fell_ = false;
   int probes_ = 0;
 };
 
-/// One bisection chain: a solver, a direction, a phase.
+/// One bisection chain: a solver, a direction, a phase (at the bisection's rate).
 struct PushChain {
   std::string solver, direction, phase;
+  double rate_hz = 100;
   PushBisection bisection;
   bool broken = false;  ///< a probe failed as a job (crash, timeout): the chain stops, reported
   std::string broken_reason;
@@ -216,22 +251,55 @@ CampaignResults runLocal(const CampaignSpec& spec, const std::vector<std::string
 CampaignResults collect(const CampaignSpec& spec, const std::vector<std::string>& solvers, const ResultStore& store,
                         const fs::path& robot_override = {});
 
-/// One row of the table: a solver on a scenario over its seeds.
+/// One row of the table: a solver on a scenario at a rate, over its seeds.
 struct ScenarioRow {
   std::string solver, scenario, kind;
+  double rate_hz = 100;
   int runs = 0, succeeded = 0, falls = 0, failed_jobs = 0, missing = 0;
+  long deadline_misses = 0;   ///< summed over the runs
+  int runs_with_misses = 0;   ///< runs with at least one deadline miss
+  int runs_timed = 0;         ///< runs that reported a time-true "timing" (the others: ideal, misses unseen)
   double final_error_mean_m = -1, final_error_max_m = -1;  ///< over completed walks (-1: none)
   long qp_solves = 0, qp_failures = 0;
   double qp_p50_us = -1, qp_p99_us = -1, cycle_p50_us = -1, cycle_p99_us = -1;  ///< median p50, worst p99
   double successRate() const { return runs > 0 ? static_cast<double>(succeeded) / runs : 0; }
 };
 
+/// A solver at a rate over every scenario: the verdict's input.
+struct RateRow {
+  std::string solver;
+  double rate_hz = 100;
+  int scenarios = 0, scenarios_survived = 0;  ///< survived: every run of the scenario succeeded
+  int runs = 0, succeeded = 0, falls = 0, failed_jobs = 0, missing = 0;
+  long deadline_misses = 0;
+  int runs_with_misses = 0, runs_timed = 0;
+  double cycle_p99_us = -1;                   ///< worst over the runs
+  double periodUs() const { return 1e6 / rate_hz; }
+};
+
+/// Per rate: the solvers that survived every scenario with no deadline miss, and why the others did not.
+struct RateVerdict {
+  double rate_hz = 100;
+  std::string timing;  ///< the campaign's [sim] timing
+  struct Candidate {
+    std::string solver;
+    int scenarios = 0;
+    double cycle_p99_us = -1;
+    long deadline_misses = 0;
+  };
+  std::vector<Candidate> candidates;
+  std::vector<std::pair<std::string, std::vector<std::string>>> rejected;  ///< solver -> reasons
+};
+
 struct PushRow {
   std::string solver, direction, phase;
+  double rate_hz = 100;
   double limit_ns = 0;        ///< largest survived impulse
-  double first_fall_ns = 0;   ///< smallest impulse that made it fall
-  bool at_max = false;        ///< survived the largest impulse tried (the limit is a lower bound)
-  bool complete = false;      ///< bisection finished
+  double first_fall_ns = 0;   ///< smallest impulse that made it fall (if fell)
+  bool fell = false;          ///< a fall was seen: the limit is bracketed within the tolerance when complete
+  bool at_ceiling = false;    ///< survived the ceiling: no limit found (">= ceiling")
+  double ceiling_ns = 0;
+  bool complete = false;      ///< bisection finished (converged, not out of probes)
   int probes = 0;
   std::string broken_reason;  ///< a probe failed as a job
 };
@@ -243,12 +311,28 @@ struct FailedJob {
 
 struct CampaignTable {
   std::vector<ScenarioRow> rows;
+  std::vector<RateRow> by_rate;
+  std::vector<RateVerdict> verdict;
+  std::string timing;
   std::vector<PushRow> pushes;
   std::vector<FailedJob> failed;
   int jobs_total = 0, jobs_run = 0, jobs_reused = 0;
 };
 
 CampaignTable aggregate(const CampaignSpec& spec, const CampaignResults& results);
+
+/// The verdict from the scenario rows (`aggregate` calls it). A solver is a candidate at a rate iff
+/// every run of every scenario there was run, succeeded (no fall, scenario completed, final error in
+/// bound) and missed no deadline, and its worst cycle p99 is within the period.
+std::vector<RateVerdict> decideVerdict(const std::vector<ScenarioRow>& rows, const std::string& timing);
+/// The scenario rows summed per solver and rate (a scenario counts as survived when every run of it
+/// succeeded with no deadline miss).
+std::vector<RateRow> perRate(const std::vector<ScenarioRow>& rows);
+
+/// DIR/verdict.json: what `telewalk deploy --campaign DIR` reads.
+std::string verdictJson(const CampaignTable& t, const std::string& campaign_file);
+/// Reads DIR/verdict.json; throws std::runtime_error naming the file when it is missing or malformed.
+std::vector<RateVerdict> readVerdict(const fs::path& dir);
 
 /// The run's context for the report and the JSON: CPU, library versions, command, wall time.
 struct ReportContext {
@@ -261,6 +345,8 @@ struct ReportContext {
 };
 
 std::string markdownTable(const CampaignTable& t);
+/// The verdict section alone (Markdown).
+std::string markdownVerdict(const CampaignTable& t);
 void writeJson(const CampaignTable& t, const ReportContext& ctx, io::JsonWriter& w);
 /// DIR/report.md, results.csv, push_limits.csv, runs.csv, plot.py and its PNGs (success.png,
 /// push_limits.png, qp_time.png); returns false if the plots could not be drawn (the report says so).

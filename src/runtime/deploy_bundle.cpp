@@ -41,7 +41,9 @@ std::string majorMinor(const std::string& v) {
 std::optional<DeployInfo> readDeployInfo(const io::ConfigTable& root, std::vector<std::string>* warnings) {
   const auto t = root.optionalTable("deploy");
   if (!t) return std::nullopt;
-  t->rejectUnknownKeys({"format", "telewalk_version", "solver", "solver_library", "cpu", "written_utc", "checks"});
+  t->rejectUnknownKeys({"format", "telewalk_version", "solver", "solver_library", "cpu", "written_utc", "checks",
+                        "campaign_dir", "campaign_rate_hz", "campaign_timing", "campaign_scenarios_survived",
+                        "campaign_cycle_p99_us", "campaign_deadline_misses"});
   DeployInfo d;
   d.format = static_cast<int>(t->getInt("format", 0, {1, 1000}));
   if (d.format != kBundleFormat)
@@ -57,6 +59,21 @@ std::optional<DeployInfo> readDeployInfo(const io::ConfigTable& root, std::vecto
   d.cpu = t->getString("cpu", "");
   d.written_utc = t->getString("written_utc", "");
   d.checks = t->getStringArray("checks");
+  // The campaign's figures come as a set: all of them (deploy --campaign) or none.
+  if (t->has("campaign_dir")) {
+    DeployInfo::Campaign c;
+    c.dir = t->getString("campaign_dir");
+    c.rate_hz = t->getDouble("campaign_rate_hz", 0.0, io::Range{10, 10000});
+    c.timing = t->getChoice("campaign_timing", {"ideal", "measured", "profile"});
+    c.scenarios_survived = static_cast<int>(t->getInt("campaign_scenarios_survived", 0, io::Range{0, 1e6}));
+    c.cycle_p99_us = t->getDouble("campaign_cycle_p99_us", 0.0, io::Range::nonNegative());
+    c.deadline_misses = static_cast<long>(t->getInt("campaign_deadline_misses", 0, io::Range{0, 9e15}));
+    d.campaign = c;
+  } else {
+    for (const char* k : {"campaign_rate_hz", "campaign_timing", "campaign_scenarios_survived", "campaign_cycle_p99_us",
+                          "campaign_deadline_misses"})
+      if (t->has(k)) t->fail(k, "a campaign figure without campaign_dir (re-run `telewalk deploy --campaign DIR`)");
+  }
   if (warnings && !d.cpu.empty() && d.cpu != cpuModel())
     warnings->push_back(fmt::format("the deploy checks ran on \"{}\"; this machine is \"{}\": re-run `telewalk deploy` "
                                     "here before trusting the timing", d.cpu, cpuModel()));
@@ -97,6 +114,14 @@ fs::path writeDeployBundle(const fs::path& dir, const BundleContents& c) {
   toml::array checks;
   for (const auto& s : c.info.checks) checks.push_back(s);
   deploy.insert("checks", std::move(checks));
+  if (const auto& cp = c.info.campaign) {
+    deploy.insert("campaign_dir", cp->dir);
+    deploy.insert("campaign_rate_hz", cp->rate_hz);
+    deploy.insert("campaign_timing", cp->timing);
+    deploy.insert("campaign_scenarios_survived", cp->scenarios_survived);
+    deploy.insert("campaign_cycle_p99_us", cp->cycle_p99_us);
+    deploy.insert("campaign_deadline_misses", static_cast<std::int64_t>(cp->deadline_misses));
+  }
   tbl.insert_or_assign("deploy", std::move(deploy));
 
   const fs::path out = dir / "controller.toml";

@@ -12,6 +12,13 @@
 //   cpu = "..."                # the machine the checks ran on
 //   written_utc = "2026-12-16T10:00:00Z"
 //   checks = ["solve check: ...", "cycle check: ..."]
+//   # with `deploy --campaign DIR` only: the campaign's figures for this solver at the bundle's rate
+//   campaign_dir = "/abs/campaign"
+//   campaign_rate_hz = 100.0
+//   campaign_timing = "measured"
+//   campaign_scenarios_survived = 9
+//   campaign_cycle_p99_us = 151.6
+//   campaign_deadline_misses = 0
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -36,6 +43,15 @@ struct DeployInfo {
   int format = kBundleFormat;
   std::string telewalk_version, solver, solver_library, cpu, written_utc;
   std::vector<std::string> checks;
+  /// The campaign that listed the solver as a deploy candidate at this rate (`deploy --campaign`).
+  struct Campaign {
+    std::string dir, timing;
+    double rate_hz = 0;
+    int scenarios_survived = 0;
+    double cycle_p99_us = 0;
+    long deadline_misses = 0;
+  };
+  std::optional<Campaign> campaign;
 };
 
 /// The [deploy] table of a config, or nullopt when it has none (an ordinary config). Throws

@@ -76,6 +76,50 @@ teleop::ScriptedOperatorOptions scriptedOptions(const io::ConfigTable& root) {
   return o;
 }
 
+/// One operator sample and its retargeted hands as the link's command (sequence and timestamp are the caller's).
+void fillCommand(const teleop::OperatorSample& s, const teleop::RobotHandTargets& h, io::OperatorCommand& c) {
+  c.type = s.emergency_stop ? io::OperatorMessageType::EmergencyStop : io::OperatorMessageType::Command;
+  c.user_speed_mps = s.user_speed_mps;
+  c.user_yaw_rad = s.user_yaw_rad;
+  c.H_T_left_hand = h.H_T_left;
+  c.H_T_right_hand = h.H_T_right;
+  c.head = h.neck;
+}
+
+/// The scripted operator in the robot's process, on simulated time (RobotRunOptions::operator_clock
+/// "sim"): every sample due by the simulated instant goes through the VR application, is encoded as
+/// the wire message and handed to the receiver's own checks, stamped with the sample's simulated time.
+/// Its session id starts at simulated time 0, so the receiver's future-session check holds on that clock.
+class SimClockOperator {
+ public:
+  SimClockOperator(const teleop::ScriptedOperatorOptions& script, const teleop::VrOptions& vr)
+      : source_(script), vr_(vr), dt_s_(1.0 / source_.rateHz()) {
+    command_.session = io::makeSessionId(0.0, 1);
+    has_next_ = source_.next(next_);
+  }
+  /// Delivers the samples with t_s <= now_s (no allocation: fixed message buffer).
+  void deliver(double now_s, io::RobotCommandReceiver& receiver) {
+    while (has_next_ && next_.t_s <= now_s) {
+      fillCommand(next_, vr_.update(next_.vr, dt_s_), command_);
+      command_.sequence = ++sequence_;
+      command_.timestamp_s = next_.t_s;
+      io::encode(command_, buffer_);
+      (void)receiver.accept(buffer_.data(), buffer_.size(), now_s);
+      has_next_ = source_.next(next_);
+    }
+  }
+
+ private:
+  teleop::ScriptedOperator source_;
+  teleop::VrRetargeting vr_;
+  double dt_s_;
+  teleop::OperatorSample next_;
+  bool has_next_ = false;
+  io::OperatorCommand command_;
+  std::uint64_t sequence_ = 0;
+  io::MessageBuffer buffer_{};
+};
+
 double yawOf(const Eigen::Matrix3d& R) { return std::atan2(R(1, 0), R(0, 0)); }
 double wrapAngle(double a) { return std::remainder(a, 2.0 * M_PI); }
 
@@ -113,15 +157,9 @@ OperatorRunSummary runOperator(const OperatorRunOptions& options) {
     if (options.duration_s >= 0 && s.t_s > options.duration_s) break;
     std::this_thread::sleep_until(start + std::chrono::duration<double>(static_cast<double>(k) * dt));
     ++k;
-    const teleop::RobotHandTargets& h = vr.update(s.vr, dt);
-    c.type = s.emergency_stop ? io::OperatorMessageType::EmergencyStop : io::OperatorMessageType::Command;
+    fillCommand(s, vr.update(s.vr, dt), c);
     c.sequence = pub.nextSequence();
     c.timestamp_s = io::systemClockSeconds();
-    c.user_speed_mps = s.user_speed_mps;
-    c.user_yaw_rad = s.user_yaw_rad;
-    c.H_T_left_hand = h.H_T_left;
-    c.H_T_right_hand = h.H_T_right;
-    c.head = h.neck;
     pub.publish(c);
     ++summary.published;
     if (robot_state) robot_state->poll(io::systemClockSeconds());
@@ -169,6 +207,11 @@ RobotRunSummary runRobot(const RobotRunOptions& options) {
   if (auto t = root.optionalTable("vr")) vr_opt = teleop::VrOptions::fromConfig(*t);
   std::optional<io::CurveKeys> keys;
   if (!options.key_file.empty()) keys = io::CurveKeys::load(options.key_file);
+  if (options.operator_clock != "wall" && options.operator_clock != "sim")
+    throw std::invalid_argument("operator clock '" + options.operator_clock + "': expected \"wall\" or \"sim\"");
+  const bool sim_clock = options.operator_clock == "sim";
+  std::optional<SimClockOperator> sim_operator;
+  if (sim_clock) sim_operator.emplace(scriptedOptions(root), vr_opt);
 
   ControlSession session(cfg, options.connection);
   RobotRunSummary out;
@@ -243,7 +286,8 @@ RobotRunSummary runRobot(const RobotRunOptions& options) {
   for (int k = 0; k < max_cycles; ++k) {
     // Real time: the operator is a person on a treadmill, not a simulation.
     // In process the plant integrates at once, so the loop sleeps; a remote robot paces read().
-    if (!options.connection.remote())
+    // An operator on simulated time needs no pacing: both sides follow the plant's clock.
+    if (!options.connection.remote() && !sim_clock)
       std::this_thread::sleep_until(wall0 + std::chrono::duration<double>(static_cast<double>(k) * period));
     if (!session.read()) {
       if (loss.lost()) break;  // the robot is silent: hold, and give up after give_up_s
@@ -251,8 +295,10 @@ RobotRunSummary runRobot(const RobotRunOptions& options) {
     }
     loss.back();
     const double t = m.time_s;
-    const double now = io::systemClockSeconds();
-    receiver.poll(now);
+    // The link's clock: the system clock, or the simulated one with the in-process operator.
+    const double now = sim_clock ? t : io::systemClockSeconds();
+    if (sim_operator) sim_operator->deliver(now, receiver);
+    else receiver.poll(now);
     const auto& cmd = receiver.latest();
     const bool fresh = cmd && now - receiver.latestArrival() <= link_opt.timeout_s;
     const Eigen::Isometry3d X_WM = controller.midFeetFrame(t);
@@ -338,7 +384,7 @@ RobotRunSummary runRobot(const RobotRunOptions& options) {
     if (qp_recorder) qp_recorder->record(t);
     robot_if.writePositionReferences(q_ref);
     if (fresh && (cmd->sequence != last_used_sequence || cmd->session != last_used_session)) {
-      latencies.push_back(1e3 * (io::systemClockSeconds() - cmd->timestamp_s));
+      latencies.push_back(1e3 * ((sim_clock ? now : io::systemClockSeconds()) - cmd->timestamp_s));
       last_used_sequence = cmd->sequence;
       last_used_session = cmd->session;
     }

@@ -44,6 +44,13 @@ struct RobotRunOptions {
   int view_port = -1;               ///< >= 0: live 3D view on this port
   RobotConnection connection;       ///< empty address: the in-process Simbody plant
   bool realtime = false;            ///< real-time settings on the loop's thread (runtime/realtime.hpp)
+  /// Whose clock the operator lives on. "wall": another process (`telewalk operator`, a person) over
+  /// the link in real time; the loop is paced at the period. "sim": the scripted operator of the
+  /// config's [operator] table runs in this process on simulated time, its messages handed to the same
+  /// receiver checks (RobotCommandReceiver::accept) with the simulated clock as the link's clock, and
+  /// the loop runs as fast as it can: the whole script is covered however slow the machine (campaign
+  /// jobs, `demo --operator-clock sim`).
+  std::string operator_clock = "wall";
 };
 
 struct RobotRunSummary {

@@ -2,8 +2,9 @@
 # Issue 15: `telewalk campaign --slurm` through a real one-node Slurm cluster brought up here, in a
 # fresh temp folder on free ports (as ../shared FACTS section 8 measured it: munged, slurmctld,
 # slurmd, each in the foreground in the background, readiness polled with timeouts), a 4-job campaign
-# (2 scenarios x 2 seeds of a 0.2 m walk, no bisection) submitted as a job array, its 4 results
-# checked, and everything stopped in reverse order by the EXIT trap.
+# on the rate axis (issue 30: 2 scenarios x 1 seed x 2 control rates, 100 and 500 Hz, of a 0.2 m walk,
+# time-true "measured" timing, no bisection) submitted as a job array, its 4 results and the verdict per
+# rate checked, and everything stopped in reverse order by the EXIT trap.
 # Usage: campaign_slurm_test.sh BUILD/bin/telewalk SOURCE_DIR
 set -euo pipefail
 exe=$1
@@ -112,7 +113,9 @@ settle_s = 0.5'
 cat > "$tmp/campaign.toml" <<CAMPAIGN
 [campaign]
 solvers = ["active-set"]
-seeds = [1, 2]
+seeds = [1]
+rates_hz = [100, 500]
+timing = "measured"
 timeout_s = 300
 [scenarios.flat]
 config = "$walk"
@@ -132,7 +135,8 @@ t0=$SECONDS
 echo "campaign through Slurm: $((SECONDS - t0)) s"
 cat "$tmp/err.txt"
 
-# The four results came back through Slurm: one array of 4 tasks, each task's log, each job completed.
+# The four results came back through Slurm: one array of 4 tasks (2 per rate), each task's log, each job
+# completed at its own control period, and a verdict per rate (the table's and DIR/verdict.json).
 python3 - "$tmp" <<'PY' || fail "results"
 import glob, json, sys
 tmp = sys.argv[1]
@@ -141,15 +145,35 @@ assert out["engine"] == "slurm", out["engine"]
 assert out["jobs_total"] == 4 and out["jobs_run"] == 4, (out["jobs_total"], out["jobs_run"])
 assert not out["failed_jobs"], out["failed_jobs"]
 assert sum(r["runs"] for r in out["results"]) == 4
-assert all(r["succeeded"] == r["runs"] == 2 for r in out["results"]), out["results"]
+assert sorted((r["rate_hz"], r["scenario"]) for r in out["results"]) == \
+    [(100, "flat"), (100, "slope"), (500, "flat"), (500, "slope")], out["results"]
+assert all(r["runs"] == 1 and r["runs_timed"] == 1 for r in out["results"]), out["results"]
+assert sorted(v["rate_hz"] for v in out["verdict"]) == [100, 500], out["verdict"]
+for v in out["verdict"]:  # active-set is either a candidate or rejected with its reasons, at each rate
+    names = [c["solver"] for c in v["candidates"]] + [r["solver"] for r in v["rejected"]]
+    assert names == ["active-set"], v
+    assert all(r["reasons"] for r in v["rejected"]), v
+verdict = json.load(open(tmp + "/store/verdict.json"))
+assert [v["rate_hz"] for v in verdict["verdict"]] == [v["rate_hz"] for v in out["verdict"]], verdict
 jobs = [json.load(open(f)) for f in glob.glob(tmp + "/store/jobs/*.json")]
 assert len(jobs) == 4 and all(j["completed"] for j in jobs), [j.get("reason") for j in jobs]
+# Each job walked at its rate, time-true: the summary's cycle count and timing say so.
+for j in jobs:
+    rate = 500 if ".500hz" in j["id"] else 100
+    assert ".%dhz" % rate in j["id"], j["id"]
+    t = j["summary"]["timing"]
+    assert t["mode"] == "measured", t
+    # (a deadline miss skips a period boundary: fewer cycles than boundaries, never more)
+    boundaries = rate * j["summary"]["simulated_s"]
+    assert 0.8 * boundaries <= j["summary"]["cycles"] <= boundaries + 2, (j["id"], j["summary"]["cycles"], boundaries)
+rates = sorted({r["rate_hz"] for r in out["results"]})
+print("slurm campaign: 4 jobs through one array at", rates, "Hz, all completed; verdict:",
+      [(v["rate_hz"], [c["solver"] for c in v["candidates"]]) for v in out["verdict"]])
 logs = glob.glob(tmp + "/store/slurm/round-0-*.log")
 assert len(logs) == 4, logs
 assert all("completed" in open(f).read() for f in logs), [open(f).read() for f in logs]
 lines = open(tmp + "/store/slurm/round-0.jobs").read().splitlines()
 assert len(lines) == 4, lines
-print("slurm campaign: 4 jobs through one array, all completed")
 PY
 grep -q -- "--array=0-3%2" "$tmp/store/slurm/round-0.sh" || fail "array script: $(cat "$tmp/store/slurm/round-0.sh")"
 echo PASS

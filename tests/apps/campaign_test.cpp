@@ -65,7 +65,7 @@ TEST(CampaignCli, ATimedOutJobIsReportedAsFailed) {
                                   (d / "store").string());
   EXPECT_EQ(r.exit_code, 1) << r.err;  // a failed job fails the campaign, after the table
   EXPECT_TRUE(isJsonObject(r.out)) << r.out;
-  EXPECT_NE(r.out.find("\"failed_jobs\":[{\"id\":\"nominal.active-set-"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("\"failed_jobs\":[{\"id\":\"nominal.active-set.100hz-"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("timeout after 1 s"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("\"failed_jobs\":1"), std::string::npos) << r.out;
   fs::remove_all(d);

@@ -7,6 +7,7 @@
 #include <fstream>
 
 #include "cli_support.hpp"
+#include "runtime/campaign.hpp"
 #include "runtime/deploy_bundle.hpp"
 #include "control/solver_config.hpp"
 #include "io/config.hpp"
@@ -126,6 +127,64 @@ TEST(Deploy, AcceptsActiveSetAndRefusesStarvedSettings) {
     EXPECT_EQ(r.err.find("solve check failed"), std::string::npos) << r.err;
     EXPECT_FALSE(fs::exists(out));
     fs::remove(config);
+  }
+  {
+    SCOPED_TRACE("--campaign: refuses a solver the campaign did not list at the deploy's rate, else writes its figures");
+    namespace cp = telewalk::runtime::campaign;
+    const fs::path campaign = tmp / "campaign";
+    fs::create_directories(campaign);
+    cp::CampaignTable t;
+    t.timing = "measured";
+    cp::RateVerdict v100, v1000;
+    v100.rate_hz = 100;
+    v100.timing = "measured";
+    v100.candidates.push_back({"active-set", 9, 151.6, 0});
+    v100.rejected.push_back({"ipopt", {"fell on step_up (1 of 2 runs)", "841 deadline misses on nominal (1 of 1 runs with misses)"}});
+    v1000.rate_hz = 1000;
+    v1000.timing = "measured";
+    v1000.rejected.push_back({"active-set", {"3 deadline misses on nominal (1 of 1 runs with misses)"}});
+    t.verdict = {v100, v1000};
+    cp::writeFileAtomically(campaign / "verdict.json", cp::verdictJson(t, "campaign.toml"));
+    const std::string with_campaign = " --campaign " + campaign.string();
+    // Refused before any check (exit 2, nothing written): ipopt fell at 100 Hz.
+    r = runTelewalk(deployArgs("ipopt", tmp / "c_ipopt", TELEWALK_SOURCE_DIR "/config/deploy.toml", recorded) + with_campaign);
+    EXPECT_EQ(r.exit_code, 2) << r.err;
+    EXPECT_NE(r.err.find("not a deploy candidate of the campaign"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("fell on step_up (1 of 2 runs)"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("candidates there: active-set"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(tmp / "c_ipopt"));
+    // active-set at 1 kHz (the deploy config's period): it missed deadlines there.
+    const fs::path khz = writeConfig("telewalk_deploy_1khz.toml", "[timing]\nperiod_s = 0.001\ncycles = 300\n");
+    r = runTelewalk(deployArgs("active-set", tmp / "c_1khz", khz, recorded) + with_campaign);
+    EXPECT_EQ(r.exit_code, 2) << r.err;
+    EXPECT_NE(r.err.find("at 1000 Hz: 3 deadline misses on nominal"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("candidates there: none"), std::string::npos) << r.err;
+    // A rate the campaign did not run, and a folder without a verdict.
+    const fs::path odd = writeConfig("telewalk_deploy_250hz.toml", "[timing]\nperiod_s = 0.004\ncycles = 300\n");
+    r = runTelewalk(deployArgs("active-set", tmp / "c_250", odd, recorded) + with_campaign);
+    EXPECT_EQ(r.exit_code, 2) << r.err;
+    EXPECT_NE(r.err.find("did not run the deploy's rate, 250 Hz"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("it ran 100 Hz, 1000 Hz"), std::string::npos) << r.err;
+    r = runTelewalk(deployArgs("active-set", tmp / "c_none", TELEWALK_SOURCE_DIR "/config/deploy.toml", recorded) +
+                    " --campaign " + tmp.string());
+    EXPECT_EQ(r.exit_code, 2) << r.err;
+    EXPECT_NE(r.err.find("no campaign verdict here"), std::string::npos) << r.err;
+    // A candidate: the checks run, and the campaign's figures are in the bundle, which still loads.
+    const fs::path out = tmp / "c_ok";
+    r = runTelewalk(deployArgs("active-set", out, TELEWALK_SOURCE_DIR "/config/deploy.toml", recorded) + with_campaign);
+    EXPECT_EQ(r.exit_code, 0) << r.err << r.out;
+    ASSERT_TRUE(fs::exists(out / "controller.toml"));
+    const auto cfg = telewalk::io::ConfigFile::load(out / "controller.toml");
+    const auto info = telewalk::runtime::readDeployInfo(cfg.root());
+    ASSERT_TRUE(info && info->campaign);
+    EXPECT_EQ(info->campaign->dir, fs::absolute(campaign).lexically_normal().string());
+    EXPECT_DOUBLE_EQ(info->campaign->rate_hz, 100);
+    EXPECT_EQ(info->campaign->scenarios_survived, 9);
+    EXPECT_DOUBLE_EQ(info->campaign->cycle_p99_us, 151.6);
+    EXPECT_EQ(info->campaign->deadline_misses, 0);
+    EXPECT_EQ(info->campaign->timing, "measured");
+    fs::remove(khz);
+    fs::remove(odd);
   }
   {
     SCOPED_TRACE("bad input: unknown solver, unknown key");

@@ -103,5 +103,40 @@ TEST(Teleop, AnOperatorWithTheWrongKeyLearnsThatTheRobotNeverAnswered) {
   std::filesystem::remove_all(dir);
 }
 
+// Issue 30: with the operator on simulated time (`demo --operator-clock sim`, what campaign jobs use)
+// the robot receives every sample of the script, however slow the machine: the count is the script's,
+// not what a real-time operator managed to send while the plant lagged behind.
+TEST(Teleop, AnOperatorOnSimulatedTimeCoversTheWholeScript) {
+  const auto dir = std::filesystem::temp_directory_path() / ("telewalk_simclock_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  std::string text = testing::readAll(kConfig);
+  const auto robot = text.find("\"../models/icub/robot.toml\"");
+  ASSERT_NE(robot, std::string::npos);
+  text.replace(robot, 27, "\"" TELEWALK_SOURCE_DIR "/models/icub/robot.toml\"");
+  // A 4 s script at 60 Hz: samples at k / 60 s for k = 0..240.
+  const auto op = text.find("[operator]");
+  ASSERT_NE(op, std::string::npos);
+  text = text.substr(0, op) + "[operator]\nrate_hz = 60.0\nstand_s = 1.0\nwalk_speed_mps = 0.15\nwalk_s = 1.5\n"
+         "turn_deg = 20.0\nturn_s = 1.0\nsecond_walk_s = 0.0\nend_stand_s = 0.5\nseed = 1\n" +
+         text.substr(text.find("\n[", op + 1) + 1);
+  std::ofstream(dir / "teleop.toml") << text;
+  const testing::CliResult r =
+      testing::runTelewalk("demo --config " + (dir / "teleop.toml").string() + " --address tcp://127.0.0.1:56791" +
+                           " --operator-clock sim --log " + (dir / "demo.mat").string() + " --json");
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  ASSERT_TRUE(testing::isJsonObject(r.out)) << r.out;
+  EXPECT_EQ(number(r.out, "accepted"), 241) << r.out;
+  EXPECT_EQ(number(r.out, "dropped"), 0) << r.out;
+  EXPECT_EQ(number(r.out, "sessions"), 1) << r.out;
+  // The link went silent when the script ended: one timeout stop, then it stood and the run ended.
+  EXPECT_EQ(number(r.out, "link_timeouts"), 1) << r.out;
+  EXPECT_NE(r.out.find("\"scenario_completed\":true"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("\"fell\":false"), std::string::npos) << r.out;
+  const testing::CliResult bad = testing::runTelewalk("demo --config " + (dir / "teleop.toml").string() +
+                                                       " --operator-clock robot --json");
+  EXPECT_NE(bad.exit_code, 0);
+  std::filesystem::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace telewalk

@@ -1,7 +1,8 @@
-// Issue 15, the campaign's machinery without the robot: the campaign TOML's validation (file, line,
-// key), the job expansion, the bisection on a fake survival oracle, the results store, the JSON
-// reader, and the local scheduler driving a fake `telewalk` (a shell script that prints walk summaries
-// and falls above an impulse threshold): failed and timed-out jobs, resume without rerunning.
+// Issues 15 and 30, the campaign's machinery without the robot: the campaign TOML's validation (file,
+// line, key), the job expansion (with the rate axis), the bisection on a fake survival oracle
+// (doubling to a fall, the ceiling), the verdict, the results store, the JSON reader, and the local
+// scheduler driving a fake `telewalk` (a shell script that prints walk summaries, falls above an
+// impulse threshold and misses deadlines at 1 kHz): failed and timed-out jobs, resume without rerunning.
 #include <gtest/gtest.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -9,6 +10,7 @@
 #include <fstream>
 #include <set>
 #include <sstream>
+#include <toml++/toml.h>
 
 #include "io/config.hpp"
 #include "io/json_reader.hpp"
@@ -105,18 +107,36 @@ TEST(CampaignSpec, ShippedCampaignsLoadAndExpand) {
   const CampaignSpec spec = CampaignSpec::load(TELEWALK_SOURCE_DIR "/config/campaign.toml");
   EXPECT_EQ(spec.solvers.size(), 4u);
   ASSERT_EQ(spec.scenarios.size(), 9u);
+  EXPECT_EQ(spec.rates_hz, (std::vector<double>{100, 500, 1000}));
+  EXPECT_EQ(spec.timing, "measured");
   int seeded = 0;
   for (const auto& s : spec.scenarios) seeded += s.seeded;
   const std::size_t seeds = spec.seeds.size();
   const auto jobs = expandScenarioJobs(spec, spec.solvers);
-  EXPECT_EQ(jobs.size(), (seeded * seeds + (9 - seeded)) * 4);
+  EXPECT_EQ(jobs.size(), (seeded * seeds + (9 - seeded)) * 4 * 3);
   const auto two = expandScenarioJobs(spec, {"active-set", "ceres"});
   EXPECT_EQ(two.size(), jobs.size() / 2);
+  // Each rate's jobs carry its period and the campaign's timing.
+  std::map<std::string, int> per_rate;
+  for (const Job& j : jobs) {
+    ++per_rate[rateLabel(j.rate_hz)];
+    const toml::table t = toml::parse(j.config_text);
+    EXPECT_DOUBLE_EQ(t["walking"]["control_period_s"].value_or(0.0), 1.0 / j.rate_hz) << j.id;
+    EXPECT_EQ(t["sim"]["timing"].value_or(std::string()), "measured") << j.id;
+    EXPECT_LE(t["sim"]["max_step_s"].value_or(1.0), 1.0 / j.rate_hz + 1e-15) << j.id;
+    EXPECT_NE(j.id.find("." + rateLabel(j.rate_hz) + "hz"), std::string::npos) << j.id;
+  }
+  EXPECT_EQ(per_rate.size(), 3u);
+  EXPECT_EQ(per_rate["100"], per_rate["1000"]);
   std::set<std::string> ids;
   for (const Job& j : jobs) {
     EXPECT_TRUE(ids.insert(j.id).second) << j.id;
     if (j.kind == "teleop") {
       EXPECT_EQ(j.args.front(), "demo");
+      // The scripted operator on simulated time: the whole script whatever the machine's speed.
+      const auto clock = std::find(j.args.begin(), j.args.end(), "--operator-clock");
+      ASSERT_NE(clock, j.args.end());
+      EXPECT_EQ(*(clock + 1), "sim");
     } else {
       EXPECT_EQ(j.args.front(), "walk");
     }
@@ -139,7 +159,10 @@ TEST(CampaignSpec, ShippedCampaignsLoadAndExpand) {
   // Bisection: solver x direction x phase chains; a probe carries one phase-triggered push.
   const auto chains = makeChains(spec, spec.solvers);
   EXPECT_EQ(chains.size(), 4u * spec.bisection.directions.size() * spec.bisection.phases.size());
+  EXPECT_DOUBLE_EQ(spec.bisection.ceiling_ns, 200);
+  EXPECT_DOUBLE_EQ(spec.bisection.tolerance_ns, 0.5);
   const Job probe = makeProbeJob(spec, chains.front(), 8.0);
+  EXPECT_DOUBLE_EQ(toml::parse(probe.config_text)["walking"]["control_period_s"].value_or(0.0), 1.0 / spec.bisection.rate_hz);
   EXPECT_NE(probe.config_text.find("impulse_ns = 8.0"), std::string::npos) << probe.config_text;
   EXPECT_NE(probe.config_text.find("at_phase = '" + chains.front().phase + "'"), std::string::npos);
   EXPECT_NE(makeProbeJob(spec, chains.front(), 4.0).id, probe.id);
@@ -148,55 +171,207 @@ TEST(CampaignSpec, ShippedCampaignsLoadAndExpand) {
 
   const CampaignSpec ci = CampaignSpec::load(TELEWALK_SOURCE_DIR "/config/campaign_ci.toml");
   EXPECT_EQ(expandScenarioJobs(ci, ci.solvers).size(), 2u);
+  EXPECT_EQ(ci.rates_hz, (std::vector<double>{100}));
   EXPECT_FALSE(ci.bisection.enabled);
+}
+
+TEST(CampaignSpec, TheRateAxisMultipliesTheJobsAndIsValidated) {
+  const fs::path d = tempDir("rates");
+  const std::string scenarios = "[scenarios.a]\nconfig = \"" + kWalkShort + "\"\n[scenarios.b]\nconfig = \"" + kWalkShort +
+                                "\"\nseeded = false\n[scenarios.b.plant]\nprofile = \"ideal\"\n";
+  auto f = writeCampaign(d, "[campaign]\nsolvers = [\"active-set\", \"ipopt\"]\nseeds = [1, 2, 3]\nrates_hz = [100, 500]\n"
+                            "timing = \"ideal\"\n" + scenarios);
+  const CampaignSpec spec = CampaignSpec::load(f);
+  const auto jobs = expandScenarioJobs(spec, spec.solvers);
+  // (3 seeds of a + 1 run of b) x 2 solvers x 2 rates.
+  ASSERT_EQ(jobs.size(), 16u);
+  std::set<std::string> ids;
+  int at500 = 0;
+  for (const Job& j : jobs) {
+    EXPECT_TRUE(ids.insert(j.id).second) << j.id;
+    if (j.rate_hz == 500) {
+      ++at500;
+      EXPECT_NE(j.config_text.find("control_period_s = 0.002"), std::string::npos) << j.config_text;
+    }
+    EXPECT_NE(j.config_text.find("timing = 'ideal'"), std::string::npos);
+  }
+  EXPECT_EQ(at500, 8);
+  // The same scenario, solver and seed at two rates: two jobs, two results.
+  EXPECT_NE(jobs.front().id.substr(jobs.front().id.find('-')), jobs[8].id.substr(jobs[8].id.find('-')));
+  // Rates out of the period's range, repeated, an unknown timing, a profile without its times.
+  const std::string head = "[campaign]\nsolvers = [\"active-set\"]\nseeds = [1]\n";
+  f = writeCampaign(d, head + "rates_hz = [100, 5]\n" + scenarios);
+  io::ConfigError e = loadError(f);
+  EXPECT_EQ(e.key(), "campaign.rates_hz[1]");  // the offending element
+  EXPECT_EQ(e.line(), 4);
+  f = writeCampaign(d, head + "rates_hz = [100, 100.0]\n" + scenarios);
+  EXPECT_EQ(loadError(f).key(), "campaign.rates_hz");
+  f = writeCampaign(d, head + "timing = \"fast\"\n" + scenarios);
+  EXPECT_EQ(loadError(f).key(), "campaign.timing");
+  f = writeCampaign(d, head + "timing = \"profile\"\n" + scenarios);
+  EXPECT_EQ(loadError(f).key(), "campaign.timing");
+  f = writeCampaign(d, head + "constant_cycle_time_s = 0.001\n" + scenarios);
+  EXPECT_EQ(loadError(f).key(), "campaign.constant_cycle_time_s");
+  f = writeCampaign(d, head + scenarios + "[push_bisection]\nconfig = \"" + kWalkShort +
+                           "\"\ndirections = [\"left\"]\nphases = [\"single\"]\nfirst_probe_ns = 300.0\n");
+  EXPECT_EQ(loadError(f).key(), "push_bisection.first_probe_ns");
+  fs::remove_all(d);
 }
 
 // ---- bisection ----
 
-// Runs a chain against "survives below threshold" and returns it.
-PushBisection bisect(double threshold, double max = 16, double tol = 1, int max_probes = 6) {
-  PushBisection b(max, tol, max_probes);
-  while (auto imp = b.next()) b.record(*imp, *imp <= threshold);
+// Runs a chain against "survives up to threshold" and returns it with its probes.
+PushBisection bisect(double threshold, std::vector<double>* probes = nullptr, double first = 8, double ceiling = 200,
+                     double tol = 0.5, int max_probes = 16) {
+  PushBisection b(first, ceiling, tol, max_probes);
+  while (auto imp = b.next()) {
+    if (probes) probes->push_back(*imp);
+    b.record(*imp, *imp <= threshold);
+  }
   return b;
 }
 
-TEST(PushBisection, FindsTheThresholdWithinToleranceOnAFakeOracle) {
-  for (double threshold : {0.3, 2.0, 5.2, 7.77, 9.99, 12.5, 15.5}) {
-    const PushBisection b = bisect(threshold);
+TEST(PushBisection, DoublesUntilAFallThenBisectsToTheTolerance) {
+  for (double threshold : {0.3, 2.0, 5.2, 7.77, 9.99, 12.5, 15.5, 37.0, 90.0, 150.0, 199.0}) {
+    std::vector<double> probes;
+    const PushBisection b = bisect(threshold, &probes);
+    EXPECT_TRUE(b.fellOnce()) << threshold;
+    EXPECT_FALSE(b.survivedCeiling()) << threshold;
+    EXPECT_TRUE(b.converged()) << threshold;
     EXPECT_LE(b.limit(), threshold) << threshold;
     EXPECT_GT(b.firstFailure(), threshold) << threshold;
-    EXPECT_LE(b.firstFailure() - b.limit(), 1.0 + 1e-9) << threshold;
-    EXPECT_LE(b.probes(), 6);
-    EXPECT_FALSE(b.survivedMax());
+    EXPECT_LE(b.firstFailure() - b.limit(), 0.5 + 1e-9) << threshold;
+    // The bracket: 8, 16, 32, ... while surviving (never past the ceiling), the first fall ends it.
+    ASSERT_FALSE(probes.empty());
+    EXPECT_DOUBLE_EQ(probes.front(), 8.0);
+    std::size_t k = 1;
+    for (; k < probes.size() && probes[k - 1] <= threshold; ++k)
+      EXPECT_DOUBLE_EQ(probes[k], std::min(2 * probes[k - 1], 200.0)) << threshold << " probe " << k;
   }
-  const PushBisection strong = bisect(100);
-  EXPECT_TRUE(strong.survivedMax());
-  EXPECT_EQ(strong.probes(), 1);  // the largest impulse first: nothing to bisect
-  EXPECT_DOUBLE_EQ(strong.limit(), 16);
+  // A limit far above the old fixed maximum of 16 N s is found, not reported as ">= 16".
+  std::vector<double> probes;
+  const PushBisection strong = bisect(37.0, &probes);
+  EXPECT_EQ(std::vector<double>(probes.begin(), probes.begin() + 4), (std::vector<double>{8, 16, 32, 64}));
+  EXPECT_GE(strong.limit(), 36.5);
+  EXPECT_EQ(strong.probes(), 4 + 6);  // [32, 64] halved six times to 0.5 N s
   const PushBisection weak = bisect(-1);  // falls at any push: the limit stays 0
   EXPECT_DOUBLE_EQ(weak.limit(), 0);
-  EXPECT_LE(weak.firstFailure(), 1.0);
-  // The probe budget bounds the chain even when the tolerance would need more.
-  const PushBisection bounded = bisect(3.3, 16, 0.01, 4);
-  EXPECT_EQ(bounded.probes(), 4);
+  EXPECT_TRUE(weak.fellOnce());
+  EXPECT_LE(weak.firstFailure(), 0.5 + 1e-9);
+}
+
+TEST(PushBisection, SurvivingTheCeilingIsALowerBoundNotALimit) {
+  std::vector<double> probes;
+  const PushBisection b = bisect(1e6, &probes);
+  EXPECT_EQ(probes, (std::vector<double>{8, 16, 32, 64, 128, 200}));  // the last doubling clipped to the ceiling
+  EXPECT_TRUE(b.survivedCeiling());
+  EXPECT_FALSE(b.fellOnce());
+  EXPECT_TRUE(b.done());
+  EXPECT_DOUBLE_EQ(b.limit(), 200);
+  // Out of probes before the ceiling: neither a limit nor the ceiling (unfinished).
+  const PushBisection bounded = bisect(1e6, nullptr, 8, 200, 0.5, 3);
   EXPECT_TRUE(bounded.done());
-  EXPECT_LE(bounded.limit(), 3.3);
+  EXPECT_FALSE(bounded.converged());
+  EXPECT_FALSE(bounded.survivedCeiling());
+  EXPECT_DOUBLE_EQ(bounded.limit(), 32);
+  // The probe budget bounds the bisection too.
+  const PushBisection short_budget = bisect(3.3, nullptr, 8, 200, 0.01, 4);
+  EXPECT_EQ(short_budget.probes(), 4);
+  EXPECT_FALSE(short_budget.converged());
+  EXPECT_LE(short_budget.limit(), 3.3);
 }
 
 TEST(PushBisection, ReplayingRecordedOutcomesGivesTheSameProbes) {
-  PushBisection a(16, 1, 6), b(16, 1, 6);
+  PushBisection a(8, 200, 0.5, 16), b(8, 200, 0.5, 16);
   std::vector<double> seq;
   while (auto imp = a.next()) {
     seq.push_back(*imp);
-    a.record(*imp, *imp <= 6.4);
+    a.record(*imp, *imp <= 26.4);
   }
   for (double imp : seq) {
     ASSERT_TRUE(b.next().has_value());
     EXPECT_DOUBLE_EQ(*b.next(), imp);
-    b.record(imp, imp <= 6.4);
+    b.record(imp, imp <= 26.4);
   }
   EXPECT_TRUE(b.done());
   EXPECT_DOUBLE_EQ(a.limit(), b.limit());
+}
+
+// ---- the verdict ----
+
+ScenarioRow row(const std::string& solver, const std::string& scenario, double rate, int runs, int succeeded, int falls,
+                long misses = 0, int runs_with_misses = 0, double cycle_p99_us = 100) {
+  ScenarioRow r;
+  r.solver = solver;
+  r.scenario = scenario;
+  r.rate_hz = rate;
+  r.runs = runs;
+  r.succeeded = succeeded;
+  r.falls = falls;
+  r.deadline_misses = misses;
+  r.runs_with_misses = runs_with_misses;
+  r.runs_timed = runs;
+  r.cycle_p99_us = cycle_p99_us;
+  return r;
+}
+
+const RateVerdict* at(const std::vector<RateVerdict>& v, double rate) {
+  for (const RateVerdict& x : v)
+    if (x.rate_hz == rate) return &x;
+  return nullptr;
+}
+
+std::vector<std::string> candidates(const RateVerdict& v) {
+  std::vector<std::string> out;
+  for (const auto& c : v.candidates) out.push_back(c.solver);
+  return out;
+}
+
+std::string reasonsOf(const RateVerdict& v, const std::string& solver) {
+  for (const auto& [s, r] : v.rejected)
+    if (s == solver) {
+      std::string all;
+      for (const auto& x : r) all += x + "; ";
+      return all;
+    }
+  return "";
+}
+
+TEST(CampaignVerdict, OneFallOrOneDeadlineMissAtARateIsNotACandidateThere) {
+  std::vector<ScenarioRow> rows = {
+      row("active-set", "nominal", 100, 1, 1, 0), row("active-set", "slope", 100, 2, 2, 0),
+      row("ipopt", "nominal", 100, 1, 1, 0),      row("ipopt", "slope", 100, 2, 1, 1),        // one fall
+      row("ceres", "nominal", 100, 1, 1, 0),      row("ceres", "slope", 100, 2, 2, 0, 3, 1),  // 3 misses, no fall
+      row("active-set", "nominal", 1000, 1, 1, 0), row("active-set", "slope", 1000, 2, 2, 0, 1, 1, 900),
+  };
+  const auto v = decideVerdict(rows, "measured");
+  ASSERT_EQ(v.size(), 2u);
+  const RateVerdict* v100 = at(v, 100);
+  const RateVerdict* v1000 = at(v, 1000);
+  ASSERT_TRUE(v100 && v1000);
+  EXPECT_EQ(candidates(*v100), (std::vector<std::string>{"active-set"}));
+  EXPECT_NE(reasonsOf(*v100, "ipopt").find("fell on slope (1 of 2 runs)"), std::string::npos) << reasonsOf(*v100, "ipopt");
+  EXPECT_NE(reasonsOf(*v100, "ceres").find("3 deadline misses on slope (1 of 2 runs with misses)"), std::string::npos)
+      << reasonsOf(*v100, "ceres");
+  EXPECT_EQ(reasonsOf(*v100, "ceres").find("fell"), std::string::npos);
+  // The same solver at another rate: one miss is enough.
+  EXPECT_TRUE(candidates(*v1000).empty());
+  EXPECT_NE(reasonsOf(*v1000, "active-set").find("1 deadline misses on slope"), std::string::npos);
+  EXPECT_EQ(v100->candidates.front().scenarios, 2);
+  EXPECT_DOUBLE_EQ(v100->candidates.front().cycle_p99_us, 100);
+
+  // Ideal timing sees no misses: a cycle p99 over the period still disqualifies; a failed or missing run too.
+  rows = {row("ipopt", "nominal", 100, 1, 1, 0, 0, 0, 41000), row("active-set", "nominal", 100, 1, 1, 0)};
+  rows[0].runs_timed = rows[1].runs_timed = 0;
+  ScenarioRow unfinished = row("nlopt-slsqp", "nominal", 100, 2, 1, 0);
+  unfinished.missing = 1;
+  rows.push_back(unfinished);
+  const auto ideal = decideVerdict(rows, "ideal");
+  ASSERT_EQ(ideal.size(), 1u);
+  EXPECT_EQ(candidates(ideal[0]), (std::vector<std::string>{"active-set"}));
+  EXPECT_NE(reasonsOf(ideal[0], "ipopt").find("cycle p99 41000.0 us over the 10000 us period"), std::string::npos)
+      << reasonsOf(ideal[0], "ipopt");
+  EXPECT_NE(reasonsOf(ideal[0], "nlopt-slsqp").find("not run"), std::string::npos);
 }
 
 // ---- JSON reader and store ----
@@ -257,7 +432,8 @@ TEST(SlurmJobList, LinesRoundTrip) {
 // ---- the scheduler, with a fake telewalk ----
 
 // A stand-in for build/bin/telewalk: logs each call, fails on request, and prints a walk summary
-// that falls when the config's push is above 7.3 N s.
+// that falls when the config's push is above 7.3 N s, and whose timing has 4 deadline misses when the
+// config's control period is under 2 ms (ipopt: at every rate) and none otherwise.
 fs::path writeFakeTelewalk(const fs::path& dir) {
   const fs::path p = dir / "fake_telewalk.sh";
   std::ofstream(p) << R"SH(#!/bin/sh
@@ -274,8 +450,10 @@ if [ -n "$imp" ]; then
   pushes='[{"name": "campaign_probe", "time_s": 2.4}]'
   fell=$(awk -v i="$imp" 'BEGIN { print (i > 7.3) ? "true" : "false" }')
 fi
+period=$(sed -n 's/^ *control_period_s *= *//p' "$cfg" | head -1)
+misses=$(awk -v p="$period" -v s="$solver" 'BEGIN { print (p < 0.002 || s == "ipopt") ? 4 : 0 }')
 echo "warning: a line before the summary"
-printf '{"solver": "%s", "fell": %s, "scenario_completed": true, "final_position_error_m": 0.02, "qp_solves": 100, "qp_failures": 1, "qp_solve_time_us": {"p50": 40, "p99": 90, "max": 120}, "cycle_time_us": {"p50": 70, "p99": 150, "max": 200}, "simulated_s": 8, "pushes_applied": %s}\n' "$solver" "$fell" "$pushes"
+printf '{"solver": "%s", "fell": %s, "scenario_completed": true, "final_position_error_m": 0.02, "qp_solves": 100, "qp_failures": 1, "qp_solve_time_us": {"p50": 40, "p99": 90, "max": 120}, "cycle_time_us": {"p50": 70, "p99": 150, "max": 200}, "simulated_s": 8, "timing": {"mode": "measured", "deadline_policy": "hold", "cpu_scale": 1.0, "cycles": 800, "deadline_misses": %s, "dropped_references": 0, "computation_ms": {"p50": 0.07, "p99": 0.15, "max": 0.2}, "measurement_to_reference_ms": {"p50": 0.07, "p99": 0.15, "max": 0.2}}, "pushes_applied": %s}\n' "$solver" "$fell" "$misses" "$pushes"
 [ "$fell" = true ] && exit 1
 exit 0
 )SH";
@@ -301,7 +479,7 @@ TEST(CampaignRunner, RunsBisectsRecordsFailuresAndResumesWithoutRerunning) {
          "[scenarios.crash.plant.pushes.crash_me]\ntime_s = 1.0\nimpulse_ns = 0.0\n"
          "[scenarios.hang]\nconfig = \"" + kWalkShort + "\"\nseeded = false\n[scenarios.hang.plant.pushes.hang_me]\ntime_s = 1.0\nimpulse_ns = 0.0\n"
          "[push_bisection]\nconfig = \"" + kWalkShort + "\"\ndirections = [\"forward\", \"left\"]\nphases = [\"single\"]\n"
-         "max_impulse_ns = 16.0\ntolerance_ns = 1.0\nmax_probes = 6\n");
+         "first_probe_ns = 16.0\nceiling_ns = 64.0\ntolerance_ns = 1.0\nmax_probes = 12\n");
   const CampaignSpec spec = CampaignSpec::load(f);
   const ResultStore store(d / "store");
   RunOptions o;
@@ -350,6 +528,8 @@ TEST(CampaignRunner, RunsBisectsRecordsFailuresAndResumesWithoutRerunning) {
   ASSERT_EQ(t.pushes.size(), 2u);
   for (const PushRow& p : t.pushes) {
     EXPECT_TRUE(p.complete);
+    EXPECT_TRUE(p.fell);
+    EXPECT_FALSE(p.at_ceiling);
     EXPECT_LE(p.limit_ns, 7.3);
     EXPECT_GT(p.first_fall_ns, 7.3);
     EXPECT_LE(p.first_fall_ns - p.limit_ns, 1.0);
@@ -370,6 +550,63 @@ TEST(CampaignRunner, RunsBisectsRecordsFailuresAndResumesWithoutRerunning) {
   EXPECT_NE(md.find("| active-set | flat | 2/2 |"), std::string::npos) << md;
   EXPECT_NE(md.find("Failed jobs (2)"), std::string::npos);
   for (const char* f : {"results.csv", "push_limits.csv", "runs.csv"}) EXPECT_GT(fs::file_size(report / f), 50u) << f;
+  fs::remove_all(d);
+}
+
+TEST(CampaignRunner, RatesGiveOneVerdictEachAndTheVerdictFileRoundTrips) {
+  const fs::path d = tempDir("rates_runner");
+  const fs::path fake = writeFakeTelewalk(d);
+  const auto f = writeCampaign(
+      d, "[campaign]\nsolvers = [\"active-set\", \"ipopt\"]\nseeds = [1]\ntimeout_s = 10\nrates_hz = [100, 1000]\n"
+         "[scenarios.flat]\nconfig = \"" + kWalkShort + "\"\n"
+         "[push_bisection]\nconfig = \"" + kWalkShort + "\"\ndirections = [\"forward\"]\nphases = [\"double\"]\n"
+         "first_probe_ns = 1.0\nceiling_ns = 5.0\ntolerance_ns = 0.5\nrate_hz = 1000\n");
+  const CampaignSpec spec = CampaignSpec::load(f);
+  const ResultStore store(d / "store");
+  RunOptions o;
+  o.jobs = 2;
+  o.executable = fake;
+  const CampaignResults res = runLocal(spec, {"active-set", "ipopt"}, store, o);
+  EXPECT_EQ(res.scenario_jobs.size(), 4u);
+  const CampaignTable t = aggregate(spec, res);
+  ASSERT_EQ(t.rows.size(), 4u);
+  for (const ScenarioRow& r : t.rows) {
+    EXPECT_EQ(r.runs_timed, 1) << r.solver << " " << r.rate_hz;
+    EXPECT_EQ(r.deadline_misses, r.rate_hz == 1000 || r.solver == "ipopt" ? 4 : 0) << r.solver << " " << r.rate_hz;
+  }
+  // active-set: a candidate at 100 Hz, not at 1 kHz (the fake misses deadlines there); ipopt at neither.
+  ASSERT_EQ(t.verdict.size(), 2u);
+  const RateVerdict* v100 = at(t.verdict, 100);
+  const RateVerdict* v1000 = at(t.verdict, 1000);
+  ASSERT_TRUE(v100 && v1000);
+  EXPECT_EQ(candidates(*v100), (std::vector<std::string>{"active-set"}));
+  EXPECT_TRUE(candidates(*v1000).empty());
+  EXPECT_NE(reasonsOf(*v1000, "active-set").find("4 deadline misses on flat"), std::string::npos);
+  // The bisection at its one rate: every probe survives (the fake falls above 7.3), so the chain
+  // doubles 1, 2, 4 and stops at the ceiling 5: reported as not found.
+  ASSERT_EQ(t.pushes.size(), 2u);
+  for (const PushRow& p : t.pushes) {
+    EXPECT_DOUBLE_EQ(p.rate_hz, 1000);
+    EXPECT_TRUE(p.at_ceiling);
+    EXPECT_FALSE(p.fell);
+    EXPECT_EQ(p.probes, 4);
+  }
+  const std::string md = markdownTable(t);
+  EXPECT_NE(md.find(">= 5.0 (ceiling, not found)"), std::string::npos) << md;
+  EXPECT_NE(md.find("**100 Hz** (period 10000 us): deploy candidates active-set (cycle p99 150.0 / 10000 (2 %))"),
+            std::string::npos) << md;
+  EXPECT_NE(md.find("**1000 Hz** (period 1000 us): no deploy candidate"), std::string::npos) << md;
+  EXPECT_NE(md.find("| 1000 | active-set | 0/1 | 1/1 | 0 | 4 (1 run) | 150.0 / 1000 (15 %) |"), std::string::npos) << md;
+  // What deploy --campaign reads.
+  writeFileAtomically(store.dir() / "verdict.json", verdictJson(t, f.string()));
+  const auto back = readVerdict(store.dir());
+  ASSERT_EQ(back.size(), 2u);
+  EXPECT_EQ(candidates(*at(back, 100)), (std::vector<std::string>{"active-set"}));
+  EXPECT_EQ(at(back, 100)->timing, "measured");
+  EXPECT_EQ(reasonsOf(*at(back, 1000), "ipopt"), reasonsOf(*v1000, "ipopt"));
+  EXPECT_THROW(readVerdict(d), std::runtime_error);  // no verdict.json there
+  // Resume keeps the rate in the id: nothing runs again.
+  EXPECT_EQ(runLocal(spec, {"active-set", "ipopt"}, store, o).jobs_run, 0);
   fs::remove_all(d);
 }
 
