@@ -934,6 +934,10 @@ std::vector<RateVerdict> decideVerdict(const std::vector<ScenarioRow>& rows, con
                                       row.scenario, row.runs_with_misses, row.runs_timed));
       if (row.failed_jobs > 0) reasons.push_back(fmt::format("{} failed job(s) on {}", row.failed_jobs, row.scenario));
       if (row.missing > 0) reasons.push_back(fmt::format("{} run(s) of {} not run yet", row.missing, row.scenario));
+      // A time-true campaign whose runs did not report their timing cannot vouch for their deadlines.
+      if (timing != "ideal" && row.runs_timed < measured)
+        reasons.push_back(fmt::format("{} of {} runs of {} reported no time-true timing (deadline misses unknown)",
+                                      measured - row.runs_timed, measured, row.scenario));
     }
     // The cycle against the period: with time-true timing an overrun is a miss already; in ideal
     // mode this is the only sign of a solver too slow for the rate.

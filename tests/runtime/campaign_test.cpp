@@ -372,6 +372,11 @@ TEST(CampaignVerdict, OneFallOrOneDeadlineMissAtARateIsNotACandidateThere) {
   EXPECT_NE(reasonsOf(ideal[0], "ipopt").find("cycle p99 41000.0 us over the 10000 us period"), std::string::npos)
       << reasonsOf(ideal[0], "ipopt");
   EXPECT_NE(reasonsOf(ideal[0], "nlopt-slsqp").find("not run"), std::string::npos);
+  // The same untimed runs in a time-true campaign: their deadlines are unknown, so no candidate.
+  const auto unknown = decideVerdict(rows, "measured");
+  EXPECT_TRUE(candidates(unknown[0]).empty());
+  EXPECT_NE(reasonsOf(unknown[0], "active-set").find("1 of 1 runs of nominal reported no time-true timing"),
+            std::string::npos) << reasonsOf(unknown[0], "active-set");
 }
 
 // ---- JSON reader and store ----
