@@ -174,8 +174,17 @@ std::string withRate(const CampaignSpec& spec, const std::string& text, double r
   // The plant's integration step may not exceed the period (it integrates to each period boundary).
   const double max_step_s = sim["max_step_s"].value_or(period_s);
   sim.insert_or_assign("max_step_s", std::min(max_step_s, period_s));
-  // The campaign's timing replaces the base config's: every job of a campaign runs the same mode.
+  // The campaign's timing replaces the base config's: every job of a campaign runs the same mode. The
+  // base's timing keys that mean nothing in that mode go (sim::CycleTimingOptions refuses them: a
+  // cpu_scale with "ideal", a profile outside "profile"); the ones that do stay (a scenario may emulate
+  // a slower onboard CPU), unless the campaign sets its own.
   sim.insert_or_assign("timing", spec.timing);
+  if (spec.timing != "profile")
+    for (const char* k : {"timing_profile", "constant_cycle_time_s", "timing_seed"}) sim.erase(k);
+  if (spec.timing == "ideal")
+    for (const char* k : {"cpu_scale", "deadline_policy"}) sim.erase(k);
+  if (!spec.timing_profile.empty() || spec.constant_cycle_time_s > 0)
+    for (const char* k : {"timing_profile", "constant_cycle_time_s"}) sim.erase(k);
   if (!spec.deadline_policy.empty()) sim.insert_or_assign("deadline_policy", spec.deadline_policy);
   if (spec.cpu_scale > 0) sim.insert_or_assign("cpu_scale", spec.cpu_scale);
   if (!spec.timing_profile.empty()) sim.insert_or_assign("timing_profile", spec.timing_profile.string());

@@ -213,7 +213,8 @@ RobotRunSummary runRobot(const RobotRunOptions& options) {
   std::optional<SimClockOperator> sim_operator;
   if (sim_clock) sim_operator.emplace(scriptedOptions(root), vr_opt);
 
-  ControlSession session(cfg, options.connection);
+  cfg.overrideTiming(options.timing_override);
+  ControlSession session(cfg, options.connection, static_cast<int>(std::ceil(options.duration_s / period)));
   RobotRunSummary out;
   WalkSummary& summary = out.walk;
   summary = session.startSummary();
@@ -420,6 +421,7 @@ RobotRunSummary runRobot(const RobotRunOptions& options) {
   summary.real_time_factor = session.realTimeFactor();
   rec.finish(summary);
   reportRobotLink(session, summary);
+  reportTiming(session, summary);
   if (!options.log.empty()) rec.writeLog(options.log, summary, options.config);
   if (qp_recorder) {
     summary.qp_recorded = qp_recorder->recorded();

@@ -51,6 +51,7 @@ struct RobotRunOptions {
   /// the loop runs as fast as it can: the whole script is covered however slow the machine (campaign
   /// jobs, `demo --operator-clock sim`).
   std::string operator_clock = "wall";
+  std::string timing_override;      ///< empty: the config's [sim] timing; else "ideal", "measured", "profile"
 };
 
 struct RobotRunSummary {
