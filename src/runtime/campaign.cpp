@@ -259,6 +259,9 @@ CampaignSpec CampaignSpec::load(const fs::path& file, const fs::path& robot_over
     spec.constant_cycle_time_s = c.getDouble("constant_cycle_time_s", 0.0, Range{0, 10, true, false});
   if (spec.timing == "profile" && spec.timing_profile.empty() && spec.constant_cycle_time_s <= 0)
     c.fail("timing", "timing = \"profile\" needs timing_profile = \"FILE\" or constant_cycle_time_s");
+  if (spec.timing == "ideal" && (spec.cpu_scale > 0 || !spec.deadline_policy.empty()))
+    c.fail(spec.cpu_scale > 0 ? "cpu_scale" : "deadline_policy",
+           "no computation time is simulated with timing = \"ideal\" (no deadline can be missed)");
   if (spec.timing != "profile" && (!spec.timing_profile.empty() || spec.constant_cycle_time_s > 0))
     c.fail(spec.timing_profile.empty() ? "constant_cycle_time_s" : "timing_profile",
            fmt::format("only with timing = \"profile\" (timing is \"{}\")", spec.timing));
