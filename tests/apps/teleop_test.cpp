@@ -116,9 +116,10 @@ TEST(Teleop, AnOperatorOnSimulatedTimeCoversTheWholeScript) {
   // A 4 s script at 60 Hz: samples at k / 60 s for k = 0..240.
   const auto op = text.find("[operator]");
   ASSERT_NE(op, std::string::npos);
+  const auto after = text.find("\n[", op + 1);  // the table after [operator], if any
   text = text.substr(0, op) + "[operator]\nrate_hz = 60.0\nstand_s = 1.0\nwalk_speed_mps = 0.15\nwalk_s = 1.5\n"
          "turn_deg = 20.0\nturn_s = 1.0\nsecond_walk_s = 0.0\nend_stand_s = 0.5\nseed = 1\n" +
-         text.substr(text.find("\n[", op + 1) + 1);
+         (after == std::string::npos ? std::string() : text.substr(after + 1));
   std::ofstream(dir / "teleop.toml") << text;
   const testing::CliResult r =
       testing::runTelewalk("demo --config " + (dir / "teleop.toml").string() + " --address tcp://127.0.0.1:56791" +
