@@ -55,6 +55,11 @@ TEST(CampaignCli, BadCampaignFileIsExit2WithLineAndKey) {
   EXPECT_NE(r.err.find("scenarios.slope.plant.imu.rate_hz"), std::string::npos) << r.err;
   const CliResult s = runTelewalk("campaign --config " + (d / "c.toml").string() + " --solvers active-set,osqp");
   EXPECT_EQ(s.exit_code, 2);
+  std::ofstream(d / "ok.toml") << tinyCampaign();
+  const CliResult rates = runTelewalk("campaign --config " + (d / "ok.toml").string() + " --rates 100,5 --dir " +
+                                      (d / "store").string());
+  EXPECT_EQ(rates.exit_code, 2) << rates.err;
+  EXPECT_NE(rates.err.find("--rates: expected distinct rates in [10, 10000] Hz, got '5'"), std::string::npos) << rates.err;
   fs::remove_all(d);
 }
 
@@ -117,6 +122,12 @@ TEST(CampaignCli, InterruptedCampaignResumesWithoutRerunningAndReports) {
   EXPECT_NE(r.out.find("\"jobs_run\":" + std::to_string(3 - kept)), std::string::npos) << r.out;
   for (const auto& [path, text] : before) EXPECT_EQ(readAll(path), text) << "rerun: " << path;
   EXPECT_EQ(countResults(store / "jobs"), 3);
+  // The verdict for deploy --campaign: one rate (the default 100 Hz), active-set's fate stated either way.
+  const std::string verdict = readAll(store / "verdict.json");
+  EXPECT_TRUE(isJsonObject(verdict)) << verdict;
+  EXPECT_NE(verdict.find("\"verdict\":[{\"rate_hz\":100,"), std::string::npos) << verdict;
+  EXPECT_NE(verdict.find("\"solver\":\"active-set\""), std::string::npos) << verdict;
+  EXPECT_NE(r.out.find("\"verdict\":[{\"rate_hz\":100,"), std::string::npos) << r.out;
   // The walks succeed on both scenarios (the short walk survives a 3 deg slope: runtime_disturbance_test).
   EXPECT_NE(r.out.find("\"scenario\":\"nominal\",\"kind\":\"walk\",\"runs\":1,\"succeeded\":1"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("\"scenario\":\"slope\",\"kind\":\"walk\",\"runs\":2,\"succeeded\":2"), std::string::npos) << r.out;
