@@ -168,7 +168,7 @@ for j in jobs:
     assert 0.8 * boundaries <= j["summary"]["cycles"] <= boundaries + 2, (j["id"], j["summary"]["cycles"], boundaries)
 rates = sorted({r["rate_hz"] for r in out["results"]})
 print("slurm campaign: 4 jobs through one array at", rates, "Hz, all completed; verdict:",
-      [(v["rate_hz"], [c["solver"] for c in v["candidates"]]) for v in out["verdict"]])
+      [(v["rate_hz"], [c["solver"] for c in v["candidates"]], v["rejected"]) for v in out["verdict"]])
 logs = glob.glob(tmp + "/store/slurm/round-0-*.log")
 assert len(logs) == 4, logs
 assert all("completed" in open(f).read() for f in logs), [open(f).read() for f in logs]
