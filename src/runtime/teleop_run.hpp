@@ -47,7 +47,8 @@ struct RobotRunOptions {
   /// Whose clock the operator lives on. "wall": another process (`telewalk operator`, a person) over
   /// the link in real time; the loop is paced at the period. "sim": the scripted operator of the
   /// config's [operator] table runs in this process on simulated time, its messages handed to the same
-  /// receiver checks (RobotCommandReceiver::accept) with the simulated clock as the link's clock, and
+  /// receiver checks (RobotCommandReceiver::accept) with the simulated clock as the link's clock (the
+  /// socket stays bound but is not read: no outside operator is heard), and
   /// the loop runs as fast as it can: the whole script is covered however slow the machine (campaign
   /// jobs, `demo --operator-clock sim`).
   std::string operator_clock = "wall";
