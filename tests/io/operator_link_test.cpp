@@ -228,6 +228,32 @@ TEST(OperatorLinkLoopback, CurveKeysKeepOutAPublisherWithoutTheServerKey) {
   EXPECT_GE(lb.robot.stats().accepted, 1);
 }
 
+// Issue 30: messages handed over in process (an operator on simulated time) get the socket path's
+// checks, on the clock the caller gives: a session that starts at simulated time 0 is accepted at 5 s,
+// a repeated sequence is out of order, a truncated message has the wrong size, a stale one is stale.
+TEST(OperatorLink, InProcessMessagesGetTheSameChecksOnTheCallersClock) {
+  RobotCommandReceiver robot("tcp://127.0.0.1:*", LinkLimits{});
+  OperatorCommand c = validCommand(makeSessionId(0.0, 1), 1);
+  c.timestamp_s = 4.99;
+  MessageBuffer b;
+  encode(c, b);
+  EXPECT_TRUE(robot.accept(b.data(), b.size(), 5.0));
+  EXPECT_DOUBLE_EQ(robot.latestArrival(), 5.0);
+  EXPECT_FALSE(robot.accept(b.data(), b.size(), 5.01));
+  EXPECT_FALSE(robot.accept(b.data(), b.size() - 1, 5.01));
+  c.sequence = 2;
+  c.timestamp_s = 1.0;  // 4 s old at 5 s
+  encode(c, b);
+  EXPECT_FALSE(robot.accept(b.data(), b.size(), 5.0));
+  const LinkStats& s = robot.stats();
+  EXPECT_EQ(s.received, 4);
+  EXPECT_EQ(s.accepted, 1);
+  EXPECT_EQ(s.dropped[static_cast<std::size_t>(DropReason::OutOfOrder)], 1);
+  EXPECT_EQ(s.dropped[static_cast<std::size_t>(DropReason::Size)], 1);
+  EXPECT_EQ(s.dropped[static_cast<std::size_t>(DropReason::Stale)], 1);
+  EXPECT_EQ(robot.latest()->sequence, 1u);
+}
+
 TEST(CurveKeys, SaveAndLoad) {
   const CurveKeys k = CurveKeys::generate();
   const auto path = std::filesystem::temp_directory_path() / "telewalk_curve_test.key";
