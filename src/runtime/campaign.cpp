@@ -164,7 +164,15 @@ const std::vector<std::string> kDirections = {"forward", "backward", "left", "ri
 
 std::string rateLabel(double rate_hz) { return fmt::format("{:g}", rate_hz); }
 
-std::string withRate(const CampaignSpec& spec, const std::string& text, double rate_hz) {
+fs::path timingProfileFor(const CampaignSpec& spec, const std::string& solver, double rate_hz) {
+  std::string p = spec.timing_profile.string();
+  for (const auto& [key, value] : {std::pair<std::string, std::string>{"{solver}", solver}, {"{rate}", rateLabel(rate_hz)}})
+    for (std::size_t at = p.find(key); at != std::string::npos; at = p.find(key, at + value.size()))
+      p.replace(at, key.size(), value);
+  return p;
+}
+
+std::string withRate(const CampaignSpec& spec, const std::string& text, double rate_hz, const std::string& solver) {
   toml::table t = parseText(text);
   const double period_s = 1.0 / rate_hz;
   if (!t["walking"].is_table()) t.insert_or_assign("walking", toml::table{});
@@ -187,7 +195,8 @@ std::string withRate(const CampaignSpec& spec, const std::string& text, double r
     for (const char* k : {"timing_profile", "constant_cycle_time_s"}) sim.erase(k);
   if (!spec.deadline_policy.empty()) sim.insert_or_assign("deadline_policy", spec.deadline_policy);
   if (spec.cpu_scale > 0) sim.insert_or_assign("cpu_scale", spec.cpu_scale);
-  if (!spec.timing_profile.empty()) sim.insert_or_assign("timing_profile", spec.timing_profile.string());
+  if (!spec.timing_profile.empty())
+    sim.insert_or_assign("timing_profile", timingProfileFor(spec, solver, rate_hz).string());
   if (spec.constant_cycle_time_s > 0) sim.insert_or_assign("constant_cycle_time_s", spec.constant_cycle_time_s);
   return serialize(t);
 }
@@ -199,7 +208,7 @@ namespace {
 void validateAtRate(const CampaignSpec& spec, const io::ConfigTable& campaign, const std::string& kind,
                     const std::string& text, const fs::path& base, double rate_hz, const std::string& what) {
   try {
-    validateMerged(kind, withRate(spec, text, rate_hz), base);
+    for (const std::string& solver : spec.solvers) validateMerged(kind, withRate(spec, text, rate_hz, solver), base);
   } catch (const io::ConfigError& e) {
     const char* key = campaign.has("rates_hz") ? "rates_hz" : campaign.has("rate_hz") ? "rate_hz" : "";
     campaign.fail(key,
@@ -254,7 +263,27 @@ CampaignSpec CampaignSpec::load(const fs::path& file, const fs::path& robot_over
   spec.timing = c.getChoice("timing", spec.timing, {"ideal", "measured", "profile"});
   if (c.has("deadline_policy")) spec.deadline_policy = c.getChoice("deadline_policy", {"hold", "skip-next"});
   if (c.has("cpu_scale")) spec.cpu_scale = c.getDouble("cpu_scale", 1.0, Range{0.01, 100});
-  if (c.has("timing_profile")) spec.timing_profile = fs::absolute(c.getFilePath("timing_profile")).lexically_normal();
+  if (c.has("timing_profile")) {
+    // A file, or a pattern with {solver} and {rate} (e.g. "profiles/cycle-{solver}-{rate}hz.toml", as
+    // `bench budget --write-profile profiles/cycle.toml` names them): each job replays its own solver's
+    // profile at its rate. Every file the campaign will use must exist now.
+    const std::string pattern = c.getString("timing_profile");
+    if (pattern.find('{') == std::string::npos) {
+      spec.timing_profile = fs::absolute(c.getFilePath("timing_profile")).lexically_normal();
+    } else {
+      spec.timing_profile = fs::absolute(c.getPath("timing_profile")).lexically_normal();
+      for (const std::string& solver : spec.solvers)
+        for (double rate : spec.rates_hz) {
+          const fs::path p = timingProfileFor(spec, solver, rate);
+          if (p.string().find('{') != std::string::npos)
+            c.fail("timing_profile", "only {solver} and {rate} may be substituted");
+          if (!fs::is_regular_file(p))
+            c.fail("timing_profile", fmt::format("no profile for {} at {} Hz: '{}' (write it with `telewalk bench "
+                                                 "budget --solvers {} --rates {} --write-profile FILE`)",
+                                                 solver, rateLabel(rate), p.string(), solver, rateLabel(rate)));
+        }
+    }
+  }
   if (c.has("constant_cycle_time_s"))
     spec.constant_cycle_time_s = c.getDouble("constant_cycle_time_s", 0.0, Range{0, 10, true, false});
   if (spec.timing == "profile" && spec.timing_profile.empty() && spec.constant_cycle_time_s <= 0)
@@ -359,7 +388,7 @@ std::vector<Job> expandScenarioJobs(const CampaignSpec& spec, const std::vector<
           j.rate_hz = rate;
           const std::string r = rateLabel(rate);
           j.id = s.seeded ? fmt::format("{}.{}.{}hz.s{}", s.name, solver, r, seed) : fmt::format("{}.{}.{}hz", s.name, solver, r);
-          j.config_text = withRate(spec, s.seeded ? withSeed(s.config_text, seed) : s.config_text, rate);
+          j.config_text = withRate(spec, s.seeded ? withSeed(s.config_text, seed) : s.config_text, rate, solver);
           j.args = commandArgs(s.kind, solver);
           j.timeout_s = spec.timeout_s;
           jobs.push_back(finishJob(std::move(j)));
@@ -391,7 +420,7 @@ Job makeProbeJob(const CampaignSpec& spec, const PushChain& chain, double impuls
   j.rate_hz = chain.rate_hz;
   j.id = fmt::format("push.{}.{}hz.{}.{}.{:.3f}", chain.solver, rateLabel(chain.rate_hz), chain.direction, chain.phase,
                      impulse_ns);
-  j.config_text = withRate(spec, serialize(t), chain.rate_hz);
+  j.config_text = withRate(spec, serialize(t), chain.rate_hz, chain.solver);
   j.args = commandArgs("walk", chain.solver);
   j.timeout_s = spec.timeout_s;
   return finishJob(std::move(j));

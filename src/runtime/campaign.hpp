@@ -73,7 +73,7 @@ struct CampaignSpec {
   std::string timing = "measured";
   std::string deadline_policy;         ///< "" : the base config's (default "hold")
   double cpu_scale = 0;                ///< 0: the base config's (default 1)
-  fs::path timing_profile;             ///< profile mode: the profile file
+  fs::path timing_profile;             ///< profile mode: the profile file, or a pattern with {solver} and {rate}
   double constant_cycle_time_s = 0;    ///< profile mode without a file
   std::vector<Scenario> scenarios;
   BisectionSpec bisection;
@@ -89,7 +89,9 @@ double directionDeg(const std::string& direction);
 
 /// The job config of `text` at `rate_hz` with the campaign's timing: [walking] control_period_s,
 /// [sim] max_step_s (at most the period) and the [sim] timing keys.
-std::string withRate(const CampaignSpec& spec, const std::string& text, double rate_hz);
+std::string withRate(const CampaignSpec& spec, const std::string& text, double rate_hz, const std::string& solver);
+/// The campaign's timing_profile for `solver` at `rate_hz` ({solver} and {rate} substituted).
+fs::path timingProfileFor(const CampaignSpec& spec, const std::string& solver, double rate_hz);
 /// "100", "500", "1000" (rates in ids and tables).
 std::string rateLabel(double rate_hz);
 

@@ -215,6 +215,22 @@ TEST(CampaignSpec, TheRateAxisMultipliesTheJobsAndIsValidated) {
   f = writeCampaign(d, head + scenarios + "[push_bisection]\nconfig = \"" + kWalkShort +
                            "\"\ndirections = [\"left\"]\nphases = [\"single\"]\nfirst_probe_ns = 300.0\n");
   EXPECT_EQ(loadError(f).key(), "push_bisection.first_probe_ns");
+  // A profile per solver and rate (as bench budget --write-profile names them): each job gets its own.
+  const std::string profile_text = "[cycle_time_profile]\nperiod_s = 0.01\ncycle_times_s = [0.001]\n";
+  for (const char* name : {"cycle-active-set-100hz.toml", "cycle-active-set-500hz.toml", "cycle-ipopt-100hz.toml"})
+    std::ofstream(d / name) << profile_text;
+  const std::string per_solver = "[campaign]\nsolvers = [\"active-set\", \"ipopt\"]\nseeds = [1]\nrates_hz = [100, 500]\n"
+                                 "timing = \"profile\"\ntiming_profile = \"cycle-{solver}-{rate}hz.toml\"\n";
+  f = writeCampaign(d, per_solver + scenarios);
+  e = loadError(f);  // ipopt at 500 Hz has none
+  EXPECT_EQ(e.key(), "campaign.timing_profile");
+  EXPECT_NE(std::string(e.what()).find("ipopt at 500 Hz"), std::string::npos) << e.what();
+  std::ofstream(d / "cycle-ipopt-500hz.toml") << profile_text;
+  const CampaignSpec profiled = CampaignSpec::load(f);
+  for (const Job& j : expandScenarioJobs(profiled, profiled.solvers)) {
+    const std::string expected = "cycle-" + j.solver + "-" + rateLabel(j.rate_hz) + "hz.toml";
+    EXPECT_NE(j.config_text.find(expected), std::string::npos) << j.id << "\n" << j.config_text;
+  }
   fs::remove_all(d);
 }
 
