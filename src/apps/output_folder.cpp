@@ -33,4 +33,33 @@ std::string checkOutputFolder(const std::filesystem::path& dir) {
   return {};
 }
 
+std::string checkOutputFile(const std::filesystem::path& path) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (path.empty()) return "the output file is an empty path";
+  const fs::file_status st = fs::status(path, ec);
+  if (fs::exists(st)) {
+    if (fs::is_directory(st)) return fmt::format("{}: is a folder, expected a file", path.string());
+    if (!fs::is_regular_file(st)) return fmt::format("{}: not a regular file (a device or a pipe?)", path.string());
+    if (::access(path.c_str(), W_OK) != 0) return fmt::format("{}: cannot write it (permissions?)", path.string());
+  }
+  const fs::path parent = fs::absolute(path, ec).lexically_normal().parent_path();
+  // The writers open the file itself and create no folder for it.
+  if (!fs::exists(parent, ec)) return fmt::format("{}: cannot be written: the folder {} does not exist", path.string(), parent.string());
+  if (const std::string why = checkOutputFolder(parent); !why.empty())
+    return fmt::format("{}: cannot be written: {}", path.string(), why);
+  return {};
+}
+
+std::string checkRunOutputs(const std::filesystem::path& log, const std::filesystem::path& record_qp,
+                            const std::filesystem::path& timing_profile) {
+  if (!log.empty())
+    if (const std::string why = checkOutputFile(log); !why.empty()) return "--log: " + why;
+  if (!record_qp.empty())
+    if (const std::string why = checkOutputFolder(record_qp); !why.empty()) return "--record-qp: " + why;
+  if (!timing_profile.empty())
+    if (const std::string why = checkOutputFile(timing_profile); !why.empty()) return "--write-timing-profile: " + why;
+  return {};
+}
+
 }  // namespace telewalk::apps

@@ -11,4 +11,16 @@ namespace telewalk::apps {
 /// Otherwise why not, naming the folder.
 std::string checkOutputFolder(const std::filesystem::path& dir);
 
+/// Empty when the file `path` can be written: it is a regular file that may be written, or it does
+/// not exist yet in an existing folder that checkOutputFolder passes. A folder, a device (/dev/full) or a
+/// pipe is refused: output files are logs and keys that must be complete on disk. Otherwise why not,
+/// naming the file.
+std::string checkOutputFile(const std::filesystem::path& path);
+
+/// A run's optional outputs (empty paths are not asked for), checked before the run starts so that a
+/// walk never ends with "cannot write" after minutes: the first problem, prefixed with its option
+/// ("--log: ..."), or empty.
+std::string checkRunOutputs(const std::filesystem::path& log, const std::filesystem::path& record_qp,
+                            const std::filesystem::path& timing_profile = {});
+
 }  // namespace telewalk::apps

@@ -51,8 +51,14 @@ void addPlantCommands(CLI::App& app, int& exit_code) {
           fmt::print("  latency              measurement -> references p50 {:.3f} ms, p99 {:.3f} ms, max {:.3f} ms\n",
                      s.latency_ms.p50, s.latency_ms.p99, s.latency_ms.max);
         }
-        fmt::print("  link                 received {}, accepted {}, refused {}\n", s.link.received, s.link.accepted,
-                   s.link.refusedTotal());
+        std::string reasons;  // every refused message under its reason
+        for (std::size_t i = 1; i < s.link.refused.size(); ++i)
+          if (s.link.refused[i] > 0)
+            reasons += fmt::format("{}{} {}", reasons.empty() ? " (" : ", ", s.link.refused[i],
+                                   io::toString(static_cast<io::ProtocolError>(i)));
+        if (!reasons.empty()) reasons += ")";
+        fmt::print("  link                 received {}, accepted {} ({} clamped into the joint limits), refused {}{}\n",
+                   s.link.received, s.link.accepted, s.link.clamped, s.link.refusedTotal(), reasons);
       }
       exit_code = !s.controller_seen ? 3 : s.fell ? 1 : 0;
     } catch (const io::ConfigError& e) {

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "apps/commands.hpp"
+#include "apps/output_folder.hpp"
 #include "runtime/assets.hpp"
 #include "io/config.hpp"
 #include "io/json_writer.hpp"
@@ -76,6 +77,10 @@ int runPlot(const PlotOptions& o) {
     fmt::print(stderr, "telewalk plot: {}\n", err);
     return 2;
   }
+  if (const std::string err = checkOutputFolder(o.out); !err.empty()) {  // before the robot and the script
+    fmt::print(stderr, "telewalk plot: --out: {}\n", err);
+    return 2;
+  }
   const auto script = findSourceTreeFile("src/apps/plot/plot_log.py");
   if (!script) {
     fmt::print(stderr, "telewalk plot: cannot find src/apps/plot/plot_log.py next to the executable or in the source tree\n");
@@ -119,7 +124,15 @@ int runPlot(const PlotOptions& o) {
   w.endObject();
   w.endObject();
   const fs::path limits = fs::temp_directory_path() / fmt::format("telewalk_plot_limits_{}.json", getpid());
-  std::ofstream(limits) << w.str();
+  {
+    std::ofstream out(limits);
+    out << w.str();
+    out.close();
+    if (out.fail()) {
+      fmt::print(stderr, "telewalk plot: cannot write {} (the joint limits for the script)\n", limits.string());
+      return 1;
+    }
+  }
   const auto started = fs::file_time_type::clock::now();
   const int rc = runProcess({kPython, script->string(), o.log, o.out, "--limits", limits.string()}, o.json);
   fs::remove(limits, ec);

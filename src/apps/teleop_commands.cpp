@@ -8,6 +8,7 @@
 #include <filesystem>
 
 #include "apps/commands.hpp"
+#include "apps/output_folder.hpp"
 #include "apps/run_printing.hpp"
 #include "runtime/teleop_run.hpp"
 #include "io/robot_link.hpp"
@@ -72,6 +73,9 @@ void addTeleopCommands(CLI::App& app, int& exit_code) {
   opc->add_flag("--json", json, "Print the summary as one JSON object");
   opc->callback([&exit_code] {
     exit_code = guarded("operator", [] {
+      if (!op.server_key.empty())
+        if (const std::string why = io::CurveKeys::keyProblem(op.server_key); !why.empty())
+          throw std::invalid_argument("--server-key: " + why);
       op.config = config;
       const OperatorRunSummary s = runOperator(op);
       if (json) {
@@ -115,6 +119,7 @@ void addTeleopCommands(CLI::App& app, int& exit_code) {
       std::error_code ec;
       if (std::filesystem::exists(key_out, ec) && !key_force)
         throw std::invalid_argument(key_out + ": exists (a key pair is not overwritten without --force)");
+      if (const std::string why = checkOutputFile(key_out); !why.empty()) throw std::invalid_argument("--out: " + why);
       const io::CurveKeys keys = io::CurveKeys::generate();
       keys.save(key_out);
       std::filesystem::permissions(key_out, std::filesystem::perms::owner_read | std::filesystem::perms::owner_write,
@@ -129,6 +134,8 @@ void addTeleopCommands(CLI::App& app, int& exit_code) {
       } else {
         fmt::print("wrote {} (mode 0600)\npublic key (give it to the operator: --server-key): {}\n", key_out, keys.public_key);
       }
+      if (std::fflush(stdout) != 0 || std::ferror(stdout))
+        throw std::runtime_error("cannot write the public key to standard output (it is in " + key_out + ")");
       return 0;
     });
   });
@@ -157,6 +164,14 @@ void addTeleopCommands(CLI::App& app, int& exit_code) {
       if (!sim && !rb.connection.remote())
         throw std::runtime_error("--no-sim needs --connect ADDRESS (a robot that speaks the robot protocol)");
       rb.config = config;
+      if (const std::string why = checkRunOutputs(rb.log, rb.record_qp); !why.empty()) throw std::invalid_argument(why);
+      if (!rb.key_file.empty()) {  // a bad key file is bad input (exit 2), found before the robot starts
+        try {
+          (void)io::CurveKeys::load(rb.key_file);
+        } catch (const std::runtime_error& e) {
+          throw std::invalid_argument(std::string("--key-file: ") + e.what());
+        }
+      }
       return printRobot(runRobot(rb), json);
     });
   });
@@ -181,6 +196,7 @@ void addTeleopCommands(CLI::App& app, int& exit_code) {
     exit_code = guarded("demo", [] {
       rb.config = config;
       rb.log = demo_log;
+      if (const std::string why = checkRunOutputs(rb.log, rb.record_qp); !why.empty()) throw std::invalid_argument(why);
       // The operator is its own process, as on the operator's machine: this executable, re-run.
       const std::string self = std::filesystem::read_symlink("/proc/self/exe").string();
       std::fflush(stdout);

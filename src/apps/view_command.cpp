@@ -76,11 +76,25 @@ Log readLog(const fs::path& path) {
   }
   Mat_Close(mat);
   if (log.samples <= 0) throw BadLog(fmt::format("{}: no variable 't' (not a `telewalk walk --log` file?)", path.string()));
-  for (const char* name : {"true_base", "joints_measured"}) {
-    const auto it = log.signals.find(name);
-    if (it == log.signals.end() || it->second.second.size() != static_cast<std::size_t>(log.samples) * it->second.first) {
-      throw BadLog(fmt::format("{}: missing or short variable '{}'", path.string(), name));
-    }
+  for (const char* name : {"true_base", "joints_measured"})
+    if (log.signals.find(name) == log.signals.end())
+      throw BadLog(fmt::format("{}: missing variable '{}'", path.string(), name));
+  // Every signal has one row per sample of 't' (the frames index them by row), and time is finite and
+  // increasing (the replay's clock walks it: NaN or a step back stalled or scrambled the playback).
+  for (const auto& [name, signal] : log.signals)
+    if (signal.second.size() != static_cast<std::size_t>(log.samples) * static_cast<std::size_t>(signal.first))
+      throw BadLog(fmt::format("{}: variable '{}' has {} rows, 't' has {}", path.string(), name,
+                               signal.first > 0 ? signal.second.size() / static_cast<std::size_t>(signal.first) : 0,
+                               log.samples));
+  if (log.signals.at("t").first != 1)
+    throw BadLog(fmt::format("{}: variable 't' has {} columns, expected 1", path.string(), log.signals.at("t").first));
+  const std::vector<double>& t = log.signals.at("t").second;
+  for (std::size_t k = 0; k < t.size(); ++k) {
+    if (!std::isfinite(t[k]))
+      throw BadLog(fmt::format("{}: t[{}] = {}: expected finite times", path.string(), k + 1, t[k]));
+    if (k > 0 && !(t[k] > t[k - 1]))
+      throw BadLog(fmt::format("{}: t[{}] = {} after t[{}] = {}: expected increasing times", path.string(), k + 1, t[k],
+                               k, t[k - 1]));
   }
   return log;
 }
@@ -196,6 +210,11 @@ struct ViewOptions {
 };
 
 int runView(const ViewOptions& o) {
+  if (!std::isfinite(o.duration) || o.duration < 0) {  // -1 used to serve forever
+    fmt::print(stderr, "telewalk view: --duration {}: expected a finite number of seconds >= 0 (0: until Ctrl-C)\n",
+               o.duration);
+    return 2;
+  }
   const auto web_root = findSourceTreeFile("src/apps/view/index.html");
   if (!web_root) {
     fmt::print(stderr, "telewalk view: cannot find src/apps/view/index.html next to the executable or in the source tree\n");

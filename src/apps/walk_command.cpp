@@ -2,6 +2,7 @@
 #include <fmt/format.h>
 
 #include "apps/commands.hpp"
+#include "apps/output_folder.hpp"
 #include "apps/run_printing.hpp"
 #include "runtime/walk_run.hpp"
 #include "io/config.hpp"
@@ -46,6 +47,11 @@ void addWalkCommands(CLI::App& app, int& exit_code) {
     options.record_qp = record_qp;
     options.view_port = view_port;
     options.write_timing_profile = timing_profile_out;
+    if (const std::string why = checkRunOutputs(options.log, options.record_qp, timing_profile_out); !why.empty()) {
+      fmt::print(stderr, "telewalk walk: {}\n", why);  // before the run: its outputs could not be written after it
+      exit_code = 2;
+      return;
+    }
     try {
       const WalkSummary s = runWalk(options);
       if (json) {

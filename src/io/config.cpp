@@ -36,8 +36,10 @@ ConfigError::ConfigError(std::string file, int line, int column, std::string key
     : std::runtime_error([&] {
         std::string where = file;
         if (line > 0) where += fmt::format(":{}:{}", line, column);
-        if (key.empty()) return fmt::format("{}: {}", where, message);
-        return fmt::format("{}: key '{}': {}", where, key, message);
+        // No file (a command-line option): no empty "file: " in front (": key '...'" read as a bug).
+        const std::string prefix = where.empty() ? "" : where + ": ";
+        if (key.empty()) return fmt::format("{}{}", prefix, message);
+        return fmt::format("{}key '{}': {}", prefix, key, message);
       }()),
       file_(std::move(file)),
       key_(std::move(key)),
@@ -155,8 +157,12 @@ double ConfigTable::checkedDouble(const toml::node& node, std::string_view key, 
   } else {
     failAt(&node, key, fmt::format("expected a number, got {}", typeName(node)));
   }
-  if (!std::isfinite(v) && !(std::isinf(v) && range.contains(v)))
-    failAt(&node, key, fmt::format("expected a finite number, got {}", formatNumber(v)));
+  // Every number of a configuration is finite, whatever its range: an open-ended range ((0, inf)) says
+  // "no upper bound", not "infinity is a gain" (`com_kp = inf` crashed the QP on its first cycle). No
+  // key read through ConfigTable gives infinity a meaning; the one that does, a solver's time_limit_s
+  // ("inf = none"), is read by the solver's own settings reader.
+  if (!std::isfinite(v))
+    failAt(&node, key, fmt::format("expected a finite number {}, got {}", range.describe(), formatNumber(v)));
   if (!range.contains(v))
     failAt(&node, key, fmt::format("expected a value {}, got {}", range.describe(), formatNumber(v)));
   return v;

@@ -2,7 +2,8 @@
 // TOML configuration with validation at load. Every value a user tunes is read through ConfigTable,
 // which checks its type and range and, when either is wrong, throws ConfigError naming the file,
 // the line and column of the key, the dotted key and what was expected. Unknown keys are errors too
-// (a misspelt gain must not silently fall back to a default).
+// (a misspelt gain must not silently fall back to a default). Numbers must be finite whatever the
+// range (inf and nan are refused at their key): an open-ended range has no upper bound, nothing more.
 //
 // Units are SI (metres, seconds, radians) unless the key name says otherwise (`_deg`, `_ms`).
 #include <cstdint>

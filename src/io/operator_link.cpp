@@ -147,13 +147,28 @@ CurveKeys CurveKeys::load(const std::string& path) {
   std::getline(in, k.secret_key);
   if (k.public_key.size() != 40 || k.secret_key.size() != 40)
     throw std::runtime_error(fmt::format("{}: expected two lines of 40 Z85 characters (public, secret)", path));
+  for (const std::string* key : {&k.public_key, &k.secret_key})
+    if (const std::string why = keyProblem(*key); !why.empty())
+      throw std::runtime_error(fmt::format("{}: line {}: {}", path, key == &k.public_key ? 1 : 2, why));
   return k;
+}
+
+std::string CurveKeys::keyProblem(const std::string& z85) {
+  if (z85.size() != 40)
+    return fmt::format("expected a CURVE key of 40 Z85 characters, got {} characters", z85.size());
+  std::uint8_t raw[32];
+  if (zmq_z85_decode(raw, z85.c_str()) == nullptr)
+    return "not a Z85-encoded CURVE key (characters outside the Z85 alphabet)";
+  return {};
 }
 
 void CurveKeys::save(const std::string& path) const {
   std::ofstream out(path);
+  if (!out) throw std::runtime_error(fmt::format("{}: cannot open the CURVE key file for writing", path));
   out << public_key << "\n" << secret_key << "\n";
-  if (!out) throw std::runtime_error(fmt::format("{}: cannot write CURVE key file", path));
+  out.flush();  // the buffered lines reach the file here: a full disk fails now, not silently later
+  out.close();
+  if (out.fail()) throw std::runtime_error(fmt::format("{}: cannot write the CURVE key file (disk full?)", path));
 }
 
 // --- sockets ----------------------------------------------------------------------------------------

@@ -83,7 +83,12 @@ struct CurveKeys {
   /// A file with two lines: the public key then the secret key (as written by writeCurveKeyPair).
   static CurveKeys load(const std::string& path);
   static CurveKeys generate();
+  /// Writes both lines and flushes them; throws std::runtime_error naming the file when any write fails
+  /// (a full disk, /dev/full): a key pair is on disk complete or not at all reported written.
   void save(const std::string& path) const;
+  /// Empty when `z85` is a CURVE key (40 Z85 characters that decode), else why not, for a message
+  /// naming the option or file it came from (libzmq says only "Invalid argument").
+  static std::string keyProblem(const std::string& z85);
 };
 
 /// Operator side: a PUB socket that connects to the robot.

@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
+#include <stdexcept>
 #include <zmq.hpp>
 
 namespace telewalk::io {
@@ -33,7 +35,9 @@ struct RobotServerLink::Impl {
 
 RobotServerLink::RobotServerLink(const std::string& address, int n_joints)
     : impl_(std::make_unique<Impl>()), n_(n_joints), q_ref_(Eigen::VectorXd::Zero(n_joints)),
-      scratch_(Eigen::VectorXd::Zero(n_joints)) {
+      scratch_(Eigen::VectorXd::Zero(n_joints)),
+      lower_(Eigen::VectorXd::Constant(n_joints, -std::numeric_limits<double>::infinity())),
+      upper_(Eigen::VectorXd::Constant(n_joints, std::numeric_limits<double>::infinity())) {
   const std::string ref_address = referenceAddress(address);
   configurePublisher(impl_->pub);
   configureSubscriber(impl_->sub);
@@ -44,6 +48,13 @@ RobotServerLink::RobotServerLink(const std::string& address, int n_joints)
 }
 
 RobotServerLink::~RobotServerLink() = default;
+
+void RobotServerLink::setJointLimits(const Eigen::VectorXd& lower, const Eigen::VectorXd& upper) {
+  if (lower.size() != n_ || upper.size() != n_ || (lower.array() > upper.array()).any())
+    throw std::invalid_argument(fmt::format("robot link: expected {} ordered joint limits", n_));
+  lower_ = lower;
+  upper_ = upper;
+}
 
 void RobotServerLink::publish(const RobotMeasurement& m, MeasurementHeader& h) {
   h.sequence = ++sequence_;
@@ -63,7 +74,22 @@ bool RobotServerLink::receiveOne(int timeout_ms) {
     ++stats_.refused[static_cast<std::size_t>(e)];  // a controller of another version counts as "version"
     return false;
   }
-  if (scratch_h_.measurement_sequence < last_.measurement_sequence) return false;  // older than the last taken
+  // References answer a measurement this robot published: one beyond the last published is forged or
+  // from another robot's run, and taking it would make every genuine reference look older (dropped).
+  ProtocolError refused = ProtocolError::None;
+  if (scratch_h_.measurement_sequence > sequence_) refused = ProtocolError::Future;
+  else if (scratch_h_.measurement_sequence < last_.measurement_sequence) refused = ProtocolError::Stale;
+  else if ((scratch_.array() < lower_.array() - kReferenceLimitSlack_rad).any() ||
+           (scratch_.array() > upper_.array() + kReferenceLimitSlack_rad).any())
+    refused = ProtocolError::JointLimits;  // 1e6 rad is no reference: hold the last good ones
+  if (refused != ProtocolError::None) {
+    ++stats_.refused[static_cast<std::size_t>(refused)];
+    return false;
+  }
+  if ((scratch_.array() < lower_.array()).any() || (scratch_.array() > upper_.array()).any()) {
+    ++stats_.clamped;
+    scratch_ = scratch_.cwiseMax(lower_).cwiseMin(upper_);  // in place: no allocation
+  }
   ++stats_.accepted;
   q_ref_ = scratch_;
   last_ = scratch_h_;
@@ -135,7 +161,10 @@ bool RemoteRobot::read(RobotMeasurement& m) {
     }
     if (scratch_header_.sequence <= last_sequence_) {
       // A restarted robot counts from 1 again: after a loss, take it as a new robot.
-      if (!lost_) continue;
+      if (!lost_) {
+        ++stats_.refused[static_cast<std::size_t>(ProtocolError::Stale)];
+        continue;
+      }
     } else if (last_sequence_ > 0 && !lost_) {
       missed_ += static_cast<long>(scratch_header_.sequence - last_sequence_ - 1);
     }

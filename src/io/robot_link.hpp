@@ -44,6 +44,14 @@ class RobotServerLink {
   RobotServerLink(const std::string& address, int n_joints);
   ~RobotServerLink();
 
+  /// The joint limits [rad or m] references are checked against (none set: +-inf). A reference within
+  /// kReferenceLimitSlack_rad of its range is clamped into it (stats().clamped); one farther out
+  /// refuses the whole message (ProtocolError::JointLimits): the servos keep the last references.
+  void setJointLimits(const Eigen::VectorXd& lower, const Eigen::VectorXd& upper);
+  /// Slack over the limits before a reference is refused rather than clamped: a controller's
+  /// integrated references may overshoot a limit by rounding, 0.05 rad (3 deg) is no longer rounding.
+  static constexpr double kReferenceLimitSlack_rad = 0.05;
+
   /// Publishes one measurement; `h.sequence` and `h.timestamp_ns` are set here (cycle counter, now).
   void publish(const RobotMeasurement& m, MeasurementHeader& h);
   /// Waits at most `timeout_s` for references answering `sequence` (or newer); drains older ones. True
@@ -61,7 +69,7 @@ class RobotServerLink {
   std::unique_ptr<Impl> impl_;
   int n_;
   std::vector<std::uint8_t> out_, in_;
-  Eigen::VectorXd q_ref_, scratch_;
+  Eigen::VectorXd q_ref_, scratch_, lower_, upper_;
   ReferenceHeader last_{}, scratch_h_{};
   std::uint64_t sequence_ = 0;
   std::int64_t last_arrival_ns_ = 0;

@@ -73,6 +73,9 @@ const char* toString(ProtocolError e) {
     case ProtocolError::JointCount: return "joint-count";
     case ProtocolError::Checksum: return "checksum";
     case ProtocolError::NonFinite: return "non-finite";
+    case ProtocolError::Stale: return "stale";
+    case ProtocolError::Future: return "future";
+    case ProtocolError::JointLimits: return "joint-limits";
     case ProtocolError::Count: break;
   }
   return "?";

@@ -74,8 +74,11 @@ inline constexpr std::uint32_t kFlagHold = 1u << 0;
 constexpr std::size_t kMeasurementSize(int n) { return kProtocolHeaderSize + 16 * static_cast<std::size_t>(n) + 96 + 56 + 88 + 4; }
 constexpr std::size_t kReferenceSize(int n) { return kProtocolHeaderSize + 8 * static_cast<std::size_t>(n) + 4; }
 
-/// Why a message was refused.
-enum class ProtocolError { None, Size, Magic, Version, Type, JointCount, Checksum, NonFinite, Count };
+/// Why a message was refused. The decoders give None..NonFinite; the links add what a well-formed
+/// message can still be refused for: Stale (older than the last one taken), Future (references to a
+/// measurement the robot has not published yet) and JointLimits (a reference outside its joint's
+/// limits by more than kReferenceLimitSlack_rad).
+enum class ProtocolError { None, Size, Magic, Version, Type, JointCount, Checksum, NonFinite, Stale, Future, JointLimits, Count };
 const char* toString(ProtocolError e);
 
 /// A measurement message's header fields besides the RobotMeasurement itself. The encoder sets the
@@ -117,7 +120,8 @@ std::string referenceAddress(const std::string& measurement_address);
 
 /// Per-reason counts of refused messages, and totals.
 struct ProtocolStats {
-  long received = 0, accepted = 0;
+  long received = 0, accepted = 0;  ///< every received message is accepted or refused under one reason
+  long clamped = 0;                 ///< accepted references clamped into the joint limits (within the slack)
   std::array<long, static_cast<std::size_t>(ProtocolError::Count)> refused{};
   long refusedTotal() const {
     long n = 0;

@@ -171,7 +171,7 @@ ViewServer::ViewServer(ViewServerOptions options) : options_(std::move(options))
   // holds one, and a browser keeps up to six keep-alive connections per page. The default pool (8 on
   // this machine) starved a second page's module loads for tens of seconds; 32 threads (idle ones
   // sleep) and a short keep-alive leave room for a few pages.
-  s.new_task_queue = [] { return new httplib::ThreadPool(32); };
+  s.new_task_queue = [] { return new httplib::ThreadPool(kPoolThreads); };
   s.set_keep_alive_timeout(1);
   // cpp-httplib (Debian's, built with brotli) compresses text/*, application/javascript and
   // application/json for any client that accepts br: three.js's 1.4 MB module took over 10 s to
@@ -285,12 +285,27 @@ ViewServer::ViewServer(ViewServerOptions options) : options_(std::move(options))
     long limit = -1;
     if (req.has_param("frames")) limit = std::strtol(req.get_param_value("frames").c_str(), nullptr, 10);
     res.set_header("Cache-Control", "no-store");
+    if (event_streams_.fetch_add(1) >= kMaxEventStreams) {
+      event_streams_.fetch_sub(1);
+      res.status = 503;
+      res.set_header("Retry-After", "5");
+      res.set_header("Connection", "close");  // and give the thread back now, not after the keep-alive
+      res.set_content(fmt::format("{{\"error\":\"{} event streams are open, the most this view serves\"}}", kMaxEventStreams),
+                      "application/json");
+      return;
+    }
+    // The stream's slot is given back when cpp-httplib drops the provider (stream ended, client gone).
     struct Client {
+      explicit Client(std::atomic<int>& open) : streams(open) {}
+      ~Client() { streams.fetch_sub(1); }
+      Client(const Client&) = delete;
+      Client& operator=(const Client&) = delete;
+      std::atomic<int>& streams;
       std::uint64_t last_seq = 0;
       long sent = 0;
       bool started = false;
     };
-    auto client = std::make_shared<Client>();
+    auto client = std::make_shared<Client>(event_streams_);
     res.set_chunked_content_provider("text/event-stream", [this, limit, client](std::size_t, httplib::DataSink& sink) {
       if (!client->started) {
         client->started = true;

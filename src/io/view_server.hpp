@@ -100,6 +100,13 @@ class ViewServer {
   ViewServer& operator=(const ViewServer&) = delete;
 
   int port() const { return port_; }
+  /// Open /events streams at most: one more is answered 503 at once. Each stream holds one of the
+  /// kPoolThreads for as long as it lives, so the cap keeps kPoolThreads - kMaxEventStreams threads for
+  /// short requests: /info.json, the page's files and POST /estop are answered whatever the streams
+  /// (40 idle streams took all 32 threads and the e-stop went unanswered).
+  static constexpr int kPoolThreads = 32;
+  static constexpr int kMaxEventStreams = 8;
+  int eventStreams() const { return event_streams_.load(); }
   /// Wait-free and allocation-free, no system call: the frame goes into a triple buffer that the
   /// server's threads read on their own clock (50 Hz), so a connected browser never makes the
   /// control loop wait or wake anyone. Always true (kept for callers that count drops).
@@ -136,6 +143,7 @@ class ViewServer {
   mutable std::mutex report_mutex_;
   ViewPageReport report_;
   std::atomic<std::uint64_t> frames_sent_{0};
+  std::atomic<int> event_streams_{0};  // open /events streams (each holds a pool thread while it lives)
   std::thread thread_;
 };
 

@@ -170,9 +170,12 @@ void loadGroups(const io::ConfigTable& root, RobotDescription& d) {
         g.fail("joints", fmt::format("'{}' is not a controlled joint of the robot{}", j,
                                      locked ? " (it is locked: list it in [joints] controlled to group it)" : ""));
       }
+      // joint_group[k] is this group's index (not yet in d.groups) when the joint is listed twice here.
+      const int this_group = static_cast<int>(d.groups.size());
+      if (d.joint_group[k] == this_group) g.fail("joints", fmt::format("'{}' is listed twice", j));
       if (d.joint_group[k] >= 0)
         g.fail("joints", fmt::format("'{}' is already in group '{}'", j, d.groups[d.joint_group[k]].name));
-      d.joint_group[k] = static_cast<int>(d.groups.size());
+      d.joint_group[k] = this_group;
       d.joint_role[k] = jg.role;
       jg.joints.push_back(k);
     }
@@ -234,6 +237,68 @@ void capLimits(const io::ConfigTable& root, RobotDescription& d) {
     d.warnings.push_back(fmt::format("placeholder velocity limits (>= 1e4) on {} replaced by {:g} rad/s ({})",
                                      velocity_joints, velocity_cap,
                                      velocity_set ? "[limits] velocity_cap_radps" : "the largest real velocity limit"));
+}
+
+// Contact geometry against the robot (home posture): each sole rectangle is a foot, so it holds its
+// sole frame's origin (the point the kinematics puts on the ground), has a real area, does not reach
+// under the other foot and is no longer or wider than the leg is long (a 3.8 m sole hung the walk:
+// the support polygon and the ZMP limits stop meaning anything); the nominal ZMP lies in each foot's
+// ZMP box. A declared [contact] is blamed at its keys, collision-box soles at the frames' keys.
+constexpr double kMinSoleSide_m = 0.01;  // a foot is at least 1 cm each way (1e-9 m soles were accepted)
+
+void checkContactGeometry(const io::ConfigTable& root, RobotDescription& d) {
+  const RobotContact& c = d.contact;
+  const char* side[2] = {"left", "right"};
+  const std::optional<io::ConfigTable> declared = root.optionalTable("contact");
+  auto fail = [&](int foot, const char* axis, const std::string& why) {
+    if (declared) declared->fail(fmt::format("{}_sole_{}", side[foot], axis), why);
+    const io::ConfigTable ft = root.table("frames");
+    const std::string key = fmt::format("{}_sole", side[foot]);
+    throw io::ConfigError(ft.fileName(), ft.lineOf(key), 1, "contact",
+                          fmt::format("the collision boxes of '{}' give a sole that {}", d.model.frame(foot == 0 ? d.frames.left_sole : d.frames.right_sole).name, why));
+  };
+  const double max_side_m = std::max(d.derived.com_height_m, kMinSoleSide_m);
+  for (int f = 0; f < 2; ++f) {
+    const SoleRectangle& r = c.sole[f];
+    const std::string box = fmt::format("[{}, {}] x [{}, {}] m", r.x_min, r.x_max, r.y_min, r.y_max);
+    for (const char* axis : {"x", "y"}) {
+      const bool x = axis[0] == 'x';
+      const double lo = x ? r.x_min : r.y_min, hi = x ? r.x_max : r.y_max;
+      if (!(hi - lo >= kMinSoleSide_m))
+        fail(f, axis, fmt::format("is {:g} m along {}: expected at least {:g} m (a sole with an area)", hi - lo, axis,
+                                  kMinSoleSide_m));
+      if (!(hi - lo <= max_side_m))
+        fail(f, axis, fmt::format("is {:g} m along {}: expected at most the CoM height {:.3f} m (a foot, not a floor)",
+                                  hi - lo, axis, d.derived.com_height_m));
+      if (!(lo <= 0 && hi >= 0))
+        fail(f, axis, fmt::format("{} does not contain the sole frame's origin (expected {}_min <= 0 <= {}_max)", box,
+                                  axis, axis));
+    }
+  }
+  // The two rectangles in the left sole frame at the home posture: the left one must stay on its side.
+  RobotData data(d.model);
+  basePoseFromFrame(d.model, data, d.home_posture, d.frames.left_sole, Eigen::Isometry3d::Identity());
+  const Eigen::Isometry3d L = framePose(d.model, data, d.frames.left_sole);
+  const Eigen::Isometry3d R = framePose(d.model, data, d.frames.right_sole);
+  const double right_origin_y_m = (L.inverse() * R).translation().y();  // < 0: the right foot is to the right
+  const double gap_m = (c.sole[0].y_min) - (right_origin_y_m + c.sole[1].y_max);
+  if (!(gap_m > 0)) {
+    const int f = c.sole[0].y_min < -c.sole[1].y_max ? 0 : 1;  // the one reaching further inwards
+    fail(f, "y", fmt::format("reaches under the other foot at the home posture: the soles overlap by {:.4f} m in y (the "
+                             "sole origins are {:.4f} m apart)", -gap_m, -right_origin_y_m));
+  }
+  // The nominal ZMP (left sole frame, y mirrored for the right) inside each foot's ZMP box (or sole).
+  for (int f = 0; f < 2; ++f) {
+    const SoleRectangle& b = c.zmp_box_declared ? c.zmp_box[f] : c.sole[f];
+    const double x = c.zmp_offset.x(), y = f == 0 ? c.zmp_offset.y() : -c.zmp_offset.y();
+    if (x >= b.x_min && x <= b.x_max && y >= b.y_min && y <= b.y_max) continue;
+    const std::string why = fmt::format("({}, {}) m is outside the {} foot's {} [{}, {}] x [{}, {}] m: no ZMP plan can "
+                                        "keep it", c.zmp_offset.x(), c.zmp_offset.y(), side[f],
+                                        c.zmp_box_declared ? "ZMP box" : "sole", b.x_min, b.x_max, b.y_min, b.y_max);
+    if (declared && declared->has("zmp_offset")) declared->fail("zmp_offset", why);
+    if (declared && c.zmp_box_declared) declared->fail(fmt::format("{}_zmp_x", side[f]), "the nominal ZMP (its centre) " + why);
+    fail(f, "x", "puts the nominal ZMP " + why);
+  }
 }
 
 void derive(RobotDescription& d) {
@@ -334,6 +399,7 @@ RobotDescription RobotDescription::load(const std::filesystem::path& robot_toml)
   if (!(d.derived.com_height_m > 0.05))
     root.fail("home_posture_deg", fmt::format("the home posture puts the CoM {:.3f} m above the soles: expected a standing posture",
                               d.derived.com_height_m));
+  checkContactGeometry(root, d);
   if (d.frames.left_hand >= 0 && !d.hasRole(JointRole::Arm))
     d.warnings.push_back("hand frames named but no joint group has role \"arm\": the hand tasks are off");
   if (d.frames.head >= 0 && !d.hasRole(JointRole::Neck))

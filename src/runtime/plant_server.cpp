@@ -29,6 +29,7 @@ PlantServerSummary runPlantServer(const PlantServerOptions& options) {
                                        Eigen::Isometry3d::Identity()),
               robot.home_posture);
   io::RobotServerLink link(options.address, n);
+  link.setJointLimits(robot.model.lowerLimits(), robot.model.upperLimits());  // absurd references are refused
   PlantServerSummary s;
   s.robot = robot.name;
   s.address = options.address;
@@ -132,6 +133,7 @@ void writePlantServerJson(const PlantServerSummary& s, io::JsonWriter& w) {
   w.beginObject();
   w.field("received", s.link.received);
   w.field("accepted", s.link.accepted);
+  w.field("clamped", s.link.clamped);
   w.key("refused");
   w.beginObject();
   for (std::size_t i = 1; i < s.link.refused.size(); ++i)

@@ -46,6 +46,11 @@ std::vector<double> subtreeAxisInertias(const model::RobotDescription& robot) {
 // inertia when the plant simulates it) and h = max_step_s (fixed_step_s when set).
 void checkServoStiffness(const io::ConfigTable* sim, const model::RobotDescription& robot,
                          const sim::SimbodyPlantOptions& options, bool reflected_inertia) {
+  // A group's gain is reported at its line of the robot TOML (read again: only on this error path).
+  auto failAtGroup = [&](const std::string& group, const char* key, const std::string& why) {
+    const io::ConfigFile file = io::ConfigFile::load(robot.toml_path);
+    file.root().table("joint_groups").table(group).fail(key, why);
+  };
   std::vector<double> inertia = subtreeAxisInertias(robot);
   const double h = options.fixed_step_s > 0 ? options.fixed_step_s : options.max_step_s;
   if (reflected_inertia)
@@ -61,18 +66,32 @@ void checkServoStiffness(const io::ConfigTable* sim, const model::RobotDescripti
     const bool from_group = g >= 0 && robot.groups[static_cast<std::size_t>(g)].servo_kp > 0;
     const double kp = from_group ? robot.groups[static_cast<std::size_t>(g)].servo_kp : kp_default;
     const double kp_max = 4.0 * I / (h * h);
-    if (I > 0 && kp <= kp_max) continue;
+    // Damping: the servo's fastest mode is (kd + sqrt(kd^2 - 4 kp I)) / 2I when overdamped (-> kd / I),
+    // and the same step bound |lambda| h <= 2 holds for it exactly when kd <= 2 I / h + kp h / 2 (an
+    // underdamped servo always meets it; servo_kd = 1e5 never finished).
+    const double kd = from_group ? robot.groups[static_cast<std::size_t>(g)].servo_kd
+                                 : options.servo_default_damping_s * kp_default;
+    const double kd_max = 2.0 * I / h + 0.5 * kp * h;
     const std::string name = robot.model.joint(j).name;
+    if (I > 0 && kp <= kp_max && !(kd > kd_max)) continue;
+    if (I > 0 && kp <= kp_max) {
+      const std::string why = fmt::format(
+          "servo damping {:g} N m s/rad of joint '{}': expected a value in [0, {:.4g}] N m s/rad = 2 I / max_step_s "
+          "+ kp max_step_s / 2 (I = {:.3g} kg m^2 about its axis, kp = {:g} N m/rad; max_step_s = {:g} s), above "
+          "which the integrator step is unstable",
+          kd, name, kd_max, I, kp, h);
+      if (from_group) failAtGroup(robot.groups[static_cast<std::size_t>(g)].name, "servo_kd", why);
+      if (sim != nullptr)
+        sim->fail(sim->has("servo_default_damping_s") ? "servo_default_damping_s" : "servo_default_stiffness", why);
+      throw io::ConfigError("", 0, 0, "sim.servo_default_damping_s", why);
+    }
     const std::string why =
         !(I > 0) ? fmt::format("controlled joint '{}' moves no inertia about its axis: a servo cannot drive it (give "
                                "its links an <inertial>)", name)
                  : fmt::format("servo stiffness {:g} N m/rad of joint '{}': expected a value in (0, {:.4g}] N m/rad = "
                                "4 I / max_step_s^2 (I = {:.3g} kg m^2 about its axis; max_step_s = {:g} s), above "
                                "which the integrator step is unstable", kp, name, kp_max, I, h);
-    if (from_group) {
-      throw io::ConfigError(robot.toml_path.string(), 0, 0,
-                            "joint_groups." + robot.groups[static_cast<std::size_t>(g)].name + ".servo_kp", why);
-    }
+    if (from_group) failAtGroup(robot.groups[static_cast<std::size_t>(g)].name, "servo_kp", why);
     if (sim != nullptr) sim->fail("servo_default_stiffness", why);
     throw io::ConfigError("", 0, 0, "sim.servo_default_stiffness", why);
   }

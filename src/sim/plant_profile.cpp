@@ -130,6 +130,8 @@ PushOptions PushOptions::fromConfig(const io::ConfigTable& t, const std::string&
   p.duration_s = t.getDouble("duration_s", p.duration_s, Range{1e-3, 5});
   p.direction_deg = t.getDouble("direction_deg", p.direction_deg, Range{-360, 360});
   p.body = t.getString("body", "");
+  p.body_file = t.fileName();
+  p.body_line = t.lineOf("body");
   const std::string phase = t.getChoice("at_phase", "any", {"any", "single", "double"});
   p.at_phase = phase == "single" ? PushOptions::Phase::Single
                : phase == "double" ? PushOptions::Phase::Double

@@ -110,6 +110,9 @@ struct PushOptions {
   double duration_s = 0.1;
   double direction_deg = 0;
   std::string body;  ///< a link of the robot (its merged body); empty: the floating base
+  /// Where `body` was read: the plant checks it against the robot later and reports it there.
+  std::string body_file;
+  int body_line = 0;
   static PushOptions fromConfig(const io::ConfigTable& table, const std::string& name);
 };
 

@@ -549,7 +549,7 @@ SimbodyPlant::SimbodyPlant(const model::RobotDescription& robot, const SimbodyPl
     if (!p.body.empty()) {
       const int frame = model.findFrame(p.body);
       if (frame < 0)
-        throw io::ConfigError("", 0, 0, "plant.pushes." + p.name + ".body",
+        throw io::ConfigError(p.body_file, p.body_line, p.body_line > 0 ? 1 : 0, "plant.pushes." + p.name + ".body",
                               fmt::format("'{}' is not a link of robot '{}'", p.body, robot.name));
       b = model.frame(frame).body;
     }

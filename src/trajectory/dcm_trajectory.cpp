@@ -12,7 +12,9 @@ DcmTrajectory::Options DcmTrajectory::Options::fromConfig(const io::ConfigTable&
   t.rejectUnknownKeys({"com_height", "gravity", "zmp_offset", "ds_interpolation", "transition_ratio"});
   Options o;
   o.com_height = t.getDouble("com_height", o.com_height, io::Range{0.0, 3.0, true, false});
-  o.gravity = t.getDouble("gravity", o.gravity, io::Range::positive());
+  // Bounded like the plant's [sim] gravity_mps2: a gravity far beyond any planet's makes omega, and the
+  // checks derived from it, fail at other keys.
+  o.gravity = t.getDouble("gravity", o.gravity, io::Range{0.0, 30.0, true, false});
   if (t.has("zmp_offset")) {
     const auto z = t.getDoubleArray("zmp_offset", 2, io::Range::between(-0.5, 0.5));
     o.zmp_offset = {z[0], z[1]};

@@ -51,6 +51,21 @@ WalkingTrajectory::Options WalkingTrajectory::Options::fromConfig(const io::Conf
       o.dcm.com_height = robot->com_height_m;
     }
   }
+  // The nominal ZMP of the plan inside both feet's ZMP boxes (y mirrored for the right): outside them
+  // every whole-body QP fails (zmp_offset = [0.4, 0] "completed" a walk after 834 of 834 failures).
+  for (const Foot foot : {Foot::Left, Foot::Right}) {
+    const SoleRect& b = o.feet.zmp_box.of(foot);
+    const double x = o.dcm.zmp_offset.x(), y = lateralSign(foot) * o.dcm.zmp_offset.y();
+    if (x >= b.x_min && x <= b.x_max && y >= b.y_min && y <= b.y_max) continue;
+    const std::string message =
+        fmt::format("({}, {}) m is outside the {} foot's ZMP box [{}, {}] x [{}, {}] m (its sole frame)",
+                    o.dcm.zmp_offset.x(), o.dcm.zmp_offset.y(), foot == Foot::Left ? "left" : "right", b.x_min, b.x_max,
+                    b.y_min, b.y_max);
+    if (dcm_t && dcm_t->has("zmp_offset")) dcm_t->fail("zmp_offset", message);
+    const auto feet_t = root.optionalTable("feet");
+    if (feet_t && feet_t->has("zmp_box_ratio")) feet_t->fail("zmp_box_ratio", "the robot's nominal ZMP " + message);
+    root.fail("dcm", "the robot's nominal ZMP " + message + ": give [dcm] zmp_offset inside it");
+  }
   // The swing apex against the legs: the stance leg is bent to hold the CoM at com_height, and the
   // swing leg (as long) lifts its foot only by bending further. Above a quarter of the CoM height
   // (0.13 m for the iCub's 0.51 m; the reference implementation uses 0.02 m) the feet task and the

@@ -169,3 +169,50 @@ TEST_F(InputGuarantees, DeployGateThatComparedNothingRefuses) {
 }
 
 }  // namespace
+
+// Issue 23 (second round), through the tool: each of these crashed, hung, was blamed on another key or
+// named no file. All are refused at load, before the walk.
+TEST_F(InputGuarantees, InfinityAndWrongKeysAreRefusedAtTheirKey) {
+  const std::string file = (dir_ / "walk.toml").string();
+  expectBadInput("walk --config " + walkConfig("com_kp = 1.0", "com_kp = inf").string(),
+                 {file + ":11:", "whole_body_qp.com_kp", "expected a finite number"});
+  expectBadInput("walk --config " + walkConfig("gravity = 9.81", "gravity = inf").string(),
+                 {file + ":", "dcm.gravity", "expected a finite number"});
+  expectBadInput("walk --config " + walkConfig("gravity = 9.81", "gravity = 1e308").string(), {file + ":", "dcm.gravity"});
+  // A push on a link the robot does not have: found when the plant is built, reported at the key's line.
+  expectBadInput("walk --config " +
+                     walkConfig("[runtime]  ", "[plant.pushes.p]\ntime_s = 1.0\nimpulse_ns = 1.0\nbody = \"no_such_link\"\n\n[runtime]  ")
+                         .string(),
+                 {file + ":", "plant.pushes.p.body", "'no_such_link' is not a link"});
+  // The nominal ZMP of the walk config outside the feet's ZMP boxes: every QP would fail.
+  expectBadInput("walk --config " + walkConfig("gravity = 9.81", "gravity = 9.81\nzmp_offset = [0.4, 0.0]").string(),
+                 {file + ":", "dcm.zmp_offset", "outside the left foot's ZMP box"});
+}
+
+TEST_F(InputGuarantees, ServoDampingAboveTheIntegratorBoundIsRefused) {
+  // servo_kd = 1e5 (inside its range) hung the walk: the explicit-step bound on the damping.
+  std::string robot = readAll(TELEWALK_SOURCE_DIR "/models/icub/robot.toml");
+  robot.replace(robot.find("servo_kd = 15.0"), 15, "servo_kd = 100000");
+  robot.insert(robot.find("urdf = \"") + 8, TELEWALK_SOURCE_DIR "/models/icub/");
+  const fs::path robot_toml = dir_ / "robot.toml";
+  std::ofstream(robot_toml) << robot;
+  expectBadInput("walk --config " + walkConfig("", "").string() + " --robot " + robot_toml.string(),
+                 {robot_toml.string() + ":", "joint_groups.legs.servo_kd", "2 I / max_step_s"});
+}
+
+TEST_F(InputGuarantees, UnwritableOutputsAreRefusedBeforeTheWork) {
+  const std::string missing = (dir_ / "no_such_folder").string();
+  expectBadInput("walk --config " + walkConfig("", "").string() + " --log " + missing + "/run.mat",
+                 {"--log", "does not exist"});
+  expectBadInput("walk --config " + walkConfig("", "").string() + " --log " + dir_.string(), {"--log", "is a folder"});
+  expectBadInput("walk --config " + walkConfig("", "").string() + " --record-qp /dev/null/qp", {"--record-qp"});
+  expectBadInput("keygen --force --out /dev/full", {"--out", "not a regular file"});
+  expectBadInput("keygen --out " + missing + "/k.key", {"--out", "does not exist"});
+  EXPECT_FALSE(fs::exists(missing));
+}
+
+TEST_F(InputGuarantees, KeysAndViewOptionsAreChecked) {
+  expectBadInput("operator --server-key garbage --duration 0.1", {"--server-key", "40 Z85 characters"});
+  expectBadInput("operator --server-key " + std::string(40, ',') + " --duration 0.1", {"--server-key", "Z85"});
+  expectBadInput("view --replay " + (dir_ / "any.mat").string() + " --duration -1", {"--duration", ">= 0"});
+}

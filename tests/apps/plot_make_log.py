@@ -1,6 +1,7 @@
 #!/usr/bin/python3
 """Writes a small synthetic log with every signal of `telewalk walk --log` (scipy.io.savemat, MATLAB v5),
-for the plot tests. usage: plot_make_log.py OUT.mat [--drop NAME]"""
+for the plot tests. usage: plot_make_log.py OUT.mat [--drop NAME | --nan-time | --time-back | --short NAME]
+(a log spoilt one way, for the refusal tests)"""
 import sys
 
 import numpy as np
@@ -8,6 +9,7 @@ import scipy.io
 
 out = sys.argv[1]
 drop = sys.argv[3] if len(sys.argv) > 3 and sys.argv[2] == "--drop" else None
+spoil = sys.argv[2] if len(sys.argv) > 2 and sys.argv[2] != "--drop" else None
 n, nj = 300, 26
 t = np.arange(n) * 0.01
 step = (np.arange(n) // 60) % 2  # alternate single supports every 0.6 s
@@ -33,4 +35,10 @@ d = {
 }
 if drop:
     del d[drop]
+if spoil == "--nan-time":
+    d["t"][100, 0] = np.nan
+elif spoil == "--time-back":
+    d["t"][100, 0] = d["t"][98, 0]
+elif spoil == "--short":
+    d[sys.argv[3]] = d[sys.argv[3]][:-1]
 scipy.io.savemat(out, d)

@@ -55,9 +55,10 @@ inline fs::path freshDir(const std::string& name) {
   return d;
 }
 
-inline void makeSyntheticLog(const fs::path& out, const std::string& drop = "") {
+/// `spoil`: "" (a good log), or plot_make_log.py's own options ("--nan-time", "--short NAME").
+inline void makeSyntheticLog(const fs::path& out, const std::string& drop = "", const std::string& spoil = "") {
   const std::string cmd = "/usr/bin/python3 " TELEWALK_SOURCE_DIR "/tests/apps/plot_make_log.py " + out.string() +
-                          (drop.empty() ? "" : " --drop " + drop);
+                          (drop.empty() ? "" : " --drop " + drop) + (spoil.empty() ? "" : " " + spoil);
   ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
   ASSERT_TRUE(fs::exists(out));
 }

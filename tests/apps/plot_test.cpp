@@ -43,3 +43,27 @@ TEST(PlotCommand, MissingOrInvalidLogIsBadInput) {
   fs::remove_all(dir);
 }
 
+
+TEST(PlotCommand, LogsWithBadTimeOrShortSignalsAreRefusedByPlotAndView) {
+  // Issue 23: NaN or decreasing time and signals shorter than 't' were drawn or replayed.
+  const fs::path dir = freshDir("telewalk_plot_bad_time");
+  const std::pair<const char*, const char*> spoilt[] = {
+      {"--nan-time", "expected finite times"}, {"--time-back", "expected increasing times"},
+      {"--short com_measured", "'com_measured' has 299 rows, 't' has 300"}};
+  for (const auto& [spoil, why] : spoilt) {
+    makeSyntheticLog(dir / "bad.mat", "", spoil);
+    auto r = runTelewalk("plot " + (dir / "bad.mat").string() + " --out " + (dir / "figs").string());
+    EXPECT_EQ(r.exit_code, 2) << spoil << "\n" << r.err;
+    EXPECT_NE(r.err.find(why), std::string::npos) << spoil << "\n" << r.err;
+    r = runTelewalk("view --replay " + (dir / "bad.mat").string() + " --port 0 --duration 0.1");
+    EXPECT_EQ(r.exit_code, 2) << spoil << "\n" << r.err;
+    EXPECT_NE(r.err.find(why), std::string::npos) << spoil << "\n" << r.err;
+  }
+  EXPECT_FALSE(fs::exists(dir / "figs"));
+  // An output folder that cannot be made: refused before the script runs.
+  makeSyntheticLog(dir / "log.mat");
+  const auto r = runTelewalk("plot " + (dir / "log.mat").string() + " --out /dev/null/figs");
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("--out"), std::string::npos) << r.err;
+  fs::remove_all(dir);
+}

@@ -57,5 +57,29 @@ TEST(Config, ErrorsNameFileLineAndKey) {
   EXPECT_NE(std::string(e.what()).find("finite"), std::string::npos);
 }
 
+TEST(Config, InfinityIsRefusedWhateverTheRange) {
+  // Issue 23: open-ended ranges let inf through (`com_kp = inf` crashed the QP).
+  const auto f = parse("a = inf\nb = -inf\nc = [1.0, inf]\nd = +inf\n");
+  const auto r = f.root();
+  for (const char* key : {"a", "d"}) {
+    for (const Range range : {Range::positive(), Range::nonNegative(), Range::atLeast(1.0), Range::any()}) {
+      const auto e = errorOf([&] { r.getDouble(key, range); });
+      EXPECT_EQ(e.key(), key);
+      EXPECT_GT(e.line(), 0);
+      EXPECT_NE(std::string(e.what()).find("expected a finite number"), std::string::npos) << e.what();
+    }
+  }
+  EXPECT_EQ(errorOf([&] { r.getDouble("b", Range::any()); }).key(), "b");
+  EXPECT_EQ(errorOf([&] { r.getDouble("b", 1.0, Range::any()); }).key(), "b");
+  EXPECT_EQ(errorOf([&] { r.getDoubleArray("c", 2, Range::positive()); }).key(), "c[1]");
+}
+
+TEST(Config, AnErrorWithoutAFileHasNoEmptyFilePrefix) {
+  // "telewalk walk: : key 'plant.pushes.p.body'" named no file and began with an empty one.
+  const ConfigError e("", 0, 0, "--timing", "expected ideal");
+  EXPECT_EQ(std::string(e.what()), "key '--timing': expected ideal");
+  EXPECT_EQ(std::string(ConfigError("f.toml", 3, 1, "k", "bad").what()), "f.toml:3:1: key 'k': bad");
+}
+
 }  // namespace
 }  // namespace telewalk::io

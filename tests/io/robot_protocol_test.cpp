@@ -269,5 +269,60 @@ TEST(RobotLink, GarbageIsCountedAndAPeerOfAnotherVersionIsAnError) {
   }
 }
 
+TEST(RobotLink, RobotRefusesFutureStaleAndOutOfLimitReferencesAndCountsEveryDrop) {
+  // Issue 23: a reference to a measurement not yet published was taken, and after it every genuine one
+  // looked older and was dropped uncounted; 1e6 rad was taken as a reference.
+  const std::string address = "tcp://127.0.0.1:6235";
+  RobotServerLink server(address, kN);
+  server.setJointLimits(Eigen::VectorXd::Constant(kN, -1.0), Eigen::VectorXd::Constant(kN, 1.0));
+  zmq::context_t ctx{1};
+  zmq::socket_t pub{ctx, zmq::socket_type::pub};
+  pub.set(zmq::sockopt::linger, 0);
+  pub.connect(referenceAddress(address));
+  std::vector<std::uint8_t> b;
+  auto send = [&](std::uint64_t sequence, double q) {
+    ReferenceHeader h;
+    h.measurement_sequence = sequence;
+    encodeReferences(Eigen::VectorXd::Constant(kN, q), h, b);
+    pub.send(zmq::const_buffer(b.data(), b.size()));
+  };
+  MeasurementHeader h;
+  server.publish(sample(), h);
+  bool up = false;  // the subscription takes a moment: resend until the first genuine reference is in
+  for (int k = 0; k < 100 && !up; ++k) {
+    send(h.sequence, 0.25);
+    up = server.waitForReferences(h.sequence, 0.05);
+  }
+  ASSERT_TRUE(up);
+  auto refused = [&](ProtocolError e) { return server.stats().refused[static_cast<std::size_t>(e)]; };
+
+  send(h.sequence + 1000, 0.5);  // answers a measurement never published
+  EXPECT_FALSE(server.waitForReferences(h.sequence, 0.2));
+  EXPECT_EQ(refused(ProtocolError::Future), 1);
+  EXPECT_TRUE(server.references().isApproxToConstant(0.25));
+  server.publish(sample(), h);  // the genuine controller goes on, and is still heard
+  send(h.sequence, 0.3);
+  EXPECT_TRUE(server.waitForReferences(h.sequence, 1.0));
+  EXPECT_TRUE(server.references().isApproxToConstant(0.3));
+
+  send(h.sequence - 1, 0.4);  // older than the last taken
+  EXPECT_FALSE(server.waitForReferences(h.sequence, 0.2));
+  EXPECT_EQ(refused(ProtocolError::Stale), 1);
+
+  server.publish(sample(), h);
+  send(h.sequence, 1e6);  // finite, but no joint goes there: refused, the last references hold
+  EXPECT_FALSE(server.waitForReferences(h.sequence, 0.2));
+  EXPECT_EQ(refused(ProtocolError::JointLimits), 1);
+  EXPECT_TRUE(server.references().isApproxToConstant(0.3));
+  send(h.sequence, 1.0 + 0.5 * RobotServerLink::kReferenceLimitSlack_rad);  // rounding past a limit: clamped
+  EXPECT_TRUE(server.waitForReferences(h.sequence, 1.0));
+  EXPECT_EQ(server.stats().clamped, 1);
+  EXPECT_TRUE(server.references().isApproxToConstant(1.0));
+
+  const ProtocolStats& st = server.stats();
+  EXPECT_EQ(st.received, st.accepted + st.refusedTotal()) << "a message counted nowhere";
+  EXPECT_EQ(std::string(toString(ProtocolError::Future)), "future");
+}
+
 }  // namespace
 }  // namespace telewalk::io

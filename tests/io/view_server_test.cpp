@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <chrono>
 #include <string>
 #include <thread>
 #include <vector>
@@ -180,6 +181,42 @@ TEST(ViewServer, FrameJsonCarriesTheEchoAndTheExecutedSteps) {
   EXPECT_NE(j.find("\"safety\":2"), std::string::npos);
   EXPECT_NE(j.find("\"executed\":[[0.25,0.05,0.1,0]]"), std::string::npos) << j;
   EXPECT_EQ(viewFrameJson(f, false).find("executed"), std::string::npos);
+}
+
+TEST(ViewServer, IdleStreamsAreCappedAndShortRequestsAndTheEstopAreAnswered) {
+  // Issue 23: 40 idle GET /events streams took the whole pool; /info.json and POST /estop went unanswered.
+  ViewServer server(testOptions());
+  std::vector<int> sockets;
+  for (int k = 0; k < 40; ++k) {
+    const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+    sockaddr_in a{};
+    a.sin_family = AF_INET;
+    a.sin_port = htons(static_cast<std::uint16_t>(server.port()));
+    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    ASSERT_EQ(::connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a), 0);
+    const std::string req = "GET /events HTTP/1.1\r\nHost: x\r\n\r\n";  // and never read
+    ASSERT_EQ(::send(fd, req.data(), req.size(), 0), static_cast<ssize_t>(req.size()));
+    sockets.push_back(fd);
+  }
+  for (int k = 0; k < 200 && server.eventStreams() < ViewServer::kMaxEventStreams; ++k)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  EXPECT_EQ(server.eventStreams(), ViewServer::kMaxEventStreams);
+  httplib::Client cli("127.0.0.1", server.port());
+  cli.set_read_timeout(3, 0);
+  cli.set_connection_timeout(3, 0);
+  const auto info = cli.Get("/info.json");
+  ASSERT_TRUE(info) << "no answer to /info.json";
+  EXPECT_EQ(info->status, 200);
+  const auto stop = cli.Post("/estop", "{\"estop\": true}", "application/json");
+  ASSERT_TRUE(stop) << "no answer to POST /estop";
+  EXPECT_EQ(stop->status, 200);
+  EXPECT_TRUE(server.estopRequested());
+  const auto more = cli.Get("/events");  // one stream too many: refused at once
+  ASSERT_TRUE(more);
+  EXPECT_EQ(more->status, 503);
+  for (int fd : sockets) ::close(fd);
+  for (int k = 0; k < 300 && server.eventStreams() > 0; ++k) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  EXPECT_EQ(server.eventStreams(), 0) << "closed streams keep their slots";
 }
 
 }  // namespace

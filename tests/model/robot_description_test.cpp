@@ -325,3 +325,57 @@ TEST_F(RobotTomlTest, NanValue) {
 
 }  // namespace
 }  // namespace telewalk::model
+
+// Issue 23: bad contact geometry and groups, each at its key (these crashed, hung or were accepted).
+class RobotTomlHardening : public RobotTomlTest {
+ protected:
+  // Without the declared ZMP boxes (which must lie inside the soles, and would be blamed first).
+  void dropZmpBoxes() {
+    for (const char* line : {"left_zmp_x = [-0.02, 0.05]\n", "left_zmp_y = [-0.045, 0.05]\n",
+                             "right_zmp_x = [-0.02, 0.05]\n", "right_zmp_y = [-0.05, 0.045]\n"})
+      text_ = replace(line, "");
+  }
+};
+
+TEST_F(RobotTomlHardening, JointListedTwiceInOneGroup) {
+  // Used to index the groups past their end (segfault).
+  expectError(replace("joints = [\"l_elbow\", \"r_elbow\"]", "joints = [\"l_elbow\", \"r_elbow\", \"l_elbow\"]"),
+              "joint_groups.elbows.joints", "'l_elbow' is listed twice");
+}
+
+TEST_F(RobotTomlHardening, SoleFarLargerThanTheFoot) {
+  // [-1.9, 1.9] m hung the walk: a sole wider or longer than the leg is long is no foot.
+  expectError(replace("left_sole_y = [-0.045, 0.053]", "left_sole_y = [-1.9, 1.9]"), "contact.left_sole_y",
+              "expected at most the CoM height");
+  expectError(replace("left_sole_x = [-0.068, 0.131]", "left_sole_x = [-1.9, 1.9]"), "contact.left_sole_x",
+              "expected at most the CoM height");
+}
+
+TEST_F(RobotTomlHardening, SoleReachingUnderTheOtherFoot) {
+  expectError(replace("left_sole_y = [-0.045, 0.053]", "left_sole_y = [-0.2, 0.053]"), "contact.left_sole_y",
+              "reaches under the other foot");
+  expectError(replace("right_sole_y = [-0.053, 0.045]", "right_sole_y = [-0.053, 0.2]"), "contact.right_sole_y",
+              "reaches under the other foot");
+}
+
+TEST_F(RobotTomlHardening, SoleWithoutItsFrameOrigin) {
+  dropZmpBoxes();
+  expectError(replace("left_sole_x = [-0.068, 0.131]", "left_sole_x = [0.05, 0.131]"), "contact.left_sole_x",
+              "does not contain the sole frame's origin");
+  expectError(replace("right_sole_y = [-0.053, 0.045]", "right_sole_y = [0.01, 0.1]"), "contact.right_sole_y",
+              "does not contain the sole frame's origin");
+}
+
+TEST_F(RobotTomlHardening, SoleWithoutArea) {
+  dropZmpBoxes();
+  for (const char* tiny : {"[0.0, 1e-9]", "[-1e-310, 1e-310]"})
+    expectError(replace("right_sole_x = [-0.068, 0.131]", std::string("right_sole_x = ") + tiny), "contact.right_sole_x",
+                "a sole with an area");
+}
+
+TEST_F(RobotTomlHardening, NominalZmpOutsideTheZmpBox) {
+  expectError(replace("zmp_offset = [0.015, 0.0]", "zmp_offset = [0.4, 0.0]"), "contact.zmp_offset",
+              "outside the left foot's ZMP box");
+  expectError(replace("zmp_offset = [0.015, 0.0]", "zmp_offset = [0.015, -0.048]"), "contact.zmp_offset",
+              "outside the left foot's ZMP box");
+}
