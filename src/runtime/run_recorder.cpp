@@ -66,19 +66,23 @@ void checkServoStiffness(const io::ConfigTable* sim, const model::RobotDescripti
     const bool from_group = g >= 0 && robot.groups[static_cast<std::size_t>(g)].servo_kp > 0;
     const double kp = from_group ? robot.groups[static_cast<std::size_t>(g)].servo_kp : kp_default;
     const double kp_max = 4.0 * I / (h * h);
-    // Damping: the servo's fastest mode is (kd + sqrt(kd^2 - 4 kp I)) / 2I when overdamped (-> kd / I),
-    // and the same step bound |lambda| h <= 2 holds for it exactly when kd <= 2 I / h + kp h / 2 (an
-    // underdamped servo always meets it; servo_kd = 1e5 never finished).
+    // Damping: the servo's fastest mode is (kd + sqrt(kd^2 - 4 kp I)) / 2I when overdamped (-> kd / I);
+    // an explicit step h_d follows it stably when |lambda| h_d <= 2, i.e. kd <= 2 I / h_d + kp h_d / 2.
+    // The error-controlled integrator shrinks its step below max_step_s for such a mode (the ergoCub's
+    // ankles, about 2x), so the bound allows steps down to h_d = max_step_s / 10: at most ten times the
+    // steps, a run bounded in time (servo_kd = 1e5 asked for 17000 times and never finished).
+    constexpr double kMaxStepShrink = 10.0;
+    const double h_d = h / kMaxStepShrink;
     const double kd = from_group ? robot.groups[static_cast<std::size_t>(g)].servo_kd
                                  : options.servo_default_damping_s * kp_default;
-    const double kd_max = 2.0 * I / h + 0.5 * kp * h;
+    const double kd_max = 2.0 * I / h_d + 0.5 * kp * h_d;
     const std::string name = robot.model.joint(j).name;
     if (I > 0 && kp <= kp_max && !(kd > kd_max)) continue;
     if (I > 0 && kp <= kp_max) {
       const std::string why = fmt::format(
-          "servo damping {:g} N m s/rad of joint '{}': expected a value in [0, {:.4g}] N m s/rad = 2 I / max_step_s "
-          "+ kp max_step_s / 2 (I = {:.3g} kg m^2 about its axis, kp = {:g} N m/rad; max_step_s = {:g} s), above "
-          "which the integrator step is unstable",
+          "servo damping {:g} N m s/rad of joint '{}': expected a value in [0, {:.4g}] N m s/rad = 2 I / h + kp h / 2 "
+          "with h = max_step_s / 10 (I = {:.3g} kg m^2 about its axis, kp = {:g} N m/rad; max_step_s = {:g} s), "
+          "above which the integrator's steps shrink without bound",
           kd, name, kd_max, I, kp, h);
       if (from_group) failAtGroup(robot.groups[static_cast<std::size_t>(g)].name, "servo_kd", why);
       if (sim != nullptr)

@@ -197,7 +197,7 @@ TEST_F(InputGuarantees, ServoDampingAboveTheIntegratorBoundIsRefused) {
   const fs::path robot_toml = dir_ / "robot.toml";
   std::ofstream(robot_toml) << robot;
   expectBadInput("walk --config " + walkConfig("", "").string() + " --robot " + robot_toml.string(),
-                 {robot_toml.string() + ":", "joint_groups.legs.servo_kd", "2 I / max_step_s"});
+                 {robot_toml.string() + ":", "joint_groups.legs.servo_kd", "2 I / h + kp h / 2"});
 }
 
 TEST_F(InputGuarantees, UnwritableOutputsAreRefusedBeforeTheWork) {

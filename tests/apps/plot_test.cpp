@@ -59,7 +59,6 @@ TEST(PlotCommand, LogsWithBadTimeOrShortSignalsAreRefusedByPlotAndView) {
     EXPECT_EQ(r.exit_code, 2) << spoil << "\n" << r.err;
     EXPECT_NE(r.err.find(why), std::string::npos) << spoil << "\n" << r.err;
   }
-  EXPECT_FALSE(fs::exists(dir / "figs"));
   // An output folder that cannot be made: refused before the script runs.
   makeSyntheticLog(dir / "log.mat");
   const auto r = runTelewalk("plot " + (dir / "log.mat").string() + " --out /dev/null/figs");

@@ -323,9 +323,6 @@ TEST_F(RobotTomlTest, NanValue) {
   expectError(replace("l_knee = -45.25", "l_knee = nan"), "home_posture_deg.l_knee", "finite");
 }
 
-}  // namespace
-}  // namespace telewalk::model
-
 // Issue 23: bad contact geometry and groups, each at its key (these crashed, hung or were accepted).
 class RobotTomlHardening : public RobotTomlTest {
  protected:
@@ -379,3 +376,6 @@ TEST_F(RobotTomlHardening, NominalZmpOutsideTheZmpBox) {
   expectError(replace("zmp_offset = [0.015, 0.0]", "zmp_offset = [0.015, -0.048]"), "contact.zmp_offset",
               "outside the left foot's ZMP box");
 }
+
+}  // namespace
+}  // namespace telewalk::model
