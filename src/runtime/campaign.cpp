@@ -236,7 +236,7 @@ CampaignSpec CampaignSpec::load(const fs::path& file, const fs::path& robot_over
   CampaignSpec spec;
   spec.file = file;
   const io::ConfigTable c = root.table("campaign");
-  c.rejectUnknownKeys({"solvers", "seeds", "timeout_s", "success_final_error_m", "rates_hz", "timing", "deadline_policy",
+  c.rejectUnknownKeys({"solvers", "seeds", "timeout_s", "success_final_error_m", "max_deadline_miss_ratio", "rates_hz", "timing", "deadline_policy",
                        "cpu_scale", "timing_profile", "constant_cycle_time_s"});
   spec.solvers = c.getStringArray("solvers");
   const auto known = qp::registeredSolvers();
@@ -251,6 +251,7 @@ CampaignSpec CampaignSpec::load(const fs::path& file, const fs::path& robot_over
   if (spec.seeds.empty()) c.fail("seeds", "expected at least one seed");
   spec.timeout_s = c.getDouble("timeout_s", spec.timeout_s, Range{1, 86400});
   spec.success_final_error_m = c.getDouble("success_final_error_m", spec.success_final_error_m, Range{0, 10});
+  spec.max_deadline_miss_ratio = c.getDouble("max_deadline_miss_ratio", spec.max_deadline_miss_ratio, Range{0, 1});
   // [walking] control_period_s accepts [1e-4, 0.1] s: rates of 10 Hz to 10 kHz.
   if (c.has("rates_hz")) {
     spec.rates_hz = c.getDoubleArray("rates_hz", -1, Range{10, 10000});
@@ -507,6 +508,9 @@ void fillFromSummary(JobResult& r, const io::FlatJson& j, const std::string& pre
     r.deadline_misses = static_cast<long>(j.number(p + "timing.deadline_misses", 0));
     r.dropped_references = static_cast<long>(j.number(p + "timing.dropped_references", 0));
     r.computation_p99_ms = j.number(p + "timing.computation_ms.p99", 0);
+    // Time-true: the cycle against the period is the computation as simulated (a profile's times, or the
+    // measured ones x cpu_scale), not the wall clock of a run that shared the machine with other jobs.
+    if (r.timing_mode == "measured" || r.timing_mode == "profile") r.cycle_p99_us = 1e3 * r.computation_p99_ms;
     r.delay_p99_ms = j.number(p + "timing.measurement_to_reference_ms.p99", 0);
   }
   r.pushes_applied = j.arraySize(p + "pushes_applied");
@@ -916,7 +920,7 @@ double median(std::vector<double> v) {
 
 }  // namespace
 
-std::vector<RateRow> perRate(const std::vector<ScenarioRow>& rows) {
+std::vector<RateRow> perRate(const std::vector<ScenarioRow>& rows, double max_miss_ratio) {
   // In the order of the rows (rate, then solver).
   std::vector<RateRow> out;
   std::map<std::pair<std::string, std::string>, std::size_t> index;
@@ -932,7 +936,7 @@ std::vector<RateRow> perRate(const std::vector<ScenarioRow>& rows) {
     RateRow& rr = out[index[key]];
     ++rr.scenarios;
     if (row.missing == 0 && row.failed_jobs == 0 && row.runs > 0 && row.succeeded == row.runs &&
-        row.deadline_misses == 0)
+        static_cast<double>(row.deadline_misses) <= max_miss_ratio * static_cast<double>(row.timed_cycles))
       ++rr.scenarios_survived;
     rr.runs += row.runs;
     rr.succeeded += row.succeeded;
@@ -942,14 +946,16 @@ std::vector<RateRow> perRate(const std::vector<ScenarioRow>& rows) {
     rr.deadline_misses += row.deadline_misses;
     rr.runs_with_misses += row.runs_with_misses;
     rr.runs_timed += row.runs_timed;
+    rr.timed_cycles += row.timed_cycles;
     rr.cycle_p99_us = std::max(rr.cycle_p99_us, row.cycle_p99_us);
   }
   return out;
 }
 
-std::vector<RateVerdict> decideVerdict(const std::vector<ScenarioRow>& rows, const std::string& timing) {
+std::vector<RateVerdict> decideVerdict(const std::vector<ScenarioRow>& rows, const std::string& timing,
+                                       double max_miss_ratio) {
   std::vector<RateVerdict> out;
-  for (const RateRow& rr : perRate(rows)) {
+  for (const RateRow& rr : perRate(rows, max_miss_ratio)) {
     auto it = std::find_if(out.begin(), out.end(),
                            [&](const RateVerdict& v) { return rateLabel(v.rate_hz) == rateLabel(rr.rate_hz); });
     if (it == out.end()) {
@@ -970,9 +976,18 @@ std::vector<RateVerdict> decideVerdict(const std::vector<ScenarioRow>& rows, con
         reasons.push_back(fmt::format("did not succeed on {} ({} of {} runs: scenario not completed or final error "
                                       "out of bound)", row.scenario, measured - row.succeeded, measured));
       }
-      if (row.deadline_misses > 0)
-        reasons.push_back(fmt::format("{} deadline misses on {} ({} of {} runs with misses)", row.deadline_misses,
-                                      row.scenario, row.runs_with_misses, row.runs_timed));
+      // Misses over the tolerated share of the scenario's cycles (0: none tolerated).
+      if (row.deadline_misses > 0 &&
+          static_cast<double>(row.deadline_misses) > max_miss_ratio * static_cast<double>(row.timed_cycles))
+        reasons.push_back(max_miss_ratio > 0
+                              ? fmt::format("{} deadline misses on {} ({} of {} runs with misses; {:.3g} % of its {} "
+                                            "cycles, over the {:.3g} % tolerated)",
+                                            row.deadline_misses, row.scenario, row.runs_with_misses, row.runs_timed,
+                                            100.0 * static_cast<double>(row.deadline_misses) /
+                                                static_cast<double>(std::max(row.timed_cycles, 1L)),
+                                            row.timed_cycles, 100 * max_miss_ratio)
+                              : fmt::format("{} deadline misses on {} ({} of {} runs with misses)", row.deadline_misses,
+                                            row.scenario, row.runs_with_misses, row.runs_timed));
       if (row.failed_jobs > 0) reasons.push_back(fmt::format("{} failed job(s) on {}", row.failed_jobs, row.scenario));
       if (row.missing > 0) reasons.push_back(fmt::format("{} run(s) of {} not run yet", row.missing, row.scenario));
       // A time-true campaign whose runs did not report their timing cannot vouch for their deadlines.
@@ -1034,6 +1049,7 @@ CampaignTable aggregate(const CampaignSpec& spec, const CampaignResults& res) {
     if (r.has_timing) {
       ++row.runs_timed;
       row.deadline_misses += r.deadline_misses;
+      row.timed_cycles += r.timing_cycles;
       if (r.deadline_misses > 0) ++row.runs_with_misses;
     }
     row.qp_solves += r.qp_solves;
@@ -1053,8 +1069,8 @@ CampaignTable aggregate(const CampaignSpec& spec, const CampaignResults& res) {
     t.rows[k].qp_p50_us = median(p50s[k]);
     t.rows[k].cycle_p50_us = median(cp50s[k]);
   }
-  t.by_rate = perRate(t.rows);
-  t.verdict = decideVerdict(t.rows, spec.timing);
+  t.by_rate = perRate(t.rows, spec.max_deadline_miss_ratio);
+  t.verdict = decideVerdict(t.rows, spec.timing, spec.max_deadline_miss_ratio);
   for (const PushChain& c : res.chains) {
     PushRow p;
     p.solver = c.solver;

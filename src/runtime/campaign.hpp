@@ -68,6 +68,9 @@ struct CampaignSpec {
   std::vector<std::int64_t> seeds;
   double timeout_s = 900;              ///< per job; then it is killed and recorded as failed
   double success_final_error_m = 0.1;  ///< a walk succeeds if it completes, does not fall, and ends this close
+  /// A deploy candidate may miss at most this share of its cycles' deadlines per scenario (the control
+  /// board holds the last references through a miss; the run must still succeed). 0: none.
+  double max_deadline_miss_ratio = 0.001;
   std::vector<double> rates_hz = {100};  ///< control rates: each job's [walking] control_period_s = 1 / rate
   /// [sim] timing keys every job gets (sim::CycleTimingOptions): "ideal" | "measured" | "profile".
   std::string timing = "measured";
@@ -261,6 +264,7 @@ struct ScenarioRow {
   long deadline_misses = 0;   ///< summed over the runs
   int runs_with_misses = 0;   ///< runs with at least one deadline miss
   int runs_timed = 0;         ///< runs that reported a time-true "timing" (the others: ideal, misses unseen)
+  long timed_cycles = 0;      ///< controller cycles of those runs
   double final_error_mean_m = -1, final_error_max_m = -1;  ///< over completed walks (-1: none)
   long qp_solves = 0, qp_failures = 0;
   double qp_p50_us = -1, qp_p99_us = -1, cycle_p50_us = -1, cycle_p99_us = -1;  ///< median p50, worst p99
@@ -275,6 +279,7 @@ struct RateRow {
   int runs = 0, succeeded = 0, falls = 0, failed_jobs = 0, missing = 0;
   long deadline_misses = 0;
   int runs_with_misses = 0, runs_timed = 0;
+  long timed_cycles = 0;
   double cycle_p99_us = -1;                   ///< worst over the runs
   double periodUs() const { return 1e6 / rate_hz; }
 };
@@ -325,11 +330,13 @@ CampaignTable aggregate(const CampaignSpec& spec, const CampaignResults& results
 
 /// The verdict from the scenario rows (`aggregate` calls it). A solver is a candidate at a rate iff
 /// every run of every scenario there was run, succeeded (no fall, scenario completed, final error in
-/// bound) and missed no deadline, and its worst cycle p99 is within the period.
-std::vector<RateVerdict> decideVerdict(const std::vector<ScenarioRow>& rows, const std::string& timing);
+/// bound) and missed at most `max_miss_ratio` of each scenario's cycles' deadlines, and its worst cycle
+/// p99 is within the period.
+std::vector<RateVerdict> decideVerdict(const std::vector<ScenarioRow>& rows, const std::string& timing,
+                                       double max_miss_ratio = 0);
 /// The scenario rows summed per solver and rate (a scenario counts as survived when every run of it
-/// succeeded with no deadline miss).
-std::vector<RateRow> perRate(const std::vector<ScenarioRow>& rows);
+/// succeeded with at most `max_miss_ratio` of its cycles' deadlines missed).
+std::vector<RateRow> perRate(const std::vector<ScenarioRow>& rows, double max_miss_ratio = 0);
 
 /// DIR/verdict.json: what `telewalk deploy --campaign DIR` reads.
 std::string verdictJson(const CampaignTable& t, const std::string& campaign_file);

@@ -183,6 +183,13 @@ WalkSummary runWalk(const WalkRunOptions& options) {
     const double t = m.time_s;
     // Time-true overruns make a cycle span several periods: the scenario's length is simulated time.
     if (t - start_time_s >= scenario.max_duration_s) break;
+    // The view's e-stop button (POST /estop): the scripted walk stops at the next feasible step and
+    // the run ends as not completed once the robot stands.
+    if (view && view->estopRequested() && !summary.emergency_stopped) {
+      summary.emergency_stopped = true;
+      controller.setCommand(trajectory::PlannerCommand::stop(), t);
+      phase = scenario.steps.size();  // no further phase: done once standing, completion refused below
+    }
     // Scenario: one phase at a time, re-sending walk goals as the plan's horizon runs out.
     if (t >= scenario.stand_s && phase < scenario.steps.size()) {
       const ScenarioStep& st = scenario.steps[phase];
@@ -230,7 +237,7 @@ WalkSummary runWalk(const WalkRunOptions& options) {
         phase_started = false;
       }
     }
-    if (phase >= scenario.steps.size() && done_t < 0) done_t = t;
+    if (phase >= scenario.steps.size() && done_t < 0 && (!summary.emergency_stopped || controller.isStanding(t))) done_t = t;
     if (done_t >= 0 && t - done_t >= scenario.settle_s) {
       summary.scenario_completed = true;
       break;
@@ -294,6 +301,16 @@ WalkSummary runWalk(const WalkRunOptions& options) {
   const double ymid = yr + 0.5 * wrap(yl - yr);
   summary.final_position_error_m = (mid - X_W_goal.translation().head<2>()).norm();
   summary.final_yaw_error_deg = std::abs(wrap(ymid - yawOf(X_W_goal.linear()))) * kRadToDeg;
+  // A controller that failed is never a completed run: most QPs unsolved (references held), or an e-stop.
+  if (summary.scenario_completed && summary.qp_solves > 0 && 2 * summary.qp_failures > summary.qp_solves) {
+    summary.scenario_completed = false;
+    summary.warnings.push_back(fmt::format("not completed: {} of {} whole-body QPs failed (references held)",
+                                           summary.qp_failures, summary.qp_solves));
+  }
+  if (summary.emergency_stopped) {
+    summary.scenario_completed = false;
+    summary.warnings.push_back("not completed: stopped by the view's emergency stop");
+  }
   // The script's end is the plan's: the true robot must have followed it for the run to count.
   summary.plan_final_error_m = (mid - controller.midFeetFrame(m.time_s).translation().head<2>()).norm();
   if (summary.scenario_completed && summary.plan_final_error_m > scenario.max_plan_error_m) {
@@ -343,6 +360,7 @@ void writeSummaryJson(const WalkSummary& s, io::JsonWriter& w) {
     w.null();
   }
   w.field("scenario_completed", s.scenario_completed);
+  w.field("emergency_stopped", s.emergency_stopped);
   w.field("simulated_s", s.simulated_s);
   w.field("cycles", s.cycles);
   w.field("period_s", s.period_s);

@@ -84,6 +84,7 @@ struct WalkSummary {
   double period_s = 0;
   double real_time_factor = 0;  ///< wall seconds of integration per simulated second
   bool scenario_completed = false;
+  bool emergency_stopped = false;  ///< the view's e-stop (walk --view); the run is then not completed
   int cycles = 0;
   long qp_recorded = 0, qp_record_dropped = 0;  ///< with WalkRunOptions::record_qp
   Percentiles record_copy_us;                   ///< time of the in-loop copy into the recorder

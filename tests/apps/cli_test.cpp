@@ -188,13 +188,62 @@ TEST(CliModelCheck, MalformedUrdfExitsWithTwo) {
   EXPECT_NE(r.err.find("malformed XML"), std::string::npos) << r.err;
 }
 
-TEST(CliUsage, EveryCommandTakesJson) {
-  for (const char* c : {"walk", "demo", "operator", "robot", "plant", "keygen", "plot", "view", "deploy", "model check", "qp solve",
-                        "bench solvers", "bench budget"}) {
-    const auto r = runTelewalk(std::string(c) + " --help");
-    EXPECT_EQ(r.exit_code, 0) << c;
-    EXPECT_NE(r.out.find("--json"), std::string::npos) << c << ": no --json\n" << r.out;
+// Every command's --json prints one JSON object that python parses, run for real on a small input
+// (issue 29: the old check grepped --help and left out campaign). walk and demo, the long ones, are
+// checked by their own JSON tests (Walk.JsonSummaryFromTheCommandLine, the teleop tests).
+TEST(CliUsage, EveryCommandPrintsJson) {
+  const auto dir = std::filesystem::temp_directory_path() / ("telewalk_cli_json_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const std::string teleop = TELEWALK_SOURCE_DIR "/config/teleop_short.toml";
+  const std::string qp = TELEWALK_SOURCE_DIR "/../shared/qp/maros-meszaros-small/HS21.mat";
+  const std::string port = std::to_string(20000 + ::getpid() % 20000);
+  struct Case {
+    std::string args;
+    int exit_code;
+    std::string key;  // a field the object must have
+  };
+  const std::vector<Case> cases = {
+      {"model check --json " + kRobot, 0, "\"dof\""},
+      {"keygen --out " + (dir / "k").string() + " --json", 0, "\"public_key\""},
+      {"plant --serve tcp://127.0.0.1:" + port + " --config " + teleop + " --wait 0.3 --json", 3, "\"controller_seen\""},
+      {"operator --config " + teleop + " --address tcp://127.0.0.1:" + port + " --duration 0.5 --json", 1, "\"published\""},
+      {"qp solve " + qp + " --solver active-set --json", 0, "\"status\""},
+      {"bench budget --config " TELEWALK_SOURCE_DIR "/config/walk_short.toml --solvers active-set --rates 100 --cores 2 "
+       "--cycles 20 --unpaced --json", 0, "\"results\""},
+      {"campaign --config " TELEWALK_SOURCE_DIR "/config/campaign_ci.toml --dir " + (dir / "c").string() +
+       " --report-only --json", 0, "\"verdict\""},
+  };
+  for (const Case& c : cases) {
+    const auto r = runTelewalk(c.args);
+    EXPECT_EQ(r.exit_code, c.exit_code) << c.args << "\n" << r.err;
+    EXPECT_TRUE(testing::isJsonObject(r.out)) << c.args << ": not one JSON object\n" << r.out;
+    EXPECT_NE(r.out.find(c.key), std::string::npos) << c.args << ": no " << c.key << "\n" << r.out;
   }
+  std::filesystem::remove_all(dir);
+}
+
+// Issue 23: the view's e-stop during a scripted walk stops it (the run is then not completed), where
+// it used to answer 200 and let the walk go on.
+TEST(CliWalk, TheViewsEstopStopsAScriptedWalk) {
+  const auto dir = std::filesystem::temp_directory_path() / ("telewalk_cli_estop_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const std::string port = std::to_string(21000 + ::getpid() % 20000);
+  // As a user would: the walk with its view, then the page's e-stop button (curl for the browser).
+  std::ofstream(dir / "run.sh") << TELEWALK_BINARY_DIR "/bin/telewalk walk --config " TELEWALK_SOURCE_DIR
+                                   "/config/walk_short.toml --timing ideal --view " << port << " --json > "
+                                << (dir / "walk.json").string() << " 2>/dev/null & W=$!\n"
+                                << "for i in $(seq 100); do curl -s -o /dev/null http://127.0.0.1:" << port
+                                << "/info.json && break; sleep 0.05; done\n"
+                                << "curl -s -X POST -d '{\"estop\":true}' http://127.0.0.1:" << port << "/estop > "
+                                << (dir / "post.txt").string() << "\nwait $W\n";
+  std::system(("bash " + (dir / "run.sh").string()).c_str());
+  const std::string out = testing::readAll(dir / "walk.json");
+  EXPECT_NE(testing::readAll(dir / "post.txt").find("true"), std::string::npos) << testing::readAll(dir / "post.txt");
+  EXPECT_TRUE(testing::isJsonObject(out)) << out;
+  EXPECT_NE(out.find("\"emergency_stopped\":true"), std::string::npos) << out;
+  EXPECT_NE(out.find("\"scenario_completed\":false"), std::string::npos) << out;
+  EXPECT_NE(out.find("\"fell\":false"), std::string::npos) << out;
+  std::filesystem::remove_all(dir);
 }
 
 TEST(CliKeygen, WritesAPrivateKeyPairAndDoesNotOverwrite) {

@@ -395,6 +395,21 @@ TEST(CampaignVerdict, OneFallOrOneDeadlineMissAtARateIsNotACandidateThere) {
             std::string::npos) << reasonsOf(unknown[0], "active-set");
 }
 
+TEST(CampaignVerdict, ATolerancePassesRareMissesAndNotSystematicOnes) {
+  // 1 miss in 8000 cycles (a hiccup of the machine) against 400 in 800 (a solver too slow for the rate).
+  std::vector<ScenarioRow> rows = {row("active-set", "nominal", 1000, 1, 1, 0, 1, 1),
+                                   row("nlopt-slsqp", "nominal", 1000, 1, 1, 0, 400, 1)};
+  rows[0].timed_cycles = 8000;
+  rows[1].timed_cycles = 800;
+  const auto strict = decideVerdict(rows, "profile");
+  EXPECT_TRUE(candidates(strict[0]).empty());
+  const auto tolerant = decideVerdict(rows, "profile", 0.001);
+  EXPECT_EQ(candidates(tolerant[0]), (std::vector<std::string>{"active-set"}));
+  EXPECT_NE(reasonsOf(tolerant[0], "nlopt-slsqp").find("over the 0.1 % tolerated"), std::string::npos)
+      << reasonsOf(tolerant[0], "nlopt-slsqp");
+  EXPECT_EQ(perRate(rows, 0.001)[0].scenarios_survived + perRate(rows, 0.001)[1].scenarios_survived, 1);
+}
+
 // ---- JSON reader and store ----
 
 TEST(FlatJson, FlattensObjectsAndArrays) {
