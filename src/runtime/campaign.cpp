@@ -1071,6 +1071,7 @@ CampaignTable aggregate(const CampaignSpec& spec, const CampaignResults& res) {
   }
   t.by_rate = perRate(t.rows, spec.max_deadline_miss_ratio);
   t.verdict = decideVerdict(t.rows, spec.timing, spec.max_deadline_miss_ratio);
+  t.max_deadline_miss_ratio = spec.max_deadline_miss_ratio;
   for (const PushChain& c : res.chains) {
     PushRow p;
     p.solver = c.solver;
@@ -1118,13 +1119,18 @@ std::string p99AgainstPeriod(double p99_us, double rate_hz) {
   return fmt::format("{:.1f} / {:.0f} ({:.0f} %)", p99_us, period_us, 100 * p99_us / period_us);
 }
 
+std::string missTolerance(double ratio) {
+  return ratio > 0 ? fmt::format("at most {:.3g} % of each scenario's cycles missing their deadline", 100 * ratio)
+                   : std::string("no deadline miss");
+}
+
 }  // namespace
 
 std::string markdownVerdict(const CampaignTable& t) {
   std::string s;
   s += fmt::format("Verdict, per rate (timing \"{}\"): the deploy candidates survived every scenario (every run "
-                   "succeeded) with no deadline miss and a cycle p99 within the period.\n\n",
-                   t.timing);
+                   "succeeded) with {} and a cycle p99 within the period.\n\n",
+                   t.timing, missTolerance(t.max_deadline_miss_ratio));
   for (const RateVerdict& v : t.verdict) {
     s += fmt::format("- **{} Hz** (period {:.0f} us): ", rateLabel(v.rate_hz), 1e6 / v.rate_hz);
     if (v.candidates.empty()) {
@@ -1157,8 +1163,9 @@ std::string markdownTable(const CampaignTable& t) {
                      r.qp_solves, num(r.qp_p50_us), num(r.qp_p99_us), num(r.cycle_p50_us), num(r.cycle_p99_us));
   }
   if (!t.by_rate.empty()) {
-    s += "\nPer solver and rate, over the scenarios (survived: every run of the scenario succeeded with no deadline "
-         "miss; cycle p99: the worst run's, against the period):\n\n";
+    s += fmt::format("\nPer solver and rate, over the scenarios (survived: every run of the scenario succeeded, with "
+                     "{}; cycle p99: the worst run's, against the period):\n\n",
+                     missTolerance(t.max_deadline_miss_ratio));
     s += "| rate [Hz] | solver | scenarios survived | runs survived | fell | deadline misses (runs) | cycle p99 / period [us] |\n";
     s += "|---|---|---|---|---|---|---|\n";
     for (const RateRow& r : t.by_rate)

@@ -321,6 +321,7 @@ struct CampaignTable {
   std::vector<RateRow> by_rate;
   std::vector<RateVerdict> verdict;
   std::string timing;
+  double max_deadline_miss_ratio = 0;  ///< the campaign's tolerance the verdict used
   std::vector<PushRow> pushes;
   std::vector<FailedJob> failed;
   int jobs_total = 0, jobs_run = 0, jobs_reused = 0;
