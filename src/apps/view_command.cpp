@@ -80,7 +80,8 @@ Log readLog(const fs::path& path) {
     if (log.signals.find(name) == log.signals.end())
       throw BadLog(fmt::format("{}: missing variable '{}'", path.string(), name));
   // Every signal has one row per sample of 't' (the frames index them by row), and time is finite and
-  // increasing (the replay's clock walks it: NaN or a step back stalled or scrambled the playback).
+  // never decreasing (the replay's clock walks it: NaN or a step back stalled or scrambled the playback;
+  // a repeated time is a real log: with sensor latency the first cycles read the same sample).
   for (const auto& [name, signal] : log.signals)
     if (signal.second.size() != static_cast<std::size_t>(log.samples) * static_cast<std::size_t>(signal.first))
       throw BadLog(fmt::format("{}: variable '{}' has {} rows, 't' has {}", path.string(), name,
@@ -92,8 +93,8 @@ Log readLog(const fs::path& path) {
   for (std::size_t k = 0; k < t.size(); ++k) {
     if (!std::isfinite(t[k]))
       throw BadLog(fmt::format("{}: t[{}] = {}: expected finite times", path.string(), k + 1, t[k]));
-    if (k > 0 && !(t[k] > t[k - 1]))
-      throw BadLog(fmt::format("{}: t[{}] = {} after t[{}] = {}: expected increasing times", path.string(), k + 1, t[k],
+    if (k > 0 && t[k] < t[k - 1])
+      throw BadLog(fmt::format("{}: t[{}] = {} after t[{}] = {}: expected times that never decrease", path.string(), k + 1, t[k],
                                k, t[k - 1]));
   }
   return log;

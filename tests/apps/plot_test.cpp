@@ -48,7 +48,7 @@ TEST(PlotCommand, LogsWithBadTimeOrShortSignalsAreRefusedByPlotAndView) {
   // Issue 23: NaN or decreasing time and signals shorter than 't' were drawn or replayed.
   const fs::path dir = freshDir("telewalk_plot_bad_time");
   const std::pair<const char*, const char*> spoilt[] = {
-      {"--nan-time", "expected finite times"}, {"--time-back", "expected increasing times"},
+      {"--nan-time", "expected finite times"}, {"--time-back", "expected times that never decrease"},
       {"--short com_measured", "'com_measured' has 299 rows, 't' has 300"}};
   for (const auto& [spoil, why] : spoilt) {
     makeSyntheticLog(dir / "bad.mat", "", spoil);

@@ -76,14 +76,15 @@ def load_log(path):
             raise LogError(f"{path}: variable 'walking_frame' has shape {a.shape}, expected {n} x 6")
         d["walking_frame"] = a
     d["t"] = d["t"][:, 0]
-    # Time is the x axis of every figure: finite and increasing, else the curves are drawn scrambled.
+    # Time is the x axis of every figure: finite and never stepping back, else the curves are drawn
+    # scrambled. A repeated time is a real log: with sensor latency the first cycles read the same sample.
     bad = np.flatnonzero(~np.isfinite(d["t"]))
     if bad.size:
         raise LogError(f"{path}: t[{bad[0] + 1}] = {d['t'][bad[0]]}: expected finite times")
-    back = np.flatnonzero(np.diff(d["t"]) <= 0)
+    back = np.flatnonzero(np.diff(d["t"]) < 0)
     if back.size:
         k = back[0] + 1
-        raise LogError(f"{path}: t[{k + 1}] = {d['t'][k]} after t[{k}] = {d['t'][k - 1]}: expected increasing times")
+        raise LogError(f"{path}: t[{k + 1}] = {d['t'][k]} after t[{k}] = {d['t'][k - 1]}: expected times that never decrease")
     if d["joints_measured"].shape != d["joints_reference"].shape:
         raise LogError(f"{path}: joints_measured and joints_reference differ in shape")
     return d
