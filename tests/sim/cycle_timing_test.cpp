@@ -18,6 +18,7 @@
 #include "model/stance.hpp"
 #include "sim/cycle_timing.hpp"
 #include "sim/simbody_plant.hpp"
+#include "icub_on_the_ground.hpp"
 #include "support/alloc_counter.hpp"
 
 namespace telewalk::sim {
@@ -208,14 +209,14 @@ TEST(TimeTrueRobot, ProfilePlaysInOrderFromASeededStart) {
 }
 
 TEST(TimeTrueRobot, TheLoopAllocatesNothing) {
-  if (!testing::AllocationCounter::enabled()) GTEST_SKIP() << "allocation counting is off in this build (sanitizers)";
+  if (!telewalk::testing::AllocationCounter::enabled()) GTEST_SKIP() << "allocation counting is off in this build (sanitizers)";
   RecordingRobot plant(0.01);
   CycleTimingOptions o;
   o.mode = TimingMode::Measured;
   TimeTrueRobot robot(plant, o, nullptr, 200);
   io::RobotMeasurement m;
   Eigen::VectorXd q = Eigen::VectorXd::Zero(2);
-  testing::AllocationCounter count;
+  telewalk::testing::AllocationCounter count;
   for (int k = 0; k < 150; ++k) {  // the recording robot's own buffer was reserved for 1000 writes
     robot.read(m);
     robot.writePositionReferences(q);
@@ -293,15 +294,8 @@ TEST(CycleTimingOptions, ValidatedAtLoad) {
 }
 
 // The Simbody plant's part: references written after integrateWithinPeriod act from that instant.
-struct Robot {
-  model::RobotDescription robot = model::RobotDescription::load(TELEWALK_SOURCE_DIR "/models/icub/robot.toml");
-  Eigen::Isometry3d X_WB;
-  Robot() {
-    model::RobotData d(robot.model);
-    X_WB = model::basePoseFromFrame(robot.model, d, robot.home_posture, robot.frames.left_sole,
-                                    Eigen::Isometry3d::Identity());
-    X_WB.translation().z() += 1.0;  // in the air: the arm alone moves
-  }
+struct Robot : testing::IcubOnTheGround {
+  Robot() { X_WB.translation().z() += 1.0; }  // in the air: the arm alone moves
 };
 
 TEST(SimbodyPlantTimeTrue, ReferencesActFromTheirArrivalAndBoundariesStayOnTheGrid) {

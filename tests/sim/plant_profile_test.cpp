@@ -13,19 +13,12 @@
 #include "model/stance.hpp"
 #include "sim/plant_profile.hpp"
 #include "sim/simbody_plant.hpp"
+#include "icub_on_the_ground.hpp"
 
 namespace telewalk::sim {
 namespace {
 
-struct Robot {
-  model::RobotDescription robot = model::RobotDescription::load(TELEWALK_SOURCE_DIR "/models/icub/robot.toml");
-  Eigen::Isometry3d X_WB;
-  Robot() {
-    model::RobotData d(robot.model);
-    X_WB = model::basePoseFromFrame(robot.model, d, robot.home_posture, robot.frames.left_sole,
-                                    Eigen::Isometry3d::Identity());
-  }
-};
+using Robot = testing::IcubOnTheGround;
 
 io::RobotMeasurement sized(int n) {
   io::RobotMeasurement m;
