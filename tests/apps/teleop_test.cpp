@@ -4,9 +4,11 @@
 // Each robot binds its address P and P + 1 (its state back to the operator), so the tests use odd ports.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <fstream>
 
 #include "cli_support.hpp"
+#include "io/json_reader.hpp"
 #include "../support/free_port.hpp"
 
 namespace telewalk {
@@ -69,6 +71,42 @@ TEST(Teleop, ScriptedOperatorDrivesTheSimulatedRobot) {
   EXPECT_EQ(number(r.json, "dropped"), 0) << r.json;
   EXPECT_GE(number(r.json, "steps"), 4) << r.json;
   EXPECT_NE(r.json.find("\"latency_ms\""), std::string::npos);
+}
+
+// Issue 29: the main job itself, `telewalk demo` (operator and robot processes, the README's first
+// command), checked on its summary. Measured 2026-12-18 on this machine (idle, and under CI load): ended
+// standing, 1620 of 1620 commands accepted, 27 steps / 0.95 m (0.70 m in an earlier run), latency p99
+// 11-16 ms, heading error final 2.4-7.6 deg, RMS 30-37 deg, one link-timeout stop (the script's end), no
+// deadline miss. Bounds: about 3x those, as the run is real time on a shared machine.
+TEST(Teleop, TheMainJobDemoEndsStandingAndFollowedTheOperator) {
+  const auto dir = std::filesystem::temp_directory_path() / ("telewalk_demo_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const std::string address = testing::freeLoopbackAddress();
+  const auto r = testing::runTelewalk("demo --json --address " + address + " --log " + (dir / "demo.mat").string());
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  const io::FlatJson j = io::FlatJson::parse(r.out);
+  EXPECT_EQ(j.boolean("walk.fell"), false) << r.out;
+  EXPECT_EQ(j.boolean("walk.scenario_completed"), true) << "ended standing\n" << r.out;
+  EXPECT_EQ(j.string("walk.timing.mode"), "measured");
+  EXPECT_LT(j.number("walk.timing.deadline_misses", -1), 10);
+  EXPECT_GE(j.number("walk.timing.deadline_misses", -1), 0);
+  EXPECT_EQ(j.number("walk.qp_failures", -1), 0);
+  const double received = j.number("link.received", 0), accepted = j.number("link.accepted", 0);
+  EXPECT_GT(received, 1500);  // 27 s of a 60 Hz script
+  EXPECT_EQ(accepted, received);
+  EXPECT_EQ(j.number("link.dropped", -1), 0);
+  EXPECT_EQ(j.number("link.sessions", -1), 1);
+  EXPECT_GT(j.number("walk.steps", 0), 15);
+  EXPECT_GT(j.number("walk.distance_walked_m", 0), 0.5);
+  EXPECT_LT(j.number("latency_ms.p99", 1e9), 50.0);
+  EXPECT_GT(j.number("following.samples", 0), 1500);
+  EXPECT_LT(std::abs(j.number("following.heading_error_final_deg", 1e9)), 20.0);
+  EXPECT_LT(j.number("following.heading_error_rms_deg", 1e9), 60.0);
+  EXPECT_EQ(j.number("link_timeouts", -1), 1);  // the operator's end, and nothing before
+  EXPECT_EQ(j.boolean("emergency_stopped"), false);
+  EXPECT_TRUE(std::filesystem::exists(dir / "demo.mat"));
+  EXPECT_TRUE(std::filesystem::exists(dir / "demo_plots" / "hands_pose_F.png"));
+  std::filesystem::remove_all(dir);
 }
 
 TEST(Teleop, KillingTheOperatorMidWalkStopsTheRobot) {
