@@ -1203,6 +1203,8 @@ std::string markdownTable(const CampaignTable& t) {
             else if (p.probes == 0) cell = " not run";
             else if (p.at_ceiling) cell = fmt::format(" >= {:.1f} (ceiling, not found)", p.ceiling_ns);
             else if (!p.fell) cell = fmt::format(" >= {:.1f} ? (no fall yet)", p.limit_ns);
+            // Nothing survived: the smallest probe fell (the robot falls unpushed, or nearly so).
+            else if (p.limit_ns <= 0) cell = fmt::format(" < {:.1f} (fell at every probe)", p.first_fall_ns);
             else cell = fmt::format(" {:.1f}{}", p.limit_ns, p.complete ? "" : " ?");
           }
         s += cell + " |";
