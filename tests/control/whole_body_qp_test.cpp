@@ -99,6 +99,30 @@ TEST(WholeBodyQp, JointLimitsHoldAgainstAnUnreachableTarget) {
   }
 }
 
+// Both sides of the range: targets in six directions drive the arms into upper and lower limits (the
+// test checks it reached both, so that a QP without its upper-limit rows fails here: issue 29's
+// mutation check found the test above exercised lower limits only).
+TEST(WholeBodyQp, UpperAndLowerJointLimitsBothHold) {
+  const Eigen::Vector3d pushes[] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+  bool reached_upper = false, reached_lower = false;
+  for (const Eigen::Vector3d& d : pushes) {
+    Fixture f;
+    WholeBodyQp qp(f.robot, {}, qp::makeSolver("active-set"));
+    f.ref.left_hand.translation() += 0.8 * d;
+    f.ref.right_hand.translation() += 0.8 * d;
+    const auto& m = f.robot.model;
+    for (int k = 0; k < 300; ++k) {
+      ASSERT_TRUE(f.run(qp, 1));
+      ASSERT_TRUE((f.s.array() <= m.upperLimits().array() + 1e-9).all()) << "direction " << d.transpose();
+      ASSERT_TRUE((f.s.array() >= m.lowerLimits().array() - 1e-9).all()) << "direction " << d.transpose();
+      reached_upper = reached_upper || ((m.upperLimits() - f.s).array() < 0.02).any();
+      reached_lower = reached_lower || ((f.s - m.lowerLimits()).array() < 0.02).any();
+    }
+  }
+  EXPECT_TRUE(reached_upper) << "no joint came within 0.02 rad of its upper limit: the test does not exercise it";
+  EXPECT_TRUE(reached_lower);
+}
+
 TEST(WholeBodyQp, InfeasibleIsReportedNotSolved) {
   Fixture f;
   WholeBodyQpParams p;
