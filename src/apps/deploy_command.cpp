@@ -218,7 +218,8 @@ int runDeploy(const DeployArgs& a) {
   const double budget = (1.0 - cfg.margin) * period;
 
   // 0. The campaign (before the checks, which take minutes): the solver must be one of its deploy
-  // candidates at this rate, i.e. it survived every scenario there without a deadline miss.
+  // candidates at this rate, i.e. it survived every scenario there within the campaign's deadline-miss
+  // tolerance ([campaign] max_deadline_miss_ratio).
   std::optional<DeployInfo::Campaign> campaign;
   if (!a.campaign.empty()) {
     std::vector<runtime::campaign::RateVerdict> verdict;

@@ -145,8 +145,7 @@ CurveKeys CurveKeys::load(const std::string& path) {
   CurveKeys k;
   std::getline(in, k.public_key);
   std::getline(in, k.secret_key);
-  if (k.public_key.size() != 40 || k.secret_key.size() != 40)
-    throw std::runtime_error(fmt::format("{}: expected two lines of 40 Z85 characters (public, secret)", path));
+  // Two lines, public then secret, each a Z85 CURVE key (its length and alphabet: keyProblem).
   for (const std::string* key : {&k.public_key, &k.secret_key})
     if (const std::string why = keyProblem(*key); !why.empty())
       throw std::runtime_error(fmt::format("{}: line {}: {}", path, key == &k.public_key ? 1 : 2, why));

@@ -920,6 +920,13 @@ double median(std::vector<double> v) {
 
 }  // namespace
 
+namespace {
+// A scenario's deadline misses within the tolerated share of its cycles (0: none tolerated).
+bool missesTolerated(const ScenarioRow& row, double max_miss_ratio) {
+  return static_cast<double>(row.deadline_misses) <= max_miss_ratio * static_cast<double>(row.timed_cycles);
+}
+}  // namespace
+
 std::vector<RateRow> perRate(const std::vector<ScenarioRow>& rows, double max_miss_ratio) {
   // In the order of the rows (rate, then solver).
   std::vector<RateRow> out;
@@ -936,7 +943,7 @@ std::vector<RateRow> perRate(const std::vector<ScenarioRow>& rows, double max_mi
     RateRow& rr = out[index[key]];
     ++rr.scenarios;
     if (row.missing == 0 && row.failed_jobs == 0 && row.runs > 0 && row.succeeded == row.runs &&
-        static_cast<double>(row.deadline_misses) <= max_miss_ratio * static_cast<double>(row.timed_cycles))
+        missesTolerated(row, max_miss_ratio))
       ++rr.scenarios_survived;
     rr.runs += row.runs;
     rr.succeeded += row.succeeded;
@@ -976,9 +983,7 @@ std::vector<RateVerdict> decideVerdict(const std::vector<ScenarioRow>& rows, con
         reasons.push_back(fmt::format("did not succeed on {} ({} of {} runs: scenario not completed or final error "
                                       "out of bound)", row.scenario, measured - row.succeeded, measured));
       }
-      // Misses over the tolerated share of the scenario's cycles (0: none tolerated).
-      if (row.deadline_misses > 0 &&
-          static_cast<double>(row.deadline_misses) > max_miss_ratio * static_cast<double>(row.timed_cycles))
+      if (!missesTolerated(row, max_miss_ratio))
         reasons.push_back(max_miss_ratio > 0
                               ? fmt::format("{} deadline misses on {} ({} of {} runs with misses; {:.3g} % of its {} "
                                             "cycles, over the {:.3g} % tolerated)",

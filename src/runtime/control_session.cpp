@@ -118,26 +118,23 @@ bool RobotLossGuard::lost() {
 
 void reportTiming(ControlSession& session, WalkSummary& s, const std::filesystem::path& profile_path) {
   const sim::TimeTrueRobot* tt = session.timeTrue();
-  if (!tt) {
-    if (!profile_path.empty())
-      throw std::runtime_error("--write-timing-profile needs a measured run on the in-process robot ([sim] timing = \"measured\")");
-    return;
-  }
+  // runWalk refuses this before the run; here it guards an embedder's call.
+  if (!profile_path.empty() && (!tt || tt->options().mode != sim::TimingMode::Measured))
+    throw std::runtime_error("--write-timing-profile needs a measured run on the in-process robot ([sim] timing = \"measured\")");
+  if (!tt) return;
   const sim::CycleTimingCounters& c = tt->counters();
   s.timing.cycles = c.cycles;
   s.timing.deadline_misses = c.deadline_misses;
   s.timing.missed_boundaries = c.missed_boundaries;
   s.timing.dropped_references = c.dropped_references;
   s.timing.behind_wall_clock = c.behind_wall_clock;
-  std::vector<double> ms(tt->computationTimes());
-  for (double& x : ms) x *= 1e3;
-  s.timing.computation_ms = percentiles(std::move(ms));
-  ms = tt->measurementToReferenceDelays();
-  for (double& x : ms) x *= 1e3;
-  s.timing.delay_ms = percentiles(std::move(ms));
+  const auto percentilesMs = [](std::vector<double> seconds) {
+    for (double& x : seconds) x *= 1e3;
+    return percentiles(std::move(seconds));
+  };
+  s.timing.computation_ms = percentilesMs(tt->computationTimes());
+  s.timing.delay_ms = percentilesMs(tt->measurementToReferenceDelays());
   if (!profile_path.empty()) {
-    if (tt->options().mode != sim::TimingMode::Measured)
-      throw std::runtime_error("--write-timing-profile needs a measured run ([sim] timing = \"measured\")");
     sim::CycleTimeProfile p;
     p.solver = s.solver;
     p.period_s = s.period_s;

@@ -214,7 +214,8 @@ RobotRunSummary runRobot(const RobotRunOptions& options) {
   if (sim_clock) sim_operator.emplace(scriptedOptions(root), vr_opt);
 
   cfg.overrideTiming(options.timing_override);
-  ControlSession session(cfg, options.connection, static_cast<int>(std::ceil(options.duration_s / period)));
+  const int max_cycles = static_cast<int>(std::ceil(options.duration_s / period));
+  ControlSession session(cfg, options.connection, max_cycles);
   RobotRunSummary out;
   WalkSummary& summary = out.walk;
   summary = session.startSummary();
@@ -263,11 +264,10 @@ RobotRunSummary runRobot(const RobotRunOptions& options) {
     state_pub->publish(state);
   };
 
-  RunRecorder rec(robot, static_cast<int>(std::ceil(options.duration_s / period)), !options.log.empty());
+  RunRecorder rec(robot, max_cycles, !options.log.empty());
   rec.start(X_WB0, m.joint_positions);
   rec.setController(&controller);
   Eigen::VectorXd q_ref = robot.home_posture;
-  const int max_cycles = static_cast<int>(std::ceil(options.duration_s / period));
   std::vector<double> latencies;
   latencies.reserve(max_cycles);
   std::unique_ptr<QpStreamRecorder> qp_recorder;  // preallocated: the loop only copies

@@ -163,8 +163,7 @@ void TimeTrueRobot::waitForNextCycle() {
   const double c = computationSeconds();
   clock_running_ = false;
   ++counters_.cycles;
-  const bool keep = computation_s_.size() < capacity_;
-  if (keep) computation_s_.push_back(c);
+  if (computation_s_.size() < capacity_) computation_s_.push_back(c);
   else ++counters_.samples_dropped;
   bool apply = has_pending_;
   has_pending_ = false;
@@ -185,7 +184,7 @@ void TimeTrueRobot::waitForNextCycle() {
   if (apply) {
     // The references reach the servos when the computation ends, inside the current period.
     const double arrival = std::max(t0 + c, robot_.cycleStartTime());
-    if (arrival > robot_.cycleStartTime()) robot_.integrateWithinPeriod(arrival);
+    robot_.integrateWithinPeriod(arrival);  // nothing to integrate when it arrives at the period's start
     robot_.writePositionReferences(pending_);  // checked in writePositionReferences above
     if (delay_s_.size() < capacity_) delay_s_.push_back(arrival - measurement_time_s_);
   }

@@ -416,8 +416,7 @@ struct SimbodyPlant::Impl {
   Eigen::VectorXd kp, kd;
   double start_base_height = 0;
   double wall_s = 0;
-  double cycle_start_s = 0;    // simulated time of the last period boundary
-  bool rotor_updated = false;  // the armature matrix refreshed for the current period
+  double cycle_start_s = 0;  // simulated time of the last period boundary
   FallState fall;
   // Sensors: a ring of the last latency + 1 samples (noise applied when sampled), the F/T biases, the
   // IMU's biases and last sample.
@@ -438,7 +437,7 @@ struct SimbodyPlant::Impl {
       : model(m), setup(s), options(o), ground(s.terrain, o) {}
   const SimTK::State& state() const { return integrator->getState(); }
   void sample(io::RobotMeasurement& out);
-  void startCycleIntegration();  // once per period, before its first integration step
+  void startCycleIntegration();  // before each integration step; acts once per period, at its start
   void triggerPhasePushes();
 };
 
@@ -648,7 +647,6 @@ void SimbodyPlant::reset(const Eigen::Isometry3d& X_WB, const Eigen::VectorXd& s
   I.fall = FallState{};
   I.wall_s = 0;
   I.cycle_start_s = state.getTime();
-  I.rotor_updated = false;
   // Sensors: the seed's stream starts again; biases first, then the samples' noise.
   const PlantProfile& p = I.setup.profile;
   I.rng = Rng(p.seed ^ 0x5e4504ULL);
@@ -812,8 +810,9 @@ void SimbodyPlant::push(const Eigen::Vector3d& force_W, double duration_s) {
 }
 
 void SimbodyPlant::Impl::startCycleIntegration() {
-  if (rotor_updated) return;
-  rotor_updated = true;
+  // The armature matrix is refreshed once per period, before its first step: later in the period the
+  // state has left the boundary (integrateWithinPeriod ran), and it stays as it was.
+  if (state().getTime() > cycle_start_s) return;
   if (rotor) {
     rotor->update(state());  // realized to Acceleration by the last step or sample
     integrator->updAdvancedState().invalidateAllCacheAtOrAbove(SimTK::Stage::Dynamics);
@@ -842,7 +841,6 @@ void SimbodyPlant::waitForNextCycle() {
   const double t_end = I.cycle_start_s + I.options.period_s;
   if (t_end > I.state().getTime()) I.stepper->stepTo(t_end);
   I.cycle_start_s = I.state().getTime();
-  I.rotor_updated = false;
   I.wall_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   I.newest = (I.newest + 1) % static_cast<int>(I.samples.size());
   I.sample(I.samples[static_cast<std::size_t>(I.newest)]);
