@@ -1,6 +1,7 @@
 #pragma once
 // What the controller exchanges with a robot, simulated or real. The controller reads measurements,
-// writes joint position references, and waits for the next cycle; the Simbody plant implements it by
+// writes joint position references (or, on a robot with joint torque control, a torque command), and
+// waits for the next cycle; the Simbody plant implements it by
 // integrating the dynamics over one period, a real robot by its drivers and a clock. Nothing here
 // depends on how the robot is implemented, so one replaces the other without touching the controller.
 #include <Eigen/Core>
@@ -37,6 +38,34 @@ struct RobotMeasurement {
   Eigen::VectorXd true_joint_positions;  ///< [rad], without encoder noise or quantisation (sized by the robot)
 };
 
+/// A joint-level torque command, as the joint torque controllers of iCub-class robots take it. The robot
+/// evaluates, at its own (servo) rate and per joint j,
+///   tau_j = feedforward_torque_j + stiffness_j (position_j - s_j) + damping_j (velocity_j - s_dot_j)
+/// and its motors deliver tau_j within their torque limit and bandwidth. Stiffness and damping 0 give
+/// pure torque control; the whole-body torque layer sends its torques with small gains around the
+/// integrated accelerations, so that a held command (a late or lost cycle) stays safe.
+struct JointTorqueCommand {
+  Eigen::VectorXd feedforward_torque;  ///< tau_ff [N m or N], controller joint order, size n
+  Eigen::VectorXd position;            ///< s_ref [rad or m]
+  Eigen::VectorXd velocity;            ///< s_dot_ref [rad/s or m/s]
+  Eigen::VectorXd stiffness;           ///< >= 0 [N m/rad]
+  Eigen::VectorXd damping;             ///< >= 0 [N m s/rad]
+
+  void resize(int n) {
+    feedforward_torque.setZero(n);
+    position.setZero(n);
+    velocity.setZero(n);
+    stiffness.setZero(n);
+    damping.setZero(n);
+  }
+  /// Every vector has size n, every entry is finite, the gains are non-negative.
+  bool isValid(int n) const {
+    const auto sized = [n](const Eigen::VectorXd& v) { return v.size() == n && v.allFinite(); };
+    return sized(feedforward_torque) && sized(position) && sized(velocity) && sized(stiffness) &&
+           sized(damping) && (stiffness.array() >= 0).all() && (damping.array() >= 0).all();
+  }
+};
+
 class RobotInterface {
  public:
   virtual ~RobotInterface() = default;
@@ -46,6 +75,17 @@ class RobotInterface {
   /// Sets the joint position references [rad] the joint servos track from now on. Rejects
   /// (returns false and keeps the previous references) a vector with NaN/Inf or of the wrong size.
   virtual bool writePositionReferences(const Eigen::Ref<const Eigen::VectorXd>& q_ref) = 0;
+  /// Whether the robot's joints take torque commands. A controller that needs them checks this at start
+  /// and refuses to run, naming describe(), on a robot that says no.
+  virtual bool supportsTorqueCommands() const { return false; }
+  /// Sets the torque command the joints apply from now on (until the next command of either kind: a
+  /// position reference switches the joints back to their position servos). Rejects (returns false and
+  /// keeps what is in force) a command that is not isValid(nJoints()), or any command on a robot
+  /// without torque control.
+  virtual bool writeTorqueCommand(const JointTorqueCommand& command) {
+    (void)command;
+    return false;
+  }
   /// Blocks until the next control cycle: a simulator integrates one period, a real robot sleeps.
   virtual void waitForNextCycle() = 0;
   virtual double periodSeconds() const = 0;

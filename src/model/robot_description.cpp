@@ -81,9 +81,16 @@ std::optional<SoleRectangle> boxFootprint(const RobotModel& model, int sole_fram
 RobotContact loadContact(const io::ConfigTable& root, const RobotModel& model, const RobotFrames& frames) {
   RobotContact c;
   const char* side[2] = {"left", "right"};
-  if (auto t = root.optionalTable("contact")) {
-    t->rejectUnknownKeys({"left_sole_x", "left_sole_y", "right_sole_x", "right_sole_y", "left_zmp_x", "left_zmp_y",
-                          "right_zmp_x", "right_zmp_y", "zmp_offset"});
+  auto declared = root.optionalTable("contact");
+  if (declared) {
+    declared->rejectUnknownKeys({"left_sole_x", "left_sole_y", "right_sole_x", "right_sole_y", "left_zmp_x",
+                                 "left_zmp_y", "right_zmp_x", "right_zmp_y", "zmp_offset", "friction"});
+    // A coefficient above 1.5 is no sole on any floor; below 0.05 no walking controller stands.
+    c.friction = declared->getDouble("friction", c.friction, io::Range::between(0.05, 1.5));
+    // [contact] with only `friction`: the soles still come from the collision boxes.
+    if (declared->keys().size() == (declared->has("friction") ? 1u : 0u)) declared.reset();
+  }
+  if (auto& t = declared) {
     c.source = RobotContact::Source::Declared;
     c.detail = "[contact] of the robot TOML";
     for (int f = 0; f < 2; ++f) c.sole[f] = readRectangle(*t, fmt::format("{}_sole", side[f]));
@@ -157,7 +164,7 @@ void loadGroups(const io::ConfigTable& root, RobotDescription& d) {
   for (const std::string& name : groups->keys()) {
     const io::ConfigTable g = groups->table(name);
     g.rejectUnknownKeys({"role", "joints", "servo_kp", "servo_kd", "posture_weight", "posture_gain", "friction_coulomb_nm",
-                        "friction_viscous_nms", "reflected_inertia_kgm2"});
+                        "friction_viscous_nms", "reflected_inertia_kgm2", "effort_limit_nm", "torque_bandwidth_hz"});
     JointGroup jg;
     jg.name = name;
     jg.role = parseRole(g);
@@ -187,6 +194,8 @@ void loadGroups(const io::ConfigTable& root, RobotDescription& d) {
     jg.friction_coulomb_nm = g.getDouble("friction_coulomb_nm", 0.0, io::Range{0.0, 100.0});
     jg.friction_viscous_nms = g.getDouble("friction_viscous_nms", 0.0, io::Range{0.0, 100.0});
     jg.reflected_inertia_kgm2 = g.getDouble("reflected_inertia_kgm2", 0.0, io::Range{0.0, 10.0});
+    jg.effort_limit_nm = g.getDouble("effort_limit_nm", -1.0, io::Range{0.0, RobotDescription::kPlaceholderLimit, true, true});
+    jg.torque_bandwidth_hz = g.getDouble("torque_bandwidth_hz", 0.0, io::Range{0.0, 1e4});
     d.groups.push_back(std::move(jg));
   }
 }
@@ -218,7 +227,10 @@ void capLimits(const io::ConfigTable& root, RobotDescription& d) {
     const Joint& jt = d.model.joint(j);
     d.effort_limits[j] = jt.effort_limit;
     d.velocity_limits[j] = jt.velocity_limit;
-    if (jt.effort_limit >= RobotDescription::kPlaceholderLimit) {
+    const int g = d.joint_group.empty() ? -1 : d.joint_group[j];
+    if (g >= 0 && d.groups[g].effort_limit_nm > 0) {
+      d.effort_limits[j] = d.groups[g].effort_limit_nm;  // the group's limit replaces the URDF's, placeholder or not
+    } else if (jt.effort_limit >= RobotDescription::kPlaceholderLimit) {
       if (effort_cap < 0) effort_cap = cap("effort_cap_nm", real_effort, "effort");
       d.effort_limits[j] = effort_cap;
       effort_joints += fmt::format("{}{}", effort_joints.empty() ? "" : ", ", jt.name);
@@ -249,7 +261,8 @@ constexpr double kMinSoleSide_m = 0.01;  // a foot is at least 1 cm each way (1e
 void checkContactGeometry(const io::ConfigTable& root, RobotDescription& d) {
   const RobotContact& c = d.contact;
   const char* side[2] = {"left", "right"};
-  const std::optional<io::ConfigTable> declared = root.optionalTable("contact");
+  std::optional<io::ConfigTable> declared;
+  if (c.source == RobotContact::Source::Declared) declared = root.optionalTable("contact");
   auto fail = [&](int foot, const char* axis, const std::string& why) {
     if (declared) declared->fail(fmt::format("{}_sole_{}", side[foot], axis), why);
     const io::ConfigTable ft = root.table("frames");

@@ -38,6 +38,10 @@ struct RobotContact {
   SoleRectangle zmp_box[2];          ///< the ZMP constraint box of each foot (inside the sole)
   bool zmp_box_declared = false;     ///< false: derived from the sole by the walk config's ratio
   Eigen::Vector2d zmp_offset{0, 0};  ///< m, nominal ZMP in the left sole frame (y mirrored for the right)
+  /// Coulomb friction coefficient between the soles and the ground that the controller may count on
+  /// ([contact] friction; the torque whole-body layer's friction pyramids). The simulated ground's own
+  /// friction is the engine's ([sim] / the terrain), so the controller's margin is a choice.
+  double friction = 0.5;
 };
 
 /// A joint's part in the body: decides which tasks exist (no neck joints: no neck task, and so on).
@@ -57,6 +61,12 @@ struct JointGroup {
   /// Motor reflected inertia of the simulated robot (a plant profile with reflected_inertia) [kg m^2]:
   /// rotor inertia x gear ratio^2, added to each of the group's joints' diagonal of the mass matrix; 0 when unset.
   double reflected_inertia_kgm2 = 0;
+  /// Joint torque limit of the group's joints [N m]; > 0 takes precedence over the URDF's effort limit
+  /// (real URDFs often carry placeholders), -1: the URDF's (placeholders capped by [limits]).
+  double effort_limit_nm = -1;
+  /// Motor model under torque control: the first-order bandwidth [Hz] of the joint torque loop (the
+  /// delivered torque follows the commanded one with time constant 1 / (2 pi f)); 0: ideal (instant).
+  double torque_bandwidth_hz = 0;
 };
 
 /// Values derived from the model at the home posture (soles level, as the robot stands).
