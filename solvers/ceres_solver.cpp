@@ -156,6 +156,8 @@ void CeresQpSolver::solveImpl(const QpProblem& p, QpResult& result) {
   // Penalty continuation: the weight grows x100 per round from 1e2 to constraint_weight (a large
   // weight from the start makes the hinge problem stiff and the trust region crawl).
   std::vector<int> fixed, previous;
+  for (Eigen::Index j = 0; j < n; ++j)
+    if (p.lb(j) == p.ub(j)) fixed.push_back(static_cast<int>(j));  // lb == ub: held from the start
   int total_iterations = 0;
   double weight = std::min(1e2, options_.constraint_weight);
   for (int round = 0; round < 30; ++round) {
@@ -164,7 +166,10 @@ void CeresQpSolver::solveImpl(const QpProblem& p, QpResult& result) {
     problem_options.cost_function_ownership = ceres::TAKE_OWNERSHIP;
     ceres::Problem problem(problem_options);
     problem.AddResidualBlock(new QpCost(Lt, c, p, sides, sqrt_w), nullptr, x.data());
+    // A fixed variable (lb == ub: Ceres refuses such a bound as infeasible) is held at its value by
+    // the manifold instead (it is in `fixed` from the start, x already equals its bound).
     for (Eigen::Index j = 0; j < n; ++j) {
+      if (p.lb(j) == p.ub(j)) continue;
       if (!isInfiniteBound(p.lb(j))) problem.SetParameterLowerBound(x.data(), static_cast<int>(j), p.lb(j));
       if (!isInfiniteBound(p.ub(j))) problem.SetParameterUpperBound(x.data(), static_cast<int>(j), p.ub(j));
     }
@@ -200,6 +205,10 @@ void CeresQpSolver::solveImpl(const QpProblem& p, QpResult& result) {
     previous = fixed;
     fixed.clear();
     for (Eigen::Index j = 0; j < n; ++j) {
+      if (p.lb(j) == p.ub(j)) {
+        fixed.push_back(static_cast<int>(j));
+        continue;
+      }
       const bool at_lb = !isInfiniteBound(p.lb(j)) && xv(j) <= p.lb(j) && grad(j) > 0.0;
       const bool at_ub = !isInfiniteBound(p.ub(j)) && xv(j) >= p.ub(j) && grad(j) < 0.0;
       if (at_lb || at_ub) fixed.push_back(static_cast<int>(j));

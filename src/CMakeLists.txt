@@ -4,7 +4,8 @@
 
 function(telewalk_layer name)
   cmake_parse_arguments(L "" "" "DEPS" ${ARGN})
-  file(GLOB _sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${name}/*.cpp)
+  # A layer's rooms (src/control/whole_body/, src/sim/mujoco/, ...) belong to its library.
+  file(GLOB _sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${name}/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/${name}/*/*.cpp)
   if(NOT _sources)
     return()
   endif()

@@ -74,6 +74,10 @@ struct WholeBodyQpReferences {
   Eigen::Matrix3d head_orientation = Eigen::Matrix3d::Identity();
   Eigen::VectorXd posture;  ///< s_d, size n
   bool walking = false;     ///< selects (with blending) the walking hand weights
+  /// What the torque layer (control/whole_body/torque_qp.hpp) reads beyond the above: the desired ZMP
+  /// (its CoM task's LIP acceleration) and the plan's contacts (which feet may carry load).
+  Eigen::Vector2d zmp = Eigen::Vector2d::Zero();
+  bool left_contact = true, right_contact = true;
 };
 
 class WholeBodyQp {

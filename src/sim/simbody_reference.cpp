@@ -225,4 +225,33 @@ Eigen::Vector3d SimbodyReference::comBiasAcceleration() const {
   return acc;
 }
 
+Eigen::MatrixXd SimbodyReference::massMatrix() const {
+  const Impl& I = *impl_;
+  SimTK::Matrix M;
+  I.matter.calcM(I.state, M);
+  Eigen::MatrixXd out(I.nv, I.nv);
+  for (int r = 0; r < I.nv; ++r)
+    for (int c = 0; c < I.nv; ++c) out(r, c) = M(I.u_of_column[r], I.u_of_column[c]);
+  return out;
+}
+
+Eigen::VectorXd SimbodyReference::biasForces(double gravity_mps2) const {
+  const Impl& I = *impl_;
+  // Gravity as body forces at the body origins, in Ground: m g at the mass centre, its moment about the origin.
+  SimTK::Vector_<SimTK::SpatialVec> body_forces(I.matter.getNumBodies(), SimTK::SpatialVec(SimTK::Vec3(0), SimTK::Vec3(0)));
+  for (SimTK::MobilizedBodyIndex b(1); b < I.matter.getNumBodies(); ++b) {
+    const SimTK::MobilizedBody& mb = I.matter.getMobilizedBody(b);
+    const SimTK::MassProperties& mp = mb.getBodyMassProperties(I.state);
+    const SimTK::Vec3 f(0, 0, -mp.getMass() * gravity_mps2);
+    const SimTK::Vec3 r_W = mb.getBodyRotation(I.state) * mp.getMassCenter();
+    body_forces[b] = SimTK::SpatialVec(r_W % f, f);
+  }
+  SimTK::Vector residual;
+  I.matter.calcResidualForceIgnoringConstraints(I.state, SimTK::Vector(I.state.getNU(), 0.0), body_forces,
+                                                SimTK::Vector(I.state.getNU(), 0.0), residual);
+  Eigen::VectorXd out(I.nv);
+  for (int c = 0; c < I.nv; ++c) out[c] = residual[I.u_of_column[c]];
+  return out;
+}
+
 }  // namespace telewalk::sim

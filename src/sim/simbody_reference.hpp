@@ -35,6 +35,11 @@ class SimbodyReference {
   /// J_dot nu of the link frame origin, (linear; angular). @pre setState with nu.
   Eigen::Matrix<double, 6, 1> frameBiasAcceleration(const std::string& link) const;
   Eigen::Vector3d comBiasAcceleration() const;
+  /// Joint-space mass matrix (nv x nv, model order), from Simbody's calcM. @pre setState.
+  Eigen::MatrixXd massMatrix() const;
+  /// h = C(q, nu) nu + g(q) (nv, model order) under gravity g along -z of W: Simbody's residual force at
+  /// zero acceleration with gravity applied to every body's mass centre. @pre setState with nu.
+  Eigen::VectorXd biasForces(double gravity_mps2) const;
 
  private:
   struct Impl;

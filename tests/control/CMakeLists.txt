@@ -26,3 +26,6 @@ telewalk_add_test(NAME control_dcm_mpc_test SOURCES dcm_mpc_test.cpp LIBS telewa
 telewalk_add_test(NAME control_dcm_mpc_worker_test SOURCES dcm_mpc_worker_test.cpp LIBS telewalk_control LABELS unit)
 # Issue 14: foot-level stabilisation (wrench distribution, ankle admittance, force difference, touchdowns).
 telewalk_add_test(NAME control_foot_stabilizer_test SOURCES foot_stabilizer_test.cpp LIBS telewalk_control LABELS unit)
+# Issue 24: the torque-level whole-body QP (dynamics against Simbody, friction pyramids, torque limits).
+telewalk_add_test(NAME control_torque_qp_test SOURCES torque_qp_test.cpp
+                  LIBS telewalk_control telewalk_sim LABELS unit)

@@ -10,3 +10,5 @@ telewalk_add_test(NAME model_kinematics_alloc_test SOURCES kinematics_alloc_test
                   LIBS telewalk_model telewalk_test_support LABELS alloc)
 telewalk_add_test(NAME model_urdf_validation_test SOURCES urdf_validation_test.cpp
                   LIBS telewalk_model LABELS unit)
+telewalk_add_test(NAME model_dynamics_test SOURCES dynamics_test.cpp
+                  LIBS telewalk_model LABELS unit)

@@ -1,6 +1,8 @@
-// The kinematics update of one control cycle allocates nothing after RobotData's construction.
+// The kinematics and dynamics update of one control cycle allocates nothing after RobotData's and
+// DynamicsData's construction.
 #include <gtest/gtest.h>
 
+#include "model/dynamics.hpp"
 #include "model/kinematics.hpp"
 #include "model/robot_description.hpp"
 #include "support/alloc_counter.hpp"
@@ -13,7 +15,9 @@ TEST(KinematicsAlloc, FullUpdateDoesNotAllocate) {
   const RobotDescription robot = RobotDescription::load(TELEWALK_SOURCE_DIR "/models/icub/robot.toml");
   const RobotModel& m = robot.model;
   RobotData d(m);
-  Eigen::MatrixXd J(6, m.nv()), Jc(3, m.nv());
+  DynamicsData dyn(m);
+  Eigen::MatrixXd J(6, m.nv()), Jc(3, m.nv()), M(m.nv(), m.nv());
+  Eigen::VectorXd h(m.nv());
   Eigen::VectorXd s = robot.home_posture, nu = Eigen::VectorXd::Constant(m.nv(), 0.1);
   Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
   double sink = 0;
@@ -35,6 +39,10 @@ TEST(KinematicsAlloc, FullUpdateDoesNotAllocate) {
     comJacobian(m, d, Jc);
     forwardVelocities(m, d, nu);
     sink += frameBiasAcceleration(m, d, robot.frames.left_sole)[0] + comBiasAcceleration(m, d)[0];
+    massMatrix(m, d, dyn, M);
+    biasForces(m, d, dyn, nu, kStandardGravity, h);
+    inverseDynamics(m, d, dyn, nu, nu, kStandardGravity, h);
+    sink += M(7, 7) + h[8];
   }
   EXPECT_EQ(counter.count(), 0u);
   EXPECT_TRUE(std::isfinite(sink));

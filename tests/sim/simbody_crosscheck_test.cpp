@@ -1,11 +1,14 @@
 // src/model against Simbody built link by link from the same URDF (fixed and locked joints as
 // welds, so Simbody does its own merging): frame poses, frame Jacobians, CoM, CoM Jacobian, mass and
-// the bias accelerations J_dot nu, at many random configurations, to 1e-10.
+// the bias accelerations J_dot nu, at many random configurations, to 1e-10; and the dynamics (mass matrix
+// by CRBA, bias forces C nu + g by RNEA, model/dynamics.hpp) against Simbody's calcM and residual forces,
+// to 1e-9 relative.
 #include <gtest/gtest.h>
 
 #include <fstream>
 #include <random>
 
+#include "model/dynamics.hpp"
 #include "model/kinematics.hpp"
 #include "model/robot_description.hpp"
 #include "sim/simbody_reference.hpp"
@@ -17,6 +20,7 @@ namespace {
 using model::RobotModel;
 
 constexpr double kTol = 1e-10;
+constexpr double kDynamicsTol = 1e-9;  // relative to the largest entry; measured ~1e-14 (2026-12-21)
 
 Eigen::VectorXd randomVector(int n, std::mt19937& rng, double scale) {
   std::uniform_real_distribution<double> u(-scale, scale);
@@ -46,6 +50,9 @@ Compared compareWithSimbody(const std::filesystem::path& urdf, const model::Mode
   const RobotModel m = RobotModel::fromUrdfFile(urdf, options);
   sim::SimbodyReference ref(urdf, options, m);
   model::RobotData d(m);
+  model::DynamicsData dyn(m);
+  Eigen::MatrixXd M(m.nv(), m.nv());
+  Eigen::VectorXd h(m.nv());
   std::mt19937 rng(seed);
   Eigen::MatrixXd J(6, m.nv()), Jc(3, m.nv());
   Compared c;
@@ -73,6 +80,10 @@ Compared compareWithSimbody(const std::filesystem::path& urdf, const model::Mode
       EXPECT_LT(relErr(model::frameBiasAcceleration(m, d, f), ref.frameBiasAcceleration(name)), kTol) << name;
       ++c.frames;
     }
+    model::massMatrix(m, d, dyn, M);
+    EXPECT_LT(relErr(M, ref.massMatrix()), kDynamicsTol);
+    model::biasForces(m, d, dyn, nu, model::kStandardGravity, h);
+    EXPECT_LT(relErr(h, ref.biasForces(model::kStandardGravity)), kDynamicsTol);
     ++c.configurations;
   }
   return c;
