@@ -10,8 +10,8 @@ using runtime::RobotRunSummary;
 using runtime::WalkSummary;
 
 void printSummary(const WalkSummary& s) {
-  fmt::print("walk summary ({} solver, {:.2f} s simulated, {} cycles at {:.0f} Hz)\n", s.solver, s.simulated_s, s.cycles,
-             1.0 / s.period_s);
+  fmt::print("walk summary ({} solver, {:.2f} s simulated, {} cycles at {:.0f} Hz{})\n", s.solver, s.simulated_s, s.cycles,
+             1.0 / s.period_s, s.whole_body_mode == "torque" ? ", torque whole-body layer" : "");
   if (!s.robot.empty()) fmt::print("  robot                {} (CoM height {:.3f} m)\n", s.robot, s.com_height_m);
   if (!s.plant_profile.empty()) {
     if (s.plant_mass_kg > 0)

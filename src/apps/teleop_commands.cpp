@@ -180,6 +180,8 @@ void addTeleopCommands(CLI::App& app, int& exit_code) {
   demo->add_option("--config", config, "Teleoperation configuration TOML")->capture_default_str();
   demo->add_option("--address", rb.address, "Loopback endpoint")->capture_default_str();
   demo->add_option("--solver", rb.solver_override, "QP backend");
+  demo->add_option("--whole-body", rb.whole_body_override,
+                   "The whole-body layer over the config's [whole_body] mode: velocity or torque");
   demo->add_option("--timing", rb.timing_override,
                    "Time-true simulation over the config's [sim] timing: ideal, measured or profile (in-process robot)");
   static std::string demo_log = "demo.mat";

@@ -31,6 +31,9 @@ void addWalkCommands(CLI::App& app, int& exit_code) {
   walk->add_option("--timing", options.timing_override,
                    "Time-true simulation over the config's [sim] timing: ideal (the robot waits for the controller), "
                    "measured (this machine's cycle times delay the references) or profile (a recorded profile)");
+  walk->add_option("--whole-body", options.whole_body_override,
+                   "The whole-body layer over the config's [whole_body] mode: velocity (the paper's, position "
+                   "references) or torque (accelerations, contact forces and joint torques)");
   static std::string timing_profile_out;
   walk->add_option("--write-timing-profile", timing_profile_out,
                    "Write the run's measured cycle times as a cycle-time profile ([sim] timing_profile) to this file");

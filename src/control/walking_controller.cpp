@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include <fmt/format.h>
+
 #include "io/config.hpp"
 #include "model/stance.hpp"
 
@@ -30,6 +32,8 @@ trajectory::PlanarPose toPlanar(const Eigen::Isometry3d& X) {
 
 }  // namespace
 
+const char* toString(WholeBodyMode mode) { return mode == WholeBodyMode::Torque ? "torque" : "velocity"; }
+
 trajectory::RobotWalkingGeometry walkingGeometry(const model::RobotDescription& robot) {
   const auto rect = [](const model::SoleRectangle& r) { return trajectory::SoleRect{r.x_min, r.x_max, r.y_min, r.y_max}; };
   trajectory::RobotWalkingGeometry g;
@@ -46,7 +50,35 @@ WalkingControllerOptions WalkingControllerOptions::fromConfig(const io::ConfigTa
   WalkingControllerOptions o;
   const trajectory::RobotWalkingGeometry geometry = walkingGeometry(robot);
   o.layers = loadWalkingLayers(root, &geometry);
+  if (auto t = root.optionalTable("whole_body")) {
+    t->rejectUnknownKeys({"mode"});
+    const std::string mode = t->getString("mode", "velocity");
+    if (mode == "torque") o.whole_body_mode = WholeBodyMode::Torque;
+    else if (mode != "velocity") t->fail("mode", fmt::format("'{}': expected \"velocity\" or \"torque\"", mode));
+  }
   if (auto t = root.optionalTable("whole_body_qp")) o.whole_body = WholeBodyQpParams::fromConfig(*t);
+  if (auto t = root.optionalTable("whole_body_torque")) {
+    o.whole_body_torque = TorqueQpParams::fromConfig(*t);
+    // A discrete PD loop at period dt is stable for kd dt < 2 and kp dt^2 < kd dt: refuse gains whose
+    // time scale is below the period (they would ring or diverge on the robot).
+    const double dt = o.layers.trajectory.control_period_s;
+    const TorqueQpParams& q = o.whole_body_torque;
+    const std::pair<const char*, const char*> pairs[] = {{"com_kp", "com_kd"}, {"foot_kp", "foot_kd"},
+                                                         {"hand_kp", "hand_kd"}, {"torso_kp", "torso_kd"},
+                                                         {"neck_kp", "neck_kd"}, {"posture_kp", "posture_kd"}};
+    const double values[][2] = {{q.com_kp, q.com_kd}, {q.foot_kp, q.foot_kd}, {q.hand_kp, q.hand_kd},
+                                {q.torso_kp, q.torso_kd}, {q.neck_kp, q.neck_kd}, {q.posture_kp, q.posture_kd}};
+    for (int k = 0; k < 6; ++k) {
+      if (values[k][1] * dt >= 1.0)
+        t->fail(pairs[k].second, fmt::format("{:g} 1/s is faster than the control period {:g} s allows (kd dt < 1)",
+                                             values[k][1], dt));
+      if (values[k][0] * dt * dt >= 0.5 * values[k][1] * dt + 1e-12 && values[k][0] * dt * dt >= 0.25)
+        t->fail(pairs[k].first, fmt::format("{:g} 1/s^2 is too stiff for the control period {:g} s (kp dt^2 < 0.25)",
+                                            values[k][0], dt));
+    }
+    if (q.contact_kd * dt >= 1.0)
+      t->fail("contact_kd", fmt::format("{:g} 1/s: contact_kd dt must stay below 1 at the period {:g} s", q.contact_kd, dt));
+  }
   if (auto t = root.optionalTable("walking_controller")) {
     t->rejectUnknownKeys({"contact_force_threshold_n", "frame_yaw_time_constant_s", "base_estimator", "contact_detector",
                           "foot_stabilizer"});
@@ -70,7 +102,7 @@ WalkingControllerOptions WalkingControllerOptions::fromConfig(const io::ConfigTa
 WalkingController::WalkingController(const model::RobotDescription& robot, const WalkingControllerOptions& options,
                                      std::unique_ptr<qp::QpSolver> solver)
     : robot_(robot), options_(options), trajectory_(options.layers.trajectory),
-      smc_(options.layers.control, options.layers.trajectory), wbqp_(robot, options.whole_body, std::move(solver)),
+      smc_(options.layers.control, options.layers.trajectory),
       contacts_(options.contact_detector, robot.model.totalMass() * model::RobotDerived::kGravity),
       estimator_(robot, options.base_estimator),
       stabilizer_(options.foot_stabilizer, options.layers.trajectory.feet.zmp_box,
@@ -87,7 +119,12 @@ WalkingController::WalkingController(const model::RobotDescription& robot, const
   ref_.posture = robot.home_posture;
   s_lower_ = robot.model.lowerLimits();
   s_upper_ = robot.model.upperLimits();
-  (void)n;
+  // The solver serves the layer of the mode; the other layer does not exist.
+  if (options.whole_body_mode == WholeBodyMode::Torque)
+    tqp_ = std::make_unique<TorqueWholeBodyQp>(robot, options.whole_body_torque, std::move(solver));
+  else
+    wbqp_ = std::make_unique<WholeBodyQp>(robot, options.whole_body, std::move(solver));
+  last_torque_.resize(n);
 }
 
 Eigen::Isometry3d WalkingController::midFeetFrame(double t_s) const {
@@ -119,7 +156,17 @@ void WalkingController::reset(const io::RobotMeasurement& m) {
   sm.com_W = com.head<2>();
   sm.zmp_W = com.head<2>();
   smc_.reset(sm);
-  wbqp_.reset();
+  if (wbqp_) wbqp_->reset();
+  if (tqp_) tqp_->reset(true, true);
+  // Torque mode: until the first solve, hold the measured posture with the layer's joint impedance
+  // and no feed-forward.
+  last_torque_.feedforward_torque.setZero();
+  last_torque_.position = m.joint_positions;
+  last_torque_.velocity.setZero();
+  if (tqp_) {
+    last_torque_.stiffness = tqp_->jointStiffness();
+    last_torque_.damping = tqp_->jointDamping();
+  }
   // The operator's zero: the home hands, torso and head in the walking frame F.
   const Eigen::Isometry3d X_WM = midFeetFrame(m.time_s);
   frame_yaw_ = std::atan2(X_WM.linear()(1, 0), X_WM.linear()(0, 0));
@@ -210,14 +257,14 @@ WorkerStats WalkingController::workerStats() const {
   return s;
 }
 
-bool WalkingController::step(const io::RobotMeasurement& m, Eigen::Ref<Eigen::VectorXd> q_ref) {
-  const auto t0 = std::chrono::steady_clock::now();
+bool WalkingController::prepare(const io::RobotMeasurement& m) {
+  cycle_start_ = std::chrono::steady_clock::now();
   const auto& model = robot_.model;
   const double t = m.time_s;
+  cycle_t_s_ = t;
   // A measurement with NaN/Inf (a broken sensor or a garbled message) is never acted on.
   if (!std::isfinite(t) || !m.joint_positions.allFinite() || !m.joint_velocities.allFinite() ||
       !m.left_foot_wrench.allFinite() || !m.right_foot_wrench.allFinite()) {
-    q_ref = q_safe_;
     ++failures_;
     ++rejected_measurements_;
     telemetry_.held_reference = true;
@@ -280,6 +327,9 @@ bool WalkingController::step(const io::RobotMeasurement& m, Eigen::Ref<Eigen::Ve
   sm.com_velocity_W = com_vel.head<2>();
   sm.zmp_W = zmp;
   const WholeBodyReference& wb = smc_.update(t, trajectory_, sm);
+  wb_ = &wb;
+  com_ = com;
+  zmp_ = zmp;
 
   // Foot-level stabilisation: the planned soles corrected from the foot sensors.
   const SoleReference* planned[2] = {&wb.left, &wb.right};
@@ -319,11 +369,23 @@ bool WalkingController::step(const io::RobotMeasurement& m, Eigen::Ref<Eigen::Ve
   ref_.head_orientation = X_WF_.linear() * R_F_head_home_ * targets_.R_neck;
   ref_.walking = !trajectory_.isStanding(t);
 
+  ref_.zmp = wb.zmp_W;
+  ref_.left_contact = wb.left.in_contact;
+  ref_.right_contact = wb.right.in_contact;
+  return true;
+}
+
+bool WalkingController::step(const io::RobotMeasurement& m, Eigen::Ref<Eigen::VectorXd> q_ref) {
+  if (tqp_ || !prepare(m)) {
+    q_ref = tqp_ ? m.joint_positions : q_safe_;
+    return false;
+  }
+  const auto& model = robot_.model;
   model::forwardKinematics(model, ik_, X_WB_ik_, s_ik_);
-  const qp::QpResult& r = wbqp_.solve(ik_, s_ik_, ref_, dt_);
+  const qp::QpResult& r = wbqp_->solve(ik_, s_ik_, ref_, dt_);
   const bool ok = r.isSolutionUsable();
   if (ok) {
-    model::integrateConfiguration(X_WB_ik_, s_ik_, wbqp_.velocity(), dt_);
+    model::integrateConfiguration(X_WB_ik_, s_ik_, wbqp_->velocity(), dt_);
     s_ik_ = s_ik_.cwiseMax(s_lower_).cwiseMin(s_upper_);
     q_safe_ = s_ik_;
   } else {
@@ -331,6 +393,57 @@ bool WalkingController::step(const io::RobotMeasurement& m, Eigen::Ref<Eigen::Ve
   }
   q_ref = q_safe_;
 
+  telemetry_.qp_active_inequalities = std::max(0, r.summary.active_constraints - wbqp_->numEqualities());
+  fillTelemetry(r, ok, *wb_, measured_, com_, zmp_);
+  return ok;
+}
+
+bool WalkingController::step(const io::RobotMeasurement& m, JointCommand& command) {
+  if (!tqp_) {
+    command.is_torque = false;
+    return step(m, command.position);
+  }
+  command.is_torque = true;
+  if (!prepare(m)) {
+    command.torque = last_torque_;  // same sizes: no allocation
+    command.position = last_torque_.position;
+    return false;
+  }
+  return stepTorque(m, command);
+}
+
+bool WalkingController::stepTorque(const io::RobotMeasurement& m, JointCommand& command) {
+  // The torque layer works at the measured state (the estimate as the controller sees it, see
+  // prepare()): it needs the velocities' kinematics too.
+  model::forwardVelocities(robot_.model, measured_, nu_ctrl_);
+  const qp::QpResult& r = tqp_->solve(measured_, m.joint_positions, nu_ctrl_, ref_, dt_);
+  const bool ok = r.isSolutionUsable();
+  if (ok) {
+    // The joint impedance acts around where the QP's accelerations take the joints within one period,
+    // so a held command (a late or lost cycle) holds the robot there.
+    const int n = robot_.model.nJoints();
+    const auto s_ddot = tqp_->accelerations().tail(n);
+    last_torque_.feedforward_torque = tqp_->torques();
+    last_torque_.velocity = m.joint_velocities + s_ddot * dt_;
+    last_torque_.position = m.joint_positions + m.joint_velocities * dt_ + 0.5 * dt_ * dt_ * s_ddot;
+    last_torque_.stiffness = tqp_->jointStiffness();
+    last_torque_.damping = tqp_->jointDamping();
+  } else {
+    ++failures_;
+  }
+  command.torque = last_torque_;
+  command.position = last_torque_.position;
+  q_safe_ = m.joint_positions;
+  telemetry_.qp_active_inequalities = tqp_->statistics().active_inequalities;
+  fillTelemetry(r, ok, *wb_, measured_, com_, zmp_);
+  return ok;
+}
+
+void WalkingController::fillTelemetry(const qp::QpResult& r, bool ok, const WholeBodyReference& wb,
+                                      const model::RobotData& measured, const Eigen::Vector3d& com,
+                                      const Eigen::Vector2d& zmp) {
+  const auto& model = robot_.model;
+  const double t = cycle_t_s_;
   telemetry_.t_s = t;
   telemetry_.com_measured = com;
   telemetry_.com_desired = wb.com_position_W;
@@ -360,11 +473,10 @@ bool WalkingController::step(const io::RobotMeasurement& m, Eigen::Ref<Eigen::Ve
   telemetry_.qp_status = r.status;
   telemetry_.qp_solve_time_s = r.solve_time_s;
   telemetry_.qp_iterations = r.iterations;
-  telemetry_.qp_active_inequalities = std::max(0, r.summary.active_constraints - wbqp_.numEqualities());
   telemetry_.walking = ref_.walking;
   telemetry_.held_reference = !ok;
-  telemetry_.cycle_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  return ok;
+  telemetry_.cycle_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - cycle_start_).count();
 }
+
 
 }  // namespace telewalk::control

@@ -16,6 +16,7 @@
 
 #include "control/foot_stabilizer.hpp"
 #include "control/simplified_model_controller.hpp"
+#include "control/whole_body/torque_qp.hpp"
 #include "control/whole_body_qp.hpp"
 #include "estimation/base_estimator.hpp"
 #include "estimation/contact_detector.hpp"
@@ -30,11 +31,18 @@ class ConfigTable;
 
 namespace telewalk::control {
 
-/// Everything the controller is configured with, from one file: the walking-layer tables, [whole_body_qp],
-/// [solver] and [walking_controller].
+/// The whole-body layer: the paper's velocity-level QP (joint position references to the servos), or
+/// the torque-level QP (joint torques, with a small joint impedance, to a torque-controlled robot).
+enum class WholeBodyMode { Velocity, Torque };
+const char* toString(WholeBodyMode mode);
+
+/// Everything the controller is configured with, from one file: the walking-layer tables, [whole_body]
+/// (mode = "velocity" | "torque"), [whole_body_qp], [whole_body_torque], [solver] and [walking_controller].
 struct WalkingControllerOptions {
   WalkingLayersOptions layers;
+  WholeBodyMode whole_body_mode = WholeBodyMode::Velocity;
   WholeBodyQpParams whole_body;
+  TorqueQpParams whole_body_torque;
   double contact_force_threshold_n = 20.0;  ///< a foot with less vertical force takes no part in the ZMP
   double frame_yaw_time_constant_s = 0.5;   ///< smoothing of the walking frame's yaw (see OperatorTargets)
   estimation::BaseEstimatorOptions base_estimator;      ///< [walking_controller.base_estimator]
@@ -59,6 +67,22 @@ struct OperatorTargets {
   /// Feed-forward hand velocities in F (linear; angular), e.g. the derivative of a scripted motion.
   Vector6d V_F_left_hand = Vector6d::Zero(), V_F_right_hand = Vector6d::Zero();
   Eigen::Matrix3d R_neck = Eigen::Matrix3d::Identity();  ///< head rotation relative to the home head
+};
+
+/// What one cycle sends to the robot: joint position references (velocity layer) or a torque command
+/// (torque layer). Sized once (resize), then overwritten in place.
+struct JointCommand {
+  bool is_torque = false;
+  Eigen::VectorXd position;         ///< q_ref [rad] (velocity layer); the torque command's s_ref otherwise
+  io::JointTorqueCommand torque;
+  void resize(int n) {
+    position.setZero(n);
+    torque.resize(n);
+  }
+  /// writeTorqueCommand or writePositionReferences; false if the robot refused it.
+  bool sendTo(io::RobotInterface& robot) const {
+    return is_torque ? robot.writeTorqueCommand(torque) : robot.writePositionReferences(position);
+  }
 };
 
 /// One cycle's signals, for summaries and logs.
@@ -111,12 +135,22 @@ class WalkingController {
   /// The home hand poses in F, the natural zero of the operator's hand commands.
   const OperatorTargets& homeTargets() const { return home_targets_; }
 
-  /// One control cycle: returns true when q_ref was updated from a solved QP (false: held).
+  /// One control cycle: returns true when the command was updated from a solved QP (false: held: the
+  /// last safe references, or the last torque command). Works in either mode.
+  bool step(const io::RobotMeasurement& m, JointCommand& command);
+  /// The velocity layer's cycle as joint position references only (in torque mode: false, q_ref the
+  /// measured posture; use the JointCommand overload there).
   bool step(const io::RobotMeasurement& m, Eigen::Ref<Eigen::VectorXd> q_ref);
+  WholeBodyMode mode() const { return options_.whole_body_mode; }
 
   const ControllerTelemetry& telemetry() const { return telemetry_; }
   const trajectory::WalkingTrajectory& trajectory() const { return trajectory_; }
-  const WholeBodyQp& wholeBodyQp() const { return wbqp_; }
+  /// The velocity layer (null in torque mode) and the torque layer (null in velocity mode).
+  const WholeBodyQp* velocityQp() const { return wbqp_.get(); }
+  const TorqueWholeBodyQp* torqueQp() const { return tqp_.get(); }
+  /// The whole-body QP of the mode in use, and its last result (for recording and benchmarks).
+  const qp::QpProblem& wholeBodyProblem() const { return tqp_ ? tqp_->problem() : wbqp_->problem(); }
+  const qp::QpResult& wholeBodyResult() const { return tqp_ ? tqp_->result() : wbqp_->result(); }
   /// The DCM MPC when the simplified-model layer uses it, else null.
   const DcmMpc* dcmMpc() const { return smc_.mpc(); }
   const SimplifiedModelController& simplifiedModel() const { return smc_; }
@@ -137,7 +171,19 @@ class WalkingController {
   WalkingControllerOptions options_;
   trajectory::WalkingTrajectory trajectory_;
   SimplifiedModelController smc_;
-  WholeBodyQp wbqp_;
+  std::unique_ptr<WholeBodyQp> wbqp_;
+  std::unique_ptr<TorqueWholeBodyQp> tqp_;
+  bool stepTorque(const io::RobotMeasurement& m, JointCommand& command);
+  void fillTelemetry(const qp::QpResult& r, bool ok, const WholeBodyReference& wb, const model::RobotData& measured,
+                     const Eigen::Vector3d& com, const Eigen::Vector2d& zmp);
+  // The shared part of a cycle (estimation, plan, simplified model, references); false: measurement rejected.
+  bool prepare(const io::RobotMeasurement& m);
+  const WholeBodyReference* wb_ = nullptr;
+  Eigen::Vector3d com_ = Eigen::Vector3d::Zero();
+  Eigen::Vector2d zmp_ = Eigen::Vector2d::Zero();
+  std::chrono::steady_clock::time_point cycle_start_;
+  double cycle_t_s_ = 0;
+  io::JointTorqueCommand last_torque_;  // the torque mode's last safe command
   estimation::ContactDetector contacts_;
   estimation::BaseEstimator estimator_;
   FootStabilizer stabilizer_;

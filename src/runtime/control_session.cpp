@@ -59,6 +59,12 @@ ControlSession::ControlSession(SimulatedRobotConfig& cfg, const RobotConnection&
     start_summary_.timing.deadline_policy = sim::toString(timing_.deadline_policy);
     start_summary_.timing.cpu_scale = timing_.cpu_scale;
   }
+  // A torque-level controller on a robot without joint torque control is refused before it starts.
+  if (cfg.controller.whole_body_mode == control::WholeBodyMode::Torque && !robot_if_->supportsTorqueCommands())
+    throw std::invalid_argument(fmt::format(
+        "[whole_body] mode = \"torque\" needs a robot with joint torque control, and {} takes position references "
+        "only", robot_if_->describe()));
+  start_summary_.whole_body_mode = control::toString(cfg.controller.whole_body_mode);
   controller_ = std::make_unique<control::WalkingController>(robot_, cfg.controller, std::move(cfg.solver));
   controller_->reset(m_);
 }

@@ -6,15 +6,14 @@ namespace telewalk::runtime {
 
 QpStreamRecorder::QpStreamRecorder(const control::WalkingController& controller, std::size_t capacity)
     : controller_(controller),
-      wbqp_(capacity, controller.wholeBodyQp().problem().numVariables(),
-            controller.wholeBodyQp().problem().numConstraints()) {
+      wbqp_(capacity, controller.wholeBodyProblem().numVariables(), controller.wholeBodyProblem().numConstraints()) {
   if (const control::DcmMpc* mpc = controller.dcmMpc()) {
     mpc_ = std::make_unique<qp::QpRecorder>(capacity, mpc->problem().numVariables(), mpc->problem().numConstraints());
   }
 }
 
 void QpStreamRecorder::record(double t_s) {
-  wbqp_.record(t_s, controller_.wholeBodyQp().problem(), controller_.wholeBodyQp().result());
+  wbqp_.record(t_s, controller_.wholeBodyProblem(), controller_.wholeBodyResult());
   // On a worker thread the MPC's QP is the worker's and changes while the loop runs: its stream is
   // not recorded then (run without [runtime] worker_thread to record it).
   if (mpc_ && !controller_.dcmMpc()->onWorker())

@@ -166,6 +166,13 @@ void SimulatedRobotConfig::overrideTiming(const std::string& mode) {
   }
 }
 
+void SimulatedRobotConfig::overrideWholeBody(const std::string& mode) {
+  if (mode.empty()) return;
+  if (mode == "velocity") controller.whole_body_mode = control::WholeBodyMode::Velocity;
+  else if (mode == "torque") controller.whole_body_mode = control::WholeBodyMode::Torque;
+  else throw io::ConfigError("", 0, 0, "--whole-body", fmt::format("expected velocity or torque, got '{}'", mode));
+}
+
 void RunRecorder::writeLog(const std::filesystem::path& path, const WalkSummary& s, const std::filesystem::path& config) {
   setMetadata("solver", s.solver);
   setMetadata("config", std::filesystem::absolute(config).string());

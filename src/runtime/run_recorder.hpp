@@ -46,6 +46,8 @@ struct SimulatedRobotConfig {
   /// A command line's `--timing MODE` over the config's [sim] timing (empty: none); throws
   /// io::ConfigError for an unknown mode, or "profile" without a profile in the config.
   void overrideTiming(const std::string& mode);
+  /// A command line's `--whole-body velocity|torque` over the config's [whole_body] mode (empty: none).
+  void overrideWholeBody(const std::string& mode);
 };
 
 class RunRecorder {

@@ -28,7 +28,8 @@ namespace telewalk::runtime {
 namespace {
 
 const std::initializer_list<std::string_view> kTeleopTables = {
-    "robot", "sim", "solver", "whole_body_qp", "walking_controller", "walking", "planner", "feet", "dcm",
+    "robot", "sim", "solver", "whole_body", "whole_body_qp", "whole_body_torque", "walking_controller", "walking",
+    "planner", "feet", "dcm",
     "dcm_controller", "zmp_com_controller", "dcm_mpc", "link", "treadmill", "vr", "operator", "deploy", "plant", "runtime"};
 
 struct LinkOptions {
@@ -214,6 +215,7 @@ RobotRunSummary runRobot(const RobotRunOptions& options) {
   if (sim_clock) sim_operator.emplace(scriptedOptions(root), vr_opt);
 
   cfg.overrideTiming(options.timing_override);
+  cfg.overrideWholeBody(options.whole_body_override);
   const int max_cycles = static_cast<int>(std::ceil(options.duration_s / period));
   ControlSession session(cfg, options.connection, max_cycles);
   RobotRunSummary out;
@@ -267,7 +269,11 @@ RobotRunSummary runRobot(const RobotRunOptions& options) {
   RunRecorder rec(robot, max_cycles, !options.log.empty());
   rec.start(X_WB0, m.joint_positions);
   rec.setController(&controller);
-  Eigen::VectorXd q_ref = robot.home_posture;
+  // The cycle's command: position references (velocity layer) or a torque command (torque layer).
+  control::JointCommand command;
+  command.resize(robot.model.nJoints());
+  command.position = robot.home_posture;
+  const Eigen::VectorXd& q_ref = command.position;
   std::vector<double> latencies;
   latencies.reserve(max_cycles);
   std::unique_ptr<QpStreamRecorder> qp_recorder;  // preallocated: the loop only copies
@@ -372,7 +378,7 @@ RobotRunSummary runRobot(const RobotRunOptions& options) {
       if (view) view->setOperatorCommand(std::nan(""), std::nan(""));
     }
     controller.setOperatorTargets(targets);
-    controller.step(m, q_ref);
+    controller.step(m, command);
     if (view) {
       const io::RobotSafety safety = out.emergency_stopped ? io::RobotSafety::EmergencyStop
                                      : stopped_for_link    ? io::RobotSafety::LinkTimeout
@@ -383,7 +389,7 @@ RobotRunSummary runRobot(const RobotRunOptions& options) {
     }
     if (view) view->publish(controller, session.trueBasePose(), m.joint_positions, t);
     if (qp_recorder) qp_recorder->record(t);
-    robot_if.writePositionReferences(q_ref);
+    command.sendTo(robot_if);
     if (fresh && (cmd->sequence != last_used_sequence || cmd->session != last_used_session)) {
       latencies.push_back(1e3 * ((sim_clock ? now : io::systemClockSeconds()) - cmd->timestamp_s));
       last_used_sequence = cmd->sequence;

@@ -103,7 +103,7 @@ double wrap(double a) { return std::remainder(a, 2 * kPi); }
 
 namespace {
 void rejectUnknownWalkTables(const io::ConfigTable& root) {
-  root.rejectUnknownKeys({"robot", "sim", "solver", "whole_body_qp", "walking_controller", "walking", "planner", "feet",
+  root.rejectUnknownKeys({"robot", "sim", "solver", "whole_body", "whole_body_qp", "whole_body_torque", "walking_controller", "walking", "planner", "feet",
                           "dcm", "dcm_controller", "zmp_com_controller", "dcm_mpc", "scenario", "deploy", "plant", "runtime"});
 }
 }  // namespace
@@ -127,6 +127,7 @@ WalkSummary runWalk(const WalkRunOptions& options) {
   const auto scenario_table = root.optionalTable("scenario");
   const Scenario scenario = scenario_table ? Scenario::fromConfig(*scenario_table) : Scenario::standard();
   cfg.overrideTiming(options.timing_override);
+  cfg.overrideWholeBody(options.whole_body_override);
   if (!options.write_timing_profile.empty() && (options.connection.remote() || cfg.timing.mode != sim::TimingMode::Measured))
     throw std::invalid_argument("--write-timing-profile needs a measured run on the in-process robot ([sim] timing = "
                                 "\"measured\", no --connect)");
@@ -140,7 +141,11 @@ WalkSummary runWalk(const WalkRunOptions& options) {
   if (options.view_port >= 0) view.emplace(options.view_port, robot, summary.solver);
   model::RobotData truth(robot.model);
   const Eigen::Isometry3d X_WB0 = session.startBasePose();
-  Eigen::VectorXd q_ref = robot.home_posture;
+  // The cycle's command: position references (velocity layer) or a torque command (torque layer).
+  control::JointCommand command;
+  command.resize(robot.model.nJoints());
+  command.position = robot.home_posture;
+  const Eigen::VectorXd& q_ref = command.position;
 
   std::vector<double> record_times;
   // --record-qp: slots for every cycle preallocated here; the loop only copies, files come after.
@@ -262,14 +267,14 @@ WalkSummary runWalk(const WalkRunOptions& options) {
     }
     controller.setOperatorTargets(targets);
 
-    controller.step(m, q_ref);
+    controller.step(m, command);
     if (view) view->publish(controller, session.trueBasePose(), m.joint_positions, t);
     if (recorder) {
       const auto r0 = std::chrono::steady_clock::now();
       recorder->record(t);
       record_times.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - r0).count());
     }
-    robot_if.writePositionReferences(q_ref);
+    command.sendTo(robot_if);
     rec.setWalkingFrame(controller.walkingFrame());
     rec.sample(controller.telemetry(), m, q_ref, session.trueBasePose(), t >= scenario.stand_s);
     robot_if.waitForNextCycle();
@@ -341,6 +346,7 @@ void writePercentilesJson(io::JsonWriter& w, const char* key, const Percentiles&
 void writeSummaryJson(const WalkSummary& s, io::JsonWriter& w) {
   w.beginObject();
   w.field("solver", s.solver);
+  w.field("whole_body_mode", s.whole_body_mode);
   w.field("robot", s.robot);
   w.field("com_height_m", s.com_height_m);
   w.field("plant_profile", s.plant_profile);

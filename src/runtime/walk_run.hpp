@@ -34,6 +34,7 @@ struct WalkRunOptions {
   RobotConnection connection;       ///< empty address: the in-process Simbody plant
   bool realtime = false;            ///< real-time settings on the loop's thread (runtime/realtime.hpp)
   std::string timing_override;      ///< empty: the config's [sim] timing; else "ideal", "measured", "profile"
+  std::string whole_body_override;  ///< empty: the config's [whole_body] mode; else "velocity", "torque"
   std::filesystem::path write_timing_profile;  ///< non-empty: the run's measured cycle times to this file
 };
 
@@ -59,6 +60,7 @@ struct CycleTimingSummary {
 
 struct WalkSummary {
   std::string solver;
+  std::string whole_body_mode = "velocity";  ///< the whole-body layer: "velocity" or "torque"
   std::string robot;                  ///< the robot description's name
   std::string plant_profile;          ///< the simulated robot's [plant] profile ("realistic", "ideal")
   std::string base_estimator;         ///< the controller's base estimator source

@@ -96,6 +96,10 @@ class TimeTrueRobot final : public io::RobotInterface {
   /// Takes the references (checked as the robot would: size, finiteness) and stops the clock; they
   /// reach the servos in waitForNextCycle(), at cycle start + computation time.
   bool writePositionReferences(const Eigen::Ref<const Eigen::VectorXd>& q_ref) override;
+  /// The same for a torque command (when the robot takes them): it reaches the joints at cycle start +
+  /// computation time, or is held back / dropped by a deadline miss like references.
+  bool supportsTorqueCommands() const override { return robot_.supportsTorqueCommands(); }
+  bool writeTorqueCommand(const io::JointTorqueCommand& command) override;
   /// Integrates to the cycle's references' arrival with the old ones, applies them, and integrates
   /// to the next period boundary (across missed ones after an overrun).
   void waitForNextCycle() override;
@@ -119,7 +123,8 @@ class TimeTrueRobot final : public io::RobotInterface {
   const CycleTimeProfile* profile_;
   std::size_t profile_index_ = 0;
   Eigen::VectorXd pending_;
-  bool has_pending_ = false;
+  io::JointTorqueCommand pending_torque_;  // sized once
+  bool has_pending_ = false, pending_is_torque_ = false;
   bool clock_running_ = false;
   std::int64_t read_ns_ = 0, written_ns_ = 0;
   std::int64_t pace_origin_ns_ = 0;  // paced: wall time of simulated time pace_origin_s_

@@ -27,6 +27,7 @@ PlantProfile builtInProfile(const std::string& name) {
   p.latency_cycles = 1;
   p.joint_friction = true;
   p.reflected_inertia = true;
+  p.torque_bandwidth = true;
   return p;
 }
 
@@ -34,13 +35,14 @@ PlantProfile builtInProfile(const std::string& name) {
 
 PlantProfile PlantProfile::fromConfig(const io::ConfigTable& t, const std::string& name) {
   using io::Range;
-  t.rejectUnknownKeys({"profile", "seed", "latency_cycles", "joint_friction", "reflected_inertia", "model_mismatch", "encoders",
+  t.rejectUnknownKeys({"profile", "seed", "latency_cycles", "joint_friction", "reflected_inertia", "torque_bandwidth", "model_mismatch", "encoders",
                        "force_torque", "imu", "terrain", "pushes"});
   PlantProfile p = builtInProfile(name);
   p.seed = static_cast<std::uint64_t>(t.getInt("seed", static_cast<std::int64_t>(p.seed), Range{0, 9.0e15}));
   p.latency_cycles = static_cast<int>(t.getInt("latency_cycles", p.latency_cycles, Range{0, 2}));
   p.joint_friction = t.getBool("joint_friction", p.joint_friction);
   p.reflected_inertia = t.getBool("reflected_inertia", p.reflected_inertia);
+  p.torque_bandwidth = t.getBool("torque_bandwidth", p.torque_bandwidth);
   if (auto m = t.optionalTable("model_mismatch")) {
     m->rejectUnknownKeys({"mass_ratio", "com_ratio", "inertia_ratio"});
     p.mismatch.mass_ratio = m->getDouble("mass_ratio", p.mismatch.mass_ratio, Range{0, 0.5});

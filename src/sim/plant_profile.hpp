@@ -71,6 +71,9 @@ struct PlantProfile {
   int latency_cycles = 0;       ///< measurements are this many control cycles old (0..2)
   bool joint_friction = false;  ///< simulate the robot TOML's per-group Coulomb + viscous friction
   bool reflected_inertia = false;  ///< simulate the robot TOML's per-group motor reflected inertia
+  /// Under torque commands: the robot TOML's per-group torque_bandwidth_hz (the joint torque loop's
+  /// first-order lag); off, the commanded feed-forward torque acts at once.
+  bool torque_bandwidth = false;
 
   /// Reads one profile table (all keys optional; absent values are the ideal's).
   static PlantProfile fromConfig(const io::ConfigTable& table, const std::string& name);

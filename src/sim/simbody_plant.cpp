@@ -262,36 +262,75 @@ class ContactForce {
 // friction Coulomb (smoothed over +-kFrictionBand_radps) plus viscous. The references live here (not in
 // the State) so that changing them does not restart the integrator; whoever changes them must
 // invalidate the State's cached forces (see SimbodyPlant::writePositionReferences).
+// Under a torque command (io::JointTorqueCommand) the same joints apply instead
+//   tau = clamp(tau_ff(t) + kp_c (s_ref - q) + kd_c (s_dot_ref - q_dot), +-effort) - friction(q_dot),
+// the joint impedance evaluated continuously (the motor controller's own loop) and the feed-forward
+// torque through the motor's first-order torque loop of bandwidth f (the group's torque_bandwidth_hz):
+// a command written at t_c moves the delivered feed-forward from its value then, d_c, towards the new
+// one as tau_ff(t) = cmd + (d_c - cmd) exp(-(t - t_c) 2 pi f), exact for a command held between writes
+// and a function of time only (no extra state, no integrator restart).
 class ServoForce {
  public:
   static constexpr double kFrictionBand_radps = 0.1;
   ServoForce(const SimTK::SimbodyMatterSubsystem& matter, const std::vector<int>& joint_q, const std::vector<int>& joint_u,
              Eigen::VectorXd kp, Eigen::VectorXd kd, Eigen::VectorXd effort, Eigen::VectorXd coulomb,
-             Eigen::VectorXd viscous)
+             Eigen::VectorXd viscous, Eigen::VectorXd torque_bandwidth_hz)
       : matter_(matter), joint_q_(joint_q), joint_u_(joint_u), kp_(std::move(kp)), kd_(std::move(kd)),
         effort_(std::move(effort)), coulomb_(std::move(coulomb)), viscous_(std::move(viscous)),
-        q_ref_(Eigen::VectorXd::Zero(kp_.size())) {}
+        bandwidth_radps_(2 * kPi * torque_bandwidth_hz), q_ref_(Eigen::VectorXd::Zero(kp_.size())),
+        delivered_at_command_(Eigen::VectorXd::Zero(kp_.size())) {
+    command_.resize(static_cast<int>(kp_.size()));
+  }
   // The joints' coordinates are read by index (see SimbodyPlant::reset) rather than per mobilizer:
   // four State look-ups per joint and evaluation were measurable.
   void add(const SimTK::State& s, SimTK::Vector& mobility_forces) const {
     const SimTK::Vector& q = matter_.getQ(s);
     const SimTK::Vector& v = matter_.getU(s);
+    const double t = s.getTime();
     for (std::size_t j = 0; j < joint_u_.size(); ++j) {
       const int k = static_cast<int>(j);
       const double u = v[joint_u_[j]];
-      const double tau = kp_[k] * (q_ref_[k] - q[joint_q_[j]]) - kd_[k] * u;
+      const double qj = q[joint_q_[j]];
+      const double tau = torque_mode_ ? feedforward(k, t) + command_.stiffness[k] * (command_.position[k] - qj) +
+                                            command_.damping[k] * (command_.velocity[k] - u)
+                                      : kp_[k] * (q_ref_[k] - qj) - kd_[k] * u;
       const double friction = coulomb_[k] * std::clamp(u / kFrictionBand_radps, -1.0, 1.0) + viscous_[k] * u;
       mobility_forces[joint_u_[j]] += std::clamp(tau, -effort_[k], effort_[k]) - friction;
     }
   }
-  Eigen::VectorXd& reference() { return q_ref_; }
+  /// Position references from now on (leaves torque mode).
+  void setReference(const Eigen::Ref<const Eigen::VectorXd>& q_ref) {
+    q_ref_ = q_ref;
+    torque_mode_ = false;
+  }
+  /// A torque command from time t_s on (enters torque mode); the delivered feed-forward starts from
+  /// its value at t_s (0 when coming from position mode).
+  void setTorqueCommand(const io::JointTorqueCommand& c, double t_s) {
+    for (int k = 0; k < delivered_at_command_.size(); ++k)
+      delivered_at_command_[k] = torque_mode_ ? feedforward(k, t_s) : 0.0;
+    command_ = c;  // same sizes (checked by the plant): no allocation
+    command_time_s_ = t_s;
+    torque_mode_ = true;
+  }
+  const Eigen::VectorXd& reference() const { return q_ref_; }
+  bool torqueMode() const { return torque_mode_; }
 
  private:
+  double feedforward(int k, double t) const {
+    const double cmd = command_.feedforward_torque[k];
+    if (!(bandwidth_radps_[k] > 0)) return cmd;
+    return cmd + (delivered_at_command_[k] - cmd) * std::exp(-std::max(0.0, t - command_time_s_) * bandwidth_radps_[k]);
+  }
+
   const SimTK::SimbodyMatterSubsystem& matter_;
   const std::vector<int>& joint_q_;
   const std::vector<int>& joint_u_;
-  Eigen::VectorXd kp_, kd_, effort_, coulomb_, viscous_;
+  Eigen::VectorXd kp_, kd_, effort_, coulomb_, viscous_, bandwidth_radps_;
   Eigen::VectorXd q_ref_;
+  bool torque_mode_ = false;
+  io::JointTorqueCommand command_;
+  Eigen::VectorXd delivered_at_command_;
+  double command_time_s_ = 0;
 };
 
 // Motor reflected inertia J (rotor inertia x gear ratio^2) on the joints' diagonal of the mass matrix,
@@ -567,6 +606,7 @@ SimbodyPlant::SimbodyPlant(const model::RobotDescription& robot, const SimbodyPl
                             robot.derived.com_height_m;
   const int n = model.nJoints();
   Eigen::VectorXd kp(n), kd(n), effort(n), coulomb = Eigen::VectorXd::Zero(n), viscous = Eigen::VectorXd::Zero(n);
+  Eigen::VectorXd bandwidth = Eigen::VectorXd::Zero(n);
   I.reflected_inertia = Eigen::VectorXd::Zero(n);
   for (int j = 0; j < n; ++j) {
     kp[j] = kp_default;
@@ -581,12 +621,13 @@ SimbodyPlant::SimbodyPlant(const model::RobotDescription& robot, const SimbodyPl
       viscous[j] = robot.groups[g].friction_viscous_nms;
     }
     if (g >= 0 && setup.profile.reflected_inertia) I.reflected_inertia[j] = robot.groups[g].reflected_inertia_kgm2;
+    if (g >= 0 && setup.profile.torque_bandwidth) bandwidth[j] = robot.groups[g].torque_bandwidth_hz;
     effort[j] = robot.effort_limits.size() == n ? robot.effort_limits[j] : model.joint(j).effort_limit;
   }
   I.kp = kp;
   I.kd = kd;
   I.contact_force = std::make_unique<ContactForce>(I.matter, I.contacts, I.ground, I.pushes);
-  I.servo = std::make_unique<ServoForce>(I.matter, I.joint_q, I.joint_u, kp, kd, effort, coulomb, viscous);
+  I.servo = std::make_unique<ServoForce>(I.matter, I.joint_q, I.joint_u, kp, kd, effort, coulomb, viscous, bandwidth);
   if (n > 0 && I.reflected_inertia.maxCoeff() > 0)
     I.rotor = std::make_unique<RotorInertia>(I.matter, I.joint_u, I.reflected_inertia);
   std::vector<PlantForces::Weight> weights;
@@ -636,7 +677,7 @@ void SimbodyPlant::reset(const Eigen::Isometry3d& X_WB, const Eigen::VectorXd& s
   SimTK::State state = I.system.getDefaultState();
   I.matter.getMobilizedBody(I.body_index[0]).setQToFitTransform(state, toTransform(X_WB));
   for (int j = 0; j < I.model.nJoints(); ++j) I.matter.getMobilizedBody(I.joint_body[j]).setOneQ(state, 0, s[j]);
-  I.servo->reference() = s;
+  I.servo->setReference(s);
   I.stepper->initialize(state);
   if (I.rotor) {
     I.system.realize(I.state(), SimTK::Stage::Position);
@@ -788,9 +829,17 @@ bool SimbodyPlant::read(io::RobotMeasurement& m) {
   return true;
 }
 
+bool SimbodyPlant::writeTorqueCommand(const io::JointTorqueCommand& command) {
+  if (!command.isValid(nJoints())) return false;
+  impl_->servo->setTorqueCommand(command, impl_->integrator->getAdvancedState().getTime());
+  // As for position references: the cached forces are those of the old command.
+  impl_->integrator->updAdvancedState().invalidateAllCacheAtOrAbove(SimTK::Stage::Dynamics);
+  return true;
+}
+
 bool SimbodyPlant::writePositionReferences(const Eigen::Ref<const Eigen::VectorXd>& q_ref) {
   if (q_ref.size() != nJoints() || !q_ref.allFinite()) return false;
-  impl_->servo->reference() = q_ref;
+  impl_->servo->setReference(q_ref);
   // The references live outside the State, so the integrator's advanced state still caches the servo
   // torques of the old ones, and its next step would start from those derivatives (measured in
   // SimbodyPlant.FirstStepUsesTheNewReferences). Dropping the cached forces makes it recompute them.

@@ -82,6 +82,10 @@ class SimbodyPlant final : public SimulatedRobot {
   int nJoints() const override;
   bool read(io::RobotMeasurement& m) override;
   bool writePositionReferences(const Eigen::Ref<const Eigen::VectorXd>& q_ref) override;
+  /// Joint torque control: see io::JointTorqueCommand; the motor model (torque limit, the group's
+  /// torque bandwidth, friction, reflected inertia) as the plant profile says.
+  bool supportsTorqueCommands() const override { return true; }
+  bool writeTorqueCommand(const io::JointTorqueCommand& command) override;
   void waitForNextCycle() override;
   double periodSeconds() const override;
   std::string describe() const override;

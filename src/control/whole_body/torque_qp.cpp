@@ -20,7 +20,8 @@ TorqueQpParams TorqueQpParams::fromConfig(const io::ConfigTable& t) {
                        "torso_kd", "neck_kp", "neck_kd", "posture_kp", "posture_kd", "com_weight", "torso_weight",
                        "neck_weight", "hand_weight", "posture_weight", "force_weight", "regularization",
                        "min_normal_force_n", "max_normal_force_ratio", "contact_ramp_s", "torque_limit_scale",
-                       "velocity_limit_scale", "limit_margin_rad", "joint_stiffness_scale", "joint_damping_s"});
+                       "velocity_limit_scale", "limit_margin_rad", "limit_horizon_s", "joint_stiffness_scale",
+                       "joint_damping_s", "swing_foot_weight"});
   TorqueQpParams p;
   // Second-order gains: Kp [1/s^2], Kd [1/s]; a gain whose time scale is below one period is refused
   // where the period is known (the walking controller).
@@ -48,6 +49,8 @@ TorqueQpParams TorqueQpParams::fromConfig(const io::ConfigTable& t) {
   p.torque_limit_scale = t.getDouble("torque_limit_scale", p.torque_limit_scale, Range{0.05, 1.0});
   p.velocity_limit_scale = t.getDouble("velocity_limit_scale", p.velocity_limit_scale, Range{0.01, 1.0});
   p.limit_margin_rad = t.getDouble("limit_margin_rad", p.limit_margin_rad, Range{0.0, 0.2});
+  p.limit_horizon_s = t.getDouble("limit_horizon_s", p.limit_horizon_s, Range{0.0, 1.0});
+  p.swing_foot_weight = t.getDouble("swing_foot_weight", p.swing_foot_weight, Range{0.0, 1e6, false, true});
   p.joint_stiffness_scale = t.getDouble("joint_stiffness_scale", p.joint_stiffness_scale, Range{0.0, 10.0});
   p.joint_damping_s = t.getDouble("joint_damping_s", p.joint_damping_s, Range{0.0, 1.0});
   return p;
@@ -181,8 +184,17 @@ const qp::QpResult& TorqueWholeBodyQp::solve(const model::RobotData& data, const
     }
     const int row = 6 + 6 * foot;
     qp_.A.block(row, 0, 6, nv_) = J6_;
-    qp_.lbA.segment<6>(row) = a_star - bias;
-    qp_.ubA.segment<6>(row) = a_star - bias;
+    if (contact[foot]) {
+      qp_.lbA.segment<6>(row) = a_star - bias;
+      qp_.ubA.segment<6>(row) = a_star - bias;
+    } else {
+      // A swing foot is a task, weighed high but not hard: with the leg's six joints spent on a hard
+      // foot row, the torque limits would have nothing left to give and the QP could be infeasible.
+      // Its rows stay in place, free, so the problem keeps its size.
+      qp_.lbA.segment<6>(row).setConstant(-kInf);
+      qp_.ubA.segment<6>(row).setConstant(kInf);
+      addTask(J6_, a_star - bias, Vector6d::Constant(P.swing_foot_weight));
+    }
   }
 
   // Floating-base rows: M_b nu_dot - J_c,b' f = -h_b.
@@ -223,16 +235,18 @@ const qp::QpResult& TorqueWholeBodyQp::solve(const model::RobotData& data, const
   qp_.lbA.segment(torque_row, n_) = -tau_max_ - h_.tail(n_);
   qp_.ubA.segment(torque_row, n_) = tau_max_ - h_.tail(n_);
 
-  // Joint accelerations that keep, over one period, the velocity within its limit and the position
-  // within its range (s + s_dot dt + s_ddot dt^2 / 2). Outside the range already: back at the bound.
+  // Joint accelerations that keep, over the horizon T = max(dt, limit_horizon_s), the velocity within
+  // its limit and the position within its range (s + s_dot T + s_ddot T^2 / 2). Over one period at
+  // 1 kHz the same bounds would ask a joint near its limit to stop within a millisecond, beyond any
+  // torque limit (measured: infeasible QPs in single support). Outside the range: back at the bound.
   qp_.lb.head<6>().setConstant(-kInf);
   qp_.ub.head<6>().setConstant(kInf);
-  const double dt2 = dt_s * dt_s;
+  const double T = std::max(dt_s, P.limit_horizon_s), T2 = T * T;
   for (int j = 0; j < n_; ++j) {
     const double sd = nu[6 + j];
-    double lo = (-v_max_[j] - sd) / dt_s, hi = (v_max_[j] - sd) / dt_s;
-    lo = std::max(lo, 2 * (s_lo_[j] - s[j] - sd * dt_s) / dt2);
-    hi = std::min(hi, 2 * (s_hi_[j] - s[j] - sd * dt_s) / dt2);
+    double lo = (-v_max_[j] - sd) / T, hi = (v_max_[j] - sd) / T;
+    lo = std::max(lo, 2 * (s_lo_[j] - s[j] - sd * T) / T2);
+    hi = std::min(hi, 2 * (s_hi_[j] - s[j] - sd * T) / T2);
     if (lo > hi) (s[j] > s_hi_[j] ? lo : hi) = (s[j] > s_hi_[j] ? hi : lo);
     qp_.lb[6 + j] = lo;
     qp_.ub[6 + j] = hi;

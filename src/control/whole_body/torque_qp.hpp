@@ -7,12 +7,13 @@
 //
 //   min  sum_tasks 1/2 |J_i nu_dot + J_i_dot nu - a*_i|^2_{W_i} + 1/2 w_f |f|^2 + eps/2 |nu_dot|^2
 //   s.t. M_b nu_dot + h_b = J_c,b' f                        floating-base rows of the equations of motion (6)
-//        J_F nu_dot + J_F_dot nu = a*_F   per foot           stance: a* = -K_c v_F (the foot stays put);
-//                                                           swing: the foot trajectory's acceleration + PD (12)
+//        J_F nu_dot + J_F_dot nu = a*_F   per stance foot    a* = -K_c v_F (the foot stays put); a swing
+//                                                           foot's rows are free and its trajectory
+//                                                           (acceleration + PD) a heavy task instead
 //        per corner, along the sole's axes t1, t2, n:       |f.t1|, |f.t2| <= mu f.n (friction pyramid, 4 rows)
 //                                                           rho f_min <= f.n <= rho f_max (1 row)
 //        -tau_max <= M_j nu_dot + h_j - J_c,j' f <= tau_max  joint torque limits (n rows)
-//        s_ddot bounds that keep s within its range and s_dot within its limits over one period
+//        s_ddot bounds that keep s within its range and s_dot within its limits over limit_horizon_s
 //
 // Forces at the corners rather than a 6-D wrench: non-negative corner normal forces put the CoP inside
 // the sole rectangle with no further row, and the pyramid is linear (TSID's 6-D contact does the same).
@@ -22,7 +23,8 @@
 //
 // Tasks (same references as the velocity layer, WholeBodyQpReferences): CoM (the LIP's acceleration
 // omega^2 (c - zmp*) plus PD on the CoM reference), torso and head orientation, hand poses, posture;
-// the feet are hard (rows above). Gains are second-order: a* = a_ff + Kp e + Kd e_dot.
+// the stance feet are hard (rows above), the swing foot a heavy task. Gains are second-order:
+// a* = a_ff + Kp e + Kd e_dot.
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <memory>
@@ -63,6 +65,8 @@ struct TorqueQpParams {
   double torque_limit_scale = 0.95;     ///< share of the joint effort limits the QP may use
   double velocity_limit_scale = 0.9;    ///< share of the velocity limits
   double limit_margin_rad = 0.01;       ///< keep this far inside the position limits
+  double limit_horizon_s = 0.05;        ///< the joint limits hold over this horizon (at least one period)
+  double swing_foot_weight = 100.0;     ///< the swing foot's task (the stance feet are hard rows)
   /// Joint impedance sent with the torques, around the integrated QP accelerations: stiffness
   /// joint_stiffness_scale * m g h_com [N m/rad] (derived from the robot) and damping
   /// joint_damping_s * stiffness. It holds the robot when a cycle is late or a command lost.
@@ -114,7 +118,7 @@ class TorqueWholeBodyQp {
   const Eigen::VectorXd& jointDamping() const { return kd_joint_; }
 
   static constexpr int kCorners = 4, kForces = 2 * kCorners * 3;
-  static constexpr int kEqualities = 18;          ///< base 6 + feet 12
+  static constexpr int kEqualities = 18;          ///< rows: base 6 + feet 12 (a swing foot's 6 free)
   static constexpr int kRowsPerCorner = 5;        ///< 4 pyramid facets + the normal force
 
  private:
