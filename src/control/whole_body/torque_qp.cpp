@@ -21,7 +21,7 @@ TorqueQpParams TorqueQpParams::fromConfig(const io::ConfigTable& t) {
                        "neck_weight", "hand_weight", "posture_weight", "force_weight", "regularization",
                        "min_normal_force_n", "max_normal_force_ratio", "contact_ramp_s", "torque_limit_scale",
                        "velocity_limit_scale", "limit_margin_rad", "limit_horizon_s", "joint_stiffness_scale",
-                       "joint_damping_s", "swing_foot_weight"});
+                       "joint_damping_s", "swing_foot_weight", "motor_compensation"});
   TorqueQpParams p;
   // Second-order gains: Kp [1/s^2], Kd [1/s]; a gain whose time scale is below one period is refused
   // where the period is known (the walking controller).
@@ -50,6 +50,7 @@ TorqueQpParams TorqueQpParams::fromConfig(const io::ConfigTable& t) {
   p.velocity_limit_scale = t.getDouble("velocity_limit_scale", p.velocity_limit_scale, Range{0.01, 1.0});
   p.limit_margin_rad = t.getDouble("limit_margin_rad", p.limit_margin_rad, Range{0.0, 0.2});
   p.limit_horizon_s = t.getDouble("limit_horizon_s", p.limit_horizon_s, Range{0.0, 1.0});
+  p.motor_compensation = t.getBool("motor_compensation", p.motor_compensation);
   p.swing_foot_weight = t.getDouble("swing_foot_weight", p.swing_foot_weight, Range{0.0, 1e6, false, true});
   p.joint_stiffness_scale = t.getDouble("joint_stiffness_scale", p.joint_stiffness_scale, Range{0.0, 10.0});
   p.joint_damping_s = t.getDouble("joint_damping_s", p.joint_damping_s, Range{0.0, 1.0});
@@ -88,7 +89,18 @@ TorqueWholeBodyQp::TorqueWholeBodyQp(const model::RobotDescription& robot, const
   s_hi_ = model_.upperLimits().array() - params_.limit_margin_rad;
   v_max_ = (robot.velocity_limits.size() == n_ ? robot.velocity_limits : model_.velocityLimits()) *
            params_.velocity_limit_scale;
+  armature_.setZero(n_);
+  viscous_.setZero(n_);
+  coulomb_.setZero(n_);
   posture_weight_.resize(n_);
+  for (int j = 0; j < n_; ++j) {
+    const int group = robot.joint_group.empty() ? -1 : robot.joint_group[j];
+    if (group >= 0 && params_.motor_compensation) {
+      armature_[j] = robot.groups[group].reflected_inertia_kgm2;
+      viscous_[j] = robot.groups[group].friction_viscous_nms;
+      coulomb_[j] = robot.groups[group].friction_coulomb_nm;
+    }
+  }
   for (int j = 0; j < n_; ++j) {
     const int g = robot.joint_group.empty() ? -1 : robot.joint_group[j];
     // A group's posture_weight is relative to the velocity layer's default of 1, so it scales here too.
@@ -129,6 +141,14 @@ const qp::QpResult& TorqueWholeBodyQp::solve(const model::RobotData& data, const
   const auto& P = params_;
   model::massMatrix(model_, data, dyn_, M_);
   model::biasForces(model_, data, dyn_, nu, model::kStandardGravity, h_);
+  // The motors as the robot TOML describes them: reflected inertia on the joint diagonal, and the
+  // friction the torques must overcome, smoothed near zero velocity as the plant's (measured without
+  // these: the swing foot reached 40 % of its yaw rate in the 90 degree turn, the turn ended 35 deg short).
+  M_.diagonal().tail(n_) += armature_;
+  for (int j = 0; j < n_; ++j) {
+    const double sd = nu[6 + j];
+    h_[6 + j] += viscous_[j] * sd + coulomb_[j] * std::clamp(sd / kFrictionBand_radps, -1.0, 1.0);
+  }
 
   // Contact ramps: a touchdown raises the bounds over contact_ramp_s; a lift-off drops them at once
   // (the plan's ZMP has left that foot during the double support before it).

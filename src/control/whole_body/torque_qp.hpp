@@ -67,6 +67,9 @@ struct TorqueQpParams {
   double limit_margin_rad = 0.01;       ///< keep this far inside the position limits
   double limit_horizon_s = 0.05;        ///< the joint limits hold over this horizon (at least one period)
   double swing_foot_weight = 100.0;     ///< the swing foot's task (the stance feet are hard rows)
+  /// The robot TOML's motor model in the dynamics: reflected inertia on the joint diagonal of M, joint
+  /// friction (viscous + Coulomb) in h. Off: the rigid-body model alone.
+  bool motor_compensation = true;
   /// Joint impedance sent with the torques, around the integrated QP accelerations: stiffness
   /// joint_stiffness_scale * m g h_com [N m/rad] (derived from the robot) and damping
   /// joint_damping_s * stiffness. It holds the robot when a cycle is late or a command lost.
@@ -141,6 +144,8 @@ class TorqueWholeBodyQp {
   Eigen::VectorXd Ax_;
   Eigen::VectorXd h_, nu_dot_, f_, tau_, tau_max_, s_lo_, s_hi_, v_max_;
   Eigen::VectorXd posture_weight_, kp_joint_, kd_joint_;
+  Eigen::VectorXd armature_, viscous_, coulomb_;  // per joint, from the robot TOML's groups
+  static constexpr double kFrictionBand_radps = 0.1;  // Coulomb friction smoothed over +-this (as the plant)
   Vector6d prev_foot_velocity_[2], prev_hand_velocity_[2];
   Eigen::Vector3d prev_com_velocity_ = Eigen::Vector3d::Zero();
   bool have_previous_ = false;
