@@ -51,8 +51,17 @@ void printSummary(const WalkSummary& s) {
              s.hand_orientation_rms_deg[0], s.hand_position_rms_m[1], s.hand_orientation_rms_deg[1]);
   fmt::print("  QP solve time        p50 {:.1f} us, p99 {:.1f} us, max {:.1f} us; {} failures in {} solves\n",
              s.qp_time_us.p50, s.qp_time_us.p99, s.qp_time_us.max, s.qp_failures, s.qp_solves);
-  fmt::print("  QP inequalities      {} solves ended with a joint limit active, at most {} at once\n",
-             s.qp_with_active_inequalities, s.qp_max_active_inequalities);
+  if (s.whole_body_mode == "torque") {
+    fmt::print("  QP inequalities      {} of {} solves ended with inequalities active (friction, normal force, torque or "
+               "joint limit), median {}, at most {} at once\n",
+               s.qp_with_active_inequalities, s.qp_solves, s.qp_median_active_inequalities, s.qp_max_active_inequalities);
+    fmt::print("  torque layer         commanded torques up to {:.2f} of their limits, friction up to {:.2f} of the "
+               "controller's pyramid (mu of [contact])\n",
+               s.torque_limit_ratio_max, s.friction_ratio_max);
+  } else {
+    fmt::print("  QP inequalities      {} solves ended with a joint limit active, at most {} at once\n",
+               s.qp_with_active_inequalities, s.qp_max_active_inequalities);
+  }
   fmt::print("  desired ZMP          {} DCM controller: clipped into the support polygon in {} of {} cycles (max {:.4f} m), "
              "outside it by {:.4f} m max; change per cycle within a support phase RMS {:.4f} m, max {:.4f} m "
              "(at {:.2f} s), {:.4f} m max at switches\n",

@@ -370,8 +370,11 @@ bool WalkingController::prepare(const io::RobotMeasurement& m) {
   ref_.walking = !trajectory_.isStanding(t);
 
   ref_.zmp = wb.zmp_W;
-  ref_.left_contact = wb.left.in_contact;
-  ref_.right_contact = wb.right.in_contact;
+  // The torque layer's contacts: the plan's, and a swing foot that touched down early during its
+  // descent (the stabilizer saw it): held there, it would bounce on the ground at the control rate
+  // (measured at 1 kHz: 300 Hz chatter, 1316 sensor contact switches in walk.toml against 78 planned).
+  ref_.left_contact = wb.left.in_contact || stabilizer_.foot(0).early_touchdown;
+  ref_.right_contact = wb.right.in_contact || stabilizer_.foot(1).early_touchdown;
   return true;
 }
 
@@ -435,6 +438,8 @@ bool WalkingController::stepTorque(const io::RobotMeasurement& m, JointCommand& 
   command.position = last_torque_.position;
   q_safe_ = m.joint_positions;
   telemetry_.qp_active_inequalities = tqp_->statistics().active_inequalities;
+  telemetry_.torque_limit_ratio = tqp_->statistics().max_torque_ratio;
+  telemetry_.friction_ratio = tqp_->statistics().max_friction_ratio;
   fillTelemetry(r, ok, *wb_, measured_, com_, zmp_);
   return ok;
 }

@@ -101,6 +101,9 @@ struct ControllerTelemetry {
   double qp_solve_time_s = 0;
   int qp_iterations = 0;
   int qp_active_inequalities = 0;  ///< inequalities in the QP's final working set (joint limits), when the backend says
+  /// Torque layer only (0 otherwise), of the last solve: max |tau_j| / tau_max_j, and the largest
+  /// |f_t| / (mu f_n) of a loaded sole corner.
+  double torque_limit_ratio = 0, friction_ratio = 0;
   double cycle_time_s = 0;
   bool walking = false;
   bool held_reference = false;  ///< the QP failed or the measurement was rejected: references kept

@@ -266,6 +266,9 @@ void RunRecorder::sample(const control::ControllerTelemetry& tm, const io::Robot
   if (tm.held_reference) ++failures_;
   if (tm.qp_active_inequalities > 0) ++with_inequalities_;
   max_inequalities_ = std::max(max_inequalities_, tm.qp_active_inequalities);
+  ++inequality_histogram_[static_cast<std::size_t>(std::clamp(tm.qp_active_inequalities, 0, 128))];
+  torque_ratio_max_ = std::max(torque_ratio_max_, tm.torque_limit_ratio);
+  friction_ratio_max_ = std::max(friction_ratio_max_, tm.friction_ratio);
   if (const control::DcmMpc* mpc = controller_ ? controller_->dcmMpc() : nullptr; mpc && !mpc->onWorker()) {
     if (mpc->output().solver_ok)
       mpc_times_us_.push_back(mpc->output().solve_time_s * 1e6);
@@ -403,6 +406,17 @@ void RunRecorder::finish(WalkSummary& s) const {
   s.qp_failures = failures_;
   s.qp_with_active_inequalities = with_inequalities_;
   s.qp_max_active_inequalities = max_inequalities_;
+  // The median solve's active inequalities, from the histogram (the lower median for an even count).
+  long seen = 0;
+  for (std::size_t k = 0; k < inequality_histogram_.size(); ++k) {
+    seen += inequality_histogram_[k];
+    if (2 * seen >= solves_) {
+      s.qp_median_active_inequalities = static_cast<int>(k);
+      break;
+    }
+  }
+  s.torque_limit_ratio_max = torque_ratio_max_;
+  s.friction_ratio_max = friction_ratio_max_;
   s.qp_time_us = percentiles(qp_times_us_);
   s.cycle_time_us = percentiles(cycle_times_us_);
   if (controller_) {

@@ -8,6 +8,7 @@
 #include <limits>
 #include <memory>
 #include <string>
+#include <array>
 #include <vector>
 
 #include "runtime/walk_run.hpp"
@@ -86,6 +87,8 @@ class RunRecorder {
   double sq_com_ = 0, sq_feet_ = 0, sq_hand_p_[2] = {0, 0}, sq_hand_r_[2] = {0, 0};
   long n_track_ = 0, solves_ = 0, failures_ = 0, with_inequalities_ = 0;
   int max_inequalities_ = 0;
+  std::array<long, 129> inequality_histogram_{};  // solves per active-inequality count (128: 128 or more)
+  double torque_ratio_max_ = 0, friction_ratio_max_ = 0;
   int steps_ = 0;
   bool was_contact_[2] = {true, true};
   double distance_ = 0;

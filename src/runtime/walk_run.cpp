@@ -415,6 +415,9 @@ void writeSummaryJson(const WalkSummary& s, io::JsonWriter& w) {
   w.field("qp_failures", s.qp_failures);
   w.field("qp_with_active_inequalities", s.qp_with_active_inequalities);
   w.field("qp_max_active_inequalities", static_cast<long>(s.qp_max_active_inequalities));
+  w.field("qp_median_active_inequalities", static_cast<long>(s.qp_median_active_inequalities));
+  w.field("torque_limit_ratio_max", s.torque_limit_ratio_max);
+  w.field("friction_ratio_max", s.friction_ratio_max);
   writePercentilesJson(w, "cycle_time_us", s.cycle_time_us);
   w.key("timing");
   w.beginObject();

@@ -81,6 +81,10 @@ struct WalkSummary {
   Percentiles qp_time_us, cycle_time_us;
   CycleTimingSummary timing;         ///< [sim] timing
   long qp_solves = 0, qp_failures = 0;
+  int qp_median_active_inequalities = 0;  ///< over the solves
+  /// Torque layer: the largest max_j |tau_j| / tau_max_j and friction ratio |f_t| / (mu f_n) the QP
+  /// commanded over the run (0 in velocity mode).
+  double torque_limit_ratio_max = 0, friction_ratio_max = 0;
   long qp_with_active_inequalities = 0;  ///< solves that ended with an inequality (a joint limit) in the working set
   int qp_max_active_inequalities = 0;    ///< the most at once
   double period_s = 0;

@@ -22,11 +22,18 @@ struct TorqueFixture : Fixture {
     model::forwardVelocities(robot.model, data, nu);
     return qp.solve(data, s, nu, ref, 0.01);
   }
-  // M nu_dot + h - (0; tau) - J_c' f with Simbody's M and h: the dynamics residual of a solution [N or N m].
+  // M nu_dot + h - (0; tau) - J_c' f with Simbody's M and h (and the motors' reflected inertia): the
+  // dynamics residual of a solution [N or N m].
   double dynamicsResidual(const TorqueWholeBodyQp& qp) {
     sim::SimbodyReference simbody(robot.urdf_path, robot.options, robot.model);
     simbody.setState(X_WB, s, &nu);
-    Eigen::VectorXd generalized = simbody.massMatrix() * qp.accelerations() + simbody.biasForces(model::kStandardGravity);
+    // Simbody's rigid bodies plus the motors' reflected inertia of the robot TOML (the QP models it;
+    // at nu = 0 the friction terms vanish).
+    Eigen::MatrixXd M = simbody.massMatrix();
+    const int n = robot.model.nJoints();
+    for (int j = 0; j < n; ++j)
+      if (robot.joint_group[j] >= 0) M(6 + j, 6 + j) += robot.groups[robot.joint_group[j]].reflected_inertia_kgm2;
+    Eigen::VectorXd generalized = M * qp.accelerations() + simbody.biasForces(model::kStandardGravity);
     generalized.tail(robot.model.nJoints()) -= qp.torques();
     Eigen::MatrixXd J(6, robot.model.nv());
     const int sole[2] = {robot.frames.left_sole, robot.frames.right_sole};

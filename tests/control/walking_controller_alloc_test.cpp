@@ -54,5 +54,57 @@ TEST(WalkingControllerAlloc, StepDoesNotAllocate) {
   EXPECT_TRUE(ctl.telemetry().walking);
 }
 
+
+// The torque layer's cycle (dynamics, the torque QP, the torque command) allocates nothing either; the
+// robot again follows perfectly: the measured joints are the command's position (where the QP's
+// accelerations take them in one period).
+TEST(WalkingControllerAlloc, TorqueModeStepDoesNotAllocate) {
+  ASSERT_TRUE(testing::AllocationCounter::enabled());
+  const auto robot = model::RobotDescription::load(TELEWALK_SOURCE_DIR "/models/icub/robot.toml");
+  const auto cfg = io::ConfigFile::load(TELEWALK_SOURCE_DIR "/config/walk.toml");
+  auto options = WalkingControllerOptions::fromConfig(cfg.root(), robot);
+  options.whole_body_mode = WholeBodyMode::Torque;
+  WalkingController ctl(robot, options, qp::makeSolver("active-set"));
+  ASSERT_NE(ctl.torqueQp(), nullptr);
+  ASSERT_EQ(ctl.velocityQp(), nullptr);
+  io::RobotMeasurement m;
+  m.joint_positions = robot.home_posture;
+  m.joint_velocities = Eigen::VectorXd::Zero(robot.model.nJoints());
+  const double weight = robot.model.totalMass() * 9.81;
+  m.left_foot_wrench << 0, 0, weight / 2, 0, 0, 0;
+  m.right_foot_wrench = m.left_foot_wrench;
+  ctl.reset(m);
+  JointCommand command;
+  command.resize(robot.model.nJoints());
+  const double dt = options.layers.trajectory.control_period_s;
+  std::size_t allocations = 0;
+  int solved = 0;
+  auto run = [&](int cycles) {
+    for (int k = 0; k < cycles; ++k) {
+      testing::AllocationCounter counter;
+      solved += ctl.step(m, command) ? 1 : 0;
+      allocations += counter.count();
+      ASSERT_TRUE(command.is_torque);
+      m.time_s += dt;
+      m.joint_velocities = command.torque.velocity;
+      m.joint_positions = command.torque.position;
+      const bool* on = ctl.telemetry().feet_contact;
+      const int n_on = (on[0] ? 1 : 0) + (on[1] ? 1 : 0);
+      m.left_foot_wrench[2] = on[0] ? weight / n_on : 0.0;
+      m.right_foot_wrench[2] = on[1] ? weight / n_on : 0.0;
+    }
+  };
+  run(20);
+  allocations = 0;
+  solved = 0;
+  run(100);
+  ctl.setCommand(trajectory::PlannerCommand::goal(0.5, 0.0), m.time_s);
+  run(200);
+  EXPECT_EQ(allocations, 0u);
+  EXPECT_EQ(solved, 300);
+  EXPECT_TRUE(ctl.telemetry().walking);
+  EXPECT_TRUE(command.torque.isValid(robot.model.nJoints()));
+}
+
 }  // namespace
 }  // namespace telewalk::control

@@ -123,6 +123,10 @@ void TorqueWholeBodyQp::reset(bool left_contact, bool right_contact) {
   rho_[0] = left_contact ? 1.0 : 0.0;
   rho_[1] = right_contact ? 1.0 : 0.0;
   have_previous_ = false;
+  for (int k = 0; k < 2; ++k) {
+    foot_accel_ff_[k].setZero();
+    hand_accel_ff_[k].setZero();
+  }
   solver_->resetWarmStart();
 }
 
@@ -166,8 +170,15 @@ const qp::QpResult& TorqueWholeBodyQp::solve(const model::RobotData& data, const
       prev_foot_velocity_[k] = *foot_vel[k];
       prev_hand_velocity_[k] = *hand_vel[k];
     }
-    prev_com_velocity_ = ref.com_velocity;
     have_previous_ = true;
+  }
+  // The feed-forward accelerations: the references' velocity differences, low-passed over
+  // kFeedForwardFilter_s so that at 1 kHz the stabilizer's per-cycle corrections are not amplified a
+  // thousand times (at 100 Hz the filter passes the difference unchanged).
+  const double alpha = std::min(1.0, dt_s / kFeedForwardFilter_s);
+  for (int k = 0; k < 2; ++k) {
+    foot_accel_ff_[k] += alpha * ((*foot_vel[k] - prev_foot_velocity_[k]) / dt_s - foot_accel_ff_[k]);
+    hand_accel_ff_[k] += alpha * ((*hand_vel[k] - prev_hand_velocity_[k]) / dt_s - hand_accel_ff_[k]);
   }
 
   qp_.H.setZero();
@@ -196,7 +207,7 @@ const qp::QpResult& TorqueWholeBodyQp::solve(const model::RobotData& data, const
     if (contact[foot]) {
       a_star = -P.contact_kd * v_F;
     } else {
-      const Vector6d a_ff = (*foot_vel[foot] - prev_foot_velocity_[foot]) / dt_s;
+      const Vector6d& a_ff = foot_accel_ff_[foot];
       a_star.head<3>() = a_ff.head<3>() + P.foot_kp * (foot_ref[foot]->translation() - X.translation()) +
                          P.foot_kd * (foot_vel[foot]->head<3>() - v_F.head<3>());
       a_star.tail<3>() = a_ff.tail<3>() - P.foot_kp * orientationError(X.linear(), foot_ref[foot]->linear()) +
@@ -213,7 +224,9 @@ const qp::QpResult& TorqueWholeBodyQp::solve(const model::RobotData& data, const
       // Its rows stay in place, free, so the problem keeps its size.
       qp_.lbA.segment<6>(row).setConstant(-kInf);
       qp_.ubA.segment<6>(row).setConstant(kInf);
-      addTask(J6_, a_star - bias, Vector6d::Constant(P.swing_foot_weight));
+      // Lvalues: a Ref<const VectorXd> bound to an expression would evaluate it on the heap.
+      const Vector6d target = a_star - bias, weight = Vector6d::Constant(P.swing_foot_weight);
+      addTask(J6_, target, weight);
     }
   }
 
@@ -236,7 +249,10 @@ const qp::QpResult& TorqueWholeBodyQp::solve(const model::RobotData& data, const
       // equalities 0 = 0 would make the active constraints dependent).
       qp_.lb.segment<3>(var).setConstant(loaded ? -kInf : 0.0);
       qp_.ub.segment<3>(var).setConstant(loaded ? kInf : 0.0);
-      const Eigen::Vector3d facet[4] = {t1 - mu_ * nrm, -t1 - mu_ * nrm, t2 - mu_ * nrm, -t2 - mu_ * nrm};
+      // The pyramid inscribed in the friction cone (facets at mu / sqrt(2)): every force it allows is
+      // inside the cone, |f_t| <= mu f_n (the circumscribed one would allow sqrt(2) mu f_n diagonally).
+      const double m = mu_ / std::sqrt(2.0);
+      const Eigen::Vector3d facet[4] = {t1 - m * nrm, -t1 - m * nrm, t2 - m * nrm, -t2 - m * nrm};
       for (int r = 0; r < 4; ++r) {
         qp_.A.block<1, 3>(row + r, var) = facet[r].transpose();
         qp_.lbA[row + r] = -kInf;
@@ -281,14 +297,15 @@ const qp::QpResult& TorqueWholeBodyQp::solve(const model::RobotData& data, const
     const double height = std::max(1e-3, c.z() - 0.5 * (ref.left_foot.translation().z() + ref.right_foot.translation().z()));
     a_star.head<2>() += model::kStandardGravity / height * (c.head<2>() - ref.zmp);
     a_star -= model::comBiasAcceleration(model_, data);
-    addTask(J_com_, a_star, Eigen::Vector3d::Constant(P.com_weight));
+    const Eigen::Vector3d weight = Eigen::Vector3d::Constant(P.com_weight);
+    addTask(J_com_, a_star, weight);
   }
   for (int k = 0; k < 2 && hands_on_; ++k) {
     const int frame = k == 0 ? frames_.left_hand : frames_.right_hand;
     const Eigen::Isometry3d X = model::framePose(model_, data, frame);
     model::frameJacobian(model_, data, frame, J6_);
     const Vector6d v = J6_ * nu;
-    const Vector6d a_ff = (*hand_vel[k] - prev_hand_velocity_[k]) / dt_s;
+    const Vector6d& a_ff = hand_accel_ff_[k];
     Vector6d a_star;
     a_star.head<3>() = a_ff.head<3>() + P.hand_kp * (hand_ref[k]->translation() - X.translation()) +
                        P.hand_kd * (hand_vel[k]->head<3>() - v.head<3>());
@@ -308,7 +325,8 @@ const qp::QpResult& TorqueWholeBodyQp::solve(const model::RobotData& data, const
     const Eigen::Vector3d w = J6_.bottomRows<3>() * nu;
     const Eigen::Vector3d a_star = -kp_orient[k] * orientationError(R, *orient_ref[k]) - kd_orient[k] * w -
                                    model::frameBiasAcceleration(model_, data, orient_frame[k]).tail<3>();
-    addTask(J6_.bottomRows<3>(), a_star, Eigen::Vector3d::Constant(w_orient[k]));
+    const Eigen::Vector3d weight = Eigen::Vector3d::Constant(w_orient[k]);
+    addTask(J6_.bottomRows<3>(), a_star, weight);
   }
   // Posture on the joint block: s_ddot* = Kp (s_d - s) - Kd s_dot.
   qp_.H.diagonal().segment(6, n_) += posture_weight_;
@@ -320,7 +338,6 @@ const qp::QpResult& TorqueWholeBodyQp::solve(const model::RobotData& data, const
     prev_foot_velocity_[k] = *foot_vel[k];
     prev_hand_velocity_[k] = *hand_vel[k];
   }
-  prev_com_velocity_ = ref.com_velocity;
 
   const qp::QpResult& r = solver_->solve(qp_, {qp::DataChange::Changed, qp::DataChange::Changed});
   if (r.x.size() == nx_) {

@@ -10,7 +10,8 @@
 //        J_F nu_dot + J_F_dot nu = a*_F   per stance foot    a* = -K_c v_F (the foot stays put); a swing
 //                                                           foot's rows are free and its trajectory
 //                                                           (acceleration + PD) a heavy task instead
-//        per corner, along the sole's axes t1, t2, n:       |f.t1|, |f.t2| <= mu f.n (friction pyramid, 4 rows)
+//        per corner, along the sole's axes t1, t2, n:       |f.t1|, |f.t2| <= mu/sqrt(2) f.n (the pyramid
+//                                                           inscribed in the friction cone, 4 rows)
 //                                                           rho f_min <= f.n <= rho f_max (1 row)
 //        -tau_max <= M_j nu_dot + h_j - J_c,j' f <= tau_max  joint torque limits (n rows)
 //        s_ddot bounds that keep s within its range and s_dot within its limits over limit_horizon_s
@@ -147,7 +148,8 @@ class TorqueWholeBodyQp {
   Eigen::VectorXd armature_, viscous_, coulomb_;  // per joint, from the robot TOML's groups
   static constexpr double kFrictionBand_radps = 0.1;  // Coulomb friction smoothed over +-this (as the plant)
   Vector6d prev_foot_velocity_[2], prev_hand_velocity_[2];
-  Eigen::Vector3d prev_com_velocity_ = Eigen::Vector3d::Zero();
+  Vector6d foot_accel_ff_[2], hand_accel_ff_[2];
+  static constexpr double kFeedForwardFilter_s = 0.01;
   bool have_previous_ = false;
   double rho_[2] = {1, 1};
   bool hands_on_ = true, neck_on_ = true, torso_on_ = true;
