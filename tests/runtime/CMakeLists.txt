@@ -38,3 +38,6 @@ telewalk_add_test(NAME runtime_campaign_test SOURCES campaign_test.cpp LIBS tele
 # synthetic cycle times: deterministic; a measured run's profile replayed); about a minute.
 telewalk_add_test(NAME runtime_time_true_walk_test SOURCES time_true_walk_test.cpp LIBS telewalk_runtime telewalk_test_support LABELS slow)
 add_dependencies(runtime_time_true_walk_test telewalk)
+# Issue 24: the short walk with the torque-level whole-body layer, iCub and ergoCub.
+telewalk_add_test(NAME runtime_torque_walk_test SOURCES torque_walk_test.cpp LIBS telewalk_runtime telewalk_test_support LABELS slow)
+add_dependencies(runtime_torque_walk_test telewalk)
