@@ -46,7 +46,7 @@ namespace {
 
 struct BudgetArgs {
   std::string config = "config/walk.toml", solvers, rates = "100,500,1000", cores = "both", realtime = "off",
-              threads = "1", dcm = "config";
+              threads = "1", dcm = "config", whole_body = "config";
   int cycles = 1000;
   bool json = false, paced = true;
   std::string write_profile;  // a cycle-time profile file per row ([sim] timing = "profile")
@@ -123,6 +123,8 @@ int runBudget(const BudgetArgs& a) {
     options = control::WalkingControllerOptions::fromConfig(root, *robot);
     if (a.dcm == "mpc") options.layers.control.type = control::SimplifiedModelController::Type::Mpc;
     if (a.dcm == "instantaneous") options.layers.control.type = control::SimplifiedModelController::Type::Instantaneous;
+    if (a.whole_body == "velocity") options.whole_body_mode = control::WholeBodyMode::Velocity;
+    if (a.whole_body == "torque") options.whole_body_mode = control::WholeBodyMode::Torque;
     names = a.solvers.empty() ? qp::registeredSolvers() : splitAs<std::string>(a.solvers);
     for (const auto& n : names) (void)control::makeSolverFromConfig(root.table("solver"), n);
     rates = splitAs<double>(a.rates);
@@ -248,6 +250,7 @@ int runBudget(const BudgetArgs& a) {
     w.field("cycles", a.cycles);
     w.field("paced", a.paced);
     w.field("dcm_controller", options.layers.control.type == control::SimplifiedModelController::Type::Mpc ? "mpc" : "instantaneous");
+    w.field("whole_body_mode", control::toString(options.whole_body_mode));
     writeJson(w, interruptions);
     w.key("results");
     w.beginArray();
@@ -273,8 +276,10 @@ int runBudget(const BudgetArgs& a) {
     w.endObject();
     fmt::print("{}\n", w.str());
   } else {
-    fmt::print("bench budget: {} controller cycles per row, perfect tracking (no simulator), {}, DCM {}\n", a.cycles,
-               a.config, options.layers.control.type == control::SimplifiedModelController::Type::Mpc ? "mpc" : "instantaneous");
+    fmt::print("bench budget: {} controller cycles per row, perfect tracking (no simulator), {}, DCM {}, {} whole-body layer\n",
+               a.cycles, a.config,
+               options.layers.control.type == control::SimplifiedModelController::Type::Mpc ? "mpc" : "instantaneous",
+               control::toString(options.whole_body_mode));
     fmt::print("machine interruptions on the loop's CPU: {}\n", describe(interruptions));
     fmt::print("{:<12} {:>5} {:>7} {:>3} {:>7} {:>10} {:>10} {:>10} {:>12} {:>14} {:>6}  {}\n", "solver", "cores", "threads",
                "rt", "rate Hz", "p50 us", "p99 us", "max us", "p99/period", "misses/10000", "held", "worker");
@@ -315,6 +320,9 @@ void addBenchBudgetCommand(CLI::App& bench, int& exit_code) {
   budget->add_option("--threads", args.threads,
                      "1 (all on the loop's thread), 2 (replanning and the DCM MPC on a worker thread) or both")
       ->check(CLI::IsMember({"1", "2", "both"}))
+      ->capture_default_str();
+  budget->add_option("--whole-body", args.whole_body, "Whole-body layer: config (the file's), velocity or torque")
+      ->check(CLI::IsMember({"config", "velocity", "torque"}))
       ->capture_default_str();
   budget->add_option("--dcm", args.dcm, "DCM controller: config (the file's), instantaneous or mpc")
       ->check(CLI::IsMember({"config", "instantaneous", "mpc"}))

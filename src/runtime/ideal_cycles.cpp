@@ -24,7 +24,10 @@ IdealCycleRun runIdealCycles(const model::RobotDescription& robot, const control
   const Eigen::Vector3d start = ctl.midFeetFrame(ideal.measurement().time_s).translation();
   std::unique_ptr<ControlWorker> worker;
   if (o.worker) worker = std::make_unique<ControlWorker>(ctl, *o.worker);
-  Eigen::VectorXd q_ref(robot.model.nJoints());
+  // Position references, or in torque mode the torque command whose position (where the QP's
+  // accelerations take the joints in one period) the ideal robot then reaches.
+  control::JointCommand joint_command;
+  joint_command.resize(robot.model.nJoints());
   IdealCycleRun run;
   run.cycle_us.reserve(static_cast<std::size_t>(o.cycles));
   const int goal_every = std::max(1, static_cast<int>(std::lround(o.goal_every_s / dt)));
@@ -43,10 +46,10 @@ IdealCycleRun runIdealCycles(const model::RobotDescription& robot, const control
     if (command && !worker) ctl.setCommand(goal, ideal.measurement().time_s);
     const auto t0 = std::chrono::steady_clock::now();
     if (command && worker) ctl.setCommand(goal, ideal.measurement().time_s);
-    const bool ok = ctl.step(ideal.measurement(), q_ref);
+    const bool ok = ctl.step(ideal.measurement(), joint_command);
     run.cycle_us.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
     if (!ok) ++run.held;
-    ideal.apply(q_ref, ctl.telemetry().feet_contact);
+    ideal.apply(joint_command.position, ctl.telemetry().feet_contact);
   }
   if (worker) run.worker_realtime = worker->realtimeSummary();
   worker.reset();  // joined before the controller's counters are read
