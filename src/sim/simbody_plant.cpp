@@ -1,5 +1,6 @@
 #include "sim/simbody_plant.hpp"
 #include "sim/cycle_timing.hpp"
+#include "sim/sensor_pipeline.hpp"
 
 #include <Simbody.h>
 #include <Eigen/LU>
@@ -8,7 +9,6 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
-#include <random>
 
 #include "io/config.hpp"
 
@@ -80,23 +80,6 @@ Eigen::Isometry3d toIsometry(const SimTK::Transform& X) {
   }
   return out;
 }
-
-// Seeded, platform-independent random numbers: mt19937_64 is fully specified by the standard; the
-// distributions are written here (the standard's are not).
-class Rng {
- public:
-  explicit Rng(std::uint64_t seed) : g_(seed) {}
-  double uniform() { return static_cast<double>(g_() >> 11) * 0x1.0p-53; }  // [0, 1)
-  double symmetric(double bound) { return bound * (2 * uniform() - 1); }    // [-bound, bound)
-  double gaussian(double sigma) {
-    if (sigma == 0) return 0;
-    const double u1 = 1.0 - uniform(), u2 = uniform();  // Box-Muller
-    return sigma * std::sqrt(-2 * std::log(u1)) * std::cos(2 * kPi * u2);
-  }
-
- private:
-  std::mt19937_64 g_;
-};
 
 struct ContactPoint {
   SimTK::MobilizedBodyIndex body;
@@ -418,15 +401,7 @@ struct SimbodyPlant::Impl {
   double wall_s = 0;
   double cycle_start_s = 0;  // simulated time of the last period boundary
   FallState fall;
-  // Sensors: a ring of the last latency + 1 samples (noise applied when sampled), the F/T biases, the
-  // IMU's biases and last sample.
-  Rng rng{1};
-  std::vector<io::RobotMeasurement> samples;
-  int newest = 0;
-  io::Wrench ft_bias[2];
-  Eigen::Vector3d gyro_bias = Eigen::Vector3d::Zero(), accel_bias = Eigen::Vector3d::Zero();
-  io::Imu imu_hold;
-  double next_imu_s = 0;
+  SensorPipeline sensors;  // noise, bias, IMU rate and latency over the truth of sampleTruth()
   double true_normal_force_n[2] = {0, 0};  // per foot, from the contact model (for phase-triggered pushes)
   FootSlip slip;
   Eigen::Vector2d sole_xy[2] = {Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero()};  // at the last cycle
@@ -434,9 +409,9 @@ struct SimbodyPlant::Impl {
   void trackSlip();
 
   Impl(const model::RobotModel& m, const SimbodyPlantOptions& o, const PlantSetup& s)
-      : model(m), setup(s), options(o), ground(s.terrain, o) {}
+      : model(m), setup(s), options(o), ground(s.terrain, o), sensors(s.profile, m.nJoints(), o.gravity_mps2) {}
   const SimTK::State& state() const { return integrator->getState(); }
-  void sample(io::RobotMeasurement& out);
+  void sampleTruth();  // the current state into sensors.truth()
   void startCycleIntegration();  // before each integration step; acts once per period, at its start
   void triggerPhasePushes();
 };
@@ -621,12 +596,6 @@ SimbodyPlant::SimbodyPlant(const model::RobotDescription& robot, const SimbodyPl
   // their advanced state (where the next step starts, with the references then written) being later.
   if (options.exact_reference_times) I.integrator->setAllowInterpolation(false);
   I.stepper = std::make_unique<SimTK::TimeStepper>(I.system, *I.integrator);
-  I.samples.resize(static_cast<std::size_t>(setup.profile.latency_cycles) + 1);
-  for (io::RobotMeasurement& m : I.samples) {
-    m.joint_positions = Eigen::VectorXd::Zero(n);
-    m.joint_velocities = Eigen::VectorXd::Zero(n);
-    m.true_joint_positions = Eigen::VectorXd::Zero(n);
-  }
 }
 
 SimbodyPlant::~SimbodyPlant() = default;
@@ -647,20 +616,10 @@ void SimbodyPlant::reset(const Eigen::Isometry3d& X_WB, const Eigen::VectorXd& s
   I.fall = FallState{};
   I.wall_s = 0;
   I.cycle_start_s = state.getTime();
-  // Sensors: the seed's stream starts again; biases first, then the samples' noise.
-  const PlantProfile& p = I.setup.profile;
-  I.rng = Rng(p.seed ^ 0x5e4504ULL);
-  for (int f = 0; f < 2; ++f)
-    for (int k = 0; k < 6; ++k) I.ft_bias[f][k] = I.rng.symmetric(k < 3 ? p.force_torque.force_bias_n : p.force_torque.torque_bias_nm);
-  for (int k = 0; k < 3; ++k) I.gyro_bias[k] = I.rng.symmetric(p.imu.gyro_bias_radps);
-  for (int k = 0; k < 3; ++k) I.accel_bias[k] = I.rng.symmetric(p.imu.accel_bias_mps2);
-  I.imu_hold = io::Imu{};
-  I.next_imu_s = state.getTime();
-  I.newest = 0;
   for (ScheduledPush& p : I.pushes)
     if (p.phase != PushOptions::Phase::Any) p.from_s = p.until_s = std::numeric_limits<double>::infinity();
-  I.sample(I.samples[0]);
-  for (std::size_t k = 1; k < I.samples.size(); ++k) I.samples[k] = I.samples[0];
+  I.sampleTruth();
+  I.sensors.restart();
   I.slip = FootSlip{};
   I.loaded[0] = I.loaded[1] = false;
   I.trackSlip();
@@ -708,22 +667,18 @@ Eigen::Isometry3d SimbodyPlant::trueBasePose() const {
   return toIsometry(impl_->matter.getMobilizedBody(impl_->body_index[0]).getBodyTransform(impl_->state()));
 }
 
-// One sensor sample of the current state, noise and bias included.
-void SimbodyPlant::Impl::sample(io::RobotMeasurement& m) {
+// The truth the sensors see: joints, the foot wrenches from the contact model, the base's motion.
+void SimbodyPlant::Impl::sampleTruth() {
   const SimTK::State& s = state();
   system.realize(s, SimTK::Stage::Acceleration);
-  const PlantProfile& p = setup.profile;
-  m.time_s = s.getTime();
+  SensorTruth& t = sensors.truth();
+  t.time_s = s.getTime();
   for (int j = 0; j < model.nJoints(); ++j) {
     const SimTK::MobilizedBody& mb = matter.getMobilizedBody(joint_body[j]);
-    m.true_joint_positions[j] = mb.getOneQ(s, 0);
-    double q = mb.getOneQ(s, 0) + rng.gaussian(p.encoders.position_noise_rad);
-    if (p.encoders.resolution_rad > 0) q = std::round(q / p.encoders.resolution_rad) * p.encoders.resolution_rad;
-    m.joint_positions[j] = q;
-    m.joint_velocities[j] = mb.getOneU(s, 0) + rng.gaussian(p.encoders.velocity_noise_radps);
+    t.joint_positions[j] = mb.getOneQ(s, 0);
+    t.joint_velocities[j] = mb.getOneU(s, 0);
   }
   // Foot wrenches, as a six-axis sensor at the sole would measure them.
-  io::Wrench* out[2] = {&m.left_foot_wrench, &m.right_foot_wrench};
   for (int f = 0; f < 2; ++f) {
     const SimTK::MobilizedBody& foot = matter.getMobilizedBody(body_index[foot_body[f]]);
     const Eigen::Isometry3d X_WS = toIsometry(foot.getBodyTransform(s)) * X_foot_sole[f];
@@ -737,54 +692,18 @@ void SimbodyPlant::Impl::sample(io::RobotMeasurement& m) {
       torque += (toEigen(pt) - X_WS.translation()).cross(F);
     }
     true_normal_force_n[f] = force.z();
-    io::Wrench& w = *out[f];
+    io::Wrench& w = t.sole_wrench_S[f];
     w.head<3>() = X_WS.linear().transpose() * force;
     w.tail<3>() = X_WS.linear().transpose() * torque;
-    for (int k = 0; k < 6; ++k) {
-      const double range = k < 3 ? p.force_torque.force_range_n : p.force_torque.torque_range_nm;
-      const double noise = rng.gaussian(k < 3 ? p.force_torque.force_noise_n : p.force_torque.torque_noise_nm);
-      w[k] = std::clamp(w[k] + ft_bias[f][k] + noise, -range, range);
-    }
   }
-  // The IMU: a new sample when its period has passed, else the last one again.
-  if (p.imu.enabled && m.time_s >= next_imu_s - 1e-9) {
-    const SimTK::MobilizedBody& base = matter.getMobilizedBody(body_index[0]);
-    const Eigen::Matrix3d R_WB = toIsometry(base.getBodyTransform(s)).linear();
-    Eigen::Vector3d noise;
-    for (int k = 0; k < 3; ++k) noise[k] = rng.gaussian(p.imu.orientation_noise_rad);
-    const Eigen::Matrix3d R_noise =
-        noise.norm() > 0 ? Eigen::AngleAxisd(noise.norm(), noise.normalized()).toRotationMatrix() : Eigen::Matrix3d::Identity();
-    imu_hold.valid = true;
-    imu_hold.time_s = m.time_s;
-    imu_hold.orientation_WB = Eigen::Quaterniond(R_WB * R_noise).normalized();
-    const Eigen::Vector3d w_W = toEigen(base.getBodyAngularVelocity(s));
-    const Eigen::Vector3d a_W = toEigen(base.getBodyOriginAcceleration(s));
-    const Eigen::Vector3d g_W(0, 0, -options.gravity_mps2);
-    for (int k = 0; k < 3; ++k) noise[k] = rng.gaussian(p.imu.gyro_noise_radps);
-    imu_hold.angular_velocity_B = R_WB.transpose() * w_W + gyro_bias + noise;
-    for (int k = 0; k < 3; ++k) noise[k] = rng.gaussian(p.imu.accel_noise_mps2);
-    imu_hold.specific_force_B = R_WB.transpose() * (a_W - g_W) + accel_bias + noise;
-    next_imu_s = p.imu.rate_hz > 0 ? std::max(next_imu_s + 1.0 / p.imu.rate_hz, m.time_s + 1e-9) : m.time_s;
-  }
-  m.imu = imu_hold;
-  m.has_ground_truth = true;
-  m.true_X_WB = toIsometry(matter.getMobilizedBody(body_index[0]).getBodyTransform(s));
+  const SimTK::MobilizedBody& base = matter.getMobilizedBody(body_index[0]);
+  t.X_WB = toIsometry(base.getBodyTransform(s));
+  t.angular_velocity_W = toEigen(base.getBodyAngularVelocity(s));
+  t.origin_acceleration_W = toEigen(base.getBodyOriginAcceleration(s));
 }
 
 bool SimbodyPlant::read(io::RobotMeasurement& m) {
-  const Impl& I = *impl_;
-  // The sample latency_cycles old (the ring holds latency + 1); the ground truth is the current state.
-  const std::size_t n = I.samples.size();
-  const io::RobotMeasurement& src = I.samples[(static_cast<std::size_t>(I.newest) + 1) % n];
-  m.time_s = src.time_s;
-  m.joint_positions = src.joint_positions;
-  m.joint_velocities = src.joint_velocities;
-  m.left_foot_wrench = src.left_foot_wrench;
-  m.right_foot_wrench = src.right_foot_wrench;
-  m.imu = src.imu;
-  m.has_ground_truth = true;
-  m.true_X_WB = src.true_X_WB;  // the truth when the sample was taken
-  m.true_joint_positions = src.true_joint_positions;  // sized once, on the first read
+  impl_->sensors.read(m);
   return true;
 }
 
@@ -842,8 +761,8 @@ void SimbodyPlant::waitForNextCycle() {
   if (t_end > I.state().getTime()) I.stepper->stepTo(t_end);
   I.cycle_start_s = I.state().getTime();
   I.wall_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  I.newest = (I.newest + 1) % static_cast<int>(I.samples.size());
-  I.sample(I.samples[static_cast<std::size_t>(I.newest)]);
+  I.sampleTruth();
+  I.sensors.sample();
   I.trackSlip();
   I.triggerPhasePushes();
   if (I.fall.fallen) return;
