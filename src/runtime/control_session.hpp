@@ -32,8 +32,8 @@ class ControlSession {
   const model::RobotDescription& robot() const { return robot_; }
   control::WalkingController& controller() { return *controller_; }
   io::RobotInterface& robotInterface() { return *robot_if_; }
-  /// The in-process plant, or nullptr for a remote robot.
-  sim::SimbodyPlant* plant() { return plant_.get(); }
+  /// The in-process simulated robot (either engine), or nullptr for a remote robot.
+  sim::SimulatedRobot* plant() { return plant_.get(); }
   io::RemoteRobot* remote() { return remote_.get(); }
   /// The time-true wrapper of the in-process plant ([sim] timing other than "ideal"), else nullptr.
   sim::TimeTrueRobot* timeTrue() { return time_true_.get(); }
@@ -66,7 +66,7 @@ class ControlSession {
 
  private:
   model::RobotDescription& robot_;
-  std::unique_ptr<sim::SimbodyPlant> plant_;
+  std::unique_ptr<sim::SimulatedRobot> plant_;
   std::unique_ptr<sim::TimeTrueRobot> time_true_;
   std::shared_ptr<const sim::CycleTimeProfile> timing_profile_;
   sim::CycleTimingOptions timing_;

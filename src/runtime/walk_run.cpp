@@ -285,7 +285,7 @@ WalkSummary runWalk(const WalkRunOptions& options) {
   rec.finish(summary);
   if (session.plant()) {
     for (const auto& p : session.plant()->appliedPushes()) summary.pushes_applied.emplace_back(p.name, p.time_s);
-    const sim::SimbodyPlant::FootSlip& slip = session.plant()->footSlip();
+    const sim::FootSlip& slip = session.plant()->footSlip();
     summary.foot_slip_path_m = slip.path_m[0] + slip.path_m[1];
     summary.foot_slip_net_m = (slip.net_W[0] + slip.net_W[1]).norm();
   }

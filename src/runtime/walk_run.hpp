@@ -106,7 +106,7 @@ struct WalkSummary {
   /// Base estimate against the simulator's ground truth: position error at the end, largest, and of
   /// the change since the start (the start is common, so this is the estimate's drift).
   double estimate_drift_final_m = 0, estimate_drift_max_m = 0;
-  /// Ground-truth slip of the loaded feet (in-process plant only, sim::SimbodyPlant::footSlip): both
+  /// Ground-truth slip of the loaded feet (in-process plant only, sim::SimulatedRobot::footSlip): both
   /// feet's path length [m] and the norm of their summed net displacement [m], the part of the drift
   /// that leg odometry cannot see.
   double foot_slip_path_m = 0, foot_slip_net_m = 0;

@@ -75,9 +75,7 @@ class SimbodyPlant final : public SimulatedRobot {
                const PlantSetup& setup = {});
   ~SimbodyPlant() override;
 
-  /// Places the robot at base pose X_WB with joints s, at rest; servo references = s. The sensor
-  /// pipeline restarts (latency buffer filled with the first sample, seeded noise from the start).
-  void reset(const Eigen::Isometry3d& X_WB, const Eigen::VectorXd& s);
+  void reset(const Eigen::Isometry3d& X_WB, const Eigen::VectorXd& s) override;
 
   int nJoints() const override;
   bool read(io::RobotMeasurement& m) override;
@@ -90,49 +88,29 @@ class SimbodyPlant final : public SimulatedRobot {
   bool hasFallen() const override;
 
   /// External force [N] on the base origin, expressed in W, for the next `duration_s` (a push).
-  void push(const Eigen::Vector3d& force_W, double duration_s);
+  void push(const Eigen::Vector3d& force_W, double duration_s) override;
 
-  /// The scheduled pushes of the setup that have started so far, with their start time [s] (a
-  /// phase-triggered push starts when its phase first comes after its `time_s`).
-  struct AppliedPush {
-    std::string name;
-    double time_s = 0;
-  };
-  std::vector<AppliedPush> appliedPushes() const;
-
-  struct FallState {
-    bool fallen = false;
-    double time_s = 0;
-    std::string reason;
-  };
-  /// Checked at every cycle; latched once fallen.
-  const FallState& fallState() const;
-  double time() const;
+  // The ground truth's types are the engines' common ones (sim/simulated_robot.hpp).
+  using AppliedPush = sim::AppliedPush;
+  using FallState = sim::FallState;
+  using FootSlip = sim::FootSlip;
+  std::vector<AppliedPush> appliedPushes() const override;
+  const FallState& fallState() const override;
+  double time() const override;
   /// Integrator steps attempted and taken since reset (attempted - taken: rejected by error control).
   long integratorStepsAttempted() const;
   long integratorStepsTaken() const;
-  /// Ground-truth slip of the feet while they carry load (true normal force >= 15 % of the weight at both
-  /// ends of a control cycle): per foot, the horizontal path length of its sole origin [m] and its net
-  /// displacement in W [m], summed since reset. The leg odometry assumes a loaded foot at rest, so this
-  /// is the share of the estimate's drift that the kinematics cannot see.
-  struct FootSlip {
-    double path_m[2] = {0, 0};
-    Eigen::Vector2d net_W[2] = {Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero()};
-  };
-  const FootSlip& footSlip() const;
+  const FootSlip& footSlip() const override;
   /// Force and acceleration evaluations (system realizations) since reset: the cost driver.
   long integratorRealizations() const;
   /// Reflected inertia [kg m^2] added per joint (0: none; the profile's reflected_inertia off).
   const Eigen::VectorXd& reflectedInertia() const;
   /// Accelerations [rad/s^2] of the joints at the current state (forward dynamics, all forces).
   Eigen::VectorXd trueJointAccelerations() const;
-  /// Wall-clock seconds spent integrating so far (for the real-time factor).
-  double integrationWallSeconds() const;
-  Eigen::Isometry3d trueBasePose() const;
-  /// Velocity [m/s] of the simulated robot's centre of mass, in W.
-  Eigen::Vector3d trueComVelocity() const;
-  /// Total mass [kg] of the simulated bodies (differs from the model's under a model mismatch).
-  double plantMass() const;
+  double integrationWallSeconds() const override;
+  Eigen::Isometry3d trueBasePose() const override;
+  Eigen::Vector3d trueComVelocity() const override;
+  double plantMass() const override;
   /// Ground height [m] under (x, y) in W.
   double groundHeight(double x, double y) const;
   const PlantSetup& setup() const;

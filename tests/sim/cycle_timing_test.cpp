@@ -51,6 +51,17 @@ class RecordingRobot final : public SimulatedRobot {
   }
   double cycleStartTime() const override { return start_; }
   bool hasFallen() const override { return false; }
+  // Ground truth the time-true robot never asks for.
+  void reset(const Eigen::Isometry3d&, const Eigen::VectorXd&) override {}
+  const FallState& fallState() const override { return fall_; }
+  double time() const override { return now_; }
+  double integrationWallSeconds() const override { return 0; }
+  Eigen::Isometry3d trueBasePose() const override { return Eigen::Isometry3d::Identity(); }
+  Eigen::Vector3d trueComVelocity() const override { return Eigen::Vector3d::Zero(); }
+  double plantMass() const override { return 0; }
+  std::vector<AppliedPush> appliedPushes() const override { return {}; }
+  const FootSlip& footSlip() const override { return slip_; }
+  void push(const Eigen::Vector3d&, double) override {}
 
   struct Write {
     double t_s, value;
@@ -60,6 +71,8 @@ class RecordingRobot final : public SimulatedRobot {
 
  private:
   double period_, start_ = 0, now_ = 0;
+  FallState fall_;
+  FootSlip slip_;
 };
 
 CycleTimingOptions constant(double c, DeadlinePolicy policy = DeadlinePolicy::Hold) {
