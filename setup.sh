@@ -6,7 +6,7 @@ cd "$(dirname "$0")"
 
 PACKAGES=(
   build-essential cmake pkg-config
-  libeigen3-dev liburdfdom-dev libtinyxml-dev libsimbody-dev
+  libeigen3-dev liburdfdom-dev libtinyxml-dev libsimbody-dev libmujoco-dev
   coinor-libipopt-dev libnlopt-cxx-dev libceres-dev
   libtomlplusplus-dev libcli11-dev libfmt-dev libspdlog-dev
   libgtest-dev libgmock-dev libbenchmark-dev libmatio-dev

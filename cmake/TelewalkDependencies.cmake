@@ -2,6 +2,11 @@
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(urdfdom REQUIRED)
 find_package(Simbody 3.7 REQUIRED CONFIG)
+# MuJoCo 2.2.2 (libmujoco-dev), the second engine (src/sim/mujoco). Found by header and library: the
+# package's mujocoConfig.cmake names /usr/include/libqhull_r/, which Debian does not ship, so its
+# imported target fails to configure.
+find_path(MUJOCO_INCLUDE_DIR mujoco/mujoco.h REQUIRED)
+find_library(MUJOCO_LIBRARY mujoco REQUIRED)
 find_package(Ceres REQUIRED)
 find_package(NLopt REQUIRED)
 find_package(tomlplusplus REQUIRED)

@@ -28,6 +28,10 @@ telewalk_layer(teleop DEPS telewalk_io cppzmq)
 telewalk_layer(sim DEPS telewalk_model telewalk_io)
 if(TARGET telewalk_sim)
   telewalk_use_simbody(telewalk_sim)
+  # The MuJoCo robot (issue 25): its C API stays in the .cpp (no public header includes it).
+  target_sources(telewalk_sim PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/sim/mujoco/mujoco_robot.cpp)
+  target_include_directories(telewalk_sim SYSTEM PRIVATE ${MUJOCO_INCLUDE_DIR})
+  target_link_libraries(telewalk_sim PRIVATE ${MUJOCO_LIBRARY})
 endif()
 # The robot-side runtime: scenario runner, teleoperation pipeline, run recorder, deploy bundle. It
 # sets the plant and the controller up in one place; the command-line tool only parses and prints.

@@ -1,5 +1,6 @@
 #include "sim/simbody_plant.hpp"
 #include "sim/cycle_timing.hpp"
+#include "sim/plant_truth.hpp"
 #include "sim/sensor_pipeline.hpp"
 
 #include <Simbody.h>
@@ -403,9 +404,7 @@ struct SimbodyPlant::Impl {
   FallState fall;
   SensorPipeline sensors;  // noise, bias, IMU rate and latency over the truth of sampleTruth()
   double true_normal_force_n[2] = {0, 0};  // per foot, from the contact model (for phase-triggered pushes)
-  FootSlip slip;
-  Eigen::Vector2d sole_xy[2] = {Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero()};  // at the last cycle
-  bool loaded[2] = {false, false};                                                  // at the last cycle
+  FootSlipTracker slip;
   void trackSlip();
 
   Impl(const model::RobotModel& m, const SimbodyPlantOptions& o, const PlantSetup& s)
@@ -418,29 +417,21 @@ struct SimbodyPlant::Impl {
 
 void SimbodyPlant::Impl::trackSlip() {
   const double weight = matter.calcSystemMass(state()) * options.gravity_mps2;
+  Eigen::Vector2d xy[2];
   for (int f = 0; f < 2; ++f) {
     const Eigen::Isometry3d X_WS = toIsometry(matter.getMobilizedBody(body_index[foot_body[f]]).getBodyTransform(state())) * X_foot_sole[f];
-    const Eigen::Vector2d xy = X_WS.translation().head<2>();
-    const bool loaded_now = true_normal_force_n[f] >= 0.15 * weight;
-    if (loaded_now && loaded[f]) {
-      slip.path_m[f] += (xy - sole_xy[f]).norm();
-      slip.net_W[f] += xy - sole_xy[f];
-    }
-    loaded[f] = loaded_now;
-    sole_xy[f] = xy;
+    xy[f] = X_WS.translation().head<2>();
   }
+  slip.update(xy, true_normal_force_n, weight);
 }
 
 void SimbodyPlant::Impl::triggerPhasePushes() {
   const double t = state().getTime();
   const double weight = matter.calcSystemMass(state()) * options.gravity_mps2;
-  const double l = true_normal_force_n[0], r = true_normal_force_n[1];
-  const bool single = (l <= 0) != (r <= 0);
-  const bool both = l >= 0.15 * weight && r >= 0.15 * weight;
   bool changed = false;
   for (ScheduledPush& p : pushes) {
     if (p.phase == PushOptions::Phase::Any || std::isfinite(p.from_s) || t < p.armed_s - 1e-9) continue;
-    if ((p.phase == PushOptions::Phase::Single && single) || (p.phase == PushOptions::Phase::Double && both)) {
+    if (supportPhaseHolds(p.phase, true_normal_force_n[0], true_normal_force_n[1], weight)) {
       p.from_s = t;
       p.until_s = t + p.duration_s;
       changed = true;
@@ -519,14 +510,7 @@ SimbodyPlant::SimbodyPlant(const model::RobotDescription& robot, const SimbodyPl
     if (b != I.foot_body[0] && b != I.foot_body[1]) I.non_foot_bodies.push_back(b);
   // Scheduled pushes: on the named link's body (the base when unnamed), at its centre of mass.
   for (const PushOptions& p : setup.pushes) {
-    int b = 0;
-    if (!p.body.empty()) {
-      const int frame = model.findFrame(p.body);
-      if (frame < 0)
-        throw io::ConfigError(p.body_file, p.body_line, p.body_line > 0 ? 1 : 0, "plant.pushes." + p.name + ".body",
-                              fmt::format("'{}' is not a link of robot '{}'", p.body, robot.name));
-      b = model.frame(frame).body;
-    }
+    const int b = pushBody(p, robot);
     const double a = p.direction_deg * kPi / 180;
     const double f = p.impulse_ns / p.duration_s;
     const bool by_phase = p.at_phase != PushOptions::Phase::Any;
@@ -620,8 +604,7 @@ void SimbodyPlant::reset(const Eigen::Isometry3d& X_WB, const Eigen::VectorXd& s
     if (p.phase != PushOptions::Phase::Any) p.from_s = p.until_s = std::numeric_limits<double>::infinity();
   I.sampleTruth();
   I.sensors.restart();
-  I.slip = FootSlip{};
-  I.loaded[0] = I.loaded[1] = false;
+  I.slip.reset();
   I.trackSlip();
 }
 
@@ -648,7 +631,7 @@ Eigen::Vector3d SimbodyPlant::trueComVelocity() const {
 }
 long SimbodyPlant::integratorStepsAttempted() const { return impl_->integrator->getNumStepsAttempted(); }
 long SimbodyPlant::integratorStepsTaken() const { return impl_->integrator->getNumStepsTaken(); }
-const SimbodyPlant::FootSlip& SimbodyPlant::footSlip() const { return impl_->slip; }
+const SimbodyPlant::FootSlip& SimbodyPlant::footSlip() const { return impl_->slip.slip(); }
 long SimbodyPlant::integratorRealizations() const { return impl_->integrator->getNumRealizations(); }
 const Eigen::VectorXd& SimbodyPlant::reflectedInertia() const { return impl_->reflected_inertia; }
 Eigen::VectorXd SimbodyPlant::trueJointAccelerations() const {

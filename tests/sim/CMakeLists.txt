@@ -25,3 +25,8 @@ telewalk_add_test(NAME sim_plant_profile_test SOURCES plant_profile_test.cpp
 # plant's integration within a period, no allocation per cycle).
 telewalk_add_test(NAME sim_cycle_timing_test SOURCES cycle_timing_test.cpp
                   LIBS telewalk_sim telewalk_model telewalk_test_support LABELS unit)
+
+# Issue 25: the MuJoCo robot against the Simbody plant (standing mass, CoM and foot forces; joint
+# trajectories in free fall), its torque mode and lag, its refusals, a loop without allocation (~10 s).
+telewalk_add_test(NAME sim_mujoco_robot_test SOURCES mujoco_robot_test.cpp
+                  LIBS telewalk_sim telewalk_model telewalk_test_support LABELS unit)
