@@ -26,6 +26,7 @@ void addPlantCommands(CLI::App& app, int& exit_code) {
   plant->add_option("--reference-wait", o.reference_wait_s,
                     "Per cycle, wait this long for the references answering its measurement [s]")
       ->capture_default_str();
+  plant->add_option("--engine", o.engine, "Physics engine over the config's [sim] engine: simbody or mujoco");
   plant->add_flag("--json", json, "Print the summary as one JSON object");
   plant->callback([&exit_code] {
     o.config = config;
@@ -39,7 +40,7 @@ void addPlantCommands(CLI::App& app, int& exit_code) {
         runtime::writePlantServerJson(s, w);
         fmt::print("{}\n", w.str());
       } else {
-        fmt::print("plant summary ({} at {}, {} profile)\n", s.robot, s.address, s.profile);
+        fmt::print("plant summary ({} at {}, {} profile, {} engine)\n", s.robot, s.address, s.profile, s.engine);
         if (!s.controller_seen) {
           fmt::print("  no controller answered\n");
         } else {

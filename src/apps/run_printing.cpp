@@ -20,6 +20,8 @@ void printSummary(const WalkSummary& s) {
     else
       fmt::print("  plant profile        {}\n", s.plant_profile);
   }
+  // The default engine goes unsaid (the summaries of before stay as they were).
+  if (!s.engine.empty() && s.engine != "simbody") fmt::print("  engine               {}\n", s.engine);
   for (const std::string& w : s.warnings) fmt::print("  warning              {}\n", w);
   if (s.fell)
     fmt::print("  fell                 yes, at {:.2f} s ({})\n", s.fall_time_s, s.fall_reason);

@@ -155,6 +155,7 @@ void addTeleopCommands(CLI::App& app, int& exit_code) {
   rbc->add_option("--solver", rb.solver_override, "QP backend");
   rbc->add_option("--timing", rb.timing_override,
                   "Time-true simulation over the config's [sim] timing: ideal, measured or profile");
+  rbc->add_option("--engine", rb.engine_override, "Physics engine of the in-process robot: simbody or mujoco");
   rbc->add_option("--log", rb.log, "Write every signal to this MATLAB v5 .mat file");
   rbc->add_option("--record-qp", rb.record_qp, "Record every whole-body QP to this folder (.mat + index.csv)");
   rbc->add_option("--view", rb.view_port, "Serve the live 3D view on this port (0: any free port)");
@@ -182,6 +183,7 @@ void addTeleopCommands(CLI::App& app, int& exit_code) {
   demo->add_option("--solver", rb.solver_override, "QP backend");
   demo->add_option("--timing", rb.timing_override,
                    "Time-true simulation over the config's [sim] timing: ideal, measured or profile (in-process robot)");
+  demo->add_option("--engine", rb.engine_override, "Physics engine of the in-process robot: simbody or mujoco");
   static std::string demo_log = "demo.mat";
   demo->add_option("--log", demo_log, "Where the run's .mat log is written")->capture_default_str();
   demo->add_option("--record-qp", rb.record_qp, "Record every whole-body QP to this folder (.mat + index.csv)");

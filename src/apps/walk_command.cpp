@@ -31,6 +31,8 @@ void addWalkCommands(CLI::App& app, int& exit_code) {
   walk->add_option("--timing", options.timing_override,
                    "Time-true simulation over the config's [sim] timing: ideal (the robot waits for the controller), "
                    "measured (this machine's cycle times delay the references) or profile (a recorded profile)");
+  walk->add_option("--engine", options.engine_override,
+                   "Physics engine of the simulated robot over the config's [sim] engine: simbody or mujoco");
   static std::string timing_profile_out;
   walk->add_option("--write-timing-profile", timing_profile_out,
                    "Write the run's measured cycle times as a cycle-time profile ([sim] timing_profile) to this file");

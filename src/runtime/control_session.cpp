@@ -16,6 +16,7 @@ ControlSession::ControlSession(SimulatedRobotConfig& cfg, const RobotConnection&
   start_summary_.com_height_m = cfg.controller.layers.trajectory.dcm.com_height;
   start_summary_.warnings = cfg.warnings;
   start_summary_.plant_profile = connection.remote() ? std::string("remote robot") : cfg.plant.profile.name;
+  if (!connection.remote()) start_summary_.engine = sim::toString(cfg.engine.engine);
   start_summary_.base_estimator = estimation::sourceName(cfg.controller.base_estimator.source);
   const int n = robot_.model.nJoints();
   m_.joint_positions.resize(n);
@@ -39,7 +40,7 @@ ControlSession::ControlSession(SimulatedRobotConfig& cfg, const RobotConnection&
   } else {
     sim::SimbodyPlantOptions sim_options = cfg.sim;
     sim_options.exact_reference_times = timing_.mode != sim::TimingMode::Ideal;
-    plant_ = std::make_unique<sim::SimbodyPlant>(robot_, sim_options, cfg.plant);
+    plant_ = sim::makeSimulatedRobot(robot_, sim_options, cfg.engine, cfg.plant);
     robot_if_ = plant_.get();
     plant_->reset(X_WB0_, robot_.home_posture);
     start_summary_.plant_mass_kg = plant_->plantMass();

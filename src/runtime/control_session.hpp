@@ -15,6 +15,7 @@
 #include "runtime/robot_connection.hpp"
 #include "runtime/run_recorder.hpp"
 #include "sim/cycle_timing.hpp"
+#include "sim/engine.hpp"
 #include "sim/simbody_plant.hpp"
 
 namespace telewalk::runtime {

@@ -12,7 +12,7 @@
 #include "io/robot_link.hpp"
 #include "model/stance.hpp"
 #include "runtime/run_recorder.hpp"
-#include "sim/simbody_plant.hpp"
+#include "sim/engine.hpp"
 
 namespace telewalk::runtime {
 
@@ -23,7 +23,9 @@ PlantServerSummary runPlantServer(const PlantServerOptions& options) {
   const int n = robot.model.nJoints();
   const double period = cfg.period_s;
 
-  sim::SimbodyPlant plant(robot, cfg.sim, cfg.plant);
+  cfg.overrideEngine(options.engine);
+  const std::unique_ptr<sim::SimulatedRobot> simulated = sim::makeSimulatedRobot(robot, cfg.sim, cfg.engine, cfg.plant);
+  sim::SimulatedRobot& plant = *simulated;
   model::RobotData data(robot.model);
   plant.reset(model::basePoseFromFrame(robot.model, data, robot.home_posture, robot.frames.left_sole,
                                        Eigen::Isometry3d::Identity()),
@@ -34,13 +36,14 @@ PlantServerSummary runPlantServer(const PlantServerOptions& options) {
   s.robot = robot.name;
   s.address = options.address;
   s.profile = cfg.plant.profile.name;
+  s.engine = sim::toString(cfg.engine.engine);
   io::RobotMeasurement m;
   m.joint_positions.resize(n);
   m.joint_velocities.resize(n);
   io::MeasurementHeader h;
   const std::size_t max_cycles = static_cast<std::size_t>(std::ceil(options.duration_s / period)) + 1;
   io::LatencySamples latency(max_cycles);
-  fmt::print(stderr, "telewalk plant: {} serving at {} (references on {}), {:.0f} Hz\n", robot.name,
+  fmt::print(stderr, "telewalk plant: {} on {} serving at {} (references on {}), {:.0f} Hz\n", robot.name, s.engine,
              options.address, io::referenceAddress(options.address), 1.0 / period);
 
   using clock = std::chrono::steady_clock;
@@ -115,6 +118,7 @@ void writePlantServerJson(const PlantServerSummary& s, io::JsonWriter& w) {
   w.field("robot", s.robot);
   w.field("address", s.address);
   w.field("profile", s.profile);
+  w.field("engine", s.engine);
   w.field("controller_seen", s.controller_seen);
   w.field("cycles", s.cycles);
   w.field("answered", s.answered);

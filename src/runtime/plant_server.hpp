@@ -18,6 +18,7 @@ namespace telewalk::runtime {
 struct PlantServerOptions {
   std::filesystem::path config = "config/walk.toml";  ///< its [robot] and [sim] (and the period)
   std::filesystem::path robot;                         ///< a robot TOML instead of the config's [robot]
+  std::string engine;                                  ///< empty: the config's [sim] engine; else simbody, mujoco
   std::string address = "tcp://127.0.0.1:6000";        ///< measurements here, references on port + 1
   double duration_s = 120;          ///< at most this long (wall time from the first references)
   double wait_for_controller_s = 30;  ///< end if no controller answered within this long
@@ -30,6 +31,7 @@ struct PlantServerOptions {
 
 struct PlantServerSummary {
   std::string robot, address, profile;  ///< profile: the plant's [plant] profile (realistic, ideal)
+  std::string engine;                   ///< simbody or mujoco
   long cycles = 0;                 ///< measurements published while a controller was connected
   long answered = 0;               ///< cycles whose references arrived within reference_wait_s
   long missed = 0;                 ///< cycles integrated on the previous references (controller connected)

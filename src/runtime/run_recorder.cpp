@@ -101,6 +101,12 @@ void checkServoStiffness(const io::ConfigTable* sim, const model::RobotDescripti
   }
 }
 
+// The servo stability bound's step: the Simbody integrator's largest, or MuJoCo's fixed physics step.
+sim::SimbodyPlantOptions stepOfEngine(sim::SimbodyPlantOptions options, const sim::EngineOptions& engine) {
+  if (engine.engine == sim::Engine::Mujoco) options.fixed_step_s = engine.mujoco.timestep_s;
+  return options;
+}
+
 }  // namespace
 
 SimulatedRobotConfig SimulatedRobotConfig::load(const io::ConfigTable& root, const std::string& solver_override,
@@ -110,7 +116,7 @@ SimulatedRobotConfig SimulatedRobotConfig::load(const io::ConfigTable& root, con
   model::RobotDescription robot =
       model::RobotDescription::load(robot_override.empty() ? robot_t.getFilePath("description") : robot_override);
   control::WalkingControllerOptions controller = control::WalkingControllerOptions::fromConfig(root, robot);
-  SimulatedRobotConfig c{std::move(robot), std::move(controller), {}, {}, {}, nullptr, nullptr, 0.01, false, {}, {}};
+  SimulatedRobotConfig c{std::move(robot), std::move(controller), {}, {}, {}, nullptr, nullptr, 0.01, false, {}, {}, {}};
   c.warnings = c.robot.warnings;
   readDeployInfo(root, &c.warnings);  // a deploy bundle: refused if incompatible, warned if checked elsewhere
   for (const std::string& w : c.controller.layers.trajectory.warnings) c.warnings.push_back(w);
@@ -141,7 +147,9 @@ SimulatedRobotConfig SimulatedRobotConfig::load(const io::ConfigTable& root, con
                                        c.timing.profile.string(), p.solver, solver));
   }
   const auto sim_t = root.optionalTable("sim");
-  checkServoStiffness(sim_t ? &*sim_t : nullptr, c.robot, c.sim, c.plant.profile.reflected_inertia);
+  // The engine's keys once the period is known (the MuJoCo step must divide it).
+  if (sim_t) c.engine = sim::EngineOptions::fromConfig(*sim_t, c.period_s);
+  checkServoStiffness(sim_t ? &*sim_t : nullptr, c.robot, stepOfEngine(c.sim, c.engine), c.plant.profile.reflected_inertia);
   c.solver = control::makeSolverFromConfig(root.table("solver"), solver_override);
   if (auto t = root.optionalTable("runtime")) {
     t->rejectUnknownKeys({"worker_thread", "planning_lead_s"});
@@ -150,6 +158,12 @@ SimulatedRobotConfig SimulatedRobotConfig::load(const io::ConfigTable& root, con
     c.worker.planning_lead_s = t->getDouble("planning_lead_s", c.worker.planning_lead_s, io::Range::between(0.0, 0.5));
   }
   return c;
+}
+
+void SimulatedRobotConfig::overrideEngine(const std::string& name) {
+  if (name.empty()) return;
+  engine.overrideEngine(name);
+  checkServoStiffness(nullptr, robot, stepOfEngine(sim, engine), plant.profile.reflected_inertia);
 }
 
 void SimulatedRobotConfig::overrideTiming(const std::string& mode) {

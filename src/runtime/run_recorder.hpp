@@ -16,6 +16,7 @@
 #include "io/mat_log.hpp"
 #include "model/kinematics.hpp"
 #include "sim/cycle_timing.hpp"
+#include "sim/engine.hpp"
 #include "sim/simbody_plant.hpp"
 
 namespace telewalk::io {
@@ -40,12 +41,16 @@ struct SimulatedRobotConfig {
   bool worker_thread = false;
   ControlWorkerOptions worker;        ///< [runtime] planning_lead_s
   std::vector<std::string> warnings;  ///< the robot's and the config's, for the run summary
+  sim::EngineOptions engine;          ///< [sim] engine and [sim.mujoco]: which engine simulates the robot
 
   static SimulatedRobotConfig load(const io::ConfigTable& root, const std::string& solver_override,
                                    const std::filesystem::path& robot_override = {});
   /// A command line's `--timing MODE` over the config's [sim] timing (empty: none); throws
   /// io::ConfigError for an unknown mode, or "profile" without a profile in the config.
   void overrideTiming(const std::string& mode);
+  /// A command line's `--engine simbody|mujoco` over the config's [sim] engine (empty: none); throws
+  /// io::ConfigError for an unknown engine or servo gains the engine's step cannot integrate.
+  void overrideEngine(const std::string& name);
 };
 
 class RunRecorder {

@@ -214,6 +214,7 @@ RobotRunSummary runRobot(const RobotRunOptions& options) {
   if (sim_clock) sim_operator.emplace(scriptedOptions(root), vr_opt);
 
   cfg.overrideTiming(options.timing_override);
+  cfg.overrideEngine(options.engine_override);
   const int max_cycles = static_cast<int>(std::ceil(options.duration_s / period));
   ControlSession session(cfg, options.connection, max_cycles);
   RobotRunSummary out;

@@ -53,6 +53,7 @@ struct RobotRunOptions {
   /// jobs, `demo --operator-clock sim`).
   std::string operator_clock = "wall";
   std::string timing_override;      ///< empty: the config's [sim] timing; else "ideal", "measured", "profile"
+  std::string engine_override;      ///< empty: the config's [sim] engine; else "simbody", "mujoco"
 };
 
 struct RobotRunSummary {

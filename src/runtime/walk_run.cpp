@@ -127,6 +127,7 @@ WalkSummary runWalk(const WalkRunOptions& options) {
   const auto scenario_table = root.optionalTable("scenario");
   const Scenario scenario = scenario_table ? Scenario::fromConfig(*scenario_table) : Scenario::standard();
   cfg.overrideTiming(options.timing_override);
+  cfg.overrideEngine(options.engine_override);
   if (!options.write_timing_profile.empty() && (options.connection.remote() || cfg.timing.mode != sim::TimingMode::Measured))
     throw std::invalid_argument("--write-timing-profile needs a measured run on the in-process robot ([sim] timing = "
                                 "\"measured\", no --connect)");
@@ -344,6 +345,7 @@ void writeSummaryJson(const WalkSummary& s, io::JsonWriter& w) {
   w.field("robot", s.robot);
   w.field("com_height_m", s.com_height_m);
   w.field("plant_profile", s.plant_profile);
+  if (!s.engine.empty()) w.field("engine", s.engine);
   w.field("base_estimator", s.base_estimator);
   w.field("plant_mass_kg", s.plant_mass_kg);
   w.field("model_mass_kg", s.model_mass_kg);

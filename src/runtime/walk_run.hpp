@@ -34,6 +34,7 @@ struct WalkRunOptions {
   RobotConnection connection;       ///< empty address: the in-process Simbody plant
   bool realtime = false;            ///< real-time settings on the loop's thread (runtime/realtime.hpp)
   std::string timing_override;      ///< empty: the config's [sim] timing; else "ideal", "measured", "profile"
+  std::string engine_override;      ///< empty: the config's [sim] engine; else "simbody", "mujoco"
   std::filesystem::path write_timing_profile;  ///< non-empty: the run's measured cycle times to this file
 };
 
@@ -61,6 +62,7 @@ struct WalkSummary {
   std::string solver;
   std::string robot;                  ///< the robot description's name
   std::string plant_profile;          ///< the simulated robot's [plant] profile ("realistic", "ideal")
+  std::string engine;                 ///< the in-process robot's engine ("simbody", "mujoco"); empty: remote
   std::string base_estimator;         ///< the controller's base estimator source
   double plant_mass_kg = 0, model_mass_kg = 0;  ///< the simulated robot's mass and the controller's
   double com_height_m = 0;            ///< CoM height the controller used

@@ -28,8 +28,10 @@ SimbodyPlantOptions SimbodyPlantOptions::fromConfig(const io::ConfigTable& t) {
                                  "friction_transition_mps", "friction_model", "friction_stiffness_npm",
                                  "friction_damping_nspm", "servo_default_stiffness", "servo_default_damping_s",
                                  "fall_height_ratio", "body_ground_clearance_m"};
-  // The table's time-true keys are read by CycleTimingOptions::fromConfig (sim/cycle_timing.hpp).
+  // The table's time-true keys are read by CycleTimingOptions::fromConfig (sim/cycle_timing.hpp), its
+  // engine keys (engine, [sim.mujoco]) by EngineOptions::fromConfig (sim/engine.hpp).
   for (const std::string& k : CycleTimingOptions::configKeys()) known.push_back(k);
+  for (const char* k : {"engine", "mujoco"}) known.push_back(k);
   t.rejectUnknownKeys(known);
   SimbodyPlantOptions o;
   o.period_s = t.getDouble("period_s", o.period_s, Range{1e-4, 0.1});
