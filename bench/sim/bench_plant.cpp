@@ -1,4 +1,4 @@
-// Real-time factor of the Simbody plant (issue 14): one simulated second of the iCub standing on both
+// Real-time factor of the Simbody plant (issue 14) and of the MuJoCo robot (issue 25): one simulated second of the iCub standing on both
 // feet while its arms and torso follow a sinusoidal reference, per iteration, for the ideal and the
 // realistic profile under several [sim] integrator settings. Counters: cpu_s_per_sim_s (process CPU
 // time per simulated second, on one core: below 0.5 is the issue's 2x target), wall_s_per_sim_s,
@@ -13,6 +13,7 @@
 #include "io/config.hpp"
 #include "model/robot_description.hpp"
 #include "model/stance.hpp"
+#include "sim/engine.hpp"
 #include "sim/plant_profile.hpp"
 #include "sim/simbody_plant.hpp"
 
@@ -53,23 +54,21 @@ double processCpuSeconds() {
   return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
 }
 
-void BM_PlantSimulatedSecond(benchmark::State& state) {
-  const Variant& v = kVariants[state.range(0)];
-  state.SetLabel(v.name);
-  const auto robot = model::RobotDescription::load(TELEWALK_SOURCE_DIR "/models/icub/robot.toml");
+// One simulated second per iteration of `plant` (either engine) standing while its arms and torso follow
+// a sinusoid; `evaluations` counts the engine's cost unit (Simbody: realizations; MuJoCo: physics steps).
+template <class Evaluations>
+void simulateSeconds(benchmark::State& state, const model::RobotDescription& robot, sim::SimulatedRobot& plant,
+                     Evaluations evaluations) {
   model::RobotData d(robot.model);
   const Eigen::Isometry3d X_WB = model::basePoseFromFrame(robot.model, d, robot.home_posture, robot.frames.left_sole,
                                                           Eigen::Isometry3d::Identity());
-  const io::ConfigFile f = io::ConfigFile::parse(std::string("[plant]\n") + v.plant + "[sim]\n" + v.sim, "bench.toml");
-  const sim::SimbodyPlantOptions opt = sim::SimbodyPlantOptions::fromConfig(f.root().table("sim"));
-  sim::SimbodyPlant plant(robot, opt, sim::PlantSetup::fromConfig(f.root()));
   plant.reset(X_WB, robot.home_posture);
   io::RobotMeasurement m;
   m.joint_positions.resize(plant.nJoints());
   m.joint_velocities.resize(plant.nJoints());
   Eigen::VectorXd q = robot.home_posture;
   double wall = 0, cpu = 0, simulated = 0;
-  const long evals0 = plant.integratorRealizations();
+  const long evals0 = evaluations();
   for (auto _ : state) {
     const double t0_sim = plant.time();
     const auto t0 = std::chrono::steady_clock::now();
@@ -91,12 +90,47 @@ void BM_PlantSimulatedSecond(benchmark::State& state) {
   }
   state.counters["cpu_s_per_sim_s"] = cpu / simulated;
   state.counters["wall_s_per_sim_s"] = wall / simulated;
-  state.counters["evals_per_sim_s"] = static_cast<double>(plant.integratorRealizations() - evals0) / simulated;
+  state.counters["evals_per_sim_s"] = static_cast<double>(evaluations() - evals0) / simulated;
   state.counters["fallen"] = plant.fallState().fallen ? 1 : 0;
+}
+
+void BM_PlantSimulatedSecond(benchmark::State& state) {
+  const Variant& v = kVariants[state.range(0)];
+  state.SetLabel(v.name);
+  const auto robot = model::RobotDescription::load(TELEWALK_SOURCE_DIR "/models/icub/robot.toml");
+  const io::ConfigFile f = io::ConfigFile::parse(std::string("[plant]\n") + v.plant + "[sim]\n" + v.sim, "bench.toml");
+  const sim::SimbodyPlantOptions opt = sim::SimbodyPlantOptions::fromConfig(f.root().table("sim"));
+  sim::SimbodyPlant plant(robot, opt, sim::PlantSetup::fromConfig(f.root()));
+  simulateSeconds(state, robot, plant, [&plant] { return plant.integratorRealizations(); });
 }
 BENCHMARK(BM_PlantSimulatedSecond)
     ->ArgName("variant")
     ->DenseRange(0, static_cast<int>(sizeof(kVariants) / sizeof(kVariants[0])) - 1)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(3);
+
+// Issue 25: the MuJoCo robot on the same robot and motion ([sim.mujoco] variants; evals = physics steps).
+const Variant kMujocoVariants[] = {
+    {"mujoco ideal 1 ms pyramidal", "profile = \"ideal\"\n", ""},
+    {"mujoco realistic 1 ms pyramidal", "profile = \"realistic\"\n", ""},
+    {"mujoco realistic 1 ms elliptic", "profile = \"realistic\"\n", "cone = \"elliptic\"\n"},
+    {"mujoco realistic 0.5 ms pyramidal", "profile = \"realistic\"\n", "timestep_s = 0.0005\n"},
+};
+
+void BM_MujocoSimulatedSecond(benchmark::State& state) {
+  const Variant& v = kMujocoVariants[state.range(0)];
+  state.SetLabel(v.name);
+  const auto robot = model::RobotDescription::load(TELEWALK_SOURCE_DIR "/models/icub/robot.toml");
+  const io::ConfigFile f =
+      io::ConfigFile::parse(std::string("[plant]\n") + v.plant + "[sim]\n[sim.mujoco]\n" + v.sim, "bench.toml");
+  const sim::SimbodyPlantOptions opt = sim::SimbodyPlantOptions::fromConfig(f.root().table("sim"));
+  const sim::EngineOptions engine = sim::EngineOptions::fromConfig(f.root().table("sim"), opt.period_s);
+  sim::MujocoRobot plant(robot, opt, engine.mujoco, sim::PlantSetup::fromConfig(f.root()));
+  simulateSeconds(state, robot, plant, [&plant] { return plant.steps(); });
+}
+BENCHMARK(BM_MujocoSimulatedSecond)
+    ->ArgName("variant")
+    ->DenseRange(0, static_cast<int>(sizeof(kMujocoVariants) / sizeof(kMujocoVariants[0])) - 1)
     ->Unit(benchmark::kMillisecond)
     ->Iterations(3);
 
