@@ -12,6 +12,7 @@
 #include "io/json_writer.hpp"
 #include "model/kinematics.hpp"
 #include "model/robot_description.hpp"
+#include "sim/mujoco/mujoco_robot.hpp"
 
 namespace telewalk::apps {
 
@@ -48,9 +49,16 @@ std::vector<std::pair<std::string, std::string>> taskReport(const model::RobotDe
           {"torso", state(r.frames.torso, JointRole::Torso, "torso", "torso")}};
 }
 
-int runModelCheck(const std::string& path, const std::string& config, bool json) {
+// --mujoco: what MuJoCo compiled from the robot (io::ConfigError with MuJoCo's message if it cannot).
+sim::MujocoModelReport mujocoReport(const model::RobotDescription& robot) {
+  return sim::MujocoRobot(robot, {}, {}).report();
+}
+
+int runModelCheck(const std::string& path, const std::string& config, bool json, bool mujoco) {
   using model::RobotDescription;
   const RobotDescription robot = RobotDescription::load(path);
+  std::optional<sim::MujocoModelReport> mj;
+  if (mujoco) mj = mujocoReport(robot);
   std::vector<std::string> warnings = robot.warnings;
   double com_height_used = robot.derived.com_height_m;
   std::optional<trajectory::SoleBox> zmp_used;  // with --config: the ZMP boxes the controller will use
@@ -187,6 +195,20 @@ int runModelCheck(const std::string& path, const std::string& config, bool json)
     w.beginArray();
     for (const auto& x : warnings) w.value(x);
     w.endArray();
+    if (mj) {
+      w.key("mujoco");
+      w.beginObject();
+      w.field("bodies", mj->n_bodies);
+      w.field("geoms", mj->n_geoms);
+      w.field("contact_spheres", mj->n_contact_spheres);
+      w.field("joints", mj->n_joints);
+      w.field("nq", mj->nq);
+      w.field("nv", mj->nv);
+      w.field("motors", mj->n_motors);
+      w.field("mass_kg", mj->mass_kg);
+      w.field("urdf_mass_kg", mj->urdf_mass_kg);
+      w.endObject();
+    }
     w.endObject();
     fmt::print("{}\n", w.str());
     return 0;
@@ -257,6 +279,15 @@ int runModelCheck(const std::string& path, const std::string& config, bool json)
   for (const auto& [task, st] : tasks) fmt::print("{} {}; ", task, st);
   fmt::print("\n");
   for (const auto& x : warnings) fmt::print("warning      {}\n", x);
+  if (mj) {
+    fmt::print("mujoco       {} bodies (world included; fixed joints fused), {} geoms ({} sole spheres + floor), {} joints "
+               "(nq {}, nv {}), {} joint motors\n",
+               mj->n_bodies, mj->n_geoms, mj->n_contact_spheres, mj->n_joints, mj->nq, mj->nv, mj->n_motors);
+    fmt::print("mujoco mass  {:.4f} kg (the URDF's {:.4f} kg)\n", mj->mass_kg, mj->urdf_mass_kg);
+    fmt::print("mujoco body ");
+    for (const std::string& b : mj->body_names) fmt::print(" {}", b);
+    fmt::print("\n");
+  }
   return 0;
 }
 
@@ -267,13 +298,14 @@ void addModelCommands(CLI::App& app, int& exit_code) {
   model->require_subcommand(1);
   CLI::App* check = model->add_subcommand("check", "Load a robot TOML and its URDF and print the model");
   static std::string path, config;
-  static bool json = false;
+  static bool json = false, mujoco = false;
   check->add_option("robot_toml", path, "Robot description TOML (e.g. models/icub/robot.toml)")->required();
   check->add_option("--config", config, "A walk config: also report its overrides of the robot's values");
   check->add_flag("--json", json, "Print one JSON object");
+  check->add_flag("--mujoco", mujoco, "Also compile the robot in MuJoCo and report what its model became");
   check->callback([&exit_code] {
     try {
-      exit_code = runModelCheck(path, config, json);
+      exit_code = runModelCheck(path, config, json, mujoco);
     } catch (const io::ConfigError& e) {
       fmt::print(stderr, "telewalk model check: {}\n", e.what());
       exit_code = 2;

@@ -48,6 +48,42 @@ TEST(CliModelCheck, Json) {
   EXPECT_NE(r.out.find("\"dof\":26"), std::string::npos);
 }
 
+// Issue 25: what the MuJoCo model became; a robot MuJoCo cannot compile is refused (exit 2) with MuJoCo's
+// message at the robot TOML's urdf key; an unknown engine likewise.
+TEST(CliModelCheck, MujocoReportAndRefusals) {
+  auto r = runTelewalk("model check --mujoco " + kRobot);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("mujoco mass  33.0600 kg (the URDF's 33.0600 kg)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("8 sole spheres"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("26 joint motors"), std::string::npos) << r.out;
+  r = runTelewalk("model check --json --mujoco " + kRobot);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(testing::isJsonObject(r.out)) << r.out;
+  EXPECT_NE(r.out.find("\"motors\":26"), std::string::npos) << r.out;
+  // The head without mass: the model loads (Simbody gives it a token mass), MuJoCo refuses it.
+  std::string urdf = testing::readAll(TELEWALK_SOURCE_DIR "/models/icub/icub.urdf");
+  const std::size_t link = urdf.find("<link name=\"head_link\">");
+  const std::size_t i0 = urdf.find("<inertial>", link), i1 = urdf.find("</inertial>", link);
+  urdf.erase(i0, i1 + 11 - i0);
+  const auto bad_urdf = writeTemp("telewalk_cli_mujoco_massless.urdf", urdf);
+  std::string toml = testing::readAll(kRobot);
+  toml.replace(toml.find("urdf = \"icub.urdf\""), 18, "urdf = \"" + bad_urdf.string() + "\"");
+  const auto bad_toml = writeTemp("telewalk_cli_mujoco_massless.toml", toml);
+  r = runTelewalk("model check " + bad_toml.string());
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  r = runTelewalk("model check --mujoco " + bad_toml.string());
+  EXPECT_EQ(r.exit_code, 2) << r.out;
+  EXPECT_NE(r.err.find("telewalk_cli_mujoco_massless.toml:"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("robot.urdf"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("mass and inertia of moving bodies must be larger than mjMINVAL"), std::string::npos) << r.err;
+  r = runTelewalk("walk --config " TELEWALK_SOURCE_DIR "/config/walk_short.toml --engine mujoco --robot " + bad_toml.string());
+  EXPECT_EQ(r.exit_code, 2) << r.out;
+  EXPECT_NE(r.err.find("mjMINVAL"), std::string::npos) << r.err;
+  r = runTelewalk("walk --config " TELEWALK_SOURCE_DIR "/config/walk_short.toml --engine bullet");
+  EXPECT_EQ(r.exit_code, 2) << r.out;
+  EXPECT_NE(r.err.find("--engine"), std::string::npos) << r.err;
+}
+
 struct BadCase {
   const char* name;
   std::string text;
