@@ -226,7 +226,44 @@ TEST(MujocoRobot, TerrainItCannotRepresentIsRefused) {
   IcubOnTheGround st;
   PlantSetup setup;
   setup.terrain.slope_deg = 5;
+  setup.terrain.step_height_m = 0.01;
   EXPECT_THROW(MujocoRobot(st.robot, {}, {}, setup), io::ConfigError);
+  setup = {};
+  setup.terrain.stiffness_npm = 2e4;
+  EXPECT_THROW(MujocoRobot(st.robot, {}, {}, setup), io::ConfigError);
+}
+
+// The ground boxes' top faces are TerrainOptions::height: a 2 cm step and a 10 deg slope, probed by the
+// robot standing on them (its sole heights after settling) and by MuJoCo's ray casts.
+TEST(MujocoRobot, SlopeAndStepBoxesAreTheTerrainsHeight) {
+  IcubOnTheGround st;
+  for (int variant = 0; variant < 3; ++variant) {
+    PlantSetup setup;
+    if (variant == 0) {
+      setup.terrain.step_height_m = 0.02;
+      setup.terrain.step_distance_m = -0.5;  // the robot stands on the raised part
+      setup.terrain.step_direction_deg = 0;
+    } else if (variant == 1) {
+      setup.terrain.step_height_m = -0.03;
+      setup.terrain.step_distance_m = -0.4;
+      setup.terrain.step_direction_deg = 90;
+    } else {
+      setup.terrain.slope_deg = 10;
+      setup.terrain.slope_start_m = 0.5;
+      setup.terrain.slope_direction_deg = 30;
+    }
+    MujocoRobot robot(st.robot, {}, {}, setup);
+    for (const auto& [x, y] : {std::pair{0.0, 0.0}, {1.0, 0.3}, {-0.7, 0.2}, {2.0, 1.5}, {0.3, -0.9}}) {
+      const double h = setup.terrain.height(x, y);
+      EXPECT_NEAR(robot.groundHeightByRay(x, y), h, 1e-9) << "variant " << variant << " at " << x << ", " << y;
+    }
+    Eigen::Isometry3d X_WB = st.X_WB;
+    X_WB.translation().z() += setup.terrain.height(0, 0);
+    robot.reset(X_WB, st.robot.home_posture);
+    for (int k = 0; k < 50; ++k) robot.waitForNextCycle();
+    EXPECT_FALSE(robot.hasFallen()) << robot.fallState().reason;
+    EXPECT_NEAR(robot.trueBasePose().translation().z(), X_WB.translation().z(), 0.01) << "variant " << variant;
+  }
 }
 
 TEST(MujocoRobot, TheLoopAllocatesNothing) {

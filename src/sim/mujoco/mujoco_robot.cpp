@@ -26,6 +26,8 @@ constexpr double kFrictionBand_radps = 0.1;
 // Names of what modelText adds, so that nothing of the robot's URDF can collide with them.
 constexpr const char* kWorldLink = "world";
 constexpr const char* kFloatingJoint = "telewalk_floating_base";
+// MuJoCo geom group of the ground's boxes (the robot's spheres: 0).
+constexpr int kGroundGroup = 1;
 // The floor: a box whose top face is the plane z = 0 of W.
 constexpr double kFloorHalfSize_m = 50.0, kFloorHalfThickness_m = 0.5;
 
@@ -51,15 +53,54 @@ Eigen::Isometry3d parseOrigin(const TiXmlElement* origin) {
   return X;
 }
 
+void setOrigin(TiXmlElement& origin, const Eigen::Isometry3d& X) {
+  const Eigen::Vector3d ypr = X.linear().eulerAngles(2, 1, 0);  // R = Rz(a0) Ry(a1) Rx(a2)
+  origin.SetAttribute("xyz", vec3Text(X.translation()));
+  origin.SetAttribute("rpy", vec3Text(Eigen::Vector3d(ypr[2], ypr[1], ypr[0])));
+}
+
 void writeOrigin(TiXmlElement* joint, const Eigen::Isometry3d& X) {
   TiXmlElement* origin = joint->FirstChildElement("origin");
   if (!origin) {
     TiXmlElement fresh("origin");
     origin = joint->InsertEndChild(fresh)->ToElement();
   }
-  const Eigen::Vector3d ypr = X.linear().eulerAngles(2, 1, 0);
-  origin->SetAttribute("xyz", vec3Text(X.translation()));
-  origin->SetAttribute("rpy", vec3Text(Eigen::Vector3d(ypr[2], ypr[1], ypr[0])));
+  setOrigin(*origin, X);
+}
+
+// One box of the ground on the world link: its top face centred at u along the horizontal direction
+// `yaw` [rad] (and at height z), `length` long along that direction and pitched up by `pitch` [rad]
+// about the lateral axis, kFloorHalfSize_m either side across it, 2 kFloorHalfThickness_m thick.
+void addGroundBox(TiXmlElement& world, double yaw, double u, double z, double length, double pitch) {
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.linear() = (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(-pitch, Eigen::Vector3d::UnitY()))
+                   .toRotationMatrix();
+  const Eigen::Vector3d top_W(u * std::cos(yaw), u * std::sin(yaw), z);
+  X.translation() = top_W - X.linear() * Eigen::Vector3d(0, 0, kFloorHalfThickness_m);
+  TiXmlElement collision("collision"), origin("origin"), geometry("geometry"), box("box");
+  setOrigin(origin, X);
+  box.SetAttribute("size", fmt::format("{:.17g} {} {}", length, 2 * kFloorHalfSize_m, 2 * kFloorHalfThickness_m));
+  geometry.InsertEndChild(box);
+  collision.InsertEndChild(origin);
+  collision.InsertEndChild(geometry);
+  world.InsertEndChild(collision);
+}
+
+// The terrain of TerrainOptions as boxes: flat up to the slope's or step's start, then a box pitched at
+// the slope or raised by the step (its top face meets the flat one at the start line).
+void addGround(TiXmlElement& world, const TerrainOptions& t) {
+  constexpr double L = kFloorHalfSize_m, kDegToRad = kPi / 180;
+  if (t.slope_deg != 0) {
+    const double a = t.slope_direction_deg * kDegToRad, s = t.slope_start_m, th = t.slope_deg * kDegToRad;
+    addGroundBox(world, a, 0.5 * (s - L), 0, L + s, 0);
+    addGroundBox(world, a, s + 0.5 * L * std::cos(th), 0.5 * L * std::sin(th), L, th);
+  } else if (t.step_height_m != 0) {
+    const double a = t.step_direction_deg * kDegToRad, d = t.step_distance_m;
+    addGroundBox(world, a, 0.5 * (d - L), 0, L + d, 0);
+    addGroundBox(world, a, 0.5 * (d + L), t.step_height_m, L - d, 0);
+  } else {
+    addGroundBox(world, 0, 0, 0, 2 * L, 0);
+  }
 }
 
 void addSphereCollision(TiXmlElement* link, const Eigen::Vector3d& p, double radius) {
@@ -131,7 +172,6 @@ MujocoOptions MujocoOptions::fromConfig(const io::ConfigTable& t, double period_
 
 std::string MujocoRobot::modelText(const model::RobotDescription& robot, const MujocoOptions& options,
                                    const PlantSetup& setup) {
-  (void)setup;
   std::ifstream in(robot.urdf_path);
   std::stringstream text;
   text << in.rdbuf();
@@ -195,15 +235,7 @@ std::string MujocoRobot::modelText(const model::RobotDescription& robot, const M
   mujoco.InsertEndChild(compiler);
   TiXmlElement world("link");
   world.SetAttribute("name", kWorldLink);
-  {
-    TiXmlElement collision("collision"), origin("origin"), geometry("geometry"), box("box");
-    origin.SetAttribute("xyz", fmt::format("0 0 {}", -kFloorHalfThickness_m));
-    box.SetAttribute("size", fmt::format("{} {} {}", 2 * kFloorHalfSize_m, 2 * kFloorHalfSize_m, 2 * kFloorHalfThickness_m));
-    geometry.InsertEndChild(box);
-    collision.InsertEndChild(origin);
-    collision.InsertEndChild(geometry);
-    world.InsertEndChild(collision);
-  }
+  addGround(world, setup.terrain);
   TiXmlElement floating("joint"), parent("parent"), child("child");
   floating.SetAttribute("name", kFloatingJoint);
   floating.SetAttribute("type", "floating");
@@ -452,11 +484,15 @@ MujocoRobot::MujocoRobot(const model::RobotDescription& robot, const SimbodyPlan
   const model::RobotModel& model = robot.model;
   I.robot_name = robot.name;
   I.urdf_mass_kg = model.totalMass();
-  if (!setup.terrain.isFlat() || setup.terrain.stiffness_npm > 0 || setup.terrain.damping_nspm >= 0)
+  if (setup.terrain.slope_deg != 0 && setup.terrain.step_height_m != 0)
     throw io::ConfigError("", 0, 0, "plant.terrain",
-                          "the MuJoCo engine supports flat ground (with friction_coefficient) only so far: slope, "
-                          "step and soft ground (stiffness_npm, damping_nspm) are the Simbody plant's; for a softer "
-                          "MuJoCo contact set [sim.mujoco] solref / solimp");
+                          "the MuJoCo engine takes a slope or a step, not both at once (the Simbody plant adds them)");
+  // Simbody's soft ground is a spring per contact point [N/m]; MuJoCo's contact is a soft constraint whose
+  // stiffness scales with the bodies' effective mass: no faithful translation, so none is guessed.
+  if (setup.terrain.stiffness_npm > 0 || setup.terrain.damping_nspm >= 0)
+    throw io::ConfigError("", 0, 0, "plant.terrain.stiffness_npm",
+                          "soft ground per contact point (stiffness_npm, damping_nspm) is the Simbody plant's: on MuJoCo "
+                          "set [sim.mujoco] solref = [time constant s, damping ratio] / solimp instead");
   mju_user_warning = quietWarning;  // process-wide; MuJoCo's own default only writes the log file
   // Compile: the edited URDF from memory (a virtual file beside nothing: it references no files).
   const std::string text = modelText(robot, options, setup);
@@ -550,6 +586,7 @@ MujocoRobot::MujocoRobot(const model::RobotDescription& robot, const SimbodyPlan
     m->geom_solimp[mjNIMP * g + 1] = options.solimp_dmax;
     m->geom_solimp[mjNIMP * g + 2] = options.solimp_width_m;
     m->geom_margin[g] = m->geom_gap[g] = 0;
+    m->geom_group[g] = floor ? kGroundGroup : 0;  // for the ground's ray casts (groundHeightByRay)
   }
   // Servo gains, effort limits, friction, reflected inertia and torque bandwidth: the Simbody plant's
   // resolution of the robot TOML's groups (a joint in no group gets the default scaled by m g h_com).
@@ -598,8 +635,10 @@ MujocoRobot::MujocoRobot(const model::RobotDescription& robot, const SimbodyPlan
                         p.duration_s, p.name});
   }
   I.d = mj_makeData(m);
-  // Derived constants (subtree masses, the reference inertias) after the edits above.
+  // Derived constants (subtree masses, the reference inertias) after the edits above; the static geoms
+  // placed (mj_forward) before any reset.
   mj_setConst(m, I.d);
+  mj_forward(m, I.d);
 }
 
 MujocoRobot::~MujocoRobot() = default;
@@ -646,6 +685,15 @@ const Eigen::VectorXd& MujocoRobot::servoKp() const { return impl_->kp; }
 const Eigen::VectorXd& MujocoRobot::servoKd() const { return impl_->kd; }
 Eigen::Isometry3d MujocoRobot::trueBasePose() const { return impl_->bodyPose(impl_->base_body); }
 double MujocoRobot::plantMass() const { return mj_getTotalmass(impl_->m); }
+double MujocoRobot::groundHeightByRay(double x, double y) const {
+  const mjtNum from[3] = {x, y, 100.0}, down[3] = {0, 0, -1};
+  mjtByte groups[mjNGROUP] = {0};
+  groups[kGroundGroup] = 1;
+  int geom = -1;
+  const mjtNum distance = mj_ray(impl_->m, impl_->d, from, down, groups, 1, -1, &geom);
+  return geom < 0 ? -std::numeric_limits<double>::infinity() : from[2] - distance;
+}
+
 Eigen::Vector2d MujocoRobot::trueNormalForces() const {
   return {impl_->true_normal_force_n[0], impl_->true_normal_force_n[1]};
 }

@@ -104,6 +104,9 @@ class MujocoRobot final : public SimulatedRobot {
   /// True centre of mass [m] in W and the vertical ground force [N] on each foot (left, right) now.
   Eigen::Vector3d trueComPosition() const;
   Eigen::Vector2d trueNormalForces() const;
+  /// Height [m] of MuJoCo's ground (its boxes' top faces) under (x, y) in W, by a vertical ray cast; for
+  /// checking the terrain against TerrainOptions::height.
+  double groundHeightByRay(double x, double y) const;
   /// Physics steps taken since reset.
   long steps() const;
   /// The joint torques [N m] applied at the last physics step (servo or torque command, after limits
