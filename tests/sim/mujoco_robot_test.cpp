@@ -166,6 +166,26 @@ TEST(MujocoRobot, TorqueLagFollowsTheGroupBandwidth) {
   EXPECT_NEAR(robot.appliedJointTorques()[0], expected, 1e-9);
 }
 
+// Time-true runs (exact_reference_times): the robot lands on a reference's arrival time with a shorter
+// step, and on the period boundary; otherwise it moves in whole physics steps.
+TEST(MujocoRobot, IntegrationWithinAPeriodLandsOnTheReferenceTime) {
+  IcubOnTheGround st;
+  for (const bool exact : {true, false}) {
+    SimbodyPlantOptions so;
+    so.exact_reference_times = exact;
+    MujocoRobot robot(st.robot, so, {});
+    robot.reset(st.X_WB, st.robot.home_posture);
+    robot.waitForNextCycle();
+    robot.integrateWithinPeriod(0.01 + 0.0043);
+    EXPECT_NEAR(robot.time(), exact ? 0.0143 : 0.014, 1e-12);
+    EXPECT_EQ(robot.steps(), exact ? 15 : 14);
+    robot.waitForNextCycle();
+    EXPECT_NEAR(robot.time(), 0.02, 1e-12);
+    EXPECT_NEAR(robot.cycleStartTime(), 0.02, 1e-12);
+    EXPECT_EQ(robot.steps(), exact ? 21 : 20);
+  }
+}
+
 TEST(MujocoRobot, UrdfMujocoCannotCompileIsAConfigErrorWithItsMessageAtTheRobotKey) {
   // A moving leaf link without mass (the head): the project's model accepts it (the Simbody plant gives it a token mass),
   // MuJoCo refuses it.

@@ -277,7 +277,7 @@ struct MujocoRobot::Impl {
   std::vector<int> non_foot_bodies;      // MuJoCo body ids (the model's non-foot bodies)
   std::vector<std::string> non_foot_names;
   int n_spheres = 0;
-  Eigen::VectorXd kp, kd, effort, coulomb, viscous, bandwidth_alpha;
+  Eigen::VectorXd kp, kd, effort, coulomb, viscous, bandwidth_hz;
   Eigen::VectorXd implicit_damping;  // per joint, as written to dof_damping [N m s/rad]
   // Position mode: the servo references; torque mode: the command in force and the delivered torque.
   Eigen::VectorXd q_ref;
@@ -330,7 +330,7 @@ void MujocoRobot::Impl::setImplicitDamping() {
   for (int j = 0; j < n; ++j) {
     double dj = viscous[j];
     if (!torque_mode) dj += kd[j];
-    else if (bandwidth_alpha[j] == 1) dj += command.damping[j];
+    else if (bandwidth_hz[j] == 0) dj += command.damping[j];
     implicit_damping[j] = dj;
     m->dof_damping[dof_adr[static_cast<std::size_t>(j)]] = dj;
   }
@@ -346,7 +346,9 @@ void MujocoRobot::Impl::applyForces() {
     if (torque_mode) {
       const double wanted = command.feedforward_torque[j] + command.stiffness[j] * (command.position[j] - q) +
                             command.damping[j] * (command.velocity[j] - u);
-      tau_delivered[j] += bandwidth_alpha[j] * (std::clamp(wanted, -effort[j], effort[j]) - tau_delivered[j]);
+      // The torque loop's first-order lag, exact for the command held over this step (of any length).
+      const double alpha = bandwidth_hz[j] > 0 ? 1 - std::exp(-2 * kPi * bandwidth_hz[j] * m->opt.timestep) : 1.0;
+      tau_delivered[j] += alpha * (std::clamp(wanted, -effort[j], effort[j]) - tau_delivered[j]);
       tau = tau_delivered[j];
     } else {
       tau = std::clamp(kp[j] * (q_ref[j] - q) - kd[j] * u, -effort[j], effort[j]);
@@ -372,8 +374,20 @@ void MujocoRobot::Impl::step() {
 }
 
 void MujocoRobot::Impl::stepTo(double t_s) {
-  // Whole physics steps: the last one ends at or after t_s less half a step (rounding, not overshoot).
-  while (d->time < t_s - 0.5 * m->opt.timestep) step();
+  const double h = options.timestep_s;
+  if (!sim.exact_reference_times) {
+    // Whole physics steps: the last one ends within half a step of t_s (a reference written within a
+    // period acts from the nearest step boundary).
+    while (d->time < t_s - 0.5 * h) step();
+    return;
+  }
+  // Time-true runs: land on t_s itself (a shorter last step), so that a reference written then acts from
+  // that instant, as the Simbody plant's exact_reference_times does.
+  for (double left = t_s - d->time; left > 1e-9 * h; left = t_s - d->time) {
+    m->opt.timestep = left >= h * (1 - 1e-9) ? h : left;
+    step();
+  }
+  m->opt.timestep = h;
 }
 
 // Force and torque of the ground on each foot, in its sole frame, about the sole origin, from MuJoCo's
@@ -596,7 +610,7 @@ MujocoRobot::MujocoRobot(const model::RobotDescription& robot, const SimbodyPlan
   I.effort.resize(n);
   I.coulomb = Eigen::VectorXd::Zero(n);
   I.viscous = Eigen::VectorXd::Zero(n);
-  I.bandwidth_alpha = Eigen::VectorXd::Ones(n);
+  I.bandwidth_hz = Eigen::VectorXd::Zero(n);
   for (int j = 0; j < n; ++j) {
     I.kp[j] = kp_default;
     I.kd[j] = sim.servo_default_damping_s * kp_default;
@@ -615,9 +629,7 @@ MujocoRobot::MujocoRobot(const model::RobotDescription& robot, const SimbodyPlan
     m->dof_damping[dof] = 0;
     m->dof_frictionloss[dof] = 0;
     I.effort[j] = robot.effort_limits.size() == n ? robot.effort_limits[j] : model.joint(j).effort_limit;
-    // The torque loop's first-order lag, exact for a step held over one physics step.
-    if (group && group->torque_bandwidth_hz > 0)
-      I.bandwidth_alpha[j] = 1 - std::exp(-2 * kPi * group->torque_bandwidth_hz * options.timestep_s);
+    if (group) I.bandwidth_hz[j] = group->torque_bandwidth_hz;
   }
   I.q_ref = Eigen::VectorXd::Zero(n);
   I.command.resize(n);
