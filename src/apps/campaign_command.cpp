@@ -51,7 +51,7 @@ std::string duration(double s) {
 }
 
 struct CampaignArgs {
-  std::string config = "config/campaign.toml", solvers, scenarios, seeds, rates, report, dir = "campaign", robot;
+  std::string config = "config/campaign.toml", solvers, scenarios, seeds, rates, engines, report, dir = "campaign", robot;
   std::string slurm_args;
   int jobs = 1, slurm_parallel = 0;
   double timeout_s = 0;
@@ -156,6 +156,20 @@ int runCampaign(const CampaignArgs& a, const std::string& command) {
       return 2;
     }
   }
+  if (!a.engines.empty()) {
+    spec.engines.clear();
+    for (const auto& s : splitComma(a.engines)) {
+      if ((s != "simbody" && s != "mujoco") || std::find(spec.engines.begin(), spec.engines.end(), s) != spec.engines.end()) {
+        fmt::print(stderr, "telewalk campaign: --engines: expected distinct engines of simbody, mujoco, got '{}'\n", s);
+        return 2;
+      }
+      spec.engines.push_back(s);
+    }
+    if (spec.engines.empty()) {
+      fmt::print(stderr, "telewalk campaign: --engines: expected at least one engine\n");
+      return 2;
+    }
+  }
   if (a.no_bisection) spec.bisection.enabled = false;
   if (a.timeout_s > 0) spec.timeout_s = a.timeout_s;
   if (!a.report.empty()) {
@@ -257,6 +271,9 @@ void addCampaignCommands(CLI::App& app, int& exit_code) {
   c->add_option("--scenarios", a.scenarios, "Comma-separated scenario names (default: all of the campaign file)");
   c->add_option("--seeds", a.seeds, "Comma-separated plant seeds (default: [campaign] seeds)");
   c->add_option("--rates", a.rates, "Comma-separated control rates in Hz (default: [campaign] rates_hz)");
+  c->add_option("--engines", a.engines,
+                "Comma-separated physics engines, simbody and/or mujoco (default: [campaign] engines, else simbody); "
+                "rows of another engine than Simbody read solver@engine");
   c->add_option("--jobs", a.jobs, "Jobs run at once on this machine")->check(CLI::Range(1, 256))->capture_default_str();
   c->add_option("--dir", a.dir, "Results store (DIR/jobs/<id>.json); rerun with the same DIR to resume")->capture_default_str();
   c->add_option("--report", a.report, "Write report.md, CSV files and PNG plots to this folder");

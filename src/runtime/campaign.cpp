@@ -164,6 +164,16 @@ const std::vector<std::string> kDirections = {"forward", "backward", "left", "ri
 
 std::string rateLabel(double rate_hz) { return fmt::format("{:g}", rate_hz); }
 
+std::string engineLabel(const std::string& solver, const std::string& engine) {
+  return engine == "simbody" ? solver : solver + "@" + engine;
+}
+
+std::pair<std::string, std::string> splitEngineLabel(const std::string& label) {
+  const std::size_t at = label.find('@');
+  if (at == std::string::npos) return {label, "simbody"};
+  return {label.substr(0, at), label.substr(at + 1)};
+}
+
 fs::path timingProfileFor(const CampaignSpec& spec, const std::string& solver, double rate_hz) {
   std::string p = spec.timing_profile.string();
   for (const auto& [key, value] : {std::pair<std::string, std::string>{"{solver}", solver}, {"{rate}", rateLabel(rate_hz)}})
@@ -172,7 +182,8 @@ fs::path timingProfileFor(const CampaignSpec& spec, const std::string& solver, d
   return p;
 }
 
-std::string withRate(const CampaignSpec& spec, const std::string& text, double rate_hz, const std::string& solver) {
+std::string withRate(const CampaignSpec& spec, const std::string& text, double rate_hz, const std::string& label) {
+  const auto [solver, engine] = splitEngineLabel(label);
   toml::table t = parseText(text);
   const double period_s = 1.0 / rate_hz;
   if (!t["walking"].is_table()) t.insert_or_assign("walking", toml::table{});
@@ -198,6 +209,8 @@ std::string withRate(const CampaignSpec& spec, const std::string& text, double r
   if (!spec.timing_profile.empty())
     sim.insert_or_assign("timing_profile", timingProfileFor(spec, solver, rate_hz).string());
   if (spec.constant_cycle_time_s > 0) sim.insert_or_assign("constant_cycle_time_s", spec.constant_cycle_time_s);
+  // The engine axis: Simbody's jobs keep their configs (and ids) of before.
+  if (engine != "simbody") sim.insert_or_assign("engine", engine);
   return serialize(t);
 }
 
@@ -236,7 +249,7 @@ CampaignSpec CampaignSpec::load(const fs::path& file, const fs::path& robot_over
   CampaignSpec spec;
   spec.file = file;
   const io::ConfigTable c = root.table("campaign");
-  c.rejectUnknownKeys({"solvers", "seeds", "timeout_s", "success_final_error_m", "max_deadline_miss_ratio", "rates_hz", "timing", "deadline_policy",
+  c.rejectUnknownKeys({"solvers", "engines", "seeds", "timeout_s", "success_final_error_m", "max_deadline_miss_ratio", "rates_hz", "timing", "deadline_policy",
                        "cpu_scale", "timing_profile", "constant_cycle_time_s"});
   spec.solvers = c.getStringArray("solvers");
   const auto known = qp::registeredSolvers();
@@ -244,6 +257,16 @@ CampaignSpec CampaignSpec::load(const fs::path& file, const fs::path& robot_over
     if (std::find(known.begin(), known.end(), s) == known.end())
       c.fail("solvers", fmt::format("unknown solver '{}'; registered: {}", s, fmt::join(known, ", ")));
   if (spec.solvers.empty()) c.fail("solvers", "expected at least one solver");
+  if (c.has("engines")) {
+    spec.engines = c.getStringArray("engines");
+    if (spec.engines.empty()) c.fail("engines", "expected at least one engine");
+    for (std::size_t i = 0; i < spec.engines.size(); ++i) {
+      if (spec.engines[i] != "simbody" && spec.engines[i] != "mujoco")
+        c.fail("engines", fmt::format("unknown engine '{}': expected simbody or mujoco", spec.engines[i]));
+      for (std::size_t k = 0; k < i; ++k)
+        if (spec.engines[i] == spec.engines[k]) c.fail("engines", fmt::format("engine {} listed twice", spec.engines[i]));
+    }
+  }
   for (double s : c.getDoubleArray("seeds", -1, Range{0, 9.0e15})) {
     if (s != std::floor(s)) c.fail("seeds", fmt::format("expected whole numbers, got {}", s));
     spec.seeds.push_back(static_cast<std::int64_t>(s));
@@ -362,7 +385,9 @@ Job finishJob(Job j) {
   return j;
 }
 
-std::vector<std::string> commandArgs(const std::string& kind, const std::string& solver) {
+std::vector<std::string> commandArgs(const std::string& kind, const std::string& label) {
+  // The engine is in the job's config ([sim] engine, withRate); the command line takes the solver.
+  const std::string solver = splitEngineLabel(label).first;
   // The teleop job's scripted operator runs in the robot's process on simulated time: the whole script
   // is covered whatever the machine's speed (in real time a slow plant saw only its first part).
   if (kind == "teleop")
@@ -376,9 +401,12 @@ std::vector<std::string> commandArgs(const std::string& kind, const std::string&
 std::vector<Job> expandScenarioJobs(const CampaignSpec& spec, const std::vector<std::string>& solvers,
                                     const fs::path&) {
   std::vector<Job> jobs;
+  std::vector<std::string> labels;
+  for (const std::string& engine : spec.engines)
+    for (const std::string& solver : solvers) labels.push_back(engineLabel(solver, engine));
   for (double rate : spec.rates_hz)
     for (const Scenario& s : spec.scenarios)
-      for (const std::string& solver : solvers) {
+      for (const std::string& solver : labels) {
         const std::vector<std::int64_t> seeds = s.seeded ? spec.seeds : std::vector<std::int64_t>{spec.seeds.front()};
         for (std::int64_t seed : seeds) {
           Job j;
@@ -458,7 +486,10 @@ std::vector<PushChain> makeChains(const CampaignSpec& spec, const std::vector<st
   std::vector<PushChain> chains;
   if (!spec.bisection.enabled) return chains;
   const BisectionSpec& b = spec.bisection;
-  for (const auto& solver : solvers)
+  std::vector<std::string> labels;
+  for (const std::string& engine : spec.engines)
+    for (const std::string& solver : solvers) labels.push_back(engineLabel(solver, engine));
+  for (const auto& solver : labels)
     for (const auto& phase : b.phases)
       for (const auto& dir : b.directions)
         chains.push_back({solver, dir, phase, b.rate_hz,

@@ -65,6 +65,10 @@ struct BisectionSpec {
 struct CampaignSpec {
   fs::path file;
   std::vector<std::string> solvers;
+  /// Physics engines every scenario and push chain runs on ([sim] engine of each job): "simbody" (the
+  /// default) and/or "mujoco". Rows, chains and the verdict key on "solver@engine" for an engine other
+  /// than Simbody (engineLabel), so a solver is listed per engine and Simbody's ids stay as they were.
+  std::vector<std::string> engines = {"simbody"};
   std::vector<std::int64_t> seeds;
   double timeout_s = 900;              ///< per job; then it is killed and recorded as failed
   double success_final_error_m = 0.1;  ///< a walk succeeds if it completes, does not fall, and ends this close
@@ -92,11 +96,16 @@ double directionDeg(const std::string& direction);
 
 /// The job config of `text` at `rate_hz` with the campaign's timing: [walking] control_period_s,
 /// [sim] max_step_s (at most the period) and the [sim] timing keys.
+/// `solver` may be a row label (engineLabel): its engine goes into [sim] engine.
 std::string withRate(const CampaignSpec& spec, const std::string& text, double rate_hz, const std::string& solver);
 /// The campaign's timing_profile for `solver` at `rate_hz` ({solver} and {rate} substituted).
 fs::path timingProfileFor(const CampaignSpec& spec, const std::string& solver, double rate_hz);
 /// "100", "500", "1000" (rates in ids and tables).
 std::string rateLabel(double rate_hz);
+/// The row label of `solver` on `engine`: the solver itself on Simbody, "solver@engine" otherwise.
+std::string engineLabel(const std::string& solver, const std::string& engine);
+/// The solver and the engine of a row label (engineLabel's inverse).
+std::pair<std::string, std::string> splitEngineLabel(const std::string& label);
 
 /// One child process of the campaign.
 struct Job {

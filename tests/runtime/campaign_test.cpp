@@ -7,6 +7,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -245,6 +246,42 @@ PushBisection bisect(double threshold, std::vector<double>* probes = nullptr, do
     b.record(*imp, *imp <= threshold);
   }
   return b;
+}
+
+// Issue 25: the engine axis doubles the jobs and chains; MuJoCo's carry [sim] engine and "@mujoco" in
+// their ids and rows, Simbody's jobs are the ones of before (same ids: a stored campaign resumes).
+TEST(CampaignSpec, TheEngineAxisMultipliesTheJobsAndIsValidated) {
+  const fs::path d = tempDir("engines");
+  const std::string scenarios = "[scenarios.a]\nconfig = \"" + kWalkShort + "\"\n";
+  const std::string head = "[campaign]\nsolvers = [\"active-set\"]\nseeds = [1, 2]\ntiming = \"ideal\"\n";
+  const CampaignSpec simbody = CampaignSpec::load(writeCampaign(d, head + scenarios));
+  const auto before = expandScenarioJobs(simbody, simbody.solvers);
+  const CampaignSpec both = CampaignSpec::load(writeCampaign(d, head + "engines = [\"simbody\", \"mujoco\"]\n" + scenarios));
+  const auto jobs = expandScenarioJobs(both, both.solvers);
+  ASSERT_EQ(before.size(), 2u);
+  ASSERT_EQ(jobs.size(), 4u);
+  int on_mujoco = 0;
+  for (const Job& j : jobs) {
+    const bool mj = j.solver == "active-set@mujoco";
+    on_mujoco += mj;
+    EXPECT_EQ(j.config_text.find("engine = 'mujoco'") != std::string::npos, mj) << j.config_text;
+    EXPECT_EQ(j.id.find("@mujoco") != std::string::npos, mj) << j.id;
+    // The command line names the solver; the engine is the config's.
+    const auto solver = std::find(j.args.begin(), j.args.end(), "--solver");
+    ASSERT_NE(solver, j.args.end());
+    EXPECT_EQ(*(solver + 1), "active-set");
+    if (!mj) {
+      EXPECT_TRUE(std::any_of(before.begin(), before.end(), [&](const Job& b) { return b.id == j.id; })) << j.id;
+    }
+  }
+  EXPECT_EQ(on_mujoco, 2);
+  EXPECT_EQ(splitEngineLabel("ipopt@mujoco"), std::make_pair(std::string("ipopt"), std::string("mujoco")));
+  EXPECT_EQ(splitEngineLabel("ipopt"), std::make_pair(std::string("ipopt"), std::string("simbody")));
+  io::ConfigError e = loadError(writeCampaign(d, head + "engines = [\"bullet\"]\n" + scenarios));
+  EXPECT_EQ(e.key(), "campaign.engines");
+  EXPECT_EQ(e.line(), 5);
+  EXPECT_EQ(loadError(writeCampaign(d, head + "engines = [\"mujoco\", \"mujoco\"]\n" + scenarios)).key(), "campaign.engines");
+  EXPECT_EQ(loadError(writeCampaign(d, head + "engines = []\n" + scenarios)).key(), "campaign.engines");
 }
 
 TEST(PushBisection, DoublesUntilAFallThenBisectsToTheTolerance) {
