@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include <cmath>
+
 #include "io/config.hpp"
 
 namespace telewalk::sim {
@@ -11,7 +13,15 @@ const char* toString(Engine engine) { return engine == Engine::Mujoco ? "mujoco"
 EngineOptions EngineOptions::fromConfig(const io::ConfigTable& t, double period_s) {
   EngineOptions o;
   o.engine = t.getChoice("engine", "simbody", {"simbody", "mujoco"}) == "mujoco" ? Engine::Mujoco : Engine::Simbody;
-  if (auto mj = t.optionalTable("mujoco")) o.mujoco = MujocoOptions::fromConfig(*mj, period_s);
+  if (auto mj = t.optionalTable("mujoco")) {
+    o.mujoco = MujocoOptions::fromConfig(*mj, period_s);
+  } else if (o.engine == Engine::Mujoco) {
+    // The default step must divide the period too (MujocoOptions::fromConfig checks a given one).
+    const double steps = period_s / o.mujoco.timestep_s;
+    if (std::abs(steps - std::round(steps)) > 1e-6)
+      t.fail("engine", fmt::format("MuJoCo's default step {} s does not divide the control period {} s: set [sim.mujoco] "
+                                   "timestep_s", o.mujoco.timestep_s, period_s));
+  }
   return o;
 }
 

@@ -102,6 +102,11 @@ TEST(MujocoRobot, ScriptedMotionInFreeFallFollowsSimbody) {
     largest_motion_rad = std::max(largest_motion_rad, (ms.true_joint_positions - st.robot.home_posture).cwiseAbs().maxCoeff());
   }
   ASSERT_LT(mm.left_foot_wrench.norm() + ms.left_foot_wrench.norm(), 1e-9);  // no contact at all
+  // Free fall: whatever the joints do, the centre of mass falls at g (momentum is conserved sideways).
+  // Measured: 2.5e-4 m/s off (MuJoCo), 2.9e-4 (Simbody), the integrators' errors, of -4.9 m/s.
+  const Eigen::Vector3d v_com(0, 0, -9.81 * mujoco.time());
+  EXPECT_LT((mujoco.trueComVelocity() - v_com).norm(), 1e-3) << mujoco.trueComVelocity().transpose();
+  EXPECT_LT((simbody.trueComVelocity() - v_com).norm(), 1e-3) << simbody.trueComVelocity().transpose();
   // Measured 2026-12-21 (2fcebd7 + this change): 3.8e-4 rad at most over 0.5 s, joints moving up to
   // 0.22 rad. Bound: 1e-3 rad (a servo law, gain or inertia that differs shows up as 1e-2 and more).
   EXPECT_GT(largest_motion_rad, 0.1);
@@ -233,6 +238,14 @@ TEST(MujocoRobot, EngineOptionsAreValidatedWithFileLineAndKey) {
   refused("[sim]\n[sim.mujoco]\nsolref = [0.001, 1.0]\n", "sim.mujoco.solref");
   refused("[sim]\n[sim.mujoco]\nsolimp = [0.99, 0.9, 0.001]\n", "sim.mujoco.solimp");
   refused("[sim]\n[sim.mujoco]\nstep = 0.001\n", "sim.mujoco.step");
+  {  // MuJoCo's default 1 ms step and a 2.5 ms period: refused at the engine key, and by the robot itself.
+    const io::ConfigFile f = io::ConfigFile::parse("[sim]\nengine = \"mujoco\"\n", "walk.toml");
+    EXPECT_THROW((void)EngineOptions::fromConfig(f.root().table("sim"), 0.0025), io::ConfigError);
+    IcubOnTheGround st;
+    SimbodyPlantOptions so;
+    so.period_s = 0.0025;
+    EXPECT_THROW(MujocoRobot(st.robot, so, {}), io::ConfigError);
+  }
   const io::ConfigFile ok = io::ConfigFile::parse(
       "[sim]\nengine = \"mujoco\"\n[sim.mujoco]\ntimestep_s = 0.0005\ncone = \"elliptic\"\nsolref = [0.01, 1.0]\n", "walk.toml");
   const EngineOptions o = EngineOptions::fromConfig(ok.root().table("sim"), 0.01);

@@ -498,6 +498,14 @@ MujocoRobot::MujocoRobot(const model::RobotDescription& robot, const SimbodyPlan
   const model::RobotModel& model = robot.model;
   I.robot_name = robot.name;
   I.urdf_mass_kg = model.totalMass();
+  // The period boundaries are whole physics steps (a [sim.mujoco] table checks it at load; without one
+  // the default step must still divide the control period).
+  const double steps_per_period = sim.period_s / options.timestep_s;
+  if (std::abs(steps_per_period - std::round(steps_per_period)) > 1e-6)
+    throw io::ConfigError("", 0, 0, "sim.mujoco.timestep_s",
+                          fmt::format("the control period ({} s) must be a whole multiple of MuJoCo's step ({} s), got {} "
+                                      "steps per period: set [sim.mujoco] timestep_s", sim.period_s, options.timestep_s,
+                                      steps_per_period));
   if (setup.terrain.slope_deg != 0 && setup.terrain.step_height_m != 0)
     throw io::ConfigError("", 0, 0, "plant.terrain",
                           "the MuJoCo engine takes a slope or a step, not both at once (the Simbody plant adds them)");
@@ -718,15 +726,14 @@ Eigen::Vector3d MujocoRobot::trueComPosition() const {
 
 Eigen::Vector3d MujocoRobot::trueComVelocity() const {
   const Impl& I = *impl_;
-  // Sum of m_b v_b over the bodies' centres of mass, from their spatial velocities (no mjData writes).
+  // The momentum over the mass: each body's mass times the velocity of its centre of mass (mjOBJ_BODY
+  // is the body's inertial frame; rows 3-5 the linear velocity, in W with flg_local 0). Needs the
+  // velocities of the current state (mj_forward at each period boundary).
   Eigen::Vector3d p = Eigen::Vector3d::Zero();
   for (int b = 1; b < I.m->nbody; ++b) {
     mjtNum v[6];
-    mj_objectVelocity(I.m, I.d, mjOBJ_XBODY, b, v, 0);  // about the body's CoM? no: its frame origin
-    const Eigen::Vector3d w(v[0], v[1], v[2]), v_o(v[3], v[4], v[5]);
-    const Eigen::Vector3d r(I.d->xipos[3 * b] - I.d->xpos[3 * b], I.d->xipos[3 * b + 1] - I.d->xpos[3 * b + 1],
-                            I.d->xipos[3 * b + 2] - I.d->xpos[3 * b + 2]);
-    p += I.m->body_mass[b] * (v_o + w.cross(r));
+    mj_objectVelocity(I.m, I.d, mjOBJ_BODY, b, v, 0);
+    p += I.m->body_mass[b] * Eigen::Vector3d(v[3], v[4], v[5]);
   }
   return p / mj_getTotalmass(I.m);
 }
