@@ -31,8 +31,20 @@ io::RobotMeasurement sized(int n) {
 }
 
 // Both engines, ideal profile, standing 1 s in the home posture: the same robot to within 1 %.
-TEST(MujocoRobot, StandingAgreesWithSimbodyOnMassComAndFootForces) {
-  IcubOnTheGround st;
+// Both robots: the iCub and the ergoCub (placeholder limits capped, another mass distribution).
+class StandingCrossCheck : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(StandingCrossCheck, AgreesWithSimbodyOnMassComAndFootForces) {
+  struct Robot {
+    model::RobotDescription robot;
+    Eigen::Isometry3d X_WB;
+  };
+  Robot st{model::RobotDescription::load(std::string(TELEWALK_SOURCE_DIR "/models/") + GetParam() + "/robot.toml"), {}};
+  {
+    model::RobotData d(st.robot.model);
+    st.X_WB = model::basePoseFromFrame(st.robot.model, d, st.robot.home_posture, st.robot.frames.left_sole,
+                                       Eigen::Isometry3d::Identity());
+  }
   SimbodyPlant simbody(st.robot, {});
   MujocoRobot mujoco(st.robot, {}, {});
   simbody.reset(st.X_WB, st.robot.home_posture);
@@ -44,7 +56,7 @@ TEST(MujocoRobot, StandingAgreesWithSimbodyOnMassComAndFootForces) {
   ASSERT_FALSE(simbody.hasFallen()) << simbody.fallState().reason;
   ASSERT_FALSE(mujoco.hasFallen()) << mujoco.fallState().reason;
   EXPECT_NEAR(mujoco.plantMass(), simbody.plantMass(), 0.01 * simbody.plantMass());
-  EXPECT_NEAR(mujoco.report().mass_kg, st.robot.model.totalMass(), 1e-9);
+  EXPECT_NEAR(mujoco.report().mass_kg, st.robot.model.totalMass(), 1e-9 * st.robot.model.totalMass());
   // Simbody's CoM: the project's model (the one Simbody is built from) at Simbody's true state.
   io::RobotMeasurement ms = sized(simbody.nJoints()), mm = sized(mujoco.nJoints());
   simbody.read(ms);
@@ -62,12 +74,13 @@ TEST(MujocoRobot, StandingAgreesWithSimbodyOnMassComAndFootForces) {
   }
   EXPECT_NEAR(mm.left_foot_wrench[2], ms.left_foot_wrench[2], 0.01 * weight);
   EXPECT_NEAR(mm.right_foot_wrench[2], ms.right_foot_wrench[2], 0.01 * weight);
-  std::printf("standing 1 s: mass %.4f / %.4f kg; CoM mujoco (%.4f %.4f %.4f) simbody (%.4f %.4f %.4f); Fz L %.2f / %.2f "
+  std::printf("%s standing 1 s: mass %.4f / %.4f kg; CoM mujoco (%.4f %.4f %.4f) simbody (%.4f %.4f %.4f); Fz L %.2f / %.2f "
               "R %.2f / %.2f N (mujoco / simbody)\n",
-              mujoco.plantMass(), simbody.plantMass(), com_mujoco.x(), com_mujoco.y(), com_mujoco.z(), com_simbody.x(),
+              GetParam(), mujoco.plantMass(), simbody.plantMass(), com_mujoco.x(), com_mujoco.y(), com_mujoco.z(), com_simbody.x(),
               com_simbody.y(), com_simbody.z(), mm.left_foot_wrench[2], ms.left_foot_wrench[2], mm.right_foot_wrench[2],
               ms.right_foot_wrench[2]);
 }
+INSTANTIATE_TEST_SUITE_P(MujocoRobot, StandingCrossCheck, ::testing::Values("icub", "ergocub"));
 
 // Without contact (the robot in free fall 3 m above the floor), the same servo references give the same
 // joint trajectories on both engines: the same PD law on the same inertias, only the integrators differ.
