@@ -56,6 +56,27 @@ std::filesystem::path tmp(const std::string& name) {
   return std::filesystem::temp_directory_path() / (name + "_" + std::to_string(::getpid()));
 }
 
+// Issue 25: the MuJoCo robot served over the protocol (`plant --serve --engine mujoco`), the same
+// controller in another process; about 10 s (the plant keeps the wall clock).
+TEST(ProcessBoundary, TheShortWalkAcrossTheRobotProtocolOnMujoco) {
+  const std::string robot_address = testing::freeLoopbackAddress();
+  const auto plant_out = tmp("plant_mujoco.json");
+  const pid_t plant = spawn("plant --serve " + robot_address + " --config " + kShort + " --engine mujoco --json", plant_out);
+  const auto r = testing::runTelewalk("walk --config " + kShort + " --connect " + robot_address + " --json");
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(jsonField(r.out, "fell"), "false");
+  EXPECT_EQ(jsonField(r.out, "scenario_completed"), "true");
+  // Measured 2026-12-21: 0.024 m (in-process on MuJoCo: 0.023 m).
+  EXPECT_LT(std::stod(jsonField(r.out, "final_position_error_m")), 0.05);
+  EXPECT_EQ(jsonField(r.out, "robot_link.refused_messages"), "0");
+  EXPECT_EQ(waitExit(plant), 0);
+  const std::string p = testing::readAll(plant_out);
+  EXPECT_EQ(jsonField(p, "engine"), "\"mujoco\"");
+  EXPECT_EQ(jsonField(p, "controller_seen"), "true");
+  EXPECT_EQ(jsonField(p, "fell"), "false");
+  std::filesystem::remove(plant_out);
+}
+
 TEST(ProcessBoundary, TheShortWalkAcrossTheRobotProtocol) {
   const std::string robot_address = testing::freeLoopbackAddress();  // P and P + 1, free now
   const auto plant_out = tmp("plant_ok.json");
