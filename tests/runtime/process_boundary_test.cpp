@@ -56,31 +56,16 @@ std::filesystem::path tmp(const std::string& name) {
   return std::filesystem::temp_directory_path() / (name + "_" + std::to_string(::getpid()));
 }
 
-// Issue 25: the MuJoCo robot served over the protocol (`plant --serve --engine mujoco`), the same
-// controller in another process; about 10 s (the plant keeps the wall clock).
-TEST(ProcessBoundary, TheShortWalkAcrossTheRobotProtocolOnMujoco) {
-  const std::string robot_address = testing::freeLoopbackAddress();
-  const auto plant_out = tmp("plant_mujoco.json");
-  const pid_t plant = spawn("plant --serve " + robot_address + " --config " + kShort + " --engine mujoco --json", plant_out);
-  const auto r = testing::runTelewalk("walk --config " + kShort + " --connect " + robot_address + " --json");
-  EXPECT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_EQ(jsonField(r.out, "fell"), "false");
-  EXPECT_EQ(jsonField(r.out, "scenario_completed"), "true");
-  // Measured 2026-12-21: 0.024 m (in-process on MuJoCo: 0.023 m).
-  EXPECT_LT(std::stod(jsonField(r.out, "final_position_error_m")), 0.05);
-  EXPECT_EQ(jsonField(r.out, "robot_link.refused_messages"), "0");
-  EXPECT_EQ(waitExit(plant), 0);
-  const std::string p = testing::readAll(plant_out);
-  EXPECT_EQ(jsonField(p, "engine"), "\"mujoco\"");
-  EXPECT_EQ(jsonField(p, "controller_seen"), "true");
-  EXPECT_EQ(jsonField(p, "fell"), "false");
-  std::filesystem::remove(plant_out);
-}
-
-TEST(ProcessBoundary, TheShortWalkAcrossTheRobotProtocol) {
+// walk_short against `telewalk plant --serve` (with `plant_args`) in another process: the walk's and the
+// plant's JSON summaries, after the checks every engine must pass (no fall, completed, near the goal,
+// nothing refused, the plant ends on its own once the controller is gone).
+struct AcrossTheProtocol {
+  std::string walk, plant;
+};
+AcrossTheProtocol walkShortAgainstAServer(const std::string& plant_args, const std::string& name) {
   const std::string robot_address = testing::freeLoopbackAddress();  // P and P + 1, free now
-  const auto plant_out = tmp("plant_ok.json");
-  const pid_t plant = spawn("plant --serve " + robot_address + " --config " + kShort + " --json", plant_out);
+  const auto plant_out = tmp(name);
+  const pid_t plant = spawn("plant --serve " + robot_address + " --config " + kShort + plant_args + " --json", plant_out);
   const auto r = testing::runTelewalk("walk --config " + kShort + " --connect " + robot_address + " --json");
   EXPECT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(jsonField(r.out, "fell"), "false");
@@ -91,20 +76,33 @@ TEST(ProcessBoundary, TheShortWalkAcrossTheRobotProtocol) {
   EXPECT_GT(std::stod(jsonField(r.out, "robot_link.measurement_to_reference_ms.p50")), 0);
   // The plant ends on its own once the controller is gone (idle exit), having seen that loss.
   EXPECT_EQ(waitExit(plant), 0);
-  const std::string p = testing::readAll(plant_out);
-  EXPECT_EQ(jsonField(p, "controller_seen"), "true");
-  EXPECT_EQ(jsonField(p, "fell"), "false");
+  AcrossTheProtocol out{r.out, testing::readAll(plant_out)};
+  EXPECT_EQ(jsonField(out.plant, "controller_seen"), "true");
+  EXPECT_EQ(jsonField(out.plant, "fell"), "false");
+  std::filesystem::remove(plant_out);
+  return out;
+}
+
+// Issue 25: the MuJoCo robot served over the protocol, the same controller in another process; about
+// 10 s (the plant keeps the wall clock). Measured 2026-12-21: final error 0.024 m (in-process 0.023 m).
+TEST(ProcessBoundary, TheShortWalkAcrossTheRobotProtocolOnMujoco) {
+  const AcrossTheProtocol run = walkShortAgainstAServer(" --engine mujoco", "plant_mujoco.json");
+  EXPECT_EQ(jsonField(run.plant, "engine"), "\"mujoco\"");
+}
+
+TEST(ProcessBoundary, TheShortWalkAcrossTheRobotProtocol) {
+  const AcrossTheProtocol run = walkShortAgainstAServer("", "plant_ok.json");
+  const std::string& p = run.plant;
   // One loss at least: the controller's exit. More when a loaded machine stalls either side past
   // 0.08 s (reported, not a failure: the run goes on).
   EXPECT_GE(std::stol(jsonField(p, "controller_losses")), 1);
   EXPECT_GT(std::stol(jsonField(p, "answered")), std::stol(jsonField(p, "cycles")) / 2);
   // The robot's late-reference count travels with each measurement (protocol v2): the controller saw
   // it up to its last measurement; the plant counted on until it saw the controller gone (0.08 s).
-  const long late_seen = std::stol(jsonField(r.out, "robot_link.robot_late_cycles"));
+  const long late_seen = std::stol(jsonField(run.walk, "robot_link.robot_late_cycles"));
   const long late_counted = std::stol(jsonField(p, "missed"));
   EXPECT_LE(late_seen, late_counted);
   EXPECT_LE(late_counted - late_seen, 30) << "seen " << late_seen << ", counted " << late_counted;
-  std::filesystem::remove(plant_out);
 }
 
 TEST(ProcessBoundary, ARobotThatDisappearsIsLostAndTheRunEnds) {
