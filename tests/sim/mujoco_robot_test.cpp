@@ -274,9 +274,34 @@ TEST(MujocoRobot, TerrainItCannotRepresentIsRefused) {
   setup.terrain.slope_deg = 5;
   setup.terrain.step_height_m = 0.01;
   EXPECT_THROW(MujocoRobot(st.robot, {}, {}, setup), io::ConfigError);
-  setup = {};
+}
+
+// Soft ground: the sinkage of Simbody's spring per contact point, on MuJoCo's soft constraint.
+TEST(MujocoRobot, SoftGroundSinksAsSimbodysSpringsDo) {
+  IcubOnTheGround st;
+  PlantSetup setup;
+  setup.profile.name = "ideal";
   setup.terrain.stiffness_npm = 2e4;
-  EXPECT_THROW(MujocoRobot(st.robot, {}, {}, setup), io::ConfigError);
+  setup.terrain.damping_nspm = 500;
+  double sink[2][2];  // [engine][soft]
+  for (int soft = 0; soft < 2; ++soft) {
+    const PlantSetup s = soft ? setup : PlantSetup{};
+    SimbodyPlant simbody(st.robot, {}, s);
+    MujocoRobot mujoco(st.robot, {}, {}, s);
+    SimulatedRobot* robots[2] = {&simbody, &mujoco};
+    for (int e = 0; e < 2; ++e) {
+      robots[e]->reset(st.X_WB, st.robot.home_posture);
+      for (int k = 0; k < 200; ++k) robots[e]->waitForNextCycle();
+      ASSERT_FALSE(robots[e]->hasFallen()) << robots[e]->fallState().reason;
+      sink[e][soft] = st.X_WB.translation().z() - robots[e]->trueBasePose().translation().z();
+    }
+  }
+  const double simbody_more = sink[0][1] - sink[0][0], mujoco_more = sink[1][1] - sink[1][0];
+  std::printf("soft ground 2e4 N/m: simbody sinks %.4f m more than on its rigid ground, mujoco %.4f m more\n",
+              simbody_more, mujoco_more);
+  // Measured 2026-12-21: Simbody 2.1 mm, MuJoCo 2.6 mm (MuJoCo's regulariser approximates the contact's
+  // effective mass). Bound: 30 %, the Simbody plant's own test's margin on its contact law.
+  EXPECT_NEAR(mujoco_more, simbody_more, 0.3 * simbody_more);
 }
 
 // The ground boxes' top faces are TerrainOptions::height: a 2 cm step and a 10 deg slope, probed by the

@@ -318,7 +318,33 @@ struct MujocoRobot::Impl {
   void trackSlip();
   void triggerPhasePushes();
   void checkFall();
+  void setSoftGround();
 };
+
+// Simbody's soft ground is a spring k_s [N/m] and damper c_s [N s/m] per contact point. MuJoCo's contact
+// is a soft constraint: with the direct solref (-k', -b') it tracks the reference acceleration
+// a_ref = -b v - k d r (k = k' / d_max^2, b = b' / d_max), regularised by R = (1 - d) / d A, A MuJoCo's
+// approximation of the contact's inverse effective mass (efc_diagApprox: the bodies' translational
+// inverse weights at qpos0, body_invweight0). At rest the constraint force f then satisfies
+// (1 - d) / d A f = k d |r|: Simbody's spring f = k_s |r| needs k = (1 - d) A k_s / d^2, i.e.
+// k' = (1 - d) A k_s, and the damper likewise b' = d_max A c_s. Measured on the standing iCub (2e4 N/m):
+// MuJoCo sinks 2.6 mm more than on its default contact, Simbody 2.1 mm more than on its rigid ground
+// (the exact n^T J M^-1 J^T n at the posture, 5-10 x larger than MuJoCo's approximation, sank 0.0 mm:
+// MuJoCo regularises with the approximation). Only the spheres' solref counts (the floor's solmix 0).
+void MujocoRobot::Impl::setSoftGround() {
+  // Either terrain key makes the ground Simbody's law; the other one is then [sim]'s, as on Simbody.
+  const TerrainOptions& t = setup.terrain;
+  if (!(t.stiffness_npm > 0) && !(t.damping_nspm >= 0)) return;
+  const double k_s = t.stiffness_npm > 0 ? t.stiffness_npm : sim.contact_stiffness_npm;
+  const double c_s = t.damping_nspm >= 0 ? t.damping_nspm : sim.contact_damping_nspm;
+  const double dmax = options.solimp_dmax;
+  for (int g = 0; g < m->ngeom; ++g) {
+    if (m->geom_bodyid[g] == 0) continue;
+    const double a = m->body_invweight0[2 * m->geom_bodyid[g]];  // translational [1/kg]
+    m->geom_solref[mjNREF * g] = -(1 - dmax) * a * k_s;
+    m->geom_solref[mjNREF * g + 1] = -dmax * a * c_s;
+  }
+}
 
 // The share of each joint's torque that is linear in its velocity goes to MuJoCo's joint damping, which
 // its Euler and implicit integrators integrate implicitly: a servo's kd on a light joint (an ankle
@@ -509,12 +535,7 @@ MujocoRobot::MujocoRobot(const model::RobotDescription& robot, const SimbodyPlan
   if (setup.terrain.slope_deg != 0 && setup.terrain.step_height_m != 0)
     throw io::ConfigError("", 0, 0, "plant.terrain",
                           "the MuJoCo engine takes a slope or a step, not both at once (the Simbody plant adds them)");
-  // Simbody's soft ground is a spring per contact point [N/m]; MuJoCo's contact is a soft constraint whose
-  // stiffness scales with the bodies' effective mass: no faithful translation, so none is guessed.
-  if (setup.terrain.stiffness_npm > 0 || setup.terrain.damping_nspm >= 0)
-    throw io::ConfigError("", 0, 0, "plant.terrain.stiffness_npm",
-                          "soft ground per contact point (stiffness_npm, damping_nspm) is the Simbody plant's: on MuJoCo "
-                          "set [sim.mujoco] solref = [time constant s, damping ratio] / solimp instead");
+  // Soft ground (the terrain's stiffness / damping per contact point): setSoftGround, after compiling.
   mju_user_warning = quietWarning;  // process-wide; MuJoCo's own default only writes the log file
   // Compile: the edited URDF from memory (a virtual file beside nothing: it references no files).
   const std::string text = modelText(robot, options, setup);
@@ -609,6 +630,8 @@ MujocoRobot::MujocoRobot(const model::RobotDescription& robot, const SimbodyPlan
     m->geom_solimp[mjNIMP * g + 2] = options.solimp_width_m;
     m->geom_margin[g] = m->geom_gap[g] = 0;
     m->geom_group[g] = floor ? kGroundGroup : 0;  // for the ground's ray casts (groundHeightByRay)
+    // A contact's solref and solimp mix the two geoms' by solmix: the sole spheres' alone (soft ground).
+    m->geom_solmix[g] = floor ? 0.0 : 1.0;
   }
   // Servo gains, effort limits, friction, reflected inertia and torque bandwidth: the Simbody plant's
   // resolution of the robot TOML's groups (a joint in no group gets the default scaled by m g h_com).
@@ -658,6 +681,7 @@ MujocoRobot::MujocoRobot(const model::RobotDescription& robot, const SimbodyPlan
   // Derived constants (subtree masses, the reference inertias) after the edits above; the static geoms
   // placed (mj_forward) before any reset.
   mj_setConst(m, I.d);
+  I.setSoftGround();  // after mj_setConst: body_invweight0 of the mismatched bodies
   mj_forward(m, I.d);
 }
 
