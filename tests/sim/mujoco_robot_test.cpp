@@ -274,6 +274,16 @@ TEST(MujocoRobot, TerrainItCannotRepresentIsRefused) {
   setup.terrain.slope_deg = 5;
   setup.terrain.step_height_m = 0.01;
   EXPECT_THROW(MujocoRobot(st.robot, {}, {}, setup), io::ConfigError);
+  // A contact table it cannot represent: corner spheres wider than the sole (at the robot TOML's key).
+  MujocoOptions wide;
+  wide.sole_sphere_radius_m = 0.05;  // 10 cm across, the iCub's sole is 9.8 cm wide
+  try {
+    MujocoRobot r(st.robot, {}, wide);
+    ADD_FAILURE() << "accepted spheres wider than the sole";
+  } catch (const io::ConfigError& e) {
+    EXPECT_EQ(e.key(), "contact.left_sole_x") << e.what();
+    EXPECT_GT(e.line(), 0) << e.what();
+  }
 }
 
 // Soft ground: the sinkage of Simbody's spring per contact point, on MuJoCo's soft constraint.

@@ -132,6 +132,18 @@ void quietWarning(const char*) {}
   throw io::ConfigError("", 0, 0, "robot.urdf", why);
 }
 
+// A contact table MuJoCo cannot represent, at the robot TOML's [contact] key of that foot (or the table,
+// when the rectangles came from the URDF's collision boxes).
+[[noreturn]] void failAtContact(const model::RobotDescription& robot, int foot, const std::string& why) {
+  const char* key = foot == 0 ? "left_sole_x" : "right_sole_x";
+  if (!robot.toml_path.empty()) {
+    const io::ConfigFile file = io::ConfigFile::load(robot.toml_path);
+    if (const auto contact = file.root().optionalTable("contact"); contact && contact->has(key)) contact->fail(key, why);
+    throw io::ConfigError(robot.toml_path.string(), 0, 0, "contact", why);
+  }
+  throw io::ConfigError("", 0, 0, "contact", why);
+}
+
 }  // namespace
 
 std::vector<std::string> MujocoOptions::configKeys() {
@@ -212,12 +224,18 @@ std::string MujocoRobot::modelText(const model::RobotDescription& robot, const M
   // point on the rectangle's plane (the Simbody plant's contact points).
   const int sole_frames[2] = {robot.frames.left_sole, robot.frames.right_sole};
   for (int f = 0; f < 2; ++f) {
+    // Spheres wider than the rectangle would overlap and make the sole a different shape: refused.
+    const model::SoleRectangle& r = robot.contact.sole[f];
+    const double d = 2 * options.sole_sphere_radius_m;
+    if (r.x_max - r.x_min < d || r.y_max - r.y_min < d)
+      failAtContact(robot, f, fmt::format("the {} sole rectangle ({:.4f} x {:.4f} m) is smaller than MuJoCo's corner "
+                                          "spheres ({} m across): [sim.mujoco] sole_sphere_radius_m must be below half "
+                                          "its sides", f == 0 ? "left" : "right", r.x_max - r.x_min, r.y_max - r.y_min, d));
     const model::Frame& sole = model.frame(sole_frames[f]);
     const std::string& link_name = model.body(sole.body).name;
     TiXmlElement* link = findByName(urdf, "link", link_name);
     if (!link)
       failAtUrdfKey(robot, fmt::format("{}: foot link '{}' not found", robot.urdf_path.string(), link_name));
-    const model::SoleRectangle& r = robot.contact.sole[f];
     for (int k = 0; k < 4; ++k) {
       const Eigen::Vector3d p_S((k & 1) ? r.x_max : r.x_min, (k & 2) ? r.y_max : r.y_min, r.z + options.sole_sphere_radius_m);
       addSphereCollision(link, sole.X_body_frame * p_S, options.sole_sphere_radius_m);
