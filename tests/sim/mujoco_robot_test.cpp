@@ -13,6 +13,7 @@
 #include "icub_on_the_ground.hpp"
 #include "io/config.hpp"
 #include "model/kinematics.hpp"
+#include "sim/cycle_timing.hpp"
 #include "sim/engine.hpp"
 #include "sim/mujoco/mujoco_robot.hpp"
 #include "sim/simbody_plant.hpp"
@@ -353,7 +354,11 @@ TEST(MujocoRobot, TheLoopAllocatesNothing) {
   PlantSetup setup;
   setup.profile.latency_cycles = 1;
   setup.profile.encoders.position_noise_rad = 1e-4;
-  MujocoRobot robot(st.robot, {}, {}, setup);
+  setup.profile.imu.gyro_noise_radps = 1e-3;
+  setup.profile.joint_friction = setup.profile.reflected_inertia = true;
+  SimbodyPlantOptions so;
+  so.exact_reference_times = true;  // the time-true path: shorter steps to land on a reference's time
+  MujocoRobot robot(st.robot, so, {}, setup);
   robot.reset(st.X_WB, st.robot.home_posture);
   io::RobotMeasurement m = sized(robot.nJoints());
   io::JointTorqueCommand c;
@@ -371,6 +376,17 @@ TEST(MujocoRobot, TheLoopAllocatesNothing) {
     robot.waitForNextCycle();
   }
   EXPECT_EQ(count.count(), 0u);
+  // Behind the time-true robot, as ControlSession runs it (measured computation times).
+  CycleTimingOptions timing;
+  timing.mode = TimingMode::Measured;
+  TimeTrueRobot time_true(robot, timing, nullptr, 100);
+  telewalk::testing::AllocationCounter count_time_true;
+  for (int k = 0; k < 50; ++k) {
+    time_true.read(m);
+    time_true.writePositionReferences(q);
+    time_true.waitForNextCycle();
+  }
+  EXPECT_EQ(count_time_true.count(), 0u);
 }
 
 }  // namespace
