@@ -293,6 +293,7 @@ void addCampaignCommands(CLI::App& app, int& exit_code) {
     if (!a.scenarios.empty()) command += " --scenarios " + a.scenarios;
     if (!a.seeds.empty()) command += " --seeds " + a.seeds;
     if (!a.rates.empty()) command += " --rates " + a.rates;
+    if (!a.engines.empty()) command += " --engines " + a.engines;
     if (a.no_bisection) command += " --no-bisection";
     if (a.report_only) command += " --report-only";
     if (a.slurm) command += " --slurm";

@@ -1185,6 +1185,36 @@ std::string markdownVerdict(const CampaignTable& t) {
   return s;
 }
 
+std::vector<std::string> engineDifferences(const CampaignTable& t) {
+  const auto survivedAll = [](const ScenarioRow& r) { return r.runs > 0 && r.missing == 0 && r.succeeded == r.runs; };
+  const auto outcome = [](const ScenarioRow& r) {
+    std::string s = fmt::format("{} ({}/{}", splitEngineLabel(r.solver).second, r.succeeded, r.runs - r.missing);
+    std::vector<std::string> why;
+    if (r.falls) why.push_back(fmt::format("{} fall{}", r.falls, r.falls > 1 ? "s" : ""));
+    if (r.failed_jobs) why.push_back(fmt::format("{} failed job{}", r.failed_jobs, r.failed_jobs > 1 ? "s" : ""));
+    if (r.missing) why.push_back(fmt::format("{} not run", r.missing));
+    if (r.final_error_max_m >= 0) why.push_back(fmt::format("final error max {:.3f} m", r.final_error_max_m));
+    return s + (why.empty() || r.succeeded == r.runs ? "" : ": " + fmt::format("{}", fmt::join(why, ", "))) + ")";
+  };
+  std::vector<std::string> out;
+  for (std::size_t i = 0; i < t.rows.size(); ++i) {
+    const ScenarioRow& a = t.rows[i];
+    const auto [solver, engine] = splitEngineLabel(a.solver);
+    if (engine != "simbody") continue;  // each difference once, from Simbody's row (the reference)
+    for (const ScenarioRow& b : t.rows) {
+      if (&b == &a || b.scenario != a.scenario || rateLabel(b.rate_hz) != rateLabel(a.rate_hz) ||
+          splitEngineLabel(b.solver).first != solver || splitEngineLabel(b.solver).second == "simbody")
+        continue;
+      if (survivedAll(a) == survivedAll(b)) continue;
+      const ScenarioRow& yes = survivedAll(a) ? a : b;
+      const ScenarioRow& no = survivedAll(a) ? b : a;
+      out.push_back(fmt::format("{} Hz, {}, {}: survives on {}, not on {}", rateLabel(a.rate_hz), solver, a.scenario,
+                                outcome(yes), outcome(no)));
+    }
+  }
+  return out;
+}
+
 std::string markdownTable(const CampaignTable& t) {
   std::string s;
   s += "| rate [Hz] | solver | scenario | success | falls | failed jobs | deadline misses (runs) | final error mean / max [m] | QP failures | QP p50 / p99 [us] | cycle p50 / p99 [us] |\n";
@@ -1210,6 +1240,10 @@ std::string markdownTable(const CampaignTable& t) {
                        r.missing ? fmt::format(" ({} not run)", r.missing) : "", r.falls,
                        missesCell(r.deadline_misses, r.runs_with_misses, r.runs_timed),
                        p99AgainstPeriod(r.cycle_p99_us, r.rate_hz));
+  }
+  if (const std::vector<std::string> diff = engineDifferences(t); !diff.empty()) {
+    s += "\nEngines disagree (a scenario survived on one engine, not on the other; the README explains each):\n\n";
+    for (const std::string& d : diff) s += "- " + d + "\n";
   }
   if (!t.pushes.empty()) {
     s += "\nLargest push survived [N s] (from the first probe the impulse doubles until a fall, then bisection; "
@@ -1360,6 +1394,10 @@ void writeJson(const CampaignTable& t, const ReportContext& ctx, io::JsonWriter&
   w.field("jobs_total", t.jobs_total);
   w.field("jobs_run", t.jobs_run);
   w.field("jobs_reused", t.jobs_reused);
+  w.key("engine_differences");
+  w.beginArray();
+  for (const std::string& d : engineDifferences(t)) w.value(d);
+  w.endArray();
   auto opt = [&w](const char* k, double v) {
     if (v < 0) {
       w.key(k);

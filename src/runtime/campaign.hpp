@@ -363,6 +363,11 @@ struct ReportContext {
   std::string engine = "local";  ///< "local" or "slurm"
 };
 
+/// The engine axis's finding: a scenario that a solver survives (every run succeeded) on one engine and
+/// not on another, at the same rate. One line each: "<rate> Hz, <solver>, <scenario>: survives on
+/// simbody (2/2), not on mujoco (0/2: 1 fall, ...)". Empty with one engine.
+std::vector<std::string> engineDifferences(const CampaignTable& t);
+
 std::string markdownTable(const CampaignTable& t);
 /// The verdict section alone (Markdown).
 std::string markdownVerdict(const CampaignTable& t);
