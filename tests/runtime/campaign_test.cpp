@@ -284,34 +284,6 @@ TEST(CampaignSpec, TheEngineAxisMultipliesTheJobsAndIsValidated) {
   EXPECT_EQ(loadError(writeCampaign(d, head + "engines = []\n" + scenarios)).key(), "campaign.engines");
 }
 
-// The engine axis's report: a scenario that survives on one engine and not on the other is listed, once,
-// with both outcomes; agreements are not.
-TEST(CampaignTable, EngineDifferencesListWhatSurvivesOnOneEngineOnly) {
-  CampaignTable t;
-  const auto row = [](const std::string& solver, const std::string& scenario, int runs, int ok, int falls) {
-    ScenarioRow r;
-    r.solver = solver;
-    r.scenario = scenario;
-    r.runs = runs;
-    r.succeeded = ok;
-    r.falls = falls;
-    r.final_error_max_m = falls ? 0.174 : 0.02;
-    return r;
-  };
-  t.rows = {row("active-set", "step_up", 2, 2, 0), row("active-set@mujoco", "step_up", 2, 0, 1),
-            row("active-set", "nominal", 1, 1, 0), row("active-set@mujoco", "nominal", 1, 1, 0),
-            row("ipopt", "slope", 2, 1, 1), row("ipopt@mujoco", "slope", 2, 2, 0)};
-  const std::vector<std::string> d = engineDifferences(t);
-  ASSERT_EQ(d.size(), 2u);
-  EXPECT_EQ(d[0], "100 Hz, active-set, step_up: survives on simbody (2/2), not on mujoco (0/2: 1 fall, final error max 0.174 m)");
-  EXPECT_EQ(d[1], "100 Hz, ipopt, slope: survives on mujoco (2/2), not on simbody (1/2: 1 fall, final error max 0.174 m)");
-  EXPECT_NE(markdownTable(t).find("Engines disagree"), std::string::npos);
-  t.rows.resize(4);
-  t.rows.erase(t.rows.begin(), t.rows.begin() + 2);
-  EXPECT_TRUE(engineDifferences(t).empty());
-  EXPECT_EQ(markdownTable(t).find("Engines disagree"), std::string::npos);
-}
-
 TEST(PushBisection, DoublesUntilAFallThenBisectsToTheTolerance) {
   for (double threshold : {0.3, 2.0, 5.2, 7.77, 9.99, 12.5, 15.5, 37.0, 90.0, 150.0, 199.0}) {
     std::vector<double> probes;
@@ -416,6 +388,25 @@ std::string reasonsOf(const RateVerdict& v, const std::string& solver) {
       return all;
     }
   return "";
+}
+
+// The engine axis's report: a scenario that survives on one engine and not on the other is listed, once,
+// with both outcomes; agreements are not.
+TEST(CampaignTable, EngineDifferencesListWhatSurvivesOnOneEngineOnly) {
+  CampaignTable t;
+  t.rows = {row("active-set", "step_up", 100, 2, 2, 0), row("active-set@mujoco", "step_up", 100, 2, 0, 1),
+            row("active-set", "nominal", 100, 1, 1, 0), row("active-set@mujoco", "nominal", 100, 1, 1, 0),
+            row("ipopt", "slope", 100, 2, 1, 1), row("ipopt@mujoco", "slope", 100, 2, 2, 0)};
+  for (ScenarioRow& r : t.rows) r.final_error_max_m = r.falls ? 0.174 : 0.02;
+  const std::vector<std::string> d = engineDifferences(t);
+  ASSERT_EQ(d.size(), 2u);
+  EXPECT_EQ(d[0], "100 Hz, active-set, step_up: survives on simbody (2/2), not on mujoco (0/2: 1 fall, final error max 0.174 m)");
+  EXPECT_EQ(d[1], "100 Hz, ipopt, slope: survives on mujoco (2/2), not on simbody (1/2: 1 fall, final error max 0.174 m)");
+  EXPECT_NE(markdownTable(t).find("Engines disagree"), std::string::npos);
+  t.rows.resize(4);
+  t.rows.erase(t.rows.begin(), t.rows.begin() + 2);
+  EXPECT_TRUE(engineDifferences(t).empty());
+  EXPECT_EQ(markdownTable(t).find("Engines disagree"), std::string::npos);
 }
 
 TEST(CampaignVerdict, OneFallOrOneDeadlineMissAtARateIsNotACandidateThere) {
