@@ -5,9 +5,10 @@
 // a `world` link with a floating joint to the root link, the locked joints turned fixed at their locked
 // values (MuJoCo then fuses them like the project's model does), the URDF's own collision shapes
 // removed and, instead, small spheres at the corners of the robot TOML's sole rectangles on the feet
-// and a floor box on the world link. After compilation, the engine parameters ([sim.mujoco]: step,
-// friction cone, soft contact), the friction, the plant profile's model mismatch and reflected inertia
-// are written into the mjModel.
+// and the ground as boxes on the world link (flat, or the plant profile's slope or step). After
+// compilation, the engine parameters ([sim.mujoco]: step, friction cone, soft contact), the friction,
+// the terrain's soft ground (Simbody's spring per contact point mapped onto MuJoCo's soft constraint),
+// the plant profile's model mismatch and reflected inertia are written into the mjModel.
 //
 // Actuation is computed here at every physics step, as the Simbody plant does: position mode is the
 // same PD servo law with the same gains and effort limits (tau = clamp(kp (q_ref - q) - kd q_dot,
