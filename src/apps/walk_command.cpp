@@ -34,6 +34,8 @@ void addWalkCommands(CLI::App& app, int& exit_code) {
   walk->add_option("--whole-body", options.whole_body_override,
                    "The whole-body layer over the config's [whole_body] mode: velocity (the paper's, position "
                    "references) or torque (accelerations, contact forces and joint torques)");
+  walk->add_option("--engine", options.engine_override,
+                   "Physics engine of the simulated robot over the config's [sim] engine: simbody or mujoco");
   static std::string timing_profile_out;
   walk->add_option("--write-timing-profile", timing_profile_out,
                    "Write the run's measured cycle times as a cycle-time profile ([sim] timing_profile) to this file");

@@ -216,6 +216,7 @@ RobotRunSummary runRobot(const RobotRunOptions& options) {
 
   cfg.overrideTiming(options.timing_override);
   cfg.overrideWholeBody(options.whole_body_override);
+  cfg.overrideEngine(options.engine_override);
   const int max_cycles = static_cast<int>(std::ceil(options.duration_s / period));
   ControlSession session(cfg, options.connection, max_cycles);
   RobotRunSummary out;

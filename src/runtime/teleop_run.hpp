@@ -54,6 +54,7 @@ struct RobotRunOptions {
   std::string operator_clock = "wall";
   std::string timing_override;      ///< empty: the config's [sim] timing; else "ideal", "measured", "profile"
   std::string whole_body_override;  ///< empty: the config's [whole_body] mode; else "velocity", "torque"
+  std::string engine_override;      ///< empty: the config's [sim] engine; else "simbody", "mujoco"
 };
 
 struct RobotRunSummary {

@@ -128,6 +128,7 @@ WalkSummary runWalk(const WalkRunOptions& options) {
   const Scenario scenario = scenario_table ? Scenario::fromConfig(*scenario_table) : Scenario::standard();
   cfg.overrideTiming(options.timing_override);
   cfg.overrideWholeBody(options.whole_body_override);
+  cfg.overrideEngine(options.engine_override);
   if (!options.write_timing_profile.empty() && (options.connection.remote() || cfg.timing.mode != sim::TimingMode::Measured))
     throw std::invalid_argument("--write-timing-profile needs a measured run on the in-process robot ([sim] timing = "
                                 "\"measured\", no --connect)");
@@ -290,7 +291,7 @@ WalkSummary runWalk(const WalkRunOptions& options) {
   rec.finish(summary);
   if (session.plant()) {
     for (const auto& p : session.plant()->appliedPushes()) summary.pushes_applied.emplace_back(p.name, p.time_s);
-    const sim::SimbodyPlant::FootSlip& slip = session.plant()->footSlip();
+    const sim::FootSlip& slip = session.plant()->footSlip();
     summary.foot_slip_path_m = slip.path_m[0] + slip.path_m[1];
     summary.foot_slip_net_m = (slip.net_W[0] + slip.net_W[1]).norm();
   }
@@ -350,6 +351,7 @@ void writeSummaryJson(const WalkSummary& s, io::JsonWriter& w) {
   w.field("robot", s.robot);
   w.field("com_height_m", s.com_height_m);
   w.field("plant_profile", s.plant_profile);
+  if (!s.engine.empty()) w.field("engine", s.engine);
   w.field("base_estimator", s.base_estimator);
   w.field("plant_mass_kg", s.plant_mass_kg);
   w.field("model_mass_kg", s.model_mass_kg);

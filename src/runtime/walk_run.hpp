@@ -35,6 +35,7 @@ struct WalkRunOptions {
   bool realtime = false;            ///< real-time settings on the loop's thread (runtime/realtime.hpp)
   std::string timing_override;      ///< empty: the config's [sim] timing; else "ideal", "measured", "profile"
   std::string whole_body_override;  ///< empty: the config's [whole_body] mode; else "velocity", "torque"
+  std::string engine_override;      ///< empty: the config's [sim] engine; else "simbody", "mujoco"
   std::filesystem::path write_timing_profile;  ///< non-empty: the run's measured cycle times to this file
 };
 
@@ -63,6 +64,7 @@ struct WalkSummary {
   std::string whole_body_mode = "velocity";  ///< the whole-body layer: "velocity" or "torque"
   std::string robot;                  ///< the robot description's name
   std::string plant_profile;          ///< the simulated robot's [plant] profile ("realistic", "ideal")
+  std::string engine;                 ///< the in-process robot's engine ("simbody", "mujoco"); empty: remote
   std::string base_estimator;         ///< the controller's base estimator source
   double plant_mass_kg = 0, model_mass_kg = 0;  ///< the simulated robot's mass and the controller's
   double com_height_m = 0;            ///< CoM height the controller used
@@ -112,7 +114,7 @@ struct WalkSummary {
   /// Base estimate against the simulator's ground truth: position error at the end, largest, and of
   /// the change since the start (the start is common, so this is the estimate's drift).
   double estimate_drift_final_m = 0, estimate_drift_max_m = 0;
-  /// Ground-truth slip of the loaded feet (in-process plant only, sim::SimbodyPlant::footSlip): both
+  /// Ground-truth slip of the loaded feet (in-process plant only, sim::SimulatedRobot::footSlip): both
   /// feet's path length [m] and the norm of their summed net displacement [m], the part of the drift
   /// that leg odometry cannot see.
   double foot_slip_path_m = 0, foot_slip_net_m = 0;
