@@ -3,6 +3,8 @@
 // are written here (configs derived from the shipped ones, QPs by writeMarosMeszaros).
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <filesystem>
 #include <fstream>
 #include <regex>
@@ -174,8 +176,11 @@ TEST_F(InputGuarantees, DeployGateThatComparedNothingRefuses) {
 // named no file. All are refused at load, before the walk.
 TEST_F(InputGuarantees, InfinityAndWrongKeysAreRefusedAtTheirKey) {
   const std::string file = (dir_ / "walk.toml").string();
+  // The line of the first `com_kp = 1.0` (in [whole_body_qp]) of the shipped file, counted here.
+  const std::string shipped = readAll(TELEWALK_SOURCE_DIR "/config/walk_short.toml");
+  const auto com_kp_line = 1 + std::count(shipped.begin(), shipped.begin() + static_cast<long>(shipped.find("com_kp = 1.0")), '\n');
   expectBadInput("walk --config " + walkConfig("com_kp = 1.0", "com_kp = inf").string(),
-                 {file + ":11:", "whole_body_qp.com_kp", "expected a finite number"});
+                 {file + ":" + std::to_string(com_kp_line) + ":", "whole_body_qp.com_kp", "expected a finite number"});
   expectBadInput("walk --config " + walkConfig("gravity = 9.81", "gravity = inf").string(),
                  {file + ":", "dcm.gravity", "expected a finite number"});
   expectBadInput("walk --config " + walkConfig("gravity = 9.81", "gravity = 1e308").string(), {file + ":", "dcm.gravity"});
