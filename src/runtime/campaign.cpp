@@ -169,9 +169,27 @@ std::string engineLabel(const std::string& solver, const std::string& engine) {
 }
 
 std::pair<std::string, std::string> splitEngineLabel(const std::string& label) {
-  const std::size_t at = label.find('@');
-  if (at == std::string::npos) return {label, "simbody"};
-  return {label.substr(0, at), label.substr(at + 1)};
+  const std::string base = label.substr(0, label.find('+'));  // the whole-body mode's suffix off
+  const std::size_t at = base.find('@');
+  if (at == std::string::npos) return {base, "simbody"};
+  return {base.substr(0, at), base.substr(at + 1)};
+}
+
+std::string modeLabel(const std::string& label, const std::string& mode) {
+  return mode == "velocity" ? label : label + "+" + mode;
+}
+
+std::string labelMode(const std::string& label) {
+  const std::size_t plus = label.find('+');
+  return plus == std::string::npos ? "velocity" : label.substr(plus + 1);
+}
+
+std::vector<std::string> runLabels(const CampaignSpec& spec, const std::vector<std::string>& solvers) {
+  std::vector<std::string> labels;
+  for (const std::string& mode : spec.whole_body_modes)
+    for (const std::string& engine : spec.engines)
+      for (const std::string& solver : solvers) labels.push_back(modeLabel(engineLabel(solver, engine), mode));
+  return labels;
 }
 
 fs::path timingProfileFor(const CampaignSpec& spec, const std::string& solver, double rate_hz) {
@@ -211,6 +229,11 @@ std::string withRate(const CampaignSpec& spec, const std::string& text, double r
   if (spec.constant_cycle_time_s > 0) sim.insert_or_assign("constant_cycle_time_s", spec.constant_cycle_time_s);
   // The engine axis: Simbody's jobs keep their configs (and ids) of before.
   if (engine != "simbody") sim.insert_or_assign("engine", engine);
+  // The whole-body axis likewise: velocity jobs keep their configs.
+  if (const std::string mode = labelMode(label); mode != "velocity") {
+    if (!t["whole_body"].is_table()) t.insert_or_assign("whole_body", toml::table{});
+    t["whole_body"].as_table()->insert_or_assign("mode", mode);
+  }
   return serialize(t);
 }
 
@@ -249,7 +272,7 @@ CampaignSpec CampaignSpec::load(const fs::path& file, const fs::path& robot_over
   CampaignSpec spec;
   spec.file = file;
   const io::ConfigTable c = root.table("campaign");
-  c.rejectUnknownKeys({"solvers", "engines", "seeds", "timeout_s", "success_final_error_m", "max_deadline_miss_ratio", "rates_hz", "timing", "deadline_policy",
+  c.rejectUnknownKeys({"solvers", "engines", "whole_body_modes", "seeds", "timeout_s", "success_final_error_m", "max_deadline_miss_ratio", "rates_hz", "timing", "deadline_policy",
                        "cpu_scale", "timing_profile", "constant_cycle_time_s"});
   spec.solvers = c.getStringArray("solvers");
   const auto known = qp::registeredSolvers();
@@ -265,6 +288,17 @@ CampaignSpec CampaignSpec::load(const fs::path& file, const fs::path& robot_over
         c.fail("engines", fmt::format("unknown engine '{}': expected simbody or mujoco", spec.engines[i]));
       for (std::size_t k = 0; k < i; ++k)
         if (spec.engines[i] == spec.engines[k]) c.fail("engines", fmt::format("engine {} listed twice", spec.engines[i]));
+    }
+  }
+  if (c.has("whole_body_modes")) {
+    spec.whole_body_modes = c.getStringArray("whole_body_modes");
+    if (spec.whole_body_modes.empty()) c.fail("whole_body_modes", "expected at least one whole-body mode");
+    for (std::size_t i = 0; i < spec.whole_body_modes.size(); ++i) {
+      const std::string& m = spec.whole_body_modes[i];
+      if (m != "velocity" && m != "torque")
+        c.fail("whole_body_modes", fmt::format("unknown whole-body mode '{}': expected velocity or torque", m));
+      for (std::size_t k = 0; k < i; ++k)
+        if (m == spec.whole_body_modes[k]) c.fail("whole_body_modes", fmt::format("mode {} listed twice", m));
     }
   }
   for (double s : c.getDoubleArray("seeds", -1, Range{0, 9.0e15})) {
@@ -401,9 +435,7 @@ std::vector<std::string> commandArgs(const std::string& kind, const std::string&
 std::vector<Job> expandScenarioJobs(const CampaignSpec& spec, const std::vector<std::string>& solvers,
                                     const fs::path&) {
   std::vector<Job> jobs;
-  std::vector<std::string> labels;
-  for (const std::string& engine : spec.engines)
-    for (const std::string& solver : solvers) labels.push_back(engineLabel(solver, engine));
+  const std::vector<std::string> labels = runLabels(spec, solvers);
   for (double rate : spec.rates_hz)
     for (const Scenario& s : spec.scenarios)
       for (const std::string& solver : labels) {
@@ -486,9 +518,7 @@ std::vector<PushChain> makeChains(const CampaignSpec& spec, const std::vector<st
   std::vector<PushChain> chains;
   if (!spec.bisection.enabled) return chains;
   const BisectionSpec& b = spec.bisection;
-  std::vector<std::string> labels;
-  for (const std::string& engine : spec.engines)
-    for (const std::string& solver : solvers) labels.push_back(engineLabel(solver, engine));
+  const std::vector<std::string> labels = runLabels(spec, solvers);
   for (const auto& solver : labels)
     for (const auto& phase : b.phases)
       for (const auto& dir : b.directions)

@@ -69,6 +69,10 @@ struct CampaignSpec {
   /// default) and/or "mujoco". Rows, chains and the verdict key on "solver@engine" for an engine other
   /// than Simbody (engineLabel), so a solver is listed per engine and Simbody's ids stay as they were.
   std::vector<std::string> engines = {"simbody"};
+  /// Whole-body layers every scenario and chain runs with ([whole_body] mode of each job): "velocity"
+  /// (the default) and/or "torque"; a torque job's label ends in "+torque" ("active-set+torque",
+  /// "active-set@mujoco+torque"), velocity jobs keep their labels and ids.
+  std::vector<std::string> whole_body_modes = {"velocity"};
   std::vector<std::int64_t> seeds;
   double timeout_s = 900;              ///< per job; then it is killed and recorded as failed
   double success_final_error_m = 0.1;  ///< a walk succeeds if it completes, does not fall, and ends this close
@@ -104,8 +108,13 @@ fs::path timingProfileFor(const CampaignSpec& spec, const std::string& solver, d
 std::string rateLabel(double rate_hz);
 /// The row label of `solver` on `engine`: the solver itself on Simbody, "solver@engine" otherwise.
 std::string engineLabel(const std::string& solver, const std::string& engine);
-/// The solver and the engine of a row label (engineLabel's inverse).
+/// The solver and the engine of a row label (engineLabel's inverse; a mode suffix is ignored).
 std::pair<std::string, std::string> splitEngineLabel(const std::string& label);
+/// The label with its whole-body mode: unchanged for "velocity", "label+mode" otherwise; and its inverse.
+std::string modeLabel(const std::string& label, const std::string& mode);
+std::string labelMode(const std::string& label);
+/// Every row label of a campaign: solvers x engines x whole-body modes.
+std::vector<std::string> runLabels(const CampaignSpec& spec, const std::vector<std::string>& solvers);
 
 /// One child process of the campaign.
 struct Job {

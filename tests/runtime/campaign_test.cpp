@@ -284,6 +284,41 @@ TEST(CampaignSpec, TheEngineAxisMultipliesTheJobsAndIsValidated) {
   EXPECT_EQ(loadError(writeCampaign(d, head + "engines = []\n" + scenarios)).key(), "campaign.engines");
 }
 
+// Issue 24: the whole-body axis: every job once per mode, the torque jobs' configs with [whole_body]
+// mode = "torque" and labels ending "+torque", the velocity jobs as before; modes validated.
+TEST(CampaignSpec, TheWholeBodyAxisMultipliesTheJobsAndIsValidated) {
+  const fs::path d = tempDir("modes");
+  const std::string scenarios = "[scenarios.a]\nconfig = \"" + kWalkShort + "\"\n";
+  const std::string head = "[campaign]\nsolvers = [\"active-set\"]\nseeds = [1, 2]\ntiming = \"ideal\"\n";
+  const CampaignSpec velocity = CampaignSpec::load(writeCampaign(d, head + scenarios));
+  const auto before = expandScenarioJobs(velocity, velocity.solvers);
+  const CampaignSpec both = CampaignSpec::load(
+      writeCampaign(d, head + "whole_body_modes = [\"velocity\", \"torque\"]\nengines = [\"simbody\", \"mujoco\"]\n" + scenarios));
+  const auto jobs = expandScenarioJobs(both, both.solvers);
+  ASSERT_EQ(before.size(), 2u);
+  ASSERT_EQ(jobs.size(), 8u);  // 2 seeds x 2 engines x 2 modes
+  int torque = 0;
+  for (const Job& j : jobs) {
+    const bool tq = labelMode(j.solver) == "torque";
+    torque += tq;
+    EXPECT_EQ(j.config_text.find("mode = 'torque'") != std::string::npos, tq) << j.config_text;
+    EXPECT_EQ(j.id.find("+torque") != std::string::npos, tq) << j.id;
+    const auto solver = std::find(j.args.begin(), j.args.end(), "--solver");
+    ASSERT_NE(solver, j.args.end());
+    EXPECT_EQ(*(solver + 1), "active-set");
+    if (!tq && splitEngineLabel(j.solver).second == "simbody")
+      EXPECT_TRUE(std::any_of(before.begin(), before.end(), [&](const Job& b) { return b.id == j.id; })) << j.id;
+  }
+  EXPECT_EQ(torque, 4);
+  EXPECT_EQ(splitEngineLabel("ipopt@mujoco+torque"), std::make_pair(std::string("ipopt"), std::string("mujoco")));
+  EXPECT_EQ(labelMode("ipopt@mujoco+torque"), "torque");
+  EXPECT_EQ(labelMode("ipopt"), "velocity");
+  EXPECT_EQ(loadError(writeCampaign(d, head + "whole_body_modes = [\"force\"]\n" + scenarios)).key(), "campaign.whole_body_modes");
+  EXPECT_EQ(loadError(writeCampaign(d, head + "whole_body_modes = [\"torque\", \"torque\"]\n" + scenarios)).key(),
+            "campaign.whole_body_modes");
+  EXPECT_EQ(loadError(writeCampaign(d, head + "whole_body_modes = []\n" + scenarios)).key(), "campaign.whole_body_modes");
+}
+
 TEST(PushBisection, DoublesUntilAFallThenBisectsToTheTolerance) {
   for (double threshold : {0.3, 2.0, 5.2, 7.77, 9.99, 12.5, 15.5, 37.0, 90.0, 150.0, 199.0}) {
     std::vector<double> probes;
