@@ -185,6 +185,7 @@ void RunRecorder::writeLog(const std::filesystem::path& path, const WalkSummary&
   setMetadata("config", std::filesystem::absolute(config).string());
   setMetadata("telewalk_version", telewalkVersion());
   setMetadata("plant_profile", s.plant_profile);
+  setMetadata("engine", s.engine.empty() ? std::string("remote robot") : s.engine);
   setMetadata("robot_interface", s.robot_interface);
   writeLog(path);
 }
