@@ -92,6 +92,7 @@ TimeTrueRobot::TimeTrueRobot(SimulatedRobot& robot, const CycleTimingOptions& op
       profile_(profile),
       pending_(Eigen::VectorXd::Zero(robot.nJoints())),
       capacity_(static_cast<std::size_t>(std::max(capacity, 0))) {
+  pending_torque_.resize(robot.nJoints());
   if (options_.mode == TimingMode::Ideal) throw std::invalid_argument("TimeTrueRobot: timing = \"ideal\" needs no time-true robot");
   if (options_.mode == TimingMode::Profile && options_.profile.empty() == false && profile_ == nullptr)
     throw std::invalid_argument("TimeTrueRobot: profile mode with a file needs the loaded profile");
@@ -136,6 +137,16 @@ bool TimeTrueRobot::writePositionReferences(const Eigen::Ref<const Eigen::Vector
   if (q_ref.size() != pending_.size() || !q_ref.allFinite()) return false;
   pending_ = q_ref;
   has_pending_ = true;
+  pending_is_torque_ = false;
+  written_ns_ = io::monotonicNanoseconds();
+  return true;
+}
+
+bool TimeTrueRobot::writeTorqueCommand(const io::JointTorqueCommand& command) {
+  if (!robot_.supportsTorqueCommands() || !command.isValid(static_cast<int>(pending_.size()))) return false;
+  pending_torque_ = command;  // into the preallocated vectors: equal sizes (isValid), no allocation
+  has_pending_ = true;
+  pending_is_torque_ = true;
   written_ns_ = io::monotonicNanoseconds();
   return true;
 }
@@ -185,7 +196,9 @@ void TimeTrueRobot::waitForNextCycle() {
     // The references reach the servos when the computation ends, inside the current period.
     const double arrival = std::max(t0 + c, robot_.cycleStartTime());
     robot_.integrateWithinPeriod(arrival);  // nothing to integrate when it arrives at the period's start
-    robot_.writePositionReferences(pending_);  // checked in writePositionReferences above
+    // Checked when written (writePositionReferences, writeTorqueCommand above).
+    if (pending_is_torque_) robot_.writeTorqueCommand(pending_torque_);
+    else robot_.writePositionReferences(pending_);
     if (delay_s_.size() < capacity_) delay_s_.push_back(arrival - measurement_time_s_);
   }
   robot_.waitForNextCycle();

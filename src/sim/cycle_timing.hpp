@@ -96,6 +96,11 @@ class TimeTrueRobot final : public io::RobotInterface {
   /// Takes the references (checked as the robot would: size, finiteness) and stops the clock; they
   /// reach the servos in waitForNextCycle(), at cycle start + computation time.
   bool writePositionReferences(const Eigen::Ref<const Eigen::VectorXd>& q_ref) override;
+  /// The robot's answer: a torque command is held like references and applied at the same instant.
+  bool supportsTorqueCommands() const override { return robot_.supportsTorqueCommands(); }
+  /// Takes the command (checked as the robot would: isValid, torque control) and stops the clock; it
+  /// reaches the joints in waitForNextCycle(), at cycle start + computation time, as references do.
+  bool writeTorqueCommand(const io::JointTorqueCommand& command) override;
   /// Integrates to the cycle's references' arrival with the old ones, applies them, and integrates
   /// to the next period boundary (across missed ones after an overrun).
   void waitForNextCycle() override;
@@ -119,7 +124,9 @@ class TimeTrueRobot final : public io::RobotInterface {
   const CycleTimeProfile* profile_;
   std::size_t profile_index_ = 0;
   Eigen::VectorXd pending_;
+  io::JointTorqueCommand pending_torque_;  // sized once; used when pending_is_torque_
   bool has_pending_ = false;
+  bool pending_is_torque_ = false;
   bool clock_running_ = false;
   std::int64_t read_ns_ = 0, written_ns_ = 0;
   std::int64_t pace_origin_ns_ = 0;  // paced: wall time of simulated time pace_origin_s_

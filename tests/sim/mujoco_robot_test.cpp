@@ -205,6 +205,43 @@ TEST(MujocoRobot, IntegrationWithinAPeriodLandsOnTheReferenceTime) {
   }
 }
 
+// Behind the time-true robot a torque command is held like references and reaches the joints when the
+// computation ends (here 4.3 ms into the period); a robot without torque control still refuses it.
+TEST(MujocoRobot, TimeTrueRobotPassesTorqueCommandsAtTheirArrival) {
+  IcubOnTheGround st;
+  SimbodyPlantOptions so;
+  so.exact_reference_times = true;
+  MujocoRobot robot(st.robot, so, {});
+  Eigen::Isometry3d X_WB = st.X_WB;
+  X_WB.translation().z() += 3.0;  // in the air: the torque acts on the joints alone
+  robot.reset(X_WB, st.robot.home_posture);
+  CycleTimingOptions timing;
+  timing.mode = TimingMode::Profile;
+  timing.constant_cycle_time_s = 0.0043;
+  TimeTrueRobot time_true(robot, timing, nullptr, 10);
+  ASSERT_TRUE(time_true.supportsTorqueCommands());
+  io::RobotMeasurement m = sized(robot.nJoints());
+  io::JointTorqueCommand c;
+  c.resize(robot.nJoints());
+  c.feedforward_torque.setConstant(2.0);
+  time_true.read(m);
+  ASSERT_TRUE(time_true.writeTorqueCommand(c));
+  io::JointTorqueCommand bad = c;
+  bad.damping[0] = -1;
+  EXPECT_FALSE(time_true.writeTorqueCommand(bad));
+  time_true.waitForNextCycle();
+  // The command arrived at 4.3 ms: 4 steps and a 0.3 ms one before it, a 0.7 ms one and 5 after it.
+  EXPECT_EQ(robot.steps(), 11);
+  ASSERT_EQ(time_true.measurementToReferenceDelays().size(), 1u);
+  EXPECT_NEAR(time_true.measurementToReferenceDelays()[0], 0.0043, 1e-12);
+  // Instant torque loop: the last step's torque is the command's.
+  EXPECT_NEAR(robot.appliedJointTorques()[0], 2.0, 1e-12);
+  SimbodyPlant simbody(st.robot, {});
+  TimeTrueRobot on_simbody(simbody, timing, nullptr, 10);
+  EXPECT_FALSE(on_simbody.supportsTorqueCommands());
+  EXPECT_FALSE(on_simbody.writeTorqueCommand(c));
+}
+
 TEST(MujocoRobot, UrdfMujocoCannotCompileIsAConfigErrorWithItsMessageAtTheRobotKey) {
   // A moving leaf link without mass (the head): the project's model accepts it (the Simbody plant gives it a token mass),
   // MuJoCo refuses it.
@@ -383,7 +420,8 @@ TEST(MujocoRobot, TheLoopAllocatesNothing) {
   telewalk::testing::AllocationCounter count_time_true;
   for (int k = 0; k < 50; ++k) {
     time_true.read(m);
-    time_true.writePositionReferences(q);
+    if (k % 2) time_true.writePositionReferences(q);
+    else time_true.writeTorqueCommand(c);
     time_true.waitForNextCycle();
   }
   EXPECT_EQ(count_time_true.count(), 0u);

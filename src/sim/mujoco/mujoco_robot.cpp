@@ -821,12 +821,7 @@ bool MujocoRobot::writePositionReferences(const Eigen::Ref<const Eigen::VectorXd
 bool MujocoRobot::writeTorqueCommand(const io::JointTorqueCommand& command) {
   Impl& I = *impl_;
   if (!command.isValid(I.n)) return false;
-  // Copied into the preallocated command (sizes equal: no allocation).
-  I.command.feedforward_torque = command.feedforward_torque;
-  I.command.position = command.position;
-  I.command.velocity = command.velocity;
-  I.command.stiffness = command.stiffness;
-  I.command.damping = command.damping;
+  I.command = command;  // into the preallocated vectors: equal sizes (isValid), no allocation
   // From position mode, the lagged torque starts at what the servos delivered last.
   if (!I.torque_mode) I.tau_delivered = I.tau_applied;
   I.torque_mode = true;
