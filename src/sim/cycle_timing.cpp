@@ -143,8 +143,8 @@ bool TimeTrueRobot::writePositionReferences(const Eigen::Ref<const Eigen::Vector
 }
 
 bool TimeTrueRobot::writeTorqueCommand(const io::JointTorqueCommand& command) {
-  if (!robot_.supportsTorqueCommands() || !command.isValid(robot_.nJoints())) return false;
-  pending_torque_ = command;  // same sizes (isValid): no allocation
+  if (!robot_.supportsTorqueCommands() || !command.isValid(static_cast<int>(pending_.size()))) return false;
+  pending_torque_ = command;  // into the preallocated vectors: equal sizes (isValid), no allocation
   has_pending_ = true;
   pending_is_torque_ = true;
   written_ns_ = io::monotonicNanoseconds();
@@ -196,7 +196,7 @@ void TimeTrueRobot::waitForNextCycle() {
     // The references reach the servos when the computation ends, inside the current period.
     const double arrival = std::max(t0 + c, robot_.cycleStartTime());
     robot_.integrateWithinPeriod(arrival);  // nothing to integrate when it arrives at the period's start
-    // Checked when written (above).
+    // Checked when written (writePositionReferences, writeTorqueCommand above).
     if (pending_is_torque_) robot_.writeTorqueCommand(pending_torque_);
     else robot_.writePositionReferences(pending_);
     if (delay_s_.size() < capacity_) delay_s_.push_back(arrival - measurement_time_s_);
