@@ -168,6 +168,12 @@ TEST(TimeTrueRobot, NoReferencesWrittenMeansNoneApplied) {
   bad << 1, std::nan("");
   EXPECT_FALSE(robot.writePositionReferences(bad));             // refused as the robot would
   EXPECT_FALSE(robot.writePositionReferences(Eigen::VectorXd::Zero(3)));
+  // A robot without joint torque control: the time-true robot says so and refuses the command too.
+  EXPECT_FALSE(robot.supportsTorqueCommands());
+  io::JointTorqueCommand torque;
+  torque.resize(2);
+  EXPECT_TRUE(torque.isValid(2));
+  EXPECT_FALSE(robot.writeTorqueCommand(torque));
   robot.waitForNextCycle();
   EXPECT_TRUE(plant.writes.empty());
   EXPECT_EQ(robot.counters().cycles, 1);

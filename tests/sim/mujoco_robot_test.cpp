@@ -236,10 +236,12 @@ TEST(MujocoRobot, TimeTrueRobotPassesTorqueCommandsAtTheirArrival) {
   EXPECT_NEAR(time_true.measurementToReferenceDelays()[0], 0.0043, 1e-12);
   // Instant torque loop: the last step's torque is the command's.
   EXPECT_NEAR(robot.appliedJointTorques()[0], 2.0, 1e-12);
+  // The Simbody plant takes torque commands too (issue 24): the time-true robot passes its answer on.
   SimbodyPlant simbody(st.robot, {});
   TimeTrueRobot on_simbody(simbody, timing, nullptr, 10);
-  EXPECT_FALSE(on_simbody.supportsTorqueCommands());
-  EXPECT_FALSE(on_simbody.writeTorqueCommand(c));
+  EXPECT_TRUE(on_simbody.supportsTorqueCommands());
+  EXPECT_TRUE(on_simbody.writeTorqueCommand(c));
+  EXPECT_FALSE(on_simbody.writeTorqueCommand(bad));
 }
 
 TEST(MujocoRobot, UrdfMujocoCannotCompileIsAConfigErrorWithItsMessageAtTheRobotKey) {
