@@ -38,5 +38,6 @@ telewalk_add_test(NAME runtime_campaign_test SOURCES campaign_test.cpp LIBS tele
 # synthetic cycle times: deterministic; a measured run's profile replayed); about a minute.
 telewalk_add_test(NAME runtime_time_true_walk_test SOURCES time_true_walk_test.cpp LIBS telewalk_runtime telewalk_test_support LABELS slow)
 add_dependencies(runtime_time_true_walk_test telewalk)
-# Issue 25: the short walk on the MuJoCo robot, ideal and time-true, beside the same walk on Simbody (~4 s).
+# Issue 25: the short walk on the MuJoCo robot, ideal and time-true, beside the same walk on Simbody, and
+# the full scripted walk on MuJoCo (~4 s).
 telewalk_add_test(NAME runtime_mujoco_walk_test SOURCES mujoco_walk_test.cpp LIBS telewalk_runtime LABELS slow)

@@ -56,5 +56,21 @@ TEST(MujocoWalk, ShortWalkTimeTrue) {
   EXPECT_LT(mj.final_position_error_m, 0.05);
 }
 
+// The full scripted walk (config/walk.toml, 37 s) on MuJoCo: no fall. Its final error is above the
+// issue's 0.1 m: measured 2026-12-21 (c93805c) 0.117 m time-true, 0.122 m ideal, against Simbody's
+// 0.096 m with its regularised friction and 0.130 m with its creep-free bristle friction (see
+// docs/notes/issue25_status.md); the bound here, 0.15 m, guards what is, not the target.
+TEST(MujocoWalk, FullScriptedWalkWithoutFalling) {
+  WalkRunOptions opt;
+  opt.engine_override = "mujoco";
+  opt.config = TELEWALK_SOURCE_DIR "/config/walk.toml";
+  const WalkSummary s = runWalk(opt);
+  EXPECT_FALSE(s.fell) << s.fall_reason << " at " << s.fall_time_s;
+  EXPECT_TRUE(s.scenario_completed);
+  EXPECT_LT(s.final_position_error_m, 0.15);
+  EXPECT_LT(s.estimate_drift_max_m, 0.03);
+  std::printf("mujoco walk.toml: final error %.4f m, drift max %.4f m\n", s.final_position_error_m, s.estimate_drift_max_m);
+}
+
 }  // namespace
 }  // namespace telewalk::runtime
