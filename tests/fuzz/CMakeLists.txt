@@ -41,7 +41,8 @@ add_library(fuzz_solvers STATIC ${_solver_sources})
 target_include_directories(fuzz_solvers PUBLIC ${TW})
 target_link_libraries(fuzz_solvers PUBLIC Eigen3::Eigen PRIVATE Ceres::ceres NLopt::nlopt PkgConfig::IPOPT PkgConfig::MATIO ZLIB::ZLIB)
 
-file(GLOB _control_sources ${TW}/src/trajectory/*.cpp ${TW}/src/estimation/*.cpp ${TW}/src/control/*.cpp)
+file(GLOB _control_sources ${TW}/src/trajectory/*.cpp ${TW}/src/estimation/*.cpp ${TW}/src/control/*.cpp
+     ${TW}/src/control/*/*.cpp)  # the control layer's rooms (whole_body/)
 add_library(fuzz_control STATIC ${_control_sources})
 target_link_libraries(fuzz_control PUBLIC fuzz_model fuzz_solvers)
 
