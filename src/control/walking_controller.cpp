@@ -59,8 +59,9 @@ WalkingControllerOptions WalkingControllerOptions::fromConfig(const io::ConfigTa
   if (auto t = root.optionalTable("whole_body_qp")) o.whole_body = WholeBodyQpParams::fromConfig(*t);
   if (auto t = root.optionalTable("whole_body_torque")) {
     o.whole_body_torque = TorqueQpParams::fromConfig(*t);
-    // A discrete PD loop at period dt is stable for kd dt < 2 and kp dt^2 < kd dt: refuse gains whose
-    // time scale is below the period (they would ring or diverge on the robot).
+    // A PD acceleration law sampled at period dt rings, then diverges, as kd dt and kp dt^2 approach
+    // 2 and 4 (the explicit update's limits): refuse kd dt >= 1 and kp dt^2 >= 0.25, half and a sixteenth
+    // of those, as gains whose time scale is too close to the period.
     const double dt = o.layers.trajectory.control_period_s;
     const TorqueQpParams& q = o.whole_body_torque;
     const std::pair<const char*, const char*> pairs[] = {{"com_kp", "com_kd"}, {"foot_kp", "foot_kd"},
@@ -72,7 +73,7 @@ WalkingControllerOptions WalkingControllerOptions::fromConfig(const io::ConfigTa
       if (values[k][1] * dt >= 1.0)
         t->fail(pairs[k].second, fmt::format("{:g} 1/s is faster than the control period {:g} s allows (kd dt < 1)",
                                              values[k][1], dt));
-      if (values[k][0] * dt * dt >= 0.5 * values[k][1] * dt + 1e-12 && values[k][0] * dt * dt >= 0.25)
+      if (values[k][0] * dt * dt >= 0.25)
         t->fail(pairs[k].first, fmt::format("{:g} 1/s^2 is too stiff for the control period {:g} s (kp dt^2 < 0.25)",
                                             values[k][0], dt));
     }
@@ -380,7 +381,7 @@ bool WalkingController::prepare(const io::RobotMeasurement& m) {
 
 bool WalkingController::step(const io::RobotMeasurement& m, Eigen::Ref<Eigen::VectorXd> q_ref) {
   if (tqp_ || !prepare(m)) {
-    q_ref = tqp_ ? m.joint_positions : q_safe_;
+    q_ref = q_safe_;  // torque mode: the last measured posture
     return false;
   }
   const auto& model = robot_.model;

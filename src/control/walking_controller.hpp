@@ -142,7 +142,7 @@ class WalkingController {
   /// last safe references, or the last torque command). Works in either mode.
   bool step(const io::RobotMeasurement& m, JointCommand& command);
   /// The velocity layer's cycle as joint position references only (in torque mode: false, q_ref the
-  /// measured posture; use the JointCommand overload there).
+  /// last measured posture; use the JointCommand overload there).
   bool step(const io::RobotMeasurement& m, Eigen::Ref<Eigen::VectorXd> q_ref);
   WholeBodyMode mode() const { return options_.whole_body_mode; }
 

@@ -5,7 +5,9 @@
 // (single support, a ZMP demanded at the sole's edge, tight torque limits), and every backend agrees.
 #include <gtest/gtest.h>
 
+#include "control/walking_controller.hpp"
 #include "control/whole_body/torque_qp.hpp"
+#include "io/config.hpp"
 #include "model/dynamics.hpp"
 #include "sim/simbody_reference.hpp"
 #include "solvers/registry.hpp"
@@ -157,6 +159,39 @@ TEST(TorqueQp, EveryBackendFindsTheSameSolution) {
       EXPECT_LT((a - b).norm(), 1.0) << "foot " << foot;
     }
   }
+}
+
+}  // namespace
+}  // namespace telewalk::control
+
+namespace telewalk::control {
+namespace {
+
+// [whole_body] and [whole_body_torque] at load: the mode is one of two words, and a gain whose time
+// scale is too close to the control period is refused at its key (file, line, key), not run.
+TEST(TorqueQpConfig, TheModeAndTheGainsAreValidatedAgainstThePeriod) {
+  const auto robot = model::RobotDescription::load(TELEWALK_SOURCE_DIR "/models/icub/robot.toml");
+  auto load = [&](const std::string& text) {
+    const auto cfg = io::ConfigFile::parse("[walking]\ncontrol_period_s = 0.01\n" + text, "walk.toml");
+    return WalkingControllerOptions::fromConfig(cfg.root(), robot);
+  };
+  EXPECT_EQ(load("").whole_body_mode, WholeBodyMode::Velocity);
+  EXPECT_EQ(load("[whole_body]\nmode = \"torque\"\n").whole_body_mode, WholeBodyMode::Torque);
+  EXPECT_EQ(load("[whole_body_torque]\nfoot_kd = 99.0\n").whole_body_torque.foot_kd, 99.0);
+  auto refusedAt = [&](const std::string& text) {
+    try {
+      load(text);
+    } catch (const io::ConfigError& e) {
+      return e.key() + "@" + std::to_string(e.line());
+    }
+    return std::string("accepted");
+  };
+  EXPECT_EQ(refusedAt("[whole_body]\nmode = \"force\"\n"), "whole_body.mode@4");
+  EXPECT_EQ(refusedAt("[whole_body_torque]\nfoot_kd = 100.0\n"), "whole_body_torque.foot_kd@4");   // kd dt = 1
+  EXPECT_EQ(refusedAt("[whole_body_torque]\ncom_kp = 2500.0\n"), "whole_body_torque.com_kp@4");    // kp dt^2 = 0.25
+  EXPECT_EQ(refusedAt("[whole_body_torque]\ncontact_kd = 150.0\n"), "whole_body_torque.contact_kd@4");
+  EXPECT_EQ(refusedAt("[whole_body_torque]\ncom_kp = inf\n"), "whole_body_torque.com_kp@4");
+  EXPECT_EQ(refusedAt("[whole_body_torque]\nswing_foot_weight = 0.0\n"), "whole_body_torque.swing_foot_weight@4");
 }
 
 }  // namespace

@@ -25,22 +25,22 @@ TorqueQpParams TorqueQpParams::fromConfig(const io::ConfigTable& t) {
   TorqueQpParams p;
   // Second-order gains: Kp [1/s^2], Kd [1/s]; a gain whose time scale is below one period is refused
   // where the period is known (the walking controller).
-  const Range gain{0.0, 1e5, true, true};
+  const Range gain{0.0, 1e5, false, false};  // [0, 1e5]: 0 turns a term off
   const std::pair<const char*, double*> gains[] = {{"com_kp", &p.com_kp}, {"com_kd", &p.com_kd}, {"foot_kp", &p.foot_kp},
                         {"foot_kd", &p.foot_kd}, {"contact_kd", &p.contact_kd}, {"hand_kp", &p.hand_kp},
                         {"hand_kd", &p.hand_kd}, {"torso_kp", &p.torso_kp}, {"torso_kd", &p.torso_kd},
                         {"neck_kp", &p.neck_kp}, {"neck_kd", &p.neck_kd}, {"posture_kp", &p.posture_kp},
                         {"posture_kd", &p.posture_kd}};
   for (auto [key, v] : gains) *v = t.getDouble(key, *v, gain);
-  const Range weight{0.0, 1e6, true, true};
-  p.com_weight = t.getDouble("com_weight", p.com_weight, Range{0.0, 1e6, false, true});
+  const Range weight{0.0, 1e6, false, false};  // [0, 1e6]: 0 turns a task off
+  p.com_weight = t.getDouble("com_weight", p.com_weight, Range{0.0, 1e6, true, false});
   p.torso_weight = t.getDouble("torso_weight", p.torso_weight, weight);
   p.neck_weight = t.getDouble("neck_weight", p.neck_weight, weight);
   if (t.has("hand_weight")) {
     const auto v = t.getDoubleArray("hand_weight", 6, Range::nonNegative());
     p.hand_weight = Eigen::Map<const Vector6d>(v.data());
   }
-  p.posture_weight = t.getDouble("posture_weight", p.posture_weight, Range{0.0, 1e6, false, true});
+  p.posture_weight = t.getDouble("posture_weight", p.posture_weight, Range{0.0, 1e6, true, false});
   p.force_weight = t.getDouble("force_weight", p.force_weight, Range{1e-12, 1.0});
   p.regularization = t.getDouble("regularization", p.regularization, Range{1e-12, 1.0});
   p.min_normal_force_n = t.getDouble("min_normal_force_n", p.min_normal_force_n, Range{0.0, 1e3});
@@ -51,7 +51,7 @@ TorqueQpParams TorqueQpParams::fromConfig(const io::ConfigTable& t) {
   p.limit_margin_rad = t.getDouble("limit_margin_rad", p.limit_margin_rad, Range{0.0, 0.2});
   p.limit_horizon_s = t.getDouble("limit_horizon_s", p.limit_horizon_s, Range{0.0, 1.0});
   p.motor_compensation = t.getBool("motor_compensation", p.motor_compensation);
-  p.swing_foot_weight = t.getDouble("swing_foot_weight", p.swing_foot_weight, Range{0.0, 1e6, false, true});
+  p.swing_foot_weight = t.getDouble("swing_foot_weight", p.swing_foot_weight, Range{0.0, 1e6, true, false});
   p.joint_stiffness_scale = t.getDouble("joint_stiffness_scale", p.joint_stiffness_scale, Range{0.0, 10.0});
   p.joint_damping_s = t.getDouble("joint_damping_s", p.joint_damping_s, Range{0.0, 1.0});
   return p;
