@@ -398,7 +398,7 @@ bool WalkingController::step(const io::RobotMeasurement& m, Eigen::Ref<Eigen::Ve
   q_ref = q_safe_;
 
   telemetry_.qp_active_inequalities = std::max(0, r.summary.active_constraints - wbqp_->numEqualities());
-  fillTelemetry(r, ok, *wb_, measured_, com_, zmp_);
+  fillTelemetry(r, ok);
   return ok;
 }
 
@@ -430,8 +430,7 @@ bool WalkingController::stepTorque(const io::RobotMeasurement& m, JointCommand& 
     last_torque_.feedforward_torque = tqp_->torques();
     last_torque_.velocity = m.joint_velocities + s_ddot * dt_;
     last_torque_.position = m.joint_positions + m.joint_velocities * dt_ + 0.5 * dt_ * dt_ * s_ddot;
-    last_torque_.stiffness = tqp_->jointStiffness();
-    last_torque_.damping = tqp_->jointDamping();
+    // stiffness and damping: the layer's constants, set in reset().
   } else {
     ++failures_;
   }
@@ -441,13 +440,16 @@ bool WalkingController::stepTorque(const io::RobotMeasurement& m, JointCommand& 
   telemetry_.qp_active_inequalities = tqp_->statistics().active_inequalities;
   telemetry_.torque_limit_ratio = tqp_->statistics().max_torque_ratio;
   telemetry_.friction_ratio = tqp_->statistics().max_friction_ratio;
-  fillTelemetry(r, ok, *wb_, measured_, com_, zmp_);
+  fillTelemetry(r, ok);
   return ok;
 }
 
-void WalkingController::fillTelemetry(const qp::QpResult& r, bool ok, const WholeBodyReference& wb,
-                                      const model::RobotData& measured, const Eigen::Vector3d& com,
-                                      const Eigen::Vector2d& zmp) {
+void WalkingController::fillTelemetry(const qp::QpResult& r, bool ok) {
+  // What prepare() stored this cycle.
+  const WholeBodyReference& wb = *wb_;
+  const model::RobotData& measured = measured_;
+  const Eigen::Vector3d& com = com_;
+  const Eigen::Vector2d& zmp = zmp_;
   const auto& model = robot_.model;
   const double t = cycle_t_s_;
   telemetry_.t_s = t;

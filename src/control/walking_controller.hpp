@@ -177,8 +177,8 @@ class WalkingController {
   std::unique_ptr<WholeBodyQp> wbqp_;
   std::unique_ptr<TorqueWholeBodyQp> tqp_;
   bool stepTorque(const io::RobotMeasurement& m, JointCommand& command);
-  void fillTelemetry(const qp::QpResult& r, bool ok, const WholeBodyReference& wb, const model::RobotData& measured,
-                     const Eigen::Vector3d& com, const Eigen::Vector2d& zmp);
+  // The cycle's telemetry from the QP's result and what prepare() stored (wb_, com_, zmp_, measured_).
+  void fillTelemetry(const qp::QpResult& r, bool ok);
   // The shared part of a cycle (estimation, plan, simplified model, references); false: measurement rejected.
   bool prepare(const io::RobotMeasurement& m);
   const WholeBodyReference* wb_ = nullptr;
