@@ -336,8 +336,13 @@ ViewServer::ViewServer(ViewServerOptions options) : options_(std::move(options))
         return sink.write(ping.data(), ping.size());
       }
       const std::string msg = "data: " + viewFrameJson(frame) + "\n\n";
-      if (!sink.write(msg.data(), msg.size())) return false;
+      // Counted before the write: a client may read the frame and hang up before this thread runs
+      // again, and whoever reads framesSent() after receiving a frame must see it counted.
       ++frames_sent_;
+      if (!sink.write(msg.data(), msg.size())) {
+        --frames_sent_;
+        return false;
+      }
       if (limit > 0 && ++client->sent >= limit) sink.done();
       return true;
     });
