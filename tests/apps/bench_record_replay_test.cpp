@@ -38,6 +38,28 @@ bool sameValues(const M& a, const M& b) {
   return true;
 }
 
+// The KKT conditions of a recorded solution, computed here with plain Eigen (not through the
+// project's residual routine, which the solver wrapper itself uses): feasibility of rows and bounds,
+// stationarity H x + g + A' y_A + y_bounds = 0, and each multiplier's sign on its active side (the
+// convention of solvers/qp_problem.hpp). Returns the largest violation, relative to the data's scale.
+double kktViolation(const qp::QpProblem& p, const Eigen::VectorXd& x, const Eigen::VectorXd& y_A,
+                    const Eigen::VectorXd& y_b) {
+  const double scale = std::max({1.0, p.H.cwiseAbs().maxCoeff(), p.g.lpNorm<Eigen::Infinity>(),
+                                 p.A.size() ? p.A.cwiseAbs().maxCoeff() : 0.0});
+  double worst = ((p.H * x + p.g + p.A.transpose() * y_A + y_b).lpNorm<Eigen::Infinity>()) / scale;
+  const Eigen::VectorXd Ax = p.A * x;
+  auto side = [&](double value, double lo, double hi, double y) {
+    double v = std::max({0.0, lo - value, value - hi});
+    const double tol = 1e-7 * std::max(1.0, std::abs(value));
+    if (y > 1e-9 && !(std::abs(value - hi) <= tol)) v = std::max(v, y);     // y > 0 only at an upper bound
+    if (y < -1e-9 && !(std::abs(value - lo) <= tol)) v = std::max(v, -y);   // y < 0 only at a lower bound
+    return v;
+  };
+  for (Eigen::Index i = 0; i < Ax.size(); ++i) worst = std::max(worst, side(Ax(i), p.lbA(i), p.ubA(i), y_A(i)));
+  for (Eigen::Index j = 0; j < x.size(); ++j) worst = std::max(worst, side(x(j), p.lb(j), p.ub(j), y_b(j)));
+  return worst;
+}
+
 void everyCycleIsRecordedWithAnIndex() {
   const auto files = qp::listQpFiles(recordedDir().string());
   ASSERT_GT(files.size(), 300u);  // the short walk is ~800 cycles
@@ -57,6 +79,7 @@ void filesRoundTripExactlyAndResolveToTheRecordedSolution() {
   const auto files = qp::listQpFiles(recordedDir().string());
   ASSERT_GT(files.size(), 300u);
   auto cold = qp::makeSolver("active-set");
+  auto ipopt = qp::makeSolver("ipopt");
   const fs::path again = fs::temp_directory_path() / ("telewalk_bench_record_again_" + std::to_string(::getpid()) + "");
   fs::remove_all(again);
   for (const std::size_t k : {std::size_t{0}, std::size_t{1}, files.size() / 3, files.size() / 2, files.size() - 1}) {
@@ -89,6 +112,13 @@ void filesRoundTripExactlyAndResolveToTheRecordedSolution() {
     EXPECT_TRUE(sameValues(b.problem.lb, q.problem.lb));
     EXPECT_TRUE(sameValues(b.problem.ub, q.problem.ub));
     EXPECT_TRUE(sameValues(b.x, q.x));
+    // The recorded solution satisfies the KKT conditions checked here, and an interior-point backend
+    // (another algorithm, another library) finds the same point: the recording is right, not only
+    // reproducible by the solver that wrote it.
+    EXPECT_LE(kktViolation(q.problem, q.x, q.y_A, q.y_bounds), 1e-8);
+    const qp::QpResult& ip = ipopt->solve(q.problem);
+    ASSERT_TRUE(ip.isSolutionUsable()) << ip.message;
+    EXPECT_LE((ip.x - q.x).lpNorm<Eigen::Infinity>(), 1e-6);
     // A cold re-solve gives the recorded solution (strictly convex: unique).
     cold->resetWarmStart();
     const qp::QpResult& c = cold->solve(q.problem);
@@ -180,6 +210,69 @@ void benchSolversRepeatsEachSolveFromTheSameState() {
   EXPECT_NE(r.err.find("--repeat"), std::string::npos) << r.err;
 }
 
+// walk --record-qp with the DCM MPC in the loop: its QPs go to DIR/mpc/ beside the whole-body ones,
+// in the same format, and bench solvers replays both streams, with and without the recorded
+// active-set hints. (Measured 2026-12-21: in the short walk no inequality row of the MPC is active in
+// any of its ~830 QPs; the ZMP stays inside its box. The MPC of issue 26 is where that changes.)
+void mpcStreamIsRecordedBesideTheWholeBodyOne() {
+  std::string t = telewalk::testing::readAll(TELEWALK_SOURCE_DIR "/config/walk_short.toml");
+  auto replace = [&t](const std::string& from, const std::string& to) {
+    const auto at = t.find(from);
+    ASSERT_NE(at, std::string::npos) << from;
+    t.replace(at, from.size(), to);
+  };
+  replace("\"../models/icub/robot.toml\"", "\"" TELEWALK_SOURCE_DIR "/models/icub/robot.toml\"");
+  replace("type = \"instantaneous\"", "type = \"mpc\"");
+  const fs::path dir = fs::temp_directory_path() / ("telewalk_record_mpc_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::ofstream(dir / "walk_mpc.toml") << t;
+  auto r = telewalk::testing::runTelewalk("walk --config " + (dir / "walk_mpc.toml").string() + " --record-qp " +
+                                          (dir / "rec").string() + " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto walk = telewalk::io::FlatJson::parse(r.out);
+  const auto wb = qp::listQpFiles((dir / "rec").string());
+  const auto mpc = qp::listQpFiles((dir / "rec" / "mpc").string());
+  // One MPC QP per cycle (the MPC runs every cycle of the short walk: 823 cycles measured 2026-12-21).
+  EXPECT_EQ(static_cast<double>(mpc.size()), walk.number("mpc_qp_solves", -1));
+  EXPECT_EQ(wb.size(), mpc.size());
+  ASSERT_GT(mpc.size(), 300u);
+  auto cold = qp::makeSolver("active-set");
+  auto ipopt = qp::makeSolver("ipopt");
+  for (const std::size_t k : {std::size_t{0}, mpc.size() / 4, mpc.size() / 2, 3 * mpc.size() / 4, mpc.size() - 1}) {
+    const qp::RecordedQp q = qp::readQpFile(mpc[k]);
+    SCOPED_TRACE(mpc[k]);
+    ASSERT_EQ(q.problem.validate(), "");
+    EXPECT_NE(q.problem.numVariables(), 26);  // not a whole-body QP written to the wrong folder
+    ASSERT_TRUE(q.has_solution);
+    EXPECT_LE(kktViolation(q.problem, q.x, q.y_A, q.y_bounds), 1e-8);
+    cold->resetWarmStart();
+    const qp::QpResult& c = cold->solve(q.problem);
+    ASSERT_TRUE(c.isSolutionUsable()) << c.message;
+    EXPECT_LE((c.x - q.x).lpNorm<Eigen::Infinity>(), 1e-7);
+    const qp::QpResult& ip = ipopt->solve(q.problem);
+    ASSERT_TRUE(ip.isSolutionUsable()) << ip.message;
+    EXPECT_LE((ip.x - q.x).lpNorm<Eigen::Infinity>(), 1e-5);
+  }
+  for (const char* hints : {"", " --no-hints"}) {
+    SCOPED_TRACE(hints[0] ? "without hints" : "with hints");
+    r = telewalk::testing::runTelewalk("bench solvers --problems " + (dir / "rec").string() +
+                                       " --solvers active-set --limit 50 --json" + hints);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const auto j = telewalk::io::FlatJson::parse(r.out);
+    ASSERT_EQ(j.arraySize("sets"), 2) << r.out;
+    EXPECT_EQ(j.string("sets[0].stream"), "wbqp");
+    EXPECT_EQ(j.string("sets[1].stream"), "mpc");
+    for (int s = 0; s < 2; ++s)
+      for (int m = 0; m < 2; ++m) {
+        const std::string p = "sets[" + std::to_string(s) + "].results[" + std::to_string(m) + "].";
+        EXPECT_EQ(j.number(p + "solved", 0), 50) << p;
+        EXPECT_LE(j.number(p + "objective_error.worst", 1), 1e-9) << p;  // against the recorded objective
+      }
+  }
+  fs::remove_all(dir);
+}
+
 // One test (one process): ctest runs each TEST in its own process, and the walk takes ~10 s.
 TEST(RecordQp, ShortWalkIsRecordedRoundTripsAndReplays) {
   {
@@ -203,5 +296,7 @@ TEST(RecordQp, ShortWalkIsRecordedRoundTripsAndReplays) {
     benchSolversRepeatsEachSolveFromTheSameState();
   }
 }
+
+TEST(RecordQp, TheMpcStreamIsRecordedAndReplayedBesideTheWholeBodyOne) { mpcStreamIsRecordedBesideTheWholeBodyOne(); }
 
 }  // namespace

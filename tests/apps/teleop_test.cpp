@@ -171,7 +171,7 @@ TEST(Teleop, AnOperatorOnSimulatedTimeCoversTheWholeScript) {
          (after == std::string::npos ? std::string() : text.substr(after + 1));
   std::ofstream(dir / "teleop.toml") << text;
   const testing::CliResult r =
-      testing::runTelewalk("demo --config " + (dir / "teleop.toml").string() + " --address tcp://127.0.0.1:56791" +
+      testing::runTelewalk("demo --config " + (dir / "teleop.toml").string() + " --address " + testing::freeLoopbackAddress() +
                            " --operator-clock sim --log " + (dir / "demo.mat").string() + " --json");
   EXPECT_EQ(r.exit_code, 0) << r.err;
   ASSERT_TRUE(testing::isJsonObject(r.out)) << r.out;

@@ -2,7 +2,9 @@
 // stance sole where it was at a stance change, and falls back to the kinematics without an IMU.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <limits>
+#include <random>
 
 #include "estimation/base_estimator.hpp"
 #include "model/stance.hpp"
@@ -150,6 +152,79 @@ TEST(BaseEstimator, NonFiniteImuFallsBackToTheKinematics) {
   EXPECT_TRUE(e.basePose().matrix().allFinite());
   EXPECT_TRUE(e.velocity().allFinite());
   EXPECT_LT((e.basePose().translation() - f.X_WB0.translation()).norm(), 1e-9);
+}
+
+
+// The complementary filter with a biased, noisy IMU (issue 29: untested before). A robot standing still
+// on its left sole; the IMU's gyroscope and orientation both lie. Per cycle the filter integrates the
+// gyroscope and then moves a share k = gain dt of the way to the IMU's orientation, so for small angles
+// the error obeys e+ = (1 - k)(e + b dt + n_gyro dt) + k n_imu:
+//  - a constant gyroscope bias b leaves the steady error (1 - k) b dt / k (here 0.04 b s), where the
+//    gyroscope alone (gain 0) drifts by b t;
+//  - white orientation noise of deviation sigma comes out with deviation sqrt(k / (2 - k)) sigma (1/3).
+double orientationError(const Eigen::Matrix3d& R_true, const Eigen::Matrix3d& R_est, Eigen::Vector3d* axis = nullptr) {
+  const Eigen::AngleAxisd e(R_true.transpose() * R_est);
+  if (axis) *axis = e.angle() * e.axis();
+  return e.angle();
+}
+
+TEST(BaseEstimator, AGyroscopeBiasLeavesTheFiltersSteadyErrorAndNoDrift) {
+  Fixture f;
+  const double dt = 0.01;
+  const Eigen::Vector3d bias(0.02, -0.015, 0.01);  // rad/s, in B (MEMS gyroscopes: 0.01-0.05 rad/s)
+  BaseEstimatorOptions filtered_opt, gyro_only_opt;
+  gyro_only_opt.orientation_gain = 0.0;
+  BaseEstimator filtered(f.robot, filtered_opt), gyro_only(f.robot, gyro_only_opt);
+  for (BaseEstimator* e : {&filtered, &gyro_only}) e->reset(f.m.joint_positions, 0, Eigen::Isometry3d::Identity());
+  const bool contact[2] = {true, false};
+  const int cycles = 1000;  // 10 s
+  for (int k = 0; k < cycles; ++k) {
+    f.imuAt(f.X_WB0, dt * k);
+    f.m.imu.angular_velocity_B = bias;
+    filtered.update(f.m, contact, f.plan, dt);
+    gyro_only.update(f.m, contact, f.plan, dt);
+  }
+  const double k = filtered_opt.orientation_gain * dt;
+  const Eigen::Vector3d expected = (1 - k) * bias * dt / k;
+  Eigen::Vector3d e;
+  orientationError(f.X_WB0.linear(), filtered.basePose().linear(), &e);
+  EXPECT_LT((e - expected).norm(), 0.02 * expected.norm()) << e.transpose() << " vs " << expected.transpose();
+  // The gyroscope alone drifts by the bias times the time after its first sample (9.99 s).
+  const double drift = orientationError(f.X_WB0.linear(), gyro_only.basePose().linear());
+  EXPECT_NEAR(drift, bias.norm() * dt * (cycles - 1), 0.02 * bias.norm() * dt * cycles);
+  // The position follows from the held sole through the legs: a tilt of e about the sole moves the base
+  // by about |e| times its height over the sole; the filtered estimate stays within that.
+  const double base_height = f.X_WB0.translation().z();
+  EXPECT_LT((filtered.basePose().translation() - f.X_WB0.translation()).norm(), 1.5 * e.norm() * base_height + 1e-9);
+}
+
+TEST(BaseEstimator, TheFilterAttenuatesOrientationNoiseAsAFirstOrderLowPass) {
+  Fixture f;
+  const double dt = 0.01, sigma = 1.0 * M_PI / 180;  // per axis, 1 deg
+  std::mt19937 rng(29);
+  std::normal_distribution<double> noise(0.0, sigma), gyro_noise(0.0, 0.005);
+  BaseEstimator e(f.robot, {});
+  e.reset(f.m.joint_positions, 0, Eigen::Isometry3d::Identity());
+  const bool contact[2] = {true, false};
+  double raw_sq = 0, filtered_sq = 0;
+  const int settle = 200, cycles = 4000;
+  for (int c = 0; c < cycles; ++c) {
+    const Eigen::Vector3d n(noise(rng), noise(rng), noise(rng));
+    f.imuAt(f.X_WB0, dt * c);
+    f.m.imu.orientation_WB = Eigen::Quaterniond(f.X_WB0.linear() * Eigen::AngleAxisd(n.norm(), n.normalized()));
+    f.m.imu.angular_velocity_B = Eigen::Vector3d(gyro_noise(rng), gyro_noise(rng), gyro_noise(rng));
+    e.update(f.m, contact, f.plan, dt);
+    if (c < settle) continue;
+    raw_sq += n.squaredNorm();
+    const double err = orientationError(f.X_WB0.linear(), e.basePose().linear());
+    filtered_sq += err * err;
+  }
+  const double k = BaseEstimatorOptions{}.orientation_gain * dt;
+  const double ratio = std::sqrt(filtered_sq / raw_sq), expected = std::sqrt(k / (2 - k));
+  // 3800 correlated samples (time constant 1/k = 5 cycles): the ratio is known to about 4 %; the bound
+  // is 15 %. The gyroscope's noise (0.005 rad/s) adds 0.2 % to it.
+  EXPECT_NEAR(ratio, expected, 0.15 * expected) << "filtered/raw RMS " << ratio;
+  EXPECT_TRUE(e.basePose().matrix().allFinite());
 }
 
 }  // namespace

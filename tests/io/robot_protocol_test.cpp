@@ -234,7 +234,9 @@ TEST(RobotLink, ControllerAndRobotOverLoopbackAndTheRobotsLoss) {
   EXPECT_TRUE(robot.lost());
   EXPECT_EQ(robot.losses(), 1);
   EXPECT_GE(waited, o.loss_timeout_s * 0.99);
-  EXPECT_LT(waited, 0.2);
+  // Once connected the loss timeout (0.08 s) applies, not the connect timeout (5 s): a bound between the
+  // two tells them apart on any load, where "< 0.2 s" failed on a loaded machine (issue 29).
+  EXPECT_LT(waited, o.connect_timeout_s);
 }
 
 TEST(RobotLink, GarbageIsCountedAndAPeerOfAnotherVersionIsAnError) {
@@ -248,14 +250,18 @@ TEST(RobotLink, GarbageIsCountedAndAPeerOfAnotherVersionIsAnError) {
   o.n_joints = kN;
   o.connect_timeout_s = 0.5;
   RemoteRobot robot(o);
-  std::this_thread::sleep_for(std::chrono::milliseconds(200));  // subscription up
   RobotMeasurement m = buffer();
   std::vector<std::uint8_t> b;
   encodeMeasurement(sample(), MeasurementHeader{}, b);
   b[70] ^= 0xFF;  // CRC no longer matches
-  pub.send(zmq::const_buffer(b.data(), b.size()));
-  EXPECT_FALSE(robot.read(m));  // garbage only: no measurement, and no crash
-  EXPECT_GE(robot.stats().refused[static_cast<std::size_t>(ProtocolError::Checksum)], 1);
+  // PUB/SUB drops what precedes the subscription: resend until the robot counted one (no fixed sleep,
+  // which a loaded machine outlasts). read() returns false on garbage each time, and never crashes.
+  auto checksum_refusals = [&] { return robot.stats().refused[static_cast<std::size_t>(ProtocolError::Checksum)]; };
+  for (int k = 0; k < 100 && checksum_refusals() == 0; ++k) {
+    pub.send(zmq::const_buffer(b.data(), b.size()));
+    EXPECT_FALSE(robot.read(m));  // garbage only: no measurement
+  }
+  EXPECT_GE(checksum_refusals(), 1);
   EXPECT_FALSE(robot.connected());
 
   encodeMeasurement(sample(), MeasurementHeader{}, b);
@@ -273,7 +279,7 @@ TEST(RobotLink, GarbageIsCountedAndAPeerOfAnotherVersionIsAnError) {
 TEST(RobotLink, RobotRefusesFutureStaleAndOutOfLimitReferencesAndCountsEveryDrop) {
   // Issue 23: a reference to a measurement not yet published was taken, and after it every genuine one
   // looked older and was dropped uncounted; 1e6 rad was taken as a reference.
-  const std::string address = "tcp://127.0.0.1:6235";
+  const std::string address = testing::freeLoopbackAddress();
   RobotServerLink server(address, kN);
   server.setJointLimits(Eigen::VectorXd::Constant(kN, -1.0), Eigen::VectorXd::Constant(kN, 1.0));
   zmq::context_t ctx{1};
