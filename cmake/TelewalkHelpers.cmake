@@ -9,10 +9,12 @@ function(telewalk_use_simbody target)
   target_link_libraries(${target} PRIVATE ${Simbody_LIBRARIES})
 endfunction()
 
-# telewalk_add_test(NAME n SOURCES ... LIBS ... [LABELS ...] [SIMBODY])
-# Builds a GoogleTest executable and registers its tests with ctest under the given labels
+# telewalk_add_test(NAME n SOURCES ... LIBS ... [LABELS label] [SIMBODY] [SERIAL])
+# Builds a GoogleTest executable and registers its tests with ctest under the given label
 # (unit: fast, also run under the sanitizers; cli: runs the telewalk binary; slow; alloc: counts heap
-# allocations, not under ASan).
+# allocations, not under ASan; timing: asserts on wall time (real-time processes, paced loops, frame
+# rates), always with SERIAL so that no other test shares the two cores; every other test asserts
+# only what holds on any load). SERIAL: nothing else runs beside it.
 function(telewalk_add_test)
   cmake_parse_arguments(T "SIMBODY;SERIAL" "NAME" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${T_NAME} ${T_SOURCES})
@@ -34,6 +36,12 @@ function(telewalk_add_test)
   set(_serial FALSE)
   if(T_SERIAL)
     set(_serial TRUE)  # nothing else runs beside it (a closed loop whose outcome depends on load)
+  endif()
+  list(LENGTH T_LABELS _n_labels)
+  if(_n_labels GREATER 1)
+    # gtest_discover_tests writes the properties unquoted: "slow;timing" would become the label slow
+    # and a property named timing.
+    message(FATAL_ERROR "telewalk_add_test(${T_NAME}): one label per test executable, got ${T_LABELS}")
   endif()
   gtest_discover_tests(${T_NAME} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
                        PROPERTIES LABELS "${T_LABELS}" RUN_SERIAL ${_serial} DISCOVERY_TIMEOUT 60)

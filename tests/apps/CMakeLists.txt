@@ -12,7 +12,9 @@ telewalk_add_test(NAME apps_plot_test SOURCES plot_test.cpp LIBS telewalk_apps L
 add_dependencies(apps_plot_test telewalk)
 telewalk_add_test(NAME apps_plot_walk_test SOURCES plot_walk_test.cpp LIBS telewalk_apps LABELS slow)
 add_dependencies(apps_plot_walk_test telewalk)
-telewalk_add_test(NAME apps_teleop_test SOURCES teleop_test.cpp LIBS telewalk_apps LABELS slow)
+# Label timing, serial: operator and robot processes in wall time (latency, deadline misses, a kill at
+# 4.5 s of the script), which another test beside them on two cores would move.
+telewalk_add_test(NAME apps_teleop_test SOURCES teleop_test.cpp LIBS telewalk_apps LABELS timing SERIAL)
 add_dependencies(apps_teleop_test telewalk)
 telewalk_add_test(NAME apps_deploy_test SOURCES deploy_test.cpp LIBS telewalk_apps LABELS slow)
 add_dependencies(apps_deploy_test telewalk)
@@ -32,7 +34,7 @@ add_test(NAME apps_operator_page_test
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/operator_page_test.py $<TARGET_FILE:telewalk>
                  ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/test_artifacts/operator_page)
 # RUN_SERIAL: it measures the eye view's frame rate, which a Simbody walk beside it on two cores halves.
-set_tests_properties(apps_operator_page_test PROPERTIES LABELS slow TIMEOUT 120 RUN_SERIAL TRUE)
+set_tests_properties(apps_operator_page_test PROPERTIES LABELS timing TIMEOUT 120 RUN_SERIAL TRUE)
 # Issue 15: `telewalk campaign` with real short walks: bad input, a timed-out job reported, Ctrl-C and
 # resume without rerunning finished jobs, the report's files (about 40 s).
 telewalk_add_test(NAME apps_campaign_test SOURCES campaign_test.cpp LIBS telewalk_apps LABELS slow)

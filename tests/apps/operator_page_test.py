@@ -144,12 +144,19 @@ def main():
         check(changed > 0.02, "the eye view changes when the head turns")
         # The page's rate over its last second, read five times: the median (one reading can catch a
         # burst of load from elsewhere on the machine).
+        # The page adapts its drawing resolution to hold >= 30 frames/s (a step per 1.5 s, 0.75 each):
+        # give it the steps a loaded machine needs, then read.
+        op.wait_for("window.telewalk.fps >= 33 || window.telewalk.renderScale <= 0.25", 12,
+                    "the eye view adapted its resolution")
         readings = []
         for _ in range(5):
             readings.append(op.eval("window.telewalk.fps"))
             time.sleep(0.6)
         fps = sorted(readings)[2]
-        check(fps >= 30, f"eye view at {fps:.1f} frames/s (median of {', '.join(f'{r:.1f}' for r in readings)}; >= 30)")
+        res = op.eval("window.telewalk.resolution")
+        check(fps >= 30, f"eye view at {fps:.1f} frames/s, {res} px (median of {', '.join(f'{r:.1f}' for r in readings)}; >= 30)")
+        shown = op.eval("document.getElementById('eyeres').textContent")
+        check(res in shown and "frames/s" in shown, f"the page shows the eye view's resolution and rate ({shown})")
         # Walking (from 10 s): the e-stop button.
         op.wait_for("window.telewalk.walkingSeen", 8, "the robot walking (a command with speed)")
         op.wait_for("window.telewalk.executed >= 4", 10, "two steps landed (executed footsteps beyond the start)")

@@ -2,7 +2,7 @@
 telewalk_add_test(NAME runtime_walk_test SOURCES walk_test.cpp LIBS telewalk_runtime telewalk_test_support LABELS slow)
 add_dependencies(runtime_walk_test telewalk)
 # Issue 16: the short walk with the planner and the MPC on a worker thread (about 10 s, serial).
-telewalk_add_test(NAME runtime_worker_walk_test SOURCES worker_walk_test.cpp LIBS telewalk_runtime LABELS slow SERIAL)
+telewalk_add_test(NAME runtime_worker_walk_test SOURCES worker_walk_test.cpp LIBS telewalk_runtime LABELS timing SERIAL)
 # Issue 11: the same walk configs on the realistic (mesh-only) iCub, the ergoCub-class robot and the
 # iCub, full scripted walks included (the ergoCub's on the ideal and on the realistic plant; about 5 minutes in all).
 telewalk_add_test(NAME runtime_robot_walk_test SOURCES robot_walk_test.cpp LIBS telewalk_runtime telewalk_test_support LABELS slow)
@@ -10,7 +10,8 @@ add_dependencies(runtime_robot_walk_test telewalk icub_realistic_urdf)
 target_compile_definitions(runtime_robot_walk_test PRIVATE
                            TELEWALK_REALISTIC_URDF="${PROJECT_BINARY_DIR}/tests/sim/icub_realistic.urdf")
 # Issue 16: controller and robot in separate processes (robot protocol); about 30 s.
-telewalk_add_test(NAME runtime_process_boundary_test SOURCES process_boundary_test.cpp LIBS telewalk_test_support LABELS slow)
+# Label timing, serial: two processes in wall time (answered cycles and losses depend on the load).
+telewalk_add_test(NAME runtime_process_boundary_test SOURCES process_boundary_test.cpp LIBS telewalk_test_support LABELS timing SERIAL)
 add_dependencies(runtime_process_boundary_test telewalk)
 telewalk_add_test(NAME runtime_realtime_test SOURCES realtime_test.cpp LIBS telewalk_runtime LABELS unit)
 # Issue 14: the short walk under the realistic plant with one disturbance each (slopes, soft ground,
@@ -21,9 +22,11 @@ add_dependencies(runtime_disturbance_test telewalk)
 # Issue 14: the short walk with the DCM MPC in the loop and with the instantaneous law, realistic plant:
 # no fall, no ZMP clipping, chatter bounds (about 20 s).
 telewalk_add_test(NAME runtime_mpc_walk_test SOURCES mpc_walk_test.cpp LIBS telewalk_runtime telewalk_test_support LABELS slow)
-# Issue 16: replanning and the DCM MPC on a worker thread beside the loop (paced ideal walk, ~5 s),
-# and neither thread allocating per cycle.
+# Issue 16: replanning and the DCM MPC on a worker thread beside the loop (the paced ideal walk, ~5 s,
+# label timing), and neither thread allocating per cycle (in lockstep: no wall time).
 telewalk_add_test(NAME runtime_control_worker_test SOURCES control_worker_test.cpp LIBS telewalk_runtime LABELS unit)
+telewalk_add_test(NAME runtime_control_worker_paced_test SOURCES control_worker_paced_test.cpp LIBS telewalk_runtime
+                  LABELS timing SERIAL)
 telewalk_add_test(NAME runtime_control_worker_alloc_test SOURCES control_worker_alloc_test.cpp
                   LIBS telewalk_control telewalk_test_support Threads::Threads LABELS alloc)
 # Issue 17: the live view's per-cycle work allocates nothing, with a client streaming (about 3 s).

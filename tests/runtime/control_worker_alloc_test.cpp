@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <cstdio>
 #include <thread>
 
 #include "control/ideal_robot.hpp"
@@ -30,9 +31,14 @@ TEST(ControlWorkerAlloc, NeitherThreadAllocates) {
   std::atomic<bool> stop{false}, counting{false};
   std::atomic<std::size_t> worker_allocations{0};
   std::atomic<long> worker_jobs{0};
+  // Lockstep with the loop (issue 29): the worker publishes the doorbell value up to which it has
+  // nothing left to do, and the loop waits for it before its next cycle. The handover is then the
+  // same on any load; a wall-clock sleep for "the worker's share of the period" was not, and on a
+  // loaded machine the worker missed samples and the counts below failed.
+  std::atomic<std::uint32_t> served{doorbell.load()};
   std::thread worker([&] {
-    std::uint32_t seen = doorbell.load();
     while (!stop.load()) {
+      const std::uint32_t ring = doorbell.load();
       testing::AllocationCounter counter;
       const bool worked = ctl.serveWorker();
       if (counting.load()) worker_allocations += counter.count();
@@ -40,10 +46,15 @@ TEST(ControlWorkerAlloc, NeitherThreadAllocates) {
         ++worker_jobs;
         continue;
       }
-      doorbell.wait(seen);
-      seen = doorbell.load();
+      served.store(ring);
+      served.notify_one();
+      doorbell.wait(ring);
     }
   });
+  auto waitForWorker = [&] {
+    const std::uint32_t ring = doorbell.load();
+    for (std::uint32_t s = served.load(); s != ring; s = served.load()) served.wait(s);
+  };
   Eigen::VectorXd q_ref(robot.model.nJoints());
   std::size_t loop_allocations = 0;
   auto run = [&](int cycles, bool command) {
@@ -53,7 +64,7 @@ TEST(ControlWorkerAlloc, NeitherThreadAllocates) {
       ctl.step(ideal.measurement(), q_ref);
       loop_allocations += counter.count();
       ideal.apply(q_ref, ctl.telemetry().feet_contact);
-      std::this_thread::sleep_for(std::chrono::microseconds(300));  // the worker's share of the period
+      waitForWorker();
     }
   };
   run(20, false);  // first solves size the solvers' workspaces
@@ -67,11 +78,19 @@ TEST(ControlWorkerAlloc, NeitherThreadAllocates) {
   doorbell.notify_one();
   worker.join();
   const WorkerStats s = ctl.workerStats();
+  std::printf("plans installed %ld of %ld requested; MPC solutions used %ld of %ld posted, %ld fallback; %ld jobs\n",
+              s.plans_installed, s.plan_requests, s.mpc.solutions_used, s.mpc.samples_posted, s.mpc.fallback_cycles,
+              worker_jobs.load());
   EXPECT_EQ(loop_allocations, 0u);
   EXPECT_EQ(worker_allocations.load(), 0u);
-  EXPECT_GE(s.plans_installed, 2);
-  EXPECT_GT(s.mpc.solutions_used, 250);
-  EXPECT_GT(worker_jobs.load(), 50) << "samples it did not reach in time were replaced by newer ones";
+  // In lockstep every request is served before the next cycle (measured 2026-12-21, the same on every
+  // run and under two CPU hogs: 2 of 2 plans, 319 of 320 MPC solutions, 1 fallback, 320 jobs).
+  EXPECT_EQ(s.plan_requests, 2);
+  EXPECT_EQ(s.plans_installed, 2);
+  EXPECT_EQ(s.mpc.samples_posted, 320);
+  EXPECT_EQ(s.mpc.solutions_used, s.mpc.samples_posted - 1) << "only the first sample has no solution yet";
+  EXPECT_EQ(s.mpc.fallback_cycles, 1);
+  EXPECT_EQ(worker_jobs.load(), s.mpc.samples_posted);
   EXPECT_TRUE(ctl.telemetry().walking);
 }
 

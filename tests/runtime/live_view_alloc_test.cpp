@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <chrono>
 #include <thread>
 
 #include "control/walking_controller.hpp"
@@ -43,6 +44,14 @@ TEST(LiveViewAlloc, PublishDoesNotAllocateWhileAClientStreams) {
       return !stop.load();
     });
   });
+  // Wait until the client streams (its first bytes, the stream's hello), and at the end until it got
+  // a frame: polled with a generous deadline, so that a loaded machine makes the test slower, not red.
+  auto waitForBytesAbove = [&](long n) {
+    for (int k = 0; k < 2000 && bytes.load() <= n; ++k) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    return bytes.load();
+  };
+  const long hello = waitForBytesAbove(0);
+  ASSERT_GT(hello, 0) << "the client never connected";
   const Eigen::Isometry3d X_WB = Eigen::Isometry3d::Identity();
   std::size_t allocations = 0;
   auto run = [&](int cycles) {
@@ -66,10 +75,10 @@ TEST(LiveViewAlloc, PublishDoesNotAllocateWhileAClientStreams) {
   run(20);
   ctl.setCommand(trajectory::PlannerCommand::goal(0.5, 0.0), m.time_s);
   run(300);
+  EXPECT_GT(waitForBytesAbove(hello), hello) << "no frame reached the client";
   stop = true;
   client.join();
   EXPECT_EQ(allocations, 0u);
-  EXPECT_GT(bytes.load(), 0);
   EXPECT_GE(view.executedFootsteps(), 4) << "touchdowns while walking: the kinematics path ran";
   EXPECT_FALSE(view.estopRequested());
   httplib::Client cli("127.0.0.1", view.port());

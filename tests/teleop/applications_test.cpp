@@ -1,5 +1,7 @@
 // The treadmill and VR applications and the operator sources.
 #include <gtest/gtest.h>
+
+#include <atomic>
 #include <unistd.h>
 
 #include <chrono>
@@ -160,16 +162,20 @@ TEST(OperatorSources, LiveSourceReadsABridgesRowsAndSkipsMalformedOnes) {
   bridge.bind("tcp://127.0.0.1:*");
   LiveSource live(bridge.get(zmq::sockopt::last_endpoint), 60.0, 0.5);
   const std::string good = "1.5,0.1,0.2,0,0,1.7,1,0,0,0,0.3,0.2,1.2,1,0,0,0,0.3,-0.2,1.2,1,0,0,0,0";
-  // PUB drops what it sends before the subscriber is connected: send until the source has a row.
+  // PUB drops what it sends before the subscriber is connected: send until the source has a row
+  // (up to 30 s: a count of sends, not a wall-clock window, which a loaded machine could outlast).
+  std::atomic<bool> received{false};
   std::thread sender([&] {
-    for (int i = 0; i < 100; ++i) {
+    for (int i = 0; i < 3000 && !received.load(); ++i) {
       bridge.send(zmq::str_buffer("garbage,row"), zmq::send_flags::dontwait);
       bridge.send(zmq::buffer(good), zmq::send_flags::dontwait);
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
     }
   });
   OperatorSample s;
-  const bool got = live.next(s);
+  bool got = false;
+  for (int tries = 0; tries < 60 && !got; ++tries) got = live.next(s);  // next() gives up after 0.5 s quiet
+  received = true;
   sender.join();
   ASSERT_TRUE(got);
   EXPECT_DOUBLE_EQ(s.t_s, 1.5);

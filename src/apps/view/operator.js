@@ -18,11 +18,43 @@ const state = { frames: 0, eyeDraws: 0, fps: 0, latency: { n: 0, p50: null, p99:
 window.telewalk = state;  // for tests and the console
 
 const renderer = new THREE.WebGLRenderer({ antialias: false });  // cheap: software GL must keep >= 30 frames/s
-renderer.setPixelRatio(1);
 $('eyes').appendChild(renderer.domElement);
 function resize() { renderer.setSize(window.innerWidth, window.innerHeight); }
 window.addEventListener('resize', resize);
-resize();
+
+// Adaptive resolution: a headset's image must keep its frame rate, and software GL on a loaded machine
+// cannot at full size (15-20 frames/s at 800x450 beside two CPU hogs). The drawing buffer shrinks by
+// 0.75 per step (the page's size on screen stays) while the rate is under 33 frames/s, and grows back
+// above 50; one step per 1.5 s, so that the 1 s rate window has seen the new size. Floor: a quarter.
+// A size found too slow is not tried again for 10 s (else the size would flip between two steps, one
+// too slow and one capped at the display's 60 frames/s).
+const kMinFps = 30, kScaleStep = 0.75, kMinScale = 0.25;
+let lastAdaptMs = 0, tooSlowScale = Infinity, tooSlowUntilMs = 0;
+state.renderScale = 1;
+function showResolution() {
+  const w = Math.round(window.innerWidth * state.renderScale), h = Math.round(window.innerHeight * state.renderScale);
+  state.resolution = `${w}x${h}`;
+  $('eyeres').textContent = `${state.resolution} px (scale ${state.renderScale.toFixed(2)}), ${state.fps.toFixed(0)} frames/s`;
+}
+function setRenderScale(scale) {
+  state.renderScale = scale;
+  renderer.setPixelRatio(scale);
+  resize();
+}
+function adaptResolution(nowMs) {
+  if (nowMs - lastAdaptMs < 1500 || drawTimes.length < 5) return;
+  lastAdaptMs = nowMs;
+  if (state.fps < kMinFps + 3 && state.renderScale > kMinScale) {
+    tooSlowScale = state.renderScale;
+    tooSlowUntilMs = nowMs + 10000;
+    setRenderScale(Math.max(kMinScale, state.renderScale * kScaleStep));
+  } else if (state.fps > 50 && state.renderScale < 1) {
+    const larger = Math.min(1, state.renderScale / kScaleStep);
+    if (larger < tooSlowScale - 1e-9 || nowMs > tooSlowUntilMs) setRenderScale(larger);
+  }
+  showResolution();
+}
+setRenderScale(1);
 
 const nowServer = (perfMs) => (performance.timeOrigin + perfMs) / 1000 + (state.offset_s ?? 0);
 
@@ -66,7 +98,8 @@ function updatePanel(f) {
 
 function report() {
   const l = state.latency;
-  const s = `frames=${state.frames} eye_draws=${state.eyeDraws} fps=${state.fps.toFixed(1)} latency_n=${l.n}` +
+  showResolution();
+  const s = `frames=${state.frames} eye_draws=${state.eyeDraws} fps=${state.fps.toFixed(1)} res=${state.resolution} latency_n=${l.n}` +
             (l.n ? ` p50=${l.p50.toFixed(1)} p99=${l.p99.toFixed(1)}` : '') + ` safety=${state.safety}`;
   $('status').textContent = s;
   document.title = `telewalk operator: ${s}`;
@@ -118,6 +151,7 @@ async function main() {
     drawTimes.push(now);
     while (drawTimes.length && now - drawTimes[0] > 1000) drawTimes.shift();
     state.fps = drawTimes.length > 1 ? (drawTimes.length - 1) * 1000 / (now - drawTimes[0]) : 0;
+    adaptResolution(now);
     // A frame carrying a command not seen drawn before: the operator's head pose of that command is
     // now on screen (the neck's reference of that cycle).
     if (shown && shown.cmd_seq && shown.cmd_seq !== lastMeasuredSeq && shown.cmd_sent_s > 0 && state.offset_s !== null) {
