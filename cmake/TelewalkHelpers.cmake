@@ -12,7 +12,7 @@ endfunction()
 # telewalk_add_test(NAME n SOURCES ... LIBS ... [LABELS label] [SIMBODY] [SERIAL])
 # Builds a GoogleTest executable and registers its tests with ctest under the given label
 # (unit: fast, also run under the sanitizers; cli: runs the telewalk binary; slow; alloc: counts heap
-# allocations, not under ASan; timing: asserts on wall time (real-time processes, paced loops, frame
+# allocations, checked in the normal build; timing: asserts on wall time (real-time processes, paced loops, frame
 # rates), always with SERIAL so that no other test shares the two cores; every other test asserts
 # only what holds on any load). SERIAL: nothing else runs beside it.
 function(telewalk_add_test)
@@ -27,11 +27,13 @@ function(telewalk_add_test)
   if(NOT T_LABELS)
     set(T_LABELS unit)
   endif()
-  if(TELEWALK_SANITIZE AND "alloc" IN_LIST T_LABELS)
-    return()  # ASan owns malloc; the counting allocator is checked in the normal build.
-  endif()
   if("unit" IN_LIST T_LABELS)
     set_property(GLOBAL APPEND PROPERTY TELEWALK_UNIT_TESTS ${T_NAME})
+  endif()
+  # The sanitizer job's tests: unit, alloc (their code paths under ASan; the counts are checked in the
+  # normal build, ASan owning malloc) and cli (the tool itself built with the sanitizers).
+  if("unit" IN_LIST T_LABELS OR "alloc" IN_LIST T_LABELS OR "cli" IN_LIST T_LABELS)
+    set_property(GLOBAL APPEND PROPERTY TELEWALK_SANITIZER_TESTS ${T_NAME})
   endif()
   set(_serial FALSE)
   if(T_SERIAL)

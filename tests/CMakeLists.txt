@@ -12,9 +12,15 @@ foreach(dir support solvers io model sim trajectory estimation control teleop ru
   endif()
 endforeach()
 
-# `cmake --build build --target unit_tests` builds only the fast unit tests (the sanitizer job).
+# `cmake --build build --target unit_tests` builds only the fast unit tests;
+# `--target sanitizer_tests` the unit, alloc and cli tests with the tool (the sanitizer job).
 get_property(_unit GLOBAL PROPERTY TELEWALK_UNIT_TESTS)
 add_custom_target(unit_tests)
 if(_unit)
   add_dependencies(unit_tests ${_unit})
+endif()
+get_property(_sanitizer GLOBAL PROPERTY TELEWALK_SANITIZER_TESTS)
+add_custom_target(sanitizer_tests)
+if(_sanitizer)
+  add_dependencies(sanitizer_tests ${_sanitizer} telewalk)
 endif()

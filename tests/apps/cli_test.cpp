@@ -3,12 +3,15 @@
 #include <gtest/gtest.h>
 
 #include <cctype>
+#include <cmath>
 #include <tuple>
 
 #include "runtime/run_recorder.hpp"
 #include "cli_support.hpp"
+#include "../support/free_port.hpp"
 #include "io/operator_link.hpp"
 #include "io/config.hpp"
+#include "io/json_reader.hpp"
 
 namespace telewalk {
 namespace {
@@ -141,6 +144,55 @@ TEST(CliModelCheck, ReportsContactCoMHeightGroupsAndTasksOfBothRobots) {
     EXPECT_NE(r.out.find(s), std::string::npos) << s << " in\n" << r.out;
 }
 
+// Issue 29: model check's figures against sources read here, not strings copied from its own output:
+// the mass summed over the URDF's <mass> tags, each controlled joint's limits from its <limit> tag,
+// the sole rectangles from the robot TOML, the pendulum's omega = sqrt(g / h) of the height it reports.
+TEST(CliModelCheck, JsonAgreesWithTheUrdfAndTheRobotTomlReadHere) {
+  const auto r = runTelewalk("model check --json " + kRobot);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const io::FlatJson j = io::FlatJson::parse(r.out);
+  const std::string urdf = testing::readAll(TELEWALK_SOURCE_DIR "/models/icub/icub.urdf");
+  auto attribute = [](const std::string& tag, const std::string& name) {
+    const auto at = tag.find(name + "=\"");
+    return at == std::string::npos ? std::string() : tag.substr(at + name.size() + 2, tag.find('"', at + name.size() + 2) - at - name.size() - 2);
+  };
+  double urdf_mass = 0;
+  int masses = 0;
+  for (auto at = urdf.find("<mass "); at != std::string::npos; at = urdf.find("<mass ", at + 1)) {
+    urdf_mass += std::stod(attribute(urdf.substr(at, urdf.find('>', at) - at), "value"));
+    ++masses;
+  }
+  EXPECT_GT(masses, 20);
+  EXPECT_NEAR(j.number("mass_kg", 0), urdf_mass, 1e-9 * urdf_mass);
+  const auto robot = io::ConfigFile::load(kRobot);
+  const auto controlled = robot.root().table("joints").getStringArray("controlled");
+  ASSERT_EQ(j.arraySize("controlled_joints"), static_cast<int>(controlled.size()));
+  EXPECT_EQ(j.number("dof", 0), static_cast<double>(controlled.size()));
+  for (std::size_t k = 0; k < controlled.size(); ++k) {
+    const std::string p = "controlled_joints[" + std::to_string(k) + "].";
+    EXPECT_EQ(j.string(p + "name"), controlled[k]);
+    const auto joint = urdf.find("<joint name=\"" + controlled[k] + "\"");
+    ASSERT_NE(joint, std::string::npos) << controlled[k];
+    const auto limit = urdf.find("<limit", joint);
+    const std::string tag = urdf.substr(limit, urdf.find('>', limit) - limit);
+    EXPECT_NEAR(j.number(p + "lower", 1e9), std::stod(attribute(tag, "lower")), 1e-12) << controlled[k];
+    EXPECT_NEAR(j.number(p + "upper", 1e9), std::stod(attribute(tag, "upper")), 1e-12) << controlled[k];
+  }
+  const auto& contact = robot.root().table("contact");
+  for (const char* side : {"left", "right"})
+    for (const char* axis : {"x", "y"}) {
+      const auto bounds = contact.getDoubleArray(std::string(side) + "_sole_" + axis);
+      ASSERT_EQ(bounds.size(), 2u);
+      const std::string p = std::string("contact.") + side + "_sole." + axis;
+      EXPECT_DOUBLE_EQ(j.number(p + "[0]", 1e9), bounds[0]) << p;
+      EXPECT_DOUBLE_EQ(j.number(p + "[1]", 1e9), bounds[1]) << p;
+    }
+  const double h = j.number("com_height_used_m", 0);
+  EXPECT_GT(h, 0.4);  // the iCub's CoM above its soles at home: about half its 1.04 m (FACTS)
+  EXPECT_LT(h, 0.6);
+  EXPECT_NEAR(j.number("omega_radps", 0), std::sqrt(9.81 / h), 1e-9);
+}
+
 TEST(CliModelCheck, WarnsWhenTheConfigOverridesTheCoMHeight) {
   std::string walk = testing::readAll(TELEWALK_SOURCE_DIR "/config/walk_short.toml");
   walk.replace(walk.find("gravity = 9.81"), 14, "gravity = 9.81\ncom_height = 0.60");
@@ -232,7 +284,7 @@ TEST(CliUsage, EveryCommandPrintsJson) {
   std::filesystem::create_directories(dir);
   const std::string teleop = TELEWALK_SOURCE_DIR "/config/teleop_short.toml";
   const std::string qp = TELEWALK_SOURCE_DIR "/../shared/qp/maros-meszaros-small/HS21.mat";
-  const std::string port = std::to_string(20000 + ::getpid() % 20000);
+  const std::string port = std::to_string(testing::freeLoopbackPortPair());
   struct Case {
     std::string args;
     int exit_code;

@@ -49,13 +49,13 @@ void expectNoAllocation(SimplifiedModelController::Type type, double period) {
 }
 
 TEST(SimplifiedModelAlloc, InstantaneousCycleAllocatesNothing) {
-  ASSERT_TRUE(telewalk::testing::AllocationCounter::enabled());  // alloc tests are not built under ASan
+  TELEWALK_REQUIRE_ALLOCATION_COUNTING();
   expectNoAllocation(SimplifiedModelController::Type::Instantaneous, 0.01);
   expectNoAllocation(SimplifiedModelController::Type::Instantaneous, 0.001);
 }
 
 TEST(SimplifiedModelAlloc, MpcCycleAllocatesNothing) {
-  ASSERT_TRUE(telewalk::testing::AllocationCounter::enabled());  // alloc tests are not built under ASan
+  TELEWALK_REQUIRE_ALLOCATION_COUNTING();
   expectNoAllocation(SimplifiedModelController::Type::Mpc, 0.01);
 }
 

@@ -12,7 +12,7 @@ namespace telewalk::control {
 namespace {
 
 TEST(WalkingControllerAlloc, StepDoesNotAllocate) {
-  ASSERT_TRUE(testing::AllocationCounter::enabled());
+  TELEWALK_REQUIRE_ALLOCATION_COUNTING();
   const auto robot = model::RobotDescription::load(TELEWALK_SOURCE_DIR "/models/icub/robot.toml");
   const auto cfg = io::ConfigFile::load(TELEWALK_SOURCE_DIR "/config/walk.toml");
   const auto options = WalkingControllerOptions::fromConfig(cfg.root(), robot);
@@ -59,7 +59,7 @@ TEST(WalkingControllerAlloc, StepDoesNotAllocate) {
 // robot again follows perfectly: the measured joints are the command's position (where the QP's
 // accelerations take them in one period).
 TEST(WalkingControllerAlloc, TorqueModeStepDoesNotAllocate) {
-  ASSERT_TRUE(testing::AllocationCounter::enabled());
+  TELEWALK_REQUIRE_ALLOCATION_COUNTING();
   const auto robot = model::RobotDescription::load(TELEWALK_SOURCE_DIR "/models/icub/robot.toml");
   const auto cfg = io::ConfigFile::load(TELEWALK_SOURCE_DIR "/config/walk.toml");
   auto options = WalkingControllerOptions::fromConfig(cfg.root(), robot);

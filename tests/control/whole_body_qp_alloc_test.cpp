@@ -8,7 +8,7 @@ namespace telewalk::control {
 namespace {
 
 TEST(WholeBodyQpAlloc, CycleDoesNotAllocate) {
-  ASSERT_TRUE(testing::AllocationCounter::enabled());
+  TELEWALK_REQUIRE_ALLOCATION_COUNTING();
   Fixture f;
   WholeBodyQp qp(f.robot, {}, qp::makeSolver("active-set"));
   f.ref.com_position.x() += 0.01;

@@ -10,7 +10,7 @@ namespace telewalk::estimation {
 namespace {
 
 TEST(BaseEstimatorAlloc, UpdateDoesNotAllocate) {
-  ASSERT_TRUE(testing::AllocationCounter::enabled());
+  TELEWALK_REQUIRE_ALLOCATION_COUNTING();
   const auto robot = model::RobotDescription::load(TELEWALK_SOURCE_DIR "/models/icub/robot.toml");
   BaseEstimator e(robot, {});
   ContactDetector d({}, 300.0);

@@ -132,30 +132,38 @@ TEST(OperatorLinkLoopback, GarbageAndNanFloodsChangeNothing) {
   ASSERT_TRUE(lb.robot.latest());
   const OperatorCommand before = *lb.robot.latest();
   const long accepted_before = lb.robot.stats().accepted;
+  const long received_before = lb.robot.stats().received;
+  const long dropped_before = lb.robot.stats().dropped_total();
   std::mt19937 rng(5);
+  long sent = 0;
   for (int i = 0; i < 500; ++i) {
-    if (i % 20 == 0) {  // paced, so that the publisher's high-water mark does not drop the flood itself
-      std::this_thread::sleep_for(std::chrono::milliseconds(2));
-      lb.robot.poll(systemClockSeconds());
-    }
     std::vector<std::uint8_t> junk(1 + rng() % 400);
     for (auto& x : junk) x = static_cast<std::uint8_t>(rng());
     op.publishRaw(junk.data(), junk.size());
     OperatorCommand bad = validCommand(op.session(), ++seq);
     bad.H_T_left_hand.translation().y() = std::numeric_limits<double>::quiet_NaN();
     op.publish(bad);
-  }
-  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(3);
-  while (lb.robot.stats().received < accepted_before + 1000 && std::chrono::steady_clock::now() < end) {  // until all or 3 s
-    lb.robot.poll(systemClockSeconds());
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    sent += 2;
+    // In batches of 40 messages, the robot taking each batch before the next (polled, 1 s at most), so
+    // that the publisher's high-water mark (100) is never reached. Paced by a 2 ms sleep instead, a
+    // loaded machine lost up to a fifth of the flood and the bounds had been lowered to 400 / 800.
+    if (i % 20 == 19) {
+      const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(1);
+      while (lb.robot.stats().received < received_before + sent && std::chrono::steady_clock::now() < end) {
+        lb.robot.poll(systemClockSeconds());
+        std::this_thread::sleep_for(std::chrono::milliseconds(1));
+      }
+    }
   }
   const LinkStats& st = lb.robot.stats();
   EXPECT_EQ(st.accepted, accepted_before);
-  // PUB/SUB may lose part of a flood at its high-water mark; whatever arrived was dropped.
   EXPECT_EQ(st.received, st.accepted + st.dropped_total());
-  EXPECT_GE(st.dropped[static_cast<int>(DropReason::NonFinite)], 400);
-  EXPECT_GE(st.dropped_total(), 800);
+  // Whatever arrived was dropped. Not all of it arrives: even in these batches libzmq's PUB over TCP
+  // lost 0-21 of the 1000 (measured 2026-12-21 in 30 runs, idle and beside two CPU hogs, with and
+  // without the junk; the cause inside libzmq was not found). Bounds: 5 % lost at most.
+  EXPECT_GE(st.received - received_before, 950);
+  EXPECT_GE(st.dropped_total() - dropped_before, 950);
+  EXPECT_GE(st.dropped[static_cast<int>(DropReason::NonFinite)], 450);
   EXPECT_EQ(lb.robot.latest()->sequence, before.sequence);
   EXPECT_FALSE(lb.robot.emergencyStop());
 }

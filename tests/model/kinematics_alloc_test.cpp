@@ -11,7 +11,7 @@ namespace telewalk::model {
 namespace {
 
 TEST(KinematicsAlloc, FullUpdateDoesNotAllocate) {
-  ASSERT_TRUE(testing::AllocationCounter::enabled());
+  TELEWALK_REQUIRE_ALLOCATION_COUNTING();
   const RobotDescription robot = RobotDescription::load(TELEWALK_SOURCE_DIR "/models/icub/robot.toml");
   const RobotModel& m = robot.model;
   RobotData d(m);

@@ -17,7 +17,7 @@ namespace telewalk::control {
 namespace {
 
 TEST(ControlWorkerAlloc, NeitherThreadAllocates) {
-  ASSERT_TRUE(testing::AllocationCounter::enabled());
+  TELEWALK_REQUIRE_ALLOCATION_COUNTING();
   const auto robot = model::RobotDescription::load(TELEWALK_SOURCE_DIR "/models/icub/robot.toml");
   const auto cfg = io::ConfigFile::load(TELEWALK_SOURCE_DIR "/config/walk.toml");
   auto options = WalkingControllerOptions::fromConfig(cfg.root(), robot);

@@ -19,7 +19,7 @@ namespace telewalk::runtime {
 namespace {
 
 TEST(LiveViewAlloc, PublishDoesNotAllocateWhileAClientStreams) {
-  ASSERT_TRUE(testing::AllocationCounter::enabled());
+  TELEWALK_REQUIRE_ALLOCATION_COUNTING();
   const auto robot = model::RobotDescription::load(TELEWALK_SOURCE_DIR "/models/icub/robot.toml");
   const auto cfg = io::ConfigFile::load(TELEWALK_SOURCE_DIR "/config/walk.toml");
   const auto options = control::WalkingControllerOptions::fromConfig(cfg.root(), robot);

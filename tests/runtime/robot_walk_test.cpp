@@ -98,27 +98,30 @@ TEST(AnyRobot, ErgoCubWalksTheShortWalkFromTheCommandLine) {
   EXPECT_LT(std::stod(r.out.substr(e + 25)), 0.1) << r.out;
 }
 
-// Issue 11's check as it was (the same configs, only the robot swapped): the ideal plant, the
-// plan-pinned odometry and no foot stabilizer. (With issue 14's sensor-driven base estimator and no
-// foot stabilizer the ergoCub fell on the full walk: at 10.6 s, and at 8.5 s with this build.) The foot
-// stabilizer does not go with the plan-pinned odometry here: with it on, this walk fell at 8.79 s
-// (the same walk with the sensor-driven estimator and the stabilizer: no fall, 0.094 m).
+// Issue 11's check (the same configs, only the robot swapped) on the ideal plant, with the shipped
+// controller (sensor-driven base estimator, foot stabilizer). Before issue 29 this test ran a
+// combination nothing ships (plan-pinned odometry, stabilizer off). Measured 2026-12-21: no fall,
+// 39 steps, 0.094 m / 0.6 deg; bound 0.13 m (1.4x).
 TEST(AnyRobot, ErgoCubWalksTheFullScriptedWalk) {
   std::string t = testing::readAll(kFull);
   t = replaced(t, "profile = \"realistic\"", "profile = \"ideal\"    ");
-  t = replaced(t, "contact_force_threshold_n = 20.0\n",
-               "contact_force_threshold_n = 20.0\n[walking_controller.base_estimator]\nsource = \"plan\"\n");
-  t = replaced(t, "gains per share of m g\nenabled = true\n", "gains per share of m g\nenabled = false\n");
   const auto path = std::filesystem::temp_directory_path() / ("telewalk_walk_ideal_" + std::to_string(::getpid()) + ".toml");
   std::ofstream(path) << t;
   const WalkSummary s = walk(path, kErgoCub);
   std::filesystem::remove(path);
   EXPECT_EQ(s.plant_profile, "ideal");
-  expectWalked(s, 25);
+  EXPECT_EQ(s.base_estimator, "imu-kinematics");
+  EXPECT_FALSE(s.fell) << s.fall_reason << " at " << s.fall_time_s;
+  EXPECT_TRUE(s.scenario_completed);
+  EXPECT_LT(s.final_position_error_m, 0.13);
+  EXPECT_LT(s.final_yaw_error_deg, 10.0);
+  EXPECT_EQ(s.qp_failures, 0);
+  EXPECT_GE(s.steps, 35);
 }
 
 // Issue 14: the shipped full walk (realistic plant, sensor-driven estimator) with the foot stabilizer.
-// It ended 0.110 m from its goal here, above expectWalked's 0.1 m: this bound is 0.15 m.
+// Measured 2026-12-21: no fall, 39 steps, 0.111 m / 0.9 deg (0.110 m when written), above
+// expectWalked's 0.1 m: this bound is 0.15 m (1.35x). Issue 27 is where the ergoCub gets its own gait.
 TEST(AnyRobot, ErgoCubWalksTheFullScriptedWalkOnTheRealisticPlant) {
   const WalkSummary s = walk(kFull, kErgoCub);
   EXPECT_EQ(s.plant_profile, "realistic");
@@ -127,7 +130,7 @@ TEST(AnyRobot, ErgoCubWalksTheFullScriptedWalkOnTheRealisticPlant) {
   EXPECT_LT(s.final_position_error_m, 0.15);
   EXPECT_LT(s.final_yaw_error_deg, 10.0);
   EXPECT_EQ(s.qp_failures, 0);
-  EXPECT_GE(s.steps, 25);
+  EXPECT_GE(s.steps, 35);
 }
 
 TEST(AnyRobot, IcubWalksTheFullScriptedWalk) {

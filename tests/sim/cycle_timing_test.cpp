@@ -228,7 +228,7 @@ TEST(TimeTrueRobot, ProfilePlaysInOrderFromASeededStart) {
 }
 
 TEST(TimeTrueRobot, TheLoopAllocatesNothing) {
-  if (!telewalk::testing::AllocationCounter::enabled()) GTEST_SKIP() << "allocation counting is off in this build (sanitizers)";
+  TELEWALK_REQUIRE_ALLOCATION_COUNTING();
   RecordingRobot plant(0.01);
   CycleTimingOptions o;
   o.mode = TimingMode::Measured;

@@ -388,7 +388,7 @@ TEST(MujocoRobot, SlopeAndStepBoxesAreTheTerrainsHeight) {
 }
 
 TEST(MujocoRobot, TheLoopAllocatesNothing) {
-  if (!telewalk::testing::AllocationCounter::enabled()) GTEST_SKIP() << "allocation counting is off in this build (sanitizers)";
+  TELEWALK_REQUIRE_ALLOCATION_COUNTING();
   IcubOnTheGround st;
   PlantSetup setup;
   setup.profile.latency_cycles = 1;

@@ -9,7 +9,7 @@ namespace telewalk::qp {
 namespace {
 
 TEST(ActiveSetAllocation, SolveDoesNotAllocateAfterTheFirstSolve) {
-  ASSERT_TRUE(telewalk::testing::AllocationCounter::enabled());  // alloc tests are not built under ASan
+  TELEWALK_REQUIRE_ALLOCATION_COUNTING();
   for (const bool drift_hessian : {true, false}) {
     std::mt19937 rng(5);
     testing::WholeBodySequence seq(rng, 35, 15, drift_hessian);
@@ -38,7 +38,7 @@ TEST(ActiveSetAllocation, SolveDoesNotAllocateAfterTheFirstSolve) {
 }
 
 TEST(ActiveSetAllocation, ProximalPathDoesNotAllocate) {
-  ASSERT_TRUE(telewalk::testing::AllocationCounter::enabled());  // alloc tests are not built under ASan
+  TELEWALK_REQUIRE_ALLOCATION_COUNTING();
   std::mt19937 rng(8);
   testing::KnownQpSpec spec;
   spec.n = 12;

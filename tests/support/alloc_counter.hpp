@@ -24,3 +24,14 @@ class AllocationCounter {
 };
 
 }  // namespace telewalk::testing
+
+// At the start of a test that counts allocations. In the normal build the counter must be on (else
+// every count reads 0 and the test would pass on any code). Under the sanitizers it is off by design:
+// the test still runs its code paths under ASan and UBSan, its other checks hold, and its counts read
+// 0; the test's XML output says so (property allocation_counting).
+#ifdef TELEWALK_ALLOC_COUNTER_DISABLED
+#define TELEWALK_REQUIRE_ALLOCATION_COUNTING() \
+  ::testing::Test::RecordProperty("allocation_counting", "off in this build (sanitizers): counts not checked")
+#else
+#define TELEWALK_REQUIRE_ALLOCATION_COUNTING() ASSERT_TRUE(::telewalk::testing::AllocationCounter::enabled())
+#endif

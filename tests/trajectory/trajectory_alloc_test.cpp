@@ -10,7 +10,7 @@ namespace telewalk::trajectory {
 namespace {
 
 TEST(TrajectoryAlloc, CycleAndReplanAllocateNothing) {
-  ASSERT_TRUE(telewalk::testing::AllocationCounter::enabled());  // alloc tests are not built under ASan
+  TELEWALK_REQUIRE_ALLOCATION_COUNTING();
   WalkingTrajectory::Options o;
   WalkingTrajectory walk(o);
   walk.reset({0, 0.08, 0}, {0, -0.08, 0}, 0.0);
