@@ -55,10 +55,13 @@ void expectSurvived(const WalkSummary& s) {
   EXPECT_EQ(s.plant_profile, "realistic");
   EXPECT_FALSE(s.fell) << s.fall_reason << " at " << s.fall_time_s;
   EXPECT_TRUE(s.scenario_completed);
-  EXPECT_LT(s.final_position_error_m, 0.1);
-  EXPECT_LT(s.final_yaw_error_deg, 10.0);
-  // A regression bound, not the issue's 3 cm target for the full walk: 3 deg down measured 3.1 cm.
-  EXPECT_LT(s.estimate_drift_max_m, 0.04);
+  // Bounds from the measured walks with a stated margin (issue 29; measured 2026-12-21 over the
+  // surviving disturbances below: final error 0.005-0.031 m, yaw 0.0-2.4 deg, drift max 0.0044-0.0152 m):
+  // about 2x the worst. The drift bound, once raised from 0.03 to 0.04 m (3 deg down then measured
+  // 3.1 cm), is back at 0.03 m: the load-shared anchor of the estimator brought it to 1.4 cm.
+  EXPECT_LT(s.final_position_error_m, 0.06);
+  EXPECT_LT(s.final_yaw_error_deg, 5.0);
+  EXPECT_LT(s.estimate_drift_max_m, 0.03);
   EXPECT_GT(s.sensor_contact_switches, 0);
 }
 

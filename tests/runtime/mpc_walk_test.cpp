@@ -50,7 +50,8 @@ TEST(MpcWalk, ShortWalkWithTheMpcUnderTheRealisticPlant) {
     EXPECT_EQ(s->plant_profile, "realistic");
     EXPECT_FALSE(s->fell) << s->fall_reason << " at " << s->fall_time_s;
     EXPECT_TRUE(s->scenario_completed);
-    EXPECT_LT(s->final_position_error_m, 0.1);
+    // Measured 2026-12-21: 0.020 m (MPC), 0.021 m (instantaneous); bound 2.5x (issue 29: was 0.1 m).
+    EXPECT_LT(s->final_position_error_m, 0.05);
     EXPECT_EQ(s->qp_failures, 0);
     EXPECT_EQ(s->zmp.cycles, s->cycles);
   }

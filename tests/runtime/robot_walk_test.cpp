@@ -31,10 +31,14 @@ WalkSummary walk(const std::filesystem::path& config, const std::filesystem::pat
   return s;
 }
 
-void expectWalked(const WalkSummary& s, int min_steps) {
+// Measured 2026-12-21 (issue 29: the bound was 0.1 m for every walk): the short walks 0.018 m, the
+// iCub's full walk 0.096 m. Bounds: 0.05 m for a short walk (2.8x), 0.13 m for the full walk (1.35x).
+constexpr double kShortWalkMaxError_m = 0.05, kFullWalkMaxError_m = 0.13;
+
+void expectWalked(const WalkSummary& s, int min_steps, double max_error_m) {
   EXPECT_FALSE(s.fell) << s.fall_reason << " at " << s.fall_time_s;
   EXPECT_TRUE(s.scenario_completed);
-  EXPECT_LT(s.final_position_error_m, 0.1);
+  EXPECT_LT(s.final_position_error_m, max_error_m);
   EXPECT_LT(s.final_yaw_error_deg, 10.0);
   EXPECT_EQ(s.qp_failures, 0);
   EXPECT_GE(s.steps, min_steps);
@@ -47,7 +51,7 @@ TEST(AnyRobot, MeshOnlyIcubWalksOnItsDeclaredSoles) {
   const auto path = std::filesystem::temp_directory_path() / ("telewalk_realistic_icub_robot_" + std::to_string(::getpid()) + ".toml");
   std::ofstream(path) << t;
   const WalkSummary s = walk(kShort, path);
-  expectWalked(s, 4);
+  expectWalked(s, 6, kShortWalkMaxError_m);
   EXPECT_EQ(s.robot, "icub-2.5-telewalk");
   EXPECT_NEAR(s.com_height_m, 0.513, 0.005);
   std::filesystem::remove(path);
@@ -80,7 +84,7 @@ TEST(AnyRobot, OptionalChainsNoNeckFewerArmJointsWalk) {
   EXPECT_NE(check.out.find("neck off (no joint group with role \"neck\")"), std::string::npos) << check.out;
   EXPECT_NE(check.out.find("hands on"), std::string::npos) << check.out;
   const WalkSummary s = walk(kShort, path);
-  expectWalked(s, 4);
+  expectWalked(s, 6, kShortWalkMaxError_m);
   ASSERT_EQ(s.warnings.size(), 1u);
   EXPECT_NE(s.warnings[0].find("neck"), std::string::npos) << s.warnings[0];
   std::filesystem::remove(path);
@@ -135,7 +139,7 @@ TEST(AnyRobot, ErgoCubWalksTheFullScriptedWalkOnTheRealisticPlant) {
 
 TEST(AnyRobot, IcubWalksTheFullScriptedWalk) {
   const WalkSummary s = walk(kFull, kIcub);
-  expectWalked(s, 25);
+  expectWalked(s, 35, kFullWalkMaxError_m);
   // Issue 14's target for the full walk under the realistic profile (measured 1.2 cm max; 5.6 cm before
   // the estimator's load anchor).
   EXPECT_EQ(s.plant_profile, "realistic");
