@@ -82,6 +82,13 @@ TEST(Deploy, AcceptsActiveSetAndRefusesStarvedSettings) {
     r = variant("format = 1", "format = 2");
     EXPECT_EQ(r.exit_code, 2);
     EXPECT_NE(r.err.find("bundle format 2"), std::string::npos) << r.err;
+    // Checked on another CPU: it walks, and the run says its timing was not checked here (issue 29).
+    const std::string cpu = telewalk::runtime::cpuModel();
+    ASSERT_NE(text.find(cpu), std::string::npos) << "the bundle names this machine's CPU";
+    r = variant("'" + cpu + "'", "'Another CPU 9000'");
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_NE((r.err + r.out).find("the deploy checks ran on \"Another CPU 9000\""), std::string::npos) << r.err << r.out;
+    EXPECT_NE((r.err + r.out).find("re-run `telewalk deploy`"), std::string::npos) << r.err << r.out;
   }
   {
     SCOPED_TRACE("accepts active-set, recording the short walk on the fly, and keeps its settings");

@@ -94,7 +94,10 @@ TEST(ProcessBoundary, TheShortWalkAcrossTheRobotProtocol) {
   const AcrossTheProtocol run = walkShortAgainstAServer("", "plant_ok.json");
   const std::string& p = run.plant;
   // One loss at least: the controller's exit. More when a loaded machine stalls either side past
-  // 0.08 s (reported, not a failure: the run goes on).
+  // 0.08 s (reported, not a failure: the run goes on). Measured 2026-12-21 beside the ASan build
+  // (two cores busy): 1 loss, 832 of 934 cycles answered (the plant serves before the controller
+  // starts and after it ends), 10 late. The bounds stay as loosened before (were == 1 and > 700), for
+  // that reason: two real-time processes on a shared machine (label timing, run serially).
   EXPECT_GE(std::stol(jsonField(p, "controller_losses")), 1);
   EXPECT_GT(std::stol(jsonField(p, "answered")), std::stol(jsonField(p, "cycles")) / 2);
   // The robot's late-reference count travels with each measurement (protocol v2): the controller saw
