@@ -276,6 +276,55 @@ TEST(RobotLink, GarbageIsCountedAndAPeerOfAnotherVersionIsAnError) {
   }
 }
 
+// The controller's side of the sequence numbers (issue 29's mutation check: ignoring them failed no
+// test): a measurement replayed or older than the last one read is refused and counted stale, and a
+// gap in the sequence is counted as the robot's cycles this controller did not answer.
+TEST(RobotLink, ControllerRefusesReplayedMeasurementsAndCountsGaps) {
+  const std::string address = testing::freeLoopbackAddress();
+  zmq::context_t ctx{1};
+  zmq::socket_t pub{ctx, zmq::socket_type::pub};
+  pub.set(zmq::sockopt::linger, 0);
+  pub.bind(address);
+  RemoteRobotOptions o;
+  o.address = address;
+  o.n_joints = kN;
+  o.connect_timeout_s = 0.5;
+  o.loss_timeout_s = 0.2;
+  RemoteRobot robot(o);
+  RobotMeasurement m = buffer();
+  std::vector<std::uint8_t> b;
+  auto send = [&](std::uint64_t sequence, double time_s) {
+    RobotMeasurement s = sample();
+    s.time_s = time_s;
+    MeasurementHeader h;
+    h.sequence = sequence;
+    encodeMeasurement(s, h, b);
+    pub.send(zmq::const_buffer(b.data(), b.size()));
+  };
+  // The first measurement, resent until the subscription is up (sequence 5 each time: the first one
+  // read is taken, the repeats that follow are replays).
+  bool up = false;
+  for (int k = 0; k < 100 && !up; ++k) {
+    send(5, 0.05);
+    up = robot.read(m);
+  }
+  ASSERT_TRUE(up);
+  EXPECT_EQ(robot.lastHeader().sequence, 5u);
+  // The subscriber keeps only the newest message (conflate): one message per read() from here on.
+  send(8, 0.08);  // newer; 6 and 7 never came
+  ASSERT_TRUE(robot.read(m));
+  EXPECT_EQ(robot.lastHeader().sequence, 8u);
+  EXPECT_DOUBLE_EQ(m.time_s, 0.08);
+  EXPECT_EQ(robot.missedCycles(), 2);
+  auto stale = [&] { return robot.stats().refused[static_cast<std::size_t>(ProtocolError::Stale)]; };
+  const long stale_before = stale();
+  send(8, 0.08);  // a replay of the last one: refused, and nothing new within the loss timeout
+  EXPECT_FALSE(robot.read(m));
+  EXPECT_EQ(stale() - stale_before, 1);
+  EXPECT_EQ(robot.lastHeader().sequence, 8u);
+  EXPECT_TRUE(robot.lost());
+}
+
 TEST(RobotLink, RobotRefusesFutureStaleAndOutOfLimitReferencesAndCountsEveryDrop) {
   // Issue 23: a reference to a measurement not yet published was taken, and after it every genuine one
   // looked older and was dropped uncounted; 1e6 rad was taken as a reference.

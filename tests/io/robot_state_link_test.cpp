@@ -84,7 +84,7 @@ TEST(RobotStateLink, TheOperatorHearsTheRobotAndMeasuresTheRoundTrip) {
   RobotStatePublisher pub(address, 3);
   RobotStateReceiver rx(address);
   RobotState s = sample(3);
-  for (int k = 0; k < 200 && rx.received() == 0; ++k) {
+  for (int k = 0; k < 2000 && rx.received() == 0; ++k) {  // up to 10 s: a deadline, not a window
     s.command_timestamp_s = systemClockSeconds();
     ++s.sequence;
     pub.publish(s);

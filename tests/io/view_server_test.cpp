@@ -198,7 +198,7 @@ TEST(ViewServer, IdleStreamsAreCappedAndShortRequestsAndTheEstopAreAnswered) {
     ASSERT_EQ(::send(fd, req.data(), req.size(), 0), static_cast<ssize_t>(req.size()));
     sockets.push_back(fd);
   }
-  for (int k = 0; k < 200 && server.eventStreams() < ViewServer::kMaxEventStreams; ++k)
+  for (int k = 0; k < 1000 && server.eventStreams() < ViewServer::kMaxEventStreams; ++k)  // up to 10 s
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   EXPECT_EQ(server.eventStreams(), ViewServer::kMaxEventStreams);
   httplib::Client cli("127.0.0.1", server.port());
@@ -215,7 +215,7 @@ TEST(ViewServer, IdleStreamsAreCappedAndShortRequestsAndTheEstopAreAnswered) {
   ASSERT_TRUE(more);
   EXPECT_EQ(more->status, 503);
   for (int fd : sockets) ::close(fd);
-  for (int k = 0; k < 300 && server.eventStreams() > 0; ++k) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  for (int k = 0; k < 1000 && server.eventStreams() > 0; ++k) std::this_thread::sleep_for(std::chrono::milliseconds(10));
   EXPECT_EQ(server.eventStreams(), 0) << "closed streams keep their slots";
 }
 
