@@ -114,6 +114,34 @@ TEST(TorqueQp, AZmpBeyondTheSolesPutsTheCopOnTheEdge) {
   EXPECT_LT(f.dynamicsResidual(qp), 1e-6);
 }
 
+// Friction binds: on ice (mu 0.02) a CoM 5 cm off its reference asks for more horizontal force than
+// the contacts can give. Every corner's force, computed here in its sole's frame, stays inside the
+// cone, and some reach the pyramid's facets (issue 29's mutation check: dropping the friction rows
+// failed no test before).
+TEST(TorqueQp, OnIceTheForcesStayInTheirFrictionCones) {
+  TorqueFixture f;
+  f.robot.contact.friction = 0.02;
+  TorqueWholeBodyQp qp(f.robot, {}, qp::makeSolver("active-set"));
+  f.ref.com_position.x() += 0.05;
+  f.ref.zmp = f.ref.com_position.head<2>();
+  const auto& r = f.solve(qp);
+  ASSERT_TRUE(r.isSolutionUsable()) << r.message;
+  const int sole[2] = {f.robot.frames.left_sole, f.robot.frames.right_sole};
+  double worst = 0, horizontal = 0;
+  for (int c = 0; c < 8; ++c) {
+    const Eigen::Matrix3d R = model::framePose(f.robot.model, f.data, sole[c / 4]).linear();
+    const Eigen::Vector3d local = R.transpose() * qp.forces().segment<3>(3 * c);
+    ASSERT_GT(local.z(), 0.0) << c;
+    worst = std::max(worst, local.head<2>().norm() / (0.02 * local.z()));
+    horizontal += (R * Eigen::Vector3d(local.x(), local.y(), 0)).x();
+  }
+  EXPECT_LE(worst, 1.0 + 1e-9);
+  EXPECT_GT(worst, 0.5) << "friction was not in play";
+  EXPECT_GT(std::abs(horizontal), 1.0) << "no horizontal force asked for";
+  EXPECT_GT(qp.statistics().active_inequalities, 0);
+  EXPECT_LT(f.dynamicsResidual(qp), 1e-6);
+}
+
 TEST(TorqueQp, TightTorqueLimitsHold) {
   TorqueFixture f;
   f.robot.effort_limits *= 0.0;
