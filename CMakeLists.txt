@@ -26,6 +26,12 @@ if(TELEWALK_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
   add_compile_definitions(TELEWALK_SANITIZE=1)
+  # Eigen assumes that malloc is not 16-byte aligned under ASan and then allocates by hand (the block's
+  # start stored before it), while the prebuilt libraries linked in (Ceres, built without ASan) allocate
+  # with plain malloc: a vector allocated by one and freed by the other read outside its block (the
+  # first cli test under ASan found it). ASan's malloc is 16-byte aligned on x86_64 (Eigen asserts it in
+  # this Debug build), so one convention for all: plain malloc.
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
 endif()
 
 list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)

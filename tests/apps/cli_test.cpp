@@ -315,12 +315,13 @@ TEST(CliUsage, EveryCommandPrintsJson) {
 TEST(CliWalk, TheViewsEstopStopsAScriptedWalk) {
   const auto dir = std::filesystem::temp_directory_path() / ("telewalk_cli_estop_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
-  const std::string port = std::to_string(21000 + ::getpid() % 20000);
+  const std::string port = std::to_string(testing::freeLoopbackPortPair());
   // As a user would: the walk with its view, then the page's e-stop button (curl for the browser).
+  // The view comes up within 20 s (polled; a sanitizer build starts slowly).
   std::ofstream(dir / "run.sh") << TELEWALK_BINARY_DIR "/bin/telewalk walk --config " TELEWALK_SOURCE_DIR
                                    "/config/walk_short.toml --timing ideal --view " << port << " --json > "
                                 << (dir / "walk.json").string() << " 2>/dev/null & W=$!\n"
-                                << "for i in $(seq 100); do curl -s -o /dev/null http://127.0.0.1:" << port
+                                << "for i in $(seq 400); do curl -s -o /dev/null http://127.0.0.1:" << port
                                 << "/info.json && break; sleep 0.05; done\n"
                                 << "curl -s -X POST -d '{\"estop\":true}' http://127.0.0.1:" << port << "/estop > "
                                 << (dir / "post.txt").string() << "\nwait $W\n";

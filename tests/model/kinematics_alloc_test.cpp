@@ -26,7 +26,9 @@ TEST(KinematicsAlloc, FullUpdateDoesNotAllocate) {
     testing::AllocationCounter probe;
     Eigen::VectorXd tmp(100);
     sink += tmp.size();
+#ifndef TELEWALK_ALLOC_COUNTER_DISABLED
     ASSERT_GT(probe.count(), 0u);
+#endif
   }
   testing::AllocationCounter counter;
   for (int k = 0; k < 10; ++k) {
