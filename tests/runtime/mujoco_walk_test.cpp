@@ -39,9 +39,9 @@ TEST(MujocoWalk, ShortWalkCompletesWithoutFallingOnTheSamePlantAsSimbody) {
   EXPECT_LT(mj.feet_rms_m, 0.011);
   EXPECT_EQ(mj.qp_failures, 0);
   EXPECT_NEAR(mj.simulated_s, mj.cycles * mj.period_s, 1e-6);
-  // The issue's speed target: at least 10 x faster than real time (0.1 wall s per simulated s).
-  EXPECT_GT(mj.real_time_factor, 0.0);
-  EXPECT_LT(mj.real_time_factor, 0.1);
+  // The issue's speed target (at least 10 x faster than real time) is a benchmark's figure, not this
+  // test's: bench_plant measures it (35 x, README). Here it failed at 0.112 wall s per simulated s
+  // beside three compile jobs on two cores (issue 29: no timed assertions in unit or slow tests).
   std::printf("mujoco walk_short: final error %.4f m, %.2f deg, %.3f wall s per simulated s (simbody %.4f m, %.3f)\n",
               mj.final_position_error_m, mj.final_yaw_error_deg, mj.real_time_factor, sb.final_position_error_m,
               sb.real_time_factor);
