@@ -27,6 +27,14 @@ void addPlantCommands(CLI::App& app, int& exit_code) {
                     "Per cycle, wait this long for the references answering its measurement [s]")
       ->capture_default_str();
   plant->add_option("--engine", o.engine, "Physics engine over the config's [sim] engine: simbody or mujoco");
+  plant->add_option("--key-file", o.key_file,
+                    "The robot's CURVE key pair (`telewalk keygen`): encrypt both sockets of the robot protocol");
+  plant->add_option("--authorized-keys", o.authorized_keys,
+                    "Controller public keys (Z85, one per line, # comments) allowed to connect; every other "
+                    "controller is refused and counted (needs --key-file)");
+  plant->add_flag("--insecure", o.insecure,
+                  "Serve a non-loopback address without --key-file and --authorized-keys (anyone who reaches the port "
+                  "can command the robot)");
   plant->add_flag("--json", json, "Print the summary as one JSON object");
   plant->callback([&exit_code] {
     o.config = config;
@@ -41,6 +49,11 @@ void addPlantCommands(CLI::App& app, int& exit_code) {
         fmt::print("{}\n", w.str());
       } else {
         fmt::print("plant summary ({} at {}, {} profile, {} engine)\n", s.robot, s.address, s.profile, s.engine);
+        fmt::print("  link security        {}{}\n", s.security,
+                   s.link.refused_handshakes > 0
+                       ? fmt::format("; {} handshake(s) refused from {} unknown controller key(s)", s.link.refused_handshakes,
+                                     s.link.refused_keys)
+                       : std::string());
         if (!s.controller_seen) {
           fmt::print("  no controller answered\n");
         } else {

@@ -120,6 +120,10 @@ void printRobotSummary(const RobotRunSummary& s) {
     first = false;
   }
   fmt::print("), {} operator session(s)\n", s.link.sessions);
+  fmt::print("  link security        {}{}\n", s.link_security,
+             s.link.refused_handshakes > 0 ? fmt::format("; {} handshake(s) refused from {} unknown operator key(s)",
+                                                         s.link.refused_handshakes, s.link.refused_keys)
+                                           : std::string());
   fmt::print("  latency              operator sample -> joint reference p50 {:.2f} ms, p99 {:.2f} ms, max {:.2f} ms\n",
              s.latency_ms.p50, s.latency_ms.p99, s.latency_ms.max);
   if (s.following_samples > 0)

@@ -8,6 +8,7 @@
 #include <filesystem>
 
 #include "apps/commands.hpp"
+#include "apps/link_keys.hpp"
 #include "apps/output_folder.hpp"
 #include "apps/run_printing.hpp"
 #include "runtime/teleop_run.hpp"
@@ -68,6 +69,9 @@ void addTeleopCommands(CLI::App& app, int& exit_code) {
   opc->add_option("--source", op.source, "\"scripted\", a recorded session CSV, or a bridge's ZeroMQ endpoint (tcp://...) publishing session rows")->capture_default_str();
   opc->add_option("--address", op.address, "Robot's ZeroMQ endpoint")->capture_default_str();
   opc->add_option("--server-key", op.server_key, "Robot's CURVE public key (Z85) to encrypt the link");
+  opc->add_option("--key-file", op.key_file,
+                  "This operator's CURVE key pair (`telewalk keygen --client`), whose public key is in the robot's "
+                  "--authorized-keys (needs --server-key)");
   opc->add_option("--duration", op.duration_s, "Stop after this many seconds of the source");
   opc->add_flag("--estop-at-end", op.emergency_stop_at_end, "Send an emergency stop when the source ends");
   opc->add_flag("--json", json, "Print the summary as one JSON object");
@@ -76,6 +80,14 @@ void addTeleopCommands(CLI::App& app, int& exit_code) {
       if (!op.server_key.empty())
         if (const std::string why = io::CurveKeys::keyProblem(op.server_key); !why.empty())
           throw std::invalid_argument("--server-key: " + why);
+      if (!op.key_file.empty()) {
+        if (op.server_key.empty()) throw std::invalid_argument("--key-file needs --server-key (the robot's public key)");
+        try {
+          (void)io::CurveKeys::load(op.key_file);
+        } catch (const std::runtime_error& e) {
+          throw std::invalid_argument(std::string("--key-file: ") + e.what());
+        }
+      }
       op.config = config;
       const OperatorRunSummary s = runOperator(op);
       if (json) {
@@ -108,31 +120,48 @@ void addTeleopCommands(CLI::App& app, int& exit_code) {
     });
   });
 
-  CLI::App* kg = app.add_subcommand("keygen", "Write a CURVE key pair for the operator link (robot: --key-file, operator: --server-key)");
+  CLI::App* kg = app.add_subcommand(
+      "keygen", "Write a CURVE key pair: a server's (robot: --key-file) or, with --client, an operator's or controller's");
   static std::string key_out;
-  static bool key_force = false;
-  kg->add_option("--out", key_out, "Key pair file to write (public line, secret line; mode 0600)")->required();
-  kg->add_flag("--force", key_force, "Overwrite an existing file");
+  static bool key_force = false, key_client = false;
+  kg->add_option("--out", key_out,
+                 "Key pair file to write (public line, secret line; mode 0600); the public key alone goes to FILE.pub, "
+                 "an authorized-keys file for the other end")
+      ->required();
+  kg->add_flag("--force", key_force, "Overwrite existing files");
+  kg->add_flag("--client", key_client,
+               "A client's pair (operator --key-file, walk/robot --connect-key-file): FILE.pub goes into the server's "
+               "--authorized-keys");
   kg->add_flag("--json", json, "Print the public key as one JSON object");
   kg->callback([&exit_code] {
     exit_code = guarded("keygen", [] {
+      const std::string pub_out = key_out + ".pub";
       std::error_code ec;
-      if (std::filesystem::exists(key_out, ec) && !key_force)
-        throw std::invalid_argument(key_out + ": exists (a key pair is not overwritten without --force)");
-      if (const std::string why = checkOutputFile(key_out); !why.empty()) throw std::invalid_argument("--out: " + why);
+      for (const std::string& path : {key_out, pub_out}) {
+        if (std::filesystem::exists(path, ec) && !key_force)
+          throw std::invalid_argument(path + ": exists (a key pair is not overwritten without --force)");
+        if (const std::string why = checkOutputFile(path); !why.empty()) throw std::invalid_argument("--out: " + why);
+      }
       const io::CurveKeys keys = io::CurveKeys::generate();
       keys.save(key_out);
       std::filesystem::permissions(key_out, std::filesystem::perms::owner_read | std::filesystem::perms::owner_write,
                                    std::filesystem::perm_options::replace, ec);
+      keys.savePublic(pub_out, fmt::format("telewalk {} public key of {}", key_client ? "client" : "server", key_out));
       if (json) {
         io::JsonWriter w;
         w.beginObject();
         w.field("key_file", key_out);
+        w.field("public_key_file", pub_out);
+        w.field("role", key_client ? "client" : "server");
         w.field("public_key", keys.public_key);
         w.endObject();
         fmt::print("{}\n", w.str());
+      } else if (key_client) {
+        fmt::print("wrote {} (mode 0600) and {}\npublic key (add it to the server's --authorized-keys file, e.g. cat {} "
+                   ">> authorized_keys): {}\n", key_out, pub_out, pub_out, keys.public_key);
       } else {
-        fmt::print("wrote {} (mode 0600)\npublic key (give it to the operator: --server-key): {}\n", key_out, keys.public_key);
+        fmt::print("wrote {} (mode 0600) and {}\npublic key (give it to the clients: operator --server-key, "
+                   "--connect-server-key): {}\n", key_out, pub_out, keys.public_key);
       }
       if (std::fflush(stdout) != 0 || std::ferror(stdout))
         throw std::runtime_error("cannot write the public key to standard output (it is in " + key_out + ")");
@@ -149,7 +178,11 @@ void addTeleopCommands(CLI::App& app, int& exit_code) {
   rbc->add_option("--connect", rb.connection.address,
                   "Run against the robot server at this address (`telewalk plant --serve`, robot protocol) instead of "
                   "the in-process plant");
-  rbc->add_option("--key-file", rb.key_file, "CURVE server key pair (public, secret lines): encrypt and authenticate");
+  rbc->add_option("--key-file", rb.key_file, "CURVE server key pair (public, secret lines): encrypt the operator link");
+  rbc->add_option("--authorized-keys", rb.authorized_keys,
+                  "Operator public keys (Z85, one per line, # comments) allowed to connect; every other operator is "
+                  "refused and counted (needs --key-file)");
+  addConnectionKeyOptions(*rbc, rb.connection);
   rbc->add_option("--duration", rb.duration_s, "Run at most this long [s]")->capture_default_str();
   rbc->add_option("--idle-exit", rb.idle_exit_s, "End once the operator went silent this long [s]")->capture_default_str();
   rbc->add_option("--solver", rb.solver_override, "QP backend");
@@ -173,6 +206,11 @@ void addTeleopCommands(CLI::App& app, int& exit_code) {
           throw std::invalid_argument(std::string("--key-file: ") + e.what());
         }
       }
+      if (!rb.authorized_keys.empty()) {
+        if (rb.key_file.empty()) throw std::invalid_argument("--authorized-keys needs --key-file (the robot's CURVE key pair)");
+        (void)io::AuthorizedKeys::load(rb.authorized_keys);  // file:line of a bad key, exit 2, before the robot starts
+      }
+      checkConnectionKeys(rb.connection);
       return printRobot(runRobot(rb), json);
     });
   });

@@ -2,6 +2,7 @@
 #include <fmt/format.h>
 
 #include "apps/commands.hpp"
+#include "apps/link_keys.hpp"
 #include "apps/output_folder.hpp"
 #include "apps/run_printing.hpp"
 #include "runtime/walk_run.hpp"
@@ -44,6 +45,7 @@ void addWalkCommands(CLI::App& app, int& exit_code) {
   walk->add_option("--connect", options.connection.address,
                    "Walk the robot server at this address (`telewalk plant --serve`, robot protocol) instead of the "
                    "in-process plant");
+  addConnectionKeyOptions(*walk, options.connection);
   walk->callback([&exit_code] {
     options.config = config;
     options.robot = robot;
@@ -58,6 +60,7 @@ void addWalkCommands(CLI::App& app, int& exit_code) {
       return;
     }
     try {
+      checkConnectionKeys(options.connection);
       const WalkSummary s = runWalk(options);
       if (json) {
         io::JsonWriter w;

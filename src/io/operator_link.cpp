@@ -6,7 +6,6 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
-#include <fstream>
 #include <random>
 #include <stdexcept>
 #include <zmq.hpp>
@@ -132,44 +131,6 @@ std::optional<DropReason> decode(const std::uint8_t* data, std::size_t size, con
   return std::nullopt;
 }
 
-// --- CURVE keys ------------------------------------------------------------------------------------
-CurveKeys CurveKeys::generate() {
-  char pub[41], sec[41];
-  if (zmq_curve_keypair(pub, sec) != 0) throw std::runtime_error("zmq_curve_keypair failed (libzmq without CURVE?)");
-  return {pub, sec};
-}
-
-CurveKeys CurveKeys::load(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error(fmt::format("{}: cannot open CURVE key file", path));
-  CurveKeys k;
-  std::getline(in, k.public_key);
-  std::getline(in, k.secret_key);
-  // Two lines, public then secret, each a Z85 CURVE key (its length and alphabet: keyProblem).
-  for (const std::string* key : {&k.public_key, &k.secret_key})
-    if (const std::string why = keyProblem(*key); !why.empty())
-      throw std::runtime_error(fmt::format("{}: line {}: {}", path, key == &k.public_key ? 1 : 2, why));
-  return k;
-}
-
-std::string CurveKeys::keyProblem(const std::string& z85) {
-  if (z85.size() != 40)
-    return fmt::format("expected a CURVE key of 40 Z85 characters, got {} characters", z85.size());
-  std::uint8_t raw[32];
-  if (zmq_z85_decode(raw, z85.c_str()) == nullptr)
-    return "not a Z85-encoded CURVE key (characters outside the Z85 alphabet)";
-  return {};
-}
-
-void CurveKeys::save(const std::string& path) const {
-  std::ofstream out(path);
-  if (!out) throw std::runtime_error(fmt::format("{}: cannot open the CURVE key file for writing", path));
-  out << public_key << "\n" << secret_key << "\n";
-  out.flush();  // the buffered lines reach the file here: a full disk fails now, not silently later
-  out.close();
-  if (out.fail()) throw std::runtime_error(fmt::format("{}: cannot write the CURVE key file (disk full?)", path));
-}
-
 // --- sockets ----------------------------------------------------------------------------------------
 struct OperatorPublisher::Impl {
   zmq::context_t ctx{1};
@@ -206,15 +167,23 @@ void OperatorPublisher::publishRaw(const void* data, std::size_t size) {
 
 struct RobotCommandReceiver::Impl {
   zmq::context_t ctx{1};
+  std::unique_ptr<CurveAuthenticator> auth;  // between the context and the socket: see CurveAuthenticator
   zmq::socket_t socket{ctx, zmq::socket_type::sub};
   std::array<std::uint8_t, 2 * kMessageSize> buf{};
 };
 
 RobotCommandReceiver::RobotCommandReceiver(const std::string& address, const LinkLimits& limits,
-                                           const std::optional<CurveKeys>& server_keys)
+                                           const std::optional<CurveKeys>& server_keys,
+                                           const std::optional<AuthorizedKeys>& authorized)
     : impl_(std::make_unique<Impl>()), limits_(limits) {
+  if (authorized && !server_keys)
+    throw std::invalid_argument("operator link: authorized keys need the robot's CURVE key pair (--key-file)");
   impl_->socket.set(zmq::sockopt::linger, 0);
   impl_->socket.set(zmq::sockopt::rcvhwm, 1000);
+  if (authorized) {
+    impl_->auth = std::make_unique<CurveAuthenticator>(impl_->ctx, *authorized);
+    stats_.clients_authenticated = true;
+  }
   if (server_keys) {
     impl_->socket.set(zmq::sockopt::curve_server, 1);
     impl_->socket.set(zmq::sockopt::curve_secretkey, server_keys->secret_key);
@@ -228,6 +197,10 @@ RobotCommandReceiver::~RobotCommandReceiver() = default;
 std::string RobotCommandReceiver::endpoint() const { return impl_->socket.get(zmq::sockopt::last_endpoint); }
 
 bool RobotCommandReceiver::poll(double now_s) {
+  if (impl_->auth) {  // the handler thread's counters (atomics: no lock in the control loop)
+    stats_.refused_handshakes = impl_->auth->handshakesRefused();
+    stats_.refused_keys = impl_->auth->refusedKeys();
+  }
   bool fresh = false;
   for (int k = 0; k < 10000; ++k) {  // bounded: a flood cannot keep the control loop here
     const auto r = impl_->socket.recv(zmq::mutable_buffer(impl_->buf.data(), impl_->buf.size()), zmq::recv_flags::dontwait);

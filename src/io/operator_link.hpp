@@ -28,6 +28,8 @@
 #include <optional>
 #include <string>
 
+#include "io/curve_auth.hpp"
+
 namespace telewalk::io {
 
 inline constexpr std::uint16_t kLinkVersion = 1;
@@ -77,20 +79,6 @@ std::optional<DropReason> decode(const std::uint8_t* data, std::size_t size, con
 /// Seconds on the system clock (what message timestamps use).
 double systemClockSeconds();
 
-/// CURVE key pair in Z85 text (40 characters each), read from files "public" / "secret" lines.
-struct CurveKeys {
-  std::string public_key, secret_key;
-  /// A file with two lines: the public key then the secret key (as written by writeCurveKeyPair).
-  static CurveKeys load(const std::string& path);
-  static CurveKeys generate();
-  /// Writes both lines and flushes them; throws std::runtime_error naming the file when any write fails
-  /// (a full disk, /dev/full): a key pair is on disk complete or not at all reported written.
-  void save(const std::string& path) const;
-  /// Empty when `z85` is a CURVE key (40 Z85 characters that decode), else why not, for a message
-  /// naming the option or file it came from (libzmq says only "Invalid argument").
-  static std::string keyProblem(const std::string& z85);
-};
-
 /// Operator side: a PUB socket that connects to the robot.
 class OperatorPublisher {
  public:
@@ -114,6 +102,10 @@ struct LinkStats {
   long received = 0, accepted = 0;
   std::array<long, static_cast<std::size_t>(DropReason::Count)> dropped{};
   long sessions = 0;  ///< distinct operator sessions accepted (each newer than the one before)
+  /// Client authentication (--authorized-keys): handshakes of unknown keys refused before any message
+  /// (a refused operator retries: each retry counts), and how many distinct keys they came from.
+  bool clients_authenticated = false;
+  long refused_handshakes = 0, refused_keys = 0;
   long dropped_total() const {
     long n = 0;
     for (long d : dropped) n += d;
@@ -125,8 +117,11 @@ struct LinkStats {
 class RobotCommandReceiver {
  public:
   /// @param server_keys when set, CURVE server: only publishers that know its public key get through.
+  /// @param authorized with server_keys: only publishers whose own key is listed get through
+  ///        (stats().refused_handshakes counts the others).
   RobotCommandReceiver(const std::string& address, const LinkLimits& limits,
-                       const std::optional<CurveKeys>& server_keys = std::nullopt);
+                       const std::optional<CurveKeys>& server_keys = std::nullopt,
+                       const std::optional<AuthorizedKeys>& authorized = std::nullopt);
   ~RobotCommandReceiver();
   /// Drains every message waiting on the socket (non-blocking). Returns true if a new valid command
   /// was accepted.

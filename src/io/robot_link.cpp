@@ -24,16 +24,29 @@ void configurePublisher(zmq::socket_t& s) {
   s.set(zmq::sockopt::sndhwm, 4);
 }
 
+// Before bind/connect: CURVE options act on the connections made afterwards.
+void makeCurveServer(zmq::socket_t& s, const CurveKeys& keys) {
+  s.set(zmq::sockopt::curve_server, 1);
+  s.set(zmq::sockopt::curve_secretkey, keys.secret_key);
+}
+
+void makeCurveClient(zmq::socket_t& s, const std::string& server_public_key, const CurveKeys& mine) {
+  s.set(zmq::sockopt::curve_serverkey, server_public_key);
+  s.set(zmq::sockopt::curve_publickey, mine.public_key);
+  s.set(zmq::sockopt::curve_secretkey, mine.secret_key);
+}
+
 }  // namespace
 
 // --- robot side ------------------------------------------------------------------------------------
 struct RobotServerLink::Impl {
   zmq::context_t ctx{1};
+  std::unique_ptr<CurveAuthenticator> auth;  // between the context and the sockets: see CurveAuthenticator
   zmq::socket_t pub{ctx, zmq::socket_type::pub};
   zmq::socket_t sub{ctx, zmq::socket_type::sub};
 };
 
-RobotServerLink::RobotServerLink(const std::string& address, int n_joints)
+RobotServerLink::RobotServerLink(const std::string& address, int n_joints, const RobotLinkSecurity& security)
     : impl_(std::make_unique<Impl>()), n_(n_joints), q_ref_(Eigen::VectorXd::Zero(n_joints)),
       scratch_(Eigen::VectorXd::Zero(n_joints)),
       lower_(Eigen::VectorXd::Constant(n_joints, -std::numeric_limits<double>::infinity())),
@@ -41,6 +54,15 @@ RobotServerLink::RobotServerLink(const std::string& address, int n_joints)
   const std::string ref_address = referenceAddress(address);
   configurePublisher(impl_->pub);
   configureSubscriber(impl_->sub);
+  if (security.authorized && !security.keys)
+    throw std::invalid_argument("robot link: authorized keys need the robot's CURVE key pair");
+  // One handler for the context: a controller's two connections (measurements, references) are each
+  // authenticated, so an unknown key neither reads the robot nor commands it.
+  if (security.authorized) impl_->auth = std::make_unique<CurveAuthenticator>(impl_->ctx, *security.authorized);
+  if (security.keys) {
+    makeCurveServer(impl_->pub, *security.keys);
+    makeCurveServer(impl_->sub, *security.keys);
+  }
   impl_->pub.bind(address);
   impl_->sub.bind(ref_address);
   out_.resize(kMeasurementSize(n_joints));
@@ -64,6 +86,10 @@ void RobotServerLink::publish(const RobotMeasurement& m, MeasurementHeader& h) {
 }
 
 bool RobotServerLink::receiveOne(int timeout_ms) {
+  if (impl_->auth) {  // the handler thread's counters (atomics: no lock in the loop)
+    stats_.refused_handshakes = impl_->auth->handshakesRefused();
+    stats_.refused_keys = impl_->auth->refusedKeys();
+  }
   zmq::pollitem_t item{static_cast<void*>(impl_->sub), 0, ZMQ_POLLIN, 0};
   if (zmq::poll(&item, 1, std::chrono::milliseconds(timeout_ms)) <= 0) return false;
   const auto r = impl_->sub.recv(zmq::mutable_buffer(in_.data(), in_.size()), zmq::recv_flags::dontwait);
@@ -124,6 +150,13 @@ RemoteRobot::RemoteRobot(const RemoteRobotOptions& options)
   const std::string ref_address = referenceAddress(options.address);
   configureSubscriber(impl_->sub);
   configurePublisher(impl_->pub);
+  if (!options.server_public_key.empty()) {
+    if (const std::string why = CurveKeys::keyProblem(options.server_public_key); !why.empty())
+      throw std::invalid_argument("remote robot: the robot's public key: " + why);
+    const CurveKeys mine = options.client_keys ? *options.client_keys : CurveKeys::generate();
+    makeCurveClient(impl_->sub, options.server_public_key, mine);
+    makeCurveClient(impl_->pub, options.server_public_key, mine);
+  }
   impl_->sub.connect(options.address);
   impl_->pub.connect(ref_address);
   in_.resize(kMeasurementSize(options.n_joints) + 64);
@@ -135,8 +168,8 @@ RemoteRobot::RemoteRobot(const RemoteRobotOptions& options)
 RemoteRobot::~RemoteRobot() = default;
 
 std::string RemoteRobot::describe() const {
-  return fmt::format("remote robot at {} (protocol v{}, {} joints)", options_.address, kRobotProtocolVersion,
-                     options_.n_joints);
+  return fmt::format("remote robot at {} (protocol v{}, {} joints, {})", options_.address, kRobotProtocolVersion,
+                     options_.n_joints, options_.server_public_key.empty() ? "plain TCP" : "CURVE");
 }
 
 bool RemoteRobot::read(RobotMeasurement& m) {

@@ -9,9 +9,11 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "io/curve_auth.hpp"
 #include "io/robot_interface.hpp"
 #include "io/robot_protocol.hpp"
 
@@ -38,10 +40,17 @@ class LatencySamples {
   std::vector<double> v_;
 };
 
+/// The robot's end of the link secured: CURVE with the robot's key pair (both sockets encrypted) and,
+/// with `authorized`, only controllers whose public key is listed get a connection.
+struct RobotLinkSecurity {
+  std::optional<CurveKeys> keys;
+  std::optional<AuthorizedKeys> authorized;  ///< needs keys
+};
+
 class RobotServerLink {
  public:
   /// Binds the measurement publisher on `address` (tcp://host:P) and the reference subscriber on P+1.
-  RobotServerLink(const std::string& address, int n_joints);
+  RobotServerLink(const std::string& address, int n_joints, const RobotLinkSecurity& security = {});
   ~RobotServerLink();
 
   /// The joint limits [rad or m] references are checked against (none set: +-inf). A reference within
@@ -83,6 +92,11 @@ struct RemoteRobotOptions {
   double loss_timeout_s = 0.08;    ///< no new measurement for this long: the robot is lost
   double connect_timeout_s = 10;   ///< the first measurement may take this long
   std::size_t latency_capacity = 1 << 20;
+  /// The robot's CURVE public key (Z85): the link is encrypted and the robot authenticated. Empty: plain TCP.
+  std::string server_public_key;
+  /// This controller's key pair, whose public key the robot lists as authorized; none: a fresh pair
+  /// (enough for a robot that encrypts without authorized keys).
+  std::optional<CurveKeys> client_keys;
 };
 
 class RemoteRobot final : public RobotInterface {

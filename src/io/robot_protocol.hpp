@@ -123,6 +123,9 @@ struct ProtocolStats {
   long received = 0, accepted = 0;  ///< every received message is accepted or refused under one reason
   long clamped = 0;                 ///< accepted references clamped into the joint limits (within the slack)
   std::array<long, static_cast<std::size_t>(ProtocolError::Count)> refused{};
+  /// Robot side with authorized keys: controller handshakes refused for an unknown key (each retry
+  /// counts; no message of theirs is received), and from how many distinct keys.
+  long refused_handshakes = 0, refused_keys = 0;
   long refusedTotal() const {
     long n = 0;
     for (long r : refused) n += r;

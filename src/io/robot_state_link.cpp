@@ -106,14 +106,17 @@ std::string robotStateAddress(const std::string& command_address) { return refer
 
 struct RobotStatePublisher::Impl {
   zmq::context_t ctx{1};
+  std::unique_ptr<CurveAuthenticator> auth;  // between the context and the socket: see CurveAuthenticator
   zmq::socket_t socket{ctx, zmq::socket_type::pub};
 };
 
 RobotStatePublisher::RobotStatePublisher(const std::string& command_address, int n_joints,
-                                         const std::optional<CurveKeys>& server_keys)
+                                         const std::optional<CurveKeys>& server_keys,
+                                         const std::optional<AuthorizedKeys>& authorized)
     : impl_(std::make_unique<Impl>()) {
   impl_->socket.set(zmq::sockopt::linger, 0);
   impl_->socket.set(zmq::sockopt::sndhwm, 10);
+  if (authorized && server_keys) impl_->auth = std::make_unique<CurveAuthenticator>(impl_->ctx, *authorized);
   if (server_keys) {
     impl_->socket.set(zmq::sockopt::curve_server, 1);
     impl_->socket.set(zmq::sockopt::curve_secretkey, server_keys->secret_key);
@@ -136,11 +139,12 @@ struct RobotStateReceiver::Impl {
   std::vector<std::uint8_t> buf = std::vector<std::uint8_t>(kRobotStateSize(kMaxProtocolJoints) + 64);
 };
 
-RobotStateReceiver::RobotStateReceiver(const std::string& command_address, const std::string& server_public_key)
+RobotStateReceiver::RobotStateReceiver(const std::string& command_address, const std::string& server_public_key,
+                                       const std::optional<CurveKeys>& client_keys)
     : impl_(std::make_unique<Impl>()) {
   impl_->socket.set(zmq::sockopt::linger, 0);
   if (!server_public_key.empty()) {
-    const CurveKeys mine = CurveKeys::generate();
+    const CurveKeys mine = client_keys ? *client_keys : CurveKeys::generate();
     impl_->socket.set(zmq::sockopt::curve_serverkey, server_public_key);
     impl_->socket.set(zmq::sockopt::curve_publickey, mine.public_key);
     impl_->socket.set(zmq::sockopt::curve_secretkey, mine.secret_key);

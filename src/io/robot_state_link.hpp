@@ -64,8 +64,10 @@ std::string robotStateAddress(const std::string& command_address);
 /// Robot side: binds; publish() never blocks and allocates nothing once the buffer has its size.
 class RobotStatePublisher {
  public:
+  /// @param authorized with server_keys: only subscribers whose key is listed hear the robot
   RobotStatePublisher(const std::string& command_address, int n_joints,
-                      const std::optional<CurveKeys>& server_keys = std::nullopt);
+                      const std::optional<CurveKeys>& server_keys = std::nullopt,
+                      const std::optional<AuthorizedKeys>& authorized = std::nullopt);
   ~RobotStatePublisher();
   void publish(const RobotState& s);
   long published() const { return published_; }
@@ -80,7 +82,10 @@ class RobotStatePublisher {
 /// Operator side: connects (CURVE client when the robot's public key is given) and keeps the newest state.
 class RobotStateReceiver {
  public:
-  RobotStateReceiver(const std::string& command_address, const std::string& server_public_key = "");
+  /// @param client_keys the operator's key pair (a robot with authorized keys knows its public key);
+  ///        none: a fresh pair (heard only by a robot without authorized keys)
+  RobotStateReceiver(const std::string& command_address, const std::string& server_public_key = "",
+                     const std::optional<CurveKeys>& client_keys = std::nullopt);
   ~RobotStateReceiver();
   /// Drains what arrived (non-blocking); `now_s` on the system clock. Each newly confirmed command
   /// sequence adds one round-trip sample (now - its echoed timestamp).

@@ -31,11 +31,17 @@ ControlSession::ControlSession(SimulatedRobotConfig& cfg, const RobotConnection&
     o.period_s = cfg.period_s;
     o.loss_timeout_s = connection.loss_timeout_s;
     o.connect_timeout_s = connection.connect_timeout_s;
+    o.server_public_key = connection.server_key;
+    if (!connection.key_file.empty()) o.client_keys = io::CurveKeys::load(connection.key_file);
     remote_ = std::make_unique<io::RemoteRobot>(o);
     robot_if_ = remote_.get();
     if (!remote_->read(m_))
-      throw std::runtime_error(fmt::format("no robot answered at {} within {:g} s (is `telewalk plant --serve {}` running?)",
-                                           connection.address, connection.connect_timeout_s, connection.address));
+      throw std::runtime_error(fmt::format(
+          "no robot answered at {} within {:g} s (is `telewalk plant --serve {}` running{}?)", connection.address,
+          connection.connect_timeout_s, connection.address,
+          connection.server_key.empty() ? ", and without --key-file"
+                                        : ", with the key pair of that public key, and is this controller's public key "
+                                          "in its --authorized-keys"));
     if (m_.has_ground_truth) X_WB0_ = m_.true_X_WB;
   } else {
     sim::SimbodyPlantOptions sim_options = cfg.sim;

@@ -16,7 +16,43 @@
 
 namespace telewalk::runtime {
 
+namespace {
+
+// The link's keys, checked before anything else starts: a robot reachable from the network takes
+// references only from authenticated controllers, unless the user says otherwise.
+io::RobotLinkSecurity linkSecurity(const PlantServerOptions& options, std::string& description) {
+  io::RobotLinkSecurity security;
+  if (!options.authorized_keys.empty() && options.key_file.empty())
+    throw std::invalid_argument("--authorized-keys needs --key-file (the robot's CURVE key pair)");
+  if (!options.key_file.empty()) {
+    try {
+      security.keys = io::CurveKeys::load(options.key_file);
+    } catch (const std::runtime_error& e) {
+      throw std::invalid_argument(std::string("--key-file: ") + e.what());
+    }
+  }
+  if (!options.authorized_keys.empty()) security.authorized = io::AuthorizedKeys::load(options.authorized_keys);
+  const bool loopback = io::isLoopbackEndpoint(options.address);
+  if (!loopback && !security.authorized && !options.insecure)
+    throw std::invalid_argument(fmt::format(
+        "{} is reachable from other hosts: serving it without --key-file and --authorized-keys would let anyone who "
+        "reaches the port command the robot; give both (telewalk keygen), bind 127.0.0.1, or pass --insecure",
+        options.address));
+  if (security.authorized)
+    description = fmt::format("curve, {} authorized controller key(s)", security.authorized->keys.size());
+  else if (security.keys)
+    description = loopback ? "curve (any controller holding the public key)"
+                           : "INSECURE: curve without --authorized-keys on a non-loopback address (--insecure)";
+  else
+    description = loopback ? "plain TCP on loopback" : "INSECURE: plain TCP on a non-loopback address (--insecure)";
+  return security;
+}
+
+}  // namespace
+
 PlantServerSummary runPlantServer(const PlantServerOptions& options) {
+  std::string security_description;
+  const io::RobotLinkSecurity security = linkSecurity(options, security_description);
   const io::ConfigFile file = io::ConfigFile::load(options.config);
   SimulatedRobotConfig cfg = SimulatedRobotConfig::load(file.root(), "", options.robot);
   const model::RobotDescription& robot = cfg.robot;
@@ -30,21 +66,25 @@ PlantServerSummary runPlantServer(const PlantServerOptions& options) {
   plant.reset(model::basePoseFromFrame(robot.model, data, robot.home_posture, robot.frames.left_sole,
                                        Eigen::Isometry3d::Identity()),
               robot.home_posture);
-  io::RobotServerLink link(options.address, n);
+  io::RobotServerLink link(options.address, n, security);
   link.setJointLimits(robot.model.lowerLimits(), robot.model.upperLimits());  // absurd references are refused
   PlantServerSummary s;
   s.robot = robot.name;
   s.address = options.address;
   s.profile = cfg.plant.profile.name;
   s.engine = sim::toString(cfg.engine.engine);
+  s.security = security_description;
   io::RobotMeasurement m;
   m.joint_positions.resize(n);
   m.joint_velocities.resize(n);
   io::MeasurementHeader h;
   const std::size_t max_cycles = static_cast<std::size_t>(std::ceil(options.duration_s / period)) + 1;
   io::LatencySamples latency(max_cycles);
-  fmt::print(stderr, "telewalk plant: {} on {} serving at {} (references on {}), {:.0f} Hz\n", robot.name, s.engine,
-             options.address, io::referenceAddress(options.address), 1.0 / period);
+  fmt::print(stderr, "telewalk plant: {} on {} serving at {} (references on {}), {:.0f} Hz, {}\n", robot.name, s.engine,
+             options.address, io::referenceAddress(options.address), 1.0 / period, s.security);
+  if (security.keys)
+    fmt::print(stderr, "telewalk plant: public key (give it to the controller: --connect-server-key): {}\n",
+               security.keys->public_key);
 
   using clock = std::chrono::steady_clock;
   const auto wall0 = clock::now();
@@ -119,6 +159,7 @@ void writePlantServerJson(const PlantServerSummary& s, io::JsonWriter& w) {
   w.field("address", s.address);
   w.field("profile", s.profile);
   w.field("engine", s.engine);
+  w.field("security", s.security);
   w.field("controller_seen", s.controller_seen);
   w.field("cycles", s.cycles);
   w.field("answered", s.answered);
@@ -143,6 +184,8 @@ void writePlantServerJson(const PlantServerSummary& s, io::JsonWriter& w) {
   for (std::size_t i = 1; i < s.link.refused.size(); ++i)
     w.field(io::toString(static_cast<io::ProtocolError>(i)), s.link.refused[i]);
   w.endObject();
+  w.field("refused_handshakes", s.link.refused_handshakes);
+  w.field("refused_keys", s.link.refused_keys);
   w.endObject();
   w.endObject();
 }

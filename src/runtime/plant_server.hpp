@@ -27,11 +27,21 @@ struct PlantServerOptions {
   /// loss is seen within loss_timeout_s + one period (0.09 s at 100 Hz).
   double loss_timeout_s = 0.08;
   double idle_exit_s = 1.0;         ///< end once a controller was lost this long (after it was seen)
+  /// The robot's CURVE key pair file (`telewalk keygen`): both sockets encrypted. Empty: plain TCP.
+  std::string key_file;
+  /// Controllers' public keys allowed to connect (io::AuthorizedKeys; needs key_file).
+  std::string authorized_keys;
+  /// Bind a non-loopback address without key_file and authorized_keys (anyone who reaches the port
+  /// could command the robot): refused unless this is set, and the summary then says so.
+  bool insecure = false;
 };
 
 struct PlantServerSummary {
   std::string robot, address, profile;  ///< profile: the plant's [plant] profile (realistic, ideal)
   std::string engine;                   ///< simbody or mujoco
+  /// How the link was secured: "curve, N authorized controller key(s)", "curve (any controller holding
+  /// the public key)", "plain TCP on loopback" or "INSECURE: plain TCP on a non-loopback address".
+  std::string security;
   long cycles = 0;                 ///< measurements published while a controller was connected
   long answered = 0;               ///< cycles whose references arrived within reference_wait_s
   long missed = 0;                 ///< cycles integrated on the previous references (controller connected)

@@ -12,6 +12,12 @@ struct RobotConnection {
   double loss_timeout_s = 0.08;
   double connect_timeout_s = 10;   ///< the first measurement may take this long
   double give_up_s = 1.0;          ///< a loss this long ends the run
+  /// The robot's CURVE public key (Z85, `plant --serve --key-file`'s printed key): the link is
+  /// encrypted. Empty: plain TCP.
+  std::string server_key;
+  /// This controller's CURVE key pair file (`telewalk keygen`), listed in the robot's
+  /// --authorized-keys; empty with server_key: a fresh pair (a robot without authorized keys).
+  std::string key_file;
   bool remote() const { return !address.empty(); }
 };
 

@@ -140,11 +140,13 @@ OperatorRunSummary runOperator(const OperatorRunOptions& options) {
   else
     source = std::make_unique<teleop::RecordedSession>(options.source);
   teleop::VrRetargeting vr(vr_opt);
-  io::OperatorPublisher pub(options.address, options.server_key);
+  std::optional<io::CurveKeys> mine;
+  if (!options.key_file.empty()) mine = io::CurveKeys::load(options.key_file);
+  io::OperatorPublisher pub(options.address, options.server_key, mine);
   OperatorRunSummary summary;
   std::optional<io::RobotStateReceiver> robot_state;
   try {
-    robot_state.emplace(options.address, options.server_key);
+    robot_state.emplace(options.address, options.server_key, mine);
   } catch (const std::invalid_argument&) {
     // not tcp://host:port: no state channel; the summary then says the robot never answered
   }
@@ -208,6 +210,11 @@ RobotRunSummary runRobot(const RobotRunOptions& options) {
   if (auto t = root.optionalTable("vr")) vr_opt = teleop::VrOptions::fromConfig(*t);
   std::optional<io::CurveKeys> keys;
   if (!options.key_file.empty()) keys = io::CurveKeys::load(options.key_file);
+  std::optional<io::AuthorizedKeys> authorized;
+  if (!options.authorized_keys.empty()) {
+    if (!keys) throw std::invalid_argument("--authorized-keys needs --key-file (the robot's CURVE key pair)");
+    authorized = io::AuthorizedKeys::load(options.authorized_keys);
+  }
   if (options.operator_clock != "wall" && options.operator_clock != "sim")
     throw std::invalid_argument("operator clock '" + options.operator_clock + "': expected \"wall\" or \"sim\"");
   const bool sim_clock = options.operator_clock == "sim";
@@ -236,11 +243,11 @@ RobotRunSummary runRobot(const RobotRunOptions& options) {
   const Eigen::Matrix3d R_F_head = (X_FW * model::framePose(robot.model, truth, robot.frames.head)).linear();
   const control::OperatorTargets home = controller.homeTargets();
   teleop::TreadmillApp treadmill(tm_opt);
-  io::RobotCommandReceiver receiver(options.address, link_opt.limits, keys);
+  io::RobotCommandReceiver receiver(options.address, link_opt.limits, keys, authorized);
   // The robot's state back to the operator on the command port + 1, preallocated; publishing never blocks.
   std::unique_ptr<io::RobotStatePublisher> state_pub;
   try {
-    state_pub = std::make_unique<io::RobotStatePublisher>(options.address, robot.model.nJoints(), keys);
+    state_pub = std::make_unique<io::RobotStatePublisher>(options.address, robot.model.nJoints(), keys, authorized);
   } catch (const std::invalid_argument& e) {
     summary.warnings.push_back(std::string("no robot state to the operator: ") + e.what());
   }
@@ -439,6 +446,9 @@ RobotRunSummary runRobot(const RobotRunOptions& options) {
   if (out.following_samples > 0) out.heading_error_rms_deg = std::sqrt(sq_heading / static_cast<double>(out.following_samples));
   if (n_speed > 0) out.speed_error_rms_mps = std::sqrt(sq_speed / static_cast<double>(n_speed));
   out.link = receiver.stats();
+  out.link_security = authorized ? fmt::format("curve, {} authorized operator key(s)", authorized->keys.size())
+                      : keys     ? std::string("curve (any operator holding the public key)")
+                                 : std::string("plain TCP");
   out.rejected_yaw_jumps = treadmill.rejectedJumps();
   if (view) {
     const io::ViewPageReport r = view->pageReport();
@@ -468,6 +478,9 @@ void writeRobotSummaryJson(const RobotRunSummary& s, io::JsonWriter& w) {
     w.field(io::toString(static_cast<io::DropReason>(i)), s.link.dropped[i]);
   w.endObject();
   w.field("sessions", s.link.sessions);
+  w.field("security", s.link_security);
+  w.field("refused_handshakes", s.link.refused_handshakes);
+  w.field("refused_keys", s.link.refused_keys);
   w.endObject();
   writePercentilesJson(w, "latency_ms", s.latency_ms);
   w.field("states_published", s.states_published);

@@ -14,6 +14,9 @@ struct OperatorRunOptions {
   std::string source = "scripted";  ///< "scripted" or a recorded session CSV path
   std::string address = "tcp://127.0.0.1:5555";
   std::string server_key;           ///< robot's CURVE public key (Z85) when the link is encrypted
+  /// The operator's own CURVE key pair (`keygen --out`), whose public key is in the robot's
+  /// --authorized-keys; empty: a fresh pair per run (heard only by a robot without authorized keys).
+  std::string key_file;
   double duration_s = -1;           ///< < 0: the whole source
   bool emergency_stop_at_end = false;
 };
@@ -35,6 +38,9 @@ struct RobotRunOptions {
   std::filesystem::path config = "config/teleop.toml";
   std::string address = "tcp://127.0.0.1:5555";
   std::string key_file;             ///< CURVE server key pair file; empty: no encryption
+  /// Operator public keys allowed to connect (io::AuthorizedKeys, needs key_file); empty: any operator
+  /// holding the robot's public key is heard.
+  std::string authorized_keys;
   double state_rate_hz = 30;        ///< robot -> operator state messages (on the command port + 1)
   double duration_s = 60;           ///< at most this long
   double idle_exit_s = 3.0;         ///< end once the operator was seen and then silent this long, standing
@@ -61,6 +67,9 @@ struct RobotRunSummary {
   WalkSummary walk;
   long states_published = 0;        ///< robot -> operator state messages
   io::LinkStats link;
+  /// The operator link's protection: "curve, N authorized operator key(s)", "curve (any operator holding
+  /// the public key)" or "plain TCP".
+  std::string link_security;
   Percentiles latency_ms;           ///< operator sample -> joint reference
   long link_timeouts = 0;           ///< times the robot stopped because commands stopped
   bool emergency_stopped = false;

@@ -295,7 +295,16 @@ TEST(CliKeygen, WritesAPrivateKeyPairAndDoesNotOverwrite) {
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("--force"), std::string::npos) << r.err;
   EXPECT_EQ(io::CurveKeys::load(p.string()).public_key, keys.public_key);  // untouched
+  // The public key alone, as an authorized-keys file the other end loads.
+  const auto pub = p.string() + ".pub";
+  const io::AuthorizedKeys listed = io::AuthorizedKeys::load(pub);
+  ASSERT_EQ(listed.keys.size(), 1u);
+  EXPECT_TRUE(listed.contains(io::decodeCurvePublicKey(keys.public_key)));
   std::filesystem::remove(p);
+  r = runTelewalk("keygen --out " + p.string());  // the .pub is still there: not overwritten either
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find(".pub: exists"), std::string::npos) << r.err;
+  std::filesystem::remove(pub);
 }
 
 TEST(CliUsage, UnknownCommandIsBadInput) {

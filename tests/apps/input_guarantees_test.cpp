@@ -11,6 +11,7 @@
 #include <unistd.h>
 
 #include "cli_support.hpp"
+#include "../support/free_port.hpp"
 #include "solvers/maros_meszaros.hpp"
 
 namespace {
@@ -220,4 +221,37 @@ TEST_F(InputGuarantees, KeysAndViewOptionsAreChecked) {
   expectBadInput("operator --server-key garbage --duration 0.1", {"--server-key", "40 Z85 characters"});
   expectBadInput("operator --server-key " + std::string(40, ',') + " --duration 0.1", {"--server-key", "Z85"});
   expectBadInput("view --replay " + (dir_ / "any.mat").string() + " --duration -1", {"--duration", ">= 0"});
+}
+
+// Issue 23: the links that command the robot. A robot-protocol server reachable from other hosts
+// without keys is refused unless --insecure (and then its summary says so); authorized-keys files
+// and client keys are checked before any work, at file:line.
+TEST_F(InputGuarantees, LinkSecurityOptionsAreChecked) {
+  const std::string walk = TELEWALK_SOURCE_DIR "/config/walk_short.toml";
+  const std::string port = std::to_string(telewalk::testing::freeLoopbackPortPair());
+  expectBadInput("plant --serve tcp://0.0.0.0:" + port + " --config " + walk + " --wait 0.2",
+                 {"tcp://0.0.0.0:" + port, "reachable from other hosts", "--insecure"});
+  expectBadInput("plant --serve tcp://*:" + port + " --config " + walk + " --wait 0.2", {"reachable from other hosts"});
+  const auto r = runTelewalk("plant --serve tcp://0.0.0.0:" + port + " --config " + walk + " --wait 0.2 --insecure");
+  EXPECT_EQ(r.exit_code, 3) << r.err;  // no controller came: served, insecurely, and said so
+  EXPECT_NE(r.out.find("INSECURE: plain TCP on a non-loopback address"), std::string::npos) << r.out;
+  ASSERT_EQ(runTelewalk("keygen --out " + (dir_ / "robot.keys").string()).exit_code, 0);
+  ASSERT_EQ(runTelewalk("keygen --client --out " + (dir_ / "op.keys").string()).exit_code, 0);
+  const std::string keys = " --key-file " + (dir_ / "robot.keys").string();
+  const fs::path listed = dir_ / "authorized";
+  std::ofstream(listed) << "# operators\n" << readAll(dir_ / "op.keys.pub") << "not-a-key\n";
+  expectBadInput("plant --serve tcp://127.0.0.1:" + port + " --config " + walk + " --wait 0.2" + keys +
+                     " --authorized-keys " + listed.string(),
+                 {listed.string() + ":4:1", "not a CURVE public key"});
+  expectBadInput("robot --sim --duration 0.1" + keys + " --authorized-keys " + listed.string(),
+                 {listed.string() + ":4:1"});
+  expectBadInput("robot --sim --duration 0.1 --authorized-keys " + (dir_ / "op.keys.pub").string(),
+                 {"--authorized-keys needs --key-file"});
+  expectBadInput("plant --serve tcp://127.0.0.1:" + port + " --config " + walk + " --wait 0.2 --authorized-keys " +
+                     (dir_ / "op.keys.pub").string(),
+                 {"--authorized-keys needs --key-file"});
+  expectBadInput("walk --config " + walk + " --connect tcp://127.0.0.1:" + port + " --connect-server-key garbage",
+                 {"--connect-server-key", "40 Z85 characters"});
+  expectBadInput("walk --config " + walk + " --connect-server-key " + std::string(40, 'a'), {"--connect ADDRESS"});
+  expectBadInput("operator --duration 0.1 --key-file " + (dir_ / "op.keys").string(), {"--key-file needs --server-key"});
 }

@@ -27,7 +27,7 @@ pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
 find_package(ZLIB REQUIRED)
 
 # The loaders' sources, compiled here with the sanitizers (only what each target needs).
-add_library(fuzz_io STATIC ${TW}/src/io/config.cpp ${TW}/src/io/operator_link.cpp ${TW}/src/io/crc32.cpp
+add_library(fuzz_io STATIC ${TW}/src/io/config.cpp ${TW}/src/io/operator_link.cpp ${TW}/src/io/curve_auth.cpp ${TW}/src/io/crc32.cpp
                            ${TW}/src/io/robot_protocol.cpp)
 target_include_directories(fuzz_io PUBLIC ${TW}/src ${TW})
 target_link_libraries(fuzz_io PUBLIC Eigen3::Eigen tomlplusplus::tomlplusplus fmt::fmt cppzmq)

@@ -11,7 +11,9 @@
 #include <fstream>
 #include <thread>
 
+#include "io/config.hpp"
 #include "io/operator_link.hpp"
+#include "../support/tcp_capture.hpp"
 
 namespace telewalk::io {
 namespace {
@@ -253,6 +255,131 @@ TEST(OperatorLink, InProcessMessagesGetTheSameChecksOnTheCallersClock) {
   EXPECT_EQ(s.dropped[static_cast<std::size_t>(DropReason::Size)], 1);
   EXPECT_EQ(s.dropped[static_cast<std::size_t>(DropReason::Stale)], 1);
   EXPECT_EQ(robot.latest()->sequence, 1u);
+}
+
+// Polls the robot until `done()` or the deadline (generous: this is not a timing test).
+template <typename F>
+bool pollUntil(RobotCommandReceiver& robot, F&& done, double seconds = 5.0) {
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  while (std::chrono::steady_clock::now() < end) {
+    robot.poll(systemClockSeconds());
+    if (done()) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  return false;
+}
+
+AuthorizedKeys authorizing(const std::vector<CurveKeys>& clients) {
+  AuthorizedKeys a;
+  a.source = "test";
+  for (const CurveKeys& k : clients) a.keys.push_back(decodeCurvePublicKey(k.public_key));
+  return a;
+}
+
+int portOf(const std::string& endpoint) { return std::stoi(endpoint.substr(endpoint.rfind(':') + 1)); }
+
+// Issue 23: CURVE without a ZAP handler let in anyone holding the robot's public key (public by
+// design). With authorized keys, an operator whose own key is not listed gets no connection: none of
+// its messages is received, and its handshakes are counted.
+TEST(OperatorLinkLoopback, AuthorizedKeysLetInOnlyListedOperatorsAndCountTheOthers) {
+  const CurveKeys server = CurveKeys::generate(), friendly = CurveKeys::generate(), intruder = CurveKeys::generate();
+  RobotCommandReceiver robot("tcp://127.0.0.1:*", LinkLimits{}, server, authorizing({friendly}));
+  const std::string address = robot.endpoint();
+  EXPECT_TRUE(robot.stats().clients_authenticated);
+  {
+    OperatorPublisher op(address, server.public_key, intruder);  // knows the robot's key, is not listed
+    std::uint64_t seq = 0;
+    EXPECT_TRUE(pollUntil(robot, [&] {
+      op.publish(validCommand(op.session(), ++seq));
+      return robot.stats().refused_handshakes >= 1;
+    }));
+    EXPECT_EQ(robot.stats().received, 0);
+    EXPECT_EQ(robot.stats().refused_keys, 1);
+  }
+  OperatorPublisher op(address, server.public_key, friendly);
+  std::uint64_t seq = 0;
+  EXPECT_TRUE(pollUntil(robot, [&] {
+    op.publish(validCommand(op.session(), ++seq));
+    return robot.stats().accepted >= 3;
+  }));
+  EXPECT_EQ(robot.stats().refused_keys, 1);
+}
+
+// A session captured on the wire and sent again byte for byte: over plain TCP the robot receives the
+// old messages again (its sequence and age checks drop them); over CURVE it receives nothing, because
+// the captured handshake answers a cookie of the old connection.
+TEST(OperatorLinkLoopback, AReplayedCurveSessionDeliversNothing) {
+  auto capture = [](const std::optional<CurveKeys>& server, const std::optional<CurveKeys>& client,
+                    std::optional<AuthorizedKeys> authorized) {
+    RobotCommandReceiver robot("tcp://127.0.0.1:*", LinkLimits{}, server, authorized);
+    const int port = portOf(robot.endpoint());
+    std::vector<std::vector<std::uint8_t>> bytes;
+    {
+      testing::TcpCaptureRelay relay(0, port);
+      {
+        OperatorPublisher op("tcp://127.0.0.1:" + std::to_string(relay.port()), server ? server->public_key : "", client);
+        std::uint64_t seq = 0;
+        EXPECT_TRUE(pollUntil(robot, [&] {
+          op.publish(validCommand(op.session(), ++seq));
+          return robot.stats().accepted >= 5;
+        }));
+      }
+      // The operator is gone; its connection closes (the relay stops recording then).
+      pollUntil(robot, [&] { return false; }, 0.2);
+      bytes = relay.captured();
+    }
+    EXPECT_GT(testing::capturedBytes(bytes), 5 * kMessageSize);
+    const long received = robot.stats().received, accepted = robot.stats().accepted;
+    {
+      testing::RawReplay replay(port, bytes);
+      pollUntil(robot, [&] { return robot.stats().received > received; }, 2.0);
+    }
+    robot.poll(systemClockSeconds());
+    EXPECT_EQ(robot.stats().accepted, accepted) << "a replayed message was accepted";
+    return robot.stats().received - received;
+  };
+  // Plain TCP: the replay arrives (and is refused only by the link's own checks).
+  EXPECT_GT(capture(std::nullopt, std::nullopt, std::nullopt), 0);
+  // CURVE with authorized keys: nothing of the replay reaches the robot.
+  const CurveKeys server = CurveKeys::generate(), friendly = CurveKeys::generate();
+  EXPECT_EQ(capture(server, friendly, authorizing({friendly})), 0);
+}
+
+TEST(AuthorizedKeys, FileFormatAndEachMistakeAtItsLine) {
+  const auto dir = std::filesystem::temp_directory_path() / ("telewalk_authkeys_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const CurveKeys a = CurveKeys::generate(), b = CurveKeys::generate();
+  const auto file = (dir / "keys").string();
+  std::ofstream(file) << "# operators\n\n  " << a.public_key << "  # the lab's headset\n" << b.public_key << "\r\n";
+  const AuthorizedKeys k = AuthorizedKeys::load(file);
+  ASSERT_EQ(k.keys.size(), 2u);
+  EXPECT_TRUE(k.contains(decodeCurvePublicKey(b.public_key)));
+  EXPECT_FALSE(k.contains(decodeCurvePublicKey(CurveKeys::generate().public_key)));
+  auto error = [&](const std::string& text) {
+    std::ofstream(file) << text;
+    try {
+      AuthorizedKeys::load(file);
+    } catch (const ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  EXPECT_NE(error("# one\n" + a.public_key + "\nnot-a-key\n").find(file + ":3:1"), std::string::npos);
+  EXPECT_NE(error(a.public_key + "\n" + a.public_key + "\n").find(":2:1: this key is listed twice"), std::string::npos);
+  EXPECT_NE(error(a.secret_key.substr(0, 39) + "\n").find("40 Z85 characters"), std::string::npos);
+  EXPECT_NE(error("# nobody\n").find("no key"), std::string::npos);
+  EXPECT_THROW(AuthorizedKeys::load(dir.string()), ConfigError);
+  EXPECT_THROW(AuthorizedKeys::load((dir / "missing").string()), ConfigError);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(LoopbackEndpoint, OnlyThisHostsAddressesAreLoopback) {
+  for (const char* e : {"tcp://127.0.0.1:6000", "tcp://127.3.2.1:1", "tcp://localhost:6000", "tcp://[::1]:6000",
+                        "ipc:///tmp/x", "inproc://x"})
+    EXPECT_TRUE(isLoopbackEndpoint(e)) << e;
+  for (const char* e : {"tcp://*:6000", "tcp://0.0.0.0:6000", "tcp://192.168.1.2:6000", "tcp://eth0:6000",
+                        "tcp://127.0.0.1.evil.org:6000", "tcp://[::]:6000", "udp://127.0.0.1:6000"})
+    EXPECT_FALSE(isLoopbackEndpoint(e)) << e;
 }
 
 TEST(CurveKeys, SaveAndLoad) {

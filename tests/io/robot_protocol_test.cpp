@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstring>
@@ -13,6 +14,7 @@
 #include "io/crc32.hpp"
 #include "io/robot_link.hpp"
 #include "../support/free_port.hpp"
+#include "../support/tcp_capture.hpp"
 
 namespace telewalk::io {
 namespace {
@@ -273,7 +275,7 @@ TEST(RobotLink, GarbageIsCountedAndAPeerOfAnotherVersionIsAnError) {
 TEST(RobotLink, RobotRefusesFutureStaleAndOutOfLimitReferencesAndCountsEveryDrop) {
   // Issue 23: a reference to a measurement not yet published was taken, and after it every genuine one
   // looked older and was dropped uncounted; 1e6 rad was taken as a reference.
-  const std::string address = "tcp://127.0.0.1:6235";
+  const std::string address = testing::freeLoopbackAddress();  // P and P + 1, free now
   RobotServerLink server(address, kN);
   server.setJointLimits(Eigen::VectorXd::Constant(kN, -1.0), Eigen::VectorXd::Constant(kN, 1.0));
   zmq::context_t ctx{1};
@@ -323,6 +325,150 @@ TEST(RobotLink, RobotRefusesFutureStaleAndOutOfLimitReferencesAndCountsEveryDrop
   const ProtocolStats& st = server.stats();
   EXPECT_EQ(st.received, st.accepted + st.refusedTotal()) << "a message counted nowhere";
   EXPECT_EQ(std::string(toString(ProtocolError::Future)), "future");
+}
+
+// The robot's side serving in a thread: a measurement every 10 ms, waiting for its references. Its
+// statistics are read after stop() (they belong to the serving thread while it runs).
+class ServingRobot {
+ public:
+  explicit ServingRobot(RobotServerLink& link) : link_(link) {}
+  ~ServingRobot() { stop(); }
+  void start() {
+    stop_ = false;
+    thread_ = std::thread([this] {
+      RobotMeasurement s = sample();
+      MeasurementHeader h;
+      while (!stop_) {
+        link_.publish(s, h);
+        link_.waitForReferences(h.sequence, 0.01);
+      }
+    });
+  }
+  void stop() {
+    stop_ = true;
+    if (thread_.joinable()) thread_.join();
+  }
+
+ private:
+  RobotServerLink& link_;
+  std::atomic<bool> stop_{false};
+  std::thread thread_;
+};
+
+AuthorizedKeys authorizing(const CurveKeys& client) {
+  AuthorizedKeys a;
+  a.keys.push_back(decodeCurvePublicKey(client.public_key));
+  return a;
+}
+
+// Issue 23: the robot protocol was plain TCP without authentication: whoever reached the port
+// commanded the robot. With the robot's key pair and authorized keys, a controller with another key
+// gets neither measurements nor a hearing (its handshakes are counted), a listed one walks.
+TEST(RobotLink, CurveWithAuthorizedKeysServesOnlyListedControllers) {
+  const std::string address = testing::freeLoopbackAddress();
+  const CurveKeys robot_keys = CurveKeys::generate(), controller = CurveKeys::generate(), intruder = CurveKeys::generate();
+  RobotServerLink server(address, kN, RobotLinkSecurity{robot_keys, authorizing(controller)});
+  ServingRobot serving(server);
+  RemoteRobotOptions o;
+  o.address = address;
+  o.n_joints = kN;
+  o.connect_timeout_s = 1.0;
+  o.server_public_key = robot_keys.public_key;
+  {
+    o.client_keys = intruder;
+    RemoteRobot robot(o);
+    serving.start();
+    RobotMeasurement m = buffer();
+    EXPECT_FALSE(robot.read(m)) << "a controller with an unknown key heard the robot";
+    EXPECT_FALSE(robot.writePositionReferences(Eigen::VectorXd::Constant(kN, 0.1)));
+    serving.stop();
+  }
+  EXPECT_EQ(server.stats().received, 0);
+  EXPECT_GE(server.stats().refused_handshakes, 1);
+  EXPECT_EQ(server.stats().refused_keys, 1);
+  // Without any key (plain TCP) it is not heard either.
+  {
+    RemoteRobotOptions plain = o;
+    plain.server_public_key.clear();
+    plain.client_keys.reset();
+    RemoteRobot robot(plain);
+    serving.start();
+    RobotMeasurement m = buffer();
+    EXPECT_FALSE(robot.read(m));
+    serving.stop();
+  }
+  EXPECT_EQ(server.stats().received, 0);
+  // The listed controller.
+  o.client_keys = controller;
+  o.connect_timeout_s = 5.0;
+  RemoteRobot robot(o);
+  serving.start();
+  RobotMeasurement m = buffer();
+  ASSERT_TRUE(robot.read(m));
+  EXPECT_TRUE(m.joint_positions.isApprox(sample().joint_positions));
+  for (int k = 0; k < 100; ++k)
+    if (robot.read(m)) robot.writePositionReferences(Eigen::VectorXd::Constant(kN, 0.1));
+  serving.stop();
+  EXPECT_GT(server.stats().accepted, 0);
+  EXPECT_TRUE(server.references().isApproxToConstant(0.1));
+  EXPECT_NE(robot.describe().find("CURVE"), std::string::npos);
+}
+
+// A captured controller session sent again byte for byte to the robot's reference port: over plain
+// TCP the old references arrive (the robot's subscriber keeps only the newest, which the sequence
+// check then judges); over CURVE nothing arrives at all.
+TEST(RobotLink, AReplayedControllerSessionCommandsNothing) {
+  auto replayed = [](const std::optional<CurveKeys>& robot_keys, const std::optional<CurveKeys>& controller) {
+    const int port = testing::freeLoopbackPortPair();
+    const std::string address = "tcp://127.0.0.1:" + std::to_string(port);
+    RobotLinkSecurity security;
+    security.keys = robot_keys;
+    if (controller) security.authorized = authorizing(*controller);
+    RobotServerLink server(address, kN, security);
+    ServingRobot serving(server);
+    std::vector<std::vector<std::uint8_t>> bytes;
+    {
+      const int relay_port = testing::freeLoopbackPortPair();
+      testing::TcpCaptureRelay measurements(relay_port, port), references(relay_port + 1, port + 1);
+      RemoteRobotOptions o;
+      o.address = "tcp://127.0.0.1:" + std::to_string(relay_port);
+      o.n_joints = kN;
+      o.connect_timeout_s = 5.0;
+      if (robot_keys) o.server_public_key = robot_keys->public_key;
+      o.client_keys = controller;
+      {
+        RemoteRobot robot(o);
+        serving.start();
+        RobotMeasurement m = buffer();
+        for (int k = 0; k < 100; ++k)
+          if (robot.read(m)) robot.writePositionReferences(Eigen::VectorXd::Constant(kN, 0.1 + 0.001 * k));
+        serving.stop();
+      }
+      EXPECT_GT(server.stats().accepted, 10);
+      // The controller is gone; let the relay see its connection close.
+      const auto end = std::chrono::steady_clock::now() + std::chrono::milliseconds(200);
+      while (std::chrono::steady_clock::now() < end) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+      bytes = references.captured();
+    }
+    EXPECT_GT(testing::capturedBytes(bytes), 10 * kReferenceSize(kN));
+    const ProtocolStats before = server.stats();
+    {
+      testing::RawReplay replay(port + 1, bytes);
+      serving.start();
+      const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(1);
+      while (std::chrono::steady_clock::now() < end) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+      serving.stop();
+    }
+    const ProtocolStats& after = server.stats();
+    EXPECT_EQ(after.received, after.accepted + after.refusedTotal());
+    return std::pair<long, long>(after.received - before.received, after.accepted - before.accepted);
+  };
+  const auto plain = replayed(std::nullopt, std::nullopt);
+  EXPECT_GT(plain.first, 0) << "the plain replay did not arrive: the capture is not a session";
+  const CurveKeys robot_keys = CurveKeys::generate(), controller = CurveKeys::generate();
+  const auto curve = replayed(robot_keys, controller);
+  EXPECT_EQ(curve.first, 0) << "replayed CURVE bytes delivered a message";
+  EXPECT_EQ(curve.second, 0) << "a replayed reference was taken";
 }
 
 }  // namespace
