@@ -56,6 +56,9 @@ struct CampaignArgs {
   int jobs = 1, slurm_parallel = 0;
   double timeout_s = 0;
   bool json = false, slurm = false, no_bisection = false, retry_failed = false, report_only = false;
+  /// The list options given on the command line that name nothing (`--seeds ''`): an error, not the
+  /// campaign file's lists in their place.
+  std::vector<std::string> given_empty;
 };
 
 /// Progress on stderr: a bar redrawn in place on a terminal, one line per finished job otherwise (CI logs).
@@ -96,6 +99,10 @@ int runCampaign(const CampaignArgs& a, const std::string& command) {
     return 2;
   }
   // Command-line narrowing of the campaign file (checked: a typo must not run an empty campaign).
+  if (!a.given_empty.empty()) {
+    fmt::print(stderr, "telewalk campaign: {}: expected at least one comma-separated value, got none\n", a.given_empty.front());
+    return 2;
+  }
   std::vector<std::string> solvers = spec.solvers;
   if (!a.solvers.empty()) {
     solvers = splitComma(a.solvers);
@@ -105,9 +112,17 @@ int runCampaign(const CampaignArgs& a, const std::string& command) {
         fmt::print(stderr, "telewalk campaign: --solvers: unknown solver '{}'; registered: {}\n", s, fmt::join(known, ", "));
         return 2;
       }
+    if (const std::string twice = cp::firstRepeated(solvers); !twice.empty()) {
+      fmt::print(stderr, "telewalk campaign: --solvers: solver {} listed twice\n", twice);
+      return 2;
+    }
   }
   if (!a.scenarios.empty()) {
     const auto want = splitComma(a.scenarios);
+    if (const std::string twice = cp::firstRepeated(want); !twice.empty()) {
+      fmt::print(stderr, "telewalk campaign: --scenarios: scenario {} listed twice\n", twice);
+      return 2;
+    }
     std::vector<cp::Scenario> kept;
     for (const auto& w : want) {
       const auto it = std::find_if(spec.scenarios.begin(), spec.scenarios.end(), [&](const cp::Scenario& s) { return s.name == w; });
@@ -128,9 +143,10 @@ int runCampaign(const CampaignArgs& a, const std::string& command) {
         std::size_t used = 0;
         const long long v = std::stoll(s, &used);
         if (used != s.size() || v < 0) throw std::invalid_argument(s);
+        if (std::find(spec.seeds.begin(), spec.seeds.end(), v) != spec.seeds.end()) throw std::invalid_argument(s);
         spec.seeds.push_back(v);
       } catch (const std::exception&) {
-        fmt::print(stderr, "telewalk campaign: --seeds: expected whole numbers >= 0, got '{}'\n", s);
+        fmt::print(stderr, "telewalk campaign: --seeds: expected distinct whole numbers >= 0, got '{}'\n", s);
         return 2;
       }
     }
@@ -287,7 +303,13 @@ void addCampaignCommands(CLI::App& app, int& exit_code) {
   c->add_option("--slurm-args", a.slurm_args, "Extra sbatch arguments, e.g. \"--partition=compute --time=00:30:00\"");
   c->add_option("--slurm-parallel", a.slurm_parallel, "Array tasks running at once (%K; 0: Slurm decides)");
   c->add_flag("--json", a.json, "Print the table as one JSON object");
-  c->callback([&exit_code] {
+  c->callback([&exit_code, c] {
+    a.given_empty.clear();
+    const std::pair<const char*, const std::string*> lists[] = {
+        {"--solvers", &a.solvers}, {"--scenarios", &a.scenarios}, {"--seeds", &a.seeds}, {"--rates", &a.rates},
+        {"--engines", &a.engines}};
+    for (const auto& [option, value] : lists)
+      if (c->count(option) > 0 && splitComma(*value).empty()) a.given_empty.push_back(option);
     std::string command = "telewalk campaign --config " + a.config;
     if (!a.solvers.empty()) command += " --solvers " + a.solvers;
     if (!a.scenarios.empty()) command += " --scenarios " + a.scenarios;

@@ -29,6 +29,19 @@ extern char** environ;
 
 namespace telewalk::runtime::campaign {
 
+bool isSafeName(std::string_view name) {
+  return !name.empty() && std::all_of(name.begin(), name.end(), [](char ch) {
+    return (ch >= 'a' && ch <= 'z') || (ch >= 'A' && ch <= 'Z') || (ch >= '0' && ch <= '9') || ch == '_' || ch == '-';
+  });
+}
+
+std::string firstRepeated(const std::vector<std::string>& names) {
+  for (std::size_t i = 0; i < names.size(); ++i)
+    for (std::size_t k = 0; k < i; ++k)
+      if (names[i] == names[k]) return names[i];
+  return {};
+}
+
 namespace {
 
 using Clock = std::chrono::steady_clock;
@@ -280,6 +293,8 @@ CampaignSpec CampaignSpec::load(const fs::path& file, const fs::path& robot_over
     if (std::find(known.begin(), known.end(), s) == known.end())
       c.fail("solvers", fmt::format("unknown solver '{}'; registered: {}", s, fmt::join(known, ", ")));
   if (spec.solvers.empty()) c.fail("solvers", "expected at least one solver");
+  if (const std::string twice = firstRepeated(spec.solvers); !twice.empty())
+    c.fail("solvers", fmt::format("solver {} listed twice (its jobs would run twice into the same files)", twice));
   if (c.has("engines")) {
     spec.engines = c.getStringArray("engines");
     if (spec.engines.empty()) c.fail("engines", "expected at least one engine");
@@ -306,6 +321,10 @@ CampaignSpec CampaignSpec::load(const fs::path& file, const fs::path& robot_over
     spec.seeds.push_back(static_cast<std::int64_t>(s));
   }
   if (spec.seeds.empty()) c.fail("seeds", "expected at least one seed");
+  for (std::size_t i = 0; i < spec.seeds.size(); ++i)
+    for (std::size_t k = 0; k < i; ++k)
+      if (spec.seeds[i] == spec.seeds[k])
+        c.fail("seeds", fmt::format("seed {} listed twice (its jobs would run twice into the same files)", spec.seeds[i]));
   spec.timeout_s = c.getDouble("timeout_s", spec.timeout_s, Range{1, 86400});
   spec.success_final_error_m = c.getDouble("success_final_error_m", spec.success_final_error_m, Range{0, 10});
   spec.max_deadline_miss_ratio = c.getDouble("max_deadline_miss_ratio", spec.max_deadline_miss_ratio, Range{0, 1});
@@ -359,6 +378,11 @@ CampaignSpec CampaignSpec::load(const fs::path& file, const fs::path& robot_over
   std::stable_sort(names.begin(), names.end(),
                    [&](const std::string& x, const std::string& y) { return scenarios.lineOf(x) < scenarios.lineOf(y); });
   for (const std::string& name : names) {
+    // The name goes into the jobs' file names: "../x" would write outside the campaign folder, "" a
+    // hidden file.
+    if (!isSafeName(name))
+      scenarios.fail(name, fmt::format("scenario name '{}': expected letters, digits, '_' and '-' only (it names "
+                                       "the scenario's files)", name));
     const io::ConfigTable t = scenarios.table(name);
     Scenario s;
     s.name = name;

@@ -21,6 +21,7 @@
 #include <map>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace telewalk::io {
@@ -106,6 +107,10 @@ std::string withRate(const CampaignSpec& spec, const std::string& text, double r
 fs::path timingProfileFor(const CampaignSpec& spec, const std::string& solver, double rate_hz);
 /// "100", "500", "1000" (rates in ids and tables).
 std::string rateLabel(double rate_hz);
+/// A name that may go into file names: [A-Za-z0-9_-]+ (no '/', no '..', not empty, not hidden).
+bool isSafeName(std::string_view name);
+/// The first name that occurs twice in `names`, or empty.
+std::string firstRepeated(const std::vector<std::string>& names);
 /// The row label of `solver` on `engine`: the solver itself on Simbody, "solver@engine" otherwise.
 std::string engineLabel(const std::string& solver, const std::string& engine);
 /// The solver and the engine of a row label (engineLabel's inverse; a mode suffix is ignored).

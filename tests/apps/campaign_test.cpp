@@ -63,6 +63,38 @@ TEST(CampaignCli, BadCampaignFileIsExit2WithLineAndKey) {
   fs::remove_all(d);
 }
 
+// Issue 23: names that go into file names are [A-Za-z0-9_-]+ ([scenarios."../../escaped"] wrote outside
+// --dir, an empty name hidden files), and nothing is listed twice (the same job twice into the same
+// files); an option that names nothing is an error, not the file's list.
+TEST(CampaignCli, NamesThatWouldEscapeOrRepeatAreExit2AtTheirLine) {
+  const fs::path d = tempDir("names");
+  const std::string walk = TELEWALK_SOURCE_DIR "/config/walk_short.toml";
+  auto expectRefused = [&](const std::string& campaign, const std::string& args, const std::vector<std::string>& parts) {
+    std::ofstream(d / "c.toml") << campaign;
+    const CliResult r = runTelewalk("campaign --config " + (d / "c.toml").string() + " --dir " + (d / "store").string() +
+                                    " " + args);
+    EXPECT_EQ(r.exit_code, 2) << campaign << args << "\n" << r.err;
+    for (const auto& p : parts) EXPECT_NE(r.err.find(p), std::string::npos) << p << "\n" << r.err;
+  };
+  const std::string base = "[campaign]\nsolvers = [\"active-set\"]\nseeds = [1]\n";
+  for (const std::string name : {"\"../../escaped\"", "\"\"", "\".hidden\"", "\"a b\"", "\"x/y\""})
+    expectRefused(base + "[scenarios.ok]\nconfig = \"" + walk + "\"\n[scenarios." + name + "]\nconfig = \"" + walk + "\"\n",
+                  "", {(d / "c.toml").string() + ":6", "expected letters, digits, '_' and '-' only"});
+  EXPECT_FALSE(fs::exists(d.parent_path() / "escaped"));
+  const std::string one = "[scenarios.ok]\nconfig = \"" + walk + "\"\n";
+  expectRefused("[campaign]\nsolvers = [\"active-set\", \"active-set\"]\nseeds = [1]\n" + one, "",
+                {(d / "c.toml").string() + ":2", "campaign.solvers", "listed twice"});
+  expectRefused("[campaign]\nsolvers = [\"active-set\"]\nseeds = [1, 1]\n" + one, "",
+                {(d / "c.toml").string() + ":3", "campaign.seeds", "seed 1 listed twice"});
+  expectRefused(base + one, "--seeds 1,1", {"--seeds", "distinct"});
+  expectRefused(base + one, "--solvers active-set,active-set", {"--solvers", "listed twice"});
+  expectRefused(base + one, "--scenarios ok,ok", {"--scenarios", "listed twice"});
+  expectRefused(base + one, "--seeds ''", {"--seeds", "got none"});
+  expectRefused(base + one, "--solvers ,", {"--solvers", "got none"});
+  EXPECT_FALSE(fs::exists(d / "store" / "jobs")) << "a job ran";
+  fs::remove_all(d);
+}
+
 TEST(CampaignCli, ATimedOutJobIsReportedAsFailed) {
   const fs::path d = tempDir("timeout");
   std::ofstream(d / "c.toml") << tinyCampaign();
