@@ -334,12 +334,12 @@ int runDeploy(const DeployArgs& a) {
                                  cc.p99_us / (budget * 1e6)));
 
   const std::string figures = fmt::format(
-      "solve check: {} problems ({} compared with the recorded solution), {} failures, worst primal {:.2e}, dual {:.2e}, "
-      "gap {:.2e}, objective error {:.2e} (limits {:.1e}, {:.1e}, {:.1e}, {:.1e})\n"
-      "cycle check: {} cycles, p50 {:.1f} us, p99 {:.1f} us, max {:.1f} us; p99 is {:.2f} % of the {:.3g} ms period "
+      "solve check ({}): {} problems ({} compared with the recorded solution), {} failures, worst primal {:.2e}, dual "
+      "{:.2e}, gap {:.2e}, objective error {:.2e} (limits {:.1e}, {:.1e}, {:.1e}, {:.1e})\n"
+      "cycle check ({}): {} cycles, p50 {:.1f} us, p99 {:.1f} us, max {:.1f} us; p99 is {:.2f} % of the {:.3g} ms period "
       "(budget {:.0f} % at margin {})\n",
-      sc.problems, sc.compared, sc.failures, sc.worst_primal, sc.worst_dual, sc.worst_gap, sc.worst_objective_error,
-      cfg.max_primal, cfg.max_dual, cfg.max_gap, cfg.max_objective_error, cc.cycles, cc.p50_us, cc.p99_us, cc.max_us,
+      a.solver, sc.problems, sc.compared, sc.failures, sc.worst_primal, sc.worst_dual, sc.worst_gap, sc.worst_objective_error,
+      cfg.max_primal, cfg.max_dual, cfg.max_gap, cfg.max_objective_error, a.solver, cc.cycles, cc.p50_us, cc.p99_us, cc.max_us,
       100 * cc.p99_us * 1e-6 / period, period * 1e3, 100 * (1 - cfg.margin), cfg.margin);
   if (!failed.empty()) {
     fmt::print(stderr, "telewalk deploy: REFUSED {} ({} check{} failed); nothing written\n", a.solver, failed.size(),
@@ -362,6 +362,7 @@ int runDeploy(const DeployArgs& a) {
     b.info.solver_library = probe->libraryVersion();
     b.info.cpu = cpuModel();
     b.info.written_utc = utcNow();
+    b.info.period_s = period;  // the cycle check's: the bundle runs at it
     b.info.campaign = campaign;
     std::istringstream lines(figures);
     for (std::string line; std::getline(lines, line);) b.info.checks.push_back(line);

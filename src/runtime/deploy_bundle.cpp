@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <cmath>
 #include <fstream>
 #include <sstream>
 #include <toml++/toml.h>
@@ -41,7 +43,7 @@ std::string majorMinor(const std::string& v) {
 std::optional<DeployInfo> readDeployInfo(const io::ConfigTable& root, std::vector<std::string>* warnings) {
   const auto t = root.optionalTable("deploy");
   if (!t) return std::nullopt;
-  t->rejectUnknownKeys({"format", "telewalk_version", "solver", "solver_library", "cpu", "written_utc", "checks",
+  t->rejectUnknownKeys({"format", "telewalk_version", "solver", "solver_library", "cpu", "written_utc", "period_s", "checks",
                         "campaign_dir", "campaign_rate_hz", "campaign_timing", "campaign_scenarios_survived",
                         "campaign_cycle_p99_us", "campaign_deadline_misses"});
   DeployInfo d;
@@ -58,7 +60,28 @@ std::optional<DeployInfo> readDeployInfo(const io::ConfigTable& root, std::vecto
   d.solver_library = t->getString("solver_library", "");
   d.cpu = t->getString("cpu", "");
   d.written_utc = t->getString("written_utc", "");
+  d.period_s = t->getDouble("period_s", 0.0, io::Range{1e-4, 0.1});
   d.checks = t->getStringArray("checks");
+  if (const auto solver_t = root.optionalTable("solver")) {
+    const std::string name = solver_t->getString("name", "");
+    if (name != d.solver)
+      solver_t->fail("name", fmt::format("'{}' differs from [deploy] solver = '{}', the solver the checks ran: a bundle "
+                                         "walks only as checked (re-run `telewalk deploy --solver {}`)",
+                                         name, d.solver, name));
+  }  // Each check the deploy makes, run on the bundle's solver: "solve check (NAME): ...".
+  for (const std::string kind : {"solve check", "cycle check"}) {
+    const auto it = std::find_if(d.checks.begin(), d.checks.end(),
+                                 [&](const std::string& c) { return c.rfind(kind + " (", 0) == 0; });
+    if (it == d.checks.end())
+      t->fail("checks", fmt::format("no {} in the bundle ({} listed): a bundle walks only as checked (re-run "
+                                    "`telewalk deploy`)", kind, d.checks.size()));
+    const std::size_t open = kind.size() + 2, close = it->find(')', open);
+    const std::string ran = close == std::string::npos ? std::string() : it->substr(open, close - open);
+    if (ran != d.solver)
+      t->fail("checks", fmt::format("the {} ran solver '{}', not [deploy] solver = '{}': that solver was never "
+                                    "checked (re-run `telewalk deploy --solver {}`)", kind, ran, d.solver, d.solver));
+  }
+
   // The campaign's figures come as a set: all of them (deploy --campaign) or none.
   if (t->has("campaign_dir")) {
     DeployInfo::Campaign c;
@@ -80,6 +103,19 @@ std::optional<DeployInfo> readDeployInfo(const io::ConfigTable& root, std::vecto
   return d;
 }
 
+void requireRunAsChecked(const DeployInfo& info, const io::ConfigTable& root, const std::string& solver_override,
+                         double period_s) {
+  if (!solver_override.empty() && solver_override != info.solver)
+    throw io::ConfigError("", 0, 0, "--solver",
+                          fmt::format("{}: the deploy bundle was checked with solver '{}' only; '{}' was never checked "
+                                      "(re-run `telewalk deploy --solver {}`)",
+                                      root.fileName(), info.solver, solver_override, solver_override));
+  if (std::abs(period_s - info.period_s) > 1e-12)
+    root.table("deploy").fail("period_s", fmt::format("the checks ran at a control period of {} s; this config runs at "
+                                                      "walking.control_period_s = {} s, which was never checked",
+                                                      info.period_s, period_s));
+}
+
 fs::path writeDeployBundle(const fs::path& dir, const BundleContents& c) {
   toml::table tbl;
   try {
@@ -89,6 +125,10 @@ fs::path writeDeployBundle(const fs::path& dir, const BundleContents& c) {
   }
   tbl.erase("scenario");  // a bundle configures the controller; the scenario is the user's
   tbl.erase("deploy");
+  // The bundle runs at the period the cycle check ran at (deploy.toml's [timing] period_s).
+  if (!tbl["walking"].is_table()) tbl.insert_or_assign("walking", toml::table{});
+  tbl["walking"].as_table()->insert_or_assign("control_period_s", c.info.period_s);
+  if (auto* sim = tbl["sim"].as_table(); sim && sim->contains("period_s")) sim->insert_or_assign("period_s", c.info.period_s);
   std::error_code ec;
   fs::create_directories(dir, ec);
   const fs::path abs_dir = fs::absolute(dir).lexically_normal();
@@ -111,6 +151,7 @@ fs::path writeDeployBundle(const fs::path& dir, const BundleContents& c) {
   deploy.insert("solver_library", c.info.solver_library);
   deploy.insert("cpu", c.info.cpu);
   deploy.insert("written_utc", c.info.written_utc);
+  deploy.insert("period_s", c.info.period_s);
   toml::array checks;
   for (const auto& s : c.info.checks) checks.push_back(s);
   deploy.insert("checks", std::move(checks));

@@ -5,13 +5,16 @@
 // [solver] name + settings, and a [deploy] table that says which telewalk wrote it, for which CPU and
 // solver library, and the figures of the checks it passed:
 //   [deploy]
-//   format = 1                 # kBundleFormat
+//   format = 2                 # kBundleFormat
 //   telewalk_version = "0.2.0" # readers accept the same major.minor only (0.x may break)
-//   solver = "active-set"
+//   solver = "active-set"      # the solver the checks ran; must be [solver] name
 //   solver_library = "telewalk active-set (Eigen 3.4.0)"
 //   cpu = "..."                # the machine the checks ran on
 //   written_utc = "2026-12-16T10:00:00Z"
-//   checks = ["solve check: ...", "cycle check: ..."]
+//   period_s = 0.01            # the control period the cycle check ran at; must be [walking] control_period_s
+//   checks = ["solve check (active-set): ...", "cycle check (active-set): ..."]  # both, naming the solver
+// A bundle walks only as checked: a [solver] name, a --solver override or a control period other than
+// the checked ones, a check missing or naming another solver, are refused at their key (exit 2).
 //   # with `deploy --campaign DIR` only: the campaign's figures for this solver at the bundle's rate
 //   campaign_dir = "/abs/campaign"
 //   campaign_rate_hz = 100.0
@@ -32,7 +35,8 @@ class ConfigTable;
 
 namespace telewalk::runtime {
 
-inline constexpr int kBundleFormat = 1;
+/// 2: [deploy] period_s and checks naming their solver (format 1 had neither: re-run `telewalk deploy`).
+inline constexpr int kBundleFormat = 2;
 
 /// This library's version, "major.minor.patch".
 std::string telewalkVersion();
@@ -42,6 +46,7 @@ std::string cpuModel();
 struct DeployInfo {
   int format = kBundleFormat;
   std::string telewalk_version, solver, solver_library, cpu, written_utc;
+  double period_s = 0;  ///< the control period the cycle check ran at
   std::vector<std::string> checks;
   /// The campaign that listed the solver as a deploy candidate at this rate (`deploy --campaign`).
   struct Campaign {
@@ -56,8 +61,16 @@ struct DeployInfo {
 
 /// The [deploy] table of a config, or nullopt when it has none (an ordinary config). Throws
 /// io::ConfigError (file, line, key) for a bundle of another format or an incompatible telewalk
-/// version. `warnings` receives what the reader should know (checks made on another CPU).
+/// version, and for one that would not run as checked: [deploy] solver differing from [solver] name,
+/// a solve or cycle check missing or naming another solver. `warnings` receives what the reader
+/// should know (checks made on another CPU).
 std::optional<DeployInfo> readDeployInfo(const io::ConfigTable& root, std::vector<std::string>* warnings = nullptr);
+
+/// The run's own choices against the bundle's checks: `solver_override` (a --solver flag; empty:
+/// none) must be the checked solver, `period_s` (the run's control period) the checked period.
+/// Throws io::ConfigError naming the option or [deploy] period_s.
+void requireRunAsChecked(const DeployInfo& info, const io::ConfigTable& root, const std::string& solver_override,
+                         double period_s);
 
 struct BundleContents {
   std::filesystem::path walk_config;  ///< the controller's tables come from here ([scenario] dropped)

@@ -118,7 +118,8 @@ SimulatedRobotConfig SimulatedRobotConfig::load(const io::ConfigTable& root, con
   control::WalkingControllerOptions controller = control::WalkingControllerOptions::fromConfig(root, robot);
   SimulatedRobotConfig c{std::move(robot), std::move(controller), {}, {}, {}, nullptr, nullptr, 0.01, false, {}, {}, {}};
   c.warnings = c.robot.warnings;
-  readDeployInfo(root, &c.warnings);  // a deploy bundle: refused if incompatible, warned if checked elsewhere
+  // A deploy bundle: refused if incompatible or not run as checked, warned if checked elsewhere.
+  const std::optional<DeployInfo> deployed = readDeployInfo(root, &c.warnings);
   for (const std::string& w : c.controller.layers.trajectory.warnings) c.warnings.push_back(w);
   if (auto t = root.optionalTable("sim")) {
     c.sim = sim::SimbodyPlantOptions::fromConfig(*t);
@@ -126,6 +127,7 @@ SimulatedRobotConfig SimulatedRobotConfig::load(const io::ConfigTable& root, con
   }
   c.plant = sim::PlantSetup::fromConfig(root);
   c.period_s = c.controller.layers.trajectory.control_period_s;
+  if (deployed) requireRunAsChecked(*deployed, root, solver_override, c.period_s);
   if (std::abs(c.sim.period_s - c.period_s) > 1e-12) {
     if (root.has("sim") && root.table("sim").has("period_s"))
       root.table("sim").fail("period_s", fmt::format("must equal walking.control_period_s = {}", c.period_s));

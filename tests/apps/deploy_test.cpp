@@ -79,9 +79,9 @@ TEST(Deploy, AcceptsActiveSetAndRefusesStarvedSettings) {
     EXPECT_EQ(r.exit_code, 2);
     EXPECT_NE(r.err.find("deploy.telewalk_version"), std::string::npos) << r.err;
     EXPECT_NE(r.err.find("written by telewalk 0.1.0"), std::string::npos) << r.err;
-    r = variant("format = 1", "format = 2");
+    r = variant("format = 2", "format = 1");
     EXPECT_EQ(r.exit_code, 2);
-    EXPECT_NE(r.err.find("bundle format 2"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("bundle format 1"), std::string::npos) << r.err;
   }
   {
     SCOPED_TRACE("accepts active-set, recording the short walk on the fly, and keeps its settings");

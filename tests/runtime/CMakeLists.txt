@@ -44,3 +44,5 @@ add_dependencies(runtime_torque_walk_test telewalk)
 # Issue 25: the short walk on the MuJoCo robot, ideal and time-true, beside the same walk on Simbody, and
 # the full scripted walk on MuJoCo (~4 s).
 telewalk_add_test(NAME runtime_mujoco_walk_test SOURCES mujoco_walk_test.cpp LIBS telewalk_runtime LABELS slow)
+# Issue 23: a tampered deploy bundle is refused at its key (no checks run: under a second).
+telewalk_add_test(NAME runtime_deploy_bundle_test SOURCES deploy_bundle_test.cpp LIBS telewalk_runtime LABELS unit)

@@ -1,0 +1,118 @@
+// Issue 23: a deploy bundle walks only as checked. A bundle is written as `telewalk deploy` writes it
+// (without running the checks, which take minutes: their lines are given), loads, and each tampering
+// is refused at its key and line: [deploy] solver against [solver] name, a solver the checks never
+// ran, checks = [], a control period other than the checked one, a --solver override.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "io/config.hpp"
+#include "runtime/deploy_bundle.hpp"
+#include "runtime/run_recorder.hpp"
+
+namespace telewalk::runtime {
+namespace {
+
+namespace fs = std::filesystem;
+
+class DeployBundle : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("telewalk_bundle_test_" + std::to_string(::getpid()));
+    fs::remove_all(dir_);
+    BundleContents b;
+    b.walk_config = TELEWALK_SOURCE_DIR "/config/walk_short.toml";
+    b.robot = TELEWALK_SOURCE_DIR "/models/icub/robot.toml";
+    b.solver = "active-set";
+    b.info.telewalk_version = telewalkVersion();
+    b.info.solver = "active-set";
+    b.info.period_s = 0.01;
+    b.info.checks = {"solve check (active-set): 10 problems", "cycle check (active-set): 300 cycles"};
+    text_ = readAll(writeDeployBundle(dir_, b));
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  static std::string readAll(const fs::path& p) {
+    std::ifstream in(p);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+  }
+  // Loads the bundle with `from` replaced by `to`; "" when it loads, else the error's text.
+  std::string load(const std::string& from = "", const std::string& to = "", const std::string& solver_override = "") {
+    std::string t = text_;
+    if (!from.empty()) {
+      const auto at = t.find(from);
+      EXPECT_NE(at, std::string::npos) << from << " not in\n" << text_;
+      if (at != std::string::npos) t.replace(at, from.size(), to);
+    }
+    const fs::path p = dir_ / "variant.toml";
+    std::ofstream(p) << t;
+    try {
+      const io::ConfigFile f = io::ConfigFile::load(p);
+      (void)SimulatedRobotConfig::load(f.root(), solver_override);
+    } catch (const io::ConfigError& e) {
+      return e.what();
+    }
+    return "";
+  }
+  fs::path dir_;
+  std::string text_;
+};
+
+TEST_F(DeployBundle, LoadsAsWritten) { EXPECT_EQ(load(), ""); }
+
+TEST_F(DeployBundle, DeploySolverDifferingFromTheSolverTable) {
+  for (const auto& [from, to] : {std::pair<std::string, std::string>{"solver = 'active-set'\nsolver_library",
+                                                                     "solver = 'ipopt'\nsolver_library"},
+                                 {"name = 'active-set'", "name = 'ipopt'"}}) {
+    const std::string e = load(from, to);
+    EXPECT_NE(e.find("variant.toml:"), std::string::npos) << e;
+    EXPECT_NE(e.find("solver.name"), std::string::npos) << e;
+    EXPECT_NE(e.find("differs from [deploy] solver"), std::string::npos) << e;
+  }
+}
+
+TEST_F(DeployBundle, ASolverTheChecksNeverRan) {
+  // Both names changed: the check lines still say which solver they ran.
+  std::string t = text_;
+  for (const auto& [from, to] : {std::pair<std::string, std::string>{"solver = 'active-set'\nsolver_library",
+                                                                     "solver = 'ipopt'\nsolver_library"},
+                                 {"name = 'active-set'", "name = 'ipopt'"}}) {
+    const auto at = t.find(from);
+    ASSERT_NE(at, std::string::npos) << from;
+    t.replace(at, from.size(), to);
+  }
+  text_ = t;
+  std::string e = load();
+  EXPECT_NE(e.find("deploy.checks"), std::string::npos) << e;
+  EXPECT_NE(e.find("ran solver 'active-set', not [deploy] solver = 'ipopt'"), std::string::npos) << e;
+}
+
+TEST_F(DeployBundle, ASolverOverride) {
+  const std::string e = load("", "", "ipopt");
+  EXPECT_NE(e.find("--solver"), std::string::npos) << e;
+  EXPECT_NE(e.find("'ipopt' was never checked"), std::string::npos) << e;
+  EXPECT_EQ(load("", "", "active-set"), "");
+}
+
+TEST_F(DeployBundle, NoChecks) {
+  const auto from = text_.find("checks = ");
+  ASSERT_NE(from, std::string::npos);
+  const auto to = text_.find(']', from);
+  const std::string e = load(text_.substr(from, to + 1 - from), "checks = []");
+  EXPECT_NE(e.find("deploy.checks"), std::string::npos) << e;
+  EXPECT_NE(e.find("no solve check"), std::string::npos) << e;
+}
+
+TEST_F(DeployBundle, AControlPeriodOtherThanTheCheckedOne) {
+  const std::string e = load("control_period_s = 0.01", "control_period_s = 0.005");
+  EXPECT_NE(e.find("deploy.period_s"), std::string::npos) << e;
+  EXPECT_NE(e.find("never checked"), std::string::npos) << e;
+}
+
+}  // namespace
+}  // namespace telewalk::runtime
