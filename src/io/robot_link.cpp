@@ -21,7 +21,11 @@ void configureSubscriber(zmq::socket_t& s) {
 
 void configurePublisher(zmq::socket_t& s) {
   s.set(zmq::sockopt::linger, 0);
-  s.set(zmq::sockopt::sndhwm, 4);
+  // Not 4: libzmq counts a message as queued until the subscriber's credit update comes back, and at
+  // 1 kHz (or back to back) a mark of 4 made the sender drop one message in five (the receivers saw gaps only)
+  // (bench_link: 983 of 5000 cycles unanswered at 1 kHz with 4, 0 with 1000). The subscriber keeps
+  // only the newest (conflate), so a deeper queue delays nothing.
+  s.set(zmq::sockopt::sndhwm, 1000);
 }
 
 // Before bind/connect: CURVE options act on the connections made afterwards.
@@ -94,8 +98,15 @@ bool RobotServerLink::receiveOne(int timeout_ms) {
   if (zmq::poll(&item, 1, std::chrono::milliseconds(timeout_ms)) <= 0) return false;
   const auto r = impl_->sub.recv(zmq::mutable_buffer(in_.data(), in_.size()), zmq::recv_flags::dontwait);
   if (!r) return false;
+  // A truncated read (larger than the buffer) reports the true size: it fails the size check.
+  return accept(in_.data(), r->size);
+}
+
+long RobotServerLink::refusedHandshakes() const { return impl_->auth ? impl_->auth->handshakesRefused() : 0; }
+
+bool RobotServerLink::accept(const std::uint8_t* data, std::size_t size) {
   ++stats_.received;
-  const ProtocolError e = decodeReferences(in_.data(), r->size, n_, scratch_, scratch_h_);
+  const ProtocolError e = decodeReferences(data, size, n_, scratch_, scratch_h_);
   if (e != ProtocolError::None) {
     ++stats_.refused[static_cast<std::size_t>(e)];  // a controller of another version counts as "version"
     return false;

@@ -71,6 +71,13 @@ class RobotServerLink {
   /// Monotonic time [ns] of the last valid references (0: none yet).
   std::int64_t lastReferenceArrivalNs() const { return last_arrival_ns_; }
   const ProtocolStats& stats() const { return stats_; }
+  /// Handshakes refused for an unknown controller key so far, read from any thread (stats() copies it
+  /// on the serving thread only when a message is awaited).
+  long refusedHandshakes() const;
+  /// One references message as the socket delivers it (the fuzz target's entry; receiveOne's checks):
+  /// decoded, judged against the last published measurement and the limits, taken or counted under
+  /// its reason. True if taken.
+  bool accept(const std::uint8_t* data, std::size_t size);
 
  private:
   bool receiveOne(int timeout_ms);

@@ -381,6 +381,10 @@ TEST(RobotLink, CurveWithAuthorizedKeysServesOnlyListedControllers) {
     RobotMeasurement m = buffer();
     EXPECT_FALSE(robot.read(m)) << "a controller with an unknown key heard the robot";
     EXPECT_FALSE(robot.writePositionReferences(Eigen::VectorXd::Constant(kN, 0.1)));
+    // Its handshakes reach the robot's handler (a loaded machine may take a while).
+    const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+    while (server.refusedHandshakes() < 1 && std::chrono::steady_clock::now() < end)
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
     serving.stop();
   }
   EXPECT_EQ(server.stats().received, 0);
@@ -406,8 +410,9 @@ TEST(RobotLink, CurveWithAuthorizedKeysServesOnlyListedControllers) {
   RobotMeasurement m = buffer();
   ASSERT_TRUE(robot.read(m));
   EXPECT_TRUE(m.joint_positions.isApprox(sample().joint_positions));
-  for (int k = 0; k < 100; ++k)
-    if (robot.read(m)) robot.writePositionReferences(Eigen::VectorXd::Constant(kN, 0.1));
+  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+  for (int answered = 0; answered < 100 && std::chrono::steady_clock::now() < end;)
+    if (robot.read(m) && robot.writePositionReferences(Eigen::VectorXd::Constant(kN, 0.1))) ++answered;
   serving.stop();
   EXPECT_GT(server.stats().accepted, 0);
   EXPECT_TRUE(server.references().isApproxToConstant(0.1));
@@ -440,8 +445,11 @@ TEST(RobotLink, AReplayedControllerSessionCommandsNothing) {
         RemoteRobot robot(o);
         serving.start();
         RobotMeasurement m = buffer();
-        for (int k = 0; k < 100; ++k)
-          if (robot.read(m)) robot.writePositionReferences(Eigen::VectorXd::Constant(kN, 0.1 + 0.001 * k));
+        // Answer 100 measurements (a generous deadline: a loaded machine loses some to the loss timeout).
+        const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+        for (int answered = 0; answered < 100 && std::chrono::steady_clock::now() < end;)
+          if (robot.read(m) && robot.writePositionReferences(Eigen::VectorXd::Constant(kN, 0.1 + 0.001 * answered)))
+            ++answered;
         serving.stop();
       }
       EXPECT_GT(server.stats().accepted, 10);
