@@ -238,6 +238,11 @@ void checkMatrixPayload(const std::string& path, const std::uint8_t* p, std::siz
   if (k < 3) fail(path, "malformed variable at byte " + std::to_string(at) + ": no flags, dimensions and name");
 }
 
+// matio's own log lines would duplicate our exception messages on stderr.
+void silentLog(int, char*) {}
+
+}  // namespace
+
 void checkMatStructure(const std::string& path, std::uintmax_t max_inflated, std::uintmax_t max_elements) {
   std::ifstream in(path, std::ios::binary);
   std::vector<std::uint8_t> data((std::istreambuf_iterator<char>(in)), {});
@@ -289,11 +294,6 @@ void checkMatStructure(const std::string& path, std::uintmax_t max_inflated, std
     if (type == kMiMatrix) off = std::min(data.size(), (off + 7) / 8 * 8);
   }
 }
-
-// matio's own log lines would duplicate our exception messages on stderr.
-void silentLog(int, char*) {}
-
-}  // namespace
 
 MarosMeszarosProblem readMarosMeszaros(const std::string& path, const MatReadLimits& limits, Eigen::Index general_rows) {
   namespace fs = std::filesystem;

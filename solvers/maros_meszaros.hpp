@@ -47,6 +47,13 @@ struct MatReadLimits {
 MarosMeszarosProblem readMarosMeszaros(const std::string& path, const MatReadLimits& limits = {},
                                        Eigen::Index general_rows = 0);
 
+/// The structure of a MATLAB v5 file, checked before matio reads it (matio allocates what a tag
+/// declares): every element inside its parent and the file, compressed elements inflating to at most
+/// `max_inflated` bytes, only numeric, logical, char and sparse variables, none of more than
+/// `max_elements` entries. Also for other readers of .mat files (the view's log reader).
+/// @throws std::runtime_error("<path>: <reason>") on the first violation.
+void checkMatStructure(const std::string& path, std::uintmax_t max_inflated, std::uintmax_t max_elements);
+
 /// @throws std::runtime_error("<path>: <reason>") if the file cannot be written.
 /// @pre problem.validate() is empty.
 void writeMarosMeszaros(const std::string& path, const QpProblem& problem, double r = 0.0);

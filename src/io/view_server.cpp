@@ -72,15 +72,6 @@ void badRequest(httplib::Response& res, const std::string& why) {
   res.set_content(w.str(), "application/json");
 }
 
-/// A whole-string number, finite and in [lo, hi]; false otherwise.
-bool parseNumber(const std::string& text, double lo, double hi, double& out) {
-  if (text.empty() || text.size() > 32) return false;
-  char* end = nullptr;
-  const double v = std::strtod(text.c_str(), &end);
-  if (end != text.c_str() + text.size() || !std::isfinite(v) || v < lo || v > hi) return false;
-  out = v;
-  return true;
-}
 
 }  // namespace
 
@@ -185,11 +176,7 @@ ViewServer::ViewServer(ViewServerOptions options) : options_(std::move(options))
     res.set_content(fmt::format("{{\"t\":{:.6f}}}", now), "application/json");
   });
   s.Post("/estop", [this](const httplib::Request& req, httplib::Response& res) {
-    // Exactly {"estop": true} (whitespace aside): a stop must not come from a stray or garbled POST.
-    std::string body;
-    for (char ch : req.body)
-      if (!std::isspace(static_cast<unsigned char>(ch))) body += ch;
-    if (body != "{\"estop\":true}") {
+    if (!isEstopBody(req.body)) {
       badRequest(res, "expected the body {\"estop\": true}");
       return;
     }
@@ -202,29 +189,11 @@ ViewServer::ViewServer(ViewServerOptions options) : options_(std::move(options))
       std::lock_guard<std::mutex> lk(report_mutex_);
       r = report_;
     }
-    if (req.params.empty()) {
-      badRequest(res, "expected query parameters latency_p50_ms, latency_p99_ms, latency_samples, eye_fps");
+    const QueryParams params(req.params.begin(), req.params.end());
+    if (const std::string why = parsePageReport(params, r); !why.empty()) {
+      badRequest(res, why);
       return;
     }
-    for (const auto& [key, value] : req.params) {
-      double v = 0;
-      bool ok = false;
-      if (key == "latency_p50_ms") ok = parseNumber(value, 0, 1e5, r.latency_p50_ms);
-      else if (key == "latency_p99_ms") ok = parseNumber(value, 0, 1e5, r.latency_p99_ms);
-      else if (key == "eye_fps") ok = parseNumber(value, 0, 1e4, r.eye_fps);
-      else if (key == "latency_samples") {
-        ok = parseNumber(value, 0, 1e9, v) && v == std::floor(v);
-        r.latency_samples = static_cast<long>(v);
-      } else {
-        badRequest(res, fmt::format("unknown key '{}'", key.substr(0, 40)));
-        return;
-      }
-      if (!ok) {
-        badRequest(res, fmt::format("{}: expected a finite number in range, got '{}'", key, value.substr(0, 40)));
-        return;
-      }
-    }
-    ++r.reports;
     {
       std::lock_guard<std::mutex> lk(report_mutex_);
       report_ = r;
@@ -234,25 +203,21 @@ ViewServer::ViewServer(ViewServerOptions options) : options_(std::move(options))
   s.Get("/replay", [this](const httplib::Request& req, httplib::Response& res) {
     res.set_header("Cache-Control", "no-store");
     const long total = static_cast<long>(replay_.size());
-    double from = 0, count = 500;
-    if (req.has_param("from") && !parseNumber(req.get_param_value("from"), 0, 1e9, from)) {
-      badRequest(res, "from: expected a frame index >= 0");
-      return;
-    }
-    if (req.has_param("count") && !parseNumber(req.get_param_value("count"), 1, 1e9, count)) {
-      badRequest(res, "count: expected a number of frames >= 1");
+    ReplayWindow window;
+    if (const std::string why = parseReplayWindow(QueryParams(req.params.begin(), req.params.end()), window); !why.empty()) {
+      badRequest(res, why);
       return;
     }
     if (total == 0) {
       badRequest(res, "no replay on this server (a live view streams /events)");
       return;
     }
-    const long i0 = static_cast<long>(from);
+    const long i0 = window.from;
     if (i0 >= total) {
       badRequest(res, fmt::format("from: {} is past the last frame ({})", i0, total - 1));
       return;
     }
-    const long n = std::min({static_cast<long>(count), total - i0, 500L});  // bounded responses
+    const long n = std::min({window.count, total - i0, 500L});  // bounded responses
     std::string out = fmt::format("{{\"total\":{},\"from\":{},\"t0\":{},\"t1\":{},", total, i0, replay_.front().t,
                                   replay_.back().t);
     // Footsteps once per response: in a replay they are those of the whole log.
@@ -283,7 +248,10 @@ ViewServer::ViewServer(ViewServerOptions options) : options_(std::move(options))
   });
   s.Get("/events", [this](const httplib::Request& req, httplib::Response& res) {
     long limit = -1;
-    if (req.has_param("frames")) limit = std::strtol(req.get_param_value("frames").c_str(), nullptr, 10);
+    if (const std::string why = parseEventFrames(QueryParams(req.params.begin(), req.params.end()), limit); !why.empty()) {
+      badRequest(res, why);
+      return;
+    }
     res.set_header("Cache-Control", "no-store");
     if (event_streams_.fetch_add(1) >= kMaxEventStreams) {
       event_streams_.fetch_sub(1);

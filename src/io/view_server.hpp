@@ -25,6 +25,8 @@
 #include <thread>
 #include <vector>
 
+#include "io/view_requests.hpp"
+
 namespace telewalk::io {
 
 /// One snapshot for the view. Angles in rad, positions in m, world frame W (z up).
@@ -61,14 +63,6 @@ struct ViewFrame {
   int safety = -1;         ///< io::RobotSafety of a teleoperated robot (0 ok ... 3 fallen); -1: no link
   std::array<long, 3> link{};  ///< received, accepted, dropped commands
   std::array<double, 3> neck{};  ///< measured neck pitch, roll, yaw [rad] (NaN: no neck joints)
-};
-
-/// What a page posted to /report (NaN: not reported).
-struct ViewPageReport {
-  double latency_p50_ms = std::nan(""), latency_p99_ms = std::nan("");
-  long latency_samples = 0;
-  double eye_fps = std::nan("");
-  long reports = 0;  ///< accepted POSTs
 };
 
 struct ViewServerOptions {

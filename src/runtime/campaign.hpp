@@ -26,6 +26,7 @@
 
 namespace telewalk::io {
 class JsonWriter;
+class ConfigTable;
 }
 
 namespace telewalk::runtime::campaign {
@@ -107,6 +108,12 @@ std::string withRate(const CampaignSpec& spec, const std::string& text, double r
 fs::path timingProfileFor(const CampaignSpec& spec, const std::string& solver, double rate_hz);
 /// "100", "500", "1000" (rates in ids and tables).
 std::string rateLabel(double rate_hz);
+/// Reads the [campaign] table into `spec` (solvers, engines, modes, seeds, rates, timing; every list
+/// without repeats). Throws io::ConfigError at the key.
+void readCampaignTable(const io::ConfigTable& c, CampaignSpec& spec);
+/// The [scenarios] table's names in file order, each checked with isSafeName (else io::ConfigError at
+/// its line).
+std::vector<std::string> scenarioNames(const io::ConfigTable& scenarios);
 /// A name that may go into file names: [A-Za-z0-9_-]+ (no '/', no '..', not empty, not hidden).
 bool isSafeName(std::string_view name);
 /// The first name that occurs twice in `names`, or empty.

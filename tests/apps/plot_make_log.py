@@ -1,6 +1,6 @@
 #!/usr/bin/python3
 """Writes a small synthetic log with every signal of `telewalk walk --log` (scipy.io.savemat, MATLAB v5),
-for the plot tests. usage: plot_make_log.py OUT.mat [--drop NAME | --nan-time | --time-back | --short NAME]
+for the plot tests. usage: plot_make_log.py OUT.mat [--drop NAME | --nan-time | --time-back | --short NAME | --narrow NAME]
 (a log spoilt one way, for the refusal tests)"""
 import sys
 
@@ -41,4 +41,6 @@ elif spoil == "--time-back":
     d["t"][100, 0] = d["t"][98, 0]
 elif spoil == "--short":
     d[sys.argv[3]] = d[sys.argv[3]][:-1]
+elif spoil == "--narrow":
+    d[sys.argv[3]] = d[sys.argv[3]][:, :3]
 scipy.io.savemat(out, d)

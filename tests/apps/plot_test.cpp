@@ -59,6 +59,11 @@ TEST(PlotCommand, LogsWithBadTimeOrShortSignalsAreRefusedByPlotAndView) {
     EXPECT_EQ(r.exit_code, 2) << spoil << "\n" << r.err;
     EXPECT_NE(r.err.find(why), std::string::npos) << spoil << "\n" << r.err;
   }
+  // Issue 23 (fuzz target view_log): a base pose of 3 columns made `view --replay` read past the row.
+  makeSyntheticLog(dir / "bad.mat", "", "--narrow true_base");
+  auto narrow = runTelewalk("view --replay " + (dir / "bad.mat").string() + " --port 0 --duration 0.1");
+  EXPECT_EQ(narrow.exit_code, 2) << narrow.err;
+  EXPECT_NE(narrow.err.find("'true_base' has 3 columns, expected at least 6"), std::string::npos) << narrow.err;
   // An output folder that cannot be made: refused before the script runs.
   makeSyntheticLog(dir / "log.mat");
   const auto r = runTelewalk("plot " + (dir / "log.mat").string() + " --out /dev/null/figs");

@@ -28,7 +28,7 @@ find_package(ZLIB REQUIRED)
 
 # The loaders' sources, compiled here with the sanitizers (only what each target needs).
 add_library(fuzz_io STATIC ${TW}/src/io/config.cpp ${TW}/src/io/operator_link.cpp ${TW}/src/io/curve_auth.cpp ${TW}/src/io/crc32.cpp
-                           ${TW}/src/io/robot_protocol.cpp)
+                           ${TW}/src/io/robot_protocol.cpp ${TW}/src/io/robot_link.cpp ${TW}/src/io/view_requests.cpp)
 target_include_directories(fuzz_io PUBLIC ${TW}/src ${TW})
 target_link_libraries(fuzz_io PUBLIC Eigen3::Eigen tomlplusplus::tomlplusplus fmt::fmt cppzmq)
 
@@ -57,3 +57,14 @@ target_compile_definitions(fuzz_walk_config PRIVATE TELEWALK_ICUB_TOML="${TW}/mo
 fuzz_target(mat_reader fuzz_solvers)
 fuzz_target(link_decoder fuzz_io)
 fuzz_target(robot_protocol fuzz_io)
+# Issue 23: the plant side of the robot protocol, the view server's request parsing, the log reader of
+# view, the campaign file's tables.
+fuzz_target(robot_plant fuzz_io)
+fuzz_target(view_requests fuzz_io)
+add_library(fuzz_view_log_reader STATIC ${TW}/src/apps/view_log.cpp)
+target_link_libraries(fuzz_view_log_reader PUBLIC fuzz_model fuzz_solvers PkgConfig::MATIO)
+fuzz_target(view_log fuzz_view_log_reader)
+target_compile_definitions(fuzz_view_log PRIVATE TELEWALK_ICUB_TOML="${TW}/models/icub/robot.toml")
+add_library(fuzz_campaign STATIC ${TW}/src/runtime/campaign_file.cpp)
+target_link_libraries(fuzz_campaign PUBLIC fuzz_io fuzz_solvers)
+fuzz_target(campaign_file fuzz_campaign)

@@ -9,7 +9,8 @@ cd "$(dirname "$0")/../.."
 seconds="${1:-60}"
 shift || true
 targets=("$@")
-[ ${#targets[@]} -eq 0 ] && targets=(robot_loader walk_config mat_reader link_decoder robot_protocol)
+[ ${#targets[@]} -eq 0 ] && targets=(robot_loader walk_config mat_reader link_decoder robot_protocol robot_plant view_requests
+                                      view_log campaign_file)
 build="${FUZZ_BUILD:-build-fuzz}"
 
 mkdir -p "$build"
