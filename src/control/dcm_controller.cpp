@@ -23,9 +23,9 @@ Eigen::Vector2d readGains(const io::ConfigTable& t, std::string_view key, Eigen:
 DcmController::Options DcmController::Options::fromConfig(const io::ConfigTable& t) {
   t.rejectUnknownKeys({"type", "kp", "ki", "integral_limit", "saturate_zmp"});
   Options o;
-  o.kp = readGains(t, "kp", o.kp, io::Range{1.0, std::numeric_limits<double>::infinity(), true, false},
-                   "the paper's stability condition Kp > I");
-  o.ki = readGains(t, "ki", o.ki, io::Range::nonNegative(), "Ki >= 0");
+  // At most 1e4 [1/s]: 1 / the shortest control period accepted (1e308 made the demanded ZMP infinite).
+  o.kp = readGains(t, "kp", o.kp, io::Range{1.0, 1e4, true, false}, "the paper's stability condition Kp > I");
+  o.ki = readGains(t, "ki", o.ki, io::Range::between(0.0, 1e4), "Ki >= 0");
   o.integral_limit = t.getDouble("integral_limit", o.integral_limit, io::Range::nonNegative());
   o.saturate_zmp = t.getBool("saturate_zmp", o.saturate_zmp);
   return o;

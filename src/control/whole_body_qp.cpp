@@ -13,9 +13,14 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
+// Bounds that keep the QP's numbers finite (1e308 made NaN of the cost and crashed the solve): a
+// first-order gain [1/s] above 1/dt overshoots in one period, and the shortest period accepted is
+// 1e-4 s; weights are relative, a ratio of 1e6 to the regularization's is already numerically stiff.
+constexpr double kMaxGain = 1e4, kMaxWeight = 1e6;
+
 Vector6d readWeight6(const io::ConfigTable& t, std::string_view key, const Vector6d& fallback) {
   if (!t.has(key)) return fallback;
-  const auto v = t.getDoubleArray(key, 6, io::Range::nonNegative());
+  const auto v = t.getDoubleArray(key, 6, io::Range::between(0.0, kMaxWeight));
   return Eigen::Map<const Vector6d>(v.data());
 }
 
@@ -33,24 +38,26 @@ WholeBodyQpParams WholeBodyQpParams::fromConfig(const io::ConfigTable& t) {
                        "integral_limit", "eliminate_base"});
   WholeBodyQpParams p;
   // Gains are inverse time constants of first-order error dynamics: they must be positive, and a
-  // gain above 1/dt would overshoot in one period (checked against the period where it is known).
-  p.com_kp = t.getDouble("com_kp", p.com_kp, Range::positive());
-  p.com_ki = t.getDouble("com_ki", p.com_ki, Range::nonNegative());
-  p.foot_kp = t.getDouble("foot_kp", p.foot_kp, Range::positive());
-  p.foot_ki = t.getDouble("foot_ki", p.foot_ki, Range::nonNegative());
-  p.foot_kw = t.getDouble("foot_kw", p.foot_kw, Range::positive());
-  p.hand_kp = t.getDouble("hand_kp", p.hand_kp, Range::positive());
-  p.hand_ki = t.getDouble("hand_ki", p.hand_ki, Range::nonNegative());
-  p.hand_kw = t.getDouble("hand_kw", p.hand_kw, Range::positive());
+  // gain above 1/dt would overshoot in one period (kMaxGain: 1 / the shortest period accepted).
+  const Range gain{0.0, kMaxGain, true, false}, integral_gain = Range::between(0.0, kMaxGain),
+      weight = Range::between(0.0, kMaxWeight);
+  p.com_kp = t.getDouble("com_kp", p.com_kp, gain);
+  p.com_ki = t.getDouble("com_ki", p.com_ki, integral_gain);
+  p.foot_kp = t.getDouble("foot_kp", p.foot_kp, gain);
+  p.foot_ki = t.getDouble("foot_ki", p.foot_ki, integral_gain);
+  p.foot_kw = t.getDouble("foot_kw", p.foot_kw, gain);
+  p.hand_kp = t.getDouble("hand_kp", p.hand_kp, gain);
+  p.hand_ki = t.getDouble("hand_ki", p.hand_ki, integral_gain);
+  p.hand_kw = t.getDouble("hand_kw", p.hand_kw, gain);
   p.hand_weight_standing = readWeight6(t, "hand_weight_standing", p.hand_weight_standing);
   p.hand_weight_walking = readWeight6(t, "hand_weight_walking", p.hand_weight_walking);
   p.hand_blend_time_s = t.getDouble("hand_blend_time_s", p.hand_blend_time_s, Range::nonNegative());
-  p.torso_weight = t.getDouble("torso_weight", p.torso_weight, Range::nonNegative());
-  p.torso_kw = t.getDouble("torso_kw", p.torso_kw, Range::positive());
-  p.neck_weight = t.getDouble("neck_weight", p.neck_weight, Range::nonNegative());
-  p.neck_kw = t.getDouble("neck_kw", p.neck_kw, Range::positive());
-  p.posture_weight = t.getDouble("posture_weight", p.posture_weight, Range::positive());
-  p.posture_gain = t.getDouble("posture_gain", p.posture_gain, Range::nonNegative());
+  p.torso_weight = t.getDouble("torso_weight", p.torso_weight, weight);
+  p.torso_kw = t.getDouble("torso_kw", p.torso_kw, gain);
+  p.neck_weight = t.getDouble("neck_weight", p.neck_weight, weight);
+  p.neck_kw = t.getDouble("neck_kw", p.neck_kw, gain);
+  p.posture_weight = t.getDouble("posture_weight", p.posture_weight, Range{0.0, kMaxWeight, true, false});
+  p.posture_gain = t.getDouble("posture_gain", p.posture_gain, integral_gain);
   p.regularization = t.getDouble("regularization", p.regularization, Range{1e-12, 1.0});
   p.joint_position_limits = t.getBool("joint_position_limits", p.joint_position_limits);
   p.limit_margin_rad = t.getDouble("limit_margin_rad", p.limit_margin_rad, Range{0, 0.2});
@@ -245,6 +252,10 @@ const qp::QpResult& WholeBodyQp::solve(const model::RobotData& data, const Eigen
   }
   // H and A are rebuilt every cycle: say so, so that the backend neither compares nor caches them.
   const qp::QpResult& r = solver_->solve(qp_, {qp::DataChange::Changed, qp::DataChange::Changed});
+  if (r.x.size() != nx_) {  // no solution at all (a backend that refused the data): no motion, never a read past it
+    nu_.setZero();
+    return r;
+  }
   if (elim) {
     nu_.tail(n_) = r.x;
     nu_.head<6>() = t_;

@@ -14,6 +14,8 @@ std::string ZmpComController::Options::check(double omega) const {
       return fmt::format("k_zmp: k_zmp[{}] = {} breaks 0 < Kzmp < omega I (omega = {:.4f})", i, k_zmp[i], omega);
     if (!(k_com[i] > omega))
       return fmt::format("k_com: k_com[{}] = {} breaks Kcom > omega I (omega = {:.4f})", i, k_com[i], omega);
+    // 1 / the shortest control period accepted: a larger gain overshoots at every rate (1e308 crashed).
+    if (!(k_com[i] <= 1e4)) return fmt::format("k_com: k_com[{}] = {}: expected at most 1e4", i, k_com[i]);
   }
   return {};
 }

@@ -42,7 +42,8 @@ SimbodyPlantOptions SimbodyPlantOptions::fromConfig(const io::ConfigTable& t) {
   o.fixed_step_s = t.getDouble("fixed_step_s", o.fixed_step_s, Range{0, 0.01});
   o.gravity_mps2 = t.getDouble("gravity_mps2", o.gravity_mps2, Range{0, 30});
   o.contact_stiffness_npm = t.getDouble("contact_stiffness_npm", o.contact_stiffness_npm, Range{1e2, 1e8});
-  o.contact_damping_nspm = t.getDouble("contact_damping_nspm", o.contact_damping_nspm, Range::nonNegative());
+  // At most 1e6 N s/m (1e308 stopped Simbody's integrator with an exception; 1e6 still walks).
+  o.contact_damping_nspm = t.getDouble("contact_damping_nspm", o.contact_damping_nspm, Range{0, 1e6});
   o.friction_coefficient = t.getDouble("friction_coefficient", o.friction_coefficient, Range{0, 5});
   o.friction_transition_mps = t.getDouble("friction_transition_mps", o.friction_transition_mps, Range{1e-4, 1});
   o.friction_model = t.getChoice("friction_model", o.friction_model, {"regularised", "bristle"});

@@ -46,3 +46,6 @@ add_dependencies(runtime_torque_walk_test telewalk)
 telewalk_add_test(NAME runtime_mujoco_walk_test SOURCES mujoco_walk_test.cpp LIBS telewalk_runtime LABELS slow)
 # Issue 23: a tampered deploy bundle is refused at its key (no checks run: under a second).
 telewalk_add_test(NAME runtime_deploy_bundle_test SOURCES deploy_bundle_test.cpp LIBS telewalk_runtime LABELS unit)
+# Issue 23: every numeric key of walk.toml at NaN, +-inf, 0, negative, 1e308: refused or runs (each
+# variant its own process with a 30 s limit; about a minute in all).
+telewalk_add_test(NAME runtime_config_schema_property_test SOURCES config_schema_property_test.cpp LIBS telewalk_runtime LABELS slow)
