@@ -191,7 +191,7 @@ void addTeleopCommands(CLI::App& app, int& exit_code) {
   rbc->add_option("--engine", rb.engine_override, "Physics engine of the in-process robot: simbody or mujoco");
   rbc->add_option("--log", rb.log, "Write every signal to this MATLAB v5 .mat file");
   rbc->add_option("--record-qp", rb.record_qp, "Record every whole-body QP to this folder (.mat + index.csv)");
-  rbc->add_option("--view", rb.view_port, "Serve the live 3D view on this port (0: any free port)");
+  rbc->add_option("--view", rb.view_port, "Serve the live 3D view on this port (0: any free port)")->check(CLI::Range(0, 65535));
   rbc->add_flag("--json", json, "Print the summary as one JSON object");
   rbc->callback([&exit_code] {
     exit_code = guarded("robot", [] {
@@ -227,7 +227,7 @@ void addTeleopCommands(CLI::App& app, int& exit_code) {
   static std::string demo_log = "demo.mat";
   demo->add_option("--log", demo_log, "Where the run's .mat log is written")->capture_default_str();
   demo->add_option("--record-qp", rb.record_qp, "Record every whole-body QP to this folder (.mat + index.csv)");
-  demo->add_option("--view", rb.view_port, "Serve the live 3D view on this port (0: any free port)");
+  demo->add_option("--view", rb.view_port, "Serve the live 3D view on this port (0: any free port)")->check(CLI::Range(0, 65535));
   demo->add_flag("--json", json, "Print the summary as one JSON object");
   static bool three_processes = false;
   static std::string plant_address = "tcp://127.0.0.1:6010";

@@ -127,7 +127,7 @@ void addViewCommands(CLI::App& app, int& exit_code) {
   CLI::App* view = app.add_subcommand("view", "Browser 3D view of the robot (three.js), replaying a .mat log");
   static ViewOptions o;
   view->add_option("--replay", o.replay, "The .mat log written by `telewalk walk --log`")->required();
-  view->add_option("--port", o.port, "TCP port on the host (0: any free port, printed)")->capture_default_str();
+  view->add_option("--port", o.port, "TCP port on the host (0: any free port, printed)")->check(CLI::Range(0, 65535))->capture_default_str();
   view->add_option("--host", o.host, "Address to listen on")->capture_default_str();
   view->add_option("--robot", o.robot, "Robot TOML (URDF and joint order)")->capture_default_str();
   view->add_option("--speed", o.speed, "Replay speed factor")->capture_default_str()->check(CLI::PositiveNumber);

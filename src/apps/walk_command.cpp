@@ -25,7 +25,7 @@ void addWalkCommands(CLI::App& app, int& exit_code) {
   walk->add_option("--robot", robot, "Robot description TOML to walk instead of the config's [robot] description");
   walk->add_option("--solver", solver, "QP backend for the whole-body QP (overrides [solver].name)");
   walk->add_option("--log", log, "Write every signal to this MATLAB v5 .mat file");
-  walk->add_option("--view", view_port, "Serve the live 3D view on this port (0: any free port)");
+  walk->add_option("--view", view_port, "Serve the live 3D view on this port (0: any free port)")->check(CLI::Range(0, 65535));
   walk->add_option("--record-qp", record_qp,
                    "Record every whole-body QP (Maros-Meszaros .mat files + index.csv) into this folder");
   walk->add_flag("--json", json, "Print the summary as one JSON object");

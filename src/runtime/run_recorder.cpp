@@ -158,6 +158,10 @@ SimulatedRobotConfig SimulatedRobotConfig::load(const io::ConfigTable& root, con
     c.worker_thread = t->getBool("worker_thread", false);
     // At least two control periods (the controller raises it to that); at most a step's double support.
     c.worker.planning_lead_s = t->getDouble("planning_lead_s", c.worker.planning_lead_s, io::Range::between(0.0, 0.5));
+    // Given, it is used as given: the controller would raise a lead below two periods without a word.
+    if (t->has("planning_lead_s") && c.worker.planning_lead_s < 2 * c.period_s)
+      t->fail("planning_lead_s", fmt::format("expected at least two control periods ({} s at {} s)", 2 * c.period_s,
+                                             c.period_s));
   }
   return c;
 }

@@ -291,6 +291,16 @@ WalkSummary runWalk(const WalkRunOptions& options) {
   rec.finish(summary);
   if (session.plant()) {
     for (const auto& p : session.plant()->appliedPushes()) summary.pushes_applied.emplace_back(p.name, p.time_s);
+    // A push scheduled after the run's end, or whose support phase never came, is said, not dropped.
+    for (const sim::PushOptions& push : cfg.plant.pushes)
+      if (std::none_of(summary.pushes_applied.begin(), summary.pushes_applied.end(),
+                       [&](const auto& applied) { return applied.first == push.name; }))
+        summary.warnings.push_back(fmt::format(
+            "push '{}' (from {:g} s{}) was never applied: the run ended at {:.2f} s simulated", push.name, push.time_s,
+            push.at_phase == sim::PushOptions::Phase::Single   ? ", at a single support"
+            : push.at_phase == sim::PushOptions::Phase::Double ? ", at a double support"
+                                                               : "",
+            summary.simulated_s));
     const sim::FootSlip& slip = session.plant()->footSlip();
     summary.foot_slip_path_m = slip.path_m[0] + slip.path_m[1];
     summary.foot_slip_net_m = (slip.net_W[0] + slip.net_W[1]).norm();

@@ -223,6 +223,23 @@ TEST_F(InputGuarantees, KeysAndViewOptionsAreChecked) {
   expectBadInput("view --replay " + (dir_ / "any.mat").string() + " --duration -1", {"--duration", ">= 0"});
 }
 
+// Issue 23, values that were silently changed or never used: a port beyond 65535 printed as a URL, a
+// planning lead below two periods raised without a word, a push after the run's end never applied.
+TEST_F(InputGuarantees, ValuesAreUsedAsGivenOrSaidNotUsed) {
+  expectBadInput("view --replay " + (dir_ / "any.mat").string() + " --port 70000", {"--port", "70000"});
+  expectBadInput("walk --config " + walkConfig("", "").string() + " --view 70000", {"--view", "70000"});
+  const std::string file = (dir_ / "walk.toml").string();
+  expectBadInput("walk --config " + walkConfig("planning_lead_s = 0.02", "planning_lead_s = 0.005").string(),
+                 {file + ":", "runtime.planning_lead_s", "at least two control periods"});
+  const auto r = runTelewalk("walk --json --config " +
+                             walkConfig("max_duration_s = 20.0", "max_duration_s = 0.3\n[plant.pushes.late]\ntime_s = 100.0\n"
+                                                                 "impulse_ns = 1.0")
+                                 .string());
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("push 'late' (from 100 s) was never applied: the run ended at 0.3"), std::string::npos)
+      << r.out;
+}
+
 // Issue 23: the links that command the robot. A robot-protocol server reachable from other hosts
 // without keys is refused unless --insecure (and then its summary says so); authorized-keys files
 // and client keys are checked before any work, at file:line.
