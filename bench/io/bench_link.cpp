@@ -118,32 +118,37 @@ void BM_OperatorLinkThroughput(benchmark::State& state) {
   OperatorCommand c;
   c.session = op.session();
   // Connected before timing.
-  while (robot.stats().accepted == 0) {
+  for (int k = 0; k < 100000 && robot.stats().accepted == 0; ++k) {
     c.sequence = op.nextSequence();
     c.timestamp_s = systemClockSeconds();
     op.publish(c);
     robot.poll(systemClockSeconds());
   }
-  // Batches under the publisher's high-water mark (100): a PUB socket drops beyond it.
+  // Batches of 50 under the publisher's high-water mark (100); a batch is waited for at most 0.2 s
+  // (a PUB socket may still drop when the subscriber's credit lags), what did not arrive is counted.
   constexpr int kBatch = 50, kBatches = 20;
-  long messages = 0;
+  long messages = 0, lost = 0;
   for (auto _ : state) {
     for (int b = 0; b < kBatches; ++b) {
-      const long target = robot.stats().accepted + kBatch;
+      const long before = robot.stats().accepted;
       const double now = systemClockSeconds();
       for (int k = 0; k < kBatch; ++k) {
         c.sequence = op.nextSequence();
         c.timestamp_s = now;
         op.publish(c);
       }
-      while (robot.stats().accepted < target) robot.poll(systemClockSeconds());
+      const auto end = std::chrono::steady_clock::now() + std::chrono::milliseconds(200);
+      while (robot.stats().accepted - before < kBatch && std::chrono::steady_clock::now() < end)
+        robot.poll(systemClockSeconds());
+      messages += robot.stats().accepted - before;
+      lost += kBatch - (robot.stats().accepted - before);
     }
-    messages += kBatch * kBatches;
   }
+  state.counters["lost"] = static_cast<double>(lost);
   state.counters["messages_per_s"] = benchmark::Counter(static_cast<double>(messages), benchmark::Counter::kIsRate);
   state.SetLabel(curve ? "curve + authorized key" : "plain TCP");
 }
-BENCHMARK(BM_OperatorLinkThroughput)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_OperatorLinkThroughput)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 }  // namespace telewalk::io
