@@ -9,6 +9,7 @@
 #include "apps/commands.hpp"
 #include "control/walking_controller.hpp"
 #include "io/config.hpp"
+#include "runtime/walk_run.hpp"
 #include "io/json_writer.hpp"
 #include "model/kinematics.hpp"
 #include "model/robot_description.hpp"
@@ -64,6 +65,8 @@ int runModelCheck(const std::string& path, const std::string& config, bool json,
   std::optional<trajectory::SoleBox> zmp_used;  // with --config: the ZMP boxes the controller will use
   if (!config.empty()) {
     const io::ConfigFile cfg = io::ConfigFile::load(config);
+    // Everything `walk` checks, with this robot: a config that `walk` would refuse is refused here too.
+    runtime::validateWalkConfig(cfg.root(), "", path);
     const control::WalkingControllerOptions o = control::WalkingControllerOptions::fromConfig(cfg.root(), robot);
     for (const std::string& w : o.layers.trajectory.warnings) warnings.push_back(w);
     com_height_used = o.layers.trajectory.dcm.com_height;
@@ -310,6 +313,9 @@ void addModelCommands(CLI::App& app, int& exit_code) {
       fmt::print(stderr, "telewalk model check: {}\n", e.what());
       exit_code = 2;
     } catch (const model::ModelError& e) {
+      fmt::print(stderr, "telewalk model check: {}\n", e.what());
+      exit_code = 2;
+    } catch (const std::invalid_argument& e) {
       fmt::print(stderr, "telewalk model check: {}\n", e.what());
       exit_code = 2;
     }

@@ -237,7 +237,13 @@ TEST_F(InputGuarantees, ValuesAreUsedAsGivenOrSaidNotUsed) {
                                  .string());
   EXPECT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("push 'late' (from 100 s) was never applied: the run ended at 0.3"), std::string::npos)
-      << r.out;
+      << r.out;  // model check --config accepted a walk config that walk refuses (here: an unknown table, a bad [sim] value).
+  expectBadInput("model check " TELEWALK_SOURCE_DIR "/models/icub/robot.toml --config " TELEWALK_SOURCE_DIR
+                 "/config/campaign.toml",
+                 {"campaign.toml", "campaign"});
+  expectBadInput("model check " TELEWALK_SOURCE_DIR "/models/icub/robot.toml --config " +
+                     walkConfig("contact_damping_nspm = 1.5e3", "contact_damping_nspm = -1.0").string(),
+                 {file + ":", "sim.contact_damping_nspm"});
 }
 
 // Issue 23: the links that command the robot. A robot-protocol server reachable from other hosts
