@@ -21,7 +21,23 @@ void configureSubscriber(zmq::socket_t& s) {
 
 void configurePublisher(zmq::socket_t& s) {
   s.set(zmq::sockopt::linger, 0);
-  s.set(zmq::sockopt::sndhwm, 4);
+  // Not 4: libzmq counts a message as queued until the subscriber's credit update comes back, and at
+  // 1 kHz (or back to back) a mark of 4 made the sender drop one message in five (the receivers saw gaps only)
+  // (bench_link: 983 of 5000 cycles unanswered at 1 kHz with 4, 0 with 1000). The subscriber keeps
+  // only the newest (conflate), so a deeper queue delays nothing.
+  s.set(zmq::sockopt::sndhwm, 1000);
+}
+
+// Before bind/connect: CURVE options act on the connections made afterwards.
+void makeCurveServer(zmq::socket_t& s, const CurveKeys& keys) {
+  s.set(zmq::sockopt::curve_server, 1);
+  s.set(zmq::sockopt::curve_secretkey, keys.secret_key);
+}
+
+void makeCurveClient(zmq::socket_t& s, const std::string& server_public_key, const CurveKeys& mine) {
+  s.set(zmq::sockopt::curve_serverkey, server_public_key);
+  s.set(zmq::sockopt::curve_publickey, mine.public_key);
+  s.set(zmq::sockopt::curve_secretkey, mine.secret_key);
 }
 
 }  // namespace
@@ -29,11 +45,12 @@ void configurePublisher(zmq::socket_t& s) {
 // --- robot side ------------------------------------------------------------------------------------
 struct RobotServerLink::Impl {
   zmq::context_t ctx{1};
+  std::unique_ptr<CurveAuthenticator> auth;  // between the context and the sockets: see CurveAuthenticator
   zmq::socket_t pub{ctx, zmq::socket_type::pub};
   zmq::socket_t sub{ctx, zmq::socket_type::sub};
 };
 
-RobotServerLink::RobotServerLink(const std::string& address, int n_joints)
+RobotServerLink::RobotServerLink(const std::string& address, int n_joints, const RobotLinkSecurity& security)
     : impl_(std::make_unique<Impl>()), n_(n_joints), q_ref_(Eigen::VectorXd::Zero(n_joints)),
       scratch_(Eigen::VectorXd::Zero(n_joints)),
       lower_(Eigen::VectorXd::Constant(n_joints, -std::numeric_limits<double>::infinity())),
@@ -41,6 +58,15 @@ RobotServerLink::RobotServerLink(const std::string& address, int n_joints)
   const std::string ref_address = referenceAddress(address);
   configurePublisher(impl_->pub);
   configureSubscriber(impl_->sub);
+  if (security.authorized && !security.keys)
+    throw std::invalid_argument("robot link: authorized keys need the robot's CURVE key pair");
+  // One handler for the context: a controller's two connections (measurements, references) are each
+  // authenticated, so an unknown key neither reads the robot nor commands it.
+  if (security.authorized) impl_->auth = std::make_unique<CurveAuthenticator>(impl_->ctx, *security.authorized);
+  if (security.keys) {
+    makeCurveServer(impl_->pub, *security.keys);
+    makeCurveServer(impl_->sub, *security.keys);
+  }
   impl_->pub.bind(address);
   impl_->sub.bind(ref_address);
   out_.resize(kMeasurementSize(n_joints));
@@ -64,12 +90,23 @@ void RobotServerLink::publish(const RobotMeasurement& m, MeasurementHeader& h) {
 }
 
 bool RobotServerLink::receiveOne(int timeout_ms) {
+  if (impl_->auth) {  // the handler thread's counters (atomics: no lock in the loop)
+    stats_.refused_handshakes = impl_->auth->handshakesRefused();
+    stats_.refused_keys = impl_->auth->refusedKeys();
+  }
   zmq::pollitem_t item{static_cast<void*>(impl_->sub), 0, ZMQ_POLLIN, 0};
   if (zmq::poll(&item, 1, std::chrono::milliseconds(timeout_ms)) <= 0) return false;
   const auto r = impl_->sub.recv(zmq::mutable_buffer(in_.data(), in_.size()), zmq::recv_flags::dontwait);
   if (!r) return false;
+  // A truncated read (larger than the buffer) reports the true size: it fails the size check.
+  return accept(in_.data(), r->size);
+}
+
+long RobotServerLink::refusedHandshakes() const { return impl_->auth ? impl_->auth->handshakesRefused() : 0; }
+
+bool RobotServerLink::accept(const std::uint8_t* data, std::size_t size) {
   ++stats_.received;
-  const ProtocolError e = decodeReferences(in_.data(), r->size, n_, scratch_, scratch_h_);
+  const ProtocolError e = decodeReferences(data, size, n_, scratch_, scratch_h_);
   if (e != ProtocolError::None) {
     ++stats_.refused[static_cast<std::size_t>(e)];  // a controller of another version counts as "version"
     return false;
@@ -124,6 +161,13 @@ RemoteRobot::RemoteRobot(const RemoteRobotOptions& options)
   const std::string ref_address = referenceAddress(options.address);
   configureSubscriber(impl_->sub);
   configurePublisher(impl_->pub);
+  if (!options.server_public_key.empty()) {
+    if (const std::string why = CurveKeys::keyProblem(options.server_public_key); !why.empty())
+      throw std::invalid_argument("remote robot: the robot's public key: " + why);
+    const CurveKeys mine = options.client_keys ? *options.client_keys : CurveKeys::generate();
+    makeCurveClient(impl_->sub, options.server_public_key, mine);
+    makeCurveClient(impl_->pub, options.server_public_key, mine);
+  }
   impl_->sub.connect(options.address);
   impl_->pub.connect(ref_address);
   in_.resize(kMeasurementSize(options.n_joints) + 64);
@@ -135,8 +179,8 @@ RemoteRobot::RemoteRobot(const RemoteRobotOptions& options)
 RemoteRobot::~RemoteRobot() = default;
 
 std::string RemoteRobot::describe() const {
-  return fmt::format("remote robot at {} (protocol v{}, {} joints)", options_.address, kRobotProtocolVersion,
-                     options_.n_joints);
+  return fmt::format("remote robot at {} (protocol v{}, {} joints, {})", options_.address, kRobotProtocolVersion,
+                     options_.n_joints, options_.server_public_key.empty() ? "plain TCP" : "CURVE");
 }
 
 bool RemoteRobot::read(RobotMeasurement& m) {

@@ -9,9 +9,11 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "io/curve_auth.hpp"
 #include "io/robot_interface.hpp"
 #include "io/robot_protocol.hpp"
 
@@ -38,10 +40,17 @@ class LatencySamples {
   std::vector<double> v_;
 };
 
+/// The robot's end of the link secured: CURVE with the robot's key pair (both sockets encrypted) and,
+/// with `authorized`, only controllers whose public key is listed get a connection.
+struct RobotLinkSecurity {
+  std::optional<CurveKeys> keys;
+  std::optional<AuthorizedKeys> authorized;  ///< needs keys
+};
+
 class RobotServerLink {
  public:
   /// Binds the measurement publisher on `address` (tcp://host:P) and the reference subscriber on P+1.
-  RobotServerLink(const std::string& address, int n_joints);
+  RobotServerLink(const std::string& address, int n_joints, const RobotLinkSecurity& security = {});
   ~RobotServerLink();
 
   /// The joint limits [rad or m] references are checked against (none set: +-inf). A reference within
@@ -62,6 +71,13 @@ class RobotServerLink {
   /// Monotonic time [ns] of the last valid references (0: none yet).
   std::int64_t lastReferenceArrivalNs() const { return last_arrival_ns_; }
   const ProtocolStats& stats() const { return stats_; }
+  /// Handshakes refused for an unknown controller key so far, read from any thread (stats() copies it
+  /// on the serving thread only when a message is awaited).
+  long refusedHandshakes() const;
+  /// One references message as the socket delivers it (the fuzz target's entry; receiveOne's checks):
+  /// decoded, judged against the last published measurement and the limits, taken or counted under
+  /// its reason. True if taken.
+  bool accept(const std::uint8_t* data, std::size_t size);
 
  private:
   bool receiveOne(int timeout_ms);
@@ -83,6 +99,11 @@ struct RemoteRobotOptions {
   double loss_timeout_s = 0.08;    ///< no new measurement for this long: the robot is lost
   double connect_timeout_s = 10;   ///< the first measurement may take this long
   std::size_t latency_capacity = 1 << 20;
+  /// The robot's CURVE public key (Z85): the link is encrypted and the robot authenticated. Empty: plain TCP.
+  std::string server_public_key;
+  /// This controller's key pair, whose public key the robot lists as authorized; none: a fresh pair
+  /// (enough for a robot that encrypts without authorized keys).
+  std::optional<CurveKeys> client_keys;
 };
 
 class RemoteRobot final : public RobotInterface {

@@ -11,6 +11,7 @@
 #include <unistd.h>
 
 #include "cli_support.hpp"
+#include "../support/free_port.hpp"
 #include "solvers/maros_meszaros.hpp"
 
 namespace {
@@ -220,4 +221,60 @@ TEST_F(InputGuarantees, KeysAndViewOptionsAreChecked) {
   expectBadInput("operator --server-key garbage --duration 0.1", {"--server-key", "40 Z85 characters"});
   expectBadInput("operator --server-key " + std::string(40, ',') + " --duration 0.1", {"--server-key", "Z85"});
   expectBadInput("view --replay " + (dir_ / "any.mat").string() + " --duration -1", {"--duration", ">= 0"});
+}
+
+// Issue 23, values that were silently changed or never used: a port beyond 65535 printed as a URL, a
+// planning lead below two periods raised without a word, a push after the run's end never applied.
+TEST_F(InputGuarantees, ValuesAreUsedAsGivenOrSaidNotUsed) {
+  expectBadInput("view --replay " + (dir_ / "any.mat").string() + " --port 70000", {"--port", "70000"});
+  expectBadInput("walk --config " + walkConfig("", "").string() + " --view 70000", {"--view", "70000"});
+  const std::string file = (dir_ / "walk.toml").string();
+  expectBadInput("walk --config " + walkConfig("planning_lead_s = 0.02", "planning_lead_s = 0.005").string(),
+                 {file + ":", "runtime.planning_lead_s", "at least two control periods"});
+  const auto r = runTelewalk("walk --json --config " +
+                             walkConfig("max_duration_s = 20.0", "max_duration_s = 0.3\n[plant.pushes.late]\ntime_s = 100.0\n"
+                                                                 "impulse_ns = 1.0")
+                                 .string());
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("push 'late' (from 100 s) was never applied: the run ended at 0.3"), std::string::npos)
+      << r.out;  // model check --config accepted a walk config that walk refuses (here: an unknown table, a bad [sim] value).
+  expectBadInput("model check " TELEWALK_SOURCE_DIR "/models/icub/robot.toml --config " TELEWALK_SOURCE_DIR
+                 "/config/campaign.toml",
+                 {"campaign.toml", "campaign"});
+  expectBadInput("model check " TELEWALK_SOURCE_DIR "/models/icub/robot.toml --config " +
+                     walkConfig("contact_damping_nspm = 1.5e3", "contact_damping_nspm = -1.0").string(),
+                 {file + ":", "sim.contact_damping_nspm"});
+}
+
+// Issue 23: the links that command the robot. A robot-protocol server reachable from other hosts
+// without keys is refused unless --insecure (and then its summary says so); authorized-keys files
+// and client keys are checked before any work, at file:line.
+TEST_F(InputGuarantees, LinkSecurityOptionsAreChecked) {
+  const std::string walk = TELEWALK_SOURCE_DIR "/config/walk_short.toml";
+  const std::string port = std::to_string(telewalk::testing::freeLoopbackPortPair());
+  expectBadInput("plant --serve tcp://0.0.0.0:" + port + " --config " + walk + " --wait 0.2",
+                 {"tcp://0.0.0.0:" + port, "reachable from other hosts", "--insecure"});
+  expectBadInput("plant --serve tcp://*:" + port + " --config " + walk + " --wait 0.2", {"reachable from other hosts"});
+  const auto r = runTelewalk("plant --serve tcp://0.0.0.0:" + port + " --config " + walk + " --wait 0.2 --insecure");
+  EXPECT_EQ(r.exit_code, 3) << r.err;  // no controller came: served, insecurely, and said so
+  EXPECT_NE(r.out.find("INSECURE: plain TCP on a non-loopback address"), std::string::npos) << r.out;
+  ASSERT_EQ(runTelewalk("keygen --out " + (dir_ / "robot.keys").string()).exit_code, 0);
+  ASSERT_EQ(runTelewalk("keygen --client --out " + (dir_ / "op.keys").string()).exit_code, 0);
+  const std::string keys = " --key-file " + (dir_ / "robot.keys").string();
+  const fs::path listed = dir_ / "authorized";
+  std::ofstream(listed) << "# operators\n" << readAll(dir_ / "op.keys.pub") << "not-a-key\n";
+  expectBadInput("plant --serve tcp://127.0.0.1:" + port + " --config " + walk + " --wait 0.2" + keys +
+                     " --authorized-keys " + listed.string(),
+                 {listed.string() + ":4:1", "not a CURVE public key"});
+  expectBadInput("robot --sim --duration 0.1" + keys + " --authorized-keys " + listed.string(),
+                 {listed.string() + ":4:1"});
+  expectBadInput("robot --sim --duration 0.1 --authorized-keys " + (dir_ / "op.keys.pub").string(),
+                 {"--authorized-keys needs --key-file"});
+  expectBadInput("plant --serve tcp://127.0.0.1:" + port + " --config " + walk + " --wait 0.2 --authorized-keys " +
+                     (dir_ / "op.keys.pub").string(),
+                 {"--authorized-keys needs --key-file"});
+  expectBadInput("walk --config " + walk + " --connect tcp://127.0.0.1:" + port + " --connect-server-key garbage",
+                 {"--connect-server-key", "40 Z85 characters"});
+  expectBadInput("walk --config " + walk + " --connect-server-key " + std::string(40, 'a'), {"--connect ADDRESS"});
+  expectBadInput("operator --duration 0.1 --key-file " + (dir_ / "op.keys").string(), {"--key-file needs --server-key"});
 }
