@@ -306,8 +306,9 @@ TEST(CampaignSpec, TheWholeBodyAxisMultipliesTheJobsAndIsValidated) {
     const auto solver = std::find(j.args.begin(), j.args.end(), "--solver");
     ASSERT_NE(solver, j.args.end());
     EXPECT_EQ(*(solver + 1), "active-set");
-    if (!tq && splitEngineLabel(j.solver).second == "simbody")
+    if (!tq && splitEngineLabel(j.solver).second == "simbody") {
       EXPECT_TRUE(std::any_of(before.begin(), before.end(), [&](const Job& b) { return b.id == j.id; })) << j.id;
+    }
   }
   EXPECT_EQ(torque, 4);
   EXPECT_EQ(splitEngineLabel("ipopt@mujoco+torque"), std::make_pair(std::string("ipopt"), std::string("mujoco")));
