@@ -182,6 +182,9 @@ void addTeleopCommands(CLI::App& app, int& exit_code) {
   rbc->add_option("--authorized-keys", rb.authorized_keys,
                   "Operator public keys (Z85, one per line, # comments) allowed to connect; every other operator is "
                   "refused and counted (needs --key-file)");
+  rbc->add_flag("--insecure", rb.insecure,
+                "Bind a non-loopback --address without --key-file and --authorized-keys anyway (refused otherwise: "
+                "anyone reaching the port could drive the robot)");
   addConnectionKeyOptions(*rbc, rb.connection);
   rbc->add_option("--duration", rb.duration_s, "Run at most this long [s]")->capture_default_str();
   rbc->add_option("--idle-exit", rb.idle_exit_s, "End once the operator went silent this long [s]")->capture_default_str();

@@ -15,6 +15,7 @@
 #include "control/solver_config.hpp"
 #include "control/walking_controller.hpp"
 #include "io/config.hpp"
+#include "io/curve_auth.hpp"
 #include "io/json_writer.hpp"
 #include "io/robot_state_link.hpp"
 #include "model/kinematics.hpp"
@@ -215,6 +216,15 @@ RobotRunSummary runRobot(const RobotRunOptions& options) {
     if (!keys) throw std::invalid_argument("--authorized-keys needs --key-file (the robot's CURVE key pair)");
     authorized = io::AuthorizedKeys::load(options.authorized_keys);
   }
+  // As the robot protocol's server (plant_server.cpp): an operator link that other hosts can reach
+  // authenticates its operators, or the user says --insecure (and the summary says INSECURE).
+  const bool loopback = io::isLoopbackEndpoint(options.address);
+  if (!loopback && !authorized && !options.insecure)
+    throw std::invalid_argument(fmt::format(
+        "{} is reachable from other hosts: binding the operator link without --key-file and --authorized-keys "
+        "would let anyone who reaches the port drive the robot; give both (telewalk keygen), bind 127.0.0.1, or "
+        "pass --insecure",
+        options.address));
   if (options.operator_clock != "wall" && options.operator_clock != "sim")
     throw std::invalid_argument("operator clock '" + options.operator_clock + "': expected \"wall\" or \"sim\"");
   const bool sim_clock = options.operator_clock == "sim";
@@ -447,8 +457,10 @@ RobotRunSummary runRobot(const RobotRunOptions& options) {
   if (n_speed > 0) out.speed_error_rms_mps = std::sqrt(sq_speed / static_cast<double>(n_speed));
   out.link = receiver.stats();
   out.link_security = authorized ? fmt::format("curve, {} authorized operator key(s)", authorized->keys.size())
-                      : keys     ? std::string("curve (any operator holding the public key)")
-                                 : std::string("plain TCP");
+                      : !loopback ? std::string(keys ? "INSECURE: curve without --authorized-keys on a non-loopback address (--insecure)"
+                                                     : "INSECURE: plain TCP on a non-loopback address (--insecure)")
+                      : keys     ? std::string("curve on loopback (any operator holding the public key)")
+                                 : std::string("plain TCP on loopback");
   out.rejected_yaw_jumps = treadmill.rejectedJumps();
   if (view) {
     const io::ViewPageReport r = view->pageReport();

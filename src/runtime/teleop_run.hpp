@@ -41,6 +41,9 @@ struct RobotRunOptions {
   /// Operator public keys allowed to connect (io::AuthorizedKeys, needs key_file); empty: any operator
   /// holding the robot's public key is heard.
   std::string authorized_keys;
+  /// Bind a non-loopback address without authorized keys anyway (refused otherwise; the summary then
+  /// says INSECURE).
+  bool insecure = false;
   double state_rate_hz = 30;        ///< robot -> operator state messages (on the command port + 1)
   double duration_s = 60;           ///< at most this long
   double idle_exit_s = 3.0;         ///< end once the operator was seen and then silent this long, standing
@@ -67,8 +70,8 @@ struct RobotRunSummary {
   WalkSummary walk;
   long states_published = 0;        ///< robot -> operator state messages
   io::LinkStats link;
-  /// The operator link's protection: "curve, N authorized operator key(s)", "curve (any operator holding
-  /// the public key)" or "plain TCP".
+  /// The operator link's protection: "curve, N authorized operator key(s)", "curve on loopback (any
+  /// operator holding the public key)", "plain TCP on loopback", or "INSECURE: ..." (--insecure).
   std::string link_security;
   Percentiles latency_ms;           ///< operator sample -> joint reference
   long link_timeouts = 0;           ///< times the robot stopped because commands stopped

@@ -270,6 +270,15 @@ TEST_F(InputGuarantees, LinkSecurityOptionsAreChecked) {
                  {listed.string() + ":4:1"});
   expectBadInput("robot --sim --duration 0.1 --authorized-keys " + (dir_ / "op.keys.pub").string(),
                  {"--authorized-keys needs --key-file"});
+  // The operator link as the robot protocol: reachable from other hosts only with authorized keys, or
+  // with --insecure said (and the summary then says INSECURE).
+  expectBadInput("robot --sim --duration 0.1 --address tcp://0.0.0.0:" + port,
+                 {"tcp://0.0.0.0:" + port, "reachable from other hosts", "--insecure"});
+  expectBadInput("robot --sim --duration 0.1 --address tcp://*:" + port + keys, {"reachable from other hosts"});
+  const auto insecure = runTelewalk("robot --sim --duration 0.3 --idle-exit 0.1 --address tcp://0.0.0.0:" + port +
+                                    " --insecure --json");
+  EXPECT_NE(insecure.out.find("INSECURE: plain TCP on a non-loopback address"), std::string::npos)
+      << insecure.out << insecure.err;
   expectBadInput("plant --serve tcp://127.0.0.1:" + port + " --config " + walk + " --wait 0.2 --authorized-keys " +
                      (dir_ / "op.keys.pub").string(),
                  {"--authorized-keys needs --key-file"});
