@@ -84,13 +84,16 @@ TEST(ControlWorkerAlloc, NeitherThreadAllocates) {
   EXPECT_EQ(loop_allocations, 0u);
   EXPECT_EQ(worker_allocations.load(), 0u);
   // In lockstep every request is served before the next cycle (measured 2026-12-21, the same on every
-  // run and under two CPU hogs: 2 of 2 plans, 319 of 320 MPC solutions, 1 fallback, 320 jobs).
+  // run and under two CPU hogs: 2 of 2 plans, 319 of 320 MPC solutions, 1 fallback). The jobs: one per
+  // MPC sample, plus one per plan request that the worker picked up alone (setCommand rings the
+  // doorbell before step posts the cycle's sample): 320 in the normal build, 321 under ASan.
   EXPECT_EQ(s.plan_requests, 2);
   EXPECT_EQ(s.plans_installed, 2);
   EXPECT_EQ(s.mpc.samples_posted, 320);
   EXPECT_EQ(s.mpc.solutions_used, s.mpc.samples_posted - 1) << "only the first sample has no solution yet";
   EXPECT_EQ(s.mpc.fallback_cycles, 1);
-  EXPECT_EQ(worker_jobs.load(), s.mpc.samples_posted);
+  EXPECT_GE(worker_jobs.load(), s.mpc.samples_posted);
+  EXPECT_LE(worker_jobs.load(), s.mpc.samples_posted + s.plan_requests);
   EXPECT_TRUE(ctl.telemetry().walking);
 }
 
