@@ -241,17 +241,35 @@ TEST(RobotLink, ControllerAndRobotOverLoopbackAndTheRobotsLoss) {
   EXPECT_LT(waited, o.connect_timeout_s);
 }
 
-TEST(RobotLink, GarbageIsCountedAndAPeerOfAnotherVersionIsAnError) {
-  const std::string address = testing::freeLoopbackAddress();  // P and P + 1, free now
+// A robot's measurement publisher played by the test (raw PUB socket, bound at a free loopback
+// address) and the controller's RemoteRobot subscribed to it.
+struct RawRobotAndController {
+  explicit RawRobotAndController(double loss_timeout_s = RemoteRobotOptions{}.loss_timeout_s)
+      : address(testing::freeLoopbackAddress()), robot(options(address, loss_timeout_s)) {}
+  static RemoteRobotOptions options(const std::string& address, double loss_timeout_s) {
+    RemoteRobotOptions o;
+    o.address = address;
+    o.n_joints = kN;
+    o.connect_timeout_s = 0.5;
+    o.loss_timeout_s = loss_timeout_s;
+    return o;
+  }
+  std::string address;
   zmq::context_t ctx{1};
-  zmq::socket_t pub{ctx, zmq::socket_type::pub};
-  pub.set(zmq::sockopt::linger, 0);
-  pub.bind(address);
-  RemoteRobotOptions o;
-  o.address = address;
-  o.n_joints = kN;
-  o.connect_timeout_s = 0.5;
-  RemoteRobot robot(o);
+  zmq::socket_t pub = bound(ctx, address);
+  RemoteRobot robot;
+  static zmq::socket_t bound(zmq::context_t& ctx, const std::string& address) {
+    zmq::socket_t s{ctx, zmq::socket_type::pub};
+    s.set(zmq::sockopt::linger, 0);
+    s.bind(address);
+    return s;
+  }
+};
+
+TEST(RobotLink, GarbageIsCountedAndAPeerOfAnotherVersionIsAnError) {
+  RawRobotAndController link;
+  zmq::socket_t& pub = link.pub;
+  RemoteRobot& robot = link.robot;
   RobotMeasurement m = buffer();
   std::vector<std::uint8_t> b;
   encodeMeasurement(sample(), MeasurementHeader{}, b);
@@ -282,17 +300,9 @@ TEST(RobotLink, GarbageIsCountedAndAPeerOfAnotherVersionIsAnError) {
 // test): a measurement replayed or older than the last one read is refused and counted stale, and a
 // gap in the sequence is counted as the robot's cycles this controller did not answer.
 TEST(RobotLink, ControllerRefusesReplayedMeasurementsAndCountsGaps) {
-  const std::string address = testing::freeLoopbackAddress();
-  zmq::context_t ctx{1};
-  zmq::socket_t pub{ctx, zmq::socket_type::pub};
-  pub.set(zmq::sockopt::linger, 0);
-  pub.bind(address);
-  RemoteRobotOptions o;
-  o.address = address;
-  o.n_joints = kN;
-  o.connect_timeout_s = 0.5;
-  o.loss_timeout_s = 0.2;
-  RemoteRobot robot(o);
+  RawRobotAndController link(/*loss_timeout_s=*/0.2);
+  zmq::socket_t& pub = link.pub;
+  RemoteRobot& robot = link.robot;
   RobotMeasurement m = buffer();
   std::vector<std::uint8_t> b;
   auto send = [&](std::uint64_t sequence, double time_s) {

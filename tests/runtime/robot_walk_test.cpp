@@ -115,26 +115,16 @@ TEST(AnyRobot, ErgoCubWalksTheFullScriptedWalk) {
   std::filesystem::remove(path);
   EXPECT_EQ(s.plant_profile, "ideal");
   EXPECT_EQ(s.base_estimator, "imu-kinematics");
-  EXPECT_FALSE(s.fell) << s.fall_reason << " at " << s.fall_time_s;
-  EXPECT_TRUE(s.scenario_completed);
-  EXPECT_LT(s.final_position_error_m, 0.13);
-  EXPECT_LT(s.final_yaw_error_deg, 10.0);
-  EXPECT_EQ(s.qp_failures, 0);
-  EXPECT_GE(s.steps, 35);
+  expectWalked(s, 35, 0.13);
 }
 
 // Issue 14: the shipped full walk (realistic plant, sensor-driven estimator) with the foot stabilizer.
-// Measured 2026-12-21: no fall, 39 steps, 0.111 m / 0.9 deg (0.110 m when written), above
-// expectWalked's 0.1 m: this bound is 0.15 m (1.35x). Issue 27 is where the ergoCub gets its own gait.
+// Measured 2026-12-21: no fall, 39 steps, 0.111 m / 0.9 deg (0.110 m when written), above the iCub's
+// full-walk figure: this bound is 0.15 m (1.35x). Issue 27 is where the ergoCub gets its own gait.
 TEST(AnyRobot, ErgoCubWalksTheFullScriptedWalkOnTheRealisticPlant) {
   const WalkSummary s = walk(kFull, kErgoCub);
   EXPECT_EQ(s.plant_profile, "realistic");
-  EXPECT_FALSE(s.fell) << s.fall_reason << " at " << s.fall_time_s;
-  EXPECT_TRUE(s.scenario_completed);
-  EXPECT_LT(s.final_position_error_m, 0.15);
-  EXPECT_LT(s.final_yaw_error_deg, 10.0);
-  EXPECT_EQ(s.qp_failures, 0);
-  EXPECT_GE(s.steps, 35);
+  expectWalked(s, 35, 0.15);
 }
 
 TEST(AnyRobot, IcubWalksTheFullScriptedWalk) {
