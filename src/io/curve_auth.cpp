@@ -188,4 +188,22 @@ bool isLoopbackEndpoint(const std::string& endpoint) {
   return host.rfind("127.", 0) == 0 && host.find_first_not_of("0123456789.") == std::string::npos;
 }
 
+void requireAuthenticatedUnlessLoopback(const std::string& endpoint, bool authorized, bool insecure,
+                                        std::string_view harm) {
+  if (authorized || insecure || isLoopbackEndpoint(endpoint)) return;
+  throw std::invalid_argument(fmt::format(
+      "{} is reachable from other hosts: binding it without --key-file and --authorized-keys would let anyone who "
+      "reaches the port {}; give both (telewalk keygen), bind 127.0.0.1, or pass --insecure",
+      endpoint, harm));
+}
+
+std::string linkSecurityDescription(const std::string& endpoint, bool encrypted, std::size_t authorized_keys,
+                                    std::string_view peer) {
+  if (authorized_keys > 0) return fmt::format("curve, {} authorized {} key(s)", authorized_keys, peer);
+  if (!isLoopbackEndpoint(endpoint))
+    return encrypted ? "INSECURE: curve without --authorized-keys on a non-loopback address (--insecure)"
+                     : "INSECURE: plain TCP on a non-loopback address (--insecure)";
+  return encrypted ? fmt::format("curve on loopback (any {} holding the public key)", peer) : "plain TCP on loopback";
+}
+
 }  // namespace telewalk::io

@@ -17,6 +17,7 @@
 #include <mutex>
 #include <set>
 #include <string>
+#include <string_view>
 #include <thread>
 #include <vector>
 
@@ -95,5 +96,17 @@ class CurveAuthenticator {
 /// True for endpoints only this host can reach: tcp://127.x.y.z, tcp://localhost, tcp://[::1], ipc://
 /// and inproc://. A wildcard (tcp://*) or an interface name is not loopback.
 bool isLoopbackEndpoint(const std::string& endpoint);
+
+/// For a server about to bind `endpoint` (the robot protocol's, the operator link's): throws
+/// std::invalid_argument when other hosts can reach it and no authorized-keys file says who may
+/// connect, unless `insecure` (the user's --insecure). `harm` ends "would let anyone who reaches the
+/// port ...", e.g. "command the robot".
+void requireAuthenticatedUnlessLoopback(const std::string& endpoint, bool authorized, bool insecure,
+                                        std::string_view harm);
+
+/// The link's protection, for a summary: "curve, N authorized <peer> key(s)", "curve on loopback (any
+/// <peer> holding the public key)", "plain TCP on loopback", or "INSECURE: ..." (bound with --insecure).
+std::string linkSecurityDescription(const std::string& endpoint, bool encrypted, std::size_t authorized_keys,
+                                    std::string_view peer);
 
 }  // namespace telewalk::io

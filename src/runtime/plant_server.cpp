@@ -32,19 +32,10 @@ io::RobotLinkSecurity linkSecurity(const PlantServerOptions& options, std::strin
     }
   }
   if (!options.authorized_keys.empty()) security.authorized = io::AuthorizedKeys::load(options.authorized_keys);
-  const bool loopback = io::isLoopbackEndpoint(options.address);
-  if (!loopback && !security.authorized && !options.insecure)
-    throw std::invalid_argument(fmt::format(
-        "{} is reachable from other hosts: serving it without --key-file and --authorized-keys would let anyone who "
-        "reaches the port command the robot; give both (telewalk keygen), bind 127.0.0.1, or pass --insecure",
-        options.address));
-  if (security.authorized)
-    description = fmt::format("curve, {} authorized controller key(s)", security.authorized->keys.size());
-  else if (security.keys)
-    description = loopback ? "curve (any controller holding the public key)"
-                           : "INSECURE: curve without --authorized-keys on a non-loopback address (--insecure)";
-  else
-    description = loopback ? "plain TCP on loopback" : "INSECURE: plain TCP on a non-loopback address (--insecure)";
+  io::requireAuthenticatedUnlessLoopback(options.address, security.authorized.has_value(), options.insecure,
+                                         "command the robot");
+  description = io::linkSecurityDescription(options.address, security.keys.has_value(),
+                                            security.authorized ? security.authorized->keys.size() : 0, "controller");
   return security;
 }
 

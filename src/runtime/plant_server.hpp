@@ -39,8 +39,8 @@ struct PlantServerOptions {
 struct PlantServerSummary {
   std::string robot, address, profile;  ///< profile: the plant's [plant] profile (realistic, ideal)
   std::string engine;                   ///< simbody or mujoco
-  /// How the link was secured: "curve, N authorized controller key(s)", "curve (any controller holding
-  /// the public key)", "plain TCP on loopback" or "INSECURE: plain TCP on a non-loopback address".
+  /// How the link was secured (io::linkSecurityDescription): "curve, N authorized controller key(s)",
+  /// "curve on loopback (any controller holding the public key)", "plain TCP on loopback" or "INSECURE: ...".
   std::string security;
   long cycles = 0;                 ///< measurements published while a controller was connected
   long answered = 0;               ///< cycles whose references arrived within reference_wait_s

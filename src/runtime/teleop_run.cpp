@@ -218,13 +218,7 @@ RobotRunSummary runRobot(const RobotRunOptions& options) {
   }
   // As the robot protocol's server (plant_server.cpp): an operator link that other hosts can reach
   // authenticates its operators, or the user says --insecure (and the summary says INSECURE).
-  const bool loopback = io::isLoopbackEndpoint(options.address);
-  if (!loopback && !authorized && !options.insecure)
-    throw std::invalid_argument(fmt::format(
-        "{} is reachable from other hosts: binding the operator link without --key-file and --authorized-keys "
-        "would let anyone who reaches the port drive the robot; give both (telewalk keygen), bind 127.0.0.1, or "
-        "pass --insecure",
-        options.address));
+  io::requireAuthenticatedUnlessLoopback(options.address, authorized.has_value(), options.insecure, "drive the robot");
   if (options.operator_clock != "wall" && options.operator_clock != "sim")
     throw std::invalid_argument("operator clock '" + options.operator_clock + "': expected \"wall\" or \"sim\"");
   const bool sim_clock = options.operator_clock == "sim";
@@ -456,11 +450,8 @@ RobotRunSummary runRobot(const RobotRunOptions& options) {
   if (out.following_samples > 0) out.heading_error_rms_deg = std::sqrt(sq_heading / static_cast<double>(out.following_samples));
   if (n_speed > 0) out.speed_error_rms_mps = std::sqrt(sq_speed / static_cast<double>(n_speed));
   out.link = receiver.stats();
-  out.link_security = authorized ? fmt::format("curve, {} authorized operator key(s)", authorized->keys.size())
-                      : !loopback ? std::string(keys ? "INSECURE: curve without --authorized-keys on a non-loopback address (--insecure)"
-                                                     : "INSECURE: plain TCP on a non-loopback address (--insecure)")
-                      : keys     ? std::string("curve on loopback (any operator holding the public key)")
-                                 : std::string("plain TCP on loopback");
+  out.link_security = io::linkSecurityDescription(options.address, keys.has_value(),
+                                                  authorized ? authorized->keys.size() : 0, "operator");
   out.rejected_yaw_jumps = treadmill.rejectedJumps();
   if (view) {
     const io::ViewPageReport r = view->pageReport();
