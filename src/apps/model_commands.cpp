@@ -23,6 +23,7 @@ struct FrameReport {
   std::string role, name;
   Eigen::Vector3d p;
   Eigen::Vector3d rpy;
+  const model::FrameOffset* offset = nullptr;  ///< set when the robot TOML declares it as an offset from a link
 };
 
 Eigen::Vector3d rollPitchYaw(const Eigen::Matrix3d& R) {
@@ -63,6 +64,7 @@ int runModelCheck(const std::string& path, const std::string& config, bool json,
   std::vector<std::string> warnings = robot.warnings;
   double com_height_used = robot.derived.com_height_m;
   std::optional<trajectory::SoleBox> zmp_used;  // with --config: the ZMP boxes the controller will use
+  std::optional<trajectory::UnicyclePlanner::Options> planner_used;  // with --config: the gait sizes the planner uses
   if (!config.empty()) {
     const io::ConfigFile cfg = io::ConfigFile::load(config);
     // Everything `walk` checks, with this robot: a config that `walk` would refuse is refused here too.
@@ -71,6 +73,7 @@ int runModelCheck(const std::string& path, const std::string& config, bool json,
     for (const std::string& w : o.layers.trajectory.warnings) warnings.push_back(w);
     com_height_used = o.layers.trajectory.dcm.com_height;
     zmp_used = o.layers.trajectory.feet.zmp_box;
+    planner_used = o.layers.trajectory.planner;
   }
   const auto tasks = taskReport(robot);
   const char* source = robot.contact.source == model::RobotContact::Source::Declared ? "declared" : "collision-boxes";
@@ -92,7 +95,10 @@ int runModelCheck(const std::string& path, const std::string& config, bool json,
   for (const auto& [role, f] : roles) {
     if (f < 0) continue;
     const Eigen::Isometry3d X = X_MW * model::framePose(m, data, f);
-    frames.push_back({role, m.frame(f).name, X.translation(), rollPitchYaw(X.linear())});
+    const model::FrameOffset* offset = nullptr;
+    for (const model::FrameOffset& o : robot.options.added_frames)
+      if (o.name == m.frame(f).name) offset = &o;
+    frames.push_back({role, m.frame(f).name, X.translation(), rollPitchYaw(X.linear()), offset});
   }
   const Eigen::Vector3d com = X_MW * model::centerOfMass(data);
   constexpr double kRadToDeg = 180.0 / std::numbers::pi;
@@ -135,10 +141,34 @@ int runModelCheck(const std::string& path, const std::string& config, bool json,
       w.field("frame", f.name);
       w.field("position_m", f.p);
       w.field("rpy_rad", f.rpy);
+      if (f.offset) {
+        w.field("offset_from_link", f.offset->link);
+        w.field("offset_xyz_m", Eigen::Vector3d(f.offset->X_link_frame.translation()));
+        w.field("offset_rpy_rad", rollPitchYaw(f.offset->X_link_frame.linear()));
+      }
       w.endObject();
     }
     w.endObject();
     w.field("home_com_m", com);
+    const model::RobotGait& gait = robot.derived.gait;
+    w.key("gait");
+    w.beginObject();
+    w.field("source", gait.source);
+    w.field("leg_length_m", gait.leg_length_m);
+    w.field("step_width_m", gait.step_width_m);
+    w.field("min_step_width_m", gait.min_step_width_m);
+    w.field("max_step_length_m", gait.max_step_length_m);
+    w.field("max_turn_per_step_deg", gait.max_turn_per_step_deg);
+    if (planner_used) {
+      w.key("planner_uses");  // after the walk config's [planner] overrides
+      w.beginObject();
+      w.field("nominal_width", planner_used->nominal_width);
+      w.field("min_width", planner_used->min_width);
+      w.field("max_step_length", planner_used->max_step_length);
+      w.field("max_angle_variation_deg", planner_used->max_angle_variation_deg);
+      w.endObject();
+    }
+    w.endObject();
     w.key("contact");
     w.beginObject();
     w.field("source", source);
@@ -240,6 +270,13 @@ int runModelCheck(const std::string& path, const std::string& config, bool json,
     fmt::print("{:<11} {:<12} {:>8.4f} {:>8.4f} {:>8.4f} {:>9.2f} {:>9.2f} {:>9.2f}\n", f.role, f.name, f.p.x(),
                f.p.y(), f.p.z(), f.rpy.x() * kRadToDeg, f.rpy.y() * kRadToDeg, f.rpy.z() * kRadToDeg);
   fmt::print("{:<11} {:<12} {:>8.4f} {:>8.4f} {:>8.4f}\n", "com", "", com.x(), com.y(), com.z());
+  for (const auto& f : frames) {
+    if (!f.offset) continue;
+    const Eigen::Vector3d t = f.offset->X_link_frame.translation(), a = rollPitchYaw(f.offset->X_link_frame.linear());
+    fmt::print("{:<11} {:<12} declared in the robot TOML: offset from link '{}' xyz [{:.4f}, {:.4f}, {:.4f}] m, rpy "
+               "[{:.2f}, {:.2f}, {:.2f}] deg\n", f.role, f.name, f.offset->link, t.x(), t.y(), t.z(),
+               a.x() * kRadToDeg, a.y() * kRadToDeg, a.z() * kRadToDeg);
+  }
 
   fmt::print("\ncontact      {} ({})\n", source, robot.contact.detail);
   const char* side[2] = {"left", "right"};
@@ -265,6 +302,14 @@ int runModelCheck(const std::string& path, const std::string& config, bool json,
   fmt::print("CoM height   {:.4f} m above the soles at the home posture, omega {:.3f} 1/s{}\n",
              robot.derived.com_height_m, robot.derived.omega_radps,
              config.empty() ? "" : fmt::format(" (the config uses {:.4f} m)", com_height_used));
+  const model::RobotGait& gait = robot.derived.gait;
+  fmt::print("gait         step width {:.4f} m (min {:.4f}), max step length {:.4f} m (leg {:.4f} m), turn per step "
+             "{:.1f} deg ({})\n", gait.step_width_m, gait.min_step_width_m, gait.max_step_length_m, gait.leg_length_m,
+             gait.max_turn_per_step_deg, gait.source);
+  if (planner_used)
+    fmt::print("             the config's planner uses: nominal_width {:.4f}, min_width {:.4f}, max_step_length {:.4f} m, "
+               "max_angle_variation_deg {:.1f}\n", planner_used->nominal_width, planner_used->min_width,
+               planner_used->max_step_length, planner_used->max_angle_variation_deg);
   fmt::print("\njoint groups:\n");
   for (const auto& g : robot.groups) {
     fmt::print("  {:<10} {:<6}", g.name, model::roleName(g.role));

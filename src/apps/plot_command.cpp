@@ -13,11 +13,13 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "apps/commands.hpp"
 #include "apps/output_folder.hpp"
+#include "apps/view_log.hpp"
 #include "runtime/assets.hpp"
 #include "io/config.hpp"
 #include "io/json_writer.hpp"
@@ -68,7 +70,7 @@ int runProcess(const std::vector<std::string>& args, bool quiet_stdout = false) 
 }
 
 struct PlotOptions {
-  std::string log, out, robot = "models/icub/robot.toml";
+  std::string log, out, robot;  // robot: empty = the one the log names
   bool json = false;
 };
 
@@ -90,7 +92,15 @@ int runPlot(const PlotOptions& o) {
     fmt::print(stderr, "telewalk plot: {} not found (./setup.sh installs python3-matplotlib)\n", kPython);
     return 1;
   }
-  const model::RobotDescription robot = model::RobotDescription::load(resolveInputPath(o.robot));
+  std::optional<LogRobot> log_robot;
+  try {
+    log_robot.emplace(loadLogRobot(o.log, readLogMetadata(o.log), o.robot.empty() ? "" : resolveInputPath(o.robot).string()));
+  } catch (const BadLog& e) {
+    fmt::print(stderr, "telewalk plot: {}\n", e.what());
+    return 2;
+  }
+  for (const std::string& w : log_robot->warnings) fmt::print(stderr, "telewalk plot: warning: {}\n", w);
+  const model::RobotDescription& robot = log_robot->description;
   std::error_code ec;
   fs::create_directories(o.out, ec);
   if (ec) {
@@ -168,7 +178,8 @@ void addPlotCommands(CLI::App& app, int& exit_code) {
   static PlotOptions o;
   plot->add_option("log", o.log, "The .mat log written by `telewalk walk --log`")->required();
   plot->add_option("--out", o.out, "Folder for the PNG files (created)")->required();
-  plot->add_option("--robot", o.robot, "Robot TOML for the joint limits")->capture_default_str();
+  plot->add_option("--robot", o.robot,
+                   "Robot TOML for the joint limits and soles; default: the one the log names, checked against its hashes");
   plot->add_flag("--json", o.json, "Print the figures written as one JSON object");
   plot->callback([&exit_code] {
     try {

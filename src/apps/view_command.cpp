@@ -13,6 +13,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <map>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <thread>
@@ -40,7 +41,7 @@ std::atomic<bool> g_interrupted{false};
 extern "C" void onViewSignal(int) { g_interrupted = true; }
 
 struct ViewOptions {
-  std::string replay, robot = "models/icub/robot.toml", host = "127.0.0.1";
+  std::string replay, robot, host = "127.0.0.1";  // robot: empty = the one the log names
   int port = 8080;
   double speed = 1.0, duration = 0.0;
   bool once = false;
@@ -58,16 +59,19 @@ int runView(const ViewOptions& o) {
     fmt::print(stderr, "telewalk view: cannot find src/apps/view/index.html next to the executable or in the source tree\n");
     return 1;
   }
-  const model::RobotDescription robot = model::RobotDescription::load(resolveInputPath(o.robot));
-  std::vector<std::string> names;
-  for (int j = 0; j < robot.model.nJoints(); ++j) names.push_back(robot.model.joint(j).name);
   Log log;
+  std::optional<LogRobot> log_robot;
   try {
     log = readLog(o.replay);
+    log_robot.emplace(loadLogRobot(o.replay, readLogMetadata(o.replay), o.robot.empty() ? "" : resolveInputPath(o.robot).string()));
   } catch (const BadLog& e) {
     fmt::print(stderr, "telewalk view: {}\n", e.what());
     return 2;
   }
+  for (const std::string& w : log_robot->warnings) fmt::print(stderr, "telewalk view: warning: {}\n", w);
+  const model::RobotDescription& robot = log_robot->description;
+  std::vector<std::string> names;
+  for (int j = 0; j < robot.model.nJoints(); ++j) names.push_back(robot.model.joint(j).name);
   const std::vector<io::ViewFrame> frames = framesFromLog(log, robot);
 
   io::ViewServerOptions so;
@@ -77,7 +81,7 @@ int runView(const ViewOptions& o) {
   so.urdf = robot.urdf_path;
   so.joint_names = names;
   setSoles(robot, so);
-  so.mode = "replay " + fs::path(o.replay).filename().string();
+  so.mode = fmt::format("replay {} ({})", fs::path(o.replay).filename().string(), robot.name);
   so.solver = "from log";
   io::ViewServer server(so);
   server.setReplay(frames);  // each page plays its own copy (GET /replay), on its own timeline
@@ -88,11 +92,15 @@ int runView(const ViewOptions& o) {
     j.field("replay", o.replay);
     j.field("frames", static_cast<long>(frames.size()));
     j.field("duration_s", frames.back().t - frames.front().t);
+    j.field("robot", robot.name);
+    j.field("robot_toml", robot.toml_path.string());
+    j.field("robot_source", log_robot->source);
     j.endObject();
     fmt::print("{}\n", j.str());
   } else {
-    fmt::print("telewalk view: http://{}:{}/ (replay of {}, {} frames, {:.2f} s)\n", o.host, server.port(), o.replay,
-               frames.size(), frames.back().t - frames.front().t);
+    fmt::print("telewalk view: http://{}:{}/ (replay of {}, {} frames, {:.2f} s; robot {} from {}, {})\n", o.host,
+               server.port(), o.replay, frames.size(), frames.back().t - frames.front().t, robot.name,
+               robot.toml_path.string(), log_robot->source);
   }
   std::fflush(stdout);
 
@@ -129,7 +137,8 @@ void addViewCommands(CLI::App& app, int& exit_code) {
   view->add_option("--replay", o.replay, "The .mat log written by `telewalk walk --log`")->required();
   view->add_option("--port", o.port, "TCP port on the host (0: any free port, printed)")->check(CLI::Range(0, 65535))->capture_default_str();
   view->add_option("--host", o.host, "Address to listen on")->capture_default_str();
-  view->add_option("--robot", o.robot, "Robot TOML (URDF and joint order)")->capture_default_str();
+  view->add_option("--robot", o.robot,
+                   "Robot TOML (URDF and joint order); default: the one the log names, checked against the log's hashes");
   view->add_option("--speed", o.speed, "Replay speed factor")->capture_default_str()->check(CLI::PositiveNumber);
   view->add_option("--duration", o.duration, "Stop after this many wall seconds (0: until Ctrl-C)")->capture_default_str();
   view->add_flag("--once", o.once, "Play the log once, then exit (default: loop)");

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 
 #include "model/kinematics.hpp"
 #include "solvers/maros_meszaros.hpp"
@@ -89,6 +90,94 @@ Log readLog(const fs::path& path) {
                                k, t[k - 1]));
   }
   return log;
+}
+
+std::map<std::string, std::string> readLogMetadata(const fs::path& path) {
+  constexpr std::size_t kMaxTextBytes = std::size_t{1} << 20;
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec)) throw BadLog(fmt::format("{}: no such file", path.string()));
+  try {
+    qp::checkMatStructure(path.string(), std::size_t{1} << 32, std::size_t{1} << 26);
+  } catch (const std::runtime_error& e) {
+    throw BadLog(e.what());
+  }
+  mat_t* mat = Mat_Open(path.c_str(), MAT_ACC_RDONLY);
+  if (!mat) throw BadLog(fmt::format("{}: not a MATLAB .mat file", path.string()));
+  std::vector<std::string> names;
+  for (matvar_t* v = nullptr; (v = Mat_VarReadNextInfo(mat)) != nullptr; Mat_VarFree(v))
+    if (v->rank == 2 && v->class_type == MAT_C_CHAR && v->name && v->dims && v->dims[0] == 1 &&
+        v->dims[1] <= kMaxTextBytes && std::string_view(v->name).rfind("meta_", 0) == 0)
+      names.emplace_back(v->name);
+  std::map<std::string, std::string> meta;
+  for (const std::string& name : names) {
+    matvar_t* v = Mat_VarRead(mat, name.c_str());
+    if (!v) continue;
+    if (v->class_type == MAT_C_CHAR && v->data && v->dims && v->dims[0] == 1 && v->dims[1] <= kMaxTextBytes &&
+        (v->data_type == MAT_T_UINT8 || v->data_type == MAT_T_UTF8 || v->data_type == MAT_T_INT8) &&
+        v->nbytes >= v->dims[1])
+      meta[name] = std::string(static_cast<const char*>(v->data), v->dims[1]);
+    else if (v->class_type == MAT_C_CHAR && v->data && v->dims && v->dims[0] == 1 && v->dims[1] <= kMaxTextBytes &&
+             v->data_type == MAT_T_UINT16 && v->nbytes >= 2 * v->dims[1]) {  // scipy's savemat writes UTF-16 units
+      std::string text(v->dims[1], '?');
+      const auto* units = static_cast<const std::uint16_t*>(v->data);
+      for (std::size_t i = 0; i < v->dims[1]; ++i)
+        if (units[i] < 128) text[i] = static_cast<char>(units[i]);
+      meta[name] = std::move(text);
+    }
+    Mat_VarFree(v);
+  }
+  Mat_Close(mat);
+  return meta;
+}
+
+LogRobot loadLogRobot(const fs::path& log_path, const std::map<std::string, std::string>& metadata,
+                      const std::string& robot_option) {
+  auto meta = [&](const char* key) -> std::string {
+    const auto it = metadata.find(key);
+    return it == metadata.end() ? std::string() : it->second;
+  };
+  const std::string logged_name = meta("meta_robot"), logged_toml = meta("meta_robot_toml");
+  fs::path toml;
+  std::string source;
+  if (!robot_option.empty()) {
+    toml = robot_option;
+    source = "--robot";
+  } else if (!logged_toml.empty()) {
+    std::error_code ec;
+    if (!fs::is_regular_file(logged_toml, ec))
+      throw BadLog(fmt::format("{}: the robot TOML the log was written with, {}, is not there any more: give --robot",
+                               log_path.string(), logged_toml));
+    toml = logged_toml;
+    source = "from the log";
+  } else {
+    throw BadLog(fmt::format("{}: the log does not name its robot TOML (written before meta_robot_toml was recorded; its "
+                             "robot is '{}'): give --robot",
+                             log_path.string(), logged_name.empty() ? "not recorded" : logged_name));
+  }
+  LogRobot r{model::RobotDescription::load(toml), source, {}};
+  const model::RobotDescription& d = r.description;
+  if (!logged_name.empty() && logged_name != d.name)
+    throw BadLog(fmt::format("{}: the log was written by robot '{}', {} is robot '{}': give the robot TOML of '{}' "
+                             "with --robot", log_path.string(), logged_name, toml.string(), d.name, logged_name));
+  std::string names;
+  for (int j = 0; j < d.model.nJoints(); ++j) names += (j ? "," : "") + d.model.joint(j).name;
+  if (const std::string logged = meta("meta_joint_names"); !logged.empty() && logged != names)
+    throw BadLog(fmt::format("{}: the log's joints ({}) are not the controlled joints of {} ({}): another robot or "
+                             "another joint order", log_path.string(), logged, toml.string(), names));
+  const std::string toml_hash = meta("meta_robot_toml_sha256"), urdf_hash = meta("meta_robot_urdf_sha256");
+  if (toml_hash.empty() || urdf_hash.empty()) {
+    r.warnings.push_back(fmt::format("the log records no SHA-256 of its robot description: {} is robot '{}' with "
+                                     "the log's joints, but cannot be checked to be the description that ran",
+                                     toml.string(), d.name));
+  } else {
+    if (toml_hash != d.toml_sha256)
+      r.warnings.push_back(fmt::format("{} changed since the run (SHA-256 {} at the run, {} now)", toml.string(),
+                                       toml_hash, d.toml_sha256));
+    if (urdf_hash != d.urdf_sha256)
+      r.warnings.push_back(fmt::format("{} changed since the run (SHA-256 {} at the run, {} now)", d.urdf_path.string(),
+                                       urdf_hash, d.urdf_sha256));
+  }
+  return r;
 }
 
 namespace {

@@ -32,6 +32,22 @@ struct Log {
 
 /// Reads and checks a log; throws BadLog naming the file and what is wrong.
 Log readLog(const std::filesystem::path& path);
+
+/// The log's `meta_*` text variables (robot, solver, config, ...; docs/log_schema.md), each within 1 MiB.
+/// Throws BadLog when the file is not a .mat file.
+std::map<std::string, std::string> readLogMetadata(const std::filesystem::path& path);
+
+/// The robot that drew a log: the description the log names (meta_robot_toml) unless `robot_option`
+/// gives one, checked against the log's robot name, joint names and SHA-256 of the TOML and URDF.
+/// Another robot's description (name or joints differ) throws BadLog; an edited description of the
+/// same robot (hash differs), or a log from before the hashes were recorded, adds a warning.
+struct LogRobot {
+  model::RobotDescription description;
+  std::string source;                 ///< "from the log" or "--robot"
+  std::vector<std::string> warnings;
+};
+LogRobot loadLogRobot(const std::filesystem::path& log_path, const std::map<std::string, std::string>& metadata,
+                      const std::string& robot_option);
 /// One view frame per sample, with the planned and executed footsteps (through `robot`'s kinematics).
 std::vector<io::ViewFrame> framesFromLog(const Log& log, const model::RobotDescription& robot);
 

@@ -42,6 +42,8 @@ trajectory::RobotWalkingGeometry walkingGeometry(const model::RobotDescription& 
   g.has_zmp_box = robot.contact.zmp_box_declared;
   if (g.has_zmp_box) g.zmp_box = {rect(robot.contact.zmp_box[0]), rect(robot.contact.zmp_box[1])};
   g.zmp_offset = robot.contact.zmp_offset;
+  const model::RobotGait& gait = robot.derived.gait;
+  g.gait = {gait.step_width_m, gait.min_step_width_m, gait.max_step_length_m, gait.max_turn_per_step_deg, gait.source};
   return g;
 }
 

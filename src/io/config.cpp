@@ -121,6 +121,11 @@ std::string ConfigTable::keyPath(std::string_view key) const {
 
 bool ConfigTable::has(std::string_view key) const { return table_->get(key) != nullptr; }
 
+bool ConfigTable::hasTable(std::string_view key) const {
+  const toml::node* node = table_->get(key);
+  return node != nullptr && node->is_table();
+}
+
 std::vector<std::string> ConfigTable::keys() const {
   std::vector<std::string> out;
   for (const auto& [k, v] : *table_) out.emplace_back(k.str());

@@ -65,6 +65,8 @@ class ConfigFile;
 class ConfigTable {
  public:
   bool has(std::string_view key) const;
+  /// True when `key` is present and is a table (a [section] or an inline { ... }).
+  bool hasTable(std::string_view key) const;
   /// Keys present in this table, in file order.
   std::vector<std::string> keys() const;
 

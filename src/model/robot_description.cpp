@@ -10,6 +10,7 @@
 #include <tuple>
 
 #include "io/config.hpp"
+#include "io/sha256.hpp"
 #include "model/kinematics.hpp"
 #include "model/stance.hpp"
 
@@ -20,10 +21,44 @@ namespace {
 constexpr double kDegToRad = std::numbers::pi / 180.0;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
+// [frames] keys whose frame may be a URDF link name or an offset from a link; `base` is the floating
+// base's own link and is always a link name.
+constexpr const char* kOffsetFrameKeys[] = {"left_sole", "right_sole", "left_hand", "right_hand", "head", "torso"};
+
+bool isOffsetFrame(const io::ConfigTable& frames, std::string_view key) { return frames.hasTable(key); }
+
+// `key = { link = "...", xyz = [x, y, z], rpy = [roll, pitch, yaw] }`: metres and radians in the link's
+// frame, rotation R = Rz(yaw) Ry(pitch) Rx(roll) as in URDF origins. The frame is added under the key's
+// own name (`left_sole`, ...) unless `name` gives another.
+FrameOffset readFrameOffset(const io::ConfigTable& frames, const std::string& key) {
+  const io::ConfigTable t = frames.table(key);
+  t.rejectUnknownKeys({"link", "xyz", "rpy", "name"});
+  FrameOffset f;
+  f.name = t.has("name") ? t.getString("name") : key;
+  if (f.name.empty()) t.fail("name", "expected a non-empty frame name");
+  f.link = t.getString("link");
+  const auto xyz = t.has("xyz") ? t.getDoubleArray("xyz", 3, io::Range::between(-2.0, 2.0)) : std::vector<double>{0, 0, 0};
+  const double two_pi = 2 * std::numbers::pi;
+  const auto rpy = t.has("rpy") ? t.getDoubleArray("rpy", 3, io::Range::between(-two_pi, two_pi)) : std::vector<double>{0, 0, 0};
+  f.X_link_frame.translation() << xyz[0], xyz[1], xyz[2];
+  f.X_link_frame.linear() = (Eigen::AngleAxisd(rpy[2], Eigen::Vector3d::UnitZ()) *
+                             Eigen::AngleAxisd(rpy[1], Eigen::Vector3d::UnitY()) *
+                             Eigen::AngleAxisd(rpy[0], Eigen::Vector3d::UnitX())).toRotationMatrix();
+  return f;
+}
+
 int requireFrame(const io::ConfigTable& t, const RobotModel& model, std::string_view key) {
+  if (isOffsetFrame(t, key)) {
+    const io::ConfigTable o = t.table(key);
+    const int f = model.findFrame(o.has("name") ? o.getString("name") : std::string(key));
+    if (f < 0) t.fail(key, "internal: the offset frame was not added to the model");
+    return f;
+  }
   const std::string name = t.getString(key);
   const int f = model.findFrame(name);
-  if (f < 0) t.fail(key, fmt::format("the URDF has no link (frame) named '{}'", name));
+  if (f < 0) t.fail(key, fmt::format("the URDF has no link (frame) named '{}' (a frame the URDF lacks can be declared as "
+                                     "an offset from a link: {} = {{ link = \"...\", xyz = [x, y, z], rpy = [r, p, y] }})",
+                                     name, key));
   return f;
 }
 
@@ -164,7 +199,8 @@ void loadGroups(const io::ConfigTable& root, RobotDescription& d) {
   for (const std::string& name : groups->keys()) {
     const io::ConfigTable g = groups->table(name);
     g.rejectUnknownKeys({"role", "joints", "servo_kp", "servo_kd", "posture_weight", "posture_gain", "friction_coulomb_nm",
-                        "friction_viscous_nms", "reflected_inertia_kgm2", "effort_limit_nm", "torque_bandwidth_hz"});
+                        "friction_viscous_nms", "reflected_inertia_kgm2", "effort_limit_nm", "velocity_limit_radps",
+                        "torque_bandwidth_hz"});
     JointGroup jg;
     jg.name = name;
     jg.role = parseRole(g);
@@ -195,6 +231,8 @@ void loadGroups(const io::ConfigTable& root, RobotDescription& d) {
     jg.friction_viscous_nms = g.getDouble("friction_viscous_nms", 0.0, io::Range{0.0, 100.0});
     jg.reflected_inertia_kgm2 = g.getDouble("reflected_inertia_kgm2", 0.0, io::Range{0.0, 10.0});
     jg.effort_limit_nm = g.getDouble("effort_limit_nm", -1.0, io::Range{0.0, RobotDescription::kPlaceholderLimit, true, true});
+    jg.velocity_limit_radps = g.getDouble("velocity_limit_radps", -1.0,
+                                          io::Range{0.0, RobotDescription::kPlaceholderLimit, true, true});
     jg.torque_bandwidth_hz = g.getDouble("torque_bandwidth_hz", 0.0, io::Range{0.0, 1e4});
     d.groups.push_back(std::move(jg));
   }
@@ -235,7 +273,9 @@ void capLimits(const io::ConfigTable& root, RobotDescription& d) {
       d.effort_limits[j] = effort_cap;
       effort_joints += fmt::format("{}{}", effort_joints.empty() ? "" : ", ", jt.name);
     }
-    if (jt.velocity_limit >= RobotDescription::kPlaceholderLimit) {
+    if (g >= 0 && d.groups[g].velocity_limit_radps > 0) {
+      d.velocity_limits[j] = d.groups[g].velocity_limit_radps;
+    } else if (jt.velocity_limit >= RobotDescription::kPlaceholderLimit) {
       if (velocity_cap < 0) velocity_cap = cap("velocity_cap_radps", real_velocity, "velocity");
       d.velocity_limits[j] = velocity_cap;
       velocity_joints += fmt::format("{}{}", velocity_joints.empty() ? "" : ", ", jt.name);
@@ -314,6 +354,77 @@ void checkContactGeometry(const io::ConfigTable& root, RobotDescription& d) {
   }
 }
 
+// Gait sizes from the robot's geometry (RobotGait documents each formula). The home posture gives the
+// step width; the legs straight (all joints at 0) give the leg length.
+// The iCub's reference sizes (0.20 m stance foot to new foot at 0.16 m width) allow 0.12 m forward per
+// step on its 0.50 m leg.
+constexpr double kForwardStepPerLegLength = 0.24;
+constexpr double kStepWidthBand_m = 0.01;        // the planner may narrow a step by this much
+constexpr double kInnerEdgeClearance_m = 0.02;   // ... never closer than this between the soles' inner edges
+constexpr double kToeInClearance_m = 0.01;       // a turned foot's inner front corner from the other foot
+constexpr double kMinTurnPerStep_deg = 5.0, kMaxTurnPerStep_deg = 30.0;
+
+RobotGait deriveGait(RobotDescription& d, double right_sole_y_m) {
+  RobotGait g;
+  const RobotContact& c = d.contact;
+  g.step_width_m = std::abs(right_sole_y_m);
+  // Each sole's inner edge: y_min of the left sole (towards the right foot), y_max of the right one.
+  const double inner_m = std::max(0.0, -c.sole[0].y_min) + std::max(0.0, c.sole[1].y_max);
+  g.min_step_width_m = std::min(g.step_width_m, std::max(g.step_width_m - kStepWidthBand_m, inner_m + kInnerEdgeClearance_m));
+  // The leg: from the sole up to the last leg joint before the base (the hip).
+  RobotData zero(d.model);
+  forwardKinematics(d.model, zero, Eigen::Isometry3d::Identity(), Eigen::VectorXd::Zero(d.model.nJoints()));
+  const int sole_body = d.model.frame(d.frames.left_sole).body;
+  int hip_body = -1;
+  for (int b = sole_body; b > 0; b = d.model.body(b).parent) {
+    const int j = d.model.body(b).joint;
+    if (j >= 0 && d.joint_role[j] == JointRole::Leg) hip_body = b;
+  }
+  const Eigen::Vector3d p_sole = framePose(d.model, zero, d.frames.left_sole).translation();
+  if (hip_body >= 0) {
+    g.leg_length_m = (zero.p_WB[hip_body] - p_sole).norm();
+  } else {
+    // No joint group with role "leg": the CoM height stands in for the leg (with a warning).
+    g.leg_length_m = d.derived.com_height_m;
+    d.warnings.push_back("no joint group has role \"leg\" on the left sole's chain: the gait sizes take the CoM height "
+                         "for the leg length");
+  }
+  g.max_step_length_m = std::hypot(g.step_width_m, kForwardStepPerLegLength * g.leg_length_m);
+  const double front_m = std::max(std::abs(c.sole[0].x_max), std::abs(c.sole[1].x_max));
+  const double room_m = g.step_width_m - inner_m - kToeInClearance_m;
+  const double turn_deg = room_m > 0 && front_m > 0 ? std::asin(std::min(1.0, room_m / front_m)) / kDegToRad : 0.0;
+  g.max_turn_per_step_deg = std::clamp(turn_deg, kMinTurnPerStep_deg, kMaxTurnPerStep_deg);
+  g.source = "derived from the model";
+  return g;
+}
+
+// [gait] of the robot TOML: any of the four sizes given by hand (a robot whose derived sizes do not suit
+// it); the rest stay derived. Checked together as the planner will check them.
+void loadGait(const io::ConfigTable& root, RobotDescription& d) {
+  const auto t = root.optionalTable("gait");
+  if (!t) return;
+  t->rejectUnknownKeys({"step_width_m", "min_step_width_m", "max_step_length_m", "max_turn_per_step_deg"});
+  RobotGait& g = d.derived.gait;
+  std::string given;
+  auto read = [&](const char* key, double& value, io::Range range) {
+    if (!t->has(key)) return;
+    value = t->getDouble(key, range);
+    given += fmt::format("{}{}", given.empty() ? "" : ", ", key);
+  };
+  read("step_width_m", g.step_width_m, io::Range::open(0.0, 2.0));
+  read("min_step_width_m", g.min_step_width_m, io::Range::open(0.0, 2.0));
+  read("max_step_length_m", g.max_step_length_m, io::Range::open(0.0, 2.0));
+  read("max_turn_per_step_deg", g.max_turn_per_step_deg, io::Range{0.0, 90.0, true, false});
+  if (given.empty()) return;
+  g.source = fmt::format("[gait] {} of the robot TOML, the rest derived", given);
+  if (!(g.min_step_width_m <= g.step_width_m))
+    t->fail(t->has("min_step_width_m") ? "min_step_width_m" : "step_width_m",
+            fmt::format("expected min_step_width_m ({:.4f} m) <= step_width_m ({:.4f} m)", g.min_step_width_m, g.step_width_m));
+  if (!(g.step_width_m < g.max_step_length_m))
+    t->fail(t->has("max_step_length_m") ? "max_step_length_m" : "step_width_m",
+            fmt::format("expected step_width_m ({:.4f} m) < max_step_length_m ({:.4f} m)", g.step_width_m, g.max_step_length_m));
+}
+
 void derive(RobotDescription& d) {
   RobotData data(d.model);
   basePoseFromFrame(d.model, data, d.home_posture, d.frames.left_sole, Eigen::Isometry3d::Identity());
@@ -327,6 +438,7 @@ void derive(RobotDescription& d) {
                                      "above the left): the robot will not stand level",
                                      R.translation().z() - L.translation().z()));
   if (d.derived.com_height_m > 0) d.derived.omega_radps = std::sqrt(RobotDerived::kGravity / d.derived.com_height_m);
+  d.derived.gait = deriveGait(d, (L.inverse() * R).translation().y());
 }
 
 }  // namespace
@@ -348,7 +460,7 @@ bool RobotDescription::hasRole(JointRole role) const {
 RobotDescription RobotDescription::load(const std::filesystem::path& robot_toml) {
   const io::ConfigFile file = io::ConfigFile::load(robot_toml);
   const io::ConfigTable root = file.root();
-  root.rejectUnknownKeys({"robot", "joints", "frames", "home_posture_deg", "contact", "joint_groups", "limits"});
+  root.rejectUnknownKeys({"robot", "joints", "frames", "home_posture_deg", "contact", "joint_groups", "limits", "gait"});
 
   const io::ConfigTable robot = root.table("robot");
   robot.rejectUnknownKeys({"name", "urdf"});
@@ -365,6 +477,17 @@ RobotDescription RobotDescription::load(const std::filesystem::path& robot_toml)
       options.locked_joint_positions[key] = locked->getDouble(key, io::Range::between(-360, 360)) * kDegToRad;
   }
 
+  const io::ConfigTable frames_t = root.table("frames");
+  frames_t.rejectUnknownKeys({"left_sole", "right_sole", "left_hand", "right_hand", "head", "torso", "base"});
+  std::vector<std::string> offset_keys;
+  for (const char* key : kOffsetFrameKeys)
+    if (isOffsetFrame(frames_t, key)) {
+      options.added_frames.push_back(readFrameOffset(frames_t, key));
+      offset_keys.push_back(key);
+    }
+  if (isOffsetFrame(frames_t, "base"))
+    frames_t.fail("base", "expected the name of the URDF link of the floating base (it cannot be an offset frame)");
+
   // URDF problems are reported at the key that caused them.
   auto buildModel = [&]() -> RobotModel {
     if (!std::filesystem::exists(urdf)) robot.fail("urdf", fmt::format("file '{}' does not exist", urdf.string()));
@@ -374,13 +497,17 @@ RobotDescription RobotDescription::load(const std::filesystem::path& robot_toml)
       const std::string what = e.what();
       if (what.find("controlled joint") != std::string::npos) joints.fail("controlled", what);
       if (what.find("locked joint") != std::string::npos) joints.fail("locked_deg", what);
+      for (std::size_t k = 0; k < offset_keys.size(); ++k)
+        if (what.find(fmt::format("added frame '{}'", options.added_frames[k].name)) != std::string::npos) {
+          const io::ConfigTable o = frames_t.table(offset_keys[k]);
+          if (what.find("no link named") != std::string::npos) o.fail("link", what);
+          o.fail(o.has("name") ? "name" : "link", what);
+        }
       robot.fail("urdf", what);
     }
   };
   RobotModel model = buildModel();
 
-  const io::ConfigTable frames_t = root.table("frames");
-  frames_t.rejectUnknownKeys({"left_sole", "right_sole", "left_hand", "right_hand", "head", "torso", "base"});
   RobotFrames frames;
   frames.left_sole = requireFrame(frames_t, model, "left_sole");
   frames.right_sole = requireFrame(frames_t, model, "right_sole");
@@ -413,6 +540,13 @@ RobotDescription RobotDescription::load(const std::filesystem::path& robot_toml)
     root.fail("home_posture_deg", fmt::format("the home posture puts the CoM {:.3f} m above the soles: expected a standing posture",
                               d.derived.com_height_m));
   checkContactGeometry(root, d);
+  loadGait(root, d);
+  try {
+    d.toml_sha256 = io::sha256HexOfFile(robot_toml);
+    d.urdf_sha256 = io::sha256HexOfFile(urdf);
+  } catch (const std::runtime_error& e) {
+    robot.fail("urdf", e.what());
+  }
   if (d.frames.left_hand >= 0 && !d.hasRole(JointRole::Arm))
     d.warnings.push_back("hand frames named but no joint group has role \"arm\": the hand tasks are off");
   if (d.frames.head >= 0 && !d.hasRole(JointRole::Neck))

@@ -64,9 +64,30 @@ struct JointGroup {
   /// Joint torque limit of the group's joints [N m]; > 0 takes precedence over the URDF's effort limit
   /// (real URDFs often carry placeholders), -1: the URDF's (placeholders capped by [limits]).
   double effort_limit_nm = -1;
+  /// Joint velocity limit of the group's joints [rad/s]; > 0 takes precedence over the URDF's, -1: the
+  /// URDF's (placeholders capped by [limits]).
+  double velocity_limit_radps = -1;
   /// Motor model under torque control: the first-order bandwidth [Hz] of the joint torque loop (the
   /// delivered torque follows the commanded one with time constant 1 / (2 pi f)); 0: ideal (instant).
   double torque_bandwidth_hz = 0;
+};
+
+/// The gait sizes the footstep planner uses for this robot, derived from its geometry (formulas in
+/// derive(), README "Any humanoid") unless the robot TOML's [gait] gives them; a walk config's
+/// [planner] keys override both.
+struct RobotGait {
+  /// m, lateral distance of the feet about the path: the sole origins' distance at the home posture.
+  double step_width_m = 0;
+  /// m, the narrowest step: the step width less 1 cm, never closer than the soles' inner edges plus 2 cm.
+  double min_step_width_m = 0;
+  /// m, stance foot to new foot: hypot(step width, 0.24 x leg length), a forward step of 0.24 leg lengths
+  /// (the iCub's reference 0.20 m at 0.16 m width is 0.12 m forward on its 0.50 m leg).
+  double max_step_length_m = 0;
+  /// deg, yaw change per step: the largest toe-in at which the inner front corner of a foot, turned about
+  /// its sole origin, stays 1 cm from the other foot's inner edge at the step width; within [5, 30] deg.
+  double max_turn_per_step_deg = 0;
+  double leg_length_m = 0;   ///< hip (the first leg joint from the base) to sole, straight legs
+  std::string source;        ///< "derived", or which values the robot TOML's [gait] gave
 };
 
 /// Values derived from the model at the home posture (soles level, as the robot stands).
@@ -74,6 +95,7 @@ struct RobotDerived {
   double com_height_m = 0;       ///< CoM above the mid-soles point
   double omega_radps = 0;        ///< sqrt(g / com_height) with g = kGravity
   double mass_kg = 0;
+  RobotGait gait;
   static constexpr double kGravity = 9.81;
 };
 
@@ -92,6 +114,9 @@ struct RobotDescription {
   Eigen::VectorXd velocity_limits;     ///< per joint, likewise
   RobotDerived derived;
   std::vector<std::string> warnings;   ///< what the loader replaced or could not derive
+  /// SHA-256 of the robot TOML's and the URDF's bytes: the identity a log records, so that a replay or
+  /// a plot can tell another robot's (or an edited robot's) description from the one that ran.
+  std::string toml_sha256, urdf_sha256;
 
   static constexpr double kPlaceholderLimit = 1e4;
 

@@ -101,6 +101,7 @@ class RobotModelBuilder {
     acc_.emplace_back();
     visitTree(m, root);
     m.locked_ = locked_;
+    addOffsetFrames(m);
 
     for (std::size_t b = 0; b < m.bodies_.size(); ++b) {
       Body& body = m.bodies_[b];
@@ -128,9 +129,19 @@ class RobotModelBuilder {
   }
 
   std::string suggest(const std::string& name) const {
-    // Offer joints that share a prefix or suffix, which catches l_/r_ swaps and typos at the end.
+    std::vector<std::string> joints;
+    for (const auto& [n, j] : urdf_.joints_) joints.push_back(n);
+    return suggestAmong(name, joints);
+  }
+  static std::string suggestLink(const RobotModel& m, const std::string& name) {
+    std::vector<std::string> links;
+    for (const Frame& f : m.frames_) links.push_back(f.name);
+    return suggestAmong(name, links);
+  }
+  // Offers names that share a prefix or suffix with `name`, which catches l_/r_ swaps and typos at the end.
+  static std::string suggestAmong(const std::string& name, const std::vector<std::string>& names) {
     std::vector<std::string> close;
-    for (const auto& [n, j] : urdf_.joints_) {
+    for (const std::string& n : names) {
       std::size_t common = 0;
       while (common < n.size() && common < name.size() && n[common] == name[common]) ++common;
       if (common >= 4 || (n.size() > 4 && name.find(n.substr(n.size() - 4)) != std::string::npos))
@@ -206,6 +217,19 @@ class RobotModelBuilder {
     m.frames_.push_back(Frame{link.name, body, X_body_link});
     addInertial(link, body, X_body_link);
     addCollisions(m, link, body, X_body_link);
+  }
+
+  void addOffsetFrames(RobotModel& m) const {
+    for (const FrameOffset& f : options_.added_frames) {
+      if (f.name.empty()) fail("an added frame has an empty name");
+      if (m.findFrame(f.name) >= 0)
+        fail(fmt::format("added frame '{}': the model already has a frame (link) of that name", f.name));
+      const int parent = m.findFrame(f.link);
+      if (parent < 0) fail(fmt::format("added frame '{}': no link named '{}'{}", f.name, f.link, suggestLink(m, f.link)));
+      if (!f.X_link_frame.matrix().allFinite()) fail(fmt::format("added frame '{}': the offset is not finite", f.name));
+      const Frame& link = m.frames_[parent];
+      m.frames_.push_back(Frame{f.name, link.body, link.X_body_frame * f.X_link_frame});
+    }
   }
 
   // Depth first from the root (the order of bodies and frames), with an explicit stack of the joints

@@ -52,7 +52,7 @@ struct Body {
   Eigen::Matrix3d inertia_com_B = Eigen::Matrix3d::Zero();    ///< rotational inertia about the CoM, body axes
 };
 
-/// A named frame (every URDF link) rigidly attached to a body.
+/// A named frame (every URDF link, then ModelOptions::added_frames) rigidly attached to a body.
 struct Frame {
   std::string name;
   int body = 0;
@@ -69,6 +69,15 @@ struct CollisionShape {
   Eigen::Vector3d size = Eigen::Vector3d::Zero();  ///< box: full extents; sphere: (r, 0, 0); cylinder: (r, length, 0)
 };
 
+/// A frame the URDF does not have, declared as a rigid offset from one of its links (a sole frame under
+/// an ankle link, say): added to the model's frames after the URDF's own, so everything that takes a
+/// frame index (kinematics, contact, plots, the view) treats it as a link frame.
+struct FrameOffset {
+  std::string name;
+  std::string link;                                              ///< the URDF link it is fixed to
+  Eigen::Isometry3d X_link_frame = Eigen::Isometry3d::Identity();  ///< the new frame in the link's frame
+};
+
 /// How to turn a URDF into the controller's model.
 struct ModelOptions {
   /// Joints the controller drives, in the order of s. Empty: every movable URDF joint, in URDF
@@ -76,6 +85,8 @@ struct ModelOptions {
   std::vector<std::string> controlled_joints;
   /// Values [rad or m] at which non-controlled movable joints are welded; absent joints use 0.
   std::map<std::string, double> locked_joint_positions;
+  /// Frames added to the URDF's links, in this order (a name the URDF already has is refused).
+  std::vector<FrameOffset> added_frames;
 };
 
 class RobotModel {

@@ -4,6 +4,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <limits>
 
 #include "control/solver_config.hpp"
@@ -259,6 +262,15 @@ RunRecorder::RunRecorder(const model::RobotDescription& robot, int max_cycles, b
   for (int j = 0; j < n; ++j) names += (j ? "," : "") + robot.model.joint(j).name;
   log_.setText("meta_joint_names", names);
   log_.setText("meta_robot", robot.name);
+  // The robot description that ran, so that `view --replay` and `plot` draw this robot and can tell
+  // when they are handed another (docs/log_schema.md).
+  std::error_code ec;
+  const std::filesystem::path toml_abs = std::filesystem::absolute(robot.toml_path, ec);
+  log_.setText("meta_robot_toml", (ec ? robot.toml_path : toml_abs).string());
+  log_.setText("meta_robot_toml_sha256", robot.toml_sha256);
+  log_.setText("meta_robot_urdf_sha256", robot.urdf_sha256);
+  if (std::ifstream in{robot.toml_path, std::ios::binary})
+    log_.setText("meta_robot_toml_text", std::string(std::istreambuf_iterator<char>(in), {}));
   log_.setText("meta_units", "SI (m, s, rad, N); angles in rad; world frame W z up");
   log_.setText("meta_euler", "*_rpy and the last three columns of hands and bases: roll, pitch, yaw [rad] with "
                              "R = Rz(yaw) Ry(pitch) Rx(roll), in W");

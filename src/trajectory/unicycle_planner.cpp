@@ -2,6 +2,8 @@
 
 #include "io/config.hpp"
 
+#include <fmt/format.h>
+
 #include <Eigen/LU>
 
 #include <algorithm>
@@ -40,14 +42,23 @@ std::string UnicyclePlanner::Options::check() const {
   return {};
 }
 
-UnicyclePlanner::Options UnicyclePlanner::Options::fromConfig(const io::ConfigTable& t) {
+UnicyclePlanner::Options UnicyclePlanner::Options::fromRobot(const RobotGaitSizes& robot) {
+  Options o;
+  o.nominal_width = robot.step_width_m;
+  o.min_width = robot.min_step_width_m;
+  o.max_step_length = robot.max_step_length_m;
+  o.max_angle_variation_deg = robot.max_turn_per_step_deg;
+  return o;
+}
+
+UnicyclePlanner::Options UnicyclePlanner::Options::fromConfig(const io::ConfigTable& t, const RobotGaitSizes* robot) {
   t.rejectUnknownKeys({"horizon_s", "integration_step_s", "unicycle_gain", "reference_point", "min_step_length",
                        "max_step_length", "min_width", "nominal_width", "max_angle_variation_deg",
                        "min_angle_variation_deg", "min_step_duration_s", "nominal_step_duration_s",
                        "max_step_duration_s", "switch_over_swing_ratio", "merge_point_ratio",
                        "start_double_support_s", "final_double_support_s", "speed_margin", "yaw_rate_margin",
                        "stop_tolerance"});
-  Options o;
+  Options o = robot && robot->step_width_m > 0 ? fromRobot(*robot) : Options{};
   const auto pos = io::Range::positive();
   o.horizon_s = t.getDouble("horizon_s", o.horizon_s, io::Range::between(1.0, 60.0));
   // [1 ms, 100 ms]: the plan preallocates horizon_s / integration_step_s + 2 samples (at most 60 000
@@ -78,7 +89,20 @@ UnicyclePlanner::Options UnicyclePlanner::Options::fromConfig(const io::ConfigTa
   o.stop_tolerance = t.getDouble("stop_tolerance", o.stop_tolerance, pos);
   if (const std::string err = o.check(); !err.empty()) {
     const auto colon = err.find(':');
-    t.fail(err.substr(0, colon), err.substr(colon + 2));
+    const std::string key = err.substr(0, colon);
+    // A rule broken between the config's keys and the robot's sizes is blamed on the config's key.
+    std::string blamed = key;
+    if (!t.has(key))
+      for (const char* k : {"nominal_width", "min_width", "max_step_length", "max_angle_variation_deg", "min_step_length",
+                            "min_angle_variation_deg"})
+        if (t.has(k) && err.find(k) != std::string::npos) blamed = k;
+    const std::string robot_note =
+        robot && robot->step_width_m > 0 && !t.has(key)
+            ? fmt::format(" (the robot's gait sizes, {}: step width {:.4f} m, min {:.4f} m, max step length {:.4f} m, "
+                          "turn per step {:.1f} deg)", robot->source, robot->step_width_m, robot->min_step_width_m,
+                          robot->max_step_length_m, robot->max_turn_per_step_deg)
+            : "";
+    t.fail(blamed, err.substr(colon + 2) + robot_note);
   }
   return o;
 }

@@ -13,6 +13,7 @@
 /// double support in 0.1 s increments, so that double support is then longer than the ratio says.
 #include "trajectory/footstep_plan.hpp"
 
+#include <string>
 #include <vector>
 
 namespace telewalk::io {
@@ -52,6 +53,14 @@ struct PlannerStart {
   bool choose_first_swing = false;
 };
 
+/// A robot's gait sizes (model::RobotGait: derived from its geometry or given in its TOML), the
+/// planner's defaults for nominal_width, min_width, max_step_length and max_angle_variation_deg; a walk
+/// config's [planner] keys override them.
+struct RobotGaitSizes {
+  double step_width_m = 0, min_step_width_m = 0, max_step_length_m = 0, max_turn_per_step_deg = 0;
+  std::string source;  ///< where the robot's values came from
+};
+
 class UnicyclePlanner {
  public:
   /// Table [planner]. Every field mirrors a key of the same name.
@@ -78,7 +87,10 @@ class UnicyclePlanner {
     double stop_tolerance = 0.005;           ///< m, the path is over once the tracked point is this close
 
     /// Reads [planner]; rejects unknown keys, out-of-range values and inconsistent limits.
-    static Options fromConfig(const io::ConfigTable& table);
+    /// [planner]; the four gait keys default to `robot`'s sizes when given (else the built-in values).
+    static Options fromConfig(const io::ConfigTable& table, const RobotGaitSizes* robot = nullptr);
+    /// The built-in values with `robot`'s gait sizes (a config without [planner]).
+    static Options fromRobot(const RobotGaitSizes& robot);
     /// Empty if consistent, else "key: reason".
     std::string check() const;
 

@@ -31,7 +31,9 @@ WalkingTrajectory::Options WalkingTrajectory::Options::fromConfig(const io::Conf
     // 100 ms the DCM (time constant 1/omega ~ 0.23 s for the iCub) is no longer sampled finely.
     o.control_period_s = t->getDouble("control_period_s", o.control_period_s, io::Range::between(1e-4, 0.1));
   }
-  if (auto t = root.optionalTable("planner")) o.planner = UnicyclePlanner::Options::fromConfig(*t);
+  const auto planner_t = root.optionalTable("planner");
+  if (planner_t) o.planner = UnicyclePlanner::Options::fromConfig(*planner_t, robot ? &robot->gait : nullptr);
+  else if (robot && robot->gait.step_width_m > 0) o.planner = UnicyclePlanner::Options::fromRobot(robot->gait);
   if (auto t = root.optionalTable("feet")) o.feet = FeetTrajectory::Options::fromConfig(*t);
   const auto dcm_t = root.optionalTable("dcm");
   if (dcm_t) o.dcm = DcmTrajectory::Options::fromConfig(*dcm_t);

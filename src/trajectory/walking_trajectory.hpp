@@ -49,6 +49,7 @@ struct WalkingReference {
 /// the nominal ZMP in the left sole frame.
 struct RobotWalkingGeometry {
   double com_height_m = 0.0;
+  RobotGaitSizes gait;  ///< all 0: the planner's built-in defaults (no robot)
   SoleBox sole;
   bool has_zmp_box = false;
   SoleBox zmp_box;

@@ -2,6 +2,7 @@
 """Writes a small synthetic log with every signal of `telewalk walk --log` (scipy.io.savemat, MATLAB v5),
 for the plot tests. usage: plot_make_log.py OUT.mat [--drop NAME | --nan-time | --time-back | --short NAME | --narrow NAME]
 (a log spoilt one way, for the refusal tests)"""
+import os
 import sys
 
 import numpy as np
@@ -33,6 +34,10 @@ d = {
     "walking_frame": np.c_[com[:, 0], com[:, 1], np.zeros(n), np.zeros(n), np.zeros(n), 0.3 * t],
     "true_base": np.c_[com[:, 0], com[:, 1], np.full(n, 0.58), np.zeros(n), np.full(n, -0.24), np.zeros(n)],
 }
+# The robot that "ran" (meta_robot_toml: view --replay and plot draw it); no hashes, as in an older log.
+d["meta_robot"] = "icub-2.5-telewalk"
+d["meta_robot_toml"] = os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "models",
+                                                     "icub", "robot.toml"))
 if drop:
     del d[drop]
 if spoil == "--nan-time":

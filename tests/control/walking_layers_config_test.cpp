@@ -111,7 +111,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"dcm", "ds_interpolation", "\"linear\"", "dcm.ds_interpolation"},
         BadCase{"dcm", "zmp_offset", "[0.0]", "dcm.zmp_offset"},
         BadCase{"walking", "control_period_s", "0.0", "walking.control_period_s"},
-        BadCase{"planner", "min_width", "0.17", "planner.nominal_width"},
+        BadCase{"planner", "min_width", "0.17", "planner.min_width"},  // above the default nominal_width
         BadCase{"planner", "max_step_length", "0.1", "planner.max_step_length"},
         BadCase{"planner", "merge_point_ratio", "1.5", "planner.merge_point_ratio"},
         BadCase{"planner", "max_step_duration_s", "0.7", "planner.max_step_duration_s"},

@@ -6,3 +6,4 @@ telewalk_add_test(NAME io_robot_state_link_test SOURCES robot_state_link_test.cp
 telewalk_add_test(NAME io_view_server_test SOURCES view_server_test.cpp LIBS telewalk_io LABELS unit)
 pkg_check_modules(TEST_HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)  # the test plays the browser
 target_link_libraries(io_view_server_test PRIVATE PkgConfig::TEST_HTTPLIB)
+telewalk_add_test(NAME io_sha256_test SOURCES sha256_test.cpp LIBS telewalk_io LABELS unit)

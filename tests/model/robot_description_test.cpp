@@ -378,5 +378,76 @@ TEST_F(RobotTomlHardening, NominalZmpOutsideTheZmpBox) {
               "outside the left foot's ZMP box");
 }
 
+// [frames] as offsets from a link (issue 27): a sole frame the URDF lacks is declared in the robot TOML.
+class RobotTomlFrameOffsets : public RobotTomlTest {
+ protected:
+  RobotDescription load(const std::string& text) {
+    const auto path = dir_ / "robot.toml";
+    std::ofstream(path) << text;
+    return RobotDescription::load(path);
+  }
+};
+
+TEST_F(RobotTomlFrameOffsets, AnOffsetFromTheFootIsTheUrdfSoleLink) {
+  // l_sole is a fixed link 0.0645 m under l_foot in the URDF: the same frame declared as an offset.
+  const RobotDescription urdf_sole = load(text_);
+  const RobotDescription offset_sole = load(replace(
+      "left_sole = \"l_sole\"", "left_sole = { link = \"l_foot\", xyz = [0.0, 0.0, -0.0645], rpy = [0.0, 0.0, 0.0] }"));
+  const Frame& a = urdf_sole.model.frame(urdf_sole.frames.left_sole);
+  const Frame& b = offset_sole.model.frame(offset_sole.frames.left_sole);
+  EXPECT_EQ(b.name, "left_sole");
+  EXPECT_EQ(a.body, b.body);
+  EXPECT_TRUE(a.X_body_frame.isApprox(b.X_body_frame, 1e-12));
+  EXPECT_EQ(offset_sole.model.nFrames(), urdf_sole.model.nFrames() + 1);
+  EXPECT_NEAR(offset_sole.derived.com_height_m, urdf_sole.derived.com_height_m, 1e-12);
+  ASSERT_EQ(offset_sole.options.added_frames.size(), 1u);
+  EXPECT_EQ(offset_sole.options.added_frames[0].link, "l_foot");
+}
+
+TEST_F(RobotTomlFrameOffsets, RollPitchYawFollowUrdfOrigins) {
+  // rpy = [r, p, y] is Rz(y) Ry(p) Rx(r), as in a URDF <origin>; the name key renames the frame.
+  const RobotDescription d = load(replace(
+      "head = \"head\"", "head = { link = \"head\", name = \"eyes\", xyz = [0.05, 0.0, 0.02], rpy = [0.1, -0.2, 0.3] }"));
+  const Frame& eyes = d.model.frame(d.frames.head);
+  const Frame& head = d.model.frame(d.model.frameIndex("head"));
+  EXPECT_EQ(eyes.name, "eyes");
+  const Eigen::Isometry3d X_head_eyes = head.X_body_frame.inverse() * eyes.X_body_frame;
+  const Eigen::Matrix3d R = (Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(-0.2, Eigen::Vector3d::UnitY()) *
+                             Eigen::AngleAxisd(0.1, Eigen::Vector3d::UnitX())).toRotationMatrix();
+  EXPECT_TRUE(X_head_eyes.linear().isApprox(R, 1e-12));
+  EXPECT_TRUE(X_head_eyes.translation().isApprox(Eigen::Vector3d(0.05, 0.0, 0.02), 1e-12));
+}
+
+TEST_F(RobotTomlFrameOffsets, BadOffsetsAreBlamedAtTheirKeys) {
+  expectError(replace("left_sole = \"l_sole\"", "left_sole = { link = \"l_fot\", xyz = [0.0, 0.0, -0.0645] }"),
+              "frames.left_sole.link", "no link named 'l_fot'");
+  expectError(replace("left_sole = \"l_sole\"", "left_sole = { link = \"l_foot\", xyz = [0.0, nan, -0.0645] }"),
+              "frames.left_sole.xyz[1]", "expected a finite number");
+  expectError(replace("left_sole = \"l_sole\"", "left_sole = { link = \"l_foot\", xyz = [0.0, 0.0] }"),
+              "frames.left_sole.xyz", "3");
+  expectError(replace("left_sole = \"l_sole\"", "left_sole = { link = \"l_foot\", rpy = [0.0, inf, 0.0] }"),
+              "frames.left_sole.rpy[1]", "expected a finite number");
+  expectError(replace("left_sole = \"l_sole\"", "left_sole = { link = \"l_foot\", offset = [0.0, 0.0, 0.0] }"),
+              "frames.left_sole.offset", "unknown key");
+  expectError(replace("left_sole = \"l_sole\"", "left_sole = { link = \"l_foot\", name = \"r_sole\" }"),
+              "frames.left_sole.name", "already has a frame");
+  expectError(replace("base = \"root_link\"", "base = { link = \"root_link\" }"), "frames.base",
+              "cannot be an offset frame");
+}
+
+TEST_F(RobotTomlTest, GroupLimitsReplaceTheUrdfs) {
+  const auto path = dir_ / "robot.toml";
+  std::ofstream(path) << replace("role = \"neck\"", "role = \"neck\"\neffort_limit_nm = 4.5\nvelocity_limit_radps = 2.5");
+  const RobotDescription d = RobotDescription::load(path);
+  const int neck = d.model.jointIndex("neck_yaw"), knee = d.model.jointIndex("l_knee");
+  EXPECT_EQ(d.effort_limits[neck], 4.5);
+  EXPECT_EQ(d.velocity_limits[neck], 2.5);
+  EXPECT_EQ(d.velocity_limits[knee], d.model.joint(knee).velocity_limit);
+  for (const char* bad : {"velocity_limit_radps = 0.0", "velocity_limit_radps = -1.0", "effort_limit_nm = 0.0",
+                          "velocity_limit_radps = nan"})
+    expectError(replace("role = \"neck\"", std::string("role = \"neck\"\n") + bad),
+                std::string("joint_groups.neck.") + std::string(bad).substr(0, std::string(bad).find(' ')), "expected");
+}
+
 }  // namespace
 }  // namespace telewalk::model
