@@ -206,6 +206,33 @@ TEST_F(InputGuarantees, ServoDampingAboveTheIntegratorBoundIsRefused) {
                  {robot_toml.string() + ":", "joint_groups.legs.servo_kd", "2 I / h + kp h / 2"});
 }
 
+TEST_F(InputGuarantees, BadOffsetFramesAndGroupLimitsAreBlamedAtTheirKeys) {
+  // Issue 27: frames as offsets from a link, and per-group limits, in a robot TOML a user writes.
+  const std::string shipped = readAll(TELEWALK_SOURCE_DIR "/models/icub/robot.toml");
+  const fs::path robot_toml = dir_ / "robot.toml";
+  auto expectRobot = [&](const std::string& from, const std::string& to, std::initializer_list<std::string> parts) {
+    std::string robot = shipped;
+    robot.insert(robot.find("urdf = \"") + 8, TELEWALK_SOURCE_DIR "/models/icub/");
+    robot.replace(robot.find(from), from.size(), to);
+    std::ofstream(robot_toml) << robot;
+    expectBadInput("model check " + robot_toml.string(), parts);
+    expectBadInput("walk --config " + walkConfig("", "").string() + " --robot " + robot_toml.string(), parts);
+  };
+  const std::string sole = "left_sole = \"l_sole\"";
+  expectRobot(sole, "left_sole = { link = \"l_ankle_3\", xyz = [0.0, 0.0, -0.06] }",
+              {robot_toml.string() + ":", "frames.left_sole.link", "no link named 'l_ankle_3'"});
+  expectRobot(sole, "left_sole = { link = \"l_foot\", xyz = [0.0, 0.0, nan] }",
+              {robot_toml.string() + ":", "frames.left_sole.xyz[2]", "finite"});
+  expectRobot("role = \"neck\"", "role = \"neck\"\nvelocity_limit_radps = 0.0",
+              {robot_toml.string() + ":", "joint_groups.neck.velocity_limit_radps", "expected a value in"});
+  expectRobot("role = \"neck\"", "role = \"neck\"\neffort_limit_nm = -2.0",
+              {robot_toml.string() + ":", "joint_groups.neck.effort_limit_nm", "expected a value in"});
+  // A joint in two groups (with different limits): the second group is blamed.
+  expectRobot("joints = [\"neck_pitch\", \"neck_roll\", \"neck_yaw\"]",
+              "joints = [\"neck_pitch\", \"neck_roll\", \"neck_yaw\", \"l_elbow\"]\neffort_limit_nm = 3.0",
+              {robot_toml.string() + ":", "joint_groups.neck.joints", "already in group 'elbows'"});
+}
+
 TEST_F(InputGuarantees, UnwritableOutputsAreRefusedBeforeTheWork) {
   const std::string missing = (dir_ / "no_such_folder").string();
   expectBadInput("walk --config " + walkConfig("", "").string() + " --log " + missing + "/run.mat",
