@@ -80,7 +80,7 @@ int runView(const ViewOptions& o) {
   so.web_root = web_root->parent_path();
   so.urdf = robot.urdf_path;
   so.joint_names = names;
-  setSoles(robot, so);
+  setRobotGeometry(robot, so);
   so.mode = fmt::format("replay {} ({})", fs::path(o.replay).filename().string(), robot.name);
   so.solver = "from log";
   io::ViewServer server(so);

@@ -142,6 +142,23 @@ ViewServer::ViewServer(ViewServerOptions options) : options_(std::move(options))
   info.beginArray();
   for (const auto& n : options_.eye_frames) info.value(n);
   info.endArray();
+  info.key("added_frames");
+  info.beginArray();
+  for (const auto& f : options_.added_frames) {
+    info.beginObject();
+    info.field("name", f.name);
+    info.field("link", f.link);
+    info.key("xyz");
+    info.beginArray();
+    for (double v : f.xyz) info.value(v);
+    info.endArray();
+    info.key("quat_xyzw");
+    info.beginArray();
+    for (double v : f.quat_xyzw) info.value(v);
+    info.endArray();
+    info.endObject();
+  }
+  info.endArray();
   const std::pair<const char*, const std::array<double, 2>*> soles[] = {{"sole_x", &options_.sole_x},
                                                                          {"sole_y", &options_.sole_y},
                                                                          {"right_sole_x", &options_.right_sole_x},

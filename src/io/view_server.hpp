@@ -78,6 +78,14 @@ struct ViewServerOptions {
   /// Sole rectangles (the robot description's [contact]), each in its sole frame: [back, front], [right, left].
   std::array<double, 2> sole_x{-0.068, 0.131}, sole_y{-0.045, 0.053};              ///< left foot
   std::array<double, 2> right_sole_x{-0.068, 0.131}, right_sole_y{-0.053, 0.045};  ///< right foot
+  /// Frames the robot TOML declares as offsets from a URDF link (not in the URDF the page loads): the
+  /// page attaches each to its link, so eye frames and soles declared that way are drawn where they are.
+  struct AddedFrame {
+    std::string name, link;
+    std::array<double, 3> xyz{};        ///< m, in the link's frame
+    std::array<double, 4> quat_xyzw{0, 0, 0, 1};
+  };
+  std::vector<AddedFrame> added_frames;
 };
 
 /// JSON of one frame, as sent on /events (joint names are in /info.json).

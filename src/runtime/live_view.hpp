@@ -28,13 +28,21 @@
 namespace telewalk::runtime {
 
 /// The view's sole rectangles from the robot description.
-inline void setSoles(const model::RobotDescription& robot, io::ViewServerOptions& o) {
+/// The robot description's geometry the page draws beside the URDF: the sole rectangles and the frames
+/// declared as offsets from a link.
+inline void setRobotGeometry(const model::RobotDescription& robot, io::ViewServerOptions& o) {
   const model::SoleRectangle& l = robot.contact.sole[0];
   const model::SoleRectangle& r = robot.contact.sole[1];
   o.sole_x = {l.x_min, l.x_max};
   o.sole_y = {l.y_min, l.y_max};
   o.right_sole_x = {r.x_min, r.x_max};
   o.right_sole_y = {r.y_min, r.y_max};
+  o.added_frames.clear();
+  for (const model::FrameOffset& f : robot.options.added_frames) {
+    const Eigen::Quaterniond q(f.X_link_frame.linear());
+    const Eigen::Vector3d p = f.X_link_frame.translation();
+    o.added_frames.push_back({f.name, f.link, {p.x(), p.y(), p.z()}, {q.x(), q.y(), q.z(), q.w()}});
+  }
 }
 
 class LiveView {
@@ -50,7 +58,7 @@ class LiveView {
     o.web_root = index->parent_path();
     o.urdf = robot.urdf_path;
     for (int j = 0; j < robot.model.nJoints(); ++j) o.joint_names.push_back(robot.model.joint(j).name);
-    setSoles(robot, o);
+    setRobotGeometry(robot, o);
     o.eye_frames = eyeFrames(robot);
     for (int j = 0; j < robot.model.nJoints(); ++j) {
       const std::string& n = robot.model.joint(j).name;

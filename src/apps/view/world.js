@@ -23,6 +23,19 @@ export async function loadWorld() {
   scene.add(grid);
   const robot = new URDFLoader().parse(text);
   robot.traverse((o) => { if (o.isMesh) o.material = new THREE.MeshLambertMaterial({ color: o.material.color || 0x999999 }); });
+  // Frames the robot TOML declares as offsets from a link (a sole or eye frame the URDF lacks): attached
+  // to their link, and found by name like the URDF's own frames.
+  robot.frames = robot.frames || {};
+  for (const f of info.added_frames || []) {
+    const link = robot.links[f.link];
+    if (!link) continue;
+    const o = new THREE.Object3D();
+    o.name = f.name;
+    o.position.set(f.xyz[0], f.xyz[1], f.xyz[2]);
+    o.quaternion.set(f.quat_xyzw[0], f.quat_xyzw[1], f.quat_xyzw[2], f.quat_xyzw[3]);
+    link.add(o);
+    robot.frames[f.name] = o;
+  }
   scene.add(robot);
   return new World(info, scene, robot);
 }
