@@ -20,16 +20,14 @@ ergoCub class, about 1.5 m tall and 56-57 kg):
 Joint names and axis signs follow the iCub model (see models/icub/README.md).
 """
 import argparse
-import importlib.util
 import math
 import os
 import sys
 
 HERE = os.path.dirname(os.path.abspath(__file__))
-_spec = importlib.util.spec_from_file_location(
-    "generate_icub_urdf", os.path.join(HERE, "..", "icub", "generate_icub_urdf.py"))
-G = importlib.util.module_from_spec(_spec)
-_spec.loader.exec_module(G)
+sys.dont_write_bytecode = True  # no __pycache__ beside the shipped models
+sys.path.insert(0, os.path.join(HERE, "..", "icub"))
+import generate_icub_urdf as G  # noqa: E402  (the iCub generator's model classes and URDF writer)
 Tf, Link, Joint, Inertial, Model = G.Tf, G.Link, G.Joint, G.Inertial, G.Model
 box_inertia, cyl_inertia, sphere_inertia = G.box_inertia, G.cyl_inertia, G.sphere_inertia
 D = math.radians
@@ -206,12 +204,7 @@ def main(argv=None):
     ap.add_argument("--out", default=os.path.join(HERE, "ergocub.urdf"), help="output path")
     args = ap.parse_args(argv)
     model = build()
-    text = G.to_xml(model, False, header=HEADER)
-    with open(args.out, "w") as f:
-        f.write(text)
-    nrev = sum(1 for j in model.joints if j.type == "revolute")
-    sys.stderr.write("wrote %s: %d links, %d joints (%d revolute), mass %.6f kg\n"
-                     % (args.out, len(model.links), len(model.joints), nrev, model.total_mass()))
+    G.write_urdf(model, args.out, header=HEADER)
     return 0
 
 

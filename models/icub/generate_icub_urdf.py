@@ -745,6 +745,15 @@ def to_xml(m, realistic, header=None):
     return "".join(out)
 
 
+def write_urdf(model, out, realistic=False, header=None):
+    """Write the model's URDF to out and say what was written (links, joints, mass) on stderr."""
+    with open(out, "w") as f:
+        f.write(to_xml(model, realistic, header=header))
+    nrev = sum(1 for j in model.joints if j.type == "revolute")
+    sys.stderr.write("wrote %s: %d links, %d joints (%d revolute), mass %.6f kg\n"
+                     % (out, len(model.links), len(model.joints), nrev, model.total_mass()))
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--variant", choices=["base", "realistic"], default="base")
@@ -758,12 +767,7 @@ def main(argv=None):
     else:
         model = build_base()
     out = args.out or os.path.join(os.path.dirname(os.path.abspath(__file__)), "icub.urdf")
-    text = to_xml(model, args.variant == "realistic")
-    with open(out, "w") as f:
-        f.write(text)
-    nrev = sum(1 for j in model.joints if j.type == "revolute")
-    sys.stderr.write("wrote %s: %d links, %d joints (%d revolute), mass %.6f kg\n"
-                     % (out, len(model.links), len(model.joints), nrev, model.total_mass()))
+    write_urdf(model, out, args.variant == "realistic")
     return 0
 
 
