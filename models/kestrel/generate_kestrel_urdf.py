@@ -6,7 +6,8 @@ Usage:
   generate_kestrel_urdf.py --out PATH               -> writes PATH
   generate_kestrel_urdf.py --with-sole-links PATH   -> writes PATH: the same robot plus fixed links
                                                        left_sole / right_sole at SOLE_OFFSET, the offsets
-                                                       robot.toml declares (for the offset-frame test)
+                                                       robot.toml declares (for the offset-frame test;
+                                                       refused when robot.toml declares other offsets)
 
 telewalk's third robot: small (1.3 m, 36 kg) and narrow-footed (feet 0.06 x 0.17 m), described the way
 a public robot of another family is, so that nothing iCub-shaped can hide in code or in the walk configs:
@@ -25,6 +26,7 @@ import argparse
 import math
 import os
 import sys
+import tomllib
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.dont_write_bytecode = True  # no __pycache__ beside the shipped models
@@ -205,6 +207,19 @@ SOLE_LINKS = ("Test variant: fixed links left_sole / right_sole added at the\n"
               "     sole offset that robot.toml declares.")
 
 
+def check_declared_soles(robot_toml=os.path.join(HERE, "robot.toml")):
+    """The sole links of --with-sole-links stand for the offsets robot.toml declares: refuse to write them when the
+    two disagree (the offset-frame test would then compare two different robots)."""
+    with open(robot_toml, "rb") as f:
+        frames = tomllib.load(f)["frames"]
+    for side, _ in SIDES:
+        sole = frames[side + "_sole"]
+        want = {"link": side + "_ankle_roll_link", "xyz": list(SOLE_OFFSET), "rpy": [0.0, 0.0, 0.0]}
+        got = {"rpy": [0.0, 0.0, 0.0], **sole} if isinstance(sole, dict) else None  # rpy may be left out
+        if got != want:
+            raise SystemExit("%s: [frames] %s_sole is %r, the generator's sole links are %r" % (robot_toml, side, sole, want))
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", default=os.path.join(HERE, "kestrel.urdf"), help="output path")
@@ -212,6 +227,8 @@ def main(argv=None):
                     help="write, to PATH instead, the model with fixed links left_sole / right_sole at the sole offset")
     args = ap.parse_args(argv)
     with_soles = args.with_sole_links is not None
+    if with_soles:
+        check_declared_soles()
     out = args.with_sole_links if with_soles else args.out
     model = build(with_soles)
     header = HEADER % ((" --with-sole-links", SOLE_LINKS) if with_soles else ("", NO_SOLES))
