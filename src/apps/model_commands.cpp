@@ -347,13 +347,23 @@ void addModelCommands(CLI::App& app, int& exit_code) {
   CLI::App* check = model->add_subcommand("check", "Load a robot TOML and its URDF and print the model");
   static std::string path, config;
   static bool json = false, mujoco = false;
-  check->add_option("robot_toml", path, "Robot description TOML (e.g. models/icub/robot.toml)")->required();
+  // The robot TOML positional, or --robot as `walk` and `plant` take it (one of the two).
+  static std::string robot_option;
+  CLI::Option* positional = check->add_option("robot_toml", path, "Robot description TOML (e.g. models/icub/robot.toml)");
+  CLI::Option* named = check->add_option("--robot", robot_option, "The same as the positional robot TOML");
+  positional->excludes(named);
+  named->excludes(positional);
   check->add_option("--config", config, "A walk config: also report its overrides of the robot's values");
   check->add_flag("--json", json, "Print one JSON object");
   check->add_flag("--mujoco", mujoco, "Also compile the robot in MuJoCo and report what its model became");
   check->callback([&exit_code] {
+    if (path.empty() && robot_option.empty()) {
+      fmt::print(stderr, "telewalk model check: give the robot TOML (model check ROBOT.toml, or --robot ROBOT.toml)\n");
+      exit_code = 2;
+      return;
+    }
     try {
-      exit_code = runModelCheck(path, config, json, mujoco);
+      exit_code = runModelCheck(path.empty() ? robot_option : path, config, json, mujoco);
     } catch (const io::ConfigError& e) {
       fmt::print(stderr, "telewalk model check: {}\n", e.what());
       exit_code = 2;

@@ -7,6 +7,7 @@
 #include <tinyxml.h>
 #include <urdf_parser/urdf_parser.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <limits>
@@ -138,18 +139,23 @@ class RobotModelBuilder {
     for (const Frame& f : m.frames_) links.push_back(f.name);
     return suggestAmong(name, links);
   }
-  // Offers names that share a prefix or suffix with `name`, which catches l_/r_ swaps and typos at the end.
+  // Offers the (at most four) names closest to `name`: one containing the other first, then the longest
+  // common prefix (at least 4 characters) or a shared 4-character ending, which catches l_/r_ swaps,
+  // typos at the end and a dropped suffix ("left_ankle_roll" for "left_ankle_roll_link").
   static std::string suggestAmong(const std::string& name, const std::vector<std::string>& names) {
-    std::vector<std::string> close;
+    std::vector<std::pair<std::size_t, std::string>> scored;
     for (const std::string& n : names) {
       std::size_t common = 0;
       while (common < n.size() && common < name.size() && n[common] == name[common]) ++common;
-      if (common >= 4 || (n.size() > 4 && name.find(n.substr(n.size() - 4)) != std::string::npos))
-        if (close.size() < 4) close.push_back(n);
+      const bool contains = name.size() >= 4 && (n.find(name) != std::string::npos || name.find(n) != std::string::npos);
+      const bool ending = n.size() > 4 && name.find(n.substr(n.size() - 4)) != std::string::npos;
+      if (contains) scored.emplace_back(1000 + common, n);
+      else if (common >= 4 || ending) scored.emplace_back(common, n);
     }
-    if (close.empty()) return "";
+    std::stable_sort(scored.begin(), scored.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+    if (scored.empty()) return "";
     std::string s = " (did you mean";
-    for (std::size_t i = 0; i < close.size(); ++i) s += fmt::format("{} '{}'", i ? "," : "", close[i]);
+    for (std::size_t i = 0; i < scored.size() && i < 4; ++i) s += fmt::format("{} '{}'", i ? "," : "", scored[i].second);
     return s + "?)";
   }
 
@@ -223,7 +229,8 @@ class RobotModelBuilder {
     for (const FrameOffset& f : options_.added_frames) {
       if (f.name.empty()) fail("an added frame has an empty name");
       if (m.findFrame(f.name) >= 0)
-        fail(fmt::format("added frame '{}': the model already has a frame (link) of that name", f.name));
+        fail(fmt::format("added frame '{}': the model already has a frame of that name (a URDF link, or another "
+                         "frame this robot TOML adds)", f.name));
       const int parent = m.findFrame(f.link);
       if (parent < 0) fail(fmt::format("added frame '{}': no link named '{}'{}", f.name, f.link, suggestLink(m, f.link)));
       if (!f.X_link_frame.matrix().allFinite()) fail(fmt::format("added frame '{}': the offset is not finite", f.name));

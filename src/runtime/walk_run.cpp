@@ -217,7 +217,10 @@ WalkSummary runWalk(const WalkRunOptions& options) {
         // last plan is left to finish, since a goal behind the unicycle's point would turn the robot.
         const bool far = to_target.head<2>().norm() > scenario.rehorizon_distance_m;
         if ((last_command_t < 0 || far) && t - last_command_t >= scenario.replan_interval_s) {
-          controller.setCommand(trajectory::PlannerCommand::goal(to_target.x() + ref_point.x(), to_target.y() + ref_point.y()), t);
+          // In the world frame: the plan starts at a merge point ahead of X_WM, and a goal relative to
+          // X_WM would land that far past the target.
+          const Eigen::Vector3d goal_W = X_W_target.translation() + X_WM.linear() * Eigen::Vector3d(ref_point.x(), ref_point.y(), 0.0);
+          controller.setCommand(trajectory::PlannerCommand::goalInWorld(goal_W.x(), goal_W.y()), t);
           last_command_t = t;
         }
         done = standing && !far && last_command_t >= 0 && t - last_command_t > period;
@@ -315,6 +318,8 @@ WalkSummary runWalk(const WalkRunOptions& options) {
   const double yl = yawOf(L.linear()), yr = yawOf(R.linear());
   const Eigen::Vector2d mid = 0.5 * (L.translation() + R.translation()).head<2>();
   const double ymid = yr + 0.5 * wrap(yl - yr);
+  summary.final_true_base_W = session.trueBasePose().translation();
+  summary.final_mid_feet_W << mid.x(), mid.y(), ymid;
   summary.final_position_error_m = (mid - X_W_goal.translation().head<2>()).norm();
   summary.final_yaw_error_deg = std::abs(wrap(ymid - yawOf(X_W_goal.linear()))) * kRadToDeg;
   // A controller that failed is never a completed run: most QPs unsolved (references held), or an e-stop.

@@ -77,6 +77,9 @@ struct WalkSummary {
   bool has_goal = true;  ///< false for teleoperation: no scripted goal, no final pose error
   double final_position_error_m = 0, final_yaw_error_deg = 0;
   double plan_final_error_m = 0;  ///< the true mid-feet point from the plan's at the end [m]
+  /// Ground truth at the end: the true base position [m] in W, and the mid-feet point [m] and yaw [rad].
+  Eigen::Vector3d final_true_base_W = Eigen::Vector3d::Zero();
+  Eigen::Vector3d final_mid_feet_W = Eigen::Vector3d::Zero();  ///< x, y, yaw
   int steps = 0;
   double com_rms_m = 0, feet_rms_m = 0;
   double hand_position_rms_m[2] = {0, 0}, hand_orientation_rms_deg[2] = {0, 0};

@@ -120,7 +120,7 @@ void UnicyclePlanner::integrate(const PlanarPose& mid, const PlannerCommand& cmd
   const int n = static_cast<int>(std::ceil(options_.horizon_s / dt)) + 1;
   const double v_max = options_.maxSpeed(), w_max = options_.maxYawRate();
   const Eigen::Vector2d d = options_.reference_point;
-  const Eigen::Vector2d y_d = mid.transform(cmd.goal_M);
+  const Eigen::Vector2d y_d = cmd.goal_in_world ? cmd.goal_M : mid.transform(cmd.goal_M);
   double x = mid.x, y = mid.y, th = mid.yaw;
   path_end_s_ = 0.0;
   for (int i = 0; i < n; ++i) {

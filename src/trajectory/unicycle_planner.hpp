@@ -22,7 +22,8 @@ class ConfigTable;
 
 namespace telewalk::trajectory {
 
-/// What the operator asks for, in the mid-feet frame at the start of the plan (x forward, y left).
+/// What the operator asks for, in the mid-feet frame at the start of the plan (x forward, y left), or
+/// for a goal, in the plan's world frame (goalInWorld).
 struct PlannerCommand {
   enum class Type {
     Goal,      ///< drive the unicycle's reference point to `goal_M` (the treadmill application's goal)
@@ -34,10 +35,16 @@ struct PlannerCommand {
   double v_mps = 0.0;                                ///< m/s, Velocity only (clamped to [0, v_max])
   double w_radps = 0.0;                              ///< rad/s, Velocity only (clamped to +-w_max)
   double duration_s = -1.0;                          ///< s, Velocity only; < 0 means the whole horizon
+  /// Goal only: goal_M is in the world frame of the plan, not in the plan start's mid-feet frame. A
+  /// script that knows where the robot must end uses it: the start (the merge point) lies ahead of the
+  /// feet at the time the goal is sent, so a goal relative to the feet then lands past the target by
+  /// what the robot walks until the merge point (the kestrel's full walk ended 0.12 m past it).
+  bool goal_in_world = false;
 
-  static PlannerCommand goal(double x, double y) { return {Type::Goal, {x, y}, 0, 0, -1}; }
+  static PlannerCommand goal(double x, double y) { return {Type::Goal, {x, y}, 0, 0, -1, false}; }
+  static PlannerCommand goalInWorld(double x_W, double y_W) { return {Type::Goal, {x_W, y_W}, 0, 0, -1, true}; }
   static PlannerCommand velocity(double v, double w, double duration = -1.0) {
-    return {Type::Velocity, Eigen::Vector2d::Zero(), v, w, duration};
+    return {Type::Velocity, Eigen::Vector2d::Zero(), v, w, duration, false};
   }
   static PlannerCommand stop() { return {}; }
 };

@@ -14,6 +14,7 @@ namespace {
 
 const std::filesystem::path kIcub = TELEWALK_SOURCE_DIR "/models/icub/robot.toml";
 const std::filesystem::path kErgoCub = TELEWALK_SOURCE_DIR "/models/ergocub/robot.toml";
+const std::filesystem::path kKestrel = TELEWALK_SOURCE_DIR "/models/kestrel/robot.toml";
 const std::filesystem::path kShort = TELEWALK_SOURCE_DIR "/config/walk_short.toml";
 const std::filesystem::path kFull = TELEWALK_SOURCE_DIR "/config/walk.toml";
 
@@ -105,7 +106,8 @@ TEST(AnyRobot, ErgoCubWalksTheShortWalkFromTheCommandLine) {
 // Issue 11's check (the same configs, only the robot swapped) on the ideal plant, with the shipped
 // controller (sensor-driven base estimator, foot stabilizer). Before issue 29 this test ran a
 // combination nothing ships (plan-pinned odometry, stabilizer off). Measured 2026-12-21: no fall,
-// 39 steps, 0.094 m / 0.6 deg; bound 0.13 m (1.4x).
+// 39 steps, 0.094 m / 0.6 deg; bound 0.13 m (1.4x). With its own gait sizes (issue 27: 0.17 m wide,
+// 0.167 m forward per step) measured 2026-12-25: 31 steps, 0.072 m / 0.6 deg; bounds kept.
 TEST(AnyRobot, ErgoCubWalksTheFullScriptedWalk) {
   std::string t = testing::readAll(kFull);
   t = replaced(t, "profile = \"realistic\"", "profile = \"ideal\"    ");
@@ -115,16 +117,17 @@ TEST(AnyRobot, ErgoCubWalksTheFullScriptedWalk) {
   std::filesystem::remove(path);
   EXPECT_EQ(s.plant_profile, "ideal");
   EXPECT_EQ(s.base_estimator, "imu-kinematics");
-  expectWalked(s, 35, 0.13);
+  expectWalked(s, 28, 0.13);
 }
 
 // Issue 14: the shipped full walk (realistic plant, sensor-driven estimator) with the foot stabilizer.
 // Measured 2026-12-21: no fall, 39 steps, 0.111 m / 0.9 deg (0.110 m when written), above the iCub's
-// full-walk figure: this bound is 0.15 m (1.35x). Issue 27 is where the ergoCub gets its own gait.
+// full-walk figure: this bound was 0.15 m (1.35x). With its own gait sizes (issue 27) measured
+// 2026-12-25: 31 steps, 0.091 m / 1.1 deg, now inside the iCub's full-walk bound, which it gets.
 TEST(AnyRobot, ErgoCubWalksTheFullScriptedWalkOnTheRealisticPlant) {
   const WalkSummary s = walk(kFull, kErgoCub);
   EXPECT_EQ(s.plant_profile, "realistic");
-  expectWalked(s, 35, 0.15);
+  expectWalked(s, 28, kFullWalkMaxError_m);
 }
 
 TEST(AnyRobot, IcubWalksTheFullScriptedWalk) {
@@ -135,6 +138,50 @@ TEST(AnyRobot, IcubWalksTheFullScriptedWalk) {
   EXPECT_EQ(s.plant_profile, "realistic");
   EXPECT_LT(s.estimate_drift_max_m, 0.03);
   EXPECT_GT(s.foot_slip_path_m, 0.0);  // ground truth reported
+}
+
+// Issue 27: the third robot (36 kg, 1.3 m, 6 cm wide feet, no neck, knees flexing positive, no sole
+// frames in its URDF: the robot TOML declares them as offsets) walks the shipped configs, only the robot
+// swapped, on the realistic plant with the active-set solver and its derived gait sizes. Measured
+// 2026-12-25: walk_short 0.004 m, 6 steps; walk.toml 0.018 m, 35 steps (0.12 m before the scenario's
+// goals were sent in the world frame); 0 QP failures. Bounds: the issue's 0.1 m.
+TEST(AnyRobot, KestrelWalksTheShortAndTheFullWalk) {
+  for (const auto& [config, min_steps] : {std::pair{kShort, 5}, std::pair{kFull, 30}}) {
+    const WalkSummary s = walk(config, kKestrel);
+    EXPECT_EQ(s.robot, "kestrel-1.3-telewalk");
+    EXPECT_EQ(s.plant_profile, "realistic");
+    EXPECT_EQ(s.solver, "active-set");
+    expectWalked(s, min_steps, 0.1);
+  }
+}
+
+// Issue 27: sole frames declared as offsets from the ankle links walk as sole links added to the URDF
+// at the same place (the generator's --with-sole-links): final poses within 1 mm (measured: identical).
+TEST(AnyRobot, OffsetSoleFramesWalkAsSoleLinksInTheUrdf) {
+  const auto dir = std::filesystem::temp_directory_path() / ("telewalk_kestrel_links_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const auto urdf = dir / "kestrel_sole_links.urdf";
+  const std::string generate = "/usr/bin/python3 " TELEWALK_SOURCE_DIR "/models/kestrel/generate_kestrel_urdf.py --with-sole-links " +
+                               urdf.string() + " > /dev/null";
+  ASSERT_EQ(std::system(generate.c_str()), 0);
+  std::string t = testing::readAll(kKestrel);
+  t = replaced(t, "urdf = \"kestrel.urdf\"", "urdf = \"" + urdf.string() + "\"");
+  const auto declaration = [&](const std::string& key) {
+    const auto a = t.find("\n" + key + " = {") + 1;
+    return t.substr(a, t.find('\n', a) - a);
+  };
+  t = replaced(t, declaration("left_sole"), "left_sole = \"left_sole\"");
+  t = replaced(t, declaration("right_sole"), "right_sole = \"right_sole\"");
+  const auto links_toml = dir / "robot.toml";
+  std::ofstream(links_toml) << t;
+  const WalkSummary with_offsets = walk(kShort, kKestrel), with_links = walk(kShort, links_toml);
+  expectWalked(with_offsets, 5, 0.1);
+  expectWalked(with_links, 5, 0.1);
+  EXPECT_LT((with_offsets.final_true_base_W - with_links.final_true_base_W).norm(), 1e-3);
+  EXPECT_LT((with_offsets.final_mid_feet_W.head<2>() - with_links.final_mid_feet_W.head<2>()).norm(), 1e-3);
+  EXPECT_LT(std::abs(with_offsets.final_mid_feet_W.z() - with_links.final_mid_feet_W.z()), 1e-3);
+  EXPECT_EQ(with_offsets.steps, with_links.steps);
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace
