@@ -251,12 +251,16 @@ int runModelCheck(const std::string& path, const std::string& config, bool json,
   fmt::print("mass         {:.3f} kg\n", m.totalMass());
   fmt::print("dof          {} controlled joints, nv = {} (6 base + joints), {} bodies after merging, {} frames\n",
              m.nJoints(), m.nv(), m.nBodies(), m.nFrames());
-  fmt::print("\n{:<20} {:>10} {:>10} {:>10} {:>12}\n", "controlled joint", "lower deg", "upper deg", "home deg",
-             "vel rad/s");
+  // Columns as wide as the longest name (another family's names are longer than the iCub's).
+  std::size_t joint_w = std::string_view("controlled joint").size(), frame_w = std::string_view("frame").size();
+  for (int j = 0; j < m.nJoints(); ++j) joint_w = std::max(joint_w, m.joint(j).name.size());
+  for (const auto& f : frames) frame_w = std::max(frame_w, f.name.size());
+  fmt::print("\n{:<{}} {:>10} {:>10} {:>10} {:>12} {:>11}\n", "controlled joint", joint_w, "lower deg", "upper deg",
+             "home deg", "vel rad/s", "effort N m");
   for (int j = 0; j < m.nJoints(); ++j) {
     const auto& jt = m.joint(j);
-    fmt::print("{:<20} {:>10.2f} {:>10.2f} {:>10.2f} {:>12.2f}\n", jt.name, jt.lower * kRadToDeg,
-               jt.upper * kRadToDeg, robot.home_posture[j] * kRadToDeg, robot.velocity_limits[j]);
+    fmt::print("{:<{}} {:>10.2f} {:>10.2f} {:>10.2f} {:>12.2f} {:>11.2f}\n", jt.name, joint_w, jt.lower * kRadToDeg,
+               jt.upper * kRadToDeg, robot.home_posture[j] * kRadToDeg, robot.velocity_limits[j], robot.effort_limits[j]);
   }
   if (!m.lockedJoints().empty()) {
     fmt::print("\nlocked joints:");
@@ -264,17 +268,17 @@ int runModelCheck(const std::string& path, const std::string& config, bool json,
     fmt::print("\n");
   }
   fmt::print("\nhome posture, frames relative to the midpoint of the soles (left sole axes):\n");
-  fmt::print("{:<11} {:<12} {:>8} {:>8} {:>8} {:>9} {:>9} {:>9}\n", "role", "frame", "x m", "y m", "z m",
+  fmt::print("{:<11} {:<{}} {:>8} {:>8} {:>8} {:>9} {:>9} {:>9}\n", "role", "frame", frame_w, "x m", "y m", "z m",
              "roll deg", "pitch deg", "yaw deg");
   for (const auto& f : frames)
-    fmt::print("{:<11} {:<12} {:>8.4f} {:>8.4f} {:>8.4f} {:>9.2f} {:>9.2f} {:>9.2f}\n", f.role, f.name, f.p.x(),
+    fmt::print("{:<11} {:<{}} {:>8.4f} {:>8.4f} {:>8.4f} {:>9.2f} {:>9.2f} {:>9.2f}\n", f.role, f.name, frame_w, f.p.x(),
                f.p.y(), f.p.z(), f.rpy.x() * kRadToDeg, f.rpy.y() * kRadToDeg, f.rpy.z() * kRadToDeg);
-  fmt::print("{:<11} {:<12} {:>8.4f} {:>8.4f} {:>8.4f}\n", "com", "", com.x(), com.y(), com.z());
+  fmt::print("{:<11} {:<{}} {:>8.4f} {:>8.4f} {:>8.4f}\n", "com", "", frame_w, com.x(), com.y(), com.z());
   for (const auto& f : frames) {
     if (!f.offset) continue;
     const Eigen::Vector3d t = f.offset->X_link_frame.translation(), a = rollPitchYaw(f.offset->X_link_frame.linear());
-    fmt::print("{:<11} {:<12} declared in the robot TOML: offset from link '{}' xyz [{:.4f}, {:.4f}, {:.4f}] m, rpy "
-               "[{:.2f}, {:.2f}, {:.2f}] deg\n", f.role, f.name, f.offset->link, t.x(), t.y(), t.z(),
+    fmt::print("{:<11} {:<{}} declared in the robot TOML: offset from link '{}' xyz [{:.4f}, {:.4f}, {:.4f}] m, rpy "
+               "[{:.2f}, {:.2f}, {:.2f}] deg\n", f.role, f.name, frame_w, f.offset->link, t.x(), t.y(), t.z(),
                a.x() * kRadToDeg, a.y() * kRadToDeg, a.z() * kRadToDeg);
   }
 
@@ -324,7 +328,7 @@ int runModelCheck(const std::string& path, const std::string& config, bool json,
     if (robot.joint_group[j] < 0) ungrouped += " " + m.joint(j).name;
   if (!ungrouped.empty()) fmt::print("  in no group (default gains, role other):{}\n", ungrouped);
   fmt::print("tasks        ");
-  for (const auto& [task, st] : tasks) fmt::print("{} {}; ", task, st);
+  for (std::size_t i = 0; i < tasks.size(); ++i) fmt::print("{}{} {}", i ? "; " : "", tasks[i].first, tasks[i].second);
   fmt::print("\n");
   for (const auto& x : warnings) fmt::print("warning      {}\n", x);
   if (mj) {

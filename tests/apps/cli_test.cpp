@@ -121,7 +121,7 @@ TEST(CliModelCheck, ReportsContactCoMHeightGroupsAndTasksOfBothRobots) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   for (const char* s : {"contact      declared ([contact] of the robot TOML)", "left  sole x [-0.0680, 0.1310]",
                         "right sole x [-0.0680, 0.1310] y [-0.0530, 0.0450]", "CoM height   0.51",
-                        "legs       leg    servo 1500/15 posture 1/1", "tasks        hands on; neck on; torso on;"})
+                        "legs       leg    servo 1500/15 posture 1/1", "tasks        hands on; neck on; torso on\n"})
     EXPECT_NE(r.out.find(s), std::string::npos) << s << " in\n" << r.out;
   EXPECT_EQ(r.out.find("warning"), std::string::npos) << r.out;
   r = runTelewalk("model check " TELEWALK_SOURCE_DIR "/models/ergocub/robot.toml");
