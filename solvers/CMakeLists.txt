@@ -1,5 +1,6 @@
 # telewalk_solvers: the QP interface, the in-house active-set solver and the Ipopt, NLopt and Ceres
-# backends, plus Maros-Meszaros .mat IO. Depends on Eigen, Ipopt, NLopt, Ceres and matio only.
+# backends, plus Maros-Meszaros .mat IO; and the NLP interface (nlp/: the in-house SQP over any QP
+# backend, Ipopt, NLopt SLSQP). Depends on Eigen, Ipopt, NLopt, Ceres and matio only.
 # The backends are registered in one table in registry.cpp (no static registration objects), so
 # linking the static library keeps every backend.
 add_library(telewalk_solvers
@@ -14,6 +15,14 @@ add_library(telewalk_solvers
   registry.cpp
   maros_meszaros.cpp
   qp_recording.cpp
+  nlp/nlp_problem.cpp
+  nlp/nlp_solver.cpp
+  nlp/sqp_solver.cpp
+  nlp/ipopt_nlp_solver.cpp
+  nlp/nlopt_nlp_solver.cpp
+  nlp/nlp_registry.cpp
+  nlp/problem_families.cpp
+  nlp/derivative_check.cpp
 )
 add_library(telewalk::solvers ALIAS telewalk_solvers)
 set_target_properties(telewalk_solvers PROPERTIES EXPORT_NAME solvers)

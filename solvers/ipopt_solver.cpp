@@ -1,5 +1,7 @@
 #include "solvers/ipopt_solver.hpp"
 
+#include "solvers/ipopt_outcome.hpp"
+
 #include <coin/IpIpoptApplication.hpp>
 #include <coin/IpIpoptData.hpp>
 #include <coin/IpTNLP.hpp>
@@ -182,36 +184,26 @@ void IpoptSolver::solveImpl(const QpProblem& problem, QpResult& result) {
     result.y_bounds = nlp.z_U - nlp.z_L;
   }
   result.iterations = nlp.iterations;
-  switch (nlp.status) {
-    case Ipopt::SUCCESS:
-      result.status = QpStatus::Solved;
-      result.message = "ipopt: optimal solution found";
-      break;
-    case Ipopt::STOP_AT_ACCEPTABLE_POINT:
-      result.status = QpStatus::Solved;
-      result.message = "ipopt: solved to acceptable level";
-      break;
-    case Ipopt::MAXITER_EXCEEDED:
-      result.status = QpStatus::IterationLimit;
-      result.message = "ipopt: maximum number of iterations exceeded";
-      break;
-    case Ipopt::CPUTIME_EXCEEDED:
-      result.status = QpStatus::TimeLimit;
-      result.message = "ipopt: maximum CPU time exceeded";
-      break;
+  const IpoptRun run = ipoptOutcome(nlp.status, app_status);
+  constexpr QpStatus kStatus[] = {QpStatus::Solved,     QpStatus::IterationLimit, QpStatus::TimeLimit,
+                                  QpStatus::Infeasible, QpStatus::DualInfeasible, QpStatus::NumericalFailure};
+  result.status = kStatus[static_cast<int>(run.outcome)];
+  result.message = run.message;
+}
+
+IpoptRun ipoptOutcome(Ipopt::SolverReturn status, Ipopt::ApplicationReturnStatus app_status) {
+  switch (status) {
+    case Ipopt::SUCCESS: return {IpoptOutcome::Solved, "ipopt: optimal solution found"};
+    case Ipopt::STOP_AT_ACCEPTABLE_POINT: return {IpoptOutcome::Solved, "ipopt: solved to acceptable level"};
+    case Ipopt::MAXITER_EXCEEDED: return {IpoptOutcome::MaxIterations, "ipopt: maximum number of iterations exceeded"};
+    case Ipopt::CPUTIME_EXCEEDED: return {IpoptOutcome::TimeLimit, "ipopt: maximum CPU time exceeded"};
     case Ipopt::LOCAL_INFEASIBILITY:
-      result.status = QpStatus::Infeasible;
-      result.message = "ipopt: converged to a point of local infeasibility";
-      break;
+      return {IpoptOutcome::Infeasible, "ipopt: converged to a point of local infeasibility"};
     case Ipopt::DIVERGING_ITERATES:
-      result.status = QpStatus::DualInfeasible;
-      result.message = "ipopt: iterates diverging (problem may be unbounded)";
-      break;
+      return {IpoptOutcome::Diverging, "ipopt: iterates diverging (problem may be unbounded)"};
     default:
-      result.status = QpStatus::NumericalFailure;
-      result.message = "ipopt: failed (SolverReturn " + std::to_string(static_cast<int>(nlp.status)) +
-                       ", ApplicationReturnStatus " + std::to_string(static_cast<int>(app_status)) + ")";
-      break;
+      return {IpoptOutcome::Failed, "ipopt: failed (SolverReturn " + std::to_string(static_cast<int>(status)) +
+                                        ", ApplicationReturnStatus " + std::to_string(static_cast<int>(app_status)) + ")"};
   }
 }
 

@@ -3,7 +3,7 @@
 #include "solvers/empty_qp.hpp"
 #include "solvers/multiplier_estimate.hpp"
 
-#include <nlopt.hpp>
+#include "solvers/nlopt_run.hpp"
 
 #include <cmath>
 #include <vector>
@@ -120,12 +120,26 @@ void NloptSlsqpSolver::solveImpl(const QpProblem& p, QpResult& result) {
     opt.add_inequality_mconstraint(inequalities, &data,
                                    std::vector<double>(data.ineq.size(), options_.constraint_tolerance));
   }
-  opt.set_ftol_rel(options_.ftol_rel);
-  opt.set_xtol_rel(options_.xtol_rel);
-  opt.set_maxeval(options_.max_iterations);
-  if (std::isfinite(options_.time_limit_s)) opt.set_maxtime(options_.time_limit_s);
-
   double f = 0.0;
+  const NloptRun run = runNlopt(opt, x, f, options_.ftol_rel, options_.xtol_rel, options_.max_iterations,
+                                options_.time_limit_s);
+  result.x = Eigen::Map<const Eigen::VectorXd>(x.data(), n);
+  result.iterations = opt.get_numevals();
+  estimateMultipliers(p, result.x, options_.active_tolerance, result.y_A, result.y_bounds);
+  constexpr QpStatus kStatus[] = {QpStatus::Solved, QpStatus::IterationLimit, QpStatus::TimeLimit,
+                                  QpStatus::NumericalFailure};
+  result.status = kStatus[static_cast<int>(run.outcome)];
+  result.message = run.message;
+  x_prev_ = result.x;
+  have_x_ = true;
+}
+
+NloptRun runNlopt(nlopt::opt& opt, std::vector<double>& x, double& f, double ftol_rel, double xtol_rel,
+                  int max_evaluations, double time_limit_s) {
+  opt.set_ftol_rel(ftol_rel);
+  opt.set_xtol_rel(xtol_rel);
+  opt.set_maxeval(max_evaluations);
+  if (std::isfinite(time_limit_s)) opt.set_maxtime(time_limit_s);
   nlopt::result code = nlopt::FAILURE;
   std::string failure;
   try {
@@ -136,44 +150,26 @@ void NloptSlsqpSolver::solveImpl(const QpProblem& p, QpResult& result) {
     failure = e.what();
     code = nlopt::FAILURE;
   }
-  result.x = Eigen::Map<const Eigen::VectorXd>(x.data(), n);
-  result.iterations = opt.get_numevals();
-  estimateMultipliers(p, result.x, options_.active_tolerance, result.y_A, result.y_bounds);
+  const std::string number = std::to_string(static_cast<int>(code));
   switch (code) {
     case nlopt::SUCCESS:
     case nlopt::STOPVAL_REACHED:
     case nlopt::FTOL_REACHED:
-    case nlopt::XTOL_REACHED:
-      result.status = QpStatus::Solved;
-      result.message = "nlopt-slsqp: converged (nlopt result " + std::to_string(static_cast<int>(code)) + ")";
-      break;
-    case nlopt::ROUNDOFF_LIMITED:
-      // Often still a good point; the residual check decides.
-      result.status = QpStatus::Solved;
-      result.message = "nlopt-slsqp: roundoff limited";
-      break;
-    case nlopt::MAXEVAL_REACHED:
-      result.status = QpStatus::IterationLimit;
-      result.message = "nlopt-slsqp: maxeval reached";
-      break;
-    case nlopt::MAXTIME_REACHED:
-      result.status = QpStatus::TimeLimit;
-      result.message = "nlopt-slsqp: maxtime reached";
-      break;
-    default:
-      result.status = QpStatus::NumericalFailure;
-      result.message = "nlopt-slsqp: failed (nlopt result " + std::to_string(static_cast<int>(code)) + ") " + failure;
-      break;
+    case nlopt::XTOL_REACHED: return {NloptOutcome::Converged, "nlopt-slsqp: converged (nlopt result " + number + ")"};
+    case nlopt::ROUNDOFF_LIMITED: return {NloptOutcome::Converged, "nlopt-slsqp: roundoff limited"};
+    case nlopt::MAXEVAL_REACHED: return {NloptOutcome::MaxEvaluations, "nlopt-slsqp: maxeval reached"};
+    case nlopt::MAXTIME_REACHED: return {NloptOutcome::MaxTime, "nlopt-slsqp: maxtime reached"};
+    default: return {NloptOutcome::Failed, "nlopt-slsqp: failed (nlopt result " + number + ") " + failure};
   }
-  x_prev_ = result.x;
-  have_x_ = true;
 }
 
 // The version is a compile-time fact of the package built against.
-std::string NloptSlsqpSolver::libraryVersion() const {
+std::string nloptLibraryVersion() {
   int major = 0, minor = 0, bugfix = 0;
   nlopt::version(major, minor, bugfix);
   return "NLopt " + std::to_string(major) + "." + std::to_string(minor) + "." + std::to_string(bugfix);
 }
+
+std::string NloptSlsqpSolver::libraryVersion() const { return nloptLibraryVersion(); }
 
 }  // namespace telewalk::qp

@@ -14,6 +14,9 @@
 
 namespace telewalk::qp {
 
+/// "NLopt <major>.<minor>.<bugfix>" of the library linked (shared with the NLP backend).
+std::string nloptLibraryVersion();
+
 class NloptSlsqpSolver final : public QpSolver {
  public:
   struct Options {

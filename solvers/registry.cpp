@@ -13,14 +13,6 @@ namespace telewalk::qp {
 
 namespace {
 
-template <typename Solver>
-std::unique_ptr<QpSolver> create(const SolverSettings& settings) {
-  std::string error;
-  auto options = Solver::Options::fromSettings(settings, &error);
-  if (!options) throw std::invalid_argument(error);
-  return std::make_unique<Solver>(*options);
-}
-
 struct Entry {
   std::string_view name;
   std::unique_ptr<QpSolver> (*factory)(const SolverSettings&);
@@ -28,10 +20,10 @@ struct Entry {
 
 // One line per backend.
 constexpr Entry kRegistry[] = {
-    {"active-set", &create<ActiveSetSolver>},
-    {"ipopt", &create<IpoptSolver>},
-    {"nlopt-slsqp", &create<NloptSlsqpSolver>},
-    {"ceres", &create<CeresQpSolver>},
+    {"active-set", &makeFromSettings<QpSolver, ActiveSetSolver>},
+    {"ipopt", &makeFromSettings<QpSolver, IpoptSolver>},
+    {"nlopt-slsqp", &makeFromSettings<QpSolver, NloptSlsqpSolver>},
+    {"ceres", &makeFromSettings<QpSolver, CeresQpSolver>},
 };
 
 // Backends added at run time by registerSolver(), after the built-in table.

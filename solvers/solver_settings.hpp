@@ -7,6 +7,8 @@
 
 #include <cstdint>
 #include <map>
+#include <memory>
+#include <stdexcept>
 #include <string>
 #include <string_view>
 #include <variant>
@@ -50,5 +52,15 @@ class SettingsReader {
   std::vector<std::string> known_;
   std::string error_;
 };
+
+/// A registry entry's factory: `Solver` made from its `Options::fromSettings(settings, &error)`, as a
+/// `Base` (qp::QpSolver, nlp::NlpSolver). @throws std::invalid_argument with the reader's message.
+template <class Base, class Solver>
+std::unique_ptr<Base> makeFromSettings(const SolverSettings& settings) {
+  std::string error;
+  auto options = Solver::Options::fromSettings(settings, &error);
+  if (!options) throw std::invalid_argument(error);
+  return std::make_unique<Solver>(*options);
+}
 
 }  // namespace telewalk::qp

@@ -31,3 +31,11 @@ telewalk_add_test(NAME solvers_mat_input_test
   SOURCES mat_input_test.cpp
   LIBS telewalk_solvers
   LABELS unit)
+telewalk_add_test(NAME solvers_nlp_test
+  SOURCES nlp_problem_test.cpp nlp_backends_test.cpp nlp_mpc_test.cpp
+  LIBS telewalk_solvers
+  LABELS unit)
+telewalk_add_test(NAME solvers_nlp_alloc_test
+  SOURCES nlp_alloc_test.cpp
+  LIBS telewalk_solvers telewalk_test_support
+  LABELS alloc)
