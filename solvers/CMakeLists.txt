@@ -23,6 +23,7 @@ add_library(telewalk_solvers
   nlp/nlp_registry.cpp
   nlp/problem_families.cpp
   nlp/derivative_check.cpp
+  nlp/nlp_recording.cpp
 )
 add_library(telewalk::solvers ALIAS telewalk_solvers)
 set_target_properties(telewalk_solvers PROPERTIES EXPORT_NAME solvers)

@@ -1,12 +1,10 @@
 #include "solvers/nlp/sqp_solver.hpp"
 
-#include "solvers/maros_meszaros.hpp"
 #include "solvers/registry.hpp"
 
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <filesystem>
 #include <stdexcept>
 
 namespace telewalk::nlp {
@@ -39,7 +37,7 @@ std::optional<SqpSolver::Options> SqpSolver::Options::fromSettings(const SolverS
   reader.read("max_line_search_steps", o.max_line_search_steps, 1, 200);
   reader.read("second_order_correction", o.second_order_correction);
   reader.read("warm_start", o.warm_start);
-  reader.read("record_qp_dir", o.record_qp_dir);
+  reader.read("record_qp_capacity", o.record_qp_capacity, 0, 10'000'000);
   reader.read("verbose", o.verbose);
   if (!reader.finish(error)) return std::nullopt;
   try {
@@ -72,6 +70,8 @@ void SqpSolver::resize(const NlpStructure& s) {
   m_ = m;
   qp_problem_.resize(n, m);
   qp_->reserve(n, m);
+  if (options_.record_qp_capacity > 0 && !recorder_)
+    recorder_ = std::make_unique<qp::QpRecorder>(static_cast<std::size_t>(options_.record_qp_capacity), n, m);
   llt_ = Eigen::LLT<Eigen::MatrixXd>(n);
   bfgs_.setIdentity(n, n);
   bfgs_valid_ = false;
@@ -283,11 +283,10 @@ void SqpSolver::updateBfgs(const NlpStructure& s, const Eigen::VectorXd& x, cons
     bfgs_.col(j) += (bfgs_y_(j) / sy) * bfgs_y_ - (bfgs_bs_(j) / sbs) * bfgs_bs_;
 }
 
-void SqpSolver::recordQp(int iteration) {
-  char name[64];
-  std::snprintf(name, sizeof(name), "qp_%06ld_%03d.mat", solve_count_, iteration);
-  std::filesystem::create_directories(options_.record_qp_dir);
-  qp::writeMarosMeszaros((std::filesystem::path(options_.record_qp_dir) / name).string(), qp_problem_);
+std::size_t SqpSolver::writeRecordedQps(const std::string& dir) const {
+  if (!recorder_) return 0;
+  recorder_->write(dir, "sqp/" + std::string(qp_->name()));
+  return recorder_->size();
 }
 
 void SqpSolver::solveImpl(NlpProblem& problem, const NlpStructure& s, bool multipliers_given, NlpResult& r) {
@@ -369,8 +368,8 @@ void SqpSolver::solveImpl(NlpProblem& problem, const NlpStructure& s, bool multi
     qp_problem_.lb = s.x_lower - x;
     qp_problem_.ub = s.x_upper - x;
     augmentationShift(s);
-    if (!options_.record_qp_dir.empty()) recordQp(k);
     const qp::QpResult& q = qp_->solve(qp_problem_, {qp::DataChange::Changed, qp::DataChange::Changed});
+    if (recorder_) recorder_->record(static_cast<double>(solve_count_), qp_problem_, q);
     qp_iterations += std::max(q.iterations, 0);
     if (q.status == qp::QpStatus::Infeasible) {
       fail(NlpStatus::Infeasible, "the linearised constraints are inconsistent", k);

@@ -23,11 +23,11 @@
 /// the residuals already pass before a step); the MPC gives it its previous solution shifted by one
 /// knot. A QP that is infeasible is reported as Infeasible (the linearised constraints are
 /// inconsistent at this iterate: a local verdict for nonlinear constraints).
-/// No heap allocation inside solve() after the first solve at a size (tested), unless record_qp_dir
-/// is set (writing files allocates).
+/// No heap allocation inside solve() after the first solve at a size (tested; recording QPs too).
 
 #include "solvers/nlp/nlp_solver.hpp"
 #include "solvers/qp_problem.hpp"
+#include "solvers/qp_recording.hpp"
 #include "solvers/qp_solver.hpp"
 
 #include <Eigen/Cholesky>
@@ -54,12 +54,15 @@ class SqpSolver final : public NlpSolver {
     int max_line_search_steps = 40;
     bool second_order_correction = true;
     bool warm_start = true;          ///< keep the QP working set and the BFGS matrix between solves
-    std::string record_qp_dir;       ///< if set, every QP is written there as qp_<solve>_<iter>.mat
+    /// > 0: keep up to this many QP subproblems (with their results) in a qp::QpRecorder, sized at
+    /// the first solve; writeRecordedQps() writes them for `telewalk bench solvers` (the index's
+    /// time_s column holds the NLP solve's number, 1, 2, ...). 0: off.
+    int record_qp_capacity = 0;
     bool verbose = false;            ///< one line per iteration on stderr (for diagnosis, not the loop)
 
     /// Keys: the four common ones, qp_solver, hessian, real_time_iterations, hessian_regularization,
     /// armijo, backtracking, max_line_search_steps, second_order_correction, warm_start,
-    /// record_qp_dir, verbose, and qp.<key> (checked by the QP backend when the solver is made).
+    /// record_qp_capacity, verbose, and qp.<key> (checked by the QP backend when the solver is made).
     static std::optional<Options> fromSettings(const SolverSettings& settings, std::string* error);
   };
 
@@ -76,6 +79,12 @@ class SqpSolver final : public NlpSolver {
   /// The QP backend (e.g. to read its last result).
   const qp::QpSolver& qpSolver() const { return *qp_; }
 
+  /// Writes the recorded QP subproblems (record_qp_capacity > 0) into `dir` as a qp::QpRecorder
+  /// folder (index.csv, qp_NNNNNN.mat), which `telewalk bench solvers --problems dir` replays. QPs of
+  /// another size than the first solve's are counted as dropped. Returns the number written.
+  /// @throws std::runtime_error on an I/O error.
+  std::size_t writeRecordedQps(const std::string& dir) const;
+
  protected:
   void solveImpl(NlpProblem& problem, const NlpStructure& s, bool multipliers_given, NlpResult& result) override;
   const NlpCommonOptions& common() const override { return common_; }
@@ -91,11 +100,11 @@ class SqpSolver final : public NlpSolver {
   void augmentationShift(const NlpStructure& s);
   double violationL1(const NlpStructure& s, const Eigen::VectorXd& g) const;
   void updateBfgs(const NlpStructure& s, const Eigen::VectorXd& x, const Eigen::VectorXd& y_g);
-  void recordQp(int iteration);
 
   Options options_;
   NlpCommonOptions common_;
   std::unique_ptr<qp::QpSolver> qp_;
+  std::unique_ptr<qp::QpRecorder> recorder_;
   Hessian hessian_ = Hessian::Bfgs;
   int n_ = -1, m_ = -1;
   bool bfgs_valid_ = false;

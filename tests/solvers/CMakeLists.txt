@@ -32,7 +32,7 @@ telewalk_add_test(NAME solvers_mat_input_test
   LIBS telewalk_solvers
   LABELS unit)
 telewalk_add_test(NAME solvers_nlp_test
-  SOURCES nlp_problem_test.cpp nlp_backends_test.cpp nlp_mpc_test.cpp
+  SOURCES nlp_problem_test.cpp nlp_backends_test.cpp nlp_mpc_test.cpp nlp_recording_test.cpp
   LIBS telewalk_solvers
   LABELS unit)
 telewalk_add_test(NAME solvers_nlp_alloc_test

@@ -93,7 +93,8 @@ TEST(NlpSolve, AFailingEvaluationIsANumericalFailure) {
     auto p = tampered("hs071");
     p->fail_cost = true;
     const Eigen::VectorXd x0 = (Eigen::VectorXd(4) << 1, 5, 5, 1).finished();
-    const NlpResult& r = makeNlpSolver(name)->solve(*p, x0);
+    auto solver = makeNlpSolver(name);
+    const NlpResult& r = solver->solve(*p, x0);
     EXPECT_NE(r.status, NlpStatus::Solved) << name;
     EXPECT_NE(r.status, NlpStatus::InvalidInput) << name;
   }
