@@ -380,6 +380,12 @@ void UnicycleMpcProblem::setInitialState(double p_x, double p_y, double theta) {
   p_.initial[2] = theta;
 }
 
+void UnicycleMpcProblem::setReference(double p_x, double p_y, double theta) {
+  p_.reference[0] = p_x;
+  p_.reference[1] = p_y;
+  p_.reference[2] = theta;
+}
+
 void UnicycleMpcProblem::shiftOneKnot(Eigen::VectorXd& x) {
   // [s_0 u_0 ... s_N] moves five entries forward; the last control and state stay (repeated).
   for (Eigen::Index j = 0; j + 5 < x.size(); ++j) x(j) = x(j + 5);

@@ -56,6 +56,8 @@ class UnicycleMpcProblem final : public NlpProblem {
   const UnicycleMpcParameters& parameters() const { return p_; }
   /// The MPC's per-tick change: a new initial state (the bounds of the first three rows).
   void setInitialState(double p_x, double p_y, double theta);
+  /// The state every knot is pulled to (a moving target in the closed-loop benchmark).
+  void setReference(double p_x, double p_y, double theta);
   static int stateIndex(int k) { return 5 * k; }
   static int controlIndex(int k) { return 5 * k + 3; }
   /// [in,out] a solution shifted one knot ahead (the last knot and control repeated): the warm start.

@@ -75,6 +75,7 @@ void SqpSolver::resize(const NlpStructure& s) {
   llt_ = Eigen::LLT<Eigen::MatrixXd>(n);
   bfgs_.setIdentity(n, n);
   bfgs_valid_ = false;
+  rho_hint_ = 0.0;
   gradient_.setZero(n);
   g_.setZero(m);
   jacobian_values_.setZero(s.dimensions.jacobian_nonzeros);
@@ -156,8 +157,10 @@ bool SqpSolver::buildHessian(NlpProblem& problem, const NlpStructure& s, const E
   last_delta_ = delta;
   rho_ = 0.0;
   if (hessian_ != Hessian::Exact) return true;  // positive semidefinite by construction
-  llt_.compute(H);
-  if (llt_.info() == Eigen::Success) return true;
+  if (rho_hint_ == 0.0) {  // the last Hessian needed no augmentation: try H alone first
+    llt_.compute(H);
+    if (llt_.info() == Eigen::Success) return true;
+  }
   // Indefinite. First H + rho (J_A'J_A + I_B) over the predicted active rows A (equalities, and the
   // inequalities whose multiplier is nonzero) and active bounds B: on the QP's face of those
   // constraints it differs from H by a constant (the linear term is corrected in augmentationShift),
@@ -171,7 +174,8 @@ bool SqpSolver::buildHessian(NlpProblem& problem, const NlpStructure& s, const E
       if (constraint_jtj_.rows()[static_cast<std::size_t>(k)] == constraint_jtj_.cols()[static_cast<std::size_t>(k)])
         scale = std::max(scale, jtj_values_(k));
     if (scale > 0.0) {
-      double step = std::max(1.0, H.diagonal().cwiseAbs().maxCoeff()) / scale;
+      // From the last rho that worked (one Cholesky in the usual case), else from the scale ratio.
+      double step = rho_hint_ > 0.0 ? rho_hint_ : std::max(1.0, H.diagonal().cwiseAbs().maxCoeff()) / scale;
       const auto add = [&](double w) {
         for (int k = 0; k < constraint_jtj_.nonzeros(); ++k) {
           const int r = constraint_jtj_.rows()[static_cast<std::size_t>(k)];
@@ -186,11 +190,15 @@ bool SqpSolver::buildHessian(NlpProblem& problem, const NlpStructure& s, const E
         rho_ += step;
         step = 9.0 * rho_;  // rho grows tenfold per attempt
         llt_.compute(H);
-        if (llt_.info() == Eigen::Success) return true;
+        if (llt_.info() == Eigen::Success) {
+          rho_hint_ = rho_;
+          return true;
+        }
       }
       // Negative curvature on that face too (far from a solution): back to H, then delta.
       add(-rho_);
       rho_ = 0.0;
+      rho_hint_ = 0.0;
     }
   }
   // Still indefinite: grow delta tenfold until the Cholesky succeeds.

@@ -111,6 +111,7 @@ class SqpSolver final : public NlpSolver {
   long solve_count_ = 0;
   double last_delta_ = 0.0;  // the regularisation of the last Hessian (verbose output)
   double rho_ = 0.0;         // weight of J_A'J_A + I_B added to the last exact Hessian
+  double rho_hint_ = 0.0;    // the last rho that made it positive definite (0: none needed)
   // The predicted active rows and bounds (side: 0 none, +1 upper, -1 lower, 2 equality), their 0/1
   // weights, and the pattern of J'J over all rows (weighted per row at evaluation).
   std::vector<signed char> row_side_, bound_side_;
