@@ -376,7 +376,10 @@ void SqpSolver::solveImpl(NlpProblem& problem, const NlpStructure& s, bool multi
     qp_problem_.lb = s.x_lower - x;
     qp_problem_.ub = s.x_upper - x;
     augmentationShift(s);
-    const qp::QpResult& q = qp_->solve(qp_problem_, {qp::DataChange::Changed, qp::DataChange::Changed});
+    // Unknown, not Changed: the backend compares (n^2 + nm, cheap beside a factorization) and keeps its
+    // factorization when B is bit-identical (Gauss-Newton with linear residuals) and the rows of J
+    // that did not change (linear rows).
+    const qp::QpResult& q = qp_->solve(qp_problem_);
     if (recorder_) recorder_->record(static_cast<double>(solve_count_), qp_problem_, q);
     qp_iterations += std::max(q.iterations, 0);
     if (q.status == qp::QpStatus::Infeasible) {
