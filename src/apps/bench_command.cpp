@@ -24,6 +24,18 @@
 // away (gaps in a spinning clock read), printed as "machine interruptions", and the single-shot
 // percentiles are reported beside the fastest-of-R ones.
 // Exit code 0 when every file was read (whatever the statuses), 2 on bad input.
+//
+// telewalk bench nlp --problems DIR [--solvers a,b] [--json]
+// Replays a folder of recorded NLPs (solvers/nlp/nlp_recording.hpp: family, parameters, initial
+// guess) through each NLP backend, one solver object per backend solving the records in order (its
+// warm start is the record's guess; the SQP also keeps its QP working set). Per backend, with the same
+// conventions as `bench solvers`: success at the profiles "default" (1e-6) and "high" (1e-9) (the
+// backend did not give up, Solved or a "solved" that failed the residual check, and each of the
+// project's relative residuals, violations, stationarity and complementarity, is within the profile),
+// the shifted geometric mean of the solve time (shift 10 us, a failure at the default profile counting
+// as 1 s), time p50 / p99, iterations, and the objective against Ipopt's on the same record
+// (|f - f_ipopt| / max(1, |f_ipopt|) <= 1e-6, over the records Ipopt solved). Library versions and
+// the CPU are printed. Exit code 0 when every record was read, 2 on bad input.
 #include <fmt/format.h>
 #include <unistd.h>
 
@@ -44,6 +56,8 @@
 #include "apps/machine_interruptions.hpp"
 #include "apps/output_folder.hpp"
 #include "io/json_writer.hpp"
+#include "solvers/nlp/nlp_recording.hpp"
+#include "solvers/nlp/nlp_solver.hpp"
 #include "solvers/qp_recording.hpp"
 #include "solvers/registry.hpp"
 
@@ -107,7 +121,8 @@ bool succeeds(const SolveRecord& r, double tolerance) {
 
 class Progress {
  public:
-  Progress(std::string label, std::size_t total) : label_(std::move(label)), total_(total), tty_(isatty(2) != 0) {
+  Progress(std::string label, std::size_t total, std::string command = "bench solvers")
+      : label_(std::move(label)), command_(std::move(command)), total_(total), tty_(isatty(2) != 0) {
     t0_ = std::chrono::steady_clock::now();
   }
   void update(std::size_t done) {
@@ -123,11 +138,11 @@ class Progress {
   void finish() {
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
     if (tty_) fmt::print(stderr, "\r\033[K");
-    fmt::print(stderr, "bench solvers: {} done ({} problems, {:.1f} s)\n", label_, total_, s);
+    fmt::print(stderr, "{}: {} done ({} problems, {:.1f} s)\n", command_, label_, total_, s);
   }
 
  private:
-  std::string label_;
+  std::string label_, command_;
   std::size_t total_;
   bool tty_;
   std::chrono::steady_clock::time_point t0_;
@@ -153,6 +168,13 @@ struct BenchArgs {
   long limit = 0;
   int repeat = 1;
 };
+
+// One more `status` in a list of (status, count) kept in first-seen order.
+void countStatus(std::vector<std::pair<std::string, long>>& counts, const std::string& status) {
+  auto it = std::find_if(counts.begin(), counts.end(), [&](const auto& c) { return c.first == status; });
+  if (it == counts.end()) counts.emplace_back(status, 1);
+  else ++it->second;
+}
 
 double accuracy(const SolveRecord& r) {
   return std::max({r.residuals.primal, r.residuals.dual, r.residuals.gap});
@@ -194,12 +216,7 @@ std::vector<PassSummary> summarize(const std::vector<Pass>& passes, std::size_t 
         ++s.solved;
         if (std::isfinite(ref[k])) oe.push_back(std::abs(r.objective - ref[k]) / std::max(1.0, std::abs(ref[k])));
       } else {
-        const std::string name(qp::toString(r.status));
-        auto it2 = std::find_if(s.failures.begin(), s.failures.end(), [&](const auto& f) { return f.first == name; });
-        if (it2 == s.failures.end())
-          s.failures.emplace_back(name, 1);
-        else
-          ++it2->second;
+        countStatus(s.failures, std::string(qp::toString(r.status)));
       }
     }
     s.primal = worstMedian(pr);
@@ -569,12 +586,163 @@ int runBenchSolvers(const BenchArgs& a, const std::string& command) {
   return 0;
 }
 
+// --- bench nlp ---
+
+struct NlpBenchArgs {
+  std::string problems, solvers;
+  bool json = false;
+};
+
+struct NlpSolve {
+  nlp::NlpStatus status = nlp::NlpStatus::NotSolved;
+  nlp::NlpResiduals relative;
+  double objective = 0, time_s = 0;
+  int iterations = 0;
+};
+
+struct NlpSummary {
+  std::string solver, library;
+  long problems = 0, solved = 0, success_default = 0, success_high = 0;
+  long compared = 0, agrees = 0;  // records Ipopt solved; of those, objective within 1e-6 of Ipopt's
+  double sgm_us = 0, p50_us = 0, p99_us = 0, iterations_median = 0;
+  std::vector<std::pair<std::string, long>> failures;
+};
+
+bool nlpSucceeds(const NlpSolve& r, double tolerance) {
+  const bool converged = r.status == nlp::NlpStatus::Solved || r.status == nlp::NlpStatus::NumericalFailure;
+  const nlp::NlpResiduals& q = r.relative;
+  return converged && q.constraint_violation <= tolerance && q.bound_violation <= tolerance &&
+         q.stationarity <= tolerance && q.complementarity <= tolerance;
+}
+
+int runBenchNlp(const NlpBenchArgs& a) {
+  std::vector<std::string> names = a.solvers.empty() ? nlp::registeredNlpSolvers() : splitList(a.solvers);
+  std::vector<NlpSummary> sums;
+  for (const auto& name : names) {
+    try {
+      NlpSummary s;
+      s.solver = name;
+      s.library = nlp::makeNlpSolver(name)->libraryVersion();
+      sums.push_back(std::move(s));
+    } catch (const std::exception& e) {
+      fmt::print(stderr, "telewalk bench nlp: error: {}\n", e.what());
+      return 2;
+    }
+  }
+  std::vector<nlp::NlpRecord> records;
+  std::vector<std::unique_ptr<nlp::NlpProblem>> problems;
+  try {
+    for (const std::string& file : nlp::listNlpRecords(a.problems)) {
+      records.push_back(nlp::readNlpRecord(file));
+      problems.push_back(nlp::makeRecordedProblem(records.back()));
+    }
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "telewalk bench nlp: error: {}\n", e.what());
+    return 2;
+  }
+  const std::size_t count = records.size();
+  std::vector<std::vector<NlpSolve>> solves(names.size());
+  for (std::size_t b = 0; b < names.size(); ++b) {
+    auto solver = nlp::makeNlpSolver(names[b]);
+    Progress progress(names[b], count, "bench nlp");
+    for (std::size_t k = 0; k < count; ++k) {
+      const nlp::NlpRecord& rec = records[k];
+      const nlp::NlpInitialGuess guess{&rec.x0, rec.y_g0.size() > 0 ? &rec.y_g0 : nullptr,
+                                       rec.y_x0.size() > 0 ? &rec.y_x0 : nullptr};
+      const nlp::NlpResult& r = solver->solve(*problems[k], guess);
+      solves[b].push_back({r.status, r.relative_residuals, r.objective, r.solve_time_s, r.iterations});
+      progress.update(k + 1);
+    }
+    progress.finish();
+  }
+  const auto ipopt = std::find(names.begin(), names.end(), "ipopt");
+  for (std::size_t b = 0; b < names.size(); ++b) {
+    NlpSummary& s = sums[b];
+    s.problems = static_cast<long>(count);
+    std::vector<double> t, it;
+    for (std::size_t k = 0; k < count; ++k) {
+      const NlpSolve& r = solves[b][k];
+      const bool ok = nlpSucceeds(r, kProfileDefault);
+      s.success_default += ok ? 1 : 0;
+      s.success_high += nlpSucceeds(r, kProfileHigh) ? 1 : 0;
+      s.sgm_us += std::log((ok ? r.time_s * 1e6 : kFailurePenaltyUs) + kSgmShiftUs);
+      t.push_back(r.time_s * 1e6);
+      it.push_back(r.iterations);
+      if (r.status == nlp::NlpStatus::Solved) {
+        ++s.solved;
+      } else {
+        countStatus(s.failures, std::string(nlp::toString(r.status)));
+      }
+      if (ipopt != names.end()) {
+        const NlpSolve& ref = solves[static_cast<std::size_t>(ipopt - names.begin())][k];
+        if (ref.status == nlp::NlpStatus::Solved) {
+          ++s.compared;
+          const bool agrees = r.status == nlp::NlpStatus::Solved &&
+                              std::abs(r.objective - ref.objective) <= 1e-6 * std::max(1.0, std::abs(ref.objective));
+          s.agrees += agrees ? 1 : 0;
+        }
+      }
+    }
+    s.sgm_us = count > 0 ? std::exp(s.sgm_us / static_cast<double>(count)) - kSgmShiftUs : 0.0;
+    s.p50_us = quantile(t, 0.5);
+    s.p99_us = quantile(t, 0.99);
+    s.iterations_median = quantile(it, 0.5);
+  }
+  if (a.json) {
+    io::JsonWriter w;
+    w.beginObject();
+    w.field("problems", static_cast<long>(count));
+    w.field("folder", a.problems);
+    w.field("cpu", runtime::cpuModel());
+    w.key("solvers");
+    w.beginArray();
+    for (const NlpSummary& s : sums) {
+      w.beginObject();
+      w.field("solver", s.solver);
+      w.field("library", s.library);
+      w.field("solved", s.solved);
+      w.field("success_1e-6", s.success_default);
+      w.field("success_1e-9", s.success_high);
+      w.field("shifted_geometric_mean_us", s.sgm_us);
+      w.field("p50_us", s.p50_us);
+      w.field("p99_us", s.p99_us);
+      w.field("iterations_median", s.iterations_median);
+      w.field("compared_with_ipopt", s.compared);
+      w.field("objective_agrees_with_ipopt", s.agrees);
+      w.key("failures");
+      w.beginObject();
+      for (const auto& [status, n] : s.failures) w.field(status, n);
+      w.endObject();
+      w.endObject();
+    }
+    w.endArray();
+    w.endObject();
+    fmt::print("{}\n", w.str());
+    return 0;
+  }
+  fmt::print("CPU: {}\nlibraries:", runtime::cpuModel());
+  for (const NlpSummary& s : sums) fmt::print(" {} = {};", s.solver, s.library);
+  fmt::print("\nbench nlp: {} records from {}\n", count, a.problems);
+  fmt::print("{:<12} {:>9} {:>13} {:>10} {:>10} {:>10} {:>9} {:>14}  {}\n", "solver", "solved", "ok 1e-6/1e-9", "sgm us",
+             "p50 us", "p99 us", "iter med", "= ipopt 1e-6", "failures");
+  for (const NlpSummary& s : sums) {
+    std::string failures;
+    for (const auto& [status, n] : s.failures) failures += fmt::format("{}{} {}", failures.empty() ? "" : ", ", n, status);
+    fmt::print("{:<12} {:>9} {:>13} {:>10} {:>10} {:>10} {:>9.0f} {:>14}  {}\n", s.solver,
+               fmt::format("{}/{}", s.solved, s.problems), fmt::format("{}/{}", s.success_default, s.success_high),
+               us(s.sgm_us), us(s.p50_us), us(s.p99_us), s.iterations_median,
+               ipopt == names.end() ? std::string("-") : fmt::format("{}/{}", s.agrees, s.compared),
+               failures.empty() ? "-" : failures);
+  }
+  return 0;
+}
+
 }  // namespace
 
 void addBenchBudgetCommand(CLI::App& bench, int& exit_code);  // budget_command.cpp
 
 void addBenchCommands(CLI::App& app, int& exit_code) {
-  CLI::App* bench = app.add_subcommand("bench", "Benchmarks: QP solvers on recorded problems, controller cycle budget");
+  CLI::App* bench = app.add_subcommand("bench", "Benchmarks: QP and NLP solvers on recorded problems, controller cycle budget");
   bench->require_subcommand(1);
   CLI::App* solvers = bench->add_subcommand("solvers", "Replay a folder of QPs through every backend, cold and warm");
   static BenchArgs args;
@@ -609,6 +777,13 @@ void addBenchCommands(CLI::App& app, int& exit_code) {
     if (args.repeat > 1) command += " --repeat " + std::to_string(args.repeat);
     exit_code = runBenchSolvers(args, command);
   });
+  CLI::App* nlp_bench = bench->add_subcommand("nlp", "Replay a folder of recorded NLPs (.nlp) through every NLP backend");
+  static NlpBenchArgs nlp_args;
+  nlp_bench->add_option("--problems", nlp_args.problems, "Folder of .nlp records (solvers/nlp/nlp_recording.hpp)")
+      ->required();
+  nlp_bench->add_option("--solvers", nlp_args.solvers, "Comma-separated NLP backends (default: all registered)");
+  nlp_bench->add_flag("--json", nlp_args.json, "Print the results as one JSON object");
+  nlp_bench->callback([&exit_code] { exit_code = runBenchNlp(nlp_args); });
   addBenchBudgetCommand(*bench, exit_code);
 }
 

@@ -44,3 +44,5 @@ add_dependencies(apps_campaign_test telewalk)
 add_test(NAME apps_campaign_slurm_test
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/campaign_slurm_test.sh ${PROJECT_BINARY_DIR}/bin/telewalk ${PROJECT_SOURCE_DIR})
 set_tests_properties(apps_campaign_slurm_test PROPERTIES LABELS slow TIMEOUT 300)
+telewalk_add_test(NAME apps_bench_nlp_test SOURCES bench_nlp_test.cpp LIBS telewalk_apps telewalk_solvers LABELS cli)
+add_dependencies(apps_bench_nlp_test telewalk)
