@@ -102,10 +102,13 @@ void SqpSolver::resize(const NlpStructure& s) {
   bound_weight_.setZero(n);
   constraint_jtj_.build(n, m, s.jacobian_rows, s.jacobian_cols);
   jtj_values_.setZero(constraint_jtj_.nonzeros());
-  cached_residual_rows_ = s.residual_rows;
-  cached_residual_cols_ = s.residual_cols;
-  cached_jacobian_nonzeros_ = s.dimensions.jacobian_nonzeros;
-  cached_hessian_nonzeros_ = static_cast<int>(hessian_values_.size());
+  jtj_written_ = false;
+  cached_.jacobian_rows = s.jacobian_rows;
+  cached_.jacobian_cols = s.jacobian_cols;
+  cached_.hessian_rows = s.hessian_rows;
+  cached_.hessian_cols = s.hessian_cols;
+  cached_.residual_rows = s.residual_rows;
+  cached_.residual_cols = s.residual_cols;
 }
 
 bool SqpSolver::evaluateDerivatives(NlpProblem& problem, const Eigen::VectorXd& x) {
@@ -123,8 +126,9 @@ bool SqpSolver::buildHessian(NlpProblem& problem, const NlpStructure& s, const E
                              const Eigen::VectorXd& y_g) {
   Eigen::MatrixXd& H = qp_problem_.H;
   H.diagonal().setZero();
-  if (rho_ != 0.0) {
-    // The previous iteration's augmentation wrote outside the Hessian's pattern: clear it.
+  if (jtj_written_) {
+    // An earlier augmentation wrote outside the Hessian's pattern: clear it.
+    jtj_written_ = false;
     for (int k = 0; k < constraint_jtj_.nonzeros(); ++k) {
       const int r = constraint_jtj_.rows()[static_cast<std::size_t>(k)];
       const int c = constraint_jtj_.cols()[static_cast<std::size_t>(k)];
@@ -177,6 +181,7 @@ bool SqpSolver::buildHessian(NlpProblem& problem, const NlpStructure& s, const E
       // From the last rho that worked (one Cholesky in the usual case), else from the scale ratio.
       double step = rho_hint_ > 0.0 ? rho_hint_ : std::max(1.0, H.diagonal().cwiseAbs().maxCoeff()) / scale;
       const auto add = [&](double w) {
+        jtj_written_ = true;
         for (int k = 0; k < constraint_jtj_.nonzeros(); ++k) {
           const int r = constraint_jtj_.rows()[static_cast<std::size_t>(k)];
           const int c = constraint_jtj_.cols()[static_cast<std::size_t>(k)];
@@ -312,17 +317,16 @@ void SqpSolver::solveImpl(NlpProblem& problem, const NlpStructure& s, bool multi
                                          : "sqp: hessian = \"gauss-newton\" but the problem gives no residuals";
     return;
   }
-  const bool same_structure = n == n_ && s.m() == m_ && cached_jacobian_nonzeros_ == s.dimensions.jacobian_nonzeros &&
-                              cached_hessian_nonzeros_ == (s.hasExactHessian() ? s.dimensions.hessian_nonzeros : 0) &&
-                              cached_residual_rows_.size() == s.residual_rows.size() &&
-                              cached_residual_rows_ == s.residual_rows && cached_residual_cols_ == s.residual_cols;
+  // The buffers, the zeros of A and H outside the patterns and the J'J patterns belong to one
+  // structure: another problem (other patterns at the same sizes) resizes. Comparing costs O(nnz).
+  const auto same = [](const Eigen::VectorXi& a, const Eigen::VectorXi& b) { return a.size() == b.size() && a == b; };
+  const bool same_structure = n == n_ && s.m() == m_ && same(cached_.jacobian_rows, s.jacobian_rows) &&
+                              same(cached_.jacobian_cols, s.jacobian_cols) &&
+                              same(cached_.hessian_rows, s.hessian_rows) && same(cached_.hessian_cols, s.hessian_cols) &&
+                              same(cached_.residual_rows, s.residual_rows) && same(cached_.residual_cols, s.residual_cols);
   if (!same_structure || wanted != hessian_) {
     hessian_ = wanted;
-    resize(s);  // also clears A and H outside their patterns
-  } else {
-    // Same sizes, possibly another Jacobian pattern: clear what the previous pattern wrote.
-    qp_problem_.A.setZero();
-    if (hessian_ != Hessian::Bfgs) qp_problem_.H.setZero();
+    resize(s);
   }
   if (!options_.warm_start) resetWarmStart();
 
@@ -381,7 +385,8 @@ void SqpSolver::solveImpl(NlpProblem& problem, const NlpStructure& s, bool multi
     // that did not change (linear rows).
     const qp::QpResult& q = qp_->solve(qp_problem_);
     if (recorder_) recorder_->record(static_cast<double>(solve_count_), qp_problem_, q);
-    qp_iterations += std::max(q.iterations, 0);
+    const int step_qp_iterations = q.iterations;  // q is the backend's result object: the correction reuses it
+    qp_iterations += std::max(step_qp_iterations, 0);
     if (q.status == qp::QpStatus::Infeasible) {
       fail(NlpStatus::Infeasible, "the linearised constraints are inconsistent", k);
       break;
@@ -461,7 +466,7 @@ void SqpSolver::solveImpl(NlpProblem& problem, const NlpStructure& s, bool multi
     if (options_.verbose)
       std::fprintf(stderr, "sqp %3d: f %.10g |c|_1 %.3g stat %.3g compl %.3g |d| %.3g alpha %.3g mu %.3g delta %.3g rho %.3g qp %d\n", k, f,
                    violationL1(s, g_), relative.stationarity, relative.complementarity, d_.lpNorm<Eigen::Infinity>(),
-                   alpha, mu, last_delta_, rho_, q.iterations);
+                   alpha, mu, last_delta_, rho_, step_qp_iterations);
     x = x_trial_;
     f = f_trial;
     g_ = g_trial_;

@@ -119,9 +119,11 @@ class SqpSolver final : public NlpSolver {
   int num_active_ = 0;
   GaussNewtonHessian constraint_jtj_;
   Eigen::VectorXd jtj_values_;
-  // The structure the buffers were sized for (a new one resizes).
-  Eigen::VectorXi cached_residual_rows_, cached_residual_cols_;
-  int cached_jacobian_nonzeros_ = -1, cached_hessian_nonzeros_ = -1;
+  // The patterns the buffers were sized for (another structure resizes).
+  struct Patterns {
+    Eigen::VectorXi jacobian_rows, jacobian_cols, hessian_rows, hessian_cols, residual_rows, residual_cols;
+  } cached_;
+  bool jtj_written_ = false;  // H holds J'J entries outside the Hessian's pattern (clear before reuse)
 
   qp::QpProblem qp_problem_;
   GaussNewtonHessian gauss_newton_;

@@ -116,7 +116,9 @@ TEST_P(UnicycleMpc, RealTimeIterationsTrackTheConvergedSolution) {
   const NlpResult& converged = full->solve(problem, x);
   ASSERT_EQ(converged.status, NlpStatus::Solved);
   EXPECT_NEAR(rti->result().objective, converged.objective, 1e-2 * converged.objective);
-  if (GetParam()) EXPECT_LT((converged.x - x).lpNorm<Eigen::Infinity>(), 1e-2);
+  if (GetParam()) {
+    EXPECT_LT((converged.x - x).lpNorm<Eigen::Infinity>(), 1e-2);
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(SqpSolver, UnicycleMpc, ::testing::Values(true, false),
