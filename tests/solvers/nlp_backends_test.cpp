@@ -3,6 +3,7 @@
 #include "solvers/nlp/nlp_solver.hpp"
 #include "solvers/nlp/problem_families.hpp"
 #include "solvers/nlp/sqp_solver.hpp"
+#include "tests/solvers/nlp_test_support.hpp"
 
 #include <gtest/gtest.h>
 
@@ -122,6 +123,30 @@ TEST(SqpSolver, AnyQpBackendServes) {
   ASSERT_EQ(r.status, NlpStatus::Solved) << r.message;
   EXPECT_NEAR(r.objective, 17.0140171451, 1e-6 * 17.0);
   EXPECT_EQ(dynamic_cast<const SqpSolver&>(*solver).qpSolver().name(), "ipopt");
+}
+
+TEST(SqpSolver, ReusedOnAnotherProblemOfTheSameSizesWithOtherPatterns) {
+  // HS071 with its Jacobian and Hessian triplets declared in reverse order: the same problem to the
+  // mathematics, other patterns to the solver's buffers.
+  auto reversed = std::make_unique<testing::TamperedProblem>(makeFamilyProblem("hs071", {}));
+  reversed->on_jacobian_structure = [](auto rows, auto cols) {
+    rows.reverseInPlace();
+    cols.reverseInPlace();
+  };
+  reversed->on_jacobian_values = [](auto values) { values.reverseInPlace(); };
+  reversed->on_hessian_structure = [](auto rows, auto cols) {
+    rows.reverseInPlace();
+    cols.reverseInPlace();
+  };
+  reversed->on_hessian_values = [](auto values) { values.reverseInPlace(); };
+  auto plain = makeFamilyProblem("hs071", {});
+  auto solver = makeNlpSolver("sqp");
+  const Eigen::VectorXd x0 = (Eigen::VectorXd(4) << 1, 5, 5, 1).finished();
+  for (NlpProblem* p : {plain.get(), static_cast<NlpProblem*>(reversed.get()), plain.get()}) {
+    const NlpResult& r = solver->solve(*p, x0);
+    ASSERT_EQ(r.status, NlpStatus::Solved) << r.message;
+    EXPECT_NEAR(r.objective, 17.0140171451, 1e-6 * 17.0);
+  }
 }
 
 TEST(SqpSolver, RefusesAHessianTheProblemDoesNotGive) {
