@@ -3,7 +3,8 @@
 // One benchmark iteration is one MPC tick: the plant moves by the first knot of the last solution plus
 // a deterministic disturbance, the reference moves on a circle, the guess is the last solution (and
 // its multipliers) shifted by one knot, and the solver solves. Arguments: mode, knots N (n = 5N + 3,
-// m = 3N + 3), Hessian (1 exact, 0 Gauss-Newton). Modes: sqp (to convergence), sqp_rti (one SQP
+// m = 3N + 3), Hessian (1 exact, 0 Gauss-Newton; the SQP then at tolerance 1e-6, else its default
+// 1e-9; Ipopt at its defaults). Modes: sqp (to convergence), sqp_rti (one SQP
 // step per tick), ipopt (warm_start_init_point with the shifted multipliers), ipopt_cold (x only).
 // Counters: iters = NLP iterations per tick, p50_us / p99_us of NlpResult::solve_time_s, usable =
 // fraction of ticks with Solved (or RealTimeIteration for sqp_rti).
@@ -22,10 +23,15 @@ using namespace telewalk::nlp;
 
 enum Mode { kSqp = 0, kSqpRti = 1, kIpopt = 2, kIpoptCold = 3 };
 
-std::unique_ptr<NlpSolver> makeSolver(Mode mode) {
+std::unique_ptr<NlpSolver> makeSolver(Mode mode, bool exact) {
+  // Gauss-Newton converges linearly: the SQP stops at 1e-6 there (its default 1e-9 is for Newton).
+  SolverSettings sqp;
+  if (!exact) sqp = {{"tolerance", 1e-6}, {"constraint_violation_tolerance", 1e-6}};
+  SolverSettings rti = sqp;
+  rti["real_time_iterations"] = std::int64_t{1};
   switch (mode) {
-    case kSqp: return makeNlpSolver("sqp");
-    case kSqpRti: return makeNlpSolver("sqp", {{"real_time_iterations", std::int64_t{1}}});
+    case kSqp: return makeNlpSolver("sqp", sqp);
+    case kSqpRti: return makeNlpSolver("sqp", rti);
     case kIpopt: return makeNlpSolver("ipopt");
     case kIpoptCold: return makeNlpSolver("ipopt", {{"warm_start", false}});
   }
@@ -44,9 +50,9 @@ void BM_UnicycleMpc(benchmark::State& state) {
   p.knots = static_cast<int>(state.range(1));
   p.exact_hessian = state.range(2) != 0;
   UnicycleMpcProblem problem(p);
-  auto solver = makeSolver(mode);
+  auto solver = makeSolver(mode, p.exact_hessian);
   // Start from the converged solution of the first problem (as a running controller would be).
-  auto first = makeNlpSolver("sqp");
+  auto first = makeSolver(kSqp, p.exact_hessian);
   const NlpResult& start = first->solve(problem, Eigen::VectorXd::Zero(problem.dimensions().variables));
   Eigen::VectorXd x = start.x, y_g = start.y_g, y_x = start.y_x;
   std::vector<double> times;

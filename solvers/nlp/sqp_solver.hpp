@@ -42,8 +42,12 @@ class SqpSolver final : public NlpSolver {
   struct Options {
     int max_iterations = 100;  ///< SQP steps per solve
     double time_limit_s = std::numeric_limits<double>::infinity();
-    double tolerance = 1e-6;
-    double constraint_violation_tolerance = 1e-6;
+    /// 1e-9 as the active-set QP's: Newton steps make the last digits cheap (3.4 instead of 2.7
+    /// iterations on the unicycle MPC's records), and at 1e-6 the objective was within 1e-6 of
+    /// Ipopt's on 174 of 200 records only (all 200 at 1e-9). Gauss-Newton converges linearly: an MPC
+    /// in that mode may want 1e-6.
+    double tolerance = 1e-9;
+    double constraint_violation_tolerance = 1e-9;
     std::string qp_solver = "active-set";
     qp::SolverSettings qp_settings;   ///< from keys "qp.<key>"
     std::string hessian = "auto";     ///< auto (exact, else Gauss-Newton, else BFGS), exact, gauss-newton, bfgs

@@ -13,7 +13,11 @@ void expectNoAllocation(bool exact_hessian, int real_time_iterations) {
   UnicycleMpcParameters p;
   p.exact_hessian = exact_hessian;
   UnicycleMpcProblem problem(p);
-  auto solver = makeNlpSolver("sqp", {{"real_time_iterations", std::int64_t{real_time_iterations}}});
+  // Gauss-Newton converges linearly: it stops at 1e-6 (the default 1e-9 is for Newton steps).
+  const double tolerance = exact_hessian ? 1e-9 : 1e-6;
+  auto solver = makeNlpSolver("sqp", {{"real_time_iterations", std::int64_t{real_time_iterations}},
+                                      {"tolerance", tolerance},
+                                      {"constraint_violation_tolerance", tolerance}});
   const int n = problem.dimensions().variables;
   ASSERT_NE(solver->solve(problem, Eigen::VectorXd::Zero(n)).status, NlpStatus::NumericalFailure);
   Eigen::VectorXd x = solver->result().x, y_g = solver->result().y_g, y_x = solver->result().y_x;

@@ -34,12 +34,22 @@ void advance(UnicycleMpcProblem& problem, const Eigen::VectorXd& x, double distu
 
 class UnicycleMpc : public ::testing::TestWithParam<bool> {};  // exact Hessian, or Gauss-Newton only
 
+// The SQP's settings for the parameter: Gauss-Newton converges linearly, so it stops at 1e-6 (the
+// default 1e-9 is for Newton steps).
+SolverSettings sqpSettings(bool exact, SolverSettings extra = {}) {
+  if (!exact) {
+    extra["tolerance"] = 1e-6;
+    extra["constraint_violation_tolerance"] = 1e-6;
+  }
+  return extra;
+}
+
 TEST_P(UnicycleMpc, ColdSolveAgreesWithIpopt) {
   UnicycleMpcParameters p;
   p.exact_hessian = GetParam();
   UnicycleMpcProblem problem(p);
   const Eigen::VectorXd x0 = Eigen::VectorXd::Zero(problem.dimensions().variables);
-  auto sqp = makeNlpSolver("sqp");
+  auto sqp = makeNlpSolver("sqp", sqpSettings(GetParam()));
   auto ipopt = makeNlpSolver("ipopt");
   const NlpResult& a = sqp->solve(problem, x0);
   ASSERT_EQ(a.status, NlpStatus::Solved) << a.message;
@@ -55,7 +65,7 @@ TEST_P(UnicycleMpc, WarmStartFromTheShiftedSolutionConvergesInFewIterations) {
   UnicycleMpcParameters p;
   p.exact_hessian = GetParam();
   UnicycleMpcProblem problem(p);
-  auto solver = makeNlpSolver("sqp");
+  auto solver = makeNlpSolver("sqp", sqpSettings(GetParam()));
   const NlpResult& cold = solver->solve(problem, Eigen::VectorXd::Zero(problem.dimensions().variables));
   ASSERT_EQ(cold.status, NlpStatus::Solved) << cold.message;
   const int cold_iterations = cold.iterations;
@@ -85,8 +95,8 @@ TEST_P(UnicycleMpc, RealTimeIterationsTrackTheConvergedSolution) {
   UnicycleMpcParameters p;
   p.exact_hessian = GetParam();
   UnicycleMpcProblem problem(p), reference_problem(p);
-  auto full = makeNlpSolver("sqp");
-  auto rti = makeNlpSolver("sqp", {{"real_time_iterations", std::int64_t{1}}});
+  auto full = makeNlpSolver("sqp", sqpSettings(GetParam()));
+  auto rti = makeNlpSolver("sqp", sqpSettings(GetParam(), {{"real_time_iterations", std::int64_t{1}}}));
   const NlpResult& start = full->solve(problem, Eigen::VectorXd::Zero(problem.dimensions().variables));
   ASSERT_EQ(start.status, NlpStatus::Solved);
   Eigen::VectorXd x = start.x, y_g = start.y_g, y_x = start.y_x;
