@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <ostream>
 
 namespace telewalk::nlp {
 namespace {
@@ -38,6 +39,9 @@ struct Config {
   const char* solver;
   SolverSettings settings;
 };
+
+// Named in test output by its label (gtest would print the struct's bytes, padding included).
+void PrintTo(const Config& c, std::ostream* os) { *os << c.label; }
 
 std::vector<Config> configs() {
   return {
