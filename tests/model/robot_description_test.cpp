@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <numbers>
@@ -376,6 +377,33 @@ TEST_F(RobotTomlHardening, NominalZmpOutsideTheZmpBox) {
               "outside the left foot's ZMP box");
   expectError(replace("zmp_offset = [0.015, 0.0]", "zmp_offset = [0.015, -0.048]"), "contact.zmp_offset",
               "outside the left foot's ZMP box");
+}
+
+TEST_F(RobotTomlTest, GaitSizesAreDerivedUnlessTheRobotGivesThem) {
+  // The shipped iCub keeps its reference implementation's sizes in [gait]; without it they are derived.
+  const auto path = dir_ / "robot.toml";
+  const auto gait = text_.find("\n[gait]");
+  ASSERT_NE(gait, std::string::npos);
+  std::ofstream(path) << std::string(text_).erase(gait);
+  const RobotDescription derived = RobotDescription::load(path);
+  const RobotGait& g = derived.derived.gait;
+  EXPECT_EQ(g.source, "derived from the model");
+  // The soles' origins 0.14 m apart at the hips, 0.146 m with the home posture's hip roll; the leg
+  // from the hip pitch axis to the sole is 0.2345 + 0.2005 + 0.0645 m in the URDF.
+  EXPECT_NEAR(g.step_width_m, 0.146, 0.001);
+  EXPECT_NEAR(g.min_step_width_m, g.step_width_m - 0.01, 1e-12);
+  EXPECT_NEAR(g.leg_length_m, 0.4995, 1e-9);
+  EXPECT_NEAR(g.max_step_length_m, std::hypot(g.step_width_m, 0.24 * 0.4995), 1e-9);
+  // Toe-in: asin((w - inner edges 0.045 + 0.045 - 1 cm) / sole front 0.131).
+  EXPECT_NEAR(g.max_turn_per_step_deg, std::asin((g.step_width_m - 0.1) / 0.131) * 180 / std::numbers::pi, 1e-9);
+  const RobotDescription given = RobotDescription::load(kShipped);
+  EXPECT_EQ(given.derived.gait.step_width_m, 0.16);
+  EXPECT_EQ(given.derived.gait.max_turn_per_step_deg, 15.0);
+  EXPECT_NE(given.derived.gait.source.find("[gait]"), std::string::npos);
+  expectError(replace("min_step_width_m = 0.15", "min_step_width_m = 0.17"), "gait.min_step_width_m", "<= step_width_m");
+  expectError(replace("max_step_length_m = 0.20", "max_step_length_m = 0.15"), "gait.max_step_length_m", "< max_step_length_m");
+  expectError(replace("max_turn_per_step_deg = 15.0", "max_turn_per_step_deg = 95.0"), "gait.max_turn_per_step_deg",
+              "expected a value in");
 }
 
 // [frames] as offsets from a link (issue 27): a sole frame the URDF lacks is declared in the robot TOML.
