@@ -28,7 +28,8 @@ find_package(ZLIB REQUIRED)
 
 # The loaders' sources, compiled here with the sanitizers (only what each target needs).
 add_library(fuzz_io STATIC ${TW}/src/io/config.cpp ${TW}/src/io/operator_link.cpp ${TW}/src/io/curve_auth.cpp ${TW}/src/io/crc32.cpp
-                           ${TW}/src/io/robot_protocol.cpp ${TW}/src/io/robot_link.cpp ${TW}/src/io/view_requests.cpp)
+                           ${TW}/src/io/robot_protocol.cpp ${TW}/src/io/robot_link.cpp ${TW}/src/io/view_requests.cpp
+                           ${TW}/src/io/sha256.cpp)
 target_include_directories(fuzz_io PUBLIC ${TW}/src ${TW})
 target_link_libraries(fuzz_io PUBLIC Eigen3::Eigen tomlplusplus::tomlplusplus fmt::fmt cppzmq)
 
@@ -36,7 +37,7 @@ file(GLOB _model_sources ${TW}/src/model/*.cpp)
 add_library(fuzz_model STATIC ${_model_sources})
 target_link_libraries(fuzz_model PUBLIC fuzz_io urdfdom::urdfdom_model tinyxml)
 
-file(GLOB _solver_sources ${TW}/solvers/*.cpp)
+file(GLOB _solver_sources ${TW}/solvers/*.cpp ${TW}/solvers/nlp/*.cpp)  # the QP and the NLP interfaces
 add_library(fuzz_solvers STATIC ${_solver_sources})
 target_include_directories(fuzz_solvers PUBLIC ${TW})
 target_link_libraries(fuzz_solvers PUBLIC Eigen3::Eigen PRIVATE Ceres::ceres NLopt::nlopt PkgConfig::IPOPT PkgConfig::MATIO ZLIB::ZLIB)
