@@ -364,10 +364,12 @@ constexpr double kInnerEdgeClearance_m = 0.02;   // ... never closer than this b
 constexpr double kToeInClearance_m = 0.01;       // a turned foot's inner front corner from the other foot
 constexpr double kMinTurnPerStep_deg = 5.0, kMaxTurnPerStep_deg = 30.0;
 
-RobotGait deriveGait(RobotDescription& d, double right_sole_y_m) {
+// `step_width_m`: the sole origins' distance at home, or the robot TOML's [gait] step_width_m (the
+// sizes that follow from the width then follow from the given one).
+RobotGait deriveGait(RobotDescription& d, double step_width_m) {
   RobotGait g;
   const RobotContact& c = d.contact;
-  g.step_width_m = std::abs(right_sole_y_m);
+  g.step_width_m = step_width_m;
   // Each sole's inner edge: y_min of the left sole (towards the right foot), y_max of the right one.
   const double inner_m = std::max(0.0, -c.sole[0].y_min) + std::max(0.0, c.sole[1].y_max);
   g.min_step_width_m = std::min(g.step_width_m, std::max(g.step_width_m - kStepWidthBand_m, inner_m + kInnerEdgeClearance_m));
@@ -405,6 +407,11 @@ void loadGait(const io::ConfigTable& root, RobotDescription& d) {
   if (!t) return;
   t->rejectUnknownKeys({"step_width_m", "min_step_width_m", "max_step_length_m", "max_turn_per_step_deg"});
   RobotGait& g = d.derived.gait;
+  if (t->has("step_width_m")) {  // the narrowest step, the step length and the turn follow the given width
+    const std::vector<std::string> warnings = d.warnings;
+    g = deriveGait(d, t->getDouble("step_width_m", io::Range::open(0.0, 2.0)));
+    d.warnings = warnings;  // derived twice: keep one copy of its warnings
+  }
   std::string given;
   auto read = [&](const char* key, double& value, io::Range range) {
     if (!t->has(key)) return;
@@ -438,7 +445,7 @@ void derive(RobotDescription& d) {
                                      "above the left): the robot will not stand level",
                                      R.translation().z() - L.translation().z()));
   if (d.derived.com_height_m > 0) d.derived.omega_radps = std::sqrt(RobotDerived::kGravity / d.derived.com_height_m);
-  d.derived.gait = deriveGait(d, (L.inverse() * R).translation().y());
+  d.derived.gait = deriveGait(d, std::abs((L.inverse() * R).translation().y()));
 }
 
 }  // namespace

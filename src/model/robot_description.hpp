@@ -73,8 +73,8 @@ struct JointGroup {
 };
 
 /// The gait sizes the footstep planner uses for this robot, derived from its geometry (formulas in
-/// derive(), README "Any humanoid") unless the robot TOML's [gait] gives them; a walk config's
-/// [planner] keys override both.
+/// deriveGait(), README "Gait sizes") unless the robot TOML's [gait] gives them (a given step width is
+/// then the width the other derived sizes follow from); a walk config's [planner] keys override both.
 struct RobotGait {
   /// m, lateral distance of the feet about the path: the sole origins' distance at the home posture.
   double step_width_m = 0;

@@ -398,12 +398,13 @@ TEST_F(RobotTomlTest, GaitSizesAreDerivedUnlessTheRobotGivesThem) {
   EXPECT_NEAR(g.max_turn_per_step_deg, std::asin((g.step_width_m - 0.1) / 0.131) * 180 / std::numbers::pi, 1e-9);
   const RobotDescription given = RobotDescription::load(kShipped);
   EXPECT_EQ(given.derived.gait.step_width_m, 0.16);
-  EXPECT_EQ(given.derived.gait.max_turn_per_step_deg, 15.0);
+  // Not given: the turn follows from the given width, asin((0.16 - 0.1) / 0.131).
+  EXPECT_NEAR(given.derived.gait.max_turn_per_step_deg, std::asin(0.06 / 0.131) * 180 / std::numbers::pi, 1e-9);
   EXPECT_NE(given.derived.gait.source.find("[gait]"), std::string::npos);
   expectError(replace("min_step_width_m = 0.15", "min_step_width_m = 0.17"), "gait.min_step_width_m", "<= step_width_m");
   expectError(replace("max_step_length_m = 0.20", "max_step_length_m = 0.15"), "gait.max_step_length_m", "< max_step_length_m");
-  expectError(replace("max_turn_per_step_deg = 15.0", "max_turn_per_step_deg = 95.0"), "gait.max_turn_per_step_deg",
-              "expected a value in");
+  expectError(replace("max_step_length_m = 0.20", "max_step_length_m = 0.20\nmax_turn_per_step_deg = 95.0"),
+              "gait.max_turn_per_step_deg", "expected a value in");
 }
 
 // [frames] as offsets from a link (issue 27): a sole frame the URDF lacks is declared in the robot TOML.
