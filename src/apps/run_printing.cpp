@@ -35,8 +35,11 @@ void printSummary(const WalkSummary& s) {
   fmt::print("  steps                {}\n", s.steps);
   fmt::print("  base estimate        {}: drift {:.4f} m at the end, {:.4f} m max (against ground truth)\n",
              s.base_estimator, s.estimate_drift_final_m, s.estimate_drift_max_m);
-  fmt::print("  true foot slip       {:.4f} m path of the loaded feet, {:.4f} m net (ground truth)\n", s.foot_slip_path_m,
-             s.foot_slip_net_m);
+  if (s.remote)  // the ground truth is the robot's (another process or a real robot)
+    fmt::print("  true foot slip       not measured here (the robot is across the protocol)\n");
+  else
+    fmt::print("  true foot slip       {:.4f} m path of the loaded feet, {:.4f} m net (ground truth)\n", s.foot_slip_path_m,
+               s.foot_slip_net_m);
   fmt::print("  contact switches     {} from the foot sensors, {} in the plan\n", s.sensor_contact_switches,
              s.plan_contact_switches);
   fmt::print("  CoP margin per foot  left {:.4f} m min ({:.1f} % of loaded cycles within 1 cm of an edge), right {:.4f} m "

@@ -440,6 +440,11 @@ RobotRunSummary runRobot(const RobotRunOptions& options) {
   rec.finish(summary);
   reportRobotLink(session, summary);
   reportTiming(session, summary);
+  if (session.plant()) {  // ground truth, as the scripted walk reports it (issue 28: it printed 0 here)
+    const sim::FootSlip& slip = session.plant()->footSlip();
+    summary.foot_slip_path_m = slip.path_m[0] + slip.path_m[1];
+    summary.foot_slip_net_m = (slip.net_W[0] + slip.net_W[1]).norm();
+  }
   if (!options.log.empty()) rec.writeLog(options.log, summary, options.config);
   if (qp_recorder) {
     summary.qp_recorded = qp_recorder->recorded();
