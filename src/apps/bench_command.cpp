@@ -39,6 +39,7 @@
 #include <string>
 #include <vector>
 
+#include "apps/cli_errors.hpp"
 #include "apps/commands.hpp"
 #include "runtime/deploy_bundle.hpp"
 #include "apps/machine_interruptions.hpp"
@@ -56,6 +57,7 @@ struct SolveRecord {
   qp::QpResiduals residuals, relative;
   double objective = 0, time_s = 0;  // time_s: the fastest of --repeat solves
   double first_time_s = 0;            // the first solve's time (single shot)
+  std::vector<double> repeat_times_s;  // each of the --repeat solves' times, in order (R > 1)
   int iterations = 0;
 };
 
@@ -92,6 +94,11 @@ struct PassSummary {
   double single_p50_us = 0, single_p99_us = 0;  // of the first solve of each problem
   long success_default = 0, success_high = 0;  // profiles 1e-6 and 1e-9
   double sgm_us = 0;                           // shifted geometric mean, shift 10 us
+  double sgm_normalised = 1;                   // sgm_us over the best backend's of the same mode (qpbenchmark)
+  // --repeat R: the shifted geometric mean of each of the R runs (the i-th solve of every problem),
+  // summarised as benchmark repetitions are: mean, median, standard deviation, coefficient of variation.
+  double repeat_sgm_mean_us = 0, repeat_sgm_median_us = 0, repeat_sgm_stddev_us = 0, repeat_sgm_cv = 0;
+  long repeat_mismatches = 0;
   std::vector<std::pair<std::string, long>> failures;  // status -> count
 };
 
@@ -147,15 +154,38 @@ std::string sci(double v) { return std::isfinite(v) ? fmt::format("{:.1e}", v) :
 std::string us(double v) { return std::isfinite(v) ? fmt::format("{:.1f}", v) : "-"; }
 
 struct BenchArgs {
-  std::string problems, solvers, report;
+  std::string problems, solvers, report, format = "text";
   bool json = false;
-  bool no_hints = false;
+  bool no_hints = false, force = false;
   long limit = 0;
   int repeat = 1;
 };
 
 double accuracy(const SolveRecord& r) {
   return std::max({r.residuals.primal, r.residuals.dual, r.residuals.gap});
+}
+
+// Shifted geometric mean of solve times [us] (shift 10 us), an unsuccessful solve counted as 1 s.
+double shiftedGeometricMeanUs(const std::vector<double>& times_us, const std::vector<bool>& succeeded) {
+  if (times_us.empty()) return 0.0;
+  double log_sum = 0;
+  for (std::size_t k = 0; k < times_us.size(); ++k)
+    log_sum += std::log((succeeded[k] ? times_us[k] : kFailurePenaltyUs) + kSgmShiftUs);
+  return std::exp(log_sum / static_cast<double>(times_us.size())) - kSgmShiftUs;
+}
+
+// Each mode's backends against the best of that mode, then the rows of each mode from the best down.
+void normaliseAndSort(std::vector<PassSummary>& sums) {
+  for (PassSummary& s : sums) {
+    double best = std::numeric_limits<double>::infinity();
+    for (const PassSummary& o : sums)
+      if (o.mode == s.mode) best = std::min(best, o.sgm_us);
+    s.sgm_normalised = best > 0 ? s.sgm_us / best : (s.sgm_us > 0 ? std::numeric_limits<double>::infinity() : 1.0);
+  }
+  std::stable_sort(sums.begin(), sums.end(), [](const PassSummary& a, const PassSummary& b) {
+    if (a.mode != b.mode) return a.mode < b.mode;  // "cold" before "warm"
+    return a.sgm_normalised < b.sgm_normalised;
+  });
 }
 
 std::vector<PassSummary> summarize(const std::vector<Pass>& passes, std::size_t n_problems) {
@@ -178,6 +208,7 @@ std::vector<PassSummary> summarize(const std::vector<Pass>& passes, std::size_t 
     s.mode = p.mode;
     s.problems = static_cast<long>(n_problems);
     std::vector<double> pr, du, ga, oe, it, t, t1;
+    std::vector<bool> ok_default;
     for (std::size_t k = 0; k < n_problems; ++k) {
       const auto& r = p.solves[k];
       t1.push_back(r.first_time_s * 1e6);
@@ -187,9 +218,9 @@ std::vector<PassSummary> summarize(const std::vector<Pass>& passes, std::size_t 
       it.push_back(r.iterations);
       t.push_back(r.time_s * 1e6);
       const bool ok = succeeds(r, kProfileDefault);
+      ok_default.push_back(ok);
       s.success_default += ok ? 1 : 0;
       s.success_high += succeeds(r, kProfileHigh) ? 1 : 0;
-      s.sgm_us += std::log((ok ? r.time_s * 1e6 : kFailurePenaltyUs) + kSgmShiftUs);
       if (r.status == qp::QpStatus::Solved) {
         ++s.solved;
         if (std::isfinite(ref[k])) oe.push_back(std::abs(r.objective - ref[k]) / std::max(1.0, std::abs(ref[k])));
@@ -214,9 +245,30 @@ std::vector<PassSummary> summarize(const std::vector<Pass>& passes, std::size_t 
     s.max_us = t.empty() ? 0 : *std::max_element(t.begin(), t.end());
     s.single_p50_us = quantile(t1, 0.5);
     s.single_p99_us = quantile(t1, 0.99);
-    s.sgm_us = n_problems > 0 ? std::exp(s.sgm_us / static_cast<double>(n_problems)) - kSgmShiftUs : 0.0;
+    s.sgm_us = shiftedGeometricMeanUs(t, ok_default);
+    s.repeat_mismatches = p.repeat_mismatches;
+    const std::size_t repeats = p.solves.empty() ? 0 : p.solves.front().repeat_times_s.size();
+    if (repeats > 1) {
+      std::vector<double> run_sgm;  // one per repeat: the i-th solve of every problem
+      for (std::size_t i = 0; i < repeats; ++i) {
+        std::vector<double> ti;
+        for (const SolveRecord& r : p.solves) ti.push_back(r.repeat_times_s[i] * 1e6);
+        run_sgm.push_back(shiftedGeometricMeanUs(ti, ok_default));
+      }
+      double mean = 0;
+      for (double v : run_sgm) mean += v / static_cast<double>(repeats);
+      double var = 0;
+      for (double v : run_sgm) var += (v - mean) * (v - mean) / static_cast<double>(repeats - 1);
+      std::vector<double> sorted = run_sgm;
+      std::sort(sorted.begin(), sorted.end());
+      s.repeat_sgm_mean_us = mean;
+      s.repeat_sgm_median_us = repeats % 2 ? sorted[repeats / 2] : 0.5 * (sorted[repeats / 2 - 1] + sorted[repeats / 2]);
+      s.repeat_sgm_stddev_us = std::sqrt(var);
+      s.repeat_sgm_cv = mean > 0 ? s.repeat_sgm_stddev_us / mean : 0.0;
+    }
     out.push_back(std::move(s));
   }
+  normaliseAndSort(out);
   return out;
 }
 
@@ -226,19 +278,31 @@ std::string failuresText(const PassSummary& s) {
   return out.empty() ? "-" : out;
 }
 
-std::string markdownTable(const std::vector<PassSummary>& sums) {
-  std::string out =
-      "| solver | mode | solved | success 1e-6 / 1e-9 | shifted geo. mean (us) | primal worst / median | dual worst / median | gap worst / median | objective error "
-      "worst / median | iterations median / max | time p50 / p90 / p99 / max (us) | failures |\n"
-      "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+std::string ratio(double v) { return std::isfinite(v) ? fmt::format("{:.1f}", v) : "inf"; }
+
+// The --repeat R spread of one row: "mean / median us, stddev us, CV %" of the R runs' shifted geometric means.
+std::string repeatSpreadText(const PassSummary& s) {
+  return fmt::format("{} / {} us, sd {} us, CV {:.1f} %", us(s.repeat_sgm_mean_us), us(s.repeat_sgm_median_us),
+                     us(s.repeat_sgm_stddev_us), 100.0 * s.repeat_sgm_cv);
+}
+
+std::string markdownTable(const std::vector<PassSummary>& sums, int repeat) {
+  std::string out = fmt::format(
+      "| solver | mode | shifted geo. mean (normalised) | shifted geo. mean (us) |{} solved | success 1e-6 / 1e-9 | primal "
+      "worst / median | dual worst / median | gap worst / median | objective error worst / median | iterations "
+      "median / max | time p50 / p90 / p99 / max (us) | failures |\n"
+      "|---|---|---|---|{}---|---|---|---|---|---|---|---|---|\n",
+      repeat > 1 ? fmt::format(" {} runs: mean / median, sd, CV |", repeat) : "", repeat > 1 ? "---|" : "");
   for (const auto& s : sums) {
     const double np = static_cast<double>(std::max(1L, s.problems));
-    out += fmt::format("| {} | {} | {}/{} ({:.1f} %) | {:.1f} % / {:.1f} % | {} | {} / {} | {} / {} | {} / {} | {} / {} | {:.0f} / {:.0f} | {} / {} / {} / {} | {} |\n",
-                       s.solver, s.mode, s.solved, s.problems, 100.0 * static_cast<double>(s.solved) / np,
-                       100.0 * static_cast<double>(s.success_default) / np,
-                       100.0 * static_cast<double>(s.success_high) / np, us(s.sgm_us),
-                       sci(s.primal.worst), sci(s.primal.median), sci(s.dual.worst), sci(s.dual.median), sci(s.gap.worst),
-                       sci(s.gap.median), sci(s.objective_error.worst), sci(s.objective_error.median), s.iterations_median,
+    out += fmt::format("| {} | {} | {} | {} |{} {}/{} ({:.1f} %) | {:.1f} % / {:.1f} % | {} / {} | {} / {} | {} / {} | {} / {} "
+                       "| {:.0f} / {:.0f} | {} / {} / {} / {} | {} |\n",
+                       s.solver, s.mode, ratio(s.sgm_normalised), us(s.sgm_us),
+                       repeat > 1 ? " " + repeatSpreadText(s) + " |" : "", s.solved, s.problems,
+                       100.0 * static_cast<double>(s.solved) / np, 100.0 * static_cast<double>(s.success_default) / np,
+                       100.0 * static_cast<double>(s.success_high) / np, sci(s.primal.worst), sci(s.primal.median),
+                       sci(s.dual.worst), sci(s.dual.median), sci(s.gap.worst), sci(s.gap.median),
+                       sci(s.objective_error.worst), sci(s.objective_error.median), s.iterations_median,
                        s.iterations_max, us(s.p50_us), us(s.p90_us), us(s.p99_us), us(s.max_us), failuresText(s));
   }
   return out;
@@ -249,7 +313,7 @@ struct BenchSet {
   std::string label, folder;
   std::vector<std::string> files;
   std::vector<Pass> passes;
-  std::vector<PassSummary> sums;
+  std::vector<PassSummary> sums;  // sorted: per mode, from the best shifted geometric mean down
 };
 
 struct Environment {
@@ -261,30 +325,66 @@ struct Environment {
 
 std::string timesText(const Environment& env) {
   return env.repeat > 1 ? fmt::format("solve times: the fastest of {} lockstep solves of each problem (single-shot "
-                                      "percentiles on the line below each table)",
-                                      env.repeat)
+                                      "percentiles on the line below each table; the spread of the {} runs' shifted "
+                                      "geometric means as mean / median, standard deviation, coefficient of variation)",
+                                      env.repeat, env.repeat)
                         : std::string("solve times: one solve of each problem (single shot)");
+}
+
+std::string repeatLine(const PassSummary& s, int repeat) {
+  return fmt::format("{} {}: single shot p50 {} us, p99 {} us; {} runs' shifted geo. mean {}; the {} solves of a problem "
+                     "disagreed on {} of {}",
+                     s.solver, s.mode, us(s.single_p50_us), us(s.single_p99_us), repeat, repeatSpreadText(s), repeat,
+                     s.repeat_mismatches, s.problems);
 }
 
 void printText(const BenchSet& set, const Environment& env) {
   const auto& sums = set.sums;
   fmt::print("bench solvers: {} problems from {} ({})\n", sums.empty() ? 0 : sums.front().problems, set.folder, set.label);
-  fmt::print("{:<12} {:<5} {:>9} {:>13} {:>8} {:>17} {:>17} {:>17} {:>17} {:>9} {:>9} {:>9} {:>9} {:>9}  {}\n",
-             "solver", "mode", "solved", "ok 1e-6/1e-9", "sgm us", "primal wst/med", "dual wst/med", "gap wst/med", "obj.err wst/med", "iter med", "p50 us",
-             "p90 us", "p99 us", "max us", "failures");
+  fmt::print("{:<12} {:<5} {:>6} {:>8} {:>9} {:>13} {:>17} {:>17} {:>17} {:>17} {:>9} {:>9} {:>9} {:>9} {:>9}  {}\n",
+             "solver", "mode", "sgm x", "sgm us", "solved", "ok 1e-6/1e-9", "primal wst/med", "dual wst/med", "gap wst/med",
+             "obj.err wst/med", "iter med", "p50 us", "p90 us", "p99 us", "max us", "failures");
   for (const auto& s : sums) {
-    fmt::print("{:<12} {:<5} {:>9} {:>13} {:>8} {:>17} {:>17} {:>17} {:>17} {:>9.0f} {:>9} {:>9} {:>9} {:>9}  {}\n",
-               s.solver, s.mode, fmt::format("{}/{}", s.solved, s.problems),
-               fmt::format("{}/{}", s.success_default, s.success_high), us(s.sgm_us), sci(s.primal.worst) + "/" + sci(s.primal.median),
+    fmt::print("{:<12} {:<5} {:>6} {:>8} {:>9} {:>13} {:>17} {:>17} {:>17} {:>17} {:>9.0f} {:>9} {:>9} {:>9} {:>9}  {}\n",
+               s.solver, s.mode, ratio(s.sgm_normalised), us(s.sgm_us), fmt::format("{}/{}", s.solved, s.problems),
+               fmt::format("{}/{}", s.success_default, s.success_high), sci(s.primal.worst) + "/" + sci(s.primal.median),
                sci(s.dual.worst) + "/" + sci(s.dual.median), sci(s.gap.worst) + "/" + sci(s.gap.median),
                sci(s.objective_error.worst) + "/" + sci(s.objective_error.median), s.iterations_median, us(s.p50_us),
                us(s.p90_us), us(s.p99_us), us(s.max_us), failuresText(s));
   }
-  if (env.repeat > 1) {
-    for (std::size_t k = 0; k < sums.size(); ++k)
-      fmt::print("  {} {}: single shot p50 {} us, p99 {} us; the {} solves of a problem disagreed on {} of {}\n",
-                 sums[k].solver, sums[k].mode, us(sums[k].single_p50_us), us(sums[k].single_p99_us), env.repeat,
-                 set.passes[k].repeat_mismatches, sums[k].problems);
+  if (env.repeat > 1)
+    for (const auto& s : sums) fmt::print("  {}\n", repeatLine(s, env.repeat));
+}
+
+// --format csv: one row per stream, backend and mode (the report's per-solve data is solve_times.csv).
+void printCsv(const std::vector<BenchSet>& sets, const Environment& env) {
+  fmt::print("stream,solver,mode,problems,solved,success_1e-6,success_1e-9,shifted_geometric_mean_us,"
+             "shifted_geometric_mean_normalised,repeat,repeat_sgm_mean_us,repeat_sgm_median_us,repeat_sgm_stddev_us,"
+             "repeat_sgm_cv,p50_us,p90_us,p99_us,max_us,iterations_median,primal_worst,dual_worst,gap_worst,"
+             "objective_error_worst,telewalk_version\n");
+  auto num = [](double v) { return std::isfinite(v) ? fmt::format("{}", v) : std::string(); };
+  for (const BenchSet& set : sets)
+    for (const auto& s : set.sums)
+      fmt::print("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", set.label, s.solver, s.mode,
+                 s.problems, s.solved, s.success_default, s.success_high, num(s.sgm_us), num(s.sgm_normalised), env.repeat,
+                 env.repeat > 1 ? num(s.repeat_sgm_mean_us) : "", env.repeat > 1 ? num(s.repeat_sgm_median_us) : "",
+                 env.repeat > 1 ? num(s.repeat_sgm_stddev_us) : "", env.repeat > 1 ? num(s.repeat_sgm_cv) : "",
+                 num(s.p50_us), num(s.p90_us), num(s.p99_us), num(s.max_us), num(s.iterations_median),
+                 num(s.primal.worst), num(s.dual.worst), num(s.gap.worst), num(s.objective_error.worst),
+                 runtime::telewalkVersion());
+}
+
+// --format md: the report's tables, for pasting.
+void printMarkdown(const std::vector<BenchSet>& sets, const Environment& env) {
+  fmt::print("CPU: {}; telewalk {}; {}.\n\n", env.cpu, runtime::telewalkVersion(), timesText(env));
+  for (const BenchSet& set : sets) {
+    fmt::print("### {} ({} problems from `{}`)\n\n{}", set.label, set.files.size(), set.folder,
+               markdownTable(set.sums, env.repeat));
+    if (env.repeat > 1) {
+      fmt::print("\n");
+      for (const auto& s : set.sums) fmt::print("- {}\n", repeatLine(s, env.repeat));
+    }
+    fmt::print("\n");
   }
 }
 
@@ -298,6 +398,7 @@ void writeJson(const std::vector<BenchSet>& sets, const Environment& env) {
     w.endObject();
   };
   w.beginObject();
+  w.field("telewalk_version", runtime::telewalkVersion());
   w.field("cpu", env.cpu);
   w.field("repeat", static_cast<long>(env.repeat));
   writeJson(w, env.interruptions);
@@ -308,53 +409,62 @@ void writeJson(const std::vector<BenchSet>& sets, const Environment& env) {
   w.key("sets");
   w.beginArray();
   for (const BenchSet& set : sets) {
-  const auto& sums = set.sums;
-  w.beginObject();
-  w.field("stream", set.label);
-  w.field("problems_folder", set.folder);
-  w.field("problems", sums.empty() ? 0L : sums.front().problems);
-  w.key("results");
-  w.beginArray();
-  for (std::size_t ks = 0; ks < sums.size(); ++ks) {
-    const PassSummary& s = sums[ks];
+    const auto& sums = set.sums;
     w.beginObject();
-    w.field("solver", s.solver);
-    w.field("mode", s.mode);
-    w.field("solved", s.solved);
-    w.field("success_rate", static_cast<double>(s.solved) / std::max(1L, s.problems));
-    w.key("success_rate_by_profile");
-    w.beginObject();
-    w.field("default_1e-6", static_cast<double>(s.success_default) / std::max(1L, s.problems));
-    w.field("high_1e-9", static_cast<double>(s.success_high) / std::max(1L, s.problems));
+    w.field("stream", set.label);
+    w.field("problems_folder", set.folder);
+    w.field("problems", sums.empty() ? 0L : sums.front().problems);
+    w.key("results");  // per mode, from the best shifted geometric mean down
+    w.beginArray();
+    for (const PassSummary& s : sums) {
+      w.beginObject();
+      w.field("solver", s.solver);
+      w.field("mode", s.mode);
+      w.field("solved", s.solved);
+      w.field("success_rate", static_cast<double>(s.solved) / std::max(1L, s.problems));
+      w.key("success_rate_by_profile");
+      w.beginObject();
+      w.field("default_1e-6", static_cast<double>(s.success_default) / std::max(1L, s.problems));
+      w.field("high_1e-9", static_cast<double>(s.success_high) / std::max(1L, s.problems));
+      w.endObject();
+      w.field("shifted_geometric_mean_us", s.sgm_us);
+      w.field("shifted_geometric_mean_normalised", s.sgm_normalised);
+      if (env.repeat > 1) {
+        w.key("repeat_shifted_geometric_mean_us");
+        w.beginObject();
+        w.field("mean", s.repeat_sgm_mean_us);
+        w.field("median", s.repeat_sgm_median_us);
+        w.field("stddev", s.repeat_sgm_stddev_us);
+        w.field("cv", s.repeat_sgm_cv);
+        w.endObject();
+      }
+      stat("primal_residual", s.primal);
+      stat("dual_residual", s.dual);
+      stat("gap", s.gap);
+      stat("objective_error", s.objective_error);
+      w.field("iterations_median", s.iterations_median);
+      w.field("iterations_max", s.iterations_max);
+      w.key("solve_time_us");
+      w.beginObject();
+      w.field("p50", s.p50_us);
+      w.field("p90", s.p90_us);
+      w.field("p99", s.p99_us);
+      w.field("max", s.max_us);
+      w.endObject();
+      w.key("single_shot_time_us");
+      w.beginObject();
+      w.field("p50", s.single_p50_us);
+      w.field("p99", s.single_p99_us);
+      w.endObject();
+      w.field("repeat_mismatches", s.repeat_mismatches);
+      w.key("failures");
+      w.beginObject();
+      for (const auto& [name, count] : s.failures) w.field(name, count);
+      w.endObject();
+      w.endObject();
+    }
+    w.endArray();
     w.endObject();
-    w.field("shifted_geometric_mean_us", s.sgm_us);
-    stat("primal_residual", s.primal);
-    stat("dual_residual", s.dual);
-    stat("gap", s.gap);
-    stat("objective_error", s.objective_error);
-    w.field("iterations_median", s.iterations_median);
-    w.field("iterations_max", s.iterations_max);
-    w.key("solve_time_us");
-    w.beginObject();
-    w.field("p50", s.p50_us);
-    w.field("p90", s.p90_us);
-    w.field("p99", s.p99_us);
-    w.field("max", s.max_us);
-    w.endObject();
-    w.key("single_shot_time_us");
-    w.beginObject();
-    w.field("p50", s.single_p50_us);
-    w.field("p99", s.single_p99_us);
-    w.endObject();
-    w.field("repeat_mismatches", set.passes[ks].repeat_mismatches);
-    w.key("failures");
-    w.beginObject();
-    for (const auto& [name, count] : s.failures) w.field(name, count);
-    w.endObject();
-    w.endObject();
-  }
-  w.endArray();
-  w.endObject();
   }
   w.endArray();
   w.endObject();
@@ -399,13 +509,15 @@ void writeReport(const std::string& dir, const std::vector<BenchSet>& sets, cons
   fs::create_directories(dir);
   std::ofstream md(fs::path(dir) / "report.md");
   md << "# QP solver comparison\n\n";
-  md << fmt::format("Command: `{}`\n\nCPU: {}\n\nLibraries: ", command, env.cpu);
+  md << fmt::format("Command: `{}`\n\ntelewalk {}; CPU: {}\n\nLibraries: ", command, runtime::telewalkVersion(), env.cpu);
   for (std::size_t k = 0; k < env.libraries.size(); ++k)
     md << (k ? ", " : "") << env.libraries[k].first << " = " << env.libraries[k].second;
   md << "\n\nEvery backend cold (warm start reset before each solve) and warm (one solver object, the problems in "
         "order). Residuals are the project's (`computeResiduals`), infinity norms; success at a profile: the backend "
         "did not give up and the relative primal, dual and gap residuals are each <= 1e-6 (default) or 1e-9 (high). "
-        "Shifted geometric mean of the solve time: shift 10 us, an unsuccessful solve counts as 1 s. Objective error "
+        "Shifted geometric mean of the solve time: shift 10 us, an unsuccessful solve counts as 1 s; normalised, it is "
+        "divided by the best backend's of the same mode (1.0 is the best; the rows of each mode from the best down, as "
+        "qpbenchmark reports). Objective error "
         "is relative to the most accurate solved result of any run on the same problem (|f - f_ref| / max(1, "
         "|f_ref|)). Times are `QpResult::solve_time_s` of one run on this machine.\n\n";
   md << fmt::format("{}.\n\nMachine interruptions (measured before the passes): {}.\n\n", timesText(env),
@@ -430,12 +542,9 @@ void writeReport(const std::string& dir, const std::vector<BenchSet>& sets, cons
     const bool plotted = std::system(cmd.c_str()) == 0;
     const std::string rel = sets.size() > 1 ? set.label + "/" : "";
     md << fmt::format("## {} ({} problems from `{}`)\n\n", set.label, set.files.size(), set.folder);
-    md << markdownTable(set.sums) << "\n";
+    md << markdownTable(set.sums, env.repeat) << "\n";
     if (env.repeat > 1) {
-      for (std::size_t k = 0; k < set.sums.size(); ++k)
-        md << fmt::format("- {} {}: single shot p50 {} us, p99 {} us; the {} solves of a problem disagreed on {} of {}\n",
-                          set.sums[k].solver, set.sums[k].mode, us(set.sums[k].single_p50_us),
-                          us(set.sums[k].single_p99_us), env.repeat, set.passes[k].repeat_mismatches, set.sums[k].problems);
+      for (const PassSummary& s : set.sums) md << "- " << repeatLine(s, env.repeat) << "\n";
       md << "\n";
     }
     if (plotted) {
@@ -469,13 +578,13 @@ int runBenchSolvers(const BenchArgs& a, const std::string& command) {
     try {
       env.libraries.emplace_back(name, qp::makeSolver(name)->libraryVersion());
     } catch (const std::exception& e) {
-      fmt::print(stderr, "telewalk bench solvers: error: {}\n", e.what());
+      reportError("bench solvers", fmt::format("error: {}{}", a.solvers.empty() ? "" : "--solvers: ", e.what()));
       return 2;
     }
   }
   if (!a.report.empty()) {  // before the work: a report that cannot be written is bad input
-    if (const std::string why = checkOutputFolder(a.report); !why.empty()) {
-      fmt::print(stderr, "telewalk bench solvers: error: --report {}\n", why);
+    if (const std::string why = checkFreshOutputFolder(a.report, a.force); !why.empty()) {
+      reportError("bench solvers", fmt::format("error: --report {}", why));
       return 2;
     }
   }
@@ -496,7 +605,7 @@ int runBenchSolvers(const BenchArgs& a, const std::string& command) {
       progress.finish();
     }
   } catch (const std::exception& e) {
-    fmt::print(stderr, "telewalk bench solvers: error: {}\n", e.what());
+    reportError("bench solvers", std::string("error: ") + e.what());
     return 2;
   }
   env.interruptions = measureInterruptions(0.5);
@@ -530,8 +639,14 @@ int runBenchSolvers(const BenchArgs& a, const std::string& command) {
             qp::QpSolver& solver = *copies[static_cast<std::size_t>(i)];
             if (!warm || k == 0) solver.resetWarmStart();
             const qp::QpResult& r = solver.solve(problems[s][k].problem, warm && k > 0 ? hints[k] : qp::QpDataChange{});
+            if (a.repeat > 1) rec.repeat_times_s.push_back(r.solve_time_s);
             if (i == 0) {
-              rec = {r.status, r.residuals, r.relative_residuals, r.objective, r.solve_time_s, r.solve_time_s, r.iterations};
+              rec.status = r.status;
+              rec.residuals = r.residuals;
+              rec.relative = r.relative_residuals;
+              rec.objective = r.objective;
+              rec.time_s = rec.first_time_s = r.solve_time_s;
+              rec.iterations = r.iterations;
             } else {
               rec.time_s = std::min(rec.time_s, r.solve_time_s);
               const bool same_objective = r.objective == rec.objective ||
@@ -549,8 +664,12 @@ int runBenchSolvers(const BenchArgs& a, const std::string& command) {
     }
     set.sums = summarize(set.passes, problems[s].size());
   }
-  if (a.json) {
+  if (a.format == "json") {
     writeJson(sets, env);
+  } else if (a.format == "csv") {
+    printCsv(sets, env);
+  } else if (a.format == "md") {
+    printMarkdown(sets, env);
   } else {
     fmt::print("CPU: {}\nlibraries:", env.cpu);
     for (const auto& [name, version] : env.libraries) fmt::print(" {} = {};", name, version);
@@ -562,7 +681,7 @@ int runBenchSolvers(const BenchArgs& a, const std::string& command) {
       writeReport(a.report, sets, env, command);
       fmt::print(stderr, "bench solvers: report in {}\n", (std::filesystem::path(a.report) / "report.md").string());
     } catch (const std::exception& e) {
-      fmt::print(stderr, "telewalk bench solvers: error: writing the report: {}\n", e.what());
+      reportError("bench solvers", fmt::format("error: writing the report: {}", e.what()));
       return 1;
     }
   }
@@ -581,7 +700,9 @@ void addBenchCommands(CLI::App& app, int& exit_code) {
   solvers->add_option("--problems", args.problems, "Folder of .mat QPs (telewalk walk --record-qp, or Maros-Meszaros)")
       ->required();
   solvers->add_option("--solvers", args.solvers, "Comma-separated backends (default: all registered)");
-  solvers->add_option("--report", args.report, "Write report.md, solve_times.csv and PNG plots to this folder");
+  solvers->add_option("--report", args.report,
+                      "Write report.md, solve_times.csv and PNG plots to this folder (refused when not empty, unless --force)");
+  solvers->add_flag("--force", args.force, "Write the --report into a folder that is not empty");
   solvers->add_option("--limit", args.limit, "Use only the first N problems (0: all)")
       ->check(CLI::Validator(
           [](const std::string& v) -> std::string {
@@ -598,7 +719,11 @@ void addBenchCommands(CLI::App& app, int& exit_code) {
   solvers->add_option("--repeat", args.repeat,
                       "Solve each problem R times from the same warm-start state and keep the fastest time (1: single shot)")
       ->check(CLI::Range(1, 20));
-  solvers->add_flag("--json", args.json, "Print the results as one JSON object");
+  solvers->add_flag("--json", args.json, "Print the results as one JSON object (--format json)");
+  solvers->add_option("--format", args.format,
+                      "text (aligned columns), csv (one row per stream, backend and mode), json or md (the report's tables)")
+      ->check(CLI::IsMember({"text", "csv", "json", "md"}))
+      ->capture_default_str();
   solvers->add_flag("--no-hints", args.no_hints,
                     "Warm pass without the controllers' change hints (H/A unchanged or changed)");
   solvers->callback([&exit_code] {
@@ -607,6 +732,7 @@ void addBenchCommands(CLI::App& app, int& exit_code) {
     if (args.limit > 0) command += " --limit " + std::to_string(args.limit);
     if (args.no_hints) command += " --no-hints";
     if (args.repeat > 1) command += " --repeat " + std::to_string(args.repeat);
+    if (args.json) args.format = "json";
     exit_code = runBenchSolvers(args, command);
   });
   addBenchBudgetCommand(*bench, exit_code);

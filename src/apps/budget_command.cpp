@@ -1,6 +1,7 @@
 // telewalk bench budget --config config/walk.toml [--solvers a,b] [--cycles N] [--rates 100,500,1000]
 //                       [--cores 1|2|both] [--realtime off|on|both] [--threads 1|2|both] [--dcm config|instantaneous|mpc] [--json]
 //                       [--write-profile FILE]   (cycle-time profiles for [sim] timing = "profile", issue 30)
+//                       [--report DIR [--force]]
 // The whole controller cycle (legged odometry, trajectory layer, DCM/MPC + ZMP-CoM, whole-body QP)
 // in the perfect-tracking loop of bench/control/bench_controller.cpp (no simulator: it is excluded
 // from the figures by construction), walking forward with a new goal every 3 s, per solver and per
@@ -14,6 +15,9 @@
 // robot computer's arrangement: replanning and the DCM MPC's QP on a worker thread (runtime/
 // control_worker.hpp) on the second CPU, the loop on the first (with --cores 1 both share one CPU).
 // --dcm config|instantaneous|mpc: the DCM controller (the MPC is what the worker takes off the loop).
+// Each row's verdict: fits (p99 within the period, no held reference) with the share of the period left
+// at p99, or does not fit and by how much. --report DIR: the cycle times (CSV) and a plot of them per
+// rate with the period drawn as a line.
 #include <fmt/format.h>
 #include <sched.h>
 #include <unistd.h>
@@ -21,14 +25,19 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
 
 #include "apps/machine_interruptions.hpp"
+#include "apps/cli_errors.hpp"
 #include "apps/commands.hpp"
+#include "apps/output_folder.hpp"
+#include "runtime/deploy_bundle.hpp"
 #include "runtime/realtime.hpp"
 #include "runtime/ideal_cycles.hpp"
 #include "runtime/run_recorder.hpp"
@@ -50,6 +59,8 @@ struct BudgetArgs {
   int cycles = 1000;
   bool json = false, paced = true;
   std::string write_profile;  // a cycle-time profile file per row ([sim] timing = "profile")
+  std::string report;         // cycle_times.csv and cycle_times.png
+  bool force = false;
 };
 
 struct BudgetRow {
@@ -65,20 +76,44 @@ struct BudgetRow {
   long held = 0, misses = 0;
   double p50_us = 0, p99_us = 0, max_us = 0;
   std::vector<double> cycle_s;  // per cycle, for --write-profile
+
+  // The verdict: the cycle fits the period when its p99 is within it and no cycle held the last
+  // references (a QP not solved). The margin is the share of the period left at p99 (negative: over).
+  bool fits() const { return p99_us * 1e-6 * rate_hz <= 1.0 && held == 0; }
+  double marginP99() const { return 1.0 - p99_us * 1e-6 * rate_hz; }
+  std::string verdict() const {
+    if (held > 0) return fmt::format("does not fit: {} held references", held);
+    return fits() ? fmt::format("fits, {:.0f} % of the period left at p99", 100 * marginP99())
+                  : fmt::format("does not fit: p99 over the period by {:.0f} %", -100 * marginP99());
+  }
 };
 
-template <class T>
-std::vector<T> splitAs(const std::string& s) {
-  std::vector<T> out;
+std::vector<std::string> splitList(const std::string& s) {
+  std::vector<std::string> out;
   std::stringstream ss(s);
   std::string item;
-  while (std::getline(ss, item, ',')) {
-    if (item.empty()) continue;
-    if constexpr (std::is_same_v<T, double>)
-      out.push_back(std::stod(item));
-    else
-      out.push_back(item);
+  while (std::getline(ss, item, ','))
+    if (!item.empty()) out.push_back(item);
+  return out;
+}
+
+// --rates: each value read whole ("100hz" and "abc" are refused, not read as 100 and a bare "stod").
+std::vector<double> parseRates(const std::string& s) {
+  std::vector<double> out;
+  for (const std::string& item : splitList(s)) {
+    std::size_t used = 0;
+    double r = 0;
+    try {
+      r = std::stod(item, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used != item.size() || !(r > 0 && r <= 100000))
+      throw std::invalid_argument(fmt::format("--rates: '{}' is not a control rate: expected comma-separated rates in "
+                                              "(0, 1e5] Hz (e.g. 100,500,1000)", item));
+    out.push_back(r);
   }
+  if (out.empty()) throw std::invalid_argument("--rates: expected at least one rate in Hz (e.g. 100,500,1000)");
   return out;
 }
 
@@ -110,7 +145,62 @@ BudgetRow runLoop(const model::RobotDescription& robot, control::WalkingControll
   return row;
 }
 
+constexpr const char* kPlotScript = R"PY(# Written by `telewalk bench budget --report`: the cycle times against the period.
+import csv, sys, collections
+import matplotlib
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+d = sys.argv[1]
+rows = list(csv.DictReader(open(d + "/cycle_times.csv")))
+by_rate = collections.OrderedDict()
+for r in rows:
+    by_rate.setdefault(float(r["rate_hz"]), collections.OrderedDict()).setdefault(r["row"], []).append(float(r["cycle_us"]))
+fig, axes = plt.subplots(len(by_rate), 1, figsize=(9, 1.2 + 0.5 * max(len(v) for v in by_rate.values()) * len(by_rate)),
+                         squeeze=False)
+for ax, (rate, series) in zip(axes[:, 0], by_rate.items()):
+    labels = list(series)
+    ax.boxplot([series[k] for k in labels], vert=False, whis=(1, 99), showfliers=True)
+    ax.set_yticks(range(1, len(labels) + 1))
+    ax.set_yticklabels(labels, fontsize=8)
+    period_us = 1e6 / rate
+    ax.axvline(period_us, color="red", ls="--", lw=1.2, label="period %.0f us (%g Hz)" % (period_us, rate))
+    ax.set_xscale("log")
+    ax.legend(fontsize=7, loc="lower right")
+    ax.set_title("controller cycle at %g Hz" % rate, fontsize=9)
+axes[-1, 0].set_xlabel("cycle time [us] (box: quartiles, whiskers: p1-p99; red: the period)")
+fig.tight_layout()
+fig.savefig(d + "/cycle_times.png", dpi=110)
+)PY";
+
+// --report DIR: every row's cycle times and their plot with the period drawn; false when the plot failed.
+bool writeBudgetReport(const std::filesystem::path& dir, const std::vector<BudgetRow>& rows) {
+  namespace fs = std::filesystem;
+  fs::create_directories(dir);
+  {
+    std::ofstream csv(dir / "cycle_times.csv");
+    csv << "row,solver,rate_hz,cores,threads,realtime,cycle,cycle_us\n";
+    for (const BudgetRow& r : rows) {
+      // No comma in the label: it is a CSV field.
+      const std::string label = fmt::format("{} ({} core{}; {} thread{}{})", r.solver, r.cores, r.cores == "1" ? "" : "s",
+                                            r.threads, r.threads == 1 ? "" : "s", r.realtime ? "; rt" : "");
+      for (std::size_t k = 0; k < r.cycle_s.size(); ++k)
+        csv << fmt::format("{},{},{},{},{},{},{},{:.3f}\n", label, r.solver, r.rate_hz, r.cores, r.threads,
+                           r.realtime ? 1 : 0, k, 1e6 * r.cycle_s[k]);
+    }
+    if (!csv.flush()) throw std::runtime_error((dir / "cycle_times.csv").string() + ": cannot write");
+  }
+  std::ofstream(dir / "plot.py") << kPlotScript;
+  const std::string cmd = fmt::format("/usr/bin/python3 '{}' '{}' > '{}' 2>&1", (dir / "plot.py").string(), dir.string(),
+                                      (dir / "plot.log").string());
+  return std::system(cmd.c_str()) == 0;
+}
+
 int runBudget(const BudgetArgs& a) {
+  if (!a.report.empty())  // before the minutes of cycles
+    if (const std::string why = checkFreshOutputFolder(a.report, a.force); !why.empty()) {
+      reportError("bench budget", "--report " + why);
+      return 2;
+    }
   std::optional<model::RobotDescription> robot;
   control::WalkingControllerOptions options;
   std::vector<std::string> names;
@@ -125,19 +215,17 @@ int runBudget(const BudgetArgs& a) {
     if (a.dcm == "instantaneous") options.layers.control.type = control::SimplifiedModelController::Type::Instantaneous;
     if (a.whole_body == "velocity") options.whole_body_mode = control::WholeBodyMode::Velocity;
     if (a.whole_body == "torque") options.whole_body_mode = control::WholeBodyMode::Torque;
-    names = a.solvers.empty() ? qp::registeredSolvers() : splitAs<std::string>(a.solvers);
-    for (const auto& n : names) (void)control::makeSolverFromConfig(root.table("solver"), n);
-    rates = splitAs<double>(a.rates);
-    for (double r : rates)
-      if (!(r > 0 && r <= 100000)) throw std::invalid_argument(fmt::format("--rates: {} Hz is not in (0, 1e5]", r));
+    names = a.solvers.empty() ? qp::registeredSolvers() : splitList(a.solvers);
+    for (const auto& n : names) (void)control::makeSolverFromConfig(root.table("solver"), n, "--solvers");
+    rates = parseRates(a.rates);
   } catch (const io::ConfigError& e) {
-    fmt::print(stderr, "telewalk bench budget: {}\n", e.what());
+    reportError("bench budget", e);
     return 2;
   } catch (const model::ModelError& e) {
-    fmt::print(stderr, "telewalk bench budget: {}\n", e.what());
+    reportError("bench budget", e);
     return 2;
   } catch (const std::exception& e) {
-    fmt::print(stderr, "telewalk bench budget: error: {}\n", e.what());
+    reportError("bench budget", std::string("error: ") + e.what());
     return 2;
   }
   std::vector<std::string> core_modes;
@@ -236,16 +324,27 @@ int runBudget(const BudgetArgs& a) {
       try {
         p.write(out);
       } catch (const std::exception& e) {
-        fmt::print(stderr, "telewalk bench budget: {}\n", e.what());
+        reportError("bench budget", e);
         return 2;
       }
       fmt::print(stderr, "bench budget: cycle-time profile of {} at {:.0f} Hz written to {}\n", r.solver, r.rate_hz,
                  out.string());
     }
   }
+  if (!a.report.empty()) {
+    try {
+      const bool plotted = writeBudgetReport(a.report, rows);
+      fmt::print(stderr, "bench budget: cycle times in {}{}\n", (std::filesystem::path(a.report) / "cycle_times.csv").string(),
+                 plotted ? ", plot cycle_times.png" : " (plot not made: see plot.log; needs python3-matplotlib)");
+    } catch (const std::exception& e) {
+      reportError("bench budget", fmt::format("error: writing the report: {}", e.what()));
+      return 1;
+    }
+  }
   if (a.json) {
     io::JsonWriter w;
     w.beginObject();
+    w.field("telewalk_version", runtime::telewalkVersion());
     w.field("config", a.config);
     w.field("cycles", a.cycles);
     w.field("paced", a.paced);
@@ -269,6 +368,9 @@ int runBudget(const BudgetArgs& a) {
       w.field("deadline_misses_per_10000", 1e4 * static_cast<double>(r.misses) / r.cycles);
       w.field("held_references", r.held);
       w.field("planned_advance_m", r.planned_advance_m);
+      w.field("fits", r.fits());
+      w.field("margin_p99", r.marginP99());
+      w.field("verdict", r.verdict());
       if (r.threads == 2) runtime::writeWorkerJson(w, "worker", r.worker, r.worker_realtime);
       w.endObject();
     }
@@ -281,12 +383,13 @@ int runBudget(const BudgetArgs& a) {
                options.layers.control.type == control::SimplifiedModelController::Type::Mpc ? "mpc" : "instantaneous",
                control::toString(options.whole_body_mode));
     fmt::print("machine interruptions on the loop's CPU: {}\n", describe(interruptions));
-    fmt::print("{:<12} {:>5} {:>7} {:>3} {:>7} {:>10} {:>10} {:>10} {:>12} {:>14} {:>6}  {}\n", "solver", "cores", "threads",
-               "rt", "rate Hz", "p50 us", "p99 us", "max us", "p99/period", "misses/10000", "held", "worker");
+    fmt::print("{:<12} {:>5} {:>7} {:>3} {:>7} {:>10} {:>10} {:>10} {:>12} {:>14} {:>6}  {:<44}  {}\n", "solver", "cores",
+               "threads", "rt", "rate Hz", "p50 us", "p99 us", "max us", "p99/period", "misses/10000", "held", "verdict",
+               "worker");
     for (const auto& r : rows)
-      fmt::print("{:<12} {:>5} {:>7} {:>3} {:>7.0f} {:>10.1f} {:>10.1f} {:>10.1f} {:>11.1f}% {:>14.1f} {:>6}  {}\n", r.solver,
-                 r.cores, r.threads, r.realtime ? "on" : "off", r.rate_hz, r.p50_us, r.p99_us, r.max_us,
-                 100 * r.p99_us * 1e-6 * r.rate_hz, 1e4 * static_cast<double>(r.misses) / r.cycles, r.held,
+      fmt::print("{:<12} {:>5} {:>7} {:>3} {:>7.0f} {:>10.1f} {:>10.1f} {:>10.1f} {:>11.1f}% {:>14.1f} {:>6}  {:<44}  {}\n",
+                 r.solver, r.cores, r.threads, r.realtime ? "on" : "off", r.rate_hz, r.p50_us, r.p99_us, r.max_us,
+                 100 * r.p99_us * 1e-6 * r.rate_hz, 1e4 * static_cast<double>(r.misses) / r.cycles, r.held, r.verdict(),
                  r.threads == 1 ? std::string("-") : runtime::describeWorker(r.worker));
     for (const bool rt : rt_modes)
       if (rt) {
@@ -331,6 +434,10 @@ void addBenchBudgetCommand(CLI::App& bench, int& exit_code) {
                    "Start each cycle at its period in wall time, as on the robot (default); --unpaced: back to back")
       ->capture_default_str();
   budget->add_flag("--json", args.json, "Print the results as one JSON object");
+  budget->add_option("--report", args.report,
+                     "Write cycle_times.csv and cycle_times.png (each row's cycles, the period as a line) to this folder "
+                     "(refused when not empty, unless --force)");
+  budget->add_flag("--force", args.force, "Write the --report into a folder that is not empty");
   budget->add_option("--write-profile", args.write_profile,
                      "Write each row's cycle times as a cycle-time profile for [sim] timing = \"profile\" (one row: "
                      "this file; several: FILE's stem + -SOLVER-RATEhz per row)");

@@ -15,6 +15,7 @@
 #include <set>
 #include <sstream>
 
+#include "apps/cli_errors.hpp"
 #include "apps/commands.hpp"
 #include "apps/output_folder.hpp"
 #include "io/config.hpp"
@@ -55,7 +56,7 @@ struct CampaignArgs {
   std::string slurm_args;
   int jobs = 1, slurm_parallel = 0;
   double timeout_s = 0;
-  bool json = false, slurm = false, no_bisection = false, retry_failed = false, report_only = false;
+  bool json = false, force = false, slurm = false, no_bisection = false, retry_failed = false, report_only = false;
   /// The list options given on the command line that name nothing (`--seeds ''`): an error, not the
   /// campaign file's lists in their place.
   std::vector<std::string> given_empty;
@@ -89,18 +90,18 @@ int runCampaign(const CampaignArgs& a, const std::string& command) {
   try {
     spec = cp::CampaignSpec::load(runtime::resolveInputPath(a.config), robot);
   } catch (const io::ConfigError& e) {
-    fmt::print(stderr, "telewalk campaign: {}\n", e.what());
+    reportError("campaign", e);
     return 2;
   } catch (const model::ModelError& e) {
-    fmt::print(stderr, "telewalk campaign: {}\n", e.what());
+    reportError("campaign", e);
     return 2;
   } catch (const std::invalid_argument& e) {
-    fmt::print(stderr, "telewalk campaign: {}\n", e.what());
+    reportError("campaign", e);
     return 2;
   }
   // Command-line narrowing of the campaign file (checked: a typo must not run an empty campaign).
   if (!a.given_empty.empty()) {
-    fmt::print(stderr, "telewalk campaign: {}: expected at least one comma-separated value, got none\n", a.given_empty.front());
+    reportError("campaign", fmt::format("{}: expected at least one comma-separated value, got none", a.given_empty.front()));
     return 2;
   }
   std::vector<std::string> solvers = spec.solvers;
@@ -109,18 +110,18 @@ int runCampaign(const CampaignArgs& a, const std::string& command) {
     const auto known = qp::registeredSolvers();
     for (const auto& s : solvers)
       if (std::find(known.begin(), known.end(), s) == known.end()) {
-        fmt::print(stderr, "telewalk campaign: --solvers: unknown solver '{}'; registered: {}\n", s, fmt::join(known, ", "));
+        reportError("campaign", fmt::format("--solvers: unknown solver '{}'; registered: {}", s, fmt::join(known, ", ")));
         return 2;
       }
     if (const std::string twice = cp::firstRepeated(solvers); !twice.empty()) {
-      fmt::print(stderr, "telewalk campaign: --solvers: solver {} listed twice\n", twice);
+      reportError("campaign", fmt::format("--solvers: solver {} listed twice", twice));
       return 2;
     }
   }
   if (!a.scenarios.empty()) {
     const auto want = splitComma(a.scenarios);
     if (const std::string twice = cp::firstRepeated(want); !twice.empty()) {
-      fmt::print(stderr, "telewalk campaign: --scenarios: scenario {} listed twice\n", twice);
+      reportError("campaign", fmt::format("--scenarios: scenario {} listed twice", twice));
       return 2;
     }
     std::vector<cp::Scenario> kept;
@@ -129,7 +130,7 @@ int runCampaign(const CampaignArgs& a, const std::string& command) {
       if (it == spec.scenarios.end()) {
         std::vector<std::string> names;
         for (const auto& s : spec.scenarios) names.push_back(s.name);
-        fmt::print(stderr, "telewalk campaign: --scenarios: no scenario '{}' in {}; it has {}\n", w, a.config, fmt::join(names, ", "));
+        reportError("campaign", fmt::format("--scenarios: no scenario '{}' in {}; it has {}", w, a.config, fmt::join(names, ", ")));
         return 2;
       }
       kept.push_back(*it);
@@ -146,7 +147,7 @@ int runCampaign(const CampaignArgs& a, const std::string& command) {
         if (std::find(spec.seeds.begin(), spec.seeds.end(), v) != spec.seeds.end()) throw std::invalid_argument(s);
         spec.seeds.push_back(v);
       } catch (const std::exception&) {
-        fmt::print(stderr, "telewalk campaign: --seeds: expected distinct whole numbers >= 0, got '{}'\n", s);
+        reportError("campaign", fmt::format("--seeds: expected distinct whole numbers >= 0, got '{}'", s));
         return 2;
       }
     }
@@ -163,12 +164,12 @@ int runCampaign(const CampaignArgs& a, const std::string& command) {
           if (cp::rateLabel(r) == cp::rateLabel(v)) throw std::invalid_argument(s);
         spec.rates_hz.push_back(v);
       } catch (const std::exception&) {
-        fmt::print(stderr, "telewalk campaign: --rates: expected distinct rates in [10, 10000] Hz, got '{}'\n", s);
+        reportError("campaign", fmt::format("--rates: expected distinct rates in [10, 10000] Hz, got '{}'", s));
         return 2;
       }
     }
     if (spec.rates_hz.empty()) {
-      fmt::print(stderr, "telewalk campaign: --rates: expected at least one rate\n");
+      reportError("campaign", "--rates: expected at least one rate");
       return 2;
     }
   }
@@ -176,26 +177,26 @@ int runCampaign(const CampaignArgs& a, const std::string& command) {
     spec.engines.clear();
     for (const auto& s : splitComma(a.engines)) {
       if ((s != "simbody" && s != "mujoco") || std::find(spec.engines.begin(), spec.engines.end(), s) != spec.engines.end()) {
-        fmt::print(stderr, "telewalk campaign: --engines: expected distinct engines of simbody, mujoco, got '{}'\n", s);
+        reportError("campaign", fmt::format("--engines: expected distinct engines of simbody, mujoco, got '{}'", s));
         return 2;
       }
       spec.engines.push_back(s);
     }
     if (spec.engines.empty()) {
-      fmt::print(stderr, "telewalk campaign: --engines: expected at least one engine\n");
+      reportError("campaign", "--engines: expected at least one engine");
       return 2;
     }
   }
   if (a.no_bisection) spec.bisection.enabled = false;
   if (a.timeout_s > 0) spec.timeout_s = a.timeout_s;
   if (!a.report.empty()) {
-    if (const std::string why = checkOutputFolder(a.report); !why.empty()) {
-      fmt::print(stderr, "telewalk campaign: --report {}\n", why);
+    if (const std::string why = checkFreshOutputFolder(a.report, a.force); !why.empty()) {
+      reportError("campaign", fmt::format("--report {}", why));
       return 2;
     }
   }
   if (const std::string why = checkOutputFolder(a.dir); !why.empty()) {
-    fmt::print(stderr, "telewalk campaign: --dir {}\n", why);
+    reportError("campaign", fmt::format("--dir {}", why));
     return 2;
   }
   cp::ReportContext ctx;
@@ -236,7 +237,7 @@ int runCampaign(const CampaignArgs& a, const std::string& command) {
       results = cp::runLocal(spec, solvers, store, ro);
     }
   } catch (const std::exception& e) {
-    fmt::print(stderr, "telewalk campaign: error: {}\n", e.what());
+    reportError("campaign", std::string("error: ") + e.what());
     return 1;
   }
   ::signal(SIGINT, SIG_DFL);
@@ -252,7 +253,7 @@ int runCampaign(const CampaignArgs& a, const std::string& command) {
     // What deploy --campaign reads; rewritten by every run (and --report-only) of the campaign.
     cp::writeFileAtomically(store.dir() / "verdict.json", cp::verdictJson(table, spec.file.string()));
   } catch (const std::exception& e) {
-    fmt::print(stderr, "telewalk campaign: error: writing the verdict: {}\n", e.what());
+    reportError("campaign", fmt::format("error: writing the verdict: {}", e.what()));
     return 1;
   }
   if (a.json) {
@@ -269,7 +270,7 @@ int runCampaign(const CampaignArgs& a, const std::string& command) {
       fmt::print(stderr, "campaign: report in {}{}\n", (std::filesystem::path(a.report) / "report.md").string(),
                  plotted ? "" : " (plots not made: see plot.log)");
     } catch (const std::exception& e) {
-      fmt::print(stderr, "telewalk campaign: error: writing the report: {}\n", e.what());
+      reportError("campaign", fmt::format("error: writing the report: {}", e.what()));
       return 1;
     }
   }
@@ -292,7 +293,9 @@ void addCampaignCommands(CLI::App& app, int& exit_code) {
                 "rows of another engine than Simbody read solver@engine");
   c->add_option("--jobs", a.jobs, "Jobs run at once on this machine")->check(CLI::Range(1, 256))->capture_default_str();
   c->add_option("--dir", a.dir, "Results store (DIR/jobs/<id>.json); rerun with the same DIR to resume")->capture_default_str();
-  c->add_option("--report", a.report, "Write report.md, CSV files and PNG plots to this folder");
+  c->add_option("--report", a.report,
+                "Write report.md, CSV files and PNG plots to this folder (refused when not empty, unless --force)");
+  c->add_flag("--force", a.force, "Write the --report into a folder that is not empty");
   c->add_option("--robot", a.robot, "Robot description TOML for every job instead of the configs' [robot]");
   c->add_option("--timeout", a.timeout_s, "Per-job timeout in seconds (default: [campaign] timeout_s)");
   c->add_flag("--no-bisection", a.no_bisection, "Skip the push bisection");
@@ -338,7 +341,7 @@ void addCampaignCommands(CLI::App& app, int& exit_code) {
       fmt::print("campaign-job {}: {}\n", j.id, r && r->completed ? "completed" : "failed: " + (r ? r->reason : ""));
       exit_code = 0;  // the result file says how the job went
     } catch (const std::exception& e) {
-      fmt::print(stderr, "telewalk campaign-job: {}\n", e.what());
+      reportError("campaign-job", e);
       exit_code = 2;
     }
   });

@@ -9,11 +9,12 @@
 //  2. cycle check: the whole controller cycle (legged odometry, trajectory layer, DCM + ZMP-CoM
 //     control, whole-body QP; the robot replaced by perfect position tracking as in
 //     bench/control/bench_controller.cpp, no simulator) over [timing].cycles cycles walking forward,
-//     with no held reference, has p99 <= (1 - margin) * period_s.
+//     with no held reference, has p99 <= (1 - margin) * period_s; paced at the period (as `bench budget`).
 // Only if both pass: the deploy bundle DIR/controller.toml (runtime/deploy_bundle.hpp: the walk
-// config's controller tables, [robot] relative to DIR, [solver] name + settings, [deploy] with the
-// version, CPU, solver library and these checks), which `walk`, `robot` and the runtime accept, and
-// DIR/deploy_report.md. With --campaign DIR first: the campaign's verdict (DIR/verdict.json) must list the
+// config's controller tables, the robot's TOML, URDF and meshes copied into DIR/robot/ with their
+// SHA-256, [solver] name + settings, [deploy] with the version, CPU, solver library and these checks),
+// which `walk`, `robot` and the runtime accept wherever DIR is moved, and DIR/deploy_report.md. DIR must
+// be empty or new unless --force. With --campaign DIR first: the campaign's verdict (DIR/verdict.json) must list the
 // solver as a deploy candidate at the deploy's rate (else exit 2, nothing run), and its figures go into
 // the bundle's [deploy] table. Otherwise nothing is written and the exit code is 1,
 // with each failed check and by how much on stderr. Bad input (file, key, solver name): exit 2.
@@ -31,6 +32,7 @@
 #include <string>
 #include <vector>
 
+#include "apps/cli_errors.hpp"
 #include "apps/commands.hpp"
 #include "apps/output_folder.hpp"
 #include "runtime/ideal_cycles.hpp"
@@ -56,7 +58,7 @@ namespace fs = std::filesystem;
 
 struct DeployArgs {
   std::string solver, robot, out, config = "config/deploy.toml", problems, campaign;
-  bool json = false;
+  bool json = false, force = false;
 };
 
 struct DeployConfig {
@@ -144,6 +146,9 @@ CycleCheck runCycleCheck(const model::RobotDescription& robot, const control::Wa
                          std::unique_ptr<qp::QpSolver> solver, int cycles) {
   runtime::IdealCycleOptions run_options;
   run_options.cycles = cycles;
+  // Each cycle starts at its period in wall time, as on the robot and in `bench budget`: back to back,
+  // the caches and the CPU's clock would be those of a busy loop, not of a 100 Hz controller.
+  run_options.paced = true;
   const runtime::IdealCycleRun run = runtime::runIdealCycles(robot, options, std::move(solver), run_options);
   const runtime::Percentiles p = runtime::percentiles(run.cycle_us);
   CycleCheck c;
@@ -189,8 +194,8 @@ void printJson(const DeployArgs& a, bool accepted, const std::string& bundle, co
 
 int runDeploy(const DeployArgs& a) {
   // The output folder first: the checks take minutes and their result must be writable.
-  if (const std::string why = checkOutputFolder(a.out); !why.empty()) {
-    fmt::print(stderr, "telewalk deploy: error: --out {}\n", why);
+  if (const std::string why = checkFreshOutputFolder(a.out, a.force); !why.empty()) {
+    reportError("deploy", fmt::format("error: --out {}", why));
     return 2;
   }
   DeployConfig cfg;
@@ -204,13 +209,13 @@ int runDeploy(const DeployArgs& a) {
     ctl_opt = control::WalkingControllerOptions::fromConfig(walk.root(), *robot);
     probe = qp::makeSolver(a.solver, cfg.settings);
   } catch (const io::ConfigError& e) {
-    fmt::print(stderr, "telewalk deploy: {}\n", e.what());
+    reportError("deploy", e);
     return 2;
   } catch (const model::ModelError& e) {
-    fmt::print(stderr, "telewalk deploy: {}\n", e.what());
+    reportError("deploy", e);
     return 2;
   } catch (const std::invalid_argument& e) {
-    fmt::print(stderr, "telewalk deploy: error: {}\n", e.what());
+    reportError("deploy", std::string("error: ") + e.what());
     return 2;
   }
   const double control_period = ctl_opt.layers.trajectory.control_period_s;
@@ -226,7 +231,7 @@ int runDeploy(const DeployArgs& a) {
     try {
       verdict = runtime::campaign::readVerdict(a.campaign);
     } catch (const std::exception& e) {
-      fmt::print(stderr, "telewalk deploy: --campaign: {}\n", e.what());
+      reportError("deploy", fmt::format("--campaign: {}", e.what()));
       return 2;
     }
     const double rate_hz = 1.0 / period;
@@ -236,9 +241,9 @@ int runDeploy(const DeployArgs& a) {
     if (v == verdict.end()) {
       std::vector<std::string> rates;
       for (const auto& r : verdict) rates.push_back(runtime::campaign::rateLabel(r.rate_hz) + " Hz");
-      fmt::print(stderr, "telewalk deploy: REFUSED {}: the campaign in {} did not run the deploy's rate, {} Hz "
-                         "(period {} s); it ran {}\n", a.solver, a.campaign, runtime::campaign::rateLabel(rate_hz),
-                 period, rates.empty() ? "none" : fmt::format("{}", fmt::join(rates, ", ")));
+      reportError("deploy", fmt::format("REFUSED {}: the campaign in {} did not run the deploy's rate, {} Hz "
+                         "(period {} s); it ran {}", a.solver, a.campaign, runtime::campaign::rateLabel(rate_hz),
+                 period, rates.empty() ? "none" : fmt::format("{}", fmt::join(rates, ", "))));
       return 2;
     }
     const auto c = std::find_if(v->candidates.begin(), v->candidates.end(),
@@ -247,10 +252,10 @@ int runDeploy(const DeployArgs& a) {
       const auto r = std::find_if(v->rejected.begin(), v->rejected.end(), [&](const auto& x) { return x.first == a.solver; });
       std::vector<std::string> names;
       for (const auto& x : v->candidates) names.push_back(x.solver);
-      fmt::print(stderr, "telewalk deploy: REFUSED {}: not a deploy candidate of the campaign in {} at {} Hz: {}; "
-                         "candidates there: {}\n", a.solver, a.campaign, runtime::campaign::rateLabel(v->rate_hz),
+      reportError("deploy", fmt::format("REFUSED {}: not a deploy candidate of the campaign in {} at {} Hz: {}; "
+                         "candidates there: {}", a.solver, a.campaign, runtime::campaign::rateLabel(v->rate_hz),
                  r != v->rejected.end() ? fmt::format("{}", fmt::join(r->second, "; ")) : "the campaign did not run it",
-                 names.empty() ? "none" : fmt::format("{}", fmt::join(names, ", ")));
+                 names.empty() ? "none" : fmt::format("{}", fmt::join(names, ", "))));
       return 2;
     }
     DeployInfo::Campaign info;
@@ -277,7 +282,7 @@ int runDeploy(const DeployArgs& a) {
     wo.record_qp = problems;
     const WalkSummary s = runWalk(wo);
     if (s.fell) {
-      fmt::print(stderr, "telewalk deploy: the recording walk fell ({}); cannot check\n", s.fall_reason);
+      reportError("deploy", fmt::format("the recording walk fell ({}); cannot check", s.fall_reason));
       return 1;
     }
   }
@@ -292,7 +297,7 @@ int runDeploy(const DeployArgs& a) {
   try {
     files = qp::listQpFiles(problems);
   } catch (const std::exception& e) {
-    fmt::print(stderr, "telewalk deploy: error: {}\n", e.what());
+    reportError("deploy", std::string("error: ") + e.what());
     return 2;
   }
   fmt::print(stderr, "telewalk deploy: solve check on {} problems with {}\n", files.size(), a.solver);
@@ -300,7 +305,7 @@ int runDeploy(const DeployArgs& a) {
   try {
     sc = runSolveCheck(files, *probe);
   } catch (const std::exception& e) {
-    fmt::print(stderr, "telewalk deploy: error: {}\n", e.what());
+    reportError("deploy", std::string("error: ") + e.what());
     return 2;
   }
   fmt::print(stderr, "telewalk deploy: cycle check, {} controller cycles\n", cfg.cycles);
@@ -366,13 +371,20 @@ int runDeploy(const DeployArgs& a) {
     b.info.campaign = campaign;
     std::istringstream lines(figures);
     for (std::string line; std::getline(lines, line);) b.info.checks.push_back(line);
-    out_toml = writeDeployBundle(a.out, b);
+    std::vector<std::string> notes;
+    out_toml = writeDeployBundle(a.out, b, &notes);
+    for (const std::string& n : notes) fmt::print(stderr, "telewalk deploy: note: {}\n", n);
+    // A recording made for this deploy is gone by now: the report says where it came from instead.
+    const std::string problems_text =
+        a.problems.empty() ? fmt::format("{} QPs recorded from the walk of `{}` for this deploy (not kept)", files.size(),
+                                         cfg.walk_config.string())
+                           : fmt::format("`{}`", fs::absolute(problems).lexically_normal().string());
     std::ofstream(fs::path(a.out) / "deploy_report.md")
-        << "# Deploy " << a.solver << "\n\nProblems: `" << problems << "`; robot `" << a.robot << "`; config `"
-        << a.config << "`; telewalk " << b.info.telewalk_version << "; CPU " << b.info.cpu << "; "
-        << b.info.solver_library << ".\n\n```\n" << figures << "```\n";
+        << "# Deploy " << a.solver << "\n\nProblems: " << problems_text << "; robot `" << a.robot << "` (copied into "
+        << "`robot/`); config `" << a.config << "`; telewalk " << b.info.telewalk_version << "; CPU " << b.info.cpu
+        << "; " << b.info.solver_library << "; written " << b.info.written_utc << ".\n\n```\n" << figures << "```\n";
   } catch (const std::exception& e) {
-    fmt::print(stderr, "telewalk deploy: error: {}\n", e.what());
+    reportError("deploy", std::string("error: ") + e.what());
     return 1;
   }
   if (a.json)
@@ -396,6 +408,7 @@ void addDeployCommands(CLI::App& app, int& exit_code) {
                      "A campaign's results folder (its --dir): refuse a solver it did not list as a deploy candidate at "
                      "this rate, and write its figures into the bundle");
   deploy->add_flag("--json", args.json, "Print the outcome as one JSON object");
+  deploy->add_flag("--force", args.force, "Write the bundle into an --out folder that is not empty");
   deploy->callback([&exit_code] { exit_code = runDeploy(args); });
 }
 

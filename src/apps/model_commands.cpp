@@ -6,6 +6,7 @@
 #include <numbers>
 #include <optional>
 
+#include "apps/cli_errors.hpp"
 #include "apps/commands.hpp"
 #include "control/walking_controller.hpp"
 #include "io/config.hpp"
@@ -14,6 +15,7 @@
 #include "model/kinematics.hpp"
 #include "model/robot_description.hpp"
 #include "sim/mujoco/mujoco_robot.hpp"
+#include "runtime/deploy_bundle.hpp"
 
 namespace telewalk::apps {
 
@@ -106,6 +108,7 @@ int runModelCheck(const std::string& path, const std::string& config, bool json,
   if (json) {
     io::JsonWriter w;
     w.beginObject();
+    w.field("telewalk_version", runtime::telewalkVersion());
     w.field("name", robot.name);
     w.field("urdf", robot.urdf_path.string());
     w.field("mass_kg", m.totalMass());
@@ -355,13 +358,13 @@ void addModelCommands(CLI::App& app, int& exit_code) {
     try {
       exit_code = runModelCheck(path, config, json, mujoco);
     } catch (const io::ConfigError& e) {
-      fmt::print(stderr, "telewalk model check: {}\n", e.what());
+      reportError("model check", e);
       exit_code = 2;
     } catch (const model::ModelError& e) {
-      fmt::print(stderr, "telewalk model check: {}\n", e.what());
+      reportError("model check", e);
       exit_code = 2;
     } catch (const std::invalid_argument& e) {
-      fmt::print(stderr, "telewalk model check: {}\n", e.what());
+      reportError("model check", e);
       exit_code = 2;
     }
   });

@@ -3,7 +3,9 @@
 #include <fmt/format.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
+#include <vector>
 
 namespace telewalk::apps {
 
@@ -33,6 +35,21 @@ std::string checkOutputFolder(const std::filesystem::path& dir) {
   return {};
 }
 
+std::string checkFreshOutputFolder(const std::filesystem::path& dir, bool force) {
+  namespace fs = std::filesystem;
+  if (std::string why = checkOutputFolder(dir); !why.empty()) return why;
+  std::error_code ec;
+  if (force || !fs::is_directory(dir, ec)) return {};
+  std::vector<std::string> names;
+  for (const auto& e : fs::directory_iterator(dir, ec)) names.push_back(e.path().filename().string());
+  if (names.empty()) return {};
+  std::sort(names.begin(), names.end());
+  return fmt::format("{}: not empty ({}{}); give --force to write into it (files of the same names are replaced, the "
+                     "others stay), or choose an empty or new folder",
+                     dir.string(), names.front(),
+                     names.size() > 1 ? fmt::format(" and {} more", names.size() - 1) : std::string());
+}
+
 std::string checkOutputFile(const std::filesystem::path& path) {
   namespace fs = std::filesystem;
   std::error_code ec;
@@ -52,11 +69,11 @@ std::string checkOutputFile(const std::filesystem::path& path) {
 }
 
 std::string checkRunOutputs(const std::filesystem::path& log, const std::filesystem::path& record_qp,
-                            const std::filesystem::path& timing_profile) {
+                            const std::filesystem::path& timing_profile, bool force) {
   if (!log.empty())
     if (const std::string why = checkOutputFile(log); !why.empty()) return "--log: " + why;
   if (!record_qp.empty())
-    if (const std::string why = checkOutputFolder(record_qp); !why.empty()) return "--record-qp: " + why;
+    if (const std::string why = checkFreshOutputFolder(record_qp, force); !why.empty()) return "--record-qp: " + why;
   if (!timing_profile.empty())
     if (const std::string why = checkOutputFile(timing_profile); !why.empty()) return "--write-timing-profile: " + why;
   return {};

@@ -2,6 +2,7 @@
 // The simulated robot as a server over the robot protocol (see src/io/robot_protocol.hpp).
 #include <fmt/format.h>
 
+#include "apps/cli_errors.hpp"
 #include "apps/commands.hpp"
 #include "io/config.hpp"
 #include "io/json_writer.hpp"
@@ -76,16 +77,16 @@ void addPlantCommands(CLI::App& app, int& exit_code) {
       }
       exit_code = !s.controller_seen ? 3 : s.fell ? 1 : 0;
     } catch (const io::ConfigError& e) {
-      fmt::print(stderr, "telewalk plant: {}\n", e.what());
+      reportError("plant", e);
       exit_code = 2;
     } catch (const model::ModelError& e) {
-      fmt::print(stderr, "telewalk plant: {}\n", e.what());
+      reportError("plant", e);
       exit_code = 2;
     } catch (const std::invalid_argument& e) {
-      fmt::print(stderr, "telewalk plant: {}\n", e.what());
+      reportError("plant", e);
       exit_code = 2;
     } catch (const std::exception& e) {
-      fmt::print(stderr, "telewalk plant: {}\n", e.what());
+      reportError("plant", e);
       exit_code = 1;
     }
   });

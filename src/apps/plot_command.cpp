@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "apps/cli_errors.hpp"
 #include "apps/commands.hpp"
 #include "apps/output_folder.hpp"
 #include "apps/view_log.hpp"
@@ -24,6 +25,7 @@
 #include "io/config.hpp"
 #include "io/json_writer.hpp"
 #include "model/robot_description.hpp"
+#include "runtime/deploy_bundle.hpp"
 
 extern char** environ;
 
@@ -71,32 +73,32 @@ int runProcess(const std::vector<std::string>& args, bool quiet_stdout = false) 
 
 struct PlotOptions {
   std::string log, out, robot;  // robot: empty = the one the log names
-  bool json = false;
+  bool json = false, force = false;
 };
 
 int runPlot(const PlotOptions& o) {
   if (const std::string err = checkMatFile(o.log); !err.empty()) {
-    fmt::print(stderr, "telewalk plot: {}\n", err);
+    reportError("plot", err);
     return 2;
   }
-  if (const std::string err = checkOutputFolder(o.out); !err.empty()) {  // before the robot and the script
-    fmt::print(stderr, "telewalk plot: --out: {}\n", err);
+  if (const std::string err = checkFreshOutputFolder(o.out, o.force); !err.empty()) {  // before the robot and the script
+    reportError("plot", fmt::format("--out: {}", err));
     return 2;
   }
   const auto script = findSourceTreeFile("src/apps/plot/plot_log.py");
   if (!script) {
-    fmt::print(stderr, "telewalk plot: cannot find src/apps/plot/plot_log.py next to the executable or in the source tree\n");
+    reportError("plot", "cannot find src/apps/plot/plot_log.py next to the executable or in the source tree");
     return 1;
   }
   if (access(kPython, X_OK) != 0) {
-    fmt::print(stderr, "telewalk plot: {} not found (./setup.sh installs python3-matplotlib)\n", kPython);
+    reportError("plot", fmt::format("{} not found (./setup.sh installs python3-matplotlib)", kPython));
     return 1;
   }
   std::optional<LogRobot> log_robot;
   try {
     log_robot.emplace(loadLogRobot(o.log, readLogMetadata(o.log), o.robot.empty() ? "" : resolveInputPath(o.robot).string()));
   } catch (const BadLog& e) {
-    fmt::print(stderr, "telewalk plot: {}\n", e.what());
+    reportError("plot", e);
     return 2;
   }
   for (const std::string& w : log_robot->warnings) fmt::print(stderr, "telewalk plot: warning: {}\n", w);
@@ -104,7 +106,7 @@ int runPlot(const PlotOptions& o) {
   std::error_code ec;
   fs::create_directories(o.out, ec);
   if (ec) {
-    fmt::print(stderr, "telewalk plot: cannot create {}: {}\n", o.out, ec.message());
+    reportError("plot", fmt::format("cannot create {}: {}", o.out, ec.message()));
     return 1;
   }
   // The joint limits, in the order of the log's joint columns, for the script.
@@ -139,7 +141,7 @@ int runPlot(const PlotOptions& o) {
     out << w.str();
     out.close();
     if (out.fail()) {
-      fmt::print(stderr, "telewalk plot: cannot write {} (the joint limits for the script)\n", limits.string());
+      reportError("plot", fmt::format("cannot write {} (the joint limits for the script)", limits.string()));
       return 1;
     }
   }
@@ -148,7 +150,7 @@ int runPlot(const PlotOptions& o) {
   fs::remove(limits, ec);
   if (rc == 2) return 2;  // the script found the log unreadable or incomplete (it printed why)
   if (rc != 0) {
-    fmt::print(stderr, "telewalk plot: {} failed (exit {})\n", script->string(), rc);
+    reportError("plot", fmt::format("{} failed (exit {})", script->string(), rc));
     return 1;
   }
   if (o.json) {  // the figures this run wrote
@@ -159,6 +161,7 @@ int runPlot(const PlotOptions& o) {
     std::sort(pngs.begin(), pngs.end());
     io::JsonWriter j;
     j.beginObject();
+    j.field("telewalk_version", runtime::telewalkVersion());
     j.field("log", o.log);
     j.field("out", o.out);
     j.key("figures");
@@ -177,7 +180,8 @@ void addPlotCommands(CLI::App& app, int& exit_code) {
   CLI::App* plot = app.add_subcommand("plot", "PNG figures from a `telewalk walk --log` .mat file (matplotlib)");
   static PlotOptions o;
   plot->add_option("log", o.log, "The .mat log written by `telewalk walk --log`")->required();
-  plot->add_option("--out", o.out, "Folder for the PNG files (created)")->required();
+  plot->add_option("--out", o.out, "Folder for the PNG files (created; refused when not empty, unless --force)")->required();
+  plot->add_flag("--force", o.force, "Write into an --out folder that is not empty (figures of the same names replaced)");
   plot->add_option("--robot", o.robot,
                    "Robot TOML for the joint limits and soles; default: the one the log names, checked against its hashes");
   plot->add_flag("--json", o.json, "Print the figures written as one JSON object");
@@ -185,10 +189,10 @@ void addPlotCommands(CLI::App& app, int& exit_code) {
     try {
       exit_code = runPlot(o);
     } catch (const io::ConfigError& e) {
-      fmt::print(stderr, "telewalk plot: {}\n", e.what());
+      reportError("plot", e);
       exit_code = 2;
     } catch (const model::ModelError& e) {
-      fmt::print(stderr, "telewalk plot: {}\n", e.what());
+      reportError("plot", e);
       exit_code = 2;
     }
   });

@@ -3,7 +3,7 @@
 // prints status, objective (+ r), iterations, the project's residuals and the median solve time
 // over K cold repeats (resetWarmStart() before each). Exit code: 0 when every file was read and
 // solved (whatever the status), 2 when a file is not a valid problem or an option is bad.
-// Depends on solvers/, CLI11 and fmt only (no robot code).
+// Depends on solvers/, CLI11, fmt and the tool's error reporting only (no robot code).
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
@@ -13,6 +13,8 @@
 #include <string>
 #include <vector>
 
+#include "apps/cli_errors.hpp"
+#include "runtime/deploy_bundle.hpp"  // telewalkVersion
 #include "solvers/maros_meszaros.hpp"
 #include "solvers/registry.hpp"
 
@@ -68,7 +70,7 @@ bool solveFile(const std::string& file, const QpSolveArgs& args, qp::QpSolver& s
   try {
     mm = qp::readMarosMeszaros(file, args.limits);
   } catch (const std::exception& e) {
-    fmt::print(stderr, "telewalk qp solve: error: {}\n", e.what());
+    reportError("qp solve", std::string("error: ") + e.what());
     return false;
   }
   const std::string reason = mm.problem.validate();
@@ -104,14 +106,14 @@ void printJson(const Row& row, const std::string& solver) {
       "\"iterations\": {}, \"primal_residual\": {}, \"dual_residual\": {}, \"gap\": {}, "
       "\"relative_residuals\": {{\"primal\": {}, \"dual\": {}, \"gap\": {}}}, \"warm_start\": {}, "
       "\"constraints_added\": {}, \"constraints_dropped\": {}, \"active_constraints\": {}, \"stop_reason\": {}, "
-      "\"median_solve_time_s\": {}, \"message\": {}}}\n",
+      "\"median_solve_time_s\": {}, \"message\": {}, \"telewalk_version\": {}}}\n",
       jsonString(row.file), jsonString(solver), row.n, row.m, jsonString(row.status),
       jsonNumber(row.objective), row.iterations, jsonNumber(row.residuals.primal),
       jsonNumber(row.residuals.dual), jsonNumber(row.residuals.gap), jsonNumber(row.relative.primal),
       jsonNumber(row.relative.dual), jsonNumber(row.relative.gap), jsonString(std::string(row.summary.warm_start)),
       row.summary.constraints_added, row.summary.constraints_dropped, row.summary.active_constraints,
       jsonString(std::string(row.summary.stop_reason)), jsonNumber(row.median_s),
-      jsonString(row.message));
+      jsonString(row.message), jsonString(runtime::telewalkVersion()));
 }
 
 void printDetail(const Row& row, const std::string& solver) {
@@ -136,13 +138,13 @@ int runQpSolve(const QpSolveArgs& args) {
   try {
     solver = qp::makeSolver(args.solver);
   } catch (const std::exception& e) {
-    fmt::print(stderr, "telewalk qp solve: error: {}\n", e.what());
+    reportError("qp solve", std::string("error: ") + e.what());
     return 2;
   }
   namespace fs = std::filesystem;
   std::error_code ec;
   if (!fs::exists(args.path, ec)) {
-    fmt::print(stderr, "telewalk qp solve: error: {}: no such file or folder\n", args.path);
+    reportError("qp solve", fmt::format("error: {}: no such file or folder", args.path));
     return 2;
   }
   if (fs::is_directory(args.path, ec)) {
@@ -152,7 +154,7 @@ int runQpSolve(const QpSolveArgs& args) {
     }
     std::sort(files.begin(), files.end());
     if (files.empty()) {
-      fmt::print(stderr, "telewalk qp solve: error: {}: no .mat files\n", args.path);
+      reportError("qp solve", fmt::format("error: {}: no .mat files", args.path));
       return 2;
     }
     int code = 0;

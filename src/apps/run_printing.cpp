@@ -22,6 +22,7 @@ void printSummary(const WalkSummary& s) {
   }
   // The default engine goes unsaid (the summaries of before stay as they were).
   if (!s.engine.empty() && s.engine != "simbody") fmt::print("  engine               {}\n", s.engine);
+  if (s.deploy) fmt::print("  deploy bundle        {}\n", runtime::describeBundle(*s.deploy));
   for (const std::string& w : s.warnings) fmt::print("  warning              {}\n", w);
   if (s.fell)
     fmt::print("  fell                 yes, at {:.2f} s ({})\n", s.fall_time_s, s.fall_reason);

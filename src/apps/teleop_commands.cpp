@@ -3,14 +3,19 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cctype>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 
+#include "apps/cli_errors.hpp"
 #include "apps/commands.hpp"
 #include "apps/link_keys.hpp"
 #include "apps/output_folder.hpp"
 #include "apps/run_printing.hpp"
+#include "runtime/deploy_bundle.hpp"
 #include "runtime/teleop_run.hpp"
 #include "io/robot_link.hpp"
 #include "io/config.hpp"
@@ -28,28 +33,34 @@ int guarded(const char* what, F&& f) {
   try {
     return f();
   } catch (const io::ConfigError& e) {
-    fmt::print(stderr, "telewalk {}: {}\n", what, e.what());
+    reportError(what, e);
     return 2;
   } catch (const model::ModelError& e) {
-    fmt::print(stderr, "telewalk {}: {}\n", what, e.what());
+    reportError(what, e);
     return 2;
   } catch (const io::ProtocolVersionError& e) {
-    fmt::print(stderr, "telewalk {}: {}\n", what, e.what());
+    reportError(what, e);
     return 2;
   } catch (const std::invalid_argument& e) {
-    fmt::print(stderr, "telewalk {}: {}\n", what, e.what());
+    reportError(what, e);
     return 2;
   } catch (const std::exception& e) {
-    fmt::print(stderr, "telewalk {}: {}\n", what, e.what());
+    reportError(what, e);
     return 1;
   }
 }
 
-int printRobot(const RobotRunSummary& s, bool json) {
+// `operator_json`: the operator process's own --json summary (demo), added as "operator"; empty: none.
+int printRobot(const RobotRunSummary& s, bool json, const std::string& operator_json = {}) {
   if (json) {
     io::JsonWriter w;
     writeRobotSummaryJson(s, w);
-    fmt::print("{}\n", w.str());
+    std::string out = w.str();
+    if (!operator_json.empty() && out.size() > 2 && out.back() == '}') {  // one more field of the object
+      out.pop_back();
+      out += ",\"operator\":" + operator_json + "}";
+    }
+    fmt::print("{}\n", out);
   } else {
     printRobotSummary(s);
   }
@@ -93,6 +104,7 @@ void addTeleopCommands(CLI::App& app, int& exit_code) {
       if (json) {
         io::JsonWriter w;
         w.beginObject();
+        w.field("telewalk_version", telewalkVersion());
         w.field("published", s.published);
         w.field("duration_s", s.duration_s);
         w.key("robot");
@@ -150,6 +162,7 @@ void addTeleopCommands(CLI::App& app, int& exit_code) {
       if (json) {
         io::JsonWriter w;
         w.beginObject();
+        w.field("telewalk_version", telewalkVersion());
         w.field("key_file", key_out);
         w.field("public_key_file", pub_out);
         w.field("role", key_client ? "client" : "server");
@@ -196,12 +209,14 @@ void addTeleopCommands(CLI::App& app, int& exit_code) {
   rbc->add_option("--record-qp", rb.record_qp, "Record every whole-body QP to this folder (.mat + index.csv)");
   rbc->add_option("--view", rb.view_port, "Serve the live 3D view on this port (0: any free port)")->check(CLI::Range(0, 65535));
   rbc->add_flag("--json", json, "Print the summary as one JSON object");
+  static bool force = false;
+  rbc->add_flag("--force", force, "Record (--record-qp) into a folder that is not empty");
   rbc->callback([&exit_code] {
     exit_code = guarded("robot", [] {
       if (!sim && !rb.connection.remote())
         throw std::runtime_error("--no-sim needs --connect ADDRESS (a robot that speaks the robot protocol)");
       rb.config = config;
-      if (const std::string why = checkRunOutputs(rb.log, rb.record_qp); !why.empty()) throw std::invalid_argument(why);
+      if (const std::string why = checkRunOutputs(rb.log, rb.record_qp, {}, force); !why.empty()) throw std::invalid_argument(why);
       if (!rb.key_file.empty()) {  // a bad key file is bad input (exit 2), found before the robot starts
         try {
           (void)io::CurveKeys::load(rb.key_file);
@@ -232,6 +247,7 @@ void addTeleopCommands(CLI::App& app, int& exit_code) {
   demo->add_option("--record-qp", rb.record_qp, "Record every whole-body QP to this folder (.mat + index.csv)");
   demo->add_option("--view", rb.view_port, "Serve the live 3D view on this port (0: any free port)")->check(CLI::Range(0, 65535));
   demo->add_flag("--json", json, "Print the summary as one JSON object");
+  demo->add_flag("--force", force, "Record (--record-qp) into a folder that is not empty");
   static bool three_processes = false;
   static std::string plant_address = "tcp://127.0.0.1:6010";
   demo->add_flag("--plant-process", three_processes,
@@ -247,17 +263,27 @@ void addTeleopCommands(CLI::App& app, int& exit_code) {
     exit_code = guarded("demo", [] {
       rb.config = config;
       rb.log = demo_log;
-      if (const std::string why = checkRunOutputs(rb.log, rb.record_qp); !why.empty()) throw std::invalid_argument(why);
+      if (const std::string why = checkRunOutputs(rb.log, rb.record_qp, {}, force); !why.empty()) throw std::invalid_argument(why);
       // The operator is its own process, as on the operator's machine: this executable, re-run (with
       // the operator on simulated time it runs inside runRobot instead).
       const std::string self = std::filesystem::read_symlink("/proc/self/exe").string();
       std::fflush(stdout);
+      // With --json the operator's summary (published, accepted, round trip) joins the robot's: the
+      // operator writes it as JSON to a file of this process, read once both have ended.
+      const std::filesystem::path operator_json =
+          std::filesystem::temp_directory_path() / fmt::format("telewalk_demo_operator_{}.json", getpid());
       const pid_t pid = rb.operator_clock == "sim" ? 0 : fork();
       if (pid < 0) throw std::runtime_error("fork failed");
       if (pid == 0 && rb.operator_clock != "sim") {
         usleep(300000);  // let the robot bind first (PUB/SUB drops what is sent before connecting)
-        execl(self.c_str(), self.c_str(), "operator", "--config", config.c_str(), "--address", rb.address.c_str(),
-              static_cast<char*>(nullptr));
+        if (json) {
+          if (std::freopen(operator_json.c_str(), "w", stdout) == nullptr) _exit(127);
+          execl(self.c_str(), self.c_str(), "operator", "--config", config.c_str(), "--address", rb.address.c_str(),
+                "--json", static_cast<char*>(nullptr));
+        } else {
+          execl(self.c_str(), self.c_str(), "operator", "--config", config.c_str(), "--address", rb.address.c_str(),
+                static_cast<char*>(nullptr));
+        }
         _exit(127);
       }
       pid_t plant_pid = -1;
@@ -276,14 +302,28 @@ void addTeleopCommands(CLI::App& app, int& exit_code) {
       int status = 0;
       if (pid > 0) waitpid(pid, &status, 0);
       if (plant_pid > 0) waitpid(plant_pid, &status, 0);  // it ends on its own once the controller is gone
-      const int code = printRobot(s, json);
+      std::string operator_summary;
+      if (json && pid > 0) {
+        std::ifstream in(operator_json);
+        std::stringstream text;
+        text << in.rdbuf();
+        operator_summary = text.str();
+        while (!operator_summary.empty() && std::isspace(static_cast<unsigned char>(operator_summary.back())))
+          operator_summary.pop_back();
+        if (operator_summary.empty()) operator_summary = "null";  // the operator ended without a summary
+        std::error_code ec;
+        std::filesystem::remove(operator_json, ec);
+      }
+      const int code = printRobot(s, json, operator_summary);
       // The paper's plots from the log, by `telewalk plot` (matplotlib), into <log stem>_plots/.
       const std::string plots = std::filesystem::path(rb.log).replace_extension("").string() + "_plots";
       std::fflush(stdout);  // the summary first, then what the plot process prints
       const pid_t plot_pid = fork();
       if (plot_pid == 0) {
         if (json) freopen("/dev/null", "w", stdout);
-        execl(self.c_str(), self.c_str(), "plot", rb.log.c_str(), "--out", plots.c_str(), static_cast<char*>(nullptr));
+        // --force: the folder is this log's figures, rewritten with it at each run.
+        execl(self.c_str(), self.c_str(), "plot", rb.log.c_str(), "--out", plots.c_str(), "--force",
+              static_cast<char*>(nullptr));
         _exit(127);
       }
       int plot_status = 0;

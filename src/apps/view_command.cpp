@@ -19,6 +19,7 @@
 #include <thread>
 #include <vector>
 
+#include "apps/cli_errors.hpp"
 #include "apps/commands.hpp"
 #include "apps/view_log.hpp"
 #include "runtime/assets.hpp"
@@ -28,6 +29,7 @@
 #include "io/view_server.hpp"
 #include "model/kinematics.hpp"
 #include "model/robot_description.hpp"
+#include "runtime/deploy_bundle.hpp"
 
 namespace telewalk::apps {
 
@@ -50,13 +52,13 @@ struct ViewOptions {
 
 int runView(const ViewOptions& o) {
   if (!std::isfinite(o.duration) || o.duration < 0) {  // -1 used to serve forever
-    fmt::print(stderr, "telewalk view: --duration {}: expected a finite number of seconds >= 0 (0: until Ctrl-C)\n",
-               o.duration);
+    reportError("view", fmt::format("--duration {}: expected a finite number of seconds >= 0 (0: until Ctrl-C)",
+               o.duration));
     return 2;
   }
   const auto web_root = findSourceTreeFile("src/apps/view/index.html");
   if (!web_root) {
-    fmt::print(stderr, "telewalk view: cannot find src/apps/view/index.html next to the executable or in the source tree\n");
+    reportError("view", "cannot find src/apps/view/index.html next to the executable or in the source tree");
     return 1;
   }
   Log log;
@@ -65,7 +67,7 @@ int runView(const ViewOptions& o) {
     log = readLog(o.replay);
     log_robot.emplace(loadLogRobot(o.replay, readLogMetadata(o.replay), o.robot.empty() ? "" : resolveInputPath(o.robot).string()));
   } catch (const BadLog& e) {
-    fmt::print(stderr, "telewalk view: {}\n", e.what());
+    reportError("view", e);
     return 2;
   }
   for (const std::string& w : log_robot->warnings) fmt::print(stderr, "telewalk view: warning: {}\n", w);
@@ -88,6 +90,7 @@ int runView(const ViewOptions& o) {
   if (o.json) {  // one object at start: scripts need the address while the view runs
     io::JsonWriter j;
     j.beginObject();
+    j.field("telewalk_version", runtime::telewalkVersion());
     j.field("url", fmt::format("http://{}:{}/", o.host, server.port()));
     j.field("replay", o.replay);
     j.field("frames", static_cast<long>(frames.size()));
@@ -147,10 +150,10 @@ void addViewCommands(CLI::App& app, int& exit_code) {
     try {
       exit_code = runView(o);
     } catch (const io::ConfigError& e) {
-      fmt::print(stderr, "telewalk view: {}\n", e.what());
+      reportError("view", e);
       exit_code = 2;
     } catch (const model::ModelError& e) {
-      fmt::print(stderr, "telewalk view: {}\n", e.what());
+      reportError("view", e);
       exit_code = 2;
     }
   });

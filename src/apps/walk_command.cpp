@@ -1,6 +1,7 @@
 // telewalk walk --config config/walk.toml [--connect ADDRESS] [--robot ROBOT.toml] [--solver NAME] [--log run.mat] [--record-qp DIR] [--json]
 #include <fmt/format.h>
 
+#include "apps/cli_errors.hpp"
 #include "apps/commands.hpp"
 #include "apps/link_keys.hpp"
 #include "apps/output_folder.hpp"
@@ -29,6 +30,8 @@ void addWalkCommands(CLI::App& app, int& exit_code) {
   walk->add_option("--record-qp", record_qp,
                    "Record every whole-body QP (Maros-Meszaros .mat files + index.csv) into this folder");
   walk->add_flag("--json", json, "Print the summary as one JSON object");
+  static bool force = false;
+  walk->add_flag("--force", force, "Record (--record-qp) into a folder that is not empty");
   walk->add_option("--timing", options.timing_override,
                    "Time-true simulation over the config's [sim] timing: ideal (the robot waits for the controller), "
                    "measured (this machine's cycle times delay the references) or profile (a recorded profile)");
@@ -54,8 +57,8 @@ void addWalkCommands(CLI::App& app, int& exit_code) {
     options.record_qp = record_qp;
     options.view_port = view_port;
     options.write_timing_profile = timing_profile_out;
-    if (const std::string why = checkRunOutputs(options.log, options.record_qp, timing_profile_out); !why.empty()) {
-      fmt::print(stderr, "telewalk walk: {}\n", why);  // before the run: its outputs could not be written after it
+    if (const std::string why = checkRunOutputs(options.log, options.record_qp, timing_profile_out, force); !why.empty()) {
+      reportError("walk", why);  // before the run: its outputs could not be written after it
       exit_code = 2;
       return;
     }
@@ -71,19 +74,19 @@ void addWalkCommands(CLI::App& app, int& exit_code) {
       }
       exit_code = s.fell || s.robot_lost ? 1 : 0;
     } catch (const io::ProtocolVersionError& e) {
-      fmt::print(stderr, "telewalk walk: {}\n", e.what());
+      reportError("walk", e);
       exit_code = 2;
     } catch (const std::invalid_argument& e) {
-      fmt::print(stderr, "telewalk walk: {}\n", e.what());
+      reportError("walk", e);
       exit_code = 2;
     } catch (const io::ConfigError& e) {
-      fmt::print(stderr, "telewalk walk: {}\n", e.what());
+      reportError("walk", e);
       exit_code = 2;
     } catch (const model::ModelError& e) {
-      fmt::print(stderr, "telewalk walk: {}\n", e.what());
+      reportError("walk", e);
       exit_code = 2;
     } catch (const std::runtime_error& e) {  // a robot that does not answer
-      fmt::print(stderr, "telewalk walk: {}\n", e.what());
+      reportError("walk", e);
       exit_code = 1;
     }
   });

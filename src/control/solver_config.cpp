@@ -28,14 +28,17 @@ qp::SolverSettings solverSettingsFromConfig(const io::ConfigTable& table) {
   return out;
 }
 
-std::unique_ptr<qp::QpSolver> makeSolverFromConfig(const io::ConfigTable& table, const std::string& name_override) {
+std::unique_ptr<qp::QpSolver> makeSolverFromConfig(const io::ConfigTable& table, const std::string& name_override,
+                                                   const std::string& override_option) {
   const std::string name = name_override.empty() ? table.getString("name") : name_override;
   bool known = false;
   for (const auto& n : qp::registeredSolvers()) known = known || n == name;
   if (!known) {
     std::string list;
     for (const auto& n : qp::registeredSolvers()) list += fmt::format("{}\"{}\"", list.empty() ? "" : ", ", n);
-    table.fail("name", fmt::format("unknown solver \"{}\" (known: {})", name, list));
+    const std::string why = fmt::format("unknown solver \"{}\" (known: {})", name, list);
+    if (!name_override.empty()) throw io::ConfigError("", 0, 0, override_option, why);
+    table.fail("name", why);
   }
   for (const std::string& key : table.keys()) {
     if (key == "name") continue;

@@ -21,7 +21,9 @@ namespace telewalk::control {
 qp::SolverSettings solverSettingsFromConfig(const io::ConfigTable& table);
 
 /// Builds the backend named by `name_override` (if not empty) or by table.name, with the settings of
-/// table.<name> if present.
-std::unique_ptr<qp::QpSolver> makeSolverFromConfig(const io::ConfigTable& table, const std::string& name_override = "");
+/// table.<name> if present. An unknown `name_override` is blamed on `override_option`, the command-line
+/// option that gave it (the file's name key is not at fault).
+std::unique_ptr<qp::QpSolver> makeSolverFromConfig(const io::ConfigTable& table, const std::string& name_override = "",
+                                                   const std::string& override_option = "--solver");
 
 }  // namespace telewalk::control

@@ -24,6 +24,7 @@
 #include "runtime/run_recorder.hpp"
 #include "runtime/walk_run.hpp"
 #include "solvers/registry.hpp"
+#include "runtime/deploy_bundle.hpp"
 
 extern char** environ;
 
@@ -1320,6 +1321,7 @@ std::vector<RateVerdict> readVerdict(const fs::path& dir) {
 
 void writeJson(const CampaignTable& t, const ReportContext& ctx, io::JsonWriter& w) {
   w.beginObject();
+  w.field("telewalk_version", telewalkVersion());
   w.field("command", ctx.command);
   w.field("engine", ctx.engine);
   w.field("jobs", ctx.jobs);
@@ -1474,7 +1476,9 @@ fig.savefig(d + "/success.png", dpi=110, bbox_inches="tight")
 pushes = list(csv.DictReader(open(d + "/push_limits.csv")))
 for p in pushes:
     p["solver"] = "%s %s Hz" % (p["solver"], p["rate_hz"])
-    p["limit_ns"] = p["survived_ns"]  # at the ceiling: drawn at the ceiling (a lower bound, see the table)
+    # No fall bracketed it (the ceiling, or no fall yet): survived_ns is a lower bound ">=", drawn hollow.
+    p["bound"] = p["limit_ns"] == ""
+    p["limit_ns"] = p["survived_ns"]
 if pushes:
     phases = list(dict.fromkeys(p["phase"] for p in pushes))
     fig, axes = plt.subplots(1, len(phases), subplot_kw={"projection": "polar"}, figsize=(5 * len(phases), 5))
@@ -1482,14 +1486,24 @@ if pushes:
         axes = [axes]
     for ax, ph in zip(axes, phases):
         for i, s in enumerate(dict.fromkeys(p["solver"] for p in pushes)):
-            pts = sorted((float(p["direction_deg"]), float(p["limit_ns"])) for p in pushes
+            pts = sorted((float(p["direction_deg"]), float(p["limit_ns"]), p["bound"]) for p in pushes
                          if p["phase"] == ph and p["solver"] == s)
-            th = [math.radians(a) for a, _ in pts]
-            r = [v for _, v in pts]
+            th = [math.radians(a) for a, _, _ in pts]
+            r = [v for _, v, _ in pts]
             if len(pts) > 2:
                 th.append(th[0]); r.append(r[0])
             # Thinner lines for later solvers: identical limits stay visible on top of each other.
-            ax.plot(th, r, marker="o", lw=max(0.8, 5 - 1.3 * i), ms=max(3, 9 - 2 * i), label=s)
+            line, = ax.plot(th, r, lw=max(0.8, 5 - 1.3 * i), label=s)
+            ms = max(3, 9 - 2 * i)
+            measured = [(math.radians(a), v) for a, v, b in pts if not b]
+            bounds = [(math.radians(a), v) for a, v, b in pts if b]
+            if measured:
+                ax.plot([a for a, _ in measured], [v for _, v in measured], "o", ms=ms, color=line.get_color())
+            if bounds:  # a lower bound: hollow, pointing outwards (the limit is at least there)
+                ax.plot([a for a, _ in bounds], [v for _, v in bounds], "^", ms=ms + 2, mfc="none", mew=1.5,
+                        color=line.get_color())
+        ax.plot([], [], "o", color="gray", label="limit measured (a fall above it)")
+        ax.plot([], [], "^", mfc="none", color="gray", label=">= lower bound (no fall found)")
         ax.set_theta_zero_location("N")  # forward up, left to the left
         ax.set_title("largest push survived [N s], %s support\n(0 deg forward, 90 deg left)" % ph, pad=20)
         ax.legend(fontsize=7, loc="lower left", bbox_to_anchor=(-0.15, -0.2))
@@ -1507,12 +1521,20 @@ for s in solvers:
         if v:
             data.append(v)
             labels.append("%s %s" % (s, name))
+# A box says quartiles: from fewer than 5 runs there are none to draw, so each run is a point.
+MIN_RUNS_FOR_BOX = 5
 if data:
-    ax.boxplot(data, vert=False, showfliers=True)
+    for i, v in enumerate(data, start=1):
+        if len(v) >= MIN_RUNS_FOR_BOX:
+            ax.boxplot([v], positions=[i], vert=False, showfliers=True, widths=0.6)
+        else:
+            ax.plot(v, [i] * len(v), "o", ms=5, color="C0", alpha=0.8)
     ax.set_yticks(range(1, len(labels) + 1))
     ax.set_yticklabels(labels)
+    ax.set_ylim(0.5, len(labels) + 0.5)
     ax.set_xscale("log")
-ax.set_xlabel("whole-body QP solve time per run [us] (each run's p50 and p99; box over runs)")
+ax.set_xlabel("whole-body QP solve time [us], each run's p50 and p99 (a box over >= %d runs, else a point per run)"
+              % MIN_RUNS_FOR_BOX, fontsize=9)
 ax.set_title("QP time distribution per solver")
 fig.tight_layout()
 fig.savefig(d + "/qp_time.png", dpi=110, bbox_inches="tight")

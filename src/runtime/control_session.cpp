@@ -15,6 +15,7 @@ ControlSession::ControlSession(SimulatedRobotConfig& cfg, const RobotConnection&
   start_summary_.robot = robot_.name;
   start_summary_.com_height_m = cfg.controller.layers.trajectory.dcm.com_height;
   start_summary_.warnings = cfg.warnings;
+  start_summary_.deploy = cfg.deploy;
   start_summary_.plant_profile = connection.remote() ? std::string("remote robot") : cfg.plant.profile.name;
   if (!connection.remote()) start_summary_.engine = sim::toString(cfg.engine.engine);
   start_summary_.base_estimator = estimation::sourceName(cfg.controller.base_estimator.source);

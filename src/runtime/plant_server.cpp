@@ -13,6 +13,7 @@
 #include "model/stance.hpp"
 #include "runtime/run_recorder.hpp"
 #include "sim/engine.hpp"
+#include "runtime/deploy_bundle.hpp"
 
 namespace telewalk::runtime {
 
@@ -146,6 +147,7 @@ PlantServerSummary runPlantServer(const PlantServerOptions& options) {
 
 void writePlantServerJson(const PlantServerSummary& s, io::JsonWriter& w) {
   w.beginObject();
+  w.field("telewalk_version", telewalkVersion());
   w.field("robot", s.robot);
   w.field("address", s.address);
   w.field("profile", s.profile);

@@ -116,13 +116,22 @@ SimulatedRobotConfig SimulatedRobotConfig::load(const io::ConfigTable& root, con
                                                 const std::filesystem::path& robot_override) {
   const io::ConfigTable robot_t = root.table("robot");
   robot_t.rejectUnknownKeys({"description"});
+  // A deploy bundle: refused if incompatible, edited or not run as checked, warned if checked elsewhere.
+  // Before the robot loads: an edited URDF is reported as edited, not as whatever it now fails.
+  std::vector<std::string> deploy_warnings;
+  const std::optional<DeployInfo> deployed = readDeployInfo(root, &deploy_warnings);
+  if (deployed && !robot_override.empty())
+    throw io::ConfigError("", 0, 0, "--robot",
+                          fmt::format("{}: a deploy bundle walks the robot it was checked with (its robot/ folder); "
+                                      "deploy {} with `telewalk deploy --robot {}`", root.fileName(),
+                                      robot_override.string(), robot_override.string()));
   model::RobotDescription robot =
       model::RobotDescription::load(robot_override.empty() ? robot_t.getFilePath("description") : robot_override);
   control::WalkingControllerOptions controller = control::WalkingControllerOptions::fromConfig(root, robot);
-  SimulatedRobotConfig c{std::move(robot), std::move(controller), {}, {}, {}, nullptr, nullptr, 0.01, false, {}, {}, {}};
+  SimulatedRobotConfig c{std::move(robot), std::move(controller), {}, {}, {}, nullptr, nullptr, 0.01, false, {}, {}, {}, {}};
   c.warnings = c.robot.warnings;
-  // A deploy bundle: refused if incompatible or not run as checked, warned if checked elsewhere.
-  const std::optional<DeployInfo> deployed = readDeployInfo(root, &c.warnings);
+  for (std::string& w : deploy_warnings) c.warnings.push_back(std::move(w));
+  c.deploy = deployed;
   for (const std::string& w : c.controller.layers.trajectory.warnings) c.warnings.push_back(w);
   if (auto t = root.optionalTable("sim")) {
     c.sim = sim::SimbodyPlantOptions::fromConfig(*t);

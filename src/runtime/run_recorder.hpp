@@ -43,6 +43,7 @@ struct SimulatedRobotConfig {
   ControlWorkerOptions worker;        ///< [runtime] planning_lead_s
   std::vector<std::string> warnings;  ///< the robot's and the config's, for the run summary
   sim::EngineOptions engine;          ///< [sim] engine and [sim.mujoco]: which engine simulates the robot
+  std::optional<DeployInfo> deploy;   ///< the config is a deploy bundle (its [deploy] table, checked)
 
   static SimulatedRobotConfig load(const io::ConfigTable& root, const std::string& solver_override,
                                    const std::filesystem::path& robot_override = {});

@@ -23,6 +23,7 @@
 #include "teleop/operator_source.hpp"
 #include "teleop/treadmill_app.hpp"
 #include "teleop/vr_retargeting.hpp"
+#include "runtime/deploy_bundle.hpp"
 
 namespace telewalk::runtime {
 
@@ -468,6 +469,7 @@ RobotRunSummary runRobot(const RobotRunOptions& options) {
 
 void writeRobotSummaryJson(const RobotRunSummary& s, io::JsonWriter& w) {
   w.beginObject();
+  w.field("telewalk_version", telewalkVersion());
   w.key("walk");
   writeSummaryJson(s.walk, w);
   w.key("link");

@@ -18,6 +18,7 @@
 #include "runtime/live_view.hpp"
 #include "runtime/control_session.hpp"
 #include "solvers/qp_recording.hpp"
+#include "runtime/deploy_bundle.hpp"
 
 namespace telewalk::runtime {
 
@@ -356,6 +357,7 @@ void writePercentilesJson(io::JsonWriter& w, const char* key, const Percentiles&
 
 void writeSummaryJson(const WalkSummary& s, io::JsonWriter& w) {
   w.beginObject();
+  w.field("telewalk_version", telewalkVersion());
   w.field("solver", s.solver);
   w.field("whole_body_mode", s.whole_body_mode);
   w.field("robot", s.robot);
@@ -365,6 +367,17 @@ void writeSummaryJson(const WalkSummary& s, io::JsonWriter& w) {
   w.field("base_estimator", s.base_estimator);
   w.field("plant_mass_kg", s.plant_mass_kg);
   w.field("model_mass_kg", s.model_mass_kg);
+  if (s.deploy) {  // a deploy bundle ran: which, and what checked it
+    w.key("deploy_bundle");
+    w.beginObject();
+    w.field("path", s.deploy->bundle.string());
+    w.field("solver", s.deploy->solver);
+    w.field("telewalk_version", s.deploy->telewalk_version);
+    w.field("cpu", s.deploy->cpu);
+    w.field("checked_utc", s.deploy->written_utc);
+    w.field("period_s", s.deploy->period_s);
+    w.endObject();
+  }
   w.key("warnings");
   w.beginArray();
   for (const std::string& x : s.warnings) w.value(x);

@@ -10,6 +10,7 @@
 
 #include "control/worker_stats.hpp"
 #include "control/zmp_stats.hpp"
+#include "runtime/deploy_bundle.hpp"
 #include "runtime/robot_connection.hpp"
 
 namespace telewalk::io {
@@ -69,6 +70,7 @@ struct WalkSummary {
   double plant_mass_kg = 0, model_mass_kg = 0;  ///< the simulated robot's mass and the controller's
   double com_height_m = 0;            ///< CoM height the controller used
   std::vector<std::string> warnings;  ///< robot and config warnings (overrides, capped limits, tasks off)
+  std::optional<DeployInfo> deploy;   ///< the run's config is a deploy bundle: what checked it, where, when
   bool fell = false;
   double fall_time_s = 0;
   std::string fall_reason;

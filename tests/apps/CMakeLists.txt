@@ -23,6 +23,10 @@ add_dependencies(apps_bench_budget_test telewalk)
 # telewalk view --replay in headless Chromium (software WebGL, about 25 s).
 telewalk_add_test(NAME apps_view_test SOURCES view_test.cpp LIBS telewalk_apps LABELS slow)
 add_dependencies(apps_view_test telewalk)
+# Issue 28: the command line (--version, --json errors, options blamed, --force), benchmark conventions,
+# a deploy bundle that moves (one short walk, about 10 s).
+telewalk_add_test(NAME apps_ux_test SOURCES ux_test.cpp LIBS telewalk_apps LABELS cli)
+add_dependencies(apps_ux_test telewalk)
 # Issue 13: bad input through the tool (exit 2, file:line:key and the accepted range).
 telewalk_add_test(NAME apps_input_guarantees_test SOURCES input_guarantees_test.cpp LIBS telewalk_apps LABELS cli)
 add_dependencies(apps_input_guarantees_test telewalk)

@@ -1,5 +1,7 @@
 #pragma once
 // Runs build/bin/telewalk with arguments and captures its exit code, stdout and stderr.
+#include <gtest/gtest.h>
+
 #include <array>
 #include <cstdio>
 #include <cstdlib>
@@ -38,6 +40,16 @@ inline CliResult runTelewalk(const std::string& args) {
   std::filesystem::remove(out);
   std::filesystem::remove(err);
   return r;
+}
+
+/// A fresh folder for the running test, named by `prefix`, the process id and the test's name (tests run
+/// in parallel must not share it); created empty.
+inline std::filesystem::path freshTestFolder(const std::string& prefix) {
+  const auto dir = std::filesystem::temp_directory_path() /
+                   (prefix + std::to_string(::getpid()) + "_" + ::testing::UnitTest::GetInstance()->current_test_info()->name());
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir;
 }
 
 /// True if /usr/bin/python3 parses `json` as one JSON object.

@@ -79,9 +79,14 @@ TEST(Deploy, AcceptsActiveSetAndRefusesStarvedSettings) {
     EXPECT_EQ(r.exit_code, 2);
     EXPECT_NE(r.err.find("deploy.telewalk_version"), std::string::npos) << r.err;
     EXPECT_NE(r.err.find("written by telewalk 0.1.0"), std::string::npos) << r.err;
-    r = variant("format = 2", "format = 1");
+    r = variant("format = 3", "format = 2");  // format 2 pointed back into the checkout for its robot
     EXPECT_EQ(r.exit_code, 2);
-    EXPECT_NE(r.err.find("bundle format 1"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("bundle format 2"), std::string::npos) << r.err;
+    // The text summary says that a bundle runs, checked by whom and when (issue 28).
+    r = runTelewalk("walk --config " + bundle.string());
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_NE(r.out.find("deploy bundle        " + bundle.string() + ": solver active-set, checked by telewalk " +
+                         telewalk::runtime::telewalkVersion()), std::string::npos) << r.out;
     // Checked on another CPU: it walks, and the run says its timing was not checked here (issue 29).
     const std::string cpu = telewalk::runtime::cpuModel();
     ASSERT_NE(text.find(cpu), std::string::npos) << "the bundle names this machine's CPU";
@@ -100,6 +105,10 @@ TEST(Deploy, AcceptsActiveSetAndRefusesStarvedSettings) {
     EXPECT_NE(r.out.find("\"accepted\":true"), std::string::npos) << r.out;
     const auto cfg = telewalk::io::ConfigFile::load(out / "controller.toml");
     EXPECT_EQ(cfg.root().table("solver").table("active-set").getInt("max_iterations"), 300);
+    // The recording made for the deploy is removed: the report does not send the reader to it (issue 28).
+    const std::string report = telewalk::testing::readAll(out / "deploy_report.md");
+    EXPECT_EQ(report.find("telewalk_deploy_qps_"), std::string::npos) << report;
+    EXPECT_NE(report.find("recorded from the walk of"), std::string::npos) << report;
     fs::remove(config);
   }
   {

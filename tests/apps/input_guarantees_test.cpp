@@ -23,9 +23,7 @@ using telewalk::testing::runTelewalk;
 class InputGuarantees : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("telewalk_input_guarantees_" + std::to_string(::getpid()) + "_" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::create_directories(dir_);
+    dir_ = telewalk::testing::freshTestFolder("telewalk_input_guarantees_");
   }
   void TearDown() override { fs::remove_all(dir_); }
 

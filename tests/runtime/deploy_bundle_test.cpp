@@ -1,7 +1,8 @@
 // Issue 23: a deploy bundle walks only as checked. A bundle is written as `telewalk deploy` writes it
 // (without running the checks, which take minutes: their lines are given), loads, and each tampering
 // is refused at its key and line: [deploy] solver against [solver] name, a solver the checks never
-// ran, checks = [], a control period other than the checked one, a --solver override.
+// ran, checks = [], a control period other than the checked one, a --solver override; and (issue 28) its
+// robot's files: an edited URDF, a missing file, a [robot] description outside the bundle.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -10,6 +11,7 @@
 #include <sstream>
 
 #include "io/config.hpp"
+#include "io/sha256.hpp"
 #include "runtime/deploy_bundle.hpp"
 #include "runtime/run_recorder.hpp"
 
@@ -112,6 +114,38 @@ TEST_F(DeployBundle, AControlPeriodOtherThanTheCheckedOne) {
   const std::string e = load("control_period_s = 0.01", "control_period_s = 0.005");
   EXPECT_NE(e.find("deploy.period_s"), std::string::npos) << e;
   EXPECT_NE(e.find("never checked"), std::string::npos) << e;
+}
+
+TEST_F(DeployBundle, AnEditedUrdfIsRefusedNamingTheFileAndBothDigests) {
+  const fs::path urdf = dir_ / "robot" / "icub.urdf";
+  const std::string deployed = io::sha256HexOfFile(urdf);
+  std::ofstream(urdf, std::ios::app) << "<!-- edited -->\n";
+  const std::string e = load();
+  EXPECT_NE(e.find("deploy.files_sha256"), std::string::npos) << e;
+  EXPECT_NE(e.find(urdf.string()), std::string::npos) << e;
+  EXPECT_NE(e.find(deployed), std::string::npos) << e;
+  EXPECT_NE(e.find(io::sha256HexOfFile(urdf)), std::string::npos) << e;
+}
+
+TEST_F(DeployBundle, AMissingFileOrARobotOutsideTheBundleIsRefused) {
+  const std::string elsewhere = "description = '" TELEWALK_SOURCE_DIR "/models/icub/robot.toml'";
+  std::string e = load("description = 'robot/robot.toml'", elsewhere);
+  EXPECT_NE(e.find("robot.description"), std::string::npos) << e;
+  EXPECT_NE(e.find("not one of the bundle's files"), std::string::npos) << e;
+  fs::remove(dir_ / "robot" / "icub.urdf");
+  e = load();
+  EXPECT_NE(e.find("deploy.files"), std::string::npos) << e;
+  EXPECT_NE(e.find("missing"), std::string::npos) << e;
+}
+
+TEST(BundleText, FloatsAreTheShortestTextThatReadsBack) {
+  EXPECT_EQ(withShortestFloats("a = 0.59999999999999998\n"), "a = 0.6\n");
+  EXPECT_EQ(withShortestFloats("a = [1.0000000000000001e-08, -2.5, 3]\n"), "a = [1e-08, -2.5, 3]\n");
+  EXPECT_EQ(withShortestFloats("s = 'p99 0.59999999999999998 us' # 0.59999999999999998\n"),
+            "s = 'p99 0.59999999999999998 us' # 0.59999999999999998\n");
+  EXPECT_EQ(withShortestFloats("d = \"x \\\" 0.10000000000000001\"\nh = 0x1E\nt = 2026-12-25T07:00:00Z\n"),
+            "d = \"x \\\" 0.10000000000000001\"\nh = 0x1E\nt = 2026-12-25T07:00:00Z\n");
+  EXPECT_EQ(withShortestFloats("x = 2.0\ny = 1e+300\n"), "x = 2.0\ny = 1e+300\n");
 }
 
 }  // namespace
