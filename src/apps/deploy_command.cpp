@@ -242,8 +242,9 @@ int runDeploy(const DeployArgs& a) {
       std::vector<std::string> rates;
       for (const auto& r : verdict) rates.push_back(runtime::campaign::rateLabel(r.rate_hz) + " Hz");
       reportError("deploy", fmt::format("REFUSED {}: the campaign in {} did not run the deploy's rate, {} Hz "
-                         "(period {} s); it ran {}", a.solver, a.campaign, runtime::campaign::rateLabel(rate_hz),
-                 period, rates.empty() ? "none" : fmt::format("{}", fmt::join(rates, ", "))));
+                                        "(period {} s); it ran {}",
+                                        a.solver, a.campaign, runtime::campaign::rateLabel(rate_hz), period,
+                                        rates.empty() ? "none" : fmt::format("{}", fmt::join(rates, ", "))));
       return 2;
     }
     const auto c = std::find_if(v->candidates.begin(), v->candidates.end(),
@@ -253,9 +254,11 @@ int runDeploy(const DeployArgs& a) {
       std::vector<std::string> names;
       for (const auto& x : v->candidates) names.push_back(x.solver);
       reportError("deploy", fmt::format("REFUSED {}: not a deploy candidate of the campaign in {} at {} Hz: {}; "
-                         "candidates there: {}", a.solver, a.campaign, runtime::campaign::rateLabel(v->rate_hz),
-                 r != v->rejected.end() ? fmt::format("{}", fmt::join(r->second, "; ")) : "the campaign did not run it",
-                 names.empty() ? "none" : fmt::format("{}", fmt::join(names, ", "))));
+                                        "candidates there: {}",
+                                        a.solver, a.campaign, runtime::campaign::rateLabel(v->rate_hz),
+                                        r != v->rejected.end() ? fmt::format("{}", fmt::join(r->second, "; "))
+                                                               : "the campaign did not run it",
+                                        names.empty() ? "none" : fmt::format("{}", fmt::join(names, ", "))));
       return 2;
     }
     DeployInfo::Campaign info;

@@ -216,7 +216,8 @@ void addTeleopCommands(CLI::App& app, int& exit_code) {
       if (!sim && !rb.connection.remote())
         throw std::runtime_error("--no-sim needs --connect ADDRESS (a robot that speaks the robot protocol)");
       rb.config = config;
-      if (const std::string why = checkRunOutputs(rb.log, rb.record_qp, {}, force); !why.empty()) throw std::invalid_argument(why);
+      if (const std::string why = checkRunOutputs(rb.log, rb.record_qp, {}, force); !why.empty())
+        throw std::invalid_argument(why);
       if (!rb.key_file.empty()) {  // a bad key file is bad input (exit 2), found before the robot starts
         try {
           (void)io::CurveKeys::load(rb.key_file);
@@ -263,7 +264,8 @@ void addTeleopCommands(CLI::App& app, int& exit_code) {
     exit_code = guarded("demo", [] {
       rb.config = config;
       rb.log = demo_log;
-      if (const std::string why = checkRunOutputs(rb.log, rb.record_qp, {}, force); !why.empty()) throw std::invalid_argument(why);
+      if (const std::string why = checkRunOutputs(rb.log, rb.record_qp, {}, force); !why.empty())
+        throw std::invalid_argument(why);
       // The operator is its own process, as on the operator's machine: this executable, re-run (with
       // the operator on simulated time it runs inside runRobot instead).
       const std::string self = std::filesystem::read_symlink("/proc/self/exe").string();

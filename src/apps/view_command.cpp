@@ -52,8 +52,8 @@ struct ViewOptions {
 
 int runView(const ViewOptions& o) {
   if (!std::isfinite(o.duration) || o.duration < 0) {  // -1 used to serve forever
-    reportError("view", fmt::format("--duration {}: expected a finite number of seconds >= 0 (0: until Ctrl-C)",
-               o.duration));
+    reportError("view",
+                fmt::format("--duration {}: expected a finite number of seconds >= 0 (0: until Ctrl-C)", o.duration));
     return 2;
   }
   const auto web_root = findSourceTreeFile("src/apps/view/index.html");

@@ -49,8 +49,8 @@ std::optional<DeployInfo> readDeployInfo(const io::ConfigTable& root, std::vecto
   const auto t = root.optionalTable("deploy");
   if (!t) return std::nullopt;
   t->rejectUnknownKeys({"format", "telewalk_version", "solver", "solver_library", "cpu", "written_utc", "period_s", "checks",
-                        "files", "files_sha256", "campaign_dir", "campaign_rate_hz", "campaign_timing", "campaign_scenarios_survived",
-                        "campaign_cycle_p99_us", "campaign_deadline_misses"});
+                        "files", "files_sha256", "campaign_dir", "campaign_rate_hz", "campaign_timing",
+                        "campaign_scenarios_survived", "campaign_cycle_p99_us", "campaign_deadline_misses"});
   DeployInfo d;
   d.format = static_cast<int>(t->getInt("format", 0, {1, 1000}));
   if (d.format != kBundleFormat)

@@ -104,6 +104,13 @@ TEST(Teleop, TheMainJobDemoEndsStandingAndFollowedTheOperator) {
   EXPECT_LT(j.number("following.heading_error_rms_deg", 1e9), 60.0);
   EXPECT_EQ(j.number("link_timeouts", -1), 1);  // the operator's end, and nothing before
   EXPECT_EQ(j.boolean("emergency_stopped"), false);
+  // The operator process's own summary, as the text output prints it (issue 28): what it published, what
+  // the robot said it accepted, the command round trip.
+  EXPECT_GE(j.number("operator.published", 0), received) << r.out;
+  EXPECT_GT(j.number("operator.robot.accepted", 0), 0) << r.out;
+  EXPECT_GT(j.number("operator.robot.round_trip_ms.p50", 0), 0) << r.out;
+  EXPECT_GE(j.number("operator.robot.round_trip_ms.p99", 0), j.number("operator.robot.round_trip_ms.p50", 1e9)) << r.out;
+  EXPECT_EQ(j.string("operator.telewalk_version"), j.string("telewalk_version")) << r.out;
   EXPECT_TRUE(std::filesystem::exists(dir / "demo.mat"));
   EXPECT_TRUE(std::filesystem::exists(dir / "demo_plots" / "hands_pose_F.png"));
   std::filesystem::remove_all(dir);
