@@ -1,4 +1,4 @@
-// telewalk bench solvers --problems DIR [--solvers a,b,c] [--json] [--report DIR] [--limit N]
+// telewalk bench solvers --problems DIR [--solvers a,b,c] [--json | --format text|csv|json|md] [--report DIR [--force]] [--limit N]
 // Replays a folder of QPs (a `telewalk walk --record-qp` recording, or any folder of Maros-Meszaros
 // .mat files) through each backend, twice: cold (resetWarmStart() before every solve) and warm (one
 // solver object solving the files in order, as the controller does). Per backend and mode: success
@@ -11,7 +11,10 @@
 // residuals are each <= the profile's tolerance; and the shifted geometric mean of the solve time
 // (shift 10 us) over all problems, an unsuccessful solve (default profile) counting as 1 s. A
 // `--record-qp` folder with wbqp/ and mpc/ streams is benchmarked stream by stream. The report
-// names the CPU model and each backend's library version.
+// names the CPU model and each backend's library version. As qpbenchmark reports it, the shifted
+// geometric mean is also normalised to the best backend of the same mode (1.0 for the best) and the rows
+// of each mode are sorted by it. --format text|csv|json|md chooses stdout's form (--json = json);
+// --report DIR must be empty or new unless --force.
 // The warm pass passes the change hints a controller passes (qp::QpDataChange): H and A each
 // Unchanged when bit-identical to the previous file's (the DCM MPC's constant H; its A between contact
 // changes), else H Changed and A Unknown (the backend compares A row by row and keeps the working-set
@@ -22,7 +25,9 @@
 // (checked: their statuses, iterations and objectives must agree). The spread it removes is the
 // machine's, not the solver's: before the passes the bench measures how often the CPU it runs on is taken
 // away (gaps in a spinning clock read), printed as "machine interruptions", and the single-shot
-// percentiles are reported beside the fastest-of-R ones.
+// percentiles are reported beside the fastest-of-R ones, and the R runs' shifted geometric means (the i-th
+// solve of every problem, i = 1..R) as benchmark repetitions are summarised: mean, median, standard
+// deviation and coefficient of variation.
 // Exit code 0 when every file was read (whatever the statuses), 2 on bad input.
 #include <fmt/format.h>
 #include <unistd.h>

@@ -339,7 +339,7 @@ fs::path writeDeployBundle(const fs::path& dir, const BundleContents& c, std::ve
   text << tbl << "\n";
   std::ofstream o(out);
   o << "# Deploy bundle written by `telewalk deploy` (telewalk " << c.info.telewalk_version
-    << ") after its checks passed on this machine.\n# Use: telewalk walk|robot --config " << out.string()
+    << ") after its checks passed on this machine.\n# Use: telewalk walk|robot --config <this folder>/controller.toml"
     << "\n# The robot's files are in robot/, checked against [deploy] files_sha256 at load: move or copy this "
        "folder whole.\n\n"
     << withShortestFloats(text.str());
