@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -136,6 +137,63 @@ TEST_F(DeployBundle, AMissingFileOrARobotOutsideTheBundleIsRefused) {
   e = load();
   EXPECT_NE(e.find("deploy.files"), std::string::npos) << e;
   EXPECT_NE(e.find("missing"), std::string::npos) << e;
+}
+
+TEST_F(DeployBundle, ARobotOverrideIsRefused) {
+  const fs::path p = dir_ / "variant.toml";
+  std::ofstream(p) << text_;
+  const io::ConfigFile f = io::ConfigFile::load(p);
+  try {
+    (void)SimulatedRobotConfig::load(f.root(), "", TELEWALK_SOURCE_DIR "/models/ergocub/robot.toml");
+    ADD_FAILURE() << "a bundle walked another robot than its own";
+  } catch (const io::ConfigError& e) {
+    EXPECT_EQ(e.key(), "--robot") << e.what();
+  }
+}
+
+// A robot whose URDF names meshes: relative ones travel with the bundle (and are checked), a package://
+// one cannot and is said so.
+TEST(DeployBundleMeshes, RelativeMeshesAreCopiedAndChecked) {
+  const fs::path dir = fs::temp_directory_path() / ("telewalk_bundle_mesh_test_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir / "robot_src" / "meshes");
+  std::ifstream in(TELEWALK_SOURCE_DIR "/models/icub/icub.urdf");
+  std::stringstream urdf;
+  urdf << in.rdbuf();
+  std::string text = urdf.str();
+  const std::string box = "<geometry><box size=\"0.11 0.2 0.13\"/></geometry>";
+  ASSERT_NE(text.find(box), std::string::npos);
+  text.replace(text.find(box), box.size(), "<geometry><mesh filename=\"meshes/base.stl\"/></geometry>");
+  text.replace(text.find("</link>"), 7,
+               "<visual><geometry><mesh filename=\"package://icub/meshes/head.stl\"/></geometry></visual></link>");
+  std::ofstream(dir / "robot_src" / "icub.urdf") << text;
+  std::ofstream(dir / "robot_src" / "meshes" / "base.stl") << "solid base\nendsolid base\n";
+  fs::copy_file(TELEWALK_SOURCE_DIR "/models/icub/robot.toml", dir / "robot_src" / "robot.toml");
+  BundleContents b;
+  b.walk_config = TELEWALK_SOURCE_DIR "/config/walk_short.toml";
+  b.robot = dir / "robot_src" / "robot.toml";
+  b.solver = "active-set";
+  b.info.telewalk_version = telewalkVersion();
+  b.info.solver = "active-set";
+  b.info.period_s = 0.01;
+  b.info.checks = {"solve check (active-set): 10 problems", "cycle check (active-set): 300 cycles"};
+  std::vector<std::string> notes;
+  const fs::path out = writeDeployBundle(dir / "bundle", b, &notes);
+  EXPECT_TRUE(fs::exists(dir / "bundle" / "robot" / "meshes" / "base.stl"));
+  ASSERT_EQ(notes.size(), 1u);
+  EXPECT_NE(notes[0].find("package://icub/meshes/head.stl"), std::string::npos) << notes[0];
+  const io::ConfigFile f = io::ConfigFile::load(out);
+  const auto info = readDeployInfo(f.root());
+  ASSERT_TRUE(info);
+  EXPECT_NE(std::find(info->files.begin(), info->files.end(), "robot/meshes/base.stl"), info->files.end());
+  std::ofstream(dir / "bundle" / "robot" / "meshes" / "base.stl", std::ios::app) << "edited\n";
+  try {
+    (void)readDeployInfo(io::ConfigFile::load(out).root());
+    ADD_FAILURE() << "an edited mesh was not noticed";
+  } catch (const io::ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("base.stl was edited after the deploy"), std::string::npos) << e.what();
+  }
+  fs::remove_all(dir);
 }
 
 TEST(BundleText, FloatsAreTheShortestTextThatReadsBack) {
