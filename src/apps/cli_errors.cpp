@@ -31,21 +31,26 @@ void print(std::string_view command, std::string_view text, std::string_view rea
   if (reason.rfind("error: ", 0) == 0) reason.remove_prefix(7);
   w.field("error", reason);
   w.field("message", text);
-  auto optional = [&](const char* key, const std::string& v) {
+  // Unknown parts are null, so that a reader can test them without guessing at a sentinel.
+  auto text_or_null = [&](const char* key, std::string_view v) {
     w.key(key);
     if (v.empty())
       w.null();
     else
       w.value(v);
   };
-  optional("file", where.file);
-  w.key("line");
-  if (where.line > 0) w.value(where.line); else w.null();
-  w.key("column");
-  if (where.column > 0) w.value(where.column); else w.null();
-  optional("key", where.key);
-  w.key("command");
-  if (command.empty()) w.null(); else w.value(command);
+  auto number_or_null = [&](const char* key, int v) {
+    w.key(key);
+    if (v > 0)
+      w.value(v);
+    else
+      w.null();
+  };
+  text_or_null("file", where.file);
+  number_or_null("line", where.line);
+  number_or_null("column", where.column);
+  text_or_null("key", where.key);
+  text_or_null("command", command);
   w.field("telewalk_version", runtime::telewalkVersion());
   w.endObject();
   std::fflush(stdout);

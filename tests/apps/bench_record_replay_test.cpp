@@ -160,7 +160,9 @@ void benchSolversReplaysTheRecording() {
   EXPECT_NE(r.out.find("\"solver\":\"active-set\",\"mode\":\"cold\",\"solved\":40,\"success_rate\":1"), std::string::npos) << r.out;
   EXPECT_NE(r.err.find("active-set warm done"), std::string::npos) << r.err;  // progress on stderr
   const std::string md = telewalk::testing::readAll(report / "report.md");
-  EXPECT_NE(md.find("| active-set | warm | 40/40 (100.0 %)"), std::string::npos) << md;
+  // The report's rows: the normalised shifted geometric mean first, the fastest backend of a mode at 1.0.
+  EXPECT_NE(md.find("| active-set | warm | 1.0 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("40/40 (100.0 %)"), std::string::npos) << md;
   EXPECT_TRUE(fs::exists(report / "solve_times.csv"));
   // Text output, and any folder of Maros-Meszaros files (no index: sorted by name).
   const fs::path plain = fs::temp_directory_path() / ("telewalk_bench_plain_" + std::to_string(::getpid()) + "");
