@@ -393,7 +393,8 @@ void printMarkdown(const std::vector<BenchSet>& sets, const Environment& env) {
   }
 }
 
-void writeJson(const std::vector<BenchSet>& sets, const Environment& env) {
+// `report_error`: why --report could not be written (empty: it was, or none was asked for).
+void writeJson(const std::vector<BenchSet>& sets, const Environment& env, const std::string& report_error) {
   io::JsonWriter w;
   auto stat = [&](const char* key, const Stat& s) {
     w.key(key);
@@ -406,6 +407,7 @@ void writeJson(const std::vector<BenchSet>& sets, const Environment& env) {
   w.field("telewalk_version", runtime::telewalkVersion());
   w.field("cpu", env.cpu);
   w.field("repeat", static_cast<long>(env.repeat));
+  if (!report_error.empty()) w.field("report_error", report_error);
   writeJson(w, env.interruptions);
   w.key("libraries");
   w.beginObject();
@@ -669,8 +671,19 @@ int runBenchSolvers(const BenchArgs& a, const std::string& command) {
     }
     set.sums = summarize(set.passes, problems[s].size());
   }
+  // The report first: if it cannot be written, the results still reach stdout, and under --json the
+  // failure is a field of their one object rather than a second object.
+  std::string report_error;
+  if (!a.report.empty()) {
+    try {
+      writeReport(a.report, sets, env, command);
+      fmt::print(stderr, "bench solvers: report in {}\n", (std::filesystem::path(a.report) / "report.md").string());
+    } catch (const std::exception& e) {
+      report_error = fmt::format("writing the report: {}", e.what());
+    }
+  }
   if (a.format == "json") {
-    writeJson(sets, env);
+    writeJson(sets, env, report_error);
   } else if (a.format == "csv") {
     printCsv(sets, env);
   } else if (a.format == "md") {
@@ -681,14 +694,9 @@ int runBenchSolvers(const BenchArgs& a, const std::string& command) {
     fmt::print("\n{}\nmachine interruptions: {}\n", timesText(env), describe(env.interruptions));
     for (const BenchSet& set : sets) printText(set, env);
   }
-  if (!a.report.empty()) {
-    try {
-      writeReport(a.report, sets, env, command);
-      fmt::print(stderr, "bench solvers: report in {}\n", (std::filesystem::path(a.report) / "report.md").string());
-    } catch (const std::exception& e) {
-      reportError("bench solvers", fmt::format("error: writing the report: {}", e.what()));
-      return 1;
-    }
+  if (!report_error.empty()) {
+    fmt::print(stderr, "telewalk bench solvers: error: {}\n", report_error);
+    return 1;
   }
   return 0;
 }

@@ -274,6 +274,13 @@ void addTeleopCommands(CLI::App& app, int& exit_code) {
       // operator writes it as JSON to a file of this process, read once both have ended.
       const std::filesystem::path operator_json =
           std::filesystem::temp_directory_path() / fmt::format("telewalk_demo_operator_{}.json", getpid());
+      struct RemoveOnExit {  // whatever the run's outcome
+        std::filesystem::path file;
+        ~RemoveOnExit() {
+          std::error_code ec;
+          std::filesystem::remove(file, ec);
+        }
+      } cleanup{operator_json};
       const pid_t pid = rb.operator_clock == "sim" ? 0 : fork();
       if (pid < 0) throw std::runtime_error("fork failed");
       if (pid == 0 && rb.operator_clock != "sim") {
@@ -313,8 +320,6 @@ void addTeleopCommands(CLI::App& app, int& exit_code) {
         while (!operator_summary.empty() && std::isspace(static_cast<unsigned char>(operator_summary.back())))
           operator_summary.pop_back();
         if (operator_summary.empty()) operator_summary = "null";  // the operator ended without a summary
-        std::error_code ec;
-        std::filesystem::remove(operator_json, ec);
       }
       const int code = printRobot(s, json, operator_summary);
       // The paper's plots from the log, by `telewalk plot` (matplotlib), into <log stem>_plots/.
