@@ -1,8 +1,12 @@
 // telewalk bench budget: output structure and bad input (timing figures come from runs, not tests).
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <filesystem>
+
 #include "apps/machine_interruptions.hpp"
 #include "cli_support.hpp"
+#include "io/json_reader.hpp"
 
 namespace {
 
@@ -70,12 +74,39 @@ TEST(BenchBudget, TwoThreadsPutThePlannerAndTheMpcOnTheWorker) {
   EXPECT_EQ(bad.exit_code, 2) << bad.err;
 }
 
+// Issue 28: each row's verdict follows from its own figures (fits: p99 within the period and no held
+// reference; the margin is the share of the period left at p99), and --report writes every cycle and a
+// plot with the period drawn.
+TEST(BenchBudget, VerdictPerRowAndAReportWithThePeriod) {
+  const auto dir = telewalk::testing::freshTestFolder("telewalk_budget_report_");
+  const auto r = runTelewalk("bench budget --config " TELEWALK_SOURCE_DIR
+                             "/config/walk_short.toml --solvers active-set --cycles 50 --rates 200,1000 --cores 1 --json "
+                             "--report " + (dir / "report").string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = telewalk::io::FlatJson::parse(r.out);
+  ASSERT_EQ(j.arraySize("results"), 2) << r.out;
+  for (int k = 0; k < 2; ++k) {
+    const std::string row = "results[" + std::to_string(k) + "].";
+    const double share = j.number(row + "period_share_p99", -1);
+    const bool fits = share <= 1.0 && j.number(row + "held_references", -1) == 0;
+    EXPECT_EQ(j.boolean(row + "fits"), fits) << r.out;
+    EXPECT_NEAR(j.number(row + "margin_p99", -9), 1.0 - share, 1e-12) << r.out;
+    EXPECT_EQ(j.string(row + "verdict").rfind(fits ? "fits" : "does not fit", 0), 0u) << r.out;
+  }
+  const std::string csv = telewalk::testing::readAll(dir / "report" / "cycle_times.csv");
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1 + 2 * 50) << "a header and every cycle of both rows";
+  EXPECT_TRUE(std::filesystem::exists(dir / "report" / "cycle_times.png")) << telewalk::testing::readAll(dir / "report" / "plot.log");
+  EXPECT_NE(telewalk::testing::readAll(dir / "report" / "plot.py").find("axvline(period_us"), std::string::npos);
+  std::filesystem::remove_all(dir);
+}
+
 TEST(BenchBudget, TextTableAndBadInput) {
   auto r = runTelewalk("bench budget --config " TELEWALK_SOURCE_DIR
                        "/config/walk_short.toml --solvers active-set --cycles 50 --rates 200 --cores 1");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("misses/10000"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("active-set       1       1 off     200"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("verdict"), std::string::npos) << r.out;
   r = runTelewalk("bench budget --config " TELEWALK_SOURCE_DIR "/config/walk_short.toml --solvers nope --cycles 50");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("nope"), std::string::npos) << r.err;
