@@ -19,6 +19,9 @@ namespace fs = std::filesystem;
 using telewalk::testing::runTelewalk;
 
 const std::string kRobot = TELEWALK_SOURCE_DIR "/models/icub/robot.toml";
+// The cycle check is paced at the period (10 ms): 300 cycles are 3 s, the shipped 2000 are 20 s (the
+// accepted deploy keeps the shipped config).
+constexpr const char* kShortCycleCheck = "[timing]\ncycles = 300\n";
 
 fs::path writeConfig(const std::string& name, const std::string& body) {
   const fs::path p = fs::temp_directory_path() / name;
@@ -98,7 +101,8 @@ TEST(Deploy, AcceptsActiveSetAndRefusesStarvedSettings) {
   {
     SCOPED_TRACE("accepts active-set, recording the short walk on the fly, and keeps its settings");
     const fs::path out = tmp / "on_the_fly";
-    const fs::path config = writeConfig("telewalk_deploy_settings.toml", "[solver.active-set]\nmax_iterations = 300\n");
+    const fs::path config = writeConfig("telewalk_deploy_settings.toml",
+                                        std::string("[solver.active-set]\nmax_iterations = 300\n") + kShortCycleCheck);
     r = runTelewalk(deployArgs("active-set", out, config, {}) + " --json");
     EXPECT_EQ(r.exit_code, 0) << r.err << r.out;
     EXPECT_TRUE(telewalk::testing::isJsonObject(r.out)) << r.out;
@@ -114,7 +118,8 @@ TEST(Deploy, AcceptsActiveSetAndRefusesStarvedSettings) {
   {
     SCOPED_TRACE("refuses a starved solver (1 ns time limit)");
     const fs::path out = tmp / "starved";
-    const fs::path config = writeConfig("telewalk_deploy_starved.toml", "[solver.active-set]\ntime_limit_s = 1e-9\n");
+    const fs::path config = writeConfig("telewalk_deploy_starved.toml",
+                                        std::string("[solver.active-set]\ntime_limit_s = 1e-9\n") + kShortCycleCheck);
     r = runTelewalk(deployArgs("active-set", out, config, recorded));
     EXPECT_EQ(r.exit_code, 1) << r.err << r.out;
     EXPECT_NE(r.err.find("REFUSED"), std::string::npos) << r.err;
@@ -126,7 +131,8 @@ TEST(Deploy, AcceptsActiveSetAndRefusesStarvedSettings) {
   {
     SCOPED_TRACE("refuses an accuracy the solver does not reach, saying by how much");
     const fs::path out = tmp / "accuracy";
-    const fs::path config = writeConfig("telewalk_deploy_accuracy.toml", "[accuracy]\ndual_residual = 1e-30\n");
+    const fs::path config = writeConfig("telewalk_deploy_accuracy.toml",
+                                        std::string("[accuracy]\ndual_residual = 1e-30\n") + kShortCycleCheck);
     r = runTelewalk(deployArgs("active-set", out, config, recorded));
     EXPECT_EQ(r.exit_code, 1) << r.err << r.out;
     EXPECT_NE(r.err.find("worst dual residual"), std::string::npos) << r.err;
