@@ -270,7 +270,8 @@ int runCampaign(const CampaignArgs& a, const std::string& command) {
       fmt::print(stderr, "campaign: report in {}{}\n", (std::filesystem::path(a.report) / "report.md").string(),
                  plotted ? "" : " (plots not made: see plot.log)");
     } catch (const std::exception& e) {
-      reportError("campaign", fmt::format("error: writing the report: {}", e.what()));
+      // On stderr only: under --json the table above is stdout's one object.
+      fmt::print(stderr, "telewalk campaign: error: writing the report: {}\n", e.what());
       return 1;
     }
   }
