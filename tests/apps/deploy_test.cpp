@@ -19,6 +19,9 @@ namespace fs = std::filesystem;
 using telewalk::testing::runTelewalk;
 
 const std::string kRobot = TELEWALK_SOURCE_DIR "/models/icub/robot.toml";
+// The cycle check is paced at the period (10 ms): 300 cycles are 3 s, the shipped 2000 are 20 s (the
+// accepted deploy keeps the shipped config).
+constexpr const char* kShortCycleCheck = "[timing]\ncycles = 300\n";
 
 fs::path writeConfig(const std::string& name, const std::string& body) {
   const fs::path p = fs::temp_directory_path() / name;
@@ -79,9 +82,14 @@ TEST(Deploy, AcceptsActiveSetAndRefusesStarvedSettings) {
     EXPECT_EQ(r.exit_code, 2);
     EXPECT_NE(r.err.find("deploy.telewalk_version"), std::string::npos) << r.err;
     EXPECT_NE(r.err.find("written by telewalk 0.1.0"), std::string::npos) << r.err;
-    r = variant("format = 2", "format = 1");
+    r = variant("format = 3", "format = 2");  // format 2 pointed back into the checkout for its robot
     EXPECT_EQ(r.exit_code, 2);
-    EXPECT_NE(r.err.find("bundle format 1"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("bundle format 2"), std::string::npos) << r.err;
+    // The text summary says that a bundle runs, checked by whom and when (issue 28).
+    r = runTelewalk("walk --config " + bundle.string());
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_NE(r.out.find("deploy bundle        " + bundle.string() + ": solver active-set, checked by telewalk " +
+                         telewalk::runtime::telewalkVersion()), std::string::npos) << r.out;
     // Checked on another CPU: it walks, and the run says its timing was not checked here (issue 29).
     const std::string cpu = telewalk::runtime::cpuModel();
     ASSERT_NE(text.find(cpu), std::string::npos) << "the bundle names this machine's CPU";
@@ -93,19 +101,25 @@ TEST(Deploy, AcceptsActiveSetAndRefusesStarvedSettings) {
   {
     SCOPED_TRACE("accepts active-set, recording the short walk on the fly, and keeps its settings");
     const fs::path out = tmp / "on_the_fly";
-    const fs::path config = writeConfig("telewalk_deploy_settings.toml", "[solver.active-set]\nmax_iterations = 300\n");
+    const fs::path config = writeConfig("telewalk_deploy_settings.toml",
+                                        std::string("[solver.active-set]\nmax_iterations = 300\n") + kShortCycleCheck);
     r = runTelewalk(deployArgs("active-set", out, config, {}) + " --json");
     EXPECT_EQ(r.exit_code, 0) << r.err << r.out;
     EXPECT_TRUE(telewalk::testing::isJsonObject(r.out)) << r.out;
     EXPECT_NE(r.out.find("\"accepted\":true"), std::string::npos) << r.out;
     const auto cfg = telewalk::io::ConfigFile::load(out / "controller.toml");
     EXPECT_EQ(cfg.root().table("solver").table("active-set").getInt("max_iterations"), 300);
+    // The recording made for the deploy is removed: the report does not send the reader to it (issue 28).
+    const std::string report = telewalk::testing::readAll(out / "deploy_report.md");
+    EXPECT_EQ(report.find("telewalk_deploy_qps_"), std::string::npos) << report;
+    EXPECT_NE(report.find("recorded from the walk of"), std::string::npos) << report;
     fs::remove(config);
   }
   {
     SCOPED_TRACE("refuses a starved solver (1 ns time limit)");
     const fs::path out = tmp / "starved";
-    const fs::path config = writeConfig("telewalk_deploy_starved.toml", "[solver.active-set]\ntime_limit_s = 1e-9\n");
+    const fs::path config = writeConfig("telewalk_deploy_starved.toml",
+                                        std::string("[solver.active-set]\ntime_limit_s = 1e-9\n") + kShortCycleCheck);
     r = runTelewalk(deployArgs("active-set", out, config, recorded));
     EXPECT_EQ(r.exit_code, 1) << r.err << r.out;
     EXPECT_NE(r.err.find("REFUSED"), std::string::npos) << r.err;
@@ -117,7 +131,8 @@ TEST(Deploy, AcceptsActiveSetAndRefusesStarvedSettings) {
   {
     SCOPED_TRACE("refuses an accuracy the solver does not reach, saying by how much");
     const fs::path out = tmp / "accuracy";
-    const fs::path config = writeConfig("telewalk_deploy_accuracy.toml", "[accuracy]\ndual_residual = 1e-30\n");
+    const fs::path config = writeConfig("telewalk_deploy_accuracy.toml",
+                                        std::string("[accuracy]\ndual_residual = 1e-30\n") + kShortCycleCheck);
     r = runTelewalk(deployArgs("active-set", out, config, recorded));
     EXPECT_EQ(r.exit_code, 1) << r.err << r.out;
     EXPECT_NE(r.err.find("worst dual residual"), std::string::npos) << r.err;
