@@ -18,9 +18,11 @@ telewalk_add_test(NAME solvers_alloc_test
   SOURCES active_set_alloc_test.cpp
   LIBS telewalk_solvers telewalk_test_support
   LABELS alloc)
+# The command lives in telewalk_apps (it reports errors and the version through the apps' and the
+# runtime's helpers), so the test links the library rather than compiling the one file.
 telewalk_add_test(NAME solvers_qp_commands_test
-  SOURCES qp_commands_test.cpp ${PROJECT_SOURCE_DIR}/src/apps/qp_commands.cpp
-  LIBS telewalk_solvers CLI11::CLI11 fmt::fmt
+  SOURCES qp_commands_test.cpp
+  LIBS telewalk_apps
   LABELS unit)
 target_include_directories(solvers_qp_commands_test PRIVATE ${PROJECT_SOURCE_DIR}/src)
 telewalk_add_test(NAME solvers_qp_recording_test
