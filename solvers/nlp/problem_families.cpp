@@ -314,11 +314,32 @@ constexpr Family kFamilies[] = {
     {"unicycle_mpc", &makeUnicycle},
 };
 
+// Families registered by the layers above (registerProblemFamily()).
+std::vector<std::pair<std::string, ProblemFactory>>& registeredFamilies() {
+  static std::vector<std::pair<std::string, ProblemFactory>> families;
+  return families;
+}
+
 }  // namespace
+
+void registerProblemFamily(const std::string& family, ProblemFactory make) {
+  if (family.empty() || family.find_first_of(" \t\n\r") != std::string::npos)
+    throw std::invalid_argument("problem family name \"" + family + "\": expected a non-empty word");
+  for (const Family& f : kFamilies)
+    if (f.name == family) throw std::invalid_argument("problem family \"" + family + "\" is built in");
+  for (auto& [name, factory] : registeredFamilies())
+    if (name == family) {
+      factory = std::move(make);
+      return;
+    }
+  registeredFamilies().emplace_back(family, std::move(make));
+}
 
 std::unique_ptr<NlpProblem> makeFamilyProblem(std::string_view family, const std::vector<double>& parameters) {
   for (const Family& f : kFamilies)
     if (f.name == family) return f.make(family, parameters);
+  for (const auto& [name, factory] : registeredFamilies())
+    if (name == family) return factory(parameters);
   std::string known;
   for (const std::string& n : registeredProblemFamilies()) known += (known.empty() ? "" : ", ") + n;
   throw std::invalid_argument("unknown NLP problem family \"" + std::string(family) + "\" (known: " + known + ")");
@@ -327,6 +348,7 @@ std::unique_ptr<NlpProblem> makeFamilyProblem(std::string_view family, const std
 std::vector<std::string> registeredProblemFamilies() {
   std::vector<std::string> names;
   for (const Family& f : kFamilies) names.emplace_back(f.name);
+  for (const auto& entry : registeredFamilies()) names.push_back(entry.first);
   return names;
 }
 

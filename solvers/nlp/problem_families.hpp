@@ -5,12 +5,14 @@
 /// guess) and this registry makes the problem again. The built-in families are the test set of the
 /// NLP backends (Hock-Schittkowski problems, a bounded Rosenbrock, an infeasible pair of constraints)
 /// and a small unicycle trajectory MPC (dynamics as equality constraints, exact Hessian and
-/// Gauss-Newton form); the centroidal MPC will join as "centroidal_mpc".
+/// Gauss-Newton form). Layers above solvers/ add their own families with registerProblemFamily() (the
+/// centroidal MPC of src/control: control::registerCentroidalMpcFamily(), "centroidal_mpc").
 ///
 /// Every problem evaluates without heap allocation after construction.
 
 #include "solvers/nlp/nlp_problem.hpp"
 
+#include <functional>
 #include <memory>
 #include <string>
 #include <string_view>
@@ -23,9 +25,16 @@ namespace telewalk::nlp {
 ///         parameters it does not accept (count, range, finiteness; the message says which).
 std::unique_ptr<NlpProblem> makeFamilyProblem(std::string_view family, const std::vector<double>& parameters);
 
-/// The built-in family names: "hs071", "hs035", "hs021", "hs040", "rosenbrock_bounded", "infeasible",
-/// "unicycle_mpc".
+/// The family names: the built-in "hs071", "hs035", "hs021", "hs040", "rosenbrock_bounded",
+/// "infeasible", "unicycle_mpc", then the registered ones in registration order.
 std::vector<std::string> registeredProblemFamilies();
+
+/// Makes `make` the factory of `family` (solvers/ cannot include the layers that define problems, so
+/// they register here; call at start-up, before any solve; not thread-safe). The factory throws
+/// std::invalid_argument for parameters it refuses. Registering a name again replaces its factory.
+/// @throws std::invalid_argument for a built-in name, an empty name or one with white space.
+using ProblemFactory = std::function<std::unique_ptr<NlpProblem>(const std::vector<double>& parameters)>;
+void registerProblemFamily(const std::string& family, ProblemFactory make);
 
 /// The unicycle MPC: states s_k = (p_x, p_y, theta) on knots k = 0..N, controls u_k = (v, omega) on
 /// k = 0..N-1, interleaved [s_0 u_0 s_1 u_1 ... s_N] (n = 5N + 3, a banded Jacobian); rows: s_0 =

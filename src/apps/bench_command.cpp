@@ -55,6 +55,7 @@
 #include "runtime/deploy_bundle.hpp"
 #include "apps/machine_interruptions.hpp"
 #include "apps/output_folder.hpp"
+#include "control/reduced/centroidal_mpc_problem.hpp"
 #include "io/json_writer.hpp"
 #include "solvers/nlp/nlp_recording.hpp"
 #include "solvers/nlp/nlp_solver.hpp"
@@ -616,6 +617,7 @@ bool nlpSucceeds(const NlpSolve& r, double tolerance) {
 }
 
 int runBenchNlp(const NlpBenchArgs& a) {
+  control::registerCentroidalMpcFamily();  // records of the centroidal MPC (family "centroidal_mpc")
   std::vector<std::string> names = a.solvers.empty() ? nlp::registeredNlpSolvers() : splitList(a.solvers);
   std::vector<NlpSummary> sums;
   for (const auto& name : names) {

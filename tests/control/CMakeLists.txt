@@ -29,3 +29,6 @@ telewalk_add_test(NAME control_foot_stabilizer_test SOURCES foot_stabilizer_test
 # Issue 24: the torque-level whole-body QP (dynamics against Simbody, friction pyramids, torque limits).
 telewalk_add_test(NAME control_torque_qp_test SOURCES torque_qp_test.cpp
                   LIBS telewalk_control telewalk_sim LABELS unit)
+# Issue 26: the centroidal MPC's NLP (derivatives, standing, walking, push, options).
+telewalk_add_test(NAME control_centroidal_mpc_problem_test SOURCES centroidal_mpc_problem_test.cpp
+                  LIBS telewalk_control LABELS unit)
