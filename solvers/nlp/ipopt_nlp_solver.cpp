@@ -161,7 +161,30 @@ struct IpoptNlpSolver::Impl {
   Ipopt::SmartPtr<NlpTnlp> nlp;
   bool initialized = false;
   Eigen::VectorXi gauss_newton_rows, gauss_newton_cols;  // the residual pattern gauss_newton was built from
+  Eigen::VectorXd gradient, jacobian_values, stationarity;  // fixed variables' multipliers (below)
 };
+
+namespace {
+// Ipopt 3.11 removes fixed variables (x_lower == x_upper, fixed_variable_treatment make_parameter) and
+// returns z = 0 for them, so the stationarity of the result fails there whenever a row or the cost
+// depends on one (the centroidal MPC's forces of a swinging foot). A fixed variable's bound takes
+// any multiplier: y_x(j) = -(grad f + J'y_g)_j is exact and is what Ipopt would report with duals.
+bool fillFixedVariableMultipliers(NlpProblem& problem, const NlpStructure& s, Eigen::VectorXd& gradient,
+                                  Eigen::VectorXd& jacobian_values, Eigen::VectorXd& stationarity, NlpResult& r) {
+  bool any = false;
+  for (int j = 0; j < s.n() && !any; ++j) any = s.x_lower(j) == s.x_upper(j);
+  if (!any) return true;
+  gradient.resize(s.n());
+  jacobian_values.resize(s.dimensions.jacobian_nonzeros);
+  if (!problem.costGradient(r.x, gradient) || !problem.jacobianValues(r.x, jacobian_values)) return false;
+  stationarity = gradient;
+  for (int k = 0; k < s.dimensions.jacobian_nonzeros; ++k)
+    stationarity(s.jacobian_cols(k)) += jacobian_values(k) * r.y_g(s.jacobian_rows(k));
+  for (int j = 0; j < s.n(); ++j)
+    if (s.x_lower(j) == s.x_upper(j)) r.y_x(j) = -stationarity(j);
+  return true;
+}
+}  // namespace
 
 IpoptNlpSolver::IpoptNlpSolver(const Options& options) : options_(options), impl_(std::make_unique<Impl>()) {
   common_ = nlpCommonOptionsOf(options_);
@@ -219,10 +242,12 @@ void IpoptNlpSolver::solveImpl(NlpProblem& problem, const NlpStructure& s, bool 
   opt.SetStringValue("warm_start_init_point", options_.warm_start && multipliers_given ? "yes" : "no");
   const Ipopt::ApplicationReturnStatus app_status = impl_->app->OptimizeTNLP(impl_->nlp);
   nlp.problem = nullptr;
+  bool evaluated = true;
   if (nlp.finalized && nlp.x_out.size() == s.n()) {
     r.x = nlp.x_out;
     r.y_g = nlp.lambda_out;
     r.y_x = nlp.z_u - nlp.z_l;
+    evaluated = fillFixedVariableMultipliers(problem, s, impl_->gradient, impl_->jacobian_values, impl_->stationarity, r);
   }
   r.iterations = nlp.iterations;
   const qp::IpoptRun run = qp::ipoptOutcome(nlp.status, app_status);
@@ -231,6 +256,10 @@ void IpoptNlpSolver::solveImpl(NlpProblem& problem, const NlpStructure& s, bool 
                                    NlpStatus::Infeasible, NlpStatus::NumericalFailure, NlpStatus::NumericalFailure};
   r.status = kStatus[static_cast<int>(run.outcome)];
   r.message = run.message;
+  if (!evaluated) {
+    r.status = NlpStatus::NumericalFailure;
+    r.message = "ipopt: the problem could not evaluate its gradient or Jacobian at the solution";
+  }
 }
 
 }  // namespace telewalk::nlp

@@ -70,7 +70,7 @@ struct CentroidalMpcOptions {
   double angular_momentum_weight = 10.0;                    ///< w_L, towards L = 0, (s / (kg m^2))^2
   double force_weight = 1e-4;                               ///< w_f, towards m g split over the corners, 1/N^2
   double force_rate_weight = 1e-3;                          ///< w_df, knot-to-knot smoothness, 1/N^2
-  double step_adjustment_weight = 10.0;                     ///< w_step, towards the nominal footstep, 1/m^2
+  double step_adjustment_weight = 300.0;                    ///< w_step, towards the nominal footstep, 1/m^2
   double min_normal_force_n = 1.0;                          ///< per contact corner, N
   double step_box_half_length_m = 0.08;                     ///< |delta_x| bound, nominal sole frame
   double step_box_half_width_m = 0.05;                      ///< |delta_y| bound
