@@ -381,6 +381,7 @@ TEST(CentroidalMpcOptions, RefusesBadValuesNamingFileLineAndKey) {
   CentroidalModel m = icubModel();
   m.friction = 0.0;
   EXPECT_THROW(CentroidalMpcProblem(CentroidalMpcOptions{}, m), std::invalid_argument);
+  EXPECT_THAT(CentroidalModel{}.validate(), HasSubstr("span no area"));  // corners must be given
 }
 
 }  // namespace

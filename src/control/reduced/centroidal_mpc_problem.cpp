@@ -126,10 +126,17 @@ std::string CentroidalModel::validate() const {
   std::string e = checkRange("mass_kg", mass_kg, 0.0, 1e4, true);
   if (e.empty()) e = checkRange("friction", friction, 0.0, 10.0, true);
   if (e.empty()) e = checkRange("gravity_m_s2", gravity_m_s2, 0.0, 100.0, true);
-  for (const auto& foot : corners_S)
-    for (const Eigen::Vector2d& c : foot)
+  for (std::size_t f = 0; f < corners_S.size() && e.empty(); ++f) {
+    Eigen::Vector2d lo = corners_S[f][0], hi = corners_S[f][0];
+    for (const Eigen::Vector2d& c : corners_S[f]) {
       if (e.empty() && (!c.allFinite() || c.cwiseAbs().maxCoeff() > 1.0))
         e = fmt::format("corners_S: expected finite and within 1 m of the sole frame, got ({}, {})", c.x(), c.y());
+      lo = lo.cwiseMin(c);
+      hi = hi.cwiseMax(c);
+    }
+    if (e.empty() && ((hi - lo).minCoeff() <= 0.0))
+      e = fmt::format("corners_S: the {} sole's corners span no area", f == 0 ? "left" : "right");
+  }
   return e;
 }
 

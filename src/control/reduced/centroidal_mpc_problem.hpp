@@ -91,14 +91,22 @@ struct CentroidalModel {
   double mass_kg = 33.0;
   double friction = 0.5;           ///< Coulomb coefficient of the pyramids (robot TOML [contact] friction)
   double gravity_m_s2 = 9.81;
-  /// Sole corners (x, y) in each sole frame (x forward, y left), m: left then right foot.
-  std::array<std::array<Eigen::Vector2d, 4>, 2> corners_S{};
+  /// Sole corners (x, y) in each sole frame (x forward, y left), m: left then right foot. Zero by
+  /// default: validate() refuses a foot whose corners span no area, so they must be given.
+  std::array<std::array<Eigen::Vector2d, 4>, 2> corners_S = zeroCorners();
 
   /// Corners from the sole rectangles [back, front] x [right, left] of each foot.
   static CentroidalModel fromSoleRectangles(double mass_kg, double friction, const Eigen::Vector2d& left_x,
                                             const Eigen::Vector2d& left_y, const Eigen::Vector2d& right_x,
                                             const Eigen::Vector2d& right_y);
   std::string validate() const;
+
+ private:
+  static std::array<std::array<Eigen::Vector2d, 4>, 2> zeroCorners() {
+    std::array<std::array<Eigen::Vector2d, 4>, 2> c;
+    for (auto& foot : c) foot.fill(Eigen::Vector2d::Zero());
+    return c;
+  }
 };
 
 enum class Foot : int { Left = 0, Right = 1 };
@@ -131,7 +139,8 @@ struct CentroidalMpcInput {
 struct CentroidalMpcSolution {
   std::vector<Eigen::Vector3d> com_W, com_velocity_W, angular_momentum_W;  ///< knots 0..N
   /// Contact wrench per foot over [t_0, t_1): force (W) and torque about the sole origin (W).
-  std::array<Eigen::Vector3d, 2> foot_force_W{}, foot_torque_W{};
+  std::array<Eigen::Vector3d, 2> foot_force_W{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
+  std::array<Eigen::Vector3d, 2> foot_torque_W{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
   std::array<bool, 2> foot_in_contact{};
   std::vector<Eigen::Vector3d> footstep_position_W;  ///< every footstep of the input, adjusted ones moved
   std::vector<Eigen::Vector2d> step_adjustment;      ///< delta of each slot, m, nominal sole frame
@@ -211,7 +220,10 @@ class CentroidalMpcProblem final : public nlp::NlpProblem {
     int footstep = -1;     // index into input_.footsteps, -1: swing
     int slot = -1;         // adjustable slot, -1: fixed
     double cos_yaw = 1.0, sin_yaw = 0.0;
-    std::array<Eigen::Vector3d, kCorners> corner_W{};  // nominal corner positions (delta = 0)
+    // Nominal corner positions (delta = 0); 0 for a swinging foot, whose forces are fixed at 0 (an
+    // Eigen vector is not zeroed by {}: garbage here once gave the QP garbage Jacobian columns).
+    std::array<Eigen::Vector3d, kCorners> corner_W{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(),
+                                                   Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
     double nominal_fz = 0.0;                           // m g / (corners in contact at knot k)
   };
   template <class Emit>
