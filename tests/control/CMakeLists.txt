@@ -32,3 +32,5 @@ telewalk_add_test(NAME control_torque_qp_test SOURCES torque_qp_test.cpp
 # Issue 26: the centroidal MPC's NLP (derivatives, standing, walking, push, options).
 telewalk_add_test(NAME control_centroidal_mpc_problem_test SOURCES centroidal_mpc_problem_test.cpp
                   LIBS telewalk_control LABELS unit)
+telewalk_add_test(NAME control_centroidal_mpc_problem_alloc_test SOURCES centroidal_mpc_problem_alloc_test.cpp
+                  LIBS telewalk_control telewalk_test_support LABELS alloc)
