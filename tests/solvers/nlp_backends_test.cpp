@@ -118,6 +118,22 @@ TEST(NlpBackends, IterationLimitIsReported) {
   }
 }
 
+TEST(IpoptNlpSolver, FixedVariablesGetTheirMultipliers) {
+  // HS071 with x1 fixed at its optimal value 1 (its lower bound): the same optimum. Ipopt 3.11 takes
+  // the fixed variable out and returns 0 for its multiplier; the backend supplies it, so the
+  // project's stationarity check passes.
+  auto problem = std::make_unique<testing::TamperedProblem>(makeFamilyProblem("hs071", {}));
+  problem->on_bounds = [](Eigen::Ref<Eigen::VectorXd> xl, Eigen::Ref<Eigen::VectorXd> xu, Eigen::Ref<Eigen::VectorXd>,
+                          Eigen::Ref<Eigen::VectorXd>) { xl(0) = xu(0) = 1.0; };
+  for (const char* name : {"ipopt", "sqp"}) {
+    auto solver = makeNlpSolver(name);
+    const NlpResult& r = solver->solve(*problem, (Eigen::VectorXd(4) << 1, 5, 5, 1).finished());
+    ASSERT_EQ(r.status, NlpStatus::Solved) << name << ": " << r.message;
+    EXPECT_NEAR(r.objective, 17.0140171451, 1e-6 * 17.0) << name;
+    EXPECT_LT(r.y_x(0), -1e-3) << name;  // the bound pushes x1 up, as the lower bound did
+  }
+}
+
 TEST(SqpSolver, AnyQpBackendServes) {
   // The QP subproblems through Ipopt instead of the active set: the same optimum.
   // Ipopt's QP answers are accurate to its tol only: tighter than the SQP's tolerance.
