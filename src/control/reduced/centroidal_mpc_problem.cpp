@@ -198,6 +198,8 @@ std::string CentroidalMpcProblem::setInput(const CentroidalMpcInput& in) {
     return fmt::format("com references: expected {} knots, got {} and {}", N + 1, in.com_reference_W.size(),
                        in.com_velocity_reference_W.size());
   if (in.contact.size() != N) return fmt::format("contact: expected {} knots, got {}", N, in.contact.size());
+  if (in.footsteps.size() > static_cast<std::size_t>(kMaxFootsteps))
+    return fmt::format("{} footsteps, at most {}", in.footsteps.size(), kMaxFootsteps);
   if (!allFinite(in.com_W) || !allFinite(in.com_velocity_W) || !allFinite(in.angular_momentum_W))
     return "the measured state is not finite";
   for (std::size_t k = 0; k <= N; ++k)
@@ -215,18 +217,19 @@ std::string CentroidalMpcProblem::setInput(const CentroidalMpcInput& in) {
     for (int foot = 0; foot < 2; ++foot) {
       const int j = in.contact[k][static_cast<std::size_t>(foot)];
       if (j < -1 || j >= static_cast<int>(in.footsteps.size()))
-        return fmt::format("contact at knot {}: footstep {} out of range (-1..{})", k, j, in.footsteps.size() - 1);
+        return fmt::format("contact at knot {}: footstep {} out of range (-1..{})", k, j,
+                           static_cast<int>(in.footsteps.size()) - 1);
       if (j >= 0 && static_cast<int>(in.footsteps[static_cast<std::size_t>(j)].foot) != foot)
         return fmt::format("contact at knot {}: footstep {} is not on the {} foot", k, j, foot == 0 ? "left" : "right");
     }
 
   input_ = in;  // sizes unchanged (or within the reserved capacity): no allocation
   std::fill(slot_footstep_.begin(), slot_footstep_.end(), -1);
-  std::array<int, 2 * 200 + 8> slot_of{};  // footstep -> slot; bounded by the horizon's footsteps
+  std::array<int, kMaxFootsteps> slot_of{};  // footstep -> slot
   const int footsteps = static_cast<int>(in.footsteps.size());
   for (int j = 0, slot = 0; j < footsteps; ++j) {
     const int s = in.footsteps[static_cast<std::size_t>(j)].adjustable ? slot++ : -1;
-    if (j < static_cast<int>(slot_of.size())) slot_of[static_cast<std::size_t>(j)] = s;
+    slot_of[static_cast<std::size_t>(j)] = s;
     if (s >= 0) slot_footstep_[static_cast<std::size_t>(s)] = j;
   }
   const double weight_n = model_.mass_kg * model_.gravity_m_s2;
@@ -239,7 +242,7 @@ std::string CentroidalMpcProblem::setInput(const CentroidalMpcInput& in) {
       if (j < 0) continue;
       const CentroidalFootstep& f = in.footsteps[static_cast<std::size_t>(j)];
       kf.footstep = j;
-      kf.slot = j < static_cast<int>(slot_of.size()) ? slot_of[static_cast<std::size_t>(j)] : -1;
+      kf.slot = slot_of[static_cast<std::size_t>(j)];
       kf.cos_yaw = std::cos(f.yaw_rad);
       kf.sin_yaw = std::sin(f.yaw_rad);
       const Eigen::Matrix<double, 3, 2> R = planarRotation(kf.cos_yaw, kf.sin_yaw);
@@ -601,9 +604,11 @@ void CentroidalMpcProblem::shiftOneKnot(Eigen::VectorXd& x, int landed_slots) co
 }
 
 void CentroidalMpcProblem::shiftConstraintMultipliers(Eigen::VectorXd& y_g) const {
-  // The initial-state rows take the first dynamics rows' multipliers (both are the state at knot 1's
-  // start); every knot block moves one forward, the last repeated.
-  for (int i = 0; i < kStateSize; ++i) y_g(i) = y_g(dynamicsRow(0) + i);
+  // Every knot block moves one forward, the last repeated. The initial-state rows take knot 1's
+  // dynamics multipliers (the new knot 0's): at a solution y_init = -(grad_s0 f + J_dyn0' y_dyn0),
+  // about y_dyn0 since the dynamics rows depend on s_0 through -I plus dT terms.
+  const int from = N_ > 1 ? dynamicsRow(1) : dynamicsRow(0);
+  for (int i = 0; i < kStateSize; ++i) y_g(i) = y_g(from + i);
   for (int i = kStateSize; i + kRowsPerKnot < m_; ++i) y_g(i) = y_g(i + kRowsPerKnot);
 }
 
@@ -767,7 +772,7 @@ std::unique_ptr<CentroidalMpcProblem> CentroidalMpcProblem::fromParameters(const
     in.com_reference_W[static_cast<std::size_t>(k)] = r.vector3("com reference");
     in.com_velocity_reference_W[static_cast<std::size_t>(k)] = r.vector3("com velocity reference");
   }
-  in.footsteps.resize(static_cast<std::size_t>(r.integer("footstep count", 0, 2 * 200 + 8)));
+  in.footsteps.resize(static_cast<std::size_t>(r.integer("footstep count", 0, kMaxFootsteps)));
   for (CentroidalFootstep& f : in.footsteps) {
     f.foot = static_cast<Foot>(r.integer("footstep foot", 0, 1));
     f.position_W = r.vector3("footstep position");
@@ -775,8 +780,8 @@ std::unique_ptr<CentroidalMpcProblem> CentroidalMpcProblem::fromParameters(const
     f.adjustable = r.integer("footstep adjustable", 0, 1) == 1;
   }
   for (auto& c : in.contact) {
-    c[0] = r.integer("contact left", -1, 2 * 200 + 8);
-    c[1] = r.integer("contact right", -1, 2 * 200 + 8);
+    c[0] = r.integer("contact left", -1, kMaxFootsteps);
+    c[1] = r.integer("contact right", -1, kMaxFootsteps);
   }
   if (!r.done()) throw std::invalid_argument("centroidal_mpc parameters: numbers left after the contact schedule");
   auto problem = std::make_unique<CentroidalMpcProblem>(o, model);

@@ -154,6 +154,7 @@ class CentroidalMpcProblem final : public nlp::NlpProblem {
   static constexpr int kKnotStride = kStateSize + kForceSize;  // 33
   static constexpr int kFrictionRowsPerKnot = 2 * kCorners * 4;  // 32
   static constexpr int kRowsPerKnot = kStateSize + kFrictionRowsPerKnot;  // 41
+  static constexpr int kMaxFootsteps = 2 * 200 + 8;  // two per knot at the longest horizon, and margin
 
   /// @throws std::invalid_argument when options or model fail validate().
   CentroidalMpcProblem(const CentroidalMpcOptions& options, const CentroidalModel& model);
@@ -181,7 +182,8 @@ class CentroidalMpcProblem final : public nlp::NlpProblem {
   /// forces repeated). `landed_slots` adjustable footsteps left the plan since (a step landed): the
   /// remaining slots move down by that many and the freed ones restart at 0.
   void shiftOneKnot(Eigen::VectorXd& x, int landed_slots = 0) const;
-  /// [in,out] the constraint multipliers shifted to match (row blocks of 41, the last one repeated).
+  /// [in,out] the constraint multipliers shifted to match (row blocks of 41, the last one repeated;
+  /// the initial-state rows take the new knot 0's dynamics multipliers).
   void shiftConstraintMultipliers(Eigen::VectorXd& y_g) const;
   /// [in,out] the bound multipliers (the layout of x; step slots as in shiftOneKnot).
   void shiftBoundMultipliers(Eigen::VectorXd& y_x, int landed_slots = 0) const { shiftOneKnot(y_x, landed_slots); }
