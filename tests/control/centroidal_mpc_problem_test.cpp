@@ -98,11 +98,10 @@ TEST(CentroidalMpcProblem, DerivativesMatchCentralDifferences) {
   }
 }
 
-double sumOfNormalForces(const CentroidalMpcProblem& p, const Eigen::VectorXd& x, int k) {
+double sumOfNormalForces(const Eigen::VectorXd& x, int k) {
   double fz = 0.0;
   for (int foot = 0; foot < 2; ++foot)
     for (int i = 0; i < 4; ++i) fz += x(CentroidalMpcProblem::forceIndex(k, foot, i) + 2);
-  (void)p;
   return fz;
 }
 
@@ -125,7 +124,7 @@ TEST(CentroidalMpcProblem, StandingHoldsTheWeightWithEveryBackend) {
     ASSERT_TRUE(r.isSolutionUsable()) << name << ": " << r.message;
     const double weight = 33.0 * 9.81;
     // Standing still, the forces hold the weight at every knot (the CoM neither falls nor rises).
-    for (int k = 0; k < knots; ++k) EXPECT_NEAR(sumOfNormalForces(problem, r.x, k), weight, 1e-6 * weight) << name << " knot " << k;
+    for (int k = 0; k < knots; ++k) EXPECT_NEAR(sumOfNormalForces(r.x, k), weight, 1e-6 * weight) << name << " knot " << k;
     for (int k = 0; k <= knots; ++k)
       EXPECT_LT(r.x.segment<3>(CentroidalMpcProblem::stateIndex(k) + 6).norm(), 1e-6) << name << " knot " << k;
     CentroidalMpcSolution out;
