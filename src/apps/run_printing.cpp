@@ -106,7 +106,8 @@ void printSummary(const WalkSummary& s) {
     else
       fmt::print("  late references      not reported by this robot\n");
   } else {
-    fmt::print("  simulation           {:.2f} wall s per simulated s\n", s.real_time_factor);
+    fmt::print("  simulation           {:.2f} wall s per simulated s{}\n", s.real_time_factor,
+               s.pace > 0 ? fmt::format(" of integration; paced at {:g} simulated s per wall s (--pace)", s.pace) : "");
   }
   if (s.qp_recorded > 0 || s.qp_record_dropped > 0)
     fmt::print("  QP recording         {} QPs written, {} dropped; in-loop copy p50 {:.2f} us, p99 {:.2f} us, max {:.2f} us\n",

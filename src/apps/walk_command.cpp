@@ -26,7 +26,11 @@ void addWalkCommands(CLI::App& app, int& exit_code) {
   walk->add_option("--robot", robot, "Robot description TOML to walk instead of the config's [robot] description");
   walk->add_option("--solver", solver, "QP backend for the whole-body QP (overrides [solver].name)");
   walk->add_option("--log", log, "Write every signal to this MATLAB v5 .mat file");
-  walk->add_option("--view", view_port, "Serve the live 3D view on this port (0: any free port)")->check(CLI::Range(0, 65535));
+  walk->add_option("--view", view_port, "Serve the live 3D view on this port (0: any free port); paced at real time "
+                                        "unless --pace says otherwise")->check(CLI::Range(0, 65535));
+  static double pace = -1;
+  walk->add_option("--pace", pace, "Simulated seconds per wall second (1: real time; 0: as fast as it runs); default "
+                                   "1 with --view, else 0")->check(CLI::Range(0.0, 1000.0));
   walk->add_option("--record-qp", record_qp,
                    "Record every whole-body QP (Maros-Meszaros .mat files + index.csv) into this folder");
   walk->add_flag("--json", json, "Print the summary as one JSON object");
@@ -56,6 +60,7 @@ void addWalkCommands(CLI::App& app, int& exit_code) {
     options.solver_override = solver;
     options.record_qp = record_qp;
     options.view_port = view_port;
+    options.pace = pace >= 0 ? pace : (view_port >= 0 ? 1.0 : 0.0);
     options.write_timing_profile = timing_profile_out;
     if (const std::string why = checkRunOutputs(options.log, options.record_qp, timing_profile_out, force); !why.empty()) {
       reportError("walk", why);  // before the run: its outputs could not be written after it

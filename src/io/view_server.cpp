@@ -197,6 +197,11 @@ ViewServer::ViewServer(ViewServerOptions options) : options_(std::move(options))
       badRequest(res, "expected the body {\"estop\": true}");
       return;
     }
+    if (options_.mode.rfind("replay", 0) == 0) {  // a replay drives no robot: say so, do not pretend
+      res.status = 409;
+      res.set_content("{\"estop\":false,\"error\":\"a replay drives no robot: nothing to stop\"}", "application/json");
+      return;
+    }
     estop_requested_.store(true);
     res.set_content("{\"estop\":true}", "application/json");
   });

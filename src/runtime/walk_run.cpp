@@ -8,6 +8,7 @@
 #include <numbers>
 #include <optional>
 #include <sstream>
+#include <thread>
 
 #include "control/solver_config.hpp"
 #include "control/walking_controller.hpp"
@@ -180,7 +181,17 @@ WalkSummary runWalk(const WalkRunOptions& options) {
   RobotLossGuard loss(options.connection, summary);
   // The loop's real-time settings and the worker thread, as configured (undone with the session).
   session.startThreads(options.realtime, summary);
+  // --pace: the wall time each cycle's start is due at (the wait is outside the cycle's computation,
+  // so time-true timing measures the controller alone).
+  summary.pace = options.pace;
+  const auto pace_origin = std::chrono::steady_clock::now();
+  double pace_origin_t = -1;
   for (int k = 0; k < max_cycles; ++k) {
+    if (options.pace > 0 && pace_origin_t >= 0) {
+      const auto due = pace_origin + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                         std::chrono::duration<double>((m.time_s - pace_origin_t) / options.pace));
+      std::this_thread::sleep_until(due);
+    }
     if (!session.read()) {
       // The robot is silent (remote only): hold (no step, no new references) until it is back.
       if (loss.lost()) break;
@@ -188,6 +199,7 @@ WalkSummary runWalk(const WalkRunOptions& options) {
     }
     loss.back();
     const double t = m.time_s;
+    if (pace_origin_t < 0) pace_origin_t = t;
     // Time-true overruns make a cycle span several periods: the scenario's length is simulated time.
     if (t - start_time_s >= scenario.max_duration_s) break;
     // The view's e-stop button (POST /estop): the scripted walk stops at the next feasible step and
@@ -459,6 +471,7 @@ void writeSummaryJson(const WalkSummary& s, io::JsonWriter& w) {
   w.field("missed_boundaries", s.timing.missed_boundaries);
   w.field("dropped_references", s.timing.dropped_references);
   w.field("paced_to_wall_clock", s.timing.paced_to_wall_clock);
+  w.field("pace", s.pace);
   if (s.timing.paced_to_wall_clock) w.field("behind_wall_clock", s.timing.behind_wall_clock);
   writePercentilesJson(w, "computation_ms", s.timing.computation_ms);
   writePercentilesJson(w, "measurement_to_reference_ms", s.timing.delay_ms);

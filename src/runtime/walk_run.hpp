@@ -32,6 +32,9 @@ struct WalkRunOptions {
   std::filesystem::path log;    ///< empty: no log
   std::filesystem::path record_qp;  ///< empty: no recording; else every whole-body QP to this folder
   int view_port = -1;               ///< >= 0: serve the live 3D view on this port (0: any free port)
+  /// > 0: simulated seconds per wall second (1: real time): the loop waits between cycles so that a
+  /// person watching the view sees the walk at this speed; 0: as fast as the machine runs.
+  double pace = 0;
   RobotConnection connection;       ///< empty address: the in-process Simbody plant
   bool realtime = false;            ///< real-time settings on the loop's thread (runtime/realtime.hpp)
   std::string timing_override;      ///< empty: the config's [sim] timing; else "ideal", "measured", "profile"
@@ -62,6 +65,7 @@ struct CycleTimingSummary {
 
 struct WalkSummary {
   std::string solver;
+  double pace = 0;                    ///< WalkRunOptions::pace (0: unpaced)
   std::string whole_body_mode = "velocity";  ///< the whole-body layer: "velocity" or "torque"
   std::string robot;                  ///< the robot description's name
   std::string plant_profile;          ///< the simulated robot's [plant] profile ("realistic", "ideal")

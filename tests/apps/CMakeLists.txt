@@ -50,3 +50,6 @@ add_test(NAME apps_campaign_slurm_test
 set_tests_properties(apps_campaign_slurm_test PROPERTIES LABELS slow TIMEOUT 300)
 telewalk_add_test(NAME apps_bench_nlp_test SOURCES bench_nlp_test.cpp LIBS telewalk_apps telewalk_solvers LABELS cli)
 add_dependencies(apps_bench_nlp_test telewalk)
+# walk --pace: wall time against simulated time (a lower bound only), serial as the other wall-clock tests.
+telewalk_add_test(NAME apps_pace_test SOURCES pace_test.cpp LIBS telewalk_apps LABELS timing SERIAL)
+add_dependencies(apps_pace_test telewalk)

@@ -82,12 +82,24 @@ TEST_F(ViewReplay, PageLoadsTheUrdfAndAnimatesEveryJoint) {
   ASSERT_GT(links, 20);
   // support=N: the most corners of the support polygon drawn in one frame (at least the 4 of one sole;
   // a buffer sized for the first frame's polygon could not draw a larger one later).
-  const std::regex status("<pre id=\"status\">links=" + std::to_string(links) + " joints=26 frames=30 support=([0-9]+) done</pre>");
+  const std::regex status("<pre id=\"status\">links=" + std::to_string(links) + " joints=26 frames=30 support=([0-9]+) loops=0 done</pre>");
   std::smatch sm;
   ASSERT_TRUE(std::regex_search(html, sm, status)) << html.substr(0, 4000);
   EXPECT_GE(std::stoi(sm[1]), 4) << sm[0];
   EXPECT_NE(html.find("<title>telewalk view: links="), std::string::npos);
   EXPECT_NE(html.find("stopped after 30 frames"), std::string::npos);  // its own timeline (/replay)
+}
+
+TEST_F(ViewReplay, TheReplayLoopsAtItsEnd) {
+  // Issue 28: a replay stopped at its end although `view --help` says it loops. The log is 3 s: the page
+  // applies at most one frame per 20 ms tick of its clock, so 200 frames take more than one pass.
+  const fs::path dom = dir_ / "dom_loop.html";
+  ASSERT_EQ(chromium("--dump-dom", "?frames=200", dom), 0) << readAll(dir_ / "chromium.err");
+  const std::string html = readAll(dom);
+  const std::regex status("frames=200 support=[0-9]+ loops=([0-9]+) done");
+  std::smatch sm;
+  ASSERT_TRUE(std::regex_search(html, sm, status)) << html.substr(0, 4000);
+  EXPECT_GE(std::stoi(sm[1]), 1) << sm[0];
 }
 
 TEST_F(ViewReplay, ScreenshotShowsTheRobot) {

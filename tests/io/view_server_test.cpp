@@ -55,6 +55,19 @@ ViewServerOptions testOptions() {
   return o;
 }
 
+TEST(ViewServer, AReplayAnswersAnEstopWithConflictNotWithSuccess) {
+  // Issue 28: a replay answered 200 {"estop":true} though it drives no robot.
+  ViewServerOptions o = testOptions();
+  o.mode = "replay walk.mat (icub-2.5-telewalk)";
+  ViewServer server(o);
+  httplib::Client cli("127.0.0.1", server.port());
+  const auto r = cli.Post("/estop", "{\"estop\": true}", "application/json");
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->status, 409);
+  EXPECT_NE(r->body.find("nothing to stop"), std::string::npos) << r->body;
+  EXPECT_FALSE(server.estopRequested());
+}
+
 TEST(ViewServer, EstopPostLatchesOnlyOnTheExactBody) {
   ViewServer server(testOptions());
   httplib::Client cli("127.0.0.1", server.port());

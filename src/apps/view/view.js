@@ -19,7 +19,7 @@ let world = null;
 function report() {
   const w = world;
   const s = `links=${w ? w.links : 0} joints=${w ? w.jointsUpdated.size : 0} frames=${state.frames} support=${w ? w.supportMax : 0}` +
-            (state.done ? ' done' : '');
+            (state.replay ? ` loops=${state.replay.loops}` : '') + (state.done ? ' done' : '');
   $('status').textContent = s;
   document.title = `telewalk view: ${s}`;
 }
@@ -115,6 +115,8 @@ async function loadReplay() {
 
 function startReplay(frames) {
   const rp = { frames, k: 0, playing: true, speed: 1, t: 0, t0: frames[0].t, span: frames[frames.length - 1].t - frames[0].t, last: null };
+  rp.loop = !new URLSearchParams(window.location.search).has('once');
+  rp.loops = 0;
   state.replay = rp;
   $('timeline').style.display = 'flex';
   const slider = $('scrub');
@@ -140,7 +142,10 @@ function startReplay(frames) {
     if (!rp.playing || state.done) return;
     if (rp.last !== null) rp.t += (now - rp.last) / 1000 * rp.speed;
     rp.last = now;
-    if (rp.t > rp.span) { rp.t = rp.span; setPlaying(false); }
+    // At the end the replay loops (as `view --help` says), unless the page was opened with ?once.
+    if (rp.t > rp.span) {
+      if (rp.loop) { rp.t = 0; rp.k = 0; rp.loops += 1; charts.clear(); } else { rp.t = rp.span; setPlaying(false); }
+    }
     // Every frame up to the clock goes to the charts; the robot shows the newest.
     let moved = false;
     while (rp.k + 1 < frames.length && frames[rp.k + 1].t - rp.t0 <= rp.t) {
