@@ -539,7 +539,7 @@ RobotDescription RobotDescription::load(const std::filesystem::path& robot_toml)
   }
   RobotContact contact = loadContact(root, model, frames);
   RobotDescription d{name, robot_toml, urdf, std::move(options), std::move(model), frames, home_posture,
-                     contact, {}, {}, {}, {}, {}, {}, {}};
+                     contact, {}, {}, {}, {}, {}, {}, {}, {}, {}};
   loadGroups(root, d);
   capLimits(root, d);
   derive(d);
