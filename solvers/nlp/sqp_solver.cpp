@@ -72,7 +72,9 @@ void SqpSolver::resize(const NlpStructure& s) {
   qp_->reserve(n, m);
   if (options_.record_qp_capacity > 0 && !recorder_)
     recorder_ = std::make_unique<qp::QpRecorder>(static_cast<std::size_t>(options_.record_qp_capacity), n, m);
-  llt_ = Eigen::LLT<Eigen::MatrixXd>(n);
+  // Sized by a factorization, not by LLT(n): that constructor leaves its info flag unset, and the move
+  // assignment then reads it (UBSan: "not a valid value for type ComputationInfo").
+  llt_.compute(Eigen::MatrixXd::Identity(n, n));
   bfgs_.setIdentity(n, n);
   bfgs_valid_ = false;
   rho_hint_ = 0.0;
